@@ -1,0 +1,1 @@
+//! helmsman-ddpg — see the crate README. (API in progress.)

@@ -1,0 +1,5 @@
+//! Subcommands of the `helmsman` binary. Each module exposes
+//! `pub fn run(args: Vec<std::ffi::OsString>) -> anyhow::Result<()>`.
+
+pub mod maneuver;
+pub mod nomoto;

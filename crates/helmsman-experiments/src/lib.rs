@@ -1,0 +1,5 @@
+//! Library behind the `helmsman` command-line tool: subcommands, experiment drivers,
+//! tables and plots. See the crate README.
+
+pub mod cmd;
+pub mod plot;

@@ -1,0 +1,46 @@
+//! The `helmsman` command-line tool.
+
+use std::ffi::OsString;
+use std::process::ExitCode;
+
+const USAGE: &str = "\
+usage: helmsman <command> [args...]
+
+commands:
+  maneuver step|zigzag|turning-circle ...   standard vessel maneuvers to CSV + SVG
+  nomoto ...                                first-order Nomoto identification from a rudder step
+  experiment NAME [--quick] [--config FILE]  reproduce a thesis experiment
+  train ... | evaluate ...                   train or evaluate a single controller
+
+run `helmsman <command> --help` for the options of a command";
+
+fn main() -> ExitCode {
+    let mut args: Vec<OsString> = std::env::args_os().skip(1).collect();
+    if args.is_empty() {
+        eprintln!("{USAGE}");
+        return ExitCode::from(2);
+    }
+    let cmd = args.remove(0);
+    let res = match cmd.to_str().unwrap_or("") {
+        "maneuver" => helmsman_experiments::cmd::maneuver::run(args),
+        "nomoto" => helmsman_experiments::cmd::nomoto::run(args),
+        "-h" | "--help" | "help" => {
+            println!("{USAGE}");
+            Ok(())
+        }
+        "experiment" | "train" | "evaluate" => Err(anyhow::anyhow!(
+            "`{}` is not implemented yet. `experiment straight-line` will train DDPG on the \
+             Mariner, Container ship and Tanker and write results/straight-line/table.md \
+             (thesis Table 4).",
+            cmd.to_string_lossy()
+        )),
+        other => Err(anyhow::anyhow!("unknown command `{other}`\n\n{USAGE}")),
+    };
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("helmsman: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

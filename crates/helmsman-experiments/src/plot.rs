@@ -1,0 +1,1 @@
+//! SVG plotting helpers (in progress).

@@ -1,0 +1,132 @@
+//! Frame and angle helpers shared by the Helmsman crates.
+//!
+//! Conventions (see `docs/conventions.md` in the workspace):
+//! - NED: x points north, y points east, heading ψ is measured from north
+//!   towards east (clockwise seen from above). Angles are in radians.
+//! - Body frame: x forward (surge u), y starboard (sway v), yaw rate r positive
+//!   when turning to starboard.
+//! - Path frame at a point of a path with path angle γ_p: x along the path
+//!   (along-track error x_e), y to the right of the path direction
+//!   (cross-track error y_e, positive when the vessel is to starboard of the path).
+//!
+//! ```
+//! use helmsman_frames::{wrap_to_pi, body_to_ned, ned_to_path};
+//! use std::f64::consts::PI;
+//!
+//! assert!((wrap_to_pi(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
+//! // Sailing east (ψ = 90°) at 1 m/s forward moves the vessel east.
+//! let v = body_to_ned(PI / 2.0, [1.0, 0.0]);
+//! assert!(v[0].abs() < 1e-12 && (v[1] - 1.0).abs() < 1e-12);
+//! // A point 5 m east of a northbound path lies 5 m to its right (y_e = +5).
+//! let e = ned_to_path(0.0, [0.0, 5.0]);
+//! assert!((e[1] - 5.0).abs() < 1e-12);
+//! ```
+
+use std::f64::consts::{PI, TAU};
+
+/// A planar vector in NED (north, east) or in a body/path frame, metres or m/s.
+pub type Vec2 = [f64; 2];
+
+/// Wraps an angle to the half-open interval (−π, π].
+///
+/// Non-finite input is returned unchanged (NaN stays NaN) so callers can detect it.
+#[must_use]
+pub fn wrap_to_pi(angle: f64) -> f64 {
+    if !angle.is_finite() {
+        return angle;
+    }
+    let mut a = angle.rem_euclid(TAU); // [0, 2π)
+    if a > PI {
+        a -= TAU;
+    }
+    a
+}
+
+/// Wraps an angle to [0, 2π).
+#[must_use]
+pub fn wrap_to_2pi(angle: f64) -> f64 {
+    if !angle.is_finite() {
+        return angle;
+    }
+    let a = angle.rem_euclid(TAU);
+    // rem_euclid can return exactly TAU for tiny negative inputs due to rounding.
+    if a >= TAU { 0.0 } else { a }
+}
+
+/// Smallest signed difference `a − b`, wrapped to (−π, π].
+#[must_use]
+pub fn angle_diff(a: f64, b: f64) -> f64 {
+    wrap_to_pi(a - b)
+}
+
+/// Rotates a body-frame planar vector into NED: `R(ψ)·v` (eq. 2.26 of the thesis).
+#[must_use]
+pub fn body_to_ned(psi: f64, v: Vec2) -> Vec2 {
+    let (s, c) = psi.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+/// Rotates a NED planar vector into the body frame: `R(ψ)ᵀ·v`.
+#[must_use]
+pub fn ned_to_body(psi: f64, v: Vec2) -> Vec2 {
+    let (s, c) = psi.sin_cos();
+    [c * v[0] + s * v[1], -s * v[0] + c * v[1]]
+}
+
+/// Expresses a NED vector in a path-tangential frame rotated by `gamma`:
+/// `R(γ)ᵀ·v`. Applied to `p − p_d` it gives `[x_e, y_e]` (eq. 2.56).
+#[must_use]
+pub fn ned_to_path(gamma: f64, v: Vec2) -> Vec2 {
+    ned_to_body(gamma, v)
+}
+
+/// Degrees to radians (for CLI and plot edges only; the code works in radians).
+#[must_use]
+pub fn deg(d: f64) -> f64 {
+    d.to_radians()
+}
+
+/// Euclidean norm of a planar vector.
+#[must_use]
+pub fn norm(v: Vec2) -> f64 {
+    v[0].hypot(v[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn wrap_edges() {
+        assert_eq!(wrap_to_pi(PI), PI);
+        assert_eq!(wrap_to_pi(-PI), PI);
+        assert!((wrap_to_pi(-3.0 * PI / 2.0) - PI / 2.0).abs() < 1e-12);
+        assert!(wrap_to_pi(f64::NAN).is_nan());
+        assert_eq!(wrap_to_2pi(-1e-300), 0.0);
+    }
+
+    #[test]
+    fn short_way_round() {
+        // Heading 170°, desired −170°: the short way is +20°.
+        let d = angle_diff(deg(-170.0), deg(170.0));
+        assert!((d - deg(20.0)).abs() < 1e-12);
+    }
+
+    proptest! {
+        #[test]
+        fn wrap_is_in_range_and_congruent(a in -1e4f64..1e4) {
+            let w = wrap_to_pi(a);
+            prop_assert!(w > -PI && w <= PI);
+            let k = ((a - w) / TAU).round();
+            prop_assert!((a - w - k * TAU).abs() < 1e-9);
+        }
+
+        #[test]
+        fn rotations_are_inverse(psi in -10.0f64..10.0, x in -1e3f64..1e3, y in -1e3f64..1e3) {
+            let b = ned_to_body(psi, body_to_ned(psi, [x, y]));
+            prop_assert!((b[0] - x).abs() < 1e-9 && (b[1] - y).abs() < 1e-9);
+            prop_assert!((norm(body_to_ned(psi, [x, y])) - norm([x, y])).abs() < 1e-9);
+        }
+    }
+}

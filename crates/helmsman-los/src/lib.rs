@@ -1,0 +1,1 @@
+//! helmsman-los — see the crate README. (API in progress.)

@@ -1,0 +1,1 @@
+//! helmsman-path — see the crate README. (API in progress.)

@@ -1,0 +1,1 @@
+//! helmsman-rl — see the crate README. (API in progress.)

@@ -1,0 +1,185 @@
+//! `cargo xtask` — Helmsman's workspace automation.
+//!
+//! This crate deliberately links no libtorch: it must be able to run on a fresh
+//! machine *before* libtorch exists, provision it, and only then start the cargo
+//! invocations that build `tch`.
+//!
+//! ```text
+//! cargo xtask test                       fmt --check, clippy -D warnings, all tests
+//! cargo xtask experiment NAME [ARGS..]   run an experiment (release build)
+//! cargo xtask maneuver ARGS..            standard vessel maneuvers (step, zigzag, turning-circle)
+//! cargo xtask nomoto ARGS..              Nomoto identification from a step response
+//! cargo xtask helmsman ARGS..            any other subcommand of the `helmsman` binary
+//! cargo xtask bench [ARGS..]             criterion benchmarks (`cargo bench` with libtorch set)
+//! cargo xtask provision                  provision libtorch only, and print where it is
+//! cargo xtask env                        print shell `export` lines for using cargo directly
+//! ```
+
+mod libtorch;
+
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+const USAGE: &str = "\
+usage: cargo xtask <command> [args...]
+
+commands:
+  test                      cargo fmt --check, clippy (-D warnings), then every test of every crate
+  experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
+                            convergence) in release mode; ARGS go to `helmsman experiment`
+  maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)
+  nomoto ARGS               identify a first-order Nomoto model from a rudder step
+  train ARGS | evaluate ARGS  other `helmsman` subcommands
+  helmsman ARGS             pass ARGS straight to the `helmsman` binary (release mode)
+  bench [ARGS]              criterion benchmarks (ARGS go to `cargo bench`)
+  provision                 install libtorch if needed and report where it is
+  env                       print `export` lines so plain `cargo test` finds libtorch
+
+libtorch is installed on first use into target/libtorch (python3 + pip needed once);
+set LIBTORCH to use a libtorch of your own instead.";
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("xtask: error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<ExitCode> {
+    let mut args = std::env::args().skip(1);
+    let Some(cmd) = args.next() else {
+        eprintln!("{USAGE}");
+        return Ok(ExitCode::from(2));
+    };
+    let rest: Vec<String> = args.collect();
+    let root = workspace_root()?;
+    match cmd.as_str() {
+        "-h" | "--help" | "help" => {
+            println!("{USAGE}");
+            Ok(ExitCode::SUCCESS)
+        }
+        "provision" => {
+            let lt = libtorch::ensure(&root)?;
+            println!("libtorch {} ready at {}", lt.version, lt.dir.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        "env" => {
+            let lt = libtorch::ensure(&root)?;
+            for (k, v) in lt.env() {
+                println!("export {k}={}", shell_quote(&v));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        "test" => test(&root, &rest),
+        "bench" => {
+            let lt = libtorch::ensure(&root)?;
+            let mut c = cargo(&root, &lt);
+            c.arg("bench").args(&rest);
+            status(c)
+        }
+        "experiment" | "maneuver" | "nomoto" | "train" | "evaluate" => {
+            let mut all = vec![cmd.clone()];
+            all.extend(rest);
+            helmsman(&root, &all)
+        }
+        "helmsman" => helmsman(&root, &rest),
+        other => bail!("unknown command `{other}`\n\n{USAGE}"),
+    }
+}
+
+/// `cargo xtask test`: the whole suite, cheapest checks first.
+fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
+    step("cargo fmt --all --check");
+    let mut c = Command::new(cargo_bin());
+    c.current_dir(root).args(["fmt", "--all", "--check"]);
+    let code = status(c)?;
+    if code != ExitCode::SUCCESS {
+        eprintln!("xtask: formatting differs; run `cargo fmt --all` to fix it");
+        return Ok(code);
+    }
+
+    let lt = libtorch::ensure(root)?;
+
+    step("cargo clippy --workspace --all-targets -- -D warnings");
+    let mut c = cargo(root, &lt);
+    c.args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]);
+    let code = status(c)?;
+    if code != ExitCode::SUCCESS {
+        return Ok(code);
+    }
+
+    step("cargo test --workspace");
+    let mut c = cargo(root, &lt);
+    c.args(["test", "--workspace"]).args(rest);
+    status(c)
+}
+
+/// Runs the `helmsman` binary in release mode with libtorch provisioned.
+fn helmsman(root: &Path, args: &[String]) -> Result<ExitCode> {
+    let lt = libtorch::ensure(root)?;
+    let mut c = cargo(root, &lt);
+    c.args([
+        "run",
+        "--release",
+        "--quiet",
+        "--package",
+        "helmsman-experiments",
+        "--bin",
+        "helmsman",
+        "--",
+    ])
+    .args(args);
+    status(c)
+}
+
+fn step(what: &str) {
+    eprintln!("\n==> {what}");
+}
+
+fn cargo_bin() -> String {
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned())
+}
+
+/// A cargo command with the libtorch environment set the same way every time, so
+/// that torch-sys's build script never sees a changed input and never rebuilds.
+fn cargo(root: &Path, lt: &libtorch::Libtorch) -> Command {
+    let mut c = Command::new(cargo_bin());
+    c.current_dir(root);
+    for (k, v) in lt.env() {
+        c.env(k, v);
+    }
+    c
+}
+
+fn status(mut c: Command) -> Result<ExitCode> {
+    let st = c
+        .status()
+        .with_context(|| format!("could not start {:?}", c.get_program()))?;
+    Ok(match st.code() {
+        Some(0) => ExitCode::SUCCESS,
+        Some(n) => ExitCode::from(u8::try_from(n).unwrap_or(1)),
+        None => ExitCode::FAILURE,
+    })
+}
+
+fn workspace_root() -> Result<PathBuf> {
+    // xtask/Cargo.toml lives one level below the workspace root.
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    dir.parent()
+        .map(Path::to_path_buf)
+        .context("xtask manifest has no parent directory")
+}
+
+fn shell_quote(s: &str) -> String {
+    if s.chars()
+        .all(|c| c.is_ascii_alphanumeric() || "/._-:+=,".contains(c))
+    {
+        s.to_owned()
+    } else {
+        format!("'{}'", s.replace('\'', r"'\''"))
+    }
+}

@@ -37,7 +37,17 @@ impl Libtorch {
         lib_dirs.extend(self.extra_lib_dirs.iter().cloned());
         let mut ld: Vec<String> = lib_dirs.iter().map(|p| p.display().to_string()).collect();
         if let Ok(existing) = std::env::var("LD_LIBRARY_PATH") {
-            for part in existing.split(':').filter(|s| !s.is_empty()) {
+            // `cargo run` prepends its own target and toolchain folders for xtask
+            // itself; those are cargo's business, not part of the libtorch setup.
+            let cargo_added = |p: &str| {
+                p.contains("/target/debug")
+                    || p.contains("/target/release")
+                    || p.contains("/toolchains/")
+            };
+            for part in existing
+                .split(':')
+                .filter(|s| !s.is_empty() && !cargo_added(s))
+            {
                 if !ld.iter().any(|p| p == part) {
                     ld.push(part.to_owned());
                 }
@@ -266,7 +276,10 @@ fn remove_stale_staging(parent: &Path) {
         };
         let alive = Path::new("/proc").join(pid).exists();
         if !alive {
-            eprintln!("xtask: removing an interrupted install, {}", e.path().display());
+            eprintln!(
+                "xtask: removing an interrupted install, {}",
+                e.path().display()
+            );
             std::fs::remove_dir_all(e.path()).ok();
         }
     }

@@ -106,7 +106,14 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
 
     step("cargo clippy --workspace --all-targets -- -D warnings");
     let mut c = cargo(root, &lt);
-    c.args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]);
+    c.args([
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ]);
     let code = status(c)?;
     if code != ExitCode::SUCCESS {
         return Ok(code);

@@ -1,15 +1,53 @@
-//! Marine surface vessel models ported from Fossen's Marine Systems Simulator (MSS).
+//! Marine surface vessel models ported from Fossen's Marine Systems Simulator (MSS):
+//! the Mariner-class cargo vessel, the Esso 190 000 dwt tanker and a high-speed
+//! container ship, behind one [`VesselModel`] trait, with a constant irrotational ocean
+//! current, MSS's actuator limits, fixed-step RK4/Euler [`Stepper`]s and the standard
+//! maneuvers ([`maneuver`]: rudder step, zig-zag, turning circle).
 //!
-//! **Contract draft** — the public API below is what the rest of the workspace codes
-//! against; the models themselves are being ported (see issue "Vessel dynamics crate").
+//! Raw states and inputs keep MSS's ordering and units, so results compare with MSS row
+//! by row:
 //!
-//! Raw states and inputs keep MSS's ordering and units:
+//! | model       | state `x`                                  | input `ui`                  |
+//! |-------------|--------------------------------------------|-----------------------------|
+//! | [`Mariner`]   | `u v r x y psi delta` (u: perturbation)    | `delta_c`                   |
+//! | [`Tanker`]    | `u v r x y psi delta n` (n in rpm)         | `delta_c n_c h` (h: depth m)|
+//! | [`Container`] | `u v r x y psi p phi delta n` (n in rpm)   | `delta_c n_c`               |
 //!
-//! | model     | state `x`                                  | input `ui`                  |
-//! |-----------|--------------------------------------------|-----------------------------|
-//! | Mariner   | `u v r x y psi delta` (u: perturbation)    | `delta_c`                   |
-//! | Tanker    | `u v r x y psi delta n` (n in rpm)         | `delta_c n_c h` (h: depth m)|
-//! | Container | `u v r x y psi p phi delta n` (n in rpm)   | `delta_c n_c`               |
+//! Positions in metres (x north, y east), angles in radians, rates per second. With zero
+//! current every derivative is MSS's to rounding; a current enters through the relative
+//! velocity ν_r = ν − ν_c (see [`current`] for the derivation).
+//!
+//! ```
+//! use helmsman_vessel::{Current, Integrator, Stepper, Tanker, VesselModel};
+//!
+//! let ship = Tanker::new(); // 80 rpm in 200 m of water
+//! let mut x = ship.cruise_state();
+//! let mut ui = ship.cruise_input();
+//! ship.set_rudder_command(&mut ui, 10f64.to_radians());
+//! let current = Current::from_degrees(0.5, 90.0); // 0.5 m/s towards east
+//! let mut stepper = Stepper::for_model(&ship, Integrator::Rk4, 0.1).unwrap();
+//! for _ in 0..600 {
+//!     stepper.step(&ship, &mut x, &ui, &current).unwrap();
+//! }
+//! // A positive rudder command turns the tanker to port.
+//! assert!(ship.velocity(&x).r < 0.0);
+//! assert!((ship.rudder_angle(&x) - 10f64.to_radians()).abs() < 1e-9);
+//! ```
+
+mod common;
+mod container;
+pub mod current;
+mod equilibrium;
+pub mod maneuver;
+mod mariner;
+mod stepper;
+mod tanker;
+
+pub use container::Container;
+pub use current::Current;
+pub use mariner::Mariner;
+pub use stepper::{Integrator, Stepper};
+pub use tanker::Tanker;
 
 use thiserror::Error;
 
@@ -26,7 +64,9 @@ pub enum VesselError {
         /// The offending value.
         value: f64,
     },
-    /// The model divides by a quantity that has collapsed (speed U, shaft speed n).
+    /// The state or input lies outside the model's domain: the model divides by a
+    /// quantity that has collapsed (speed through the water U or u, shaft speed n,
+    /// propeller advance ratio J), or MSS rejects it (tanker water depth h < 18.5 m).
     #[error("{model}: {quantity} = {value} is outside the model's domain ({reason})")]
     Singular {
         /// Model name.
@@ -51,42 +91,6 @@ pub enum VesselError {
     /// An invalid parameter (e.g. a non-positive time step or depth).
     #[error("invalid parameter: {0}")]
     InvalidParameter(String),
-}
-
-/// A constant, irrotational ocean current in NED.
-///
-/// `speed` in m/s; `direction` β_c in radians, the direction the water flows
-/// **towards**, measured clockwise from north. Its body-frame components are
-/// `u_c = V_c cos(β_c − ψ)`, `v_c = V_c sin(β_c − ψ)` and the models use the
-/// relative velocity `ν_r = ν − ν_c` (thesis eq. 2.35).
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-pub struct Current {
-    /// Current speed V_c in m/s (≥ 0).
-    pub speed: f64,
-    /// Direction the current flows towards, radians clockwise from north.
-    pub direction: f64,
-}
-
-impl Current {
-    /// No current.
-    pub const NONE: Current = Current {
-        speed: 0.0,
-        direction: 0.0,
-    };
-
-    /// Current velocity in NED, `[north, east]` in m/s.
-    #[must_use]
-    pub fn ned(&self) -> [f64; 2] {
-        let (s, c) = self.direction.sin_cos();
-        [self.speed * c, self.speed * s]
-    }
-
-    /// Current velocity in the body frame of a vessel with heading `psi`, `[u_c, v_c]`.
-    #[must_use]
-    pub fn body(&self, psi: f64) -> [f64; 2] {
-        let (s, c) = (self.direction - psi).sin_cos();
-        [self.speed * c, self.speed * s]
-    }
 }
 
 /// Planar pose η = (north, east, heading) in m, m, rad.
@@ -115,6 +119,25 @@ pub struct BodyVelocity {
 ///
 /// Implementations are cheap to share (`Send + Sync`), hold no per-step mutable
 /// state and never allocate in [`VesselModel::derivatives`].
+///
+/// # Velocities and the ocean current
+///
+/// The raw state holds the hull's velocity **relative to the ground** in the body frame
+/// (for the Mariner, `x[0]` is its perturbation about the nominal speed U₀);
+/// [`VesselModel::velocity`] returns it in absolute terms. The hydrodynamic forces are
+/// MSS's, evaluated at the velocity relative to the water ν_r = ν − ν_c, where
+/// ν_c = (V_c cos(β_c − ψ), V_c sin(β_c − ψ), 0) is the constant, irrotational current
+/// in the body frame; the raw state integrates ν̇ = ν̇_r + ν̇_c with
+/// ν̇_c = (v_c ψ̇, −u_c ψ̇, 0), and the position integrates η̇ = R(ψ)ν. The container
+/// ship's roll modifies this slightly; see [`current`] for the derivation. A current
+/// of speed exactly zero reproduces MSS.
+///
+/// # Indexing
+///
+/// The accessors ([`VesselModel::pose`], [`VesselModel::velocity`], …) index the raw
+/// state directly and panic, like slice indexing, if it is shorter than
+/// [`VesselModel::state_dim`]; [`VesselModel::derivatives`] checks all lengths and
+/// returns [`VesselError::Dimension`] instead.
 pub trait VesselModel: Send + Sync {
     /// Short lower-case model name (`"mariner"`, `"tanker"`, `"container"`).
     fn name(&self) -> &'static str;
@@ -126,11 +149,13 @@ pub trait VesselModel: Send + Sync {
     fn state_names(&self) -> &'static [&'static str];
     /// MSS names of the raw input components, in order.
     fn input_names(&self) -> &'static [&'static str];
-    /// Lower/upper bounds of each raw input component (SI units, radians, rpm).
+    /// Lower/upper bounds of each raw input component (SI units, radians, rpm): MSS's
+    /// saturation limits (commands beyond them are clamped by the model), and for the
+    /// tanker's depth `[18.5, ∞)` m.
     fn input_bounds(&self) -> &[(f64, f64)];
     /// Length between perpendiculars L_pp in metres.
     fn length(&self) -> f64;
-    /// Rudder angle saturation |δ| ≤ limit, radians.
+    /// Rudder angle saturation |δ| ≤ limit, radians (MSS clamps the command to it).
     fn rudder_limit(&self) -> f64;
     /// Rudder rate saturation |δ̇| ≤ limit, rad/s.
     fn rudder_rate_limit(&self) -> f64;

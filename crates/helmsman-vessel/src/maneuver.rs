@@ -1,0 +1,1 @@
+//! Standard maneuvers (in progress).

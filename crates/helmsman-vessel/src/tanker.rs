@@ -1,0 +1,437 @@
+//! The Esso Osaka 190 000 dwt tanker (MSS `tanker.m`).
+
+use crate::common::{check_current, check_finite, check_len, rudder_servo, sign};
+use crate::equilibrium::surge_equilibrium;
+use crate::{BodyVelocity, Current, Pose, VesselError, VesselModel};
+
+/// Length L = 304.8 m.
+const L: f64 = 304.8;
+
+/// MATLAB's `deg2rad`.
+fn deg2rad(d: f64) -> f64 {
+    d * std::f64::consts::PI / 180.0
+}
+
+/// The Esso 190 000 dwt tanker, L = 304.8 m, draft 18.46 m, a port of MSS `tanker.m`
+/// (Van Berlekom & Goddard 1972), including its shallow-water terms.
+///
+/// Raw state `x = [u v r x y psi delta n]`:
+///
+/// | i | name    | unit  | meaning                              |
+/// |---|---------|-------|--------------------------------------|
+/// | 0 | `u`     | m/s   | surge speed (absolute, must be > 0)  |
+/// | 1 | `v`     | m/s   | sway speed                           |
+/// | 2 | `r`     | rad/s | yaw rate                             |
+/// | 3 | `x`     | m     | north position                       |
+/// | 4 | `y`     | m     | east position                        |
+/// | 5 | `psi`   | rad   | heading                              |
+/// | 6 | `delta` | rad   | actual rudder angle                  |
+/// | 7 | `n`     | rpm   | actual shaft speed                   |
+///
+/// Input `ui = [delta_c n_c h]`: rudder command (rad), shaft command (rpm) and water
+/// depth h (m, ≥ 18.5 m; MSS's guard, the draft is 18.46 m). The rudder command is
+/// saturated at ±10°, the rudder rate at ±2.33°/s, the shaft command at ±80 rpm, and the
+/// shaft follows a first-order lag with T_m = 50 s. A **positive rudder command turns the
+/// tanker to port (r < 0)**, unlike the Mariner and the container ship. The propeller
+/// terms `YT`, `NT` give a side force and yaw moment at zero rudder, so the cruise state
+/// is a surge equilibrium only: the tanker slowly turns with the rudder amidships.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tanker {
+    depth: f64,
+    shaft_rpm: f64,
+    cruise_u: f64,
+    bounds: [(f64, f64); 3],
+}
+
+impl Default for Tanker {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Tanker {
+    /// Length, m.
+    pub const LENGTH: f64 = L;
+    /// Draft, m.
+    pub const DRAFT: f64 = 18.46;
+    /// Smallest water depth MSS accepts, m.
+    pub const MIN_DEPTH: f64 = 18.5;
+    /// Nominal (and maximum) shaft speed, rpm.
+    pub const NOMINAL_RPM: f64 = 80.0;
+    /// Shaft command saturation, rpm.
+    pub const MAX_RPM: f64 = 80.0;
+    /// Depth used for the cruise state by [`Tanker::new`], m.
+    pub const NOMINAL_DEPTH: f64 = 200.0;
+    /// Rudder command saturation, degrees.
+    pub const RUDDER_LIMIT_DEG: f64 = 10.0;
+    /// Rudder rate saturation, degrees per second.
+    pub const RUDDER_RATE_LIMIT_DEG: f64 = 2.33;
+    /// MSS names of the state components.
+    pub const STATE_NAMES: [&'static str; 8] = ["u", "v", "r", "x", "y", "psi", "delta", "n"];
+    /// MSS names of the input components.
+    pub const INPUT_NAMES: [&'static str; 3] = ["delta_c", "n_c", "h"];
+
+    /// The tanker cruising in 200 m of water at 80 rpm.
+    #[must_use]
+    pub fn new() -> Self {
+        // 80 rpm in 200 m of water: the equilibrium is bracketed by [0.1, 30] m/s
+        // (checked by the tests), so the fallback below is never taken.
+        Self::with_cruise(Self::NOMINAL_RPM, Self::NOMINAL_DEPTH).unwrap_or(Self {
+            depth: Self::NOMINAL_DEPTH,
+            shaft_rpm: Self::NOMINAL_RPM,
+            cruise_u: 8.0,
+            bounds: Self::BOUNDS,
+        })
+    }
+
+    const BOUNDS: [(f64, f64); 3] = [
+        (
+            -Self::RUDDER_LIMIT_DEG * std::f64::consts::PI / 180.0,
+            Self::RUDDER_LIMIT_DEG * std::f64::consts::PI / 180.0,
+        ),
+        (-Self::MAX_RPM, Self::MAX_RPM),
+        (Self::MIN_DEPTH, f64::INFINITY),
+    ];
+
+    /// The tanker whose cruise state is the surge equilibrium at shaft speed `rpm`
+    /// (0 < rpm ≤ 80) in water of depth `depth` (m, ≥ 18.5), found by bisection on u̇ = 0
+    /// with v = r = δ = 0 and n = `rpm`.
+    pub fn with_cruise(rpm: f64, depth: f64) -> Result<Self, VesselError> {
+        if !(rpm.is_finite() && rpm > 0.0 && rpm <= Self::MAX_RPM) {
+            return Err(VesselError::InvalidParameter(format!(
+                "tanker cruise shaft speed must be in (0, 80] rpm, got {rpm}"
+            )));
+        }
+        if !(depth.is_finite() && depth >= Self::MIN_DEPTH) {
+            return Err(VesselError::InvalidParameter(format!(
+                "tanker water depth must be >= 18.5 m (MSS), got {depth}"
+            )));
+        }
+        let mut me = Self {
+            depth,
+            shaft_rpm: rpm,
+            cruise_u: 0.0,
+            bounds: Self::BOUNDS,
+        };
+        let ui = [0.0, rpm, depth];
+        let cruise_u = surge_equilibrium("tanker", 1e-3, 30.0, |u| {
+            let x = [u, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, rpm];
+            let mut dx = [0.0; 8];
+            me.still_water(&x, &ui, &mut dx)?;
+            Ok(dx[0])
+        })?;
+        me.cruise_u = cruise_u;
+        Ok(me)
+    }
+
+    /// Water depth used by [`VesselModel::cruise_input`], m.
+    #[must_use]
+    pub fn depth(&self) -> f64 {
+        self.depth
+    }
+
+    /// Shaft speed of the cruise state, rpm.
+    #[must_use]
+    pub fn cruise_rpm(&self) -> f64 {
+        self.shaft_rpm
+    }
+
+    /// Surge speed of the cruise state, m/s.
+    #[must_use]
+    pub fn cruise_speed(&self) -> f64 {
+        self.cruise_u
+    }
+
+    /// MSS's `[xdot, U] = tanker(x, ui)` in still water. Validates like
+    /// [`VesselModel::derivatives`].
+    pub fn mss(&self, x: &[f64; 8], ui: &[f64; 3]) -> Result<([f64; 8], f64), VesselError> {
+        check_finite("state", x)?;
+        check_finite("input", ui)?;
+        let mut dx = [0.0; 8];
+        let u = self.still_water(x, ui, &mut dx)?;
+        check_finite("derivative", &dx)?;
+        Ok((dx, u))
+    }
+
+    /// The port of `tanker.m`. Returns U.
+    #[allow(clippy::similar_names, clippy::too_many_lines)]
+    fn still_water(
+        &self,
+        x: &[f64; 8],
+        ui: &[f64; 3],
+        xdot: &mut [f64; 8],
+    ) -> Result<f64, VesselError> {
+        // Dimensional states and inputs
+        let u = x[0];
+        let v = x[1];
+        let r = x[2];
+        let psi = x[5];
+        let delta = x[6];
+        let n = x[7] / 60.0; // rps
+        let big_u = (x[0].powi(2) + x[1].powi(2)).sqrt();
+
+        let delta_c = ui[0];
+        let mut n_c = ui[1] / 60.0; // rps
+        let h = ui[2];
+
+        // Parameters, hydrodynamic derivatives and main dimensions
+        let delta_max = Self::RUDDER_LIMIT_DEG; // deg
+        let ddelta_max = Self::RUDDER_RATE_LIMIT_DEG; // deg/s
+        let n_max = Self::MAX_RPM; // rpm
+
+        let t = 0.22;
+        let tm = 50.0;
+        let t_draft = Self::DRAFT;
+
+        let cun = 0.605;
+        let cnn = 38.2;
+
+        let tuu = -0.00695;
+        let tun = -0.00063;
+        let tnn = 0.0000354;
+
+        let mut m11 = 1.050; // 1 - Xudot
+        let mut m22 = 2.020; // 1 - Yvdot
+        let mut m33 = 0.1232; // kz^2 - Nrdot
+
+        let d11 = 2.020; // 1 + Xvr
+        let d22 = -0.752; // Yur - 1
+        let d33 = -0.231; // Nur - xG
+
+        let xuuz = -0.0061;
+        let y_t = 0.04;
+        let n_t = -0.02;
+        let xuu = -0.0377;
+        let yvv = -2.400;
+        let nvr = -0.300;
+        let xvv = 0.3;
+        let yuv = -1.205;
+        let nuv = -0.451;
+        let xudotz = -0.05;
+        let yvdotz = -0.387;
+        let nrdotz = -0.0045;
+        let yurz = 0.182;
+        let nurz = -0.047;
+        let xvrz = 0.387;
+        let yvvz = -1.5;
+        let nvrz = -0.120;
+        let xccdd = -0.093;
+        let mut yuvz = 0.0;
+        let nuvz = -0.241;
+        let xccbd = 0.152;
+        let yccd = 0.208;
+        let nccd = -0.098;
+        let xvvzz = 0.0125;
+        let yccbbd = -2.16;
+        let nccbbd = 0.688;
+        let yccbbdz = -0.191;
+        let nccbbdz = 0.344;
+
+        // Additional terms in shallow water
+        if h < Self::MIN_DEPTH {
+            return Err(VesselError::Singular {
+                model: "tanker",
+                quantity: "h",
+                value: h,
+                reason: "the water depth must be at least 18.5 m (the draft is 18.46 m)",
+            });
+        }
+        let z = t_draft / (h - t_draft);
+        if z >= 0.8 {
+            yuvz = -0.85 * (1.0 - 0.8 / z);
+        }
+
+        // Rudder saturation and dynamics
+        let delta_dot = rudder_servo(delta_c, delta, deg2rad(delta_max), deg2rad(ddelta_max));
+
+        // Shaft saturation and dynamics
+        if n_c.abs() >= n_max / 60.0 {
+            n_c = sign(n_c) * n_max / 60.0;
+        }
+        let n_dot = 1.0 / tm * (n_c - n) * 60.0;
+
+        // Forces and moments
+        if u <= 0.0 {
+            return Err(VesselError::Singular {
+                model: "tanker",
+                quantity: "u",
+                value: u,
+                reason: "the model divides by the surge speed through the water (beta = atan(v/u))",
+            });
+        }
+
+        let beta = (v / u).atan();
+        let g_t = 1.0 / L * tuu * u.powi(2) + tun * u * n + L * tnn * n.abs() * n;
+        let c2 = cun * u * n + cnn * n.powi(2);
+        if c2 < 0.0 {
+            return Err(VesselError::Singular {
+                model: "tanker",
+                quantity: "c^2",
+                value: c2,
+                reason: "the propeller-race velocity c = sqrt(cun*u*n + cnn*n^2) is imaginary \
+                         (shaft reversing at forward speed)",
+            });
+        }
+        let c = c2.sqrt();
+        let cc = c.abs() * c;
+
+        let g_x = 1.0 / L
+            * (xuu * u.powi(2)
+                + L * d11 * v * r
+                + xvv * v.powi(2)
+                + xccdd * cc * delta.powi(2)
+                + xccbd * cc * beta * delta
+                + L * g_t * (1.0 - t)
+                + xuuz * u.powi(2) * z
+                + L * xvrz * v * r * z
+                + xvvzz * v.powi(2) * z.powi(2));
+
+        let g_y = 1.0 / L
+            * (yuv * u * v
+                + yvv * v.abs() * v
+                + yccd * cc * delta
+                + L * d22 * u * r
+                + yccbbd * cc * beta.abs() * beta * delta.abs()
+                + y_t * g_t * L
+                + L * yurz * u * r * z
+                + yuvz * u * v * z
+                + yvvz * v.abs() * v * z
+                + yccbbdz * cc * beta.abs() * beta * delta.abs() * z);
+
+        let g_ln = nuv * u * v
+            + L * nvr * v.abs() * r
+            + nccd * cc * delta
+            + L * d33 * u * r
+            + nccbbd * cc * beta.abs() * beta * delta.abs()
+            + L * n_t * g_t
+            + L * nurz * u * r * z
+            + nuvz * u * v * z
+            + L * nvrz * v.abs() * r * z
+            + nccbbdz * cc * beta.abs() * beta * delta.abs() * z;
+
+        m11 -= xudotz * z;
+        m22 -= yvdotz * z;
+        m33 -= nrdotz * z;
+
+        // Dimensional state derivative
+        let (spsi, cpsi) = psi.sin_cos();
+        xdot[0] = g_x / m11;
+        xdot[1] = g_y / m22;
+        xdot[2] = g_ln / (L.powi(2) * m33);
+        xdot[3] = cpsi * u - spsi * v;
+        xdot[4] = spsi * u + cpsi * v;
+        xdot[5] = r;
+        xdot[6] = delta_dot;
+        xdot[7] = n_dot;
+        Ok(big_u)
+    }
+}
+
+impl VesselModel for Tanker {
+    fn name(&self) -> &'static str {
+        "tanker"
+    }
+    fn state_dim(&self) -> usize {
+        8
+    }
+    fn input_dim(&self) -> usize {
+        3
+    }
+    fn state_names(&self) -> &'static [&'static str] {
+        &Self::STATE_NAMES
+    }
+    fn input_names(&self) -> &'static [&'static str] {
+        &Self::INPUT_NAMES
+    }
+    fn input_bounds(&self) -> &[(f64, f64)] {
+        &self.bounds
+    }
+    fn length(&self) -> f64 {
+        L
+    }
+    fn rudder_limit(&self) -> f64 {
+        deg2rad(Self::RUDDER_LIMIT_DEG)
+    }
+    fn rudder_rate_limit(&self) -> f64 {
+        deg2rad(Self::RUDDER_RATE_LIMIT_DEG)
+    }
+
+    fn derivatives(
+        &self,
+        x: &[f64],
+        ui: &[f64],
+        current: &Current,
+        dx: &mut [f64],
+    ) -> Result<(), VesselError> {
+        check_len("state", x.len(), 8)?;
+        check_len("input", ui.len(), 3)?;
+        check_len("derivative buffer", dx.len(), 8)?;
+        check_finite("state", x)?;
+        check_finite("input", ui)?;
+        check_current(current)?;
+        let mut xs = [0.0; 8];
+        xs.copy_from_slice(x);
+        let mut us = [0.0; 3];
+        us.copy_from_slice(ui);
+        let mut out = [0.0; 8];
+        if current.is_none() {
+            self.still_water(&xs, &us, &mut out)?;
+        } else {
+            let [uc, vc] = current.body(xs[5]);
+            let mut xr = xs;
+            xr[0] -= uc;
+            xr[1] -= vc;
+            self.still_water(&xr, &us, &mut out)?;
+            let psi_dot = xs[2];
+            let [vn, ve] = current.ned();
+            out[0] += vc * psi_dot;
+            out[1] -= uc * psi_dot;
+            out[3] += vn;
+            out[4] += ve;
+        }
+        check_finite("derivative", &out)?;
+        dx.copy_from_slice(&out);
+        Ok(())
+    }
+
+    fn pose(&self, x: &[f64]) -> Pose {
+        Pose {
+            north: x[3],
+            east: x[4],
+            psi: x[5],
+        }
+    }
+    fn velocity(&self, x: &[f64]) -> BodyVelocity {
+        BodyVelocity {
+            u: x[0],
+            v: x[1],
+            r: x[2],
+        }
+    }
+    fn rudder_angle(&self, x: &[f64]) -> f64 {
+        x[6]
+    }
+    fn rudder_rate(&self, x: &[f64], ui: &[f64]) -> f64 {
+        rudder_servo(ui[0], x[6], self.rudder_limit(), self.rudder_rate_limit())
+    }
+    fn shaft_speed(&self, x: &[f64]) -> Option<f64> {
+        Some(x[7])
+    }
+    fn cruise_state(&self) -> Vec<f64> {
+        vec![self.cruise_u, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, self.shaft_rpm]
+    }
+    fn cruise_input(&self) -> Vec<f64> {
+        vec![0.0, self.shaft_rpm, self.depth]
+    }
+    fn set_rudder_command(&self, ui: &mut [f64], delta_c: f64) {
+        ui[0] = delta_c;
+    }
+    fn set_pose_velocity(&self, x: &mut [f64], pose: Pose, nu: BodyVelocity) {
+        x[0] = nu.u;
+        x[1] = nu.v;
+        x[2] = nu.r;
+        x[3] = pose.north;
+        x[4] = pose.east;
+        x[5] = pose.psi;
+    }
+}

@@ -1,1 +1,99 @@
-//! helmsman-rl — see the crate README. (API in progress.)
+//! Libtorch-free reinforcement-learning building blocks for Helmsman.
+//!
+//! - [`replay::ReplayBuffer`]: preallocated `f32` ring buffer, uniform sampling over every
+//!   stored slot, seeded and serialisable for checkpoints;
+//! - [`noise`]: Ornstein–Uhlenbeck and Gaussian exploration noise (seedable, state serialisable);
+//! - [`explore`]: guided training by policy blending (thesis eq. 3.21) with a decaying
+//!   probability schedule;
+//! - [`agent::Agent`]: what a learner offers the loop (act, explore, observe, update);
+//! - [`trainer::train`]: the episode loop over any [`helmsman_env::Env`], with per-episode
+//!   [`trainer::EpisodeMetrics`] (CSV-friendly), progress and checkpoint hooks.
+//!
+//! The learner sees observation and action vectors only.
+//!
+//! # Example
+//!
+//! ```
+//! use helmsman_rl::replay::{ReplayBuffer, Transition};
+//! use helmsman_rl::explore::{blend, Exploration, GuideConfig, Schedule, ScheduleUnit};
+//! use helmsman_rl::noise::NoiseConfig;
+//!
+//! let mut buffer = ReplayBuffer::new(1000, 2, 1, 42).unwrap();
+//! buffer.push(Transition {
+//!     obs: &[0.1, -0.2], action: &[0.5], reward: -1.0, next_obs: &[0.2, -0.1],
+//!     terminated: false, truncated: true,
+//! }).unwrap();
+//! let batch = buffer.sample(8).unwrap();
+//! assert_eq!(batch.obs.len(), 8 * 2);
+//! assert!(batch.terminated.iter().all(|&t| t == 0.0));
+//!
+//! // Eq. 3.21: (1 − ω)·π(x) + ω·π_guide(x)
+//! assert_eq!(blend(&[0.2], &[0.6], 0.5).unwrap(), vec![0.4]);
+//!
+//! // Guided with probability 1 in the first episode, decaying linearly to 0 over 100 episodes.
+//! let guide = GuideConfig {
+//!     omega: 0.5,
+//!     probability: Schedule::Linear { start: 1.0, end: 0.0, steps: 100 },
+//!     unit: ScheduleUnit::Episode,
+//! };
+//! let mut explore = Exploration::new(NoiseConfig::default(), Some(guide), 1, 7).unwrap();
+//! explore.begin_episode();
+//! let (action, _source) = explore.apply(&[0.2], Some(&[0.6])).unwrap();
+//! assert!((action[0] - 0.4).abs() < 1e-12);
+//! ```
+
+pub mod agent;
+pub mod explore;
+pub mod noise;
+pub mod replay;
+pub mod rng;
+pub mod trainer;
+
+pub use agent::{Agent, UpdateStats};
+pub use explore::{
+    ActionSource, Exploration, ExplorationState, GuideConfig, Schedule, ScheduleUnit,
+};
+pub use noise::{Noise, NoiseConfig, NoiseState};
+pub use replay::{Batch, ReplayBuffer, StoredTransition, Transition};
+pub use rng::RngState;
+pub use trainer::{
+    EpisodeMetrics, FnPolicy, NoHooks, StepProgress, TrainError, TrainHooks, TrainerConfig,
+    TrainerState, train,
+};
+
+/// Errors of the RL building blocks.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RlError {
+    /// A vector had the wrong length.
+    #[error("{what} has {got} components, expected {expected}")]
+    Dimension {
+        /// What was wrong.
+        what: &'static str,
+        /// Length received.
+        got: usize,
+        /// Length expected.
+        expected: usize,
+    },
+    /// A value was NaN or infinite (or overflowed `f32`).
+    #[error("non-finite {what}[{index}] = {value}")]
+    NonFinite {
+        /// What was wrong.
+        what: &'static str,
+        /// Component index.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// Sampling from an empty buffer.
+    #[error("cannot sample from an empty replay buffer")]
+    EmptyBuffer,
+    /// Invalid configuration.
+    #[error("invalid configuration: {0}")]
+    InvalidConfig(String),
+    /// A serialised state is malformed or corrupt.
+    #[error("bad serialised data: {0}")]
+    Format(String),
+    /// Reading or writing failed.
+    #[error("I/O error: {0}")]
+    Io(String),
+}

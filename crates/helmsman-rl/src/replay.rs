@@ -1,0 +1,663 @@
+//! Uniform experience replay with preallocated `f32` storage.
+
+use std::io::{Read, Write};
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::RlError;
+use crate::rng::{RngState, seeded_rng};
+
+/// One transition `(x, u, r, x′)` with its end-of-episode flags, borrowed from the caller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition<'a> {
+    /// Observation `x` before the action.
+    pub obs: &'a [f64],
+    /// Action `u` applied (in whatever units the owner of the buffer chooses).
+    pub action: &'a [f64],
+    /// Reward `r`.
+    pub reward: f64,
+    /// Observation `x′` after the action.
+    pub next_obs: &'a [f64],
+    /// The episode truly ended at `x′` (no bootstrapping from `x′`).
+    pub terminated: bool,
+    /// The episode was cut off at `x′` by a time limit (bootstrapping from `x′` is correct).
+    pub truncated: bool,
+}
+
+/// A transition as stored (`f32`), see [`ReplayBuffer::get`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StoredTransition<'a> {
+    /// Observation.
+    pub obs: &'a [f32],
+    /// Action.
+    pub action: &'a [f32],
+    /// Reward.
+    pub reward: f32,
+    /// Next observation.
+    pub next_obs: &'a [f32],
+    /// Terminated flag.
+    pub terminated: bool,
+    /// Truncated flag.
+    pub truncated: bool,
+}
+
+/// A sampled minibatch, row-major: row `i` of `obs` is `obs[i*obs_dim..(i+1)*obs_dim]`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Batch {
+    /// Number of rows.
+    pub size: usize,
+    /// Observation width.
+    pub obs_dim: usize,
+    /// Action width.
+    pub action_dim: usize,
+    /// Observations, `size × obs_dim`.
+    pub obs: Vec<f32>,
+    /// Actions, `size × action_dim`.
+    pub actions: Vec<f32>,
+    /// Rewards, `size`.
+    pub rewards: Vec<f32>,
+    /// Next observations, `size × obs_dim`.
+    pub next_obs: Vec<f32>,
+    /// 1.0 where the transition terminated, else 0.0.
+    pub terminated: Vec<f32>,
+    /// 1.0 where the transition was truncated, else 0.0 (informational; targets bootstrap).
+    pub truncated: Vec<f32>,
+    /// Buffer slots the rows were drawn from.
+    pub slots: Vec<usize>,
+}
+
+/// Fixed-capacity ring buffer of transitions, sampled uniformly with replacement.
+///
+/// Storage is allocated once in [`ReplayBuffer::new`] (`f32`, one flat array per field).
+/// When full, the oldest transition is overwritten. [`ReplayBuffer::sample`] draws every
+/// stored slot `0..len` with equal probability from the buffer's own seeded generator, so
+/// a run is reproducible and the sampler state can be checkpointed ([`ReplayBuffer::write_to`]).
+#[derive(Debug, Clone)]
+pub struct ReplayBuffer {
+    capacity: usize,
+    obs_dim: usize,
+    action_dim: usize,
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    rewards: Vec<f32>,
+    next_obs: Vec<f32>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    len: usize,
+    next: usize,
+    pushed: u64,
+    rng: ChaCha8Rng,
+}
+
+/// Salt used to derive the replay sampler's seed from the user seed.
+const REPLAY_SALT: u64 = 0x5245_504c_4159;
+const MAGIC: &[u8; 8] = b"HMRPLY01";
+
+fn finite_f32(what: &'static str, values: &[f64], out: &mut [f32]) -> Result<(), RlError> {
+    for (index, (&v, o)) in values.iter().zip(out.iter_mut()).enumerate() {
+        let x = v as f32;
+        if !x.is_finite() {
+            return Err(RlError::NonFinite {
+                what,
+                index,
+                value: v,
+            });
+        }
+        *o = x;
+    }
+    Ok(())
+}
+
+impl ReplayBuffer {
+    /// Allocates a buffer for `capacity` transitions of the given widths; `seed` seeds the sampler.
+    ///
+    /// # Errors
+    /// [`RlError::InvalidConfig`] if `capacity`, `obs_dim` or `action_dim` is zero or the
+    /// storage size overflows.
+    pub fn new(
+        capacity: usize,
+        obs_dim: usize,
+        action_dim: usize,
+        seed: u64,
+    ) -> Result<Self, RlError> {
+        if capacity == 0 || obs_dim == 0 || action_dim == 0 {
+            return Err(RlError::InvalidConfig(format!(
+                "replay buffer needs positive capacity and widths, got capacity {capacity}, obs {obs_dim}, action {action_dim}"
+            )));
+        }
+        let n_obs = capacity
+            .checked_mul(obs_dim)
+            .ok_or_else(|| RlError::InvalidConfig("replay buffer size overflows".into()))?;
+        let n_act = capacity
+            .checked_mul(action_dim)
+            .ok_or_else(|| RlError::InvalidConfig("replay buffer size overflows".into()))?;
+        Ok(Self {
+            capacity,
+            obs_dim,
+            action_dim,
+            obs: vec![0.0; n_obs],
+            actions: vec![0.0; n_act],
+            rewards: vec![0.0; capacity],
+            next_obs: vec![0.0; n_obs],
+            terminated: vec![false; capacity],
+            truncated: vec![false; capacity],
+            len: 0,
+            next: 0,
+            pushed: 0,
+            rng: seeded_rng(seed, REPLAY_SALT),
+        })
+    }
+
+    /// Maximum number of stored transitions.
+    #[must_use]
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+    /// Number of stored transitions.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    /// Whether nothing is stored yet.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// Observation width.
+    #[must_use]
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+    /// Action width.
+    #[must_use]
+    pub fn action_dim(&self) -> usize {
+        self.action_dim
+    }
+    /// Transitions pushed since creation (including overwritten ones).
+    #[must_use]
+    pub fn total_pushed(&self) -> u64 {
+        self.pushed
+    }
+    /// The slot the next push writes to.
+    #[must_use]
+    pub fn next_slot(&self) -> usize {
+        self.next
+    }
+
+    /// Stores a transition, overwriting the oldest one when full.
+    ///
+    /// # Errors
+    /// [`RlError::Dimension`] for wrong widths, [`RlError::NonFinite`] for a NaN or infinite
+    /// value (or one that overflows `f32`); the buffer is unchanged on error.
+    pub fn push(&mut self, t: Transition<'_>) -> Result<(), RlError> {
+        check_dim("observation", t.obs.len(), self.obs_dim)?;
+        check_dim("action", t.action.len(), self.action_dim)?;
+        check_dim("next observation", t.next_obs.len(), self.obs_dim)?;
+        let reward = t.reward as f32;
+        if !reward.is_finite() {
+            return Err(RlError::NonFinite {
+                what: "reward",
+                index: 0,
+                value: t.reward,
+            });
+        }
+        // Validate everything into scratch first so that a bad value leaves the slot intact.
+        let mut o = vec![0.0f32; self.obs_dim];
+        let mut a = vec![0.0f32; self.action_dim];
+        let mut n = vec![0.0f32; self.obs_dim];
+        finite_f32("observation", t.obs, &mut o)?;
+        finite_f32("action", t.action, &mut a)?;
+        finite_f32("next observation", t.next_obs, &mut n)?;
+        let s = self.next;
+        self.obs[s * self.obs_dim..(s + 1) * self.obs_dim].copy_from_slice(&o);
+        self.actions[s * self.action_dim..(s + 1) * self.action_dim].copy_from_slice(&a);
+        self.next_obs[s * self.obs_dim..(s + 1) * self.obs_dim].copy_from_slice(&n);
+        self.rewards[s] = reward;
+        self.terminated[s] = t.terminated;
+        self.truncated[s] = t.truncated;
+        self.next = (s + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
+        self.pushed += 1;
+        Ok(())
+    }
+
+    /// The stored transition in `slot`, if that slot holds one.
+    #[must_use]
+    pub fn get(&self, slot: usize) -> Option<StoredTransition<'_>> {
+        (slot < self.len).then(|| {
+            let (od, ad) = (self.obs_dim, self.action_dim);
+            StoredTransition {
+                obs: &self.obs[slot * od..(slot + 1) * od],
+                action: &self.actions[slot * ad..(slot + 1) * ad],
+                reward: self.rewards[slot],
+                next_obs: &self.next_obs[slot * od..(slot + 1) * od],
+                terminated: self.terminated[slot],
+                truncated: self.truncated[slot],
+            }
+        })
+    }
+
+    /// Draws `batch_size` slots uniformly (with replacement) from `0..len`.
+    ///
+    /// # Errors
+    /// [`RlError::EmptyBuffer`] if nothing is stored, [`RlError::InvalidConfig`] for a zero batch size.
+    pub fn sample(&mut self, batch_size: usize) -> Result<Batch, RlError> {
+        let mut batch = Batch::default();
+        self.sample_into(batch_size, &mut batch)?;
+        Ok(batch)
+    }
+
+    /// Like [`ReplayBuffer::sample`] but reuses `batch`'s allocations.
+    ///
+    /// # Errors
+    /// As [`ReplayBuffer::sample`].
+    pub fn sample_into(&mut self, batch_size: usize, batch: &mut Batch) -> Result<(), RlError> {
+        if self.len == 0 {
+            return Err(RlError::EmptyBuffer);
+        }
+        if batch_size == 0 {
+            return Err(RlError::InvalidConfig("batch size must be positive".into()));
+        }
+        let (od, ad) = (self.obs_dim, self.action_dim);
+        batch.size = batch_size;
+        batch.obs_dim = od;
+        batch.action_dim = ad;
+        for v in [
+            &mut batch.obs,
+            &mut batch.actions,
+            &mut batch.rewards,
+            &mut batch.next_obs,
+        ] {
+            v.clear();
+        }
+        batch.terminated.clear();
+        batch.truncated.clear();
+        batch.slots.clear();
+        for _ in 0..batch_size {
+            let s = self.rng.random_range(0..self.len);
+            batch.slots.push(s);
+            batch.obs.extend_from_slice(&self.obs[s * od..(s + 1) * od]);
+            batch
+                .actions
+                .extend_from_slice(&self.actions[s * ad..(s + 1) * ad]);
+            batch.rewards.push(self.rewards[s]);
+            batch
+                .next_obs
+                .extend_from_slice(&self.next_obs[s * od..(s + 1) * od]);
+            batch
+                .terminated
+                .push(if self.terminated[s] { 1.0 } else { 0.0 });
+            batch
+                .truncated
+                .push(if self.truncated[s] { 1.0 } else { 0.0 });
+        }
+        Ok(())
+    }
+
+    /// State of the sampling generator.
+    #[must_use]
+    pub fn rng_state(&self) -> RngState {
+        RngState::of(&self.rng)
+    }
+
+    /// Writes the whole buffer (contents, ring position, sampler state) in a versioned
+    /// little-endian binary format with a trailing FNV-1a checksum.
+    ///
+    /// # Errors
+    /// [`RlError::Io`] if writing fails.
+    pub fn write_to<W: Write>(&self, w: W) -> Result<(), RlError> {
+        let mut w = HashWriter::new(w);
+        w.put(MAGIC)?;
+        for v in [
+            self.capacity as u64,
+            self.obs_dim as u64,
+            self.action_dim as u64,
+            self.len as u64,
+            self.next as u64,
+            self.pushed,
+        ] {
+            w.put(&v.to_le_bytes())?;
+        }
+        let rng: String = self.rng_state().into();
+        w.put(&(rng.len() as u64).to_le_bytes())?;
+        w.put(rng.as_bytes())?;
+        let (od, ad, n) = (self.obs_dim, self.action_dim, self.len);
+        put_f32(&mut w, &self.obs[..n * od])?;
+        put_f32(&mut w, &self.actions[..n * ad])?;
+        put_f32(&mut w, &self.rewards[..n])?;
+        put_f32(&mut w, &self.next_obs[..n * od])?;
+        let flags: Vec<u8> = (0..n)
+            .map(|i| u8::from(self.terminated[i]) | (u8::from(self.truncated[i]) << 1))
+            .collect();
+        w.put(&flags)?;
+        let sum = w.hash;
+        w.inner.write_all(&sum.to_le_bytes()).map_err(io)?;
+        w.inner.flush().map_err(io)
+    }
+
+    /// Reads a buffer written by [`ReplayBuffer::write_to`].
+    ///
+    /// # Errors
+    /// [`RlError::Format`] naming the problem (bad magic, inconsistent header, checksum
+    /// mismatch, truncated data), [`RlError::Io`] for read failures.
+    pub fn read_from<R: Read>(r: R) -> Result<Self, RlError> {
+        let mut r = HashReader {
+            inner: r,
+            hash: FNV_OFFSET,
+        };
+        let mut magic = [0u8; 8];
+        r.take(&mut magic)?;
+        if &magic != MAGIC {
+            return Err(RlError::Format(
+                "replay buffer: bad magic (not a replay buffer file or wrong version)".into(),
+            ));
+        }
+        let mut h = [0u64; 6];
+        for v in &mut h {
+            *v = r.u64()?;
+        }
+        let [capacity, obs_dim, action_dim, len, next, pushed] = h;
+        let to_usize = |v: u64| {
+            usize::try_from(v)
+                .map_err(|_| RlError::Format("replay buffer: header value too large".into()))
+        };
+        let (capacity, obs_dim, action_dim, len, next) = (
+            to_usize(capacity)?,
+            to_usize(obs_dim)?,
+            to_usize(action_dim)?,
+            to_usize(len)?,
+            to_usize(next)?,
+        );
+        if len > capacity || next >= capacity.max(1) || (len < capacity && next != len) {
+            return Err(RlError::Format(format!(
+                "replay buffer: inconsistent header (capacity {capacity}, len {len}, next {next})"
+            )));
+        }
+        let rng_len = to_usize(r.u64()?)?;
+        if rng_len > 1024 {
+            return Err(RlError::Format("replay buffer: RNG state too long".into()));
+        }
+        let mut rng_bytes = vec![0u8; rng_len];
+        r.take(&mut rng_bytes)?;
+        let rng_text = String::from_utf8(rng_bytes)
+            .map_err(|_| RlError::Format("replay buffer: RNG state not UTF-8".into()))?;
+        let rng = RngState::try_from(rng_text)?.to_rng();
+        let mut buf = Self::new(capacity, obs_dim, action_dim, 0)?;
+        r.f32s(&mut buf.obs[..len * obs_dim])?;
+        r.f32s(&mut buf.actions[..len * action_dim])?;
+        r.f32s(&mut buf.rewards[..len])?;
+        r.f32s(&mut buf.next_obs[..len * obs_dim])?;
+        let mut flags = vec![0u8; len];
+        r.take(&mut flags)?;
+        for (i, f) in flags.iter().enumerate() {
+            if *f > 3 {
+                return Err(RlError::Format(format!(
+                    "replay buffer: bad flag byte at slot {i}"
+                )));
+            }
+            buf.terminated[i] = f & 1 != 0;
+            buf.truncated[i] = f & 2 != 0;
+        }
+        let expected = r.hash;
+        let mut sum = [0u8; 8];
+        r.inner
+            .read_exact(&mut sum)
+            .map_err(|_| RlError::Format("replay buffer: file truncated (no checksum)".into()))?;
+        if u64::from_le_bytes(sum) != expected {
+            return Err(RlError::Format(
+                "replay buffer: checksum mismatch (file corrupt)".into(),
+            ));
+        }
+        buf.len = len;
+        buf.next = next;
+        buf.pushed = pushed;
+        buf.rng = rng;
+        Ok(buf)
+    }
+}
+
+fn check_dim(what: &'static str, got: usize, expected: usize) -> Result<(), RlError> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(RlError::Dimension {
+            what,
+            got,
+            expected,
+        })
+    }
+}
+
+fn io(e: std::io::Error) -> RlError {
+    RlError::Io(e.to_string())
+}
+
+/// FNV-1a 64-bit offset basis.
+pub(crate) const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// Folds `bytes` into an FNV-1a 64-bit hash.
+#[must_use]
+pub fn fnv1a(mut hash: u64, bytes: &[u8]) -> u64 {
+    for &b in bytes {
+        hash ^= u64::from(b);
+        hash = hash.wrapping_mul(0x0100_0000_01b3);
+    }
+    hash
+}
+
+struct HashWriter<W> {
+    inner: W,
+    hash: u64,
+}
+impl<W: Write> HashWriter<W> {
+    fn new(inner: W) -> Self {
+        Self {
+            inner,
+            hash: FNV_OFFSET,
+        }
+    }
+    fn put(&mut self, b: &[u8]) -> Result<(), RlError> {
+        self.hash = fnv1a(self.hash, b);
+        self.inner.write_all(b).map_err(io)
+    }
+}
+fn put_f32<W: Write>(w: &mut HashWriter<W>, v: &[f32]) -> Result<(), RlError> {
+    let mut bytes = Vec::with_capacity(v.len() * 4);
+    for x in v {
+        bytes.extend_from_slice(&x.to_le_bytes());
+    }
+    w.put(&bytes)
+}
+
+struct HashReader<R> {
+    inner: R,
+    hash: u64,
+}
+impl<R: Read> HashReader<R> {
+    fn take(&mut self, b: &mut [u8]) -> Result<(), RlError> {
+        self.inner
+            .read_exact(b)
+            .map_err(|_| RlError::Format("replay buffer: file truncated".into()))?;
+        self.hash = fnv1a(self.hash, b);
+        Ok(())
+    }
+    fn u64(&mut self) -> Result<u64, RlError> {
+        let mut b = [0u8; 8];
+        self.take(&mut b)?;
+        Ok(u64::from_le_bytes(b))
+    }
+    fn f32s(&mut self, out: &mut [f32]) -> Result<(), RlError> {
+        let mut bytes = vec![0u8; out.len() * 4];
+        self.take(&mut bytes)?;
+        for (o, c) in out.iter_mut().zip(bytes.chunks_exact(4)) {
+            *o = f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tr(v: f64) -> ([f64; 2], [f64; 1], [f64; 2]) {
+        ([v, -v], [v / 10.0], [v + 1.0, 0.0])
+    }
+
+    fn push_val(b: &mut ReplayBuffer, v: f64, term: bool, trunc: bool) {
+        let (o, a, n) = tr(v);
+        b.push(Transition {
+            obs: &o,
+            action: &a,
+            reward: v,
+            next_obs: &n,
+            terminated: term,
+            truncated: trunc,
+        })
+        .unwrap();
+    }
+
+    #[test]
+    fn wraps_around_overwriting_oldest() {
+        let mut b = ReplayBuffer::new(4, 2, 1, 0).unwrap();
+        for i in 0..6 {
+            push_val(&mut b, f64::from(i), i == 5, i == 4);
+        }
+        assert_eq!(b.len(), 4);
+        assert_eq!(b.total_pushed(), 6);
+        assert_eq!(b.next_slot(), 2);
+        // slots 0,1 hold pushes 4,5; slots 2,3 hold pushes 2,3
+        let rewards: Vec<f32> = (0..4).map(|s| b.get(s).unwrap().reward).collect();
+        assert_eq!(rewards, vec![4.0, 5.0, 2.0, 3.0]);
+        let t = b.get(1).unwrap();
+        assert_eq!(t.obs, &[5.0, -5.0]);
+        assert_eq!(t.action, &[0.5]);
+        assert_eq!(t.next_obs, &[6.0, 0.0]);
+        assert!(t.terminated && !t.truncated);
+        assert!(b.get(0).unwrap().truncated && !b.get(0).unwrap().terminated);
+        assert!(b.get(4).is_none());
+    }
+
+    #[test]
+    fn every_slot_is_sampled_roughly_uniformly() {
+        let cap = 50;
+        let mut b = ReplayBuffer::new(cap, 2, 1, 9).unwrap();
+        for i in 0..(cap + 7) {
+            push_val(&mut b, i as f64, false, false);
+        }
+        let mut counts = vec![0usize; cap];
+        let draws = 100_000;
+        for _ in 0..draws / 100 {
+            let batch = b.sample(100).unwrap();
+            for &s in &batch.slots {
+                counts[s] += 1;
+            }
+            // rows agree with the stored slot
+            assert_eq!(batch.rewards[0], b.get(batch.slots[0]).unwrap().reward);
+        }
+        let expect = draws as f64 / cap as f64; // 2000, sd ≈ 44
+        for (s, &c) in counts.iter().enumerate() {
+            assert!(
+                (c as f64 - expect).abs() < 250.0,
+                "slot {s} drawn {c} times, expected ≈ {expect}"
+            );
+        }
+    }
+
+    #[test]
+    fn partially_filled_buffer_samples_only_stored_slots_including_last() {
+        let mut b = ReplayBuffer::new(100, 2, 1, 1).unwrap();
+        for i in 0..3 {
+            push_val(&mut b, f64::from(i), false, false);
+        }
+        let batch = b.sample(3000).unwrap();
+        assert!(batch.slots.iter().all(|&s| s < 3));
+        assert!(batch.slots.contains(&2), "last stored slot never sampled");
+        assert!(batch.slots.contains(&0));
+    }
+
+    #[test]
+    fn rejects_bad_input_without_changing_state() {
+        let mut b = ReplayBuffer::new(4, 2, 1, 0).unwrap();
+        push_val(&mut b, 1.0, false, false);
+        let err = b
+            .push(Transition {
+                obs: &[f64::NAN, 0.0],
+                action: &[0.0],
+                reward: 0.0,
+                next_obs: &[0.0, 0.0],
+                terminated: false,
+                truncated: false,
+            })
+            .unwrap_err();
+        assert!(matches!(
+            err,
+            RlError::NonFinite {
+                what: "observation",
+                index: 0,
+                ..
+            }
+        ));
+        let err = b
+            .push(Transition {
+                obs: &[0.0],
+                action: &[0.0],
+                reward: 0.0,
+                next_obs: &[0.0, 0.0],
+                terminated: false,
+                truncated: false,
+            })
+            .unwrap_err();
+        assert!(matches!(
+            err,
+            RlError::Dimension {
+                got: 1,
+                expected: 2,
+                ..
+            }
+        ));
+        assert!(
+            b.push(Transition {
+                obs: &[1e300, 0.0],
+                action: &[0.0],
+                reward: 0.0,
+                next_obs: &[0.0, 0.0],
+                terminated: false,
+                truncated: false
+            })
+            .is_err()
+        );
+        assert_eq!(b.len(), 1);
+        assert!(ReplayBuffer::new(4, 2, 1, 0).unwrap().sample(1).is_err());
+        assert!(ReplayBuffer::new(0, 2, 1, 0).is_err());
+    }
+
+    #[test]
+    fn serialisation_round_trips_and_detects_corruption() {
+        let mut b = ReplayBuffer::new(5, 2, 1, 4).unwrap();
+        for i in 0..7 {
+            push_val(&mut b, f64::from(i), i % 3 == 0, i % 2 == 0);
+        }
+        let _ = b.sample(3).unwrap();
+        let mut bytes = Vec::new();
+        b.write_to(&mut bytes).unwrap();
+        let mut c = ReplayBuffer::read_from(bytes.as_slice()).unwrap();
+        assert_eq!(c.len(), b.len());
+        assert_eq!(c.next_slot(), b.next_slot());
+        for s in 0..5 {
+            assert_eq!(b.get(s), c.get(s));
+        }
+        assert_eq!(b.sample(20).unwrap(), c.sample(20).unwrap());
+
+        let mut bad = bytes.clone();
+        let k = bad.len() - 20;
+        bad[k] ^= 0x40;
+        let err = ReplayBuffer::read_from(bad.as_slice()).unwrap_err();
+        assert!(err.to_string().contains("checksum"), "{err}");
+        let err = ReplayBuffer::read_from(&bytes[..bytes.len() - 3]).unwrap_err();
+        assert!(err.to_string().contains("truncated"), "{err}");
+        let err = ReplayBuffer::read_from(&b"NOTRPLY0xxxxxxxx"[..]).unwrap_err();
+        assert!(err.to_string().contains("magic"), "{err}");
+    }
+}

@@ -1,7 +1,119 @@
-//! Path-following reinforcement-learning environment for marine vessels.
+//! Path-following reinforcement-learning environment for marine vessels (thesis
+//! §3.2.2–3.2.4, §4.1.3), shaped like Gymnasium, and the evaluation harness that scores
+//! every controller on identical episodes.
 //!
-//! **Contract draft** — the [`Env`] and [`Policy`] traits below are what learners and
-//! controllers code against; `PathFollowingEnv` and the evaluation harness are in progress.
+//! - [`Env`] / [`Policy`]: the contract learners and controllers code against.
+//! - [`PathFollowingEnv`]: an MSS vessel ([`helmsman_vessel`]), a path
+//!   ([`helmsman_path`]), a reward ([`reward`]), an observation layout ([`observation`]),
+//!   random spawns and currents, all from one [`EnvConfig`] (TOML, `configs/envs/`).
+//! - [`evaluate`]: runs a policy on a fixed [`EvalScenario`] (benchmark path, fixed
+//!   start, current, time limit, optional SSEC) and returns the trajectory and
+//!   [`EvalMetrics`].
+//! - [`ssec`]: steady-state error compensation (eqs. 4.1–4.3).
+//!
+//! # Action
+//!
+//! One component `a ∈ [−1, 1]`: the rudder command δ_c = s · a · δ_max, with δ_max the
+//! vessel's rudder limit ([`helmsman_vessel::VesselModel::rudder_limit`]: Mariner 40°,
+//! Tanker 10°, Container 10°) and s = ±1 chosen so that **a positive action turns every
+//! vessel to starboard** (s = +1 for the Mariner and the container ship, −1 for the tanker,
+//! whose positive raw command turns to port; [`PathFollowingEnv::rudder_sign`]). The shaft
+//! is held at the cruise rpm of the model. A non-finite
+//! component is an error ([`EnvError::NonFiniteAction`]); a value outside [−1, 1] is
+//! clipped, flagged in [`StepInfo::action_clipped`] and counted in
+//! [`StepInfo::clipped_actions`].
+//!
+//! # Observation layouts
+//!
+//! Units: m, m/s, rad, rad/s; angles wrapped to (−π, π]; u is the absolute surge speed.
+//! ψ̃ = ψ − γ_p, χ = ψ + atan2(v, u) (course over ground), χ̃ = χ − γ_p,
+//! χ̇ = r + (u v̇ − v u̇)/(u² + v²).
+//!
+//! | index | straight-minimal (3.17) | straight-extended (3.18) | curved-minimal (3.19) | curved-extended (3.20) |
+//! |-------|-------------------------|--------------------------|-----------------------|------------------------|
+//! | 0     | y_e                     | y_e                      | y_e                   | y_e                    |
+//! | 1     | ẏ_e                     | ẏ_e                      | ẏ_e                   | ẏ_e                    |
+//! | 2     | ψ̃                       | χ̃                        | ψ̃                     | χ̃                      |
+//! | 3     | r                       | χ̇                        | r − γ̇_p               | χ̇ − γ̇_p                |
+//! | 4     | u                       | ψ̃                        | u                     | ψ̃                      |
+//! | 5     | v                       | r                        | v                     | r − γ̇_p                |
+//! | 6     |                         | u                        | r                     | u                      |
+//! | 7     |                         | v                        |                       | v                      |
+//! | 8     |                         |                          |                       | r                      |
+//!
+//! Transfer straight → curved: on a straight path γ̇_p = 0, so the curved layout's first
+//! 6 (minimal) or 8 (extended) components *equal* the straight layout's, index by index;
+//! the curved layout only appends r. A straight-trained network transfers by keeping its
+//! input weights for indices 0..6 (0..8) and adding a zero-initialised input column for
+//! the last index.
+//!
+//! With `observation.normalize = true` every component is divided by the scale of its
+//! kind ([`observation::ObservationScales`]: distance 100 m, distance rate 5 m/s, angle
+//! π rad, angular rate 0.05 rad/s, speed 10 m/s by default). The observation space bounds
+//! angles to ±π (normalised: ±1) and leaves the rest unbounded (±∞); nothing is clipped.
+//! With SSEC the component 0 is y_e + ê (eq. 4.3).
+//!
+//! # Reward
+//!
+//! [`reward::RewardConfig`]: Gaussian a·exp(−y_e²/(2σ²)) (σ = 10 m) or boundary
+//! (|y_e| < b = 10 m), both 0 unless |ψ̃| < π/2, plus −c·δ̇² with δ̇ the mean rudder rate
+//! over the step in rad/s (c = 20 in the thesis's final runs; 0 by default).
+//!
+//! # Episodes
+//!
+//! `reset(seed)` draws, from a ChaCha8 generator seeded with `seed`, in this order: the
+//! spawn fraction along the path, the cross-track offset, the heading offset (see
+//! [`config::SpawnConfig`]) and, in random-current mode, the current speed and
+//! direction. Same seed ⇒ bitwise-identical episode. `dt = 1 s`, 1000 steps (defaults).
+//! An episode is *terminated* at the end of the path, when |y_e| exceeds
+//! `termination.max_cross_track` (3000 m), when the speed over ground drops below
+//! `termination.min_speed` (0.5 m/s), on a non-finite state or a vessel-model error (the
+//! info keeps the last finite state and [`StepInfo::termination`] says why); it is
+//! *truncated* after the step budget.
+//!
+//! # Example
+//!
+//! ```
+//! use helmsman_env::{Env, EnvConfig, PathFollowingEnv};
+//!
+//! let mut env = PathFollowingEnv::new(EnvConfig::default())?; // Mariner, straight line
+//! let (obs, info) = env.reset(7)?;
+//! assert_eq!(obs.len(), 6);
+//! assert!(info.path.eps[1].abs() <= 1000.0); // spawned within 1000 m of the path
+//! let mut total = 0.0;
+//! for _ in 0..50 {
+//!     // Steer towards the path direction: a positive action turns to starboard.
+//!     let a = -2.0 * env.last_info().unwrap().heading_error;
+//!     let step = env.step(&[a])?;
+//!     total += step.reward;
+//!     if step.terminated || step.truncated {
+//!         break;
+//!     }
+//! }
+//! assert!(total.is_finite());
+//! # Ok::<(), helmsman_env::EnvError>(())
+//! ```
+
+pub mod config;
+mod env;
+mod eval;
+pub mod observation;
+pub mod reward;
+pub mod ssec;
+mod tracking;
+
+pub use config::{
+    BuiltinPath, CurrentConfig, CurrentMode, EnvConfig, PathConfig, PathShape, SpawnConfig,
+    TerminationConfig, VesselKind,
+};
+pub use env::{EpisodeOptions, PathFollowingEnv, StepInfo, TerminationReason, vessel_model};
+pub use eval::{
+    EvalMetrics, EvalResult, EvalScenario, TrajectorySample, evaluate, evaluate_config,
+};
+pub use observation::{Kinematics, ObservationConfig, ObservationLayout, ObservationScales};
+pub use reward::{RewardConfig, RewardKind};
+pub use ssec::{Ssec, SsecConfig};
+pub use tracking::PathGeometry;
 
 use thiserror::Error;
 

@@ -1,0 +1,395 @@
+//! Typed environment configuration (serde + TOML). Every field documents its unit and
+//! default; `configs/envs/*.toml` in the workspace are commented examples.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+use crate::EnvError;
+use crate::observation::ObservationConfig;
+use crate::reward::RewardConfig;
+
+/// Which MSS vessel model to simulate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VesselKind {
+    /// The Mariner class cargo ship (L = 160.93 m).
+    #[default]
+    Mariner,
+    /// The Esso Osaka tanker (L = 304.8 m).
+    Tanker,
+    /// The container ship (L = 175 m).
+    Container,
+}
+
+impl VesselKind {
+    /// Lower-case name, as in the TOML files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mariner => "mariner",
+            Self::Tanker => "tanker",
+            Self::Container => "container",
+        }
+    }
+}
+
+/// How the path between the waypoints is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PathShape {
+    /// Straight segments between waypoints; the error is taken relative to the active
+    /// segment, which switches to the next one once the along-track distance passes the
+    /// segment's end (the waypoint's normal line).
+    #[default]
+    Straight,
+    /// A not-a-knot cubic spline through the waypoints; the error is taken at the closest
+    /// point, tracked by warm-started Newton projection.
+    Curved,
+}
+
+/// Built-in waypoint tables of the thesis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BuiltinPath {
+    /// Table 2: five waypoints (0, 600), (−3880, −4680), (−2248, −7662), (−3878, −10644),
+    /// (−2246, −13626) m (north, east).
+    Table2,
+    /// Table 3: Table 2 plus (0, −12000) m, with path parameter ω = 0, 1000, …, 5000.
+    Table3,
+}
+
+/// Path configuration (TOML table `[path]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PathConfig {
+    /// `"straight"` (default) or `"curved"`.
+    pub shape: PathShape,
+    /// `"table2"` or `"table3"`; when absent `waypoints` is used. Default absent.
+    pub builtin: Option<BuiltinPath>,
+    /// Waypoints `[north, east]` in m (used when `builtin` is absent). Default: a single
+    /// 30 km line from (0, 0) due north.
+    pub waypoints: Vec<[f64; 2]>,
+    /// Curved paths only: the path parameter ω at each waypoint. Default absent: Table 3's
+    /// ω for `builtin = "table3"`, cumulative chord length (m) otherwise.
+    pub knots: Option<Vec<f64>>,
+    /// Factor applied to the waypoints and knots about the NED origin (default 1; the
+    /// thesis uses 2 for the tanker on the curved path).
+    pub scale: f64,
+}
+
+impl Default for PathConfig {
+    fn default() -> Self {
+        Self {
+            shape: PathShape::Straight,
+            builtin: None,
+            waypoints: vec![[0.0, 0.0], [30_000.0, 0.0]],
+            knots: None,
+            scale: 1.0,
+        }
+    }
+}
+
+impl PathConfig {
+    /// The thesis's straight benchmark path (Table 2) at `scale`.
+    #[must_use]
+    pub fn table2(scale: f64) -> Self {
+        Self {
+            shape: PathShape::Straight,
+            builtin: Some(BuiltinPath::Table2),
+            waypoints: Vec::new(),
+            knots: None,
+            scale,
+        }
+    }
+
+    /// The thesis's curved benchmark path (Table 3 spline) at `scale`.
+    #[must_use]
+    pub fn table3(scale: f64) -> Self {
+        Self {
+            shape: PathShape::Curved,
+            builtin: Some(BuiltinPath::Table3),
+            waypoints: Vec::new(),
+            knots: None,
+            scale,
+        }
+    }
+}
+
+/// Random initial condition of a training episode (TOML table `[spawn]`).
+///
+/// The vessel is placed at the path point p_d(ω) with ω at the fraction
+/// `f ~ U(along_track[0], along_track[1])` of the parameter range (of the arc length for
+/// straight paths), offset by `d ~ U(−max_distance, max_distance)` along the path normal
+/// there, so it is within `max_distance` of the path; its heading is
+/// `γ_p(ω) + U(−heading_spread, heading_spread)`; it starts at the vessel's cruise state
+/// (cruise surge speed, v = r = 0, rudder 0, shaft at cruise rpm).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SpawnConfig {
+    /// Largest cross-track offset, m (default 1000).
+    pub max_distance: f64,
+    /// Range of the start point as a fraction of the path parameter range, within [0, 1]
+    /// (default [0, 0.2]: the first 6 km of the default 30 km line).
+    pub along_track: [f64; 2],
+    /// Half-width of the uniform heading offset from the path direction, rad (default π:
+    /// any heading).
+    pub heading_spread: f64,
+}
+
+impl Default for SpawnConfig {
+    fn default() -> Self {
+        Self {
+            max_distance: 1000.0,
+            along_track: [0.0, 0.2],
+            heading_spread: PI,
+        }
+    }
+}
+
+/// How the ocean current of an episode is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurrentMode {
+    /// No current (default).
+    #[default]
+    None,
+    /// `speed` and `direction` every episode.
+    Fixed,
+    /// Speed ~ U(speed_range) and direction ~ U(direction_range), drawn per episode.
+    Random,
+}
+
+/// Ocean current configuration (TOML table `[current]`). Directions follow
+/// [`helmsman_vessel::Current`]: the direction the water flows **towards**, radians
+/// clockwise from north (π/4: towards north-east).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CurrentConfig {
+    /// `"none"` (default), `"fixed"` or `"random"`.
+    pub mode: CurrentMode,
+    /// Fixed mode: speed V_c in m/s (default 0).
+    pub speed: f64,
+    /// Fixed mode: direction β_c in rad (default 0).
+    pub direction: f64,
+    /// Random mode: speed range in m/s (default [0, 1]).
+    pub speed_range: [f64; 2],
+    /// Random mode: direction range in rad (default [−π, π]).
+    pub direction_range: [f64; 2],
+}
+
+impl Default for CurrentConfig {
+    fn default() -> Self {
+        Self {
+            mode: CurrentMode::None,
+            speed: 0.0,
+            direction: 0.0,
+            speed_range: [0.0, 1.0],
+            direction_range: [-PI, PI],
+        }
+    }
+}
+
+/// When an episode ends as *terminated* (TOML table `[termination]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TerminationConfig {
+    /// |y_e| above this ends the episode (diverged), m (default 3000: three spawn radii).
+    pub max_cross_track: f64,
+    /// Speed over ground below this ends the episode (speed collapse), m/s (default 0.5).
+    pub min_speed: f64,
+    /// End the episode when the vessel passes the end of the path (default true).
+    pub end_of_path: bool,
+}
+
+impl Default for TerminationConfig {
+    fn default() -> Self {
+        Self {
+            max_cross_track: 3000.0,
+            min_speed: 0.5,
+            end_of_path: true,
+        }
+    }
+}
+
+/// The whole environment configuration (one TOML file in `configs/envs/`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnvConfig {
+    /// `"mariner"` (default), `"tanker"` or `"container"`.
+    pub vessel: VesselKind,
+    /// Control (and observation) interval dt in s (default 1).
+    pub dt: f64,
+    /// Largest RK4 integration step inside one dt, s (default 0.1; dt is split into
+    /// ⌈dt / integration_step⌉ equal substeps).
+    pub integration_step: f64,
+    /// Steps per episode before truncation (default 1000).
+    pub max_steps: usize,
+    /// Path.
+    pub path: PathConfig,
+    /// Reward.
+    pub reward: RewardConfig,
+    /// Observation.
+    pub observation: ObservationConfig,
+    /// Random initial condition for `reset(seed)`.
+    pub spawn: SpawnConfig,
+    /// Ocean current.
+    pub current: CurrentConfig,
+    /// Termination thresholds.
+    pub termination: TerminationConfig,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self {
+            vessel: VesselKind::Mariner,
+            dt: 1.0,
+            integration_step: 0.1,
+            max_steps: 1000,
+            path: PathConfig::default(),
+            reward: RewardConfig::default(),
+            observation: ObservationConfig::default(),
+            spawn: SpawnConfig::default(),
+            current: CurrentConfig::default(),
+            termination: TerminationConfig::default(),
+        }
+    }
+}
+
+fn positive(name: &str, v: f64) -> Result<(), String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{name} = {v} must be finite and > 0"))
+    }
+}
+
+fn non_negative(name: &str, v: f64) -> Result<(), String> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{name} = {v} must be finite and ≥ 0"))
+    }
+}
+
+fn range(name: &str, r: [f64; 2]) -> Result<(), String> {
+    if r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] {
+        Ok(())
+    } else {
+        Err(format!("{name} = {r:?} must be finite with lo ≤ hi"))
+    }
+}
+
+impl EnvConfig {
+    /// Parses a TOML document and validates it.
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] for a syntax error, an unknown key or an invalid value.
+    pub fn from_toml_str(s: &str) -> Result<Self, EnvError> {
+        let c: Self = toml::from_str(s).map_err(|e| EnvError::Config(e.to_string()))?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Reads and parses a TOML file.
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] if the file cannot be read or is invalid.
+    pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Self, EnvError> {
+        let p = path.as_ref();
+        let s = std::fs::read_to_string(p)
+            .map_err(|e| EnvError::Config(format!("{}: {e}", p.display())))?;
+        Self::from_toml_str(&s).map_err(|e| match e {
+            EnvError::Config(m) => EnvError::Config(format!("{}: {m}", p.display())),
+            other => other,
+        })
+    }
+
+    /// Serialises to TOML.
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] if serialisation fails.
+    pub fn to_toml_string(&self) -> Result<String, EnvError> {
+        toml::to_string(self).map_err(|e| EnvError::Config(e.to_string()))
+    }
+
+    /// Number of RK4 substeps per control interval.
+    #[must_use]
+    pub fn substeps(&self) -> usize {
+        ((self.dt / self.integration_step).ceil() as usize).max(1)
+    }
+
+    /// Checks every value.
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] naming the first invalid key.
+    pub fn validate(&self) -> Result<(), EnvError> {
+        self.check().map_err(EnvError::Config)
+    }
+
+    fn check(&self) -> Result<(), String> {
+        positive("dt", self.dt)?;
+        positive("integration_step", self.integration_step)?;
+        if self.dt / self.integration_step > 1.0e4 {
+            return Err("dt / integration_step exceeds 10000 substeps".into());
+        }
+        if self.max_steps == 0 {
+            return Err("max_steps must be ≥ 1".into());
+        }
+        positive("path.scale", self.path.scale)?;
+        if self.path.builtin.is_none() && self.path.waypoints.len() < 2 {
+            return Err("path.waypoints needs at least 2 waypoints (or set path.builtin)".into());
+        }
+        self.reward.validate()?;
+        self.observation.validate()?;
+        non_negative("spawn.max_distance", self.spawn.max_distance)?;
+        range("spawn.along_track", self.spawn.along_track)?;
+        if self.spawn.along_track[0] < 0.0 || self.spawn.along_track[1] > 1.0 {
+            return Err("spawn.along_track must lie within [0, 1]".into());
+        }
+        non_negative("spawn.heading_spread", self.spawn.heading_spread)?;
+        non_negative("current.speed", self.current.speed)?;
+        if !self.current.direction.is_finite() {
+            return Err("current.direction must be finite".into());
+        }
+        range("current.speed_range", self.current.speed_range)?;
+        if self.current.speed_range[0] < 0.0 {
+            return Err("current.speed_range must be ≥ 0".into());
+        }
+        range("current.direction_range", self.current.direction_range)?;
+        positive("termination.max_cross_track", self.termination.max_cross_track)?;
+        non_negative("termination.min_speed", self.termination.min_speed)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_round_trip_and_validate() {
+        let c = EnvConfig::default();
+        c.validate().unwrap();
+        let s = c.to_toml_string().unwrap();
+        assert_eq!(EnvConfig::from_toml_str(&s).unwrap(), c);
+        assert_eq!(c.substeps(), 10);
+    }
+
+    #[test]
+    fn bad_values_are_errors() {
+        assert!(matches!(
+            EnvConfig::from_toml_str("dt = -1.0"),
+            Err(EnvError::Config(_))
+        ));
+        assert!(EnvConfig::from_toml_str("no_such_key = 1").is_err());
+        assert!(EnvConfig::from_toml_str("[reward]\nsigma = 0.0").is_err());
+        assert!(EnvConfig::from_toml_str("[path]\nwaypoints = [[0.0, 0.0]]").is_err());
+        assert!(EnvConfig::from_toml_str("[current]\nspeed_range = [1.0, 0.5]").is_err());
+        let c = EnvConfig::from_toml_str(
+            "vessel = \"tanker\"\n[path]\nshape = \"curved\"\nbuiltin = \"table3\"\nscale = 2.0",
+        )
+        .unwrap();
+        assert_eq!(c.vessel, VesselKind::Tanker);
+        assert_eq!(c.path.builtin, Some(BuiltinPath::Table3));
+    }
+}

@@ -1,0 +1,779 @@
+//! [`PathFollowingEnv`]: a vessel model, a path, a reward and an observation layout
+//! composed from an [`EnvConfig`].
+
+use std::fmt;
+
+use helmsman_frames::{body_to_ned, wrap_to_pi};
+use helmsman_vessel::{BodyVelocity, Current, Pose, VesselError, VesselModel};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::{CurrentMode, EnvConfig, VesselKind};
+use crate::observation::Kinematics;
+use crate::ssec::{Ssec, SsecConfig};
+use crate::tracking::PathGeometry;
+use helmsman_path::{PathFrame, PathTracker, Tracker};
+use crate::{BoxSpace, Env, EnvError, Step};
+
+/// Why an episode ended as *terminated* (or, for [`TerminationReason::TimeLimit`],
+/// truncated).
+#[derive(Debug, Clone, PartialEq)]
+pub enum TerminationReason {
+    /// The step budget ran out (`truncated`, not `terminated`).
+    TimeLimit,
+    /// The vessel passed the end of the path (the final waypoint's normal line).
+    EndOfPath,
+    /// |y_e| exceeded `termination.max_cross_track`.
+    OffPath {
+        /// Cross-track error at termination, m.
+        y_e: f64,
+    },
+    /// Speed over ground fell below `termination.min_speed`.
+    SpeedCollapse {
+        /// Speed over ground, m/s.
+        speed: f64,
+    },
+    /// The integrated state contained NaN or infinity; the info keeps the last finite state.
+    NonFiniteState {
+        /// First offending raw-state index.
+        index: usize,
+    },
+    /// The vessel model refused to evaluate (e.g. a singular speed); the info keeps the
+    /// last valid state.
+    VesselModel(VesselError),
+    /// The path projection failed; the info keeps the last valid state.
+    Tracking(String),
+}
+
+impl TerminationReason {
+    /// True for the time limit (a truncation), false for every true end.
+    #[must_use]
+    pub fn is_truncation(&self) -> bool {
+        matches!(self, Self::TimeLimit)
+    }
+}
+
+impl fmt::Display for TerminationReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::TimeLimit => write!(f, "time limit"),
+            Self::EndOfPath => write!(f, "end of path reached"),
+            Self::OffPath { y_e } => write!(f, "diverged: cross-track error {y_e:.1} m"),
+            Self::SpeedCollapse { speed } => write!(f, "speed collapsed to {speed:.3} m/s"),
+            Self::NonFiniteState { index } => write!(f, "non-finite state component {index}"),
+            Self::VesselModel(e) => write!(f, "vessel model: {e}"),
+            Self::Tracking(e) => write!(f, "path tracking: {e}"),
+        }
+    }
+}
+
+/// Side information of every observation: the full physical state and the path frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepInfo {
+    /// Steps taken in this episode.
+    pub step: usize,
+    /// Simulated time since reset, s.
+    pub time: f64,
+    /// Raw vessel state in MSS order and units (see `helmsman_vessel`).
+    pub state: Vec<f64>,
+    /// Pose η = (north, east, ψ), m, m, rad.
+    pub pose: Pose,
+    /// Absolute body velocity ν = (u, v, r), m/s, m/s, rad/s.
+    pub velocity: BodyVelocity,
+    /// Body acceleration (u̇, v̇, ṙ) at the current state and input, m/s², m/s², rad/s².
+    pub acceleration: BodyVelocity,
+    /// Speed over ground U, m/s.
+    pub speed: f64,
+    /// Course over ground χ = ψ + atan2(v, u), wrapped, rad.
+    pub course: f64,
+    /// Course rate χ̇, rad/s.
+    pub course_rate: f64,
+    /// Heading error ψ̃ = wrap(ψ − γ_p), rad.
+    pub heading_error: f64,
+    /// Course error χ̃ = wrap(χ − γ_p), rad.
+    pub course_error: f64,
+    /// Rudder angle δ, rad.
+    pub rudder_angle: f64,
+    /// Raw commanded rudder angle δ_c of the last step (the model's sign convention), rad
+    /// (0 after reset).
+    pub rudder_command: f64,
+    /// Mean rudder rate over the last step, (δ(t) − δ(t − dt))/dt, rad/s (0 after reset).
+    pub rudder_rate: f64,
+    /// Rudder angle limit of the vessel, rad (|action| = 1 ↦ this angle).
+    pub rudder_limit: f64,
+    /// Sign s of the action → raw command map (δ_c = s·a·limit): +1 for models where a
+    /// positive raw command turns to starboard, −1 otherwise. A positive action always
+    /// turns the vessel to starboard.
+    pub rudder_sign: f64,
+    /// Shaft speed n, rpm (`None` for the Mariner, which has no shaft state).
+    pub shaft_speed: Option<f64>,
+    /// Path-frame quantities (ε = [x_e, y_e], ε̇, γ_p, γ̇_p, ω, active segment, …).
+    pub path: PathFrame,
+    /// Ocean current of the episode.
+    pub current: Current,
+    /// Steady-state error estimate ê added to the observed y_e, m (0 without SSEC).
+    pub ssec_estimate: f64,
+    /// Path term of the last reward (without the rudder penalty).
+    pub reward_path: f64,
+    /// Rudder-rate penalty of the last reward (≤ 0).
+    pub reward_penalty: f64,
+    /// Whether the last action was outside [−1, 1] and clipped.
+    pub action_clipped: bool,
+    /// Number of clipped actions in this episode so far.
+    pub clipped_actions: usize,
+    /// Why the episode ended (set on the final step only).
+    pub termination: Option<TerminationReason>,
+}
+
+/// Per-episode overrides for [`PathFollowingEnv::reset_with`] (used by evaluation).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EpisodeOptions {
+    /// Fixed start pose instead of the random spawn (the vessel starts in its cruise state
+    /// with this pose).
+    pub start: Option<Pose>,
+    /// Fixed current instead of the configured one.
+    pub current: Option<Current>,
+    /// Step budget instead of `max_steps`.
+    pub max_steps: Option<usize>,
+    /// Enable steady-state error compensation for this episode.
+    pub ssec: Option<SsecConfig>,
+}
+
+/// Builds the vessel model of a kind with its default (cruise) parameters.
+#[must_use]
+pub fn vessel_model(kind: VesselKind) -> Box<dyn VesselModel> {
+    match kind {
+        VesselKind::Mariner => Box::new(helmsman_vessel::Mariner::new()),
+        VesselKind::Tanker => Box::new(helmsman_vessel::Tanker::new()),
+        VesselKind::Container => Box::new(helmsman_vessel::Container::new()),
+    }
+}
+
+/// Fixed-step RK4 with preallocated stages (no allocation per step).
+#[derive(Debug, Clone)]
+struct Rk4 {
+    k: [Vec<f64>; 4],
+    tmp: Vec<f64>,
+}
+
+impl Rk4 {
+    fn new(n: usize) -> Self {
+        Self {
+            k: [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            tmp: vec![0.0; n],
+        }
+    }
+
+    /// Advances `x` by `h`; on error `x` is left unchanged.
+    fn step(
+        &mut self,
+        m: &dyn VesselModel,
+        x: &mut [f64],
+        ui: &[f64],
+        c: &Current,
+        h: f64,
+    ) -> Result<(), VesselError> {
+        let [k1, k2, k3, k4] = &mut self.k;
+        let tmp = &mut self.tmp;
+        m.derivatives(x, ui, c, k1)?;
+        for i in 0..x.len() {
+            tmp[i] = x[i] + 0.5 * h * k1[i];
+        }
+        m.derivatives(tmp, ui, c, k2)?;
+        for i in 0..x.len() {
+            tmp[i] = x[i] + 0.5 * h * k2[i];
+        }
+        m.derivatives(tmp, ui, c, k3)?;
+        for i in 0..x.len() {
+            tmp[i] = x[i] + h * k3[i];
+        }
+        m.derivatives(tmp, ui, c, k4)?;
+        for i in 0..x.len() {
+            tmp[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        x.copy_from_slice(tmp);
+        Ok(())
+    }
+}
+
+/// The path-following environment of thesis §3.2 (see the crate docs).
+pub struct PathFollowingEnv {
+    config: EnvConfig,
+    vessel: Box<dyn VesselModel>,
+    geometry: PathGeometry,
+    observation_space: BoxSpace,
+    action_space: BoxSpace,
+    substeps: usize,
+    rk4: Rk4,
+    x: Vec<f64>,
+    x_prev: Vec<f64>,
+    ui: Vec<f64>,
+    delta_c: f64,
+    rudder_sign: f64,
+    dx: Vec<f64>,
+    probe: Vec<f64>,
+    tracker: PathTracker,
+    current: Current,
+    ssec: Option<Ssec>,
+    max_steps: usize,
+    steps: usize,
+    clipped: usize,
+    running: bool,
+    last: Option<StepInfo>,
+    obs: Vec<f64>,
+}
+
+impl fmt::Debug for PathFollowingEnv {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("PathFollowingEnv")
+            .field("vessel", &self.vessel.name())
+            .field("config", &self.config)
+            .field("steps", &self.steps)
+            .field("running", &self.running)
+            .finish_non_exhaustive()
+    }
+}
+
+/// +1 if a positive raw rudder command turns `m` to starboard, −1 if to port.
+fn probe_rudder_sign(m: &dyn VesselModel) -> Result<f64, EnvError> {
+    let n = m.state_dim();
+    let mut rk = Rk4::new(n);
+    let mut yaw = [0.0; 2];
+    for (k, cmd) in [0.1, -0.1].into_iter().enumerate() {
+        let mut x = m.cruise_state();
+        let mut ui = m.cruise_input();
+        if x.len() != n || ui.len() != m.input_dim() {
+            return Err(EnvError::Config(format!(
+                "vessel {}: cruise state/input have the wrong length",
+                m.name()
+            )));
+        }
+        m.set_rudder_command(&mut ui, cmd * m.rudder_limit());
+        for _ in 0..100 {
+            rk.step(m, &mut x, &ui, &Current::NONE, 0.2)
+                .map_err(|e| EnvError::Config(format!("vessel {}: {e}", m.name())))?;
+        }
+        yaw[k] = m.velocity(&x).r;
+    }
+    let d = yaw[0] - yaw[1];
+    if d.is_finite() && d != 0.0 {
+        Ok(d.signum())
+    } else {
+        Err(EnvError::Config(format!(
+            "vessel {}: the rudder does not turn the ship (yaw rates {yaw:?})",
+            m.name()
+        )))
+    }
+}
+
+fn empty_frame() -> PathFrame {
+    PathFrame {
+        omega: 0.0,
+        p_d: [0.0, 0.0],
+        gamma_p: 0.0,
+        dgamma_domega: 0.0,
+        path_speed: 0.0,
+        eps: [0.0, 0.0],
+        eps_dot: [0.0, 0.0],
+        omega_dot: 0.0,
+        gamma_p_dot: 0.0,
+        segment: None,
+        finished: false,
+    }
+}
+
+fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * rng.random::<f64>()
+}
+
+impl PathFollowingEnv {
+    /// Builds the environment of a configuration with the configured vessel model.
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] for an invalid configuration or path.
+    pub fn new(config: EnvConfig) -> Result<Self, EnvError> {
+        let vessel = vessel_model(config.vessel);
+        Self::with_model(config, vessel)
+    }
+
+    /// Parses a TOML configuration and builds the environment.
+    ///
+    /// # Errors
+    /// As [`EnvConfig::from_toml_str`] and [`PathFollowingEnv::new`].
+    pub fn from_toml_str(s: &str) -> Result<Self, EnvError> {
+        Self::new(EnvConfig::from_toml_str(s)?)
+    }
+
+    /// Builds the environment around any vessel model (`config.vessel` is ignored).
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] for an invalid configuration or path, or a model whose rudder
+    /// limit is not positive.
+    pub fn with_model(config: EnvConfig, vessel: Box<dyn VesselModel>) -> Result<Self, EnvError> {
+        config.validate()?;
+        let lim = vessel.rudder_limit();
+        if !(lim.is_finite() && lim > 0.0) {
+            return Err(EnvError::Config(format!(
+                "vessel {} has rudder limit {lim}",
+                vessel.name()
+            )));
+        }
+        let geometry = PathGeometry::from_config(&config.path)?;
+        let rudder_sign = probe_rudder_sign(vessel.as_ref())?;
+        let n = vessel.state_dim();
+        let x = vessel.cruise_state();
+        let ui = vessel.cruise_input();
+        if x.len() != n || ui.len() != vessel.input_dim() {
+            return Err(EnvError::Config(format!(
+                "vessel {}: cruise state/input have the wrong length",
+                vessel.name()
+            )));
+        }
+        Ok(Self {
+            observation_space: config.observation.space(),
+            action_space: BoxSpace {
+                low: vec![-1.0],
+                high: vec![1.0],
+            },
+            substeps: config.substeps(),
+            rk4: Rk4::new(n),
+            x_prev: x.clone(),
+            x,
+            ui,
+            delta_c: 0.0,
+            rudder_sign,
+            dx: vec![0.0; n],
+            probe: vec![0.0; n],
+            tracker: geometry.tracker()?,
+            current: Current::NONE,
+            ssec: None,
+            max_steps: config.max_steps,
+            steps: 0,
+            clipped: 0,
+            running: false,
+            last: None,
+            obs: Vec::with_capacity(config.observation.dim()),
+            vessel,
+            geometry,
+            config,
+        })
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    /// The vessel model.
+    #[must_use]
+    pub fn vessel(&self) -> &dyn VesselModel {
+        self.vessel.as_ref()
+    }
+
+    /// The path geometry.
+    #[must_use]
+    pub fn geometry(&self) -> &PathGeometry {
+        &self.geometry
+    }
+
+    /// Raw rudder command δ_c (rad, the model's own sign convention) of a normalised
+    /// action `a` (clipped to [−1, 1]): `s · a · rudder_limit`, see
+    /// [`PathFollowingEnv::rudder_sign`].
+    #[must_use]
+    pub fn rudder_command(&self, action: f64) -> f64 {
+        self.rudder_sign * action.clamp(-1.0, 1.0) * self.vessel.rudder_limit()
+    }
+
+    /// The normalised action that gives the raw rudder command `delta_c` (rad, the
+    /// model's convention), clipped to [−1, 1]: `s · delta_c / rudder_limit`.
+    #[must_use]
+    pub fn action_for_rudder(&self, delta_c: f64) -> f64 {
+        (self.rudder_sign * delta_c / self.vessel.rudder_limit()).clamp(-1.0, 1.0)
+    }
+
+    /// The sign s that makes a positive action turn the vessel to starboard (r > 0):
+    /// +1 when a positive raw command does so (Mariner, Container), −1 otherwise (Tanker).
+    /// Found once at construction by simulating ±10 % of the rudder limit for 20 s from
+    /// the cruise state.
+    #[must_use]
+    pub fn rudder_sign(&self) -> f64 {
+        self.rudder_sign
+    }
+
+    /// Whether an episode is running (reset called and not ended).
+    #[must_use]
+    pub fn is_running(&self) -> bool {
+        self.running
+    }
+
+    /// The info of the latest reset or step.
+    #[must_use]
+    pub fn last_info(&self) -> Option<&StepInfo> {
+        self.last.as_ref()
+    }
+
+    /// Starts an episode from `seed` with optional fixed start, current, step budget and
+    /// steady-state error compensation. Random draws (spawn, current) come from a ChaCha8
+    /// generator seeded with `seed`, in a fixed order, so the same seed and options give
+    /// a bitwise-identical episode.
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] for invalid options, [`EnvError::Other`] if the initial
+    /// state cannot be evaluated by the vessel model or tracked on the path.
+    pub fn reset_with(
+        &mut self,
+        seed: u64,
+        options: &EpisodeOptions,
+    ) -> Result<(Vec<f64>, StepInfo), EnvError> {
+        self.running = false;
+        self.last = None;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        // Spawn (always drawn, so the current draws do not depend on `start`).
+        let sp = self.config.spawn;
+        let path = self.geometry.path();
+        let (lo, hi) = path.range();
+        let frac = uniform(&mut rng, sp.along_track[0], sp.along_track[1]);
+        let offset = uniform(&mut rng, -sp.max_distance, sp.max_distance);
+        let dpsi = uniform(&mut rng, -sp.heading_spread, sp.heading_spread);
+        let omega = lo + frac * (hi - lo);
+        let pt = path.eval(omega);
+        let gamma = pt.gamma_p();
+        let normal = [-gamma.sin(), gamma.cos()];
+        let spawn = Pose {
+            north: pt.position[0] + offset * normal[0],
+            east: pt.position[1] + offset * normal[1],
+            psi: wrap_to_pi(gamma + dpsi),
+        };
+        let c = self.config.current;
+        let drawn = match c.mode {
+            CurrentMode::None => Current::NONE,
+            CurrentMode::Fixed => Current {
+                speed: c.speed,
+                direction: c.direction,
+            },
+            CurrentMode::Random => {
+                let speed = uniform(&mut rng, c.speed_range[0], c.speed_range[1]);
+                let direction = uniform(&mut rng, c.direction_range[0], c.direction_range[1]);
+                Current { speed, direction }
+            }
+        };
+        let current = options.current.unwrap_or(drawn);
+        if !(current.speed.is_finite() && current.speed >= 0.0 && current.direction.is_finite()) {
+            return Err(EnvError::Config(format!("invalid current {current:?}")));
+        }
+        if let Some(s) = &options.ssec {
+            s.validate().map_err(EnvError::Config)?;
+        }
+        let max_steps = options.max_steps.unwrap_or(self.config.max_steps);
+        if max_steps == 0 {
+            return Err(EnvError::Config("max_steps must be ≥ 1".into()));
+        }
+        self.tracker.reset();
+        let pose = match options.start {
+            Some(p) => {
+                if !(p.north.is_finite() && p.east.is_finite() && p.psi.is_finite()) {
+                    return Err(EnvError::Config(format!("non-finite start pose {p:?}")));
+                }
+                p
+            }
+            None => {
+                if let PathTracker::Projection(t) = &mut self.tracker {
+                    t.set_omega(Some(omega));
+                }
+                spawn
+            }
+        };
+
+        let mut x = self.vessel.cruise_state();
+        let nu0 = self.vessel.velocity(&x);
+        self.vessel.set_pose_velocity(
+            &mut x,
+            pose,
+            BodyVelocity {
+                u: nu0.u,
+                v: 0.0,
+                r: 0.0,
+            },
+        );
+        self.x.copy_from_slice(&x);
+        self.x_prev.copy_from_slice(&x);
+        self.ui = self.vessel.cruise_input();
+        self.delta_c = 0.0;
+        self.vessel.set_rudder_command(&mut self.ui, 0.0);
+        self.current = current;
+        self.ssec = options.ssec.map(Ssec::new);
+        self.max_steps = max_steps;
+        self.steps = 0;
+        self.clipped = 0;
+
+        let (info, reason) = self.evaluate_state(0.0, false)?;
+        if let Some(r) = reason {
+            return Err(EnvError::Other(format!("initial state is invalid: {r}")));
+        }
+        self.running = true;
+        let obs = self.obs.clone();
+        self.last = Some(info.clone());
+        Ok((obs, info))
+    }
+
+    /// Computes kinematics, path frame, reward terms and the observation (into
+    /// `self.obs`) for the current state. Returns the info and, if the state is outside
+    /// the domain (tracking failure, model error at the new state), a reason.
+    fn evaluate_state(
+        &mut self,
+        rudder_rate: f64,
+        clipped_now: bool,
+    ) -> Result<(StepInfo, Option<TerminationReason>), EnvError> {
+        let m = self.vessel.as_ref();
+        let mut reason = None;
+        let pose = m.pose(&self.x);
+        let nu = m.velocity(&self.x);
+        // Body acceleration: directional derivative of ν(x) along ẋ (central difference;
+        // exact for the models' linear velocity maps up to rounding).
+        let acc = match m.derivatives(&self.x, &self.ui, &self.current, &mut self.dx) {
+            Ok(()) => {
+                let h = 1e-3;
+                for i in 0..self.x.len() {
+                    self.probe[i] = self.x[i] + h * self.dx[i];
+                }
+                let a = m.velocity(&self.probe);
+                for i in 0..self.x.len() {
+                    self.probe[i] = self.x[i] - h * self.dx[i];
+                }
+                let b = m.velocity(&self.probe);
+                BodyVelocity {
+                    u: (a.u - b.u) / (2.0 * h),
+                    v: (a.v - b.v) / (2.0 * h),
+                    r: (a.r - b.r) / (2.0 * h),
+                }
+            }
+            Err(e) => {
+                reason = Some(TerminationReason::VesselModel(e));
+                BodyVelocity::default()
+            }
+        };
+        let p_dot = body_to_ned(pose.psi, [nu.u, nu.v]);
+        let path = match self.tracker.update([pose.north, pose.east], p_dot) {
+            Ok(s) => s,
+            Err(e) => {
+                return Ok((
+                    self.info_for(
+                        pose,
+                        nu,
+                        acc,
+                        self.last.as_ref().map_or_else(empty_frame, |l| l.path),
+                        rudder_rate,
+                        clipped_now,
+                    ),
+                    Some(TerminationReason::Tracking(e.to_string())),
+                ));
+            }
+        };
+        let k = Kinematics {
+            y_e: path.eps[1],
+            y_e_dot: path.eps_dot[1],
+            psi: pose.psi,
+            gamma_p: path.gamma_p,
+            gamma_p_dot: path.gamma_p_dot,
+            u: nu.u,
+            v: nu.v,
+            r: nu.r,
+            u_dot: acc.u,
+            v_dot: acc.v,
+        };
+        let ssec = match &mut self.ssec {
+            Some(s) => s.update(path.eps[1], if self.steps == 0 { 0.0 } else { self.config.dt }),
+            None => 0.0,
+        };
+        self.config.observation.write(&k, ssec, &mut self.obs);
+        let info = self.info_for(pose, nu, acc, path, rudder_rate, clipped_now);
+        Ok((info, reason))
+    }
+
+    fn info_for(
+        &self,
+        pose: Pose,
+        velocity: BodyVelocity,
+        acceleration: BodyVelocity,
+        path: PathFrame,
+        rudder_rate: f64,
+        action_clipped: bool,
+    ) -> StepInfo {
+        let m = self.vessel.as_ref();
+        let k = Kinematics {
+            psi: pose.psi,
+            gamma_p: path.gamma_p,
+            gamma_p_dot: path.gamma_p_dot,
+            u: velocity.u,
+            v: velocity.v,
+            r: velocity.r,
+            u_dot: acceleration.u,
+            v_dot: acceleration.v,
+            ..Kinematics::default()
+        };
+        let a = k.angles();
+        let reward_path = self.config.reward.path_term(path.eps[1], a.psi_tilde);
+        let reward_penalty = self.config.reward.rudder_penalty(rudder_rate);
+        StepInfo {
+            step: self.steps,
+            time: self.steps as f64 * self.config.dt,
+            state: self.x.clone(),
+            pose,
+            velocity,
+            acceleration,
+            speed: velocity.u.hypot(velocity.v),
+            course: a.chi,
+            course_rate: a.chi_dot,
+            heading_error: a.psi_tilde,
+            course_error: a.chi_tilde,
+            rudder_angle: m.rudder_angle(&self.x),
+            rudder_command: self.delta_c,
+            rudder_rate,
+            rudder_limit: m.rudder_limit(),
+            rudder_sign: self.rudder_sign,
+            shaft_speed: m.shaft_speed(&self.x),
+            path,
+            current: self.current,
+            ssec_estimate: self.ssec.map_or(0.0, |s| s.estimate()),
+            reward_path,
+            reward_penalty,
+            action_clipped,
+            clipped_actions: self.clipped,
+            termination: None,
+        }
+    }
+}
+
+impl Env for PathFollowingEnv {
+    type Info = StepInfo;
+
+    fn observation_space(&self) -> &BoxSpace {
+        &self.observation_space
+    }
+
+    fn action_space(&self) -> &BoxSpace {
+        &self.action_space
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<(Vec<f64>, StepInfo), EnvError> {
+        self.reset_with(seed, &EpisodeOptions::default())
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Step<StepInfo>, EnvError> {
+        if !self.running {
+            return Err(EnvError::NotRunning);
+        }
+        if action.len() != 1 {
+            return Err(EnvError::ActionDimension {
+                got: action.len(),
+                expected: 1,
+            });
+        }
+        let a = action[0];
+        if !a.is_finite() {
+            return Err(EnvError::NonFiniteAction { index: 0, value: a });
+        }
+        let clipped_now = !(-1.0..=1.0).contains(&a);
+        if clipped_now {
+            self.clipped += 1;
+        }
+        let delta_c = self.rudder_command(a);
+        self.vessel.set_rudder_command(&mut self.ui, delta_c);
+        self.delta_c = delta_c;
+        self.x_prev.copy_from_slice(&self.x);
+        let h = self.config.dt / self.substeps as f64;
+        let mut reason = None;
+        for _ in 0..self.substeps {
+            if let Err(e) =
+                self.rk4
+                    .step(self.vessel.as_ref(), &mut self.x, &self.ui, &self.current, h)
+            {
+                reason = Some(TerminationReason::VesselModel(e));
+                break;
+            }
+            if let Some(index) = self.x.iter().position(|v| !v.is_finite()) {
+                reason = Some(TerminationReason::NonFiniteState { index });
+                break;
+            }
+        }
+        if reason.is_some() {
+            // Keep the last finite state: the episode ends on it.
+            self.x.copy_from_slice(&self.x_prev);
+        }
+        self.steps += 1;
+        let m = self.vessel.as_ref();
+        let rudder_rate = if reason.is_some() {
+            0.0
+        } else {
+            (m.rudder_angle(&self.x) - m.rudder_angle(&self.x_prev)) / self.config.dt
+        };
+        let (mut info, state_reason) = self.evaluate_state(rudder_rate, clipped_now)?;
+        let reason = reason.or(state_reason);
+        let t = self.config.termination;
+        let reason = reason.or_else(|| {
+            if info.path.eps[1].abs() > t.max_cross_track {
+                Some(TerminationReason::OffPath {
+                    y_e: info.path.eps[1],
+                })
+            } else if info.speed < t.min_speed {
+                Some(TerminationReason::SpeedCollapse { speed: info.speed })
+            } else if t.end_of_path && info.path.finished {
+                Some(TerminationReason::EndOfPath)
+            } else {
+                None
+            }
+        });
+        let fatal = matches!(
+            reason,
+            Some(
+                TerminationReason::VesselModel(_)
+                    | TerminationReason::NonFiniteState { .. }
+                    | TerminationReason::Tracking(_)
+            )
+        );
+        let mut reward = info.reward_path + info.reward_penalty;
+        if fatal || !reward.is_finite() {
+            reward = 0.0;
+        }
+        let mut observation = self.obs.clone();
+        if fatal || observation.iter().any(|v| !v.is_finite()) {
+            // Never hand a NaN on: fall back to the previous observation.
+            if let Some(prev) = &self.last {
+                observation = self.config.observation.observe(
+                    &Kinematics {
+                        y_e: prev.path.eps[1],
+                        y_e_dot: prev.path.eps_dot[1],
+                        psi: prev.pose.psi,
+                        gamma_p: prev.path.gamma_p,
+                        gamma_p_dot: prev.path.gamma_p_dot,
+                        u: prev.velocity.u,
+                        v: prev.velocity.v,
+                        r: prev.velocity.r,
+                        u_dot: prev.acceleration.u,
+                        v_dot: prev.acceleration.v,
+                    },
+                    prev.ssec_estimate,
+                );
+            }
+        }
+        let terminated = reason.is_some();
+        let truncated = !terminated && self.steps >= self.max_steps;
+        info.termination = if truncated {
+            Some(TerminationReason::TimeLimit)
+        } else {
+            reason
+        };
+        if terminated || truncated {
+            self.running = false;
+        }
+        self.last = Some(info.clone());
+        Ok(Step {
+            observation,
+            reward,
+            terminated,
+            truncated,
+            info,
+        })
+    }
+}

@@ -1,0 +1,334 @@
+//! The evaluation harness: one fixed episode per scenario, a trajectory for plots and the
+//! thesis's metrics, identical for every controller behind [`Policy`].
+
+use helmsman_vessel::{Current, Pose};
+use serde::{Deserialize, Serialize};
+
+use crate::env::{EpisodeOptions, PathFollowingEnv, StepInfo, TerminationReason};
+use crate::reward::gaussian_reward;
+use crate::ssec::SsecConfig;
+use crate::{Env, EnvConfig, EnvError, Policy};
+
+/// A fixed start pose (TOML inline table `{ north, east, psi }`), m, m, rad.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StartPose {
+    /// North position, m (default 0).
+    pub north: f64,
+    /// East position, m (default 0).
+    pub east: f64,
+    /// Heading ψ, rad (default 0: due north).
+    pub psi: f64,
+}
+
+/// One evaluation episode (TOML table, e.g. `[scenario]` of an experiment file).
+///
+/// Default: start at the NED origin heading north (ψ = 0) at the vessel's cruise state —
+/// 355 m from the first Table 2 segment (710 m on the ×2 path) and 126° off its direction,
+/// so every controller must first converge — no current, a 6000 s limit, no SSEC.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvalScenario {
+    /// Start pose (default origin, heading north).
+    pub start: StartPose,
+    /// Ocean current: speed m/s and direction the water flows towards, rad clockwise from
+    /// north, as [`helmsman_vessel::Current`] (default none). The thesis's "0.9 m/s at 45°"
+    /// is `{ speed = 0.9, direction = 0.7853981633974483 }` (towards north-east).
+    pub current: Current,
+    /// Time limit, s (default 6000); the episode also ends at the end of the path.
+    pub time_limit: f64,
+    /// Steady-state error compensation (default off).
+    pub ssec: Option<SsecConfig>,
+    /// Band for the settling time: the time after which |y_e| stays ≤ band, m (default 10).
+    pub settle_band: f64,
+    /// σ of the cumulative Gaussian reward metric (Tables 4/5), m (default 10).
+    pub metric_sigma: f64,
+    /// Seed passed to `reset` (default 0; the fixed start makes it irrelevant unless the
+    /// environment draws a random current).
+    pub seed: u64,
+}
+
+impl Default for EvalScenario {
+    fn default() -> Self {
+        Self {
+            start: StartPose::default(),
+            current: Current::NONE,
+            time_limit: 6000.0,
+            ssec: None,
+            settle_band: 10.0,
+            metric_sigma: 10.0,
+            seed: 0,
+        }
+    }
+}
+
+impl EvalScenario {
+    /// The default scenario with a current of `speed` m/s flowing towards `direction` rad.
+    #[must_use]
+    pub fn with_current(speed: f64, direction: f64) -> Self {
+        Self {
+            current: Current { speed, direction },
+            ..Self::default()
+        }
+    }
+
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] naming the invalid field.
+    pub fn validate(&self) -> Result<(), EnvError> {
+        let bad = |m: String| Err(EnvError::Config(m));
+        let s = &self.start;
+        if !(s.north.is_finite() && s.east.is_finite() && s.psi.is_finite()) {
+            return bad(format!("scenario.start {s:?} must be finite"));
+        }
+        if !(self.current.speed.is_finite()
+            && self.current.speed >= 0.0
+            && self.current.direction.is_finite())
+        {
+            return bad(format!("scenario.current {:?} is invalid", self.current));
+        }
+        if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
+            return bad(format!("scenario.time_limit = {} must be > 0", self.time_limit));
+        }
+        if !(self.settle_band.is_finite() && self.settle_band > 0.0) {
+            return bad(format!("scenario.settle_band = {} must be > 0", self.settle_band));
+        }
+        if !(self.metric_sigma.is_finite() && self.metric_sigma > 0.0) {
+            return bad(format!(
+                "scenario.metric_sigma = {} must be > 0",
+                self.metric_sigma
+            ));
+        }
+        if let Some(c) = &self.ssec {
+            c.validate().map_err(EnvError::Config)?;
+        }
+        Ok(())
+    }
+}
+
+/// One row of an evaluation trajectory (SI units, radians). Serialises to a flat record
+/// (CSV-friendly).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrajectorySample {
+    /// Time, s.
+    pub t: f64,
+    /// North position x, m.
+    pub x: f64,
+    /// East position y, m.
+    pub y: f64,
+    /// Heading ψ, rad.
+    pub psi: f64,
+    /// Surge speed u, m/s.
+    pub u: f64,
+    /// Sway speed v, m/s.
+    pub v: f64,
+    /// Yaw rate r, rad/s.
+    pub r: f64,
+    /// Speed over ground, m/s.
+    pub speed: f64,
+    /// Course over ground χ, rad.
+    pub chi: f64,
+    /// Along-track error x_e, m.
+    pub x_e: f64,
+    /// Cross-track error y_e, m.
+    pub y_e: f64,
+    /// Cross-track rate ẏ_e, m/s.
+    pub y_e_dot: f64,
+    /// Path angle γ_p, rad.
+    pub gamma_p: f64,
+    /// Path parameter ω.
+    pub omega: f64,
+    /// Heading error ψ̃, rad.
+    pub psi_tilde: f64,
+    /// Course error χ̃, rad.
+    pub chi_tilde: f64,
+    /// Rudder angle δ, rad.
+    pub delta: f64,
+    /// Commanded rudder δ_c, rad.
+    pub delta_c: f64,
+    /// Mean rudder rate over the step, rad/s.
+    pub delta_dot: f64,
+    /// Shaft speed, rpm (NaN for the Mariner, which has none).
+    pub n: f64,
+    /// SSEC estimate ê, m.
+    pub ssec: f64,
+    /// Environment reward of the step (0 for the initial row).
+    pub reward: f64,
+    /// Gaussian metric reward of the step (0 for the initial row).
+    pub gaussian: f64,
+}
+
+impl TrajectorySample {
+    fn from_info(info: &StepInfo, reward: f64, gaussian: f64) -> Self {
+        Self {
+            t: info.time,
+            x: info.pose.north,
+            y: info.pose.east,
+            psi: info.pose.psi,
+            u: info.velocity.u,
+            v: info.velocity.v,
+            r: info.velocity.r,
+            speed: info.speed,
+            chi: info.course,
+            x_e: info.path.eps[0],
+            y_e: info.path.eps[1],
+            y_e_dot: info.path.eps_dot[1],
+            gamma_p: info.path.gamma_p,
+            omega: info.path.omega,
+            psi_tilde: info.heading_error,
+            chi_tilde: info.course_error,
+            delta: info.rudder_angle,
+            delta_c: info.rudder_command,
+            delta_dot: info.rudder_rate,
+            n: info.shaft_speed.unwrap_or(f64::NAN),
+            ssec: info.ssec_estimate,
+            reward,
+            gaussian,
+        }
+    }
+}
+
+/// Scalar scores of one evaluation episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalMetrics {
+    /// Σ over steps of exp(−y_e²/(2σ²)) (0 unless |ψ̃| < π/2), σ = `metric_sigma`: the
+    /// thesis's Table 4/5 measure.
+    pub cumulative_gaussian_reward: f64,
+    /// Σ of the environment's own reward (its configured reward and penalty).
+    pub cumulative_reward: f64,
+    /// Mean |y_e| over the steps, m.
+    pub mean_abs_cross_track: f64,
+    /// |y_e| at the last step, m.
+    pub final_abs_cross_track: f64,
+    /// Largest |y_e| over the steps, m.
+    pub max_abs_cross_track: f64,
+    /// Rudder travel Σ|δ̇|·dt = Σ|δ_k − δ_{k−1}|, rad.
+    pub rudder_travel: f64,
+    /// Time from which |y_e| stays ≤ `settle_band` to the end, s (`None` if the last
+    /// sample is outside the band).
+    pub settle_time: Option<f64>,
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Whether the episode ended at the end of the path.
+    pub reached_end: bool,
+    /// Clipped actions.
+    pub clipped_actions: usize,
+}
+
+/// The outcome of [`evaluate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalResult {
+    /// One sample at reset (t = 0) and one per step.
+    pub trajectory: Vec<TrajectorySample>,
+    /// Scores.
+    pub metrics: EvalMetrics,
+    /// Why the episode ended.
+    pub termination: TerminationReason,
+}
+
+/// Runs `policy` for one episode of `scenario` on `env` and scores it.
+///
+/// The policy is reset, the environment is reset with the scenario's fixed start,
+/// current, step budget ⌈time_limit/dt⌉ and SSEC, and the policy acts until the episode
+/// is terminated (end of path, divergence) or truncated (time limit).
+///
+/// # Errors
+/// [`EnvError::Config`] for an invalid scenario; any error of `reset`/`step` (e.g. a
+/// non-finite action from the policy).
+pub fn evaluate(
+    env: &mut PathFollowingEnv,
+    policy: &mut dyn Policy<StepInfo>,
+    scenario: &EvalScenario,
+) -> Result<EvalResult, EnvError> {
+    scenario.validate()?;
+    let dt = env.config().dt;
+    let max_steps = ((scenario.time_limit / dt).ceil() as usize).max(1);
+    let s = scenario.start;
+    let options = EpisodeOptions {
+        start: Some(Pose {
+            north: s.north,
+            east: s.east,
+            psi: s.psi,
+        }),
+        current: Some(scenario.current),
+        max_steps: Some(max_steps),
+        ssec: scenario.ssec,
+    };
+    policy.reset();
+    let (mut obs, mut info) = env.reset_with(scenario.seed, &options)?;
+    let mut trajectory = Vec::with_capacity(max_steps.min(100_000) + 1);
+    trajectory.push(TrajectorySample::from_info(&info, 0.0, 0.0));
+    let mut gauss_sum = 0.0;
+    let mut reward_sum = 0.0;
+    let mut abs_sum = 0.0;
+    let mut abs_max: f64 = 0.0;
+    let mut travel = 0.0;
+    let mut prev_delta = info.rudder_angle;
+    let termination = loop {
+        let action = policy.act(&obs, &info);
+        let step = env.step(&action)?;
+        let i = &step.info;
+        let y = i.path.eps[1];
+        let g = gaussian_reward(y, i.heading_error, scenario.metric_sigma, 1.0);
+        gauss_sum += g;
+        reward_sum += step.reward;
+        abs_sum += y.abs();
+        abs_max = abs_max.max(y.abs());
+        travel += (i.rudder_angle - prev_delta).abs();
+        prev_delta = i.rudder_angle;
+        trajectory.push(TrajectorySample::from_info(i, step.reward, g));
+        obs = step.observation;
+        info = step.info;
+        if step.terminated || step.truncated {
+            break info
+                .termination
+                .clone()
+                .unwrap_or(TerminationReason::TimeLimit);
+        }
+    };
+    let steps = trajectory.len() - 1;
+    let band = scenario.settle_band;
+    let settle_time = if trajectory.last().is_some_and(|t| t.y_e.abs() <= band) {
+        let first_in = trajectory
+            .iter()
+            .rposition(|t| t.y_e.abs() > band)
+            .map_or(0, |k| k + 1);
+        Some(trajectory[first_in].t)
+    } else {
+        None
+    };
+    let metrics = EvalMetrics {
+        cumulative_gaussian_reward: gauss_sum,
+        cumulative_reward: reward_sum,
+        mean_abs_cross_track: abs_sum / steps.max(1) as f64,
+        final_abs_cross_track: trajectory.last().map_or(0.0, |t| t.y_e.abs()),
+        max_abs_cross_track: abs_max,
+        rudder_travel: travel,
+        settle_time,
+        duration: info.time,
+        steps,
+        reached_end: termination == TerminationReason::EndOfPath,
+        clipped_actions: info.clipped_actions,
+    };
+    Ok(EvalResult {
+        trajectory,
+        metrics,
+        termination,
+    })
+}
+
+/// Builds the environment of `config` and runs [`evaluate`] on it.
+///
+/// # Errors
+/// As [`PathFollowingEnv::new`] and [`evaluate`].
+pub fn evaluate_config(
+    config: &EnvConfig,
+    policy: &mut dyn Policy<StepInfo>,
+    scenario: &EvalScenario,
+) -> Result<EvalResult, EnvError> {
+    let mut env = PathFollowingEnv::new(config.clone())?;
+    evaluate(&mut env, policy, scenario)
+}

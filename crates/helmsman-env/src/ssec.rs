@@ -1,0 +1,127 @@
+//! Steady-state error compensation (thesis §4.1.3, eqs. 4.1–4.3).
+//!
+//! The estimate ê integrates the true cross-track error, ê ← ê + dt·k_i·y_e (eq. 4.2), and
+//! the policy observes y_e + ê in place of y_e (eq. 4.3): it steers towards a virtual path
+//! offset so that its own steady-state bias puts the vessel on the real path.
+//!
+//! Anti-windup (two rules, both configurable):
+//! 1. *conditional integration*: ê only integrates while |y_e| ≤ `band` (the vessel is near
+//!    the path, so approach transients do not wind the integrator up);
+//! 2. *clamp*: after each update ê is clamped to [−`limit`, `limit`].
+//!
+//! Use it only at evaluation, on a trained policy: during training the exploration noise
+//! would be integrated too.
+
+use serde::{Deserialize, Serialize};
+
+/// SSEC parameters (TOML table `[ssec]` of an evaluation scenario).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SsecConfig {
+    /// Integral gain k_i in 1/s (default 0.01).
+    pub k_i: f64,
+    /// Clamp on |ê| in m (default 50).
+    pub limit: f64,
+    /// Integrate only while |y_e| ≤ band, in m (default 50).
+    pub band: f64,
+}
+
+impl Default for SsecConfig {
+    fn default() -> Self {
+        Self {
+            k_i: 0.01,
+            limit: 50.0,
+            band: 50.0,
+        }
+    }
+}
+
+impl SsecConfig {
+    /// Checks the parameters.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.k_i.is_finite() && self.k_i >= 0.0) {
+            return Err(format!("ssec.k_i = {} must be ≥ 0", self.k_i));
+        }
+        if !(self.limit.is_finite() && self.limit >= 0.0) {
+            return Err(format!("ssec.limit = {} must be ≥ 0", self.limit));
+        }
+        if self.band.is_nan() || self.band < 0.0 {
+            return Err(format!("ssec.band = {} must be ≥ 0", self.band));
+        }
+        Ok(())
+    }
+}
+
+/// The running estimate ê of the steady-state cross-track error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ssec {
+    /// Parameters.
+    pub config: SsecConfig,
+    estimate: f64,
+}
+
+impl Ssec {
+    /// A fresh estimator with ê = 0.
+    #[must_use]
+    pub fn new(config: SsecConfig) -> Self {
+        Self {
+            config,
+            estimate: 0.0,
+        }
+    }
+
+    /// Current estimate ê in m.
+    #[must_use]
+    pub fn estimate(&self) -> f64 {
+        self.estimate
+    }
+
+    /// Resets ê to 0 (start of an episode).
+    pub fn reset(&mut self) {
+        self.estimate = 0.0;
+    }
+
+    /// One update with the true cross-track error `y_e` (m) over `dt` (s); returns ê.
+    /// A non-finite `y_e` leaves ê unchanged.
+    pub fn update(&mut self, y_e: f64, dt: f64) -> f64 {
+        if y_e.is_finite() && y_e.abs() <= self.config.band {
+            let l = self.config.limit;
+            self.estimate = (self.estimate + dt * self.config.k_i * y_e).clamp(-l, l);
+        }
+        self.estimate
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integrates_clamps_and_gates() {
+        let mut s = Ssec::new(SsecConfig {
+            k_i: 0.1,
+            limit: 2.0,
+            band: 20.0,
+        });
+        assert_eq!(s.update(10.0, 1.0), 1.0);
+        assert_eq!(s.update(5.0, 0.5), 1.25);
+        // Outside the band: frozen.
+        assert_eq!(s.update(30.0, 1.0), 1.25);
+        assert_eq!(s.update(f64::NAN, 1.0), 1.25);
+        // Clamp.
+        assert_eq!(s.update(20.0, 1.0), 2.0);
+        assert_eq!(s.update(-20.0, 1.0), 0.0);
+        assert_eq!(s.update(-20.0, 2.0), -2.0);
+        s.reset();
+        assert_eq!(s.estimate(), 0.0);
+        assert!(SsecConfig::default().validate().is_ok());
+        assert!(
+            SsecConfig {
+                k_i: f64::NAN,
+                ..SsecConfig::default()
+            }
+            .validate()
+            .is_err()
+        );
+    }
+}

@@ -217,6 +217,8 @@ fn newton<P: Path + ?Sized>(
             break;
         }
         let mut step = (-g / curvature).clamp(-max_step, max_step);
+        let dist = f.sqrt();
+        let noise = 64.0 * f64::EPSILON * (dist + 1.0) * (p[0].abs() + p[1].abs() + dist + 1.0);
         let mut accepted = false;
         while step.abs() > tol {
             let w = (pt.omega + step).clamp(lo, hi);
@@ -225,7 +227,13 @@ fn newton<P: Path + ?Sized>(
             }
             let cand = path.eval(w);
             let fc = dist2(p, cand.position);
-            if fc <= f {
+            // Accept a decrease of f; near the minimum, where f is flat to within its
+            // rounding noise (~ε·|r|·|p|), accept a step that reduces |f'| instead, so ω
+            // converges to full precision rather than to ~√ε.
+            let rc = [p[0] - cand.position[0], p[1] - cand.position[1]];
+            let gc = -2.0 * (rc[0] * cand.d1[0] + rc[1] * cand.d1[1]);
+            let flat = fc <= f + noise;
+            if fc < f || (flat && gc.abs() < g.abs()) {
                 let moved = (w - pt.omega).abs();
                 pt = cand;
                 f = fc;

@@ -311,3 +311,65 @@ impl Path for SplinePath {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn left_right(path: &SplinePath, i: usize, axis: usize) -> ([f64; 4], [f64; 4]) {
+        // value and first three derivatives at knot i from the left and from the right
+        let h = path.knots[i] - path.knots[i - 1];
+        let l = path.coeffs[i - 1][axis];
+        let r = path.coeffs[i][axis];
+        let left = [
+            l[0] + h * (l[1] + h * (l[2] + h * l[3])),
+            l[1] + h * (2.0 * l[2] + 3.0 * h * l[3]),
+            2.0 * l[2] + 6.0 * h * l[3],
+            6.0 * l[3],
+        ];
+        (left, [r[0], r[1], 2.0 * r[2], 6.0 * r[3]])
+    }
+
+    #[test]
+    fn table3_is_c2_and_not_a_knot() {
+        let p = SplinePath::thesis_table3(1.0).unwrap();
+        let n = p.knots.len();
+        for axis in 0..2 {
+            for i in 1..n - 1 {
+                let (l, r) = left_right(&p, i, axis);
+                for d in 0..3 {
+                    let scale = 1.0 + l[d].abs();
+                    assert!(
+                        (l[d] - r[d]).abs() < 1e-9 * scale,
+                        "knot {i} axis {axis} d{d}: {l:?} {r:?}"
+                    );
+                }
+                if i == 1 || i == n - 2 {
+                    // not-a-knot: third derivative continuous at the second and second-to-last knot
+                    assert!((l[3] - r[3]).abs() < 1e-12 * (1.0 + l[3].abs()));
+                }
+            }
+        }
+        // an interior knot where the third derivative does jump (it is a genuine cubic spline)
+        let (l, r) = left_right(&p, 2, 0);
+        assert!((l[3] - r[3]).abs() > 1e-9);
+    }
+
+    #[test]
+    fn two_and_three_points() {
+        let line = SplinePath::new(vec![0.0, 2.0], vec![[0.0, 0.0], [4.0, 2.0]]).unwrap();
+        let pt = line.eval(1.0);
+        assert_eq!(pt.position, [2.0, 1.0]);
+        assert_eq!(pt.d2, [0.0, 0.0]);
+        // parabola y = x² through (0,0), (1,1), (3,9) in the x component
+        let par = SplinePath::new(
+            vec![0.0, 1.0, 3.0],
+            vec![[0.0, 0.0], [1.0, 1.0], [9.0, 2.0]],
+        )
+        .unwrap();
+        let pt = par.eval(2.0);
+        assert!((pt.position[0] - 4.0).abs() < 1e-12);
+        assert!((pt.d1[0] - 4.0).abs() < 1e-12);
+        assert!((pt.d2[0] - 2.0).abs() < 1e-12);
+    }
+}

@@ -229,3 +229,21 @@ impl Path for WaypointPath {
         Some(self.segment_at(omega))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table2_builds_with_expected_geometry() {
+        let p = WaypointPath::thesis_table2();
+        assert_eq!(p.segment_count(), 4);
+        // first segment: Δ = (−3880, −5280), length = sqrt(3880² + 5280²)
+        let s0 = p.segment(0).unwrap();
+        assert!((s0.length - (3880.0f64.powi(2) + 5280.0f64.powi(2)).sqrt()).abs() < 1e-9);
+        assert!((s0.gamma_p - (-5280.0f64).atan2(-3880.0)).abs() < 1e-15);
+        assert_eq!(p.segment_at(s0.length), 1);
+        assert_eq!(p.segment_at(-5.0), 0);
+        assert_eq!(p.segment_at(1e9), 3);
+    }
+}

@@ -356,7 +356,10 @@ impl EnvConfig {
             return Err("current.speed_range must be ≥ 0".into());
         }
         range("current.direction_range", self.current.direction_range)?;
-        positive("termination.max_cross_track", self.termination.max_cross_track)?;
+        positive(
+            "termination.max_cross_track",
+            self.termination.max_cross_track,
+        )?;
         non_negative("termination.min_speed", self.termination.min_speed)?;
         Ok(())
     }

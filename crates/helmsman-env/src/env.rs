@@ -12,8 +12,8 @@ use crate::config::{CurrentMode, EnvConfig, VesselKind};
 use crate::observation::Kinematics;
 use crate::ssec::{Ssec, SsecConfig};
 use crate::tracking::PathGeometry;
-use helmsman_path::{PathFrame, PathTracker, Tracker};
 use crate::{BoxSpace, Env, EnvError, Step};
+use helmsman_path::{PathFrame, PathTracker, Tracker};
 
 /// Why an episode ended as *terminated* (or, for [`TerminationReason::TimeLimit`],
 /// truncated).
@@ -131,6 +131,8 @@ pub struct EpisodeOptions {
     /// Fixed start pose instead of the random spawn (the vessel starts in its cruise state
     /// with this pose).
     pub start: Option<Pose>,
+    /// Initial absolute body velocity instead of the cruise state's (u, 0, 0).
+    pub velocity: Option<BodyVelocity>,
     /// Fixed current instead of the configured one.
     pub current: Option<Current>,
     /// Step budget instead of `max_steps`.
@@ -487,15 +489,17 @@ impl PathFollowingEnv {
 
         let mut x = self.vessel.cruise_state();
         let nu0 = self.vessel.velocity(&x);
-        self.vessel.set_pose_velocity(
-            &mut x,
-            pose,
-            BodyVelocity {
-                u: nu0.u,
-                v: 0.0,
-                r: 0.0,
-            },
-        );
+        let nu = options.velocity.unwrap_or(BodyVelocity {
+            u: nu0.u,
+            v: 0.0,
+            r: 0.0,
+        });
+        if !(nu.u.is_finite() && nu.v.is_finite() && nu.r.is_finite()) {
+            return Err(EnvError::Config(format!(
+                "non-finite start velocity {nu:?}"
+            )));
+        }
+        self.vessel.set_pose_velocity(&mut x, pose, nu);
         self.x.copy_from_slice(&x);
         self.x_prev.copy_from_slice(&x);
         self.ui = self.vessel.cruise_input();
@@ -583,7 +587,10 @@ impl PathFollowingEnv {
             v_dot: acc.v,
         };
         let ssec = match &mut self.ssec {
-            Some(s) => s.update(path.eps[1], if self.steps == 0 { 0.0 } else { self.config.dt }),
+            Some(s) => s.update(
+                path.eps[1],
+                if self.steps == 0 { 0.0 } else { self.config.dt },
+            ),
             None => 0.0,
         };
         self.config.observation.write(&k, ssec, &mut self.obs);
@@ -685,10 +692,13 @@ impl Env for PathFollowingEnv {
         let h = self.config.dt / self.substeps as f64;
         let mut reason = None;
         for _ in 0..self.substeps {
-            if let Err(e) =
-                self.rk4
-                    .step(self.vessel.as_ref(), &mut self.x, &self.ui, &self.current, h)
-            {
+            if let Err(e) = self.rk4.step(
+                self.vessel.as_ref(),
+                &mut self.x,
+                &self.ui,
+                &self.current,
+                h,
+            ) {
                 reason = Some(TerminationReason::VesselModel(e));
                 break;
             }

@@ -72,6 +72,16 @@ impl EvalScenario {
         }
     }
 
+    /// Parses a TOML document (the keys of [`EvalScenario`]) and validates it.
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] for a syntax error, an unknown key or an invalid value.
+    pub fn from_toml_str(s: &str) -> Result<Self, EnvError> {
+        let c: Self = toml::from_str(s).map_err(|e| EnvError::Config(e.to_string()))?;
+        c.validate()?;
+        Ok(c)
+    }
+
     /// Checks the values.
     ///
     /// # Errors
@@ -89,10 +99,16 @@ impl EvalScenario {
             return bad(format!("scenario.current {:?} is invalid", self.current));
         }
         if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
-            return bad(format!("scenario.time_limit = {} must be > 0", self.time_limit));
+            return bad(format!(
+                "scenario.time_limit = {} must be > 0",
+                self.time_limit
+            ));
         }
         if !(self.settle_band.is_finite() && self.settle_band > 0.0) {
-            return bad(format!("scenario.settle_band = {} must be > 0", self.settle_band));
+            return bad(format!(
+                "scenario.settle_band = {} must be > 0",
+                self.settle_band
+            ));
         }
         if !(self.metric_sigma.is_finite() && self.metric_sigma > 0.0) {
             return bad(format!(
@@ -256,6 +272,7 @@ pub fn evaluate(
         current: Some(scenario.current),
         max_steps: Some(max_steps),
         ssec: scenario.ssec,
+        ..EpisodeOptions::default()
     };
     policy.reset();
     let (mut obs, mut info) = env.reset_with(scenario.seed, &options)?;

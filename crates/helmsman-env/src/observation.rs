@@ -210,15 +210,9 @@ impl ObservationLayout {
                 k.u,
                 k.v,
             ]),
-            Self::CurvedMinimal => out.extend_from_slice(&[
-                y,
-                k.y_e_dot,
-                a.psi_tilde,
-                a.psi_tilde_dot,
-                k.u,
-                k.v,
-                k.r,
-            ]),
+            Self::CurvedMinimal => {
+                out.extend_from_slice(&[y, k.y_e_dot, a.psi_tilde, a.psi_tilde_dot, k.u, k.v, k.r])
+            }
             Self::CurvedExtended => out.extend_from_slice(&[
                 y,
                 k.y_e_dot,

@@ -63,7 +63,10 @@ impl RewardConfig {
             return Err(format!("reward.sigma = {} must be > 0", self.sigma));
         }
         if !self.amplitude.is_finite() {
-            return Err(format!("reward.amplitude = {} must be finite", self.amplitude));
+            return Err(format!(
+                "reward.amplitude = {} must be finite",
+                self.amplitude
+            ));
         }
         if !(self.rudder_rate_weight.is_finite() && self.rudder_rate_weight >= 0.0) {
             return Err(format!(

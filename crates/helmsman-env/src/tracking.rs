@@ -10,9 +10,7 @@
 //!   and ε̇ (eq. 2.58).
 
 use helmsman_frames::Vec2;
-use helmsman_path::{
-    Path, PathError, PathTracker, ProjectionOptions, SplinePath, WaypointPath,
-};
+use helmsman_path::{Path, PathError, PathTracker, ProjectionOptions, SplinePath, WaypointPath};
 
 use crate::EnvError;
 use crate::config::{BuiltinPath, PathConfig, PathShape};

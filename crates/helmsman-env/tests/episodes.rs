@@ -1,0 +1,467 @@
+//! Episode mechanics: rewards, determinism, bad input, termination, SSEC, configs.
+
+mod common;
+
+use common::{Failure, ToyVessel};
+use helmsman_env::{
+    CurrentMode, Env, EnvConfig, EnvError, EpisodeOptions, EvalScenario, PathFollowingEnv, Policy,
+    RewardConfig, SsecConfig, StepInfo, TerminationReason, VesselKind, evaluate,
+};
+use helmsman_vessel::{BodyVelocity, Pose};
+use std::f64::consts::PI;
+
+/// Saturated LOS-style heading law on the *observed* cross-track error plus a constant
+/// bias (straight-minimal layout: obs = [y_e, ẏ_e, ψ̃, r, u, v]).
+struct BiasedLos {
+    bias: f64,
+}
+
+impl Policy<StepInfo> for BiasedLos {
+    fn act(&mut self, obs: &[f64], _info: &StepInfo) -> Vec<f64> {
+        let psi_r = (-(obs[0] + self.bias) / 300.0).atan();
+        vec![-2.0 * (obs[2] - psi_r) - 40.0 * obs[3]]
+    }
+}
+
+fn mariner() -> EnvConfig {
+    EnvConfig::default()
+}
+
+#[test]
+fn reward_terms_match_formulas_at_hand_picked_states() {
+    let cfg = EnvConfig {
+        reward: RewardConfig {
+            rudder_rate_weight: 20.0,
+            ..RewardConfig::default()
+        },
+        ..mariner()
+    };
+    let mut env = PathFollowingEnv::new(cfg).unwrap();
+    // Default path: the line from (0, 0) due north. 10 m east = y_e = +10 (one σ).
+    for (east, psi, want) in [
+        (10.0, 0.0, (-0.5f64).exp()),
+        (-20.0, 0.3, (-2.0f64).exp()),
+        (0.0, 0.0, 1.0),
+        (0.0, PI, 0.0),
+        (5.0, -1.6, 0.0),
+    ] {
+        let start = Pose {
+            north: 1000.0,
+            east,
+            psi,
+        };
+        let (_, info) = env
+            .reset_with(
+                0,
+                &EpisodeOptions {
+                    start: Some(start),
+                    ..EpisodeOptions::default()
+                },
+            )
+            .unwrap();
+        assert!((info.path.eps[1] - east).abs() < 1e-12);
+        assert!(
+            (info.reward_path - want).abs() < 1e-12,
+            "{east} {psi}: {}",
+            info.reward_path
+        );
+    }
+    // After a full-rudder step the reward is the path term plus −20·δ̇² with δ̇ the mean
+    // rudder rate over the step, in rad/s: the Mariner's servo moves 5°/s.
+    let step = env.step(&[1.0]).unwrap();
+    let i = &step.info;
+    let rate = 5f64.to_radians();
+    assert!(
+        (i.rudder_rate.abs() - rate).abs() < 1e-9,
+        "{}",
+        i.rudder_rate
+    );
+    assert!((i.reward_penalty + 20.0 * rate * rate).abs() < 1e-9);
+    assert!((step.reward - (i.reward_path + i.reward_penalty)).abs() < 1e-15);
+    let want = (-(i.path.eps[1] * i.path.eps[1]) / 200.0).exp();
+    let want = if i.heading_error.abs() < PI / 2.0 {
+        want
+    } else {
+        0.0
+    };
+    assert!((i.reward_path - want).abs() < 1e-12);
+}
+
+fn rollout(env: &mut PathFollowingEnv, seed: u64, steps: usize) -> Vec<(Vec<f64>, f64, Vec<f64>)> {
+    let (mut obs, _) = env.reset(seed).unwrap();
+    let mut out = Vec::new();
+    let mut pol = BiasedLos { bias: 0.0 };
+    let info0 = env.last_info().unwrap().clone();
+    for _ in 0..steps {
+        let a = pol.act(&obs, &info0);
+        let s = env.step(&a).unwrap();
+        out.push((s.observation.clone(), s.reward, s.info.state.clone()));
+        obs = s.observation;
+        if s.terminated || s.truncated {
+            break;
+        }
+    }
+    out
+}
+
+#[test]
+fn same_seed_is_bitwise_identical_and_seeds_differ() {
+    let mut cfg = mariner();
+    cfg.current.mode = CurrentMode::Random;
+    let mut a = PathFollowingEnv::new(cfg.clone()).unwrap();
+    let mut b = PathFollowingEnv::new(cfg).unwrap();
+    let ra = rollout(&mut a, 42, 200);
+    // Another episode in between must not leak state into the next one.
+    let _ = rollout(&mut b, 7, 50);
+    let rb = rollout(&mut b, 42, 200);
+    assert_eq!(ra.len(), rb.len());
+    for (x, y) in ra.iter().zip(&rb) {
+        for (p, q) in x.0.iter().zip(&y.0) {
+            assert_eq!(p.to_bits(), q.to_bits());
+        }
+        assert_eq!(x.1.to_bits(), y.1.to_bits());
+        for (p, q) in x.2.iter().zip(&y.2) {
+            assert_eq!(p.to_bits(), q.to_bits());
+        }
+    }
+    let rc = rollout(&mut b, 43, 200);
+    assert_ne!(ra[0].2, rc[0].2);
+    let (_, i42) = a.reset(42).unwrap();
+    let (_, i43) = a.reset(43).unwrap();
+    assert_ne!(i42.current, i43.current);
+    assert_ne!(i42.pose, i43.pose);
+}
+
+#[test]
+fn spawns_lie_within_the_configured_distance_and_current_ranges() {
+    let mut cfg = mariner();
+    cfg.current.mode = CurrentMode::Random;
+    cfg.current.speed_range = [0.2, 0.9];
+    let mut env = PathFollowingEnv::new(cfg).unwrap();
+    let mut east = Vec::new();
+    for seed in 0..200 {
+        let (obs, info) = env.reset(seed).unwrap();
+        // Default path runs due north from the origin: y_e is the east coordinate.
+        assert!(info.pose.east.abs() <= 1000.0);
+        assert!((obs[0] - info.pose.east).abs() < 1e-9);
+        assert!((0.0..=6000.0).contains(&info.pose.north));
+        assert!((0.2..=0.9).contains(&info.current.speed));
+        assert!(info.current.direction.abs() <= PI);
+        assert!(info.heading_error.abs() <= PI);
+        east.push(info.pose.east);
+    }
+    // Uniform over [−1000, 1000]: both halves are used.
+    assert!(east.iter().filter(|e| **e > 500.0).count() > 20);
+    assert!(east.iter().filter(|e| **e < -500.0).count() > 20);
+}
+
+#[test]
+fn episodes_truncate_after_max_steps() {
+    let mut env = PathFollowingEnv::new(EnvConfig {
+        max_steps: 30,
+        ..mariner()
+    })
+    .unwrap();
+    env.reset(1).unwrap();
+    for k in 1..=30 {
+        let s = env.step(&[0.0]).unwrap();
+        assert_eq!(s.info.step, k);
+        assert!(!s.terminated);
+        assert_eq!(s.truncated, k == 30);
+        if k == 30 {
+            assert_eq!(s.info.termination, Some(TerminationReason::TimeLimit));
+        }
+    }
+    assert_eq!(env.step(&[0.0]), Err(EnvError::NotRunning));
+}
+
+#[test]
+fn bad_actions_are_errors_or_clipped_and_counted() {
+    let mut env = PathFollowingEnv::new(mariner()).unwrap();
+    assert_eq!(env.step(&[0.0]), Err(EnvError::NotRunning));
+    env.reset(3).unwrap();
+    assert!(matches!(
+        env.step(&[f64::NAN]),
+        Err(EnvError::NonFiniteAction { index: 0, .. })
+    ));
+    assert!(matches!(
+        env.step(&[f64::INFINITY]),
+        Err(EnvError::NonFiniteAction { .. })
+    ));
+    assert_eq!(
+        env.step(&[0.0, 1.0]),
+        Err(EnvError::ActionDimension {
+            got: 2,
+            expected: 1
+        })
+    );
+    // Errors do not advance the episode.
+    let s = env.step(&[2.5]).unwrap();
+    assert_eq!(s.info.step, 1);
+    assert!(s.info.action_clipped);
+    assert_eq!(s.info.clipped_actions, 1);
+    assert!((s.info.rudder_command.abs() - 40f64.to_radians()).abs() < 1e-12);
+    let s = env.step(&[-1.0]).unwrap();
+    assert!(!s.info.action_clipped);
+    assert_eq!(s.info.clipped_actions, 1);
+    let s = env.step(&[-7.0]).unwrap();
+    assert_eq!(s.info.clipped_actions, 2);
+    // Reset clears the count.
+    let (_, info) = env.reset(3).unwrap();
+    assert_eq!(info.clipped_actions, 0);
+}
+
+#[test]
+fn positive_action_turns_every_vessel_to_starboard() {
+    for vessel in [
+        VesselKind::Mariner,
+        VesselKind::Tanker,
+        VesselKind::Container,
+    ] {
+        let mut env = PathFollowingEnv::new(EnvConfig {
+            vessel,
+            ..EnvConfig::default()
+        })
+        .unwrap();
+        let opts = EpisodeOptions {
+            start: Some(Pose::default()),
+            ..EpisodeOptions::default()
+        };
+        let mut yaw = [0.0; 2];
+        for (k, a) in [0.5, -0.5].into_iter().enumerate() {
+            env.reset_with(0, &opts).unwrap();
+            for _ in 0..60 {
+                yaw[k] = env.step(&[a]).unwrap().info.velocity.r;
+            }
+        }
+        assert!(yaw[0] > 0.0 && yaw[1] < 0.0, "{vessel:?}: {yaw:?}");
+        assert!((env.rudder_command(1.0).abs() - env.vessel().rudder_limit()).abs() < 1e-15);
+        assert!((env.action_for_rudder(env.rudder_command(0.3)) - 0.3).abs() < 1e-12);
+    }
+}
+
+fn toy_env(failure: Failure, fail_north: f64, cfg: EnvConfig) -> PathFollowingEnv {
+    PathFollowingEnv::with_model(cfg, Box::new(ToyVessel::new(failure, fail_north))).unwrap()
+}
+
+fn run_until_end(
+    env: &mut PathFollowingEnv,
+    opts: &EpisodeOptions,
+) -> (usize, helmsman_env::Step<StepInfo>) {
+    env.reset_with(0, opts).unwrap();
+    let mut k = 0;
+    loop {
+        k += 1;
+        let s = env.step(&[0.0]).unwrap();
+        assert!(s.observation.iter().all(|v| v.is_finite()));
+        assert!(s.reward.is_finite());
+        if s.terminated || s.truncated {
+            return (k, s);
+        }
+    }
+}
+
+#[test]
+fn diverging_vessels_end_the_episode_cleanly() {
+    let on_path = EpisodeOptions {
+        start: Some(Pose::default()),
+        ..EpisodeOptions::default()
+    };
+    // Vessel-model error after ~100 m.
+    let mut env = toy_env(Failure::Singular, 100.0, mariner());
+    let (k, s) = run_until_end(&mut env, &on_path);
+    assert!(s.terminated && !s.truncated);
+    assert!((20..=22).contains(&k), "{k}");
+    assert!(matches!(
+        s.info.termination,
+        Some(TerminationReason::VesselModel(_))
+    ));
+    assert!(s.info.state.iter().all(|v| v.is_finite()));
+    assert!(!env.is_running());
+    // A model that writes NaN.
+    let mut env = toy_env(Failure::NaN, 100.0, mariner());
+    let (_, s) = run_until_end(&mut env, &on_path);
+    assert!(s.terminated);
+    assert!(matches!(
+        s.info.termination,
+        Some(TerminationReason::NonFiniteState { .. }) | Some(TerminationReason::VesselModel(_))
+    ));
+    assert!(s.info.state.iter().all(|v| v.is_finite()));
+    // Far beyond the spawn radius: heading east away from the line.
+    let mut cfg = mariner();
+    cfg.termination.max_cross_track = 50.0;
+    let mut env = toy_env(Failure::None, f64::INFINITY, cfg);
+    let east = EpisodeOptions {
+        start: Some(Pose {
+            north: 100.0,
+            east: 0.0,
+            psi: PI / 2.0,
+        }),
+        ..EpisodeOptions::default()
+    };
+    let (k, s) = run_until_end(&mut env, &east);
+    assert_eq!(k, 11); // 5 m/s: 55 m > 50 m after 11 s
+    assert!(matches!(
+        s.info.termination,
+        Some(TerminationReason::OffPath { y_e }) if y_e > 50.0
+    ));
+    // Speed collapse.
+    let mut env = toy_env(Failure::None, f64::INFINITY, mariner());
+    let slow = EpisodeOptions {
+        velocity: Some(BodyVelocity {
+            u: 0.3,
+            v: 0.0,
+            r: 0.0,
+        }),
+        ..on_path
+    };
+    let (k, s) = run_until_end(&mut env, &slow);
+    assert_eq!(k, 1);
+    assert!(matches!(
+        s.info.termination,
+        Some(TerminationReason::SpeedCollapse { .. })
+    ));
+    // End of the path: a 200 m line.
+    let mut cfg = mariner();
+    cfg.path.waypoints = vec![[0.0, 0.0], [200.0, 0.0]];
+    let mut env = toy_env(Failure::None, f64::INFINITY, cfg);
+    let (k, s) = run_until_end(&mut env, &on_path);
+    assert_eq!(k, 40);
+    assert_eq!(s.info.termination, Some(TerminationReason::EndOfPath));
+    assert!(s.terminated);
+}
+
+#[test]
+fn ssec_removes_a_constant_bias_and_its_absence_keeps_it() {
+    let mut env = PathFollowingEnv::new(mariner()).unwrap();
+    let base = EvalScenario {
+        time_limit: 2500.0,
+        ..EvalScenario::default()
+    };
+    let plain = evaluate(&mut env, &mut BiasedLos { bias: 20.0 }, &base).unwrap();
+    let with = evaluate(
+        &mut env,
+        &mut BiasedLos { bias: 20.0 },
+        &EvalScenario {
+            ssec: Some(SsecConfig::default()),
+            ..base
+        },
+    )
+    .unwrap();
+    // Without compensation the vessel settles about 15 m off the path (the bias minus the
+    // Mariner's own asymmetry), never within the 10 m band.
+    let tail = |r: &helmsman_env::EvalResult| {
+        r.trajectory[r.trajectory.len() - 500..]
+            .iter()
+            .map(|s| s.y_e.abs())
+            .fold(0.0f64, f64::max)
+    };
+    assert!(plain.metrics.final_abs_cross_track > 10.0);
+    assert!(tail(&plain) > 10.0);
+    assert!(plain.metrics.settle_time.is_none());
+    let spread = plain.trajectory[plain.trajectory.len() - 500..]
+        .iter()
+        .map(|s| s.y_e)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        });
+    assert!(spread.1 - spread.0 < 0.5, "steady offset, not oscillation");
+    // With compensation: converges to the path, ê settles at the offset.
+    assert!(tail(&with) < 0.1, "{}", tail(&with));
+    assert!(with.metrics.settle_time.is_some_and(|t| t < 1000.0));
+    let e = with.trajectory.last().unwrap().ssec;
+    assert!(
+        (e + plain.metrics.final_abs_cross_track).abs() < 0.5,
+        "ê = {e}"
+    );
+    assert!(
+        with.metrics.cumulative_gaussian_reward > 2.0 * plain.metrics.cumulative_gaussian_reward
+    );
+    // The observation carried y_e + ê.
+    assert_eq!(with.metrics.steps, 2500);
+}
+
+#[test]
+fn evaluation_metrics_are_consistent_with_the_trajectory() {
+    let mut env = PathFollowingEnv::new(EnvConfig {
+        path: helmsman_env::PathConfig::table2(1.0),
+        ..mariner()
+    })
+    .unwrap();
+    let r = evaluate(
+        &mut env,
+        &mut BiasedLos { bias: 0.0 },
+        &EvalScenario::with_current(0.9, PI / 4.0),
+    )
+    .unwrap();
+    let m = &r.metrics;
+    assert_eq!(r.trajectory.len(), m.steps + 1);
+    assert_eq!(r.trajectory[0].t, 0.0);
+    // Table 2 start: origin, 355 m from the first segment.
+    assert!((r.trajectory[0].y_e.abs() - 355.29).abs() < 0.01);
+    let rows = &r.trajectory[1..];
+    let g: f64 = rows.iter().map(|s| s.gaussian).sum();
+    assert!((g - m.cumulative_gaussian_reward).abs() < 1e-9);
+    let mean = rows.iter().map(|s| s.y_e.abs()).sum::<f64>() / rows.len() as f64;
+    assert!((mean - m.mean_abs_cross_track).abs() < 1e-9);
+    let travel: f64 = r
+        .trajectory
+        .windows(2)
+        .map(|w| (w[1].delta - w[0].delta).abs())
+        .sum();
+    assert!((travel - m.rudder_travel).abs() < 1e-12);
+    let dd: f64 = rows.iter().map(|s| s.delta_dot.abs()).sum();
+    assert!((dd - m.rudder_travel).abs() < 1e-9);
+    assert!(m.reached_end, "{:?}", r.termination);
+    assert_eq!(r.termination, TerminationReason::EndOfPath);
+    if let Some(t) = m.settle_time {
+        assert!(
+            rows.iter()
+                .filter(|s| s.t >= t)
+                .all(|s| s.y_e.abs() <= 10.0)
+        );
+        assert!(rows.iter().any(|s| s.t == t - 1.0 && s.y_e.abs() > 10.0) || t == 0.0);
+    }
+    assert!(m.cumulative_gaussian_reward > 100.0);
+}
+
+#[test]
+fn shipped_configs_parse_and_build() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/envs");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            let cfg = EnvConfig::from_file(&p).unwrap();
+            let name = p.file_stem().unwrap().to_str().unwrap().to_owned();
+            let mut env = PathFollowingEnv::new(cfg.clone()).unwrap();
+            let (obs, _) = env.reset(0).unwrap();
+            let want = match name.as_str() {
+                "straight-minimal" => 6,
+                "straight-extended" => 8,
+                "curved-minimal" => 7,
+                "curved-extended" => 9,
+                _ => obs.len(),
+            };
+            assert_eq!(obs.len(), want, "{name}");
+            assert_eq!(env.observation_space().dim(), want);
+            assert_eq!(cfg.reward.rudder_rate_weight, 20.0, "{name}");
+            n += 1;
+        }
+    }
+    assert!(n >= 4);
+}
+
+#[test]
+fn scenario_toml_round_trips() {
+    let s = EvalScenario::from_toml_str(
+        "time_limit = 3000.0\ncurrent = { speed = 0.9, direction = 0.7853981633974483 }\n[ssec]\nk_i = 0.02",
+    )
+    .unwrap();
+    assert_eq!(s.time_limit, 3000.0);
+    assert_eq!(s.current.speed, 0.9);
+    assert_eq!(s.ssec.unwrap().k_i, 0.02);
+    assert_eq!(s.ssec.unwrap().limit, 50.0);
+    assert!(EvalScenario::from_toml_str("time_limit = -1.0").is_err());
+    assert!(EvalScenario::from_toml_str("bogus = 1").is_err());
+}

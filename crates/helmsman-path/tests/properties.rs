@@ -194,7 +194,7 @@ proptest! {
     #[test]
     fn straight_segment_closed_form(
         ax in -1e4f64..1e4, ay in -1e4f64..1e4,
-        len in 10.0f64..5000.0, gamma in -3.14f64..3.14,
+        len in 10.0f64..5000.0, gamma in -std::f64::consts::PI..std::f64::consts::PI,
         s in 0.0f64..1.0, d in -500.0f64..500.0,
     ) {
         let b = [ax + len * gamma.cos(), ay + len * gamma.sin()];

@@ -52,3 +52,8 @@ pub use projection::{Projection, ProjectionOptions, project_global, project_loca
 pub use spline::{SplinePath, THESIS_TABLE3_KNOTS, THESIS_TABLE3_WAYPOINTS};
 pub use tracker::{PathTracker, ProjectionTracker, Tracker, WaypointTracker};
 pub use waypoint::{Segment, THESIS_TABLE2, WaypointPath};
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -103,3 +103,11 @@ fn length_matches_dense_polyline() {
     }
     assert!((p.length() - len).abs() < 1e-3, "{} vs {len}", p.length());
 }
+
+#[test]
+fn table3_length_matches_scipy_quadrature() {
+    // `make_spline_reference.py` prints this (scipy.integrate.quad of |p_d'| per interval).
+    let scipy_length = 20970.71344868487;
+    let p = SplinePath::thesis_table3(1.0).unwrap();
+    assert!((p.length() - scipy_length).abs() < 1e-6, "{}", p.length());
+}

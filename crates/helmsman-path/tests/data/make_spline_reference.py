@@ -45,3 +45,13 @@ for name, (knots, pts) in CASES.items():
         v, d1, d2 = cs(w), cs(w, 1), cs(w, 2)
         print(f"{name},{float(w)!r},{float(v[0])!r},{float(v[1])!r},{float(d1[0])!r},{float(d1[1])!r},{float(d2[0])!r},{float(d2[1])!r}")
 sys.stdout.flush()
+
+# Arc length of the Table 3 path (scale 1), adaptive quadrature per knot interval; printed
+# to stderr so the CSV stays clean:  python3 make_spline_reference.py 2>&1 >/dev/null
+from scipy.integrate import quad
+
+t = np.array(T3_KNOTS)
+cs = CubicSpline(t, np.array(T3_PTS, dtype=float), axis=0)
+speed = lambda w: float(np.hypot(*cs(w, 1)))
+length = sum(quad(speed, a, b, epsabs=1e-10, epsrel=1e-13, limit=200)[0] for a, b in zip(t[:-1], t[1:]))
+print(f"table3 arc length: {length!r}", file=sys.stderr)

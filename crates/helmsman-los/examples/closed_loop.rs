@@ -1,0 +1,118 @@
+//! Closed-loop LOS runs of the three vessels: start 500 m to starboard of a northbound
+//! straight line, heading along it, no current. Prints the time to within 10 m of the
+//! line (and staying there), the overshoot and the final error.
+//!
+//! ```text
+//! cargo run -p helmsman-los --example closed_loop --release
+//! cargo run -p helmsman-los --example closed_loop --release -- --lambda 0.05 --lookahead 2.5 --feedforward full --csv out
+//! ```
+//! Options override the tuning of `configs/los.toml` for all vessels.
+
+use helmsman_los::closed_loop::{ClosedLoopOptions, convergence, simulate};
+use helmsman_los::{LosAutopilot, LosConfig, YawRateFeedforward};
+use helmsman_path::{PathTracker, WaypointPath};
+use helmsman_vessel::{Container, Mariner, Tanker, VesselModel};
+use std::io::Write;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut lambda = None;
+    let mut lookahead = None;
+    let mut feedforward = None;
+    let mut csv_dir = None;
+    let mut offset = 500.0;
+    let mut duration = 3000.0;
+    let mut only = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let mut val = || args.next().ok_or(format!("{a} needs a value"));
+        match a.as_str() {
+            "--lambda" => lambda = Some(val()?.parse::<f64>()?),
+            "--lookahead" => lookahead = Some(val()?.parse::<f64>()?),
+            "--feedforward" => {
+                feedforward = Some(match val()?.as_str() {
+                    "none" => YawRateFeedforward::None,
+                    "path-rate" => YawRateFeedforward::PathRate,
+                    "full" => YawRateFeedforward::Full,
+                    o => return Err(format!("unknown feed-forward {o}").into()),
+                })
+            }
+            "--offset" => offset = val()?.parse()?,
+            "--duration" => duration = val()?.parse()?,
+            "--vessel" => only = Some(val()?),
+            "--csv" => csv_dir = Some(std::path::PathBuf::from(val()?)),
+            o => return Err(format!("unknown option {o}").into()),
+        }
+    }
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/los.toml");
+    let config = LosConfig::load(&root)?;
+    let models: [Box<dyn VesselModel>; 3] = [
+        Box::new(Mariner::new()),
+        Box::new(Tanker::new()),
+        Box::new(Container::new()),
+    ];
+    println!(
+        "| vessel | λ (rad/s) | Δ/L_pp | feed-forward | K (1/s) | T (s) | first < 10 m (s) | stays < 10 m from (s) | overshoot (m) | max after (m) | final (m) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for m in &models {
+        if only.as_deref().is_some_and(|o| o != m.name()) {
+            continue;
+        }
+        let mut c = *config.vessel(m.name())?;
+        if let Some(l) = lambda {
+            c.lambda = l;
+        }
+        if let Some(l) = lookahead {
+            c.lookahead_lpp = l;
+        }
+        if let Some(f) = feedforward {
+            c.feedforward = f;
+        }
+        let ap = LosAutopilot::from_config(m.as_ref(), &c)?;
+        let mut x = m.cruise_state();
+        let mut pose = m.pose(&x);
+        pose.north = 0.0;
+        pose.east = offset;
+        pose.psi = 0.0;
+        let nu = m.velocity(&x);
+        m.set_pose_velocity(&mut x, pose, nu);
+        let path = WaypointPath::new(vec![[-1000.0, 0.0], [100_000.0, 0.0]])?;
+        let mut tracker = PathTracker::waypoint(path, None)?;
+        let opts = ClosedLoopOptions {
+            duration,
+            ..Default::default()
+        };
+        let run = simulate(m.as_ref(), &x, &mut tracker, &ap, &opts)?;
+        let cv = convergence(&run, 10.0).ok_or("empty run")?;
+        let f = |o: Option<f64>| o.map_or("never".to_string(), |v| format!("{v:.0}"));
+        println!(
+            "| {} | {} | {} | {:?} | {:.4} | {:.2} | {} | {} | {:.1} | {:.2} | {:.3} |",
+            m.name(),
+            c.lambda,
+            c.lookahead_lpp,
+            c.feedforward,
+            ap.autopilot().nomoto().k,
+            ap.autopilot().nomoto().t,
+            f(cv.first_within),
+            f(cv.settled),
+            cv.overshoot,
+            cv.max_after_settled,
+            cv.final_abs
+        );
+        if let Some(dir) = &csv_dir {
+            std::fs::create_dir_all(dir)?;
+            let mut w = std::io::BufWriter::new(std::fs::File::create(
+                dir.join(format!("{}.csv", m.name())),
+            )?);
+            writeln!(w, "t,north,east,psi,r,rudder,rudder_command,y_e,psi_d")?;
+            for s in &run {
+                writeln!(
+                    w,
+                    "{},{},{},{},{},{},{},{},{}",
+                    s.t, s.north, s.east, s.psi, s.r, s.rudder, s.rudder_command, s.y_e, s.psi_d
+                )?;
+            }
+        }
+    }
+    Ok(())
+}

@@ -46,8 +46,37 @@ fn dense_min_distance<P: Path>(path: &P, p: [f64; 2], lo: f64, hi: f64, n: usize
     (best, max_speed * (hi - lo) / n as f64)
 }
 
+/// Random waypoint path: 2–6 waypoints, legs of 50–2000 m, any turn up to ±170°.
+fn waypoint_strategy() -> impl Strategy<Value = WaypointPath> {
+    prop::collection::vec((50.0f64..2000.0, -2.97f64..2.97), 1..6).prop_map(|legs| {
+        let mut pts = vec![[0.0, 0.0]];
+        let mut heading: f64 = 0.3;
+        for (len, turn) in legs {
+            heading += turn;
+            let last = pts[pts.len() - 1];
+            pts.push([last[0] + len * heading.cos(), last[1] + len * heading.sin()]);
+        }
+        WaypointPath::new(pts).unwrap()
+    })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Cold projection onto a waypoint path (corners included) is the closest point.
+    #[test]
+    fn waypoint_projection_is_closest(path in waypoint_strategy(), x in -3000.0f64..3000.0, y in -3000.0f64..3000.0) {
+        let p = [x, y];
+        let pr = project_global(&path, p, &ProjectionOptions::default()).unwrap();
+        let dist = pr.distance_squared.sqrt();
+        // exact closest distance: minimum over segments of the point–segment distance
+        let exact = path.segments().iter().map(|s| {
+            let t = s.tangent();
+            let a = ((p[0] - s.start[0]) * t[0] + (p[1] - s.start[1]) * t[1]).clamp(0.0, s.length);
+            (p[0] - s.start[0] - a * t[0]).hypot(p[1] - s.start[1] - a * t[1])
+        }).fold(f64::INFINITY, f64::min);
+        prop_assert!((dist - exact).abs() < 1e-6, "projection {dist} vs exact {exact}");
+    }
 
     /// Cold projection: orthogonality at the result and agreement with a dense global search.
     #[test]

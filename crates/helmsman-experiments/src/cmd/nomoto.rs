@@ -1,8 +1,199 @@
-//! `helmsman nomoto` (in progress).
+//! `helmsman nomoto`: first-order Nomoto identification from a rudder step (thesis
+//! §3.1.1, Fig. 18). Prints K and T, writes the response and the fit to CSV and SVG.
 
 use std::ffi::OsString;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use helmsman_los::{IdentificationConfig, nomoto};
+use helmsman_vessel::{Container, Mariner, Tanker, VesselModel};
+
+use crate::plot::{Figure, Panel, Series};
+
+const USAGE: &str = "\
+usage: helmsman nomoto --vessel mariner|tanker|container [--rudder DEG] [--duration S]
+         [--dt S] [--out DIR]
+
+Simulates a rudder step from the vessel's cruise state (RK4), fits the first-order Nomoto
+model r(t) = e^(-t/T) r(0) + (1 - e^(-t/T)) K delta over the whole window by least
+squares, and prints
+
+  K = <value> 1/s
+  T = <value> s
+
+(K per radian of rudder). Writes DIR/nomoto_<vessel>.csv (t [s], r [rad/s], r_fit
+[rad/s]) and DIR/nomoto_<vessel>.svg (response vs fit, Fig. 18 of the thesis).
+
+options:
+  --vessel NAME    mariner | tanker | container
+  --rudder DEG     rudder command of the step, degrees (default 5; as in MSS a positive
+                   command turns the tanker to port, so its K is negative)
+  --duration S     simulated and fitted window, s (default 5000)
+  --dt S           RK4 step and sampling interval, s (default 0.1)
+  --out DIR        output directory (default results/nomoto)";
+
+#[derive(Debug)]
+struct Args {
+    vessel: String,
+    settings: IdentificationConfig,
+    out: PathBuf,
+}
+
+fn number(parser: &mut lexopt::Parser, name: &str) -> anyhow::Result<f64> {
+    let v = parser.value()?;
+    let s = v
+        .to_str()
+        .with_context(|| format!("{name}: not valid UTF-8"))?;
+    let x: f64 = s
+        .parse()
+        .with_context(|| format!("{name}: `{s}` is not a number"))?;
+    if !x.is_finite() {
+        bail!("{name}: `{s}` is not finite");
+    }
+    Ok(x)
+}
+
+/// Parses the arguments; `Ok(None)` when help was asked for.
+fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
+    use lexopt::prelude::*;
+    let mut parser = lexopt::Parser::from_args(args);
+    let mut vessel = None;
+    let mut settings = IdentificationConfig::default();
+    let mut out = PathBuf::from("results/nomoto");
+    while let Some(arg) = parser.next()? {
+        match arg {
+            Short('h') | Long("help") => return Ok(None),
+            Long("vessel") => vessel = Some(parser.value()?.string()?),
+            Long("rudder") => settings.rudder = number(&mut parser, "--rudder")?.to_radians(),
+            Long("duration") => settings.duration = number(&mut parser, "--duration")?,
+            Long("dt") => settings.dt = number(&mut parser, "--dt")?,
+            Long("out") => out = parser.value()?.into(),
+            _ => return Err(arg.unexpected().into()),
+        }
+    }
+    let Some(vessel) = vessel else {
+        bail!("--vessel is required\n\n{USAGE}");
+    };
+    settings
+        .validate()
+        .map_err(|e| anyhow::anyhow!("{e}\n\n{USAGE}"))?;
+    Ok(Some(Args {
+        vessel,
+        settings,
+        out,
+    }))
+}
+
+fn model(name: &str) -> anyhow::Result<Box<dyn VesselModel>> {
+    Ok(match name {
+        "mariner" => Box::new(Mariner::new()),
+        "tanker" => Box::new(Tanker::new()),
+        "container" => Box::new(Container::new()),
+        other => bail!("unknown vessel `{other}` (expected mariner, tanker or container)"),
+    })
+}
 
 /// Runs the subcommand with its arguments (after the subcommand name).
-pub fn run(_args: Vec<OsString>) -> anyhow::Result<()> {
-    anyhow::bail!("`helmsman nomoto` is not implemented yet")
+pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
+    let Some(args) = parse(args)? else {
+        println!("{USAGE}");
+        return Ok(());
+    };
+    let ship = model(&args.vessel)?;
+    let id = nomoto::identify(ship.as_ref(), &args.settings)
+        .with_context(|| format!("identifying the {}", args.vessel))?;
+    let fit = id.fit;
+    let time = &id.response.time;
+    let r = &id.response.yaw_rate;
+    let r_fit = fit.evaluate(time);
+
+    println!(
+        "{}: rudder step {} deg from the cruise state, window {} s, dt {} s",
+        ship.name(),
+        args.settings.rudder.to_degrees(),
+        args.settings.duration,
+        args.settings.dt
+    );
+    println!("K = {:.4} 1/s", fit.model.k);
+    println!("T = {:.4} s", fit.model.t);
+    println!(
+        "rms residual = {:.3e} rad/s ({:.2} % of max |r|), {} samples, {} LM iterations",
+        fit.rms_residual,
+        100.0 * fit.relative_residual,
+        time.len(),
+        fit.iterations
+    );
+
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let csv_path = args.out.join(format!("nomoto_{}.csv", ship.name()));
+    let file = std::fs::File::create(&csv_path)
+        .with_context(|| format!("creating {}", csv_path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(w, "t,r,r_fit")?;
+    for ((t, r), f) in time.iter().zip(r).zip(&r_fit) {
+        writeln!(w, "{t},{r:e},{f:e}")?;
+    }
+    w.flush()
+        .with_context(|| format!("writing {}", csv_path.display()))?;
+
+    let svg_path = csv_path.with_extension("svg");
+    let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
+    Figure::new(vec![
+        Panel::new(
+            &format!(
+                "{}: yaw rate after a {}° rudder step",
+                ship.name(),
+                args.settings.rudder.to_degrees()
+            ),
+            "time [s]",
+            "yaw rate r [deg/s]",
+        )
+        .with(Series::line("vessel", time, &deg(r)))
+        .with(Series::dashed(
+            &format!(
+                "Nomoto K = {:.4} 1/s, T = {:.2} s",
+                fit.model.k, fit.model.t
+            ),
+            time,
+            &deg(&r_fit),
+        )),
+    ])
+    .write_svg(&svg_path)
+    .with_context(|| format!("writing {}", svg_path.display()))?;
+    println!("wrote {} and {}", csv_path.display(), svg_path.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn os(v: &[&str]) -> Vec<OsString> {
+        v.iter().map(OsString::from).collect()
+    }
+
+    #[test]
+    fn parses_options() {
+        let a = parse(os(&[
+            "--vessel",
+            "tanker",
+            "--rudder",
+            "10",
+            "--duration",
+            "300",
+        ]))
+        .unwrap()
+        .unwrap();
+        assert_eq!(a.vessel, "tanker");
+        assert!((a.settings.rudder - 10f64.to_radians()).abs() < 1e-15);
+        assert_eq!(a.settings.duration, 300.0);
+        assert_eq!(a.out, PathBuf::from("results/nomoto"));
+        assert!(parse(os(&["--help"])).unwrap().is_none());
+        assert!(parse(os(&[])).is_err());
+        assert!(parse(os(&["--vessel", "mariner", "--rudder", "0"])).is_err());
+        assert!(parse(os(&["--vessel", "mariner", "--bogus"])).is_err());
+        assert!(model("ferry").is_err());
+    }
 }

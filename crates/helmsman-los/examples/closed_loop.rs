@@ -6,11 +6,15 @@
 //! cargo run -p helmsman-los --example closed_loop --release
 //! cargo run -p helmsman-los --example closed_loop --release -- --lambda 0.05 --lookahead 2.5 --feedforward full --csv out
 //! ```
-//! Options override the tuning of `configs/los.toml` for all vessels.
+//! Options override the tuning of `configs/los.toml` for all vessels. `--path table2` or
+//! `--path table3` follows the thesis's benchmark paths instead (Table 2 waypoints,
+//! Table 3 spline; doubled for the tanker), starting on the path (plus `--offset` to
+//! starboard) with the path heading, and adds mean and max |y_e| to the table;
+//! `--acceptance A` switches Table 2 waypoints within A·L_pp of the segment's end.
 
 use helmsman_los::closed_loop::{ClosedLoopOptions, convergence, simulate};
 use helmsman_los::{LosAutopilot, LosConfig, YawRateFeedforward};
-use helmsman_path::{PathTracker, WaypointPath};
+use helmsman_path::{Path, PathTracker, ProjectionOptions, SplinePath, Tracker, WaypointPath};
 use helmsman_vessel::{Container, Mariner, Tanker, VesselModel};
 use std::io::Write;
 
@@ -22,6 +26,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut offset = 500.0;
     let mut duration = 3000.0;
     let mut only = None;
+    let mut path_kind = String::from("line");
+    let mut offset_given = false;
+    let mut acceptance_lpp: Option<f64> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut val = || args.next().ok_or(format!("{a} needs a value"));
@@ -36,7 +43,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     o => return Err(format!("unknown feed-forward {o}").into()),
                 })
             }
-            "--offset" => offset = val()?.parse()?,
+            "--offset" => {
+                offset = val()?.parse()?;
+                offset_given = true;
+            }
+            "--path" => path_kind = val()?,
+            "--acceptance" => acceptance_lpp = Some(val()?.parse()?),
             "--duration" => duration = val()?.parse()?,
             "--vessel" => only = Some(val()?),
             "--csv" => csv_dir = Some(std::path::PathBuf::from(val()?)),
@@ -50,10 +62,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Box::new(Tanker::new()),
         Box::new(Container::new()),
     ];
+    if path_kind != "line" && !offset_given {
+        offset = 0.0;
+    }
     println!(
-        "| vessel | λ (rad/s) | Δ/L_pp | feed-forward | K (1/s) | T (s) | first < 10 m (s) | stays < 10 m from (s) | overshoot (m) | max after (m) | final (m) |"
+        "| vessel | λ (rad/s) | Δ/L_pp | feed-forward | K (1/s) | T (s) | first < 10 m (s) | stays < 10 m from (s) | overshoot (m) | max after (m) | final (m) | mean abs y_e (m) | max abs y_e after 600 s (m) | end (s) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for m in &models {
         if only.as_deref().is_some_and(|o| o != m.name()) {
             continue;
@@ -69,15 +84,35 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             c.feedforward = f;
         }
         let ap = LosAutopilot::from_config(m.as_ref(), &c)?;
+        let scale = if m.name() == "tanker" { 2.0 } else { 1.0 };
+        let mut tracker = match path_kind.as_str() {
+            "line" => PathTracker::waypoint(
+                WaypointPath::new(vec![[-1000.0, 0.0], [100_000.0, 0.0]])?,
+                None,
+            )?,
+            "table2" => PathTracker::waypoint(
+                WaypointPath::thesis_table2().scaled(scale)?,
+                acceptance_lpp.map(|a| a * m.length()),
+            )?,
+            "table3" => PathTracker::projection(
+                SplinePath::thesis_table3(scale)?,
+                ProjectionOptions::default(),
+            )?,
+            o => return Err(format!("unknown path {o}").into()),
+        };
+        let (p0, gamma0) = if path_kind == "line" {
+            ([0.0, 0.0], 0.0)
+        } else {
+            let pt = tracker.path().eval(tracker.path().range().0);
+            (pt.position, pt.gamma_p())
+        };
         let mut x = m.cruise_state();
         let mut pose = m.pose(&x);
-        pose.north = 0.0;
-        pose.east = offset;
-        pose.psi = 0.0;
+        pose.north = p0[0] - offset * gamma0.sin();
+        pose.east = p0[1] + offset * gamma0.cos();
+        pose.psi = gamma0;
         let nu = m.velocity(&x);
         m.set_pose_velocity(&mut x, pose, nu);
-        let path = WaypointPath::new(vec![[-1000.0, 0.0], [100_000.0, 0.0]])?;
-        let mut tracker = PathTracker::waypoint(path, None)?;
         let opts = ClosedLoopOptions {
             duration,
             ..Default::default()
@@ -85,8 +120,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let run = simulate(m.as_ref(), &x, &mut tracker, &ap, &opts)?;
         let cv = convergence(&run, 10.0).ok_or("empty run")?;
         let f = |o: Option<f64>| o.map_or("never".to_string(), |v| format!("{v:.0}"));
+        let mean_abs = run.iter().map(|s| s.y_e.abs()).sum::<f64>() / run.len() as f64;
+        let max_late = run
+            .iter()
+            .filter(|s| s.t >= 600.0)
+            .map(|s| s.y_e.abs())
+            .fold(0.0, f64::max);
         println!(
-            "| {} | {} | {} | {:?} | {:.4} | {:.2} | {} | {} | {:.1} | {:.2} | {:.3} |",
+            "| {} | {} | {} | {:?} | {:.4} | {:.2} | {} | {} | {:.1} | {:.2} | {:.3} | {:.2} | {:.2} | {:.0} |",
             m.name(),
             c.lambda,
             c.lookahead_lpp,
@@ -97,7 +138,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             f(cv.settled),
             cv.overshoot,
             cv.max_after_settled,
-            cv.final_abs
+            cv.final_abs,
+            mean_abs,
+            max_late,
+            run.last().map_or(0.0, |s| s.t)
         );
         if let Some(dir) = &csv_dir {
             std::fs::create_dir_all(dir)?;

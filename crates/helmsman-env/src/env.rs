@@ -125,6 +125,25 @@ pub struct StepInfo {
     pub termination: Option<TerminationReason>,
 }
 
+impl StepInfo {
+    /// The normalised action that gives the raw rudder command `delta_c` (rad, the
+    /// vessel model's own sign convention), clipped to [−1, 1]:
+    /// `rudder_sign · delta_c / rudder_limit`. For controllers that compute a rudder angle
+    /// (an autopilot) and act through [`crate::Policy`].
+    #[must_use]
+    pub fn action_for_rudder(&self, delta_c: f64) -> f64 {
+        (self.rudder_sign * delta_c / self.rudder_limit).clamp(-1.0, 1.0)
+    }
+
+    /// The normalised action for a *starboard-positive* rudder command `delta` (rad; a
+    /// positive value turns the vessel to starboard, whatever the model's convention):
+    /// `delta / rudder_limit`, clipped to [−1, 1].
+    #[must_use]
+    pub fn action_for_starboard_rudder(&self, delta: f64) -> f64 {
+        (delta / self.rudder_limit).clamp(-1.0, 1.0)
+    }
+}
+
 /// Per-episode overrides for [`PathFollowingEnv::reset_with`] (used by evaluation).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EpisodeOptions {

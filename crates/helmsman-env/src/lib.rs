@@ -94,6 +94,10 @@
 //! # Ok::<(), helmsman_env::EnvError>(())
 //! ```
 
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 pub mod config;
 mod env;
 mod eval;
@@ -192,6 +196,22 @@ pub trait Env {
     fn reset(&mut self, seed: u64) -> Result<(Vec<f64>, Self::Info), EnvError>;
     /// Applies `action` for one time step.
     fn step(&mut self, action: &[f64]) -> Result<Step<Self::Info>, EnvError>;
+}
+
+/// A [`Policy`] from a closure `FnMut(&[f64], &I) -> Vec<f64>` (scripted test policies,
+/// quick adapters).
+///
+/// ```
+/// use helmsman_env::{FnPolicy, Policy};
+/// let mut p = FnPolicy(|obs: &[f64], _info: &()| vec![-obs[0]]);
+/// assert_eq!(p.act(&[0.5], &()), vec![-0.5]);
+/// ```
+pub struct FnPolicy<F>(pub F);
+
+impl<I, F: FnMut(&[f64], &I) -> Vec<f64>> Policy<I> for FnPolicy<F> {
+    fn act(&mut self, observation: &[f64], info: &I) -> Vec<f64> {
+        (self.0)(observation, info)
+    }
 }
 
 /// Anything that acts in an environment: a classical autopilot, a learned actor,

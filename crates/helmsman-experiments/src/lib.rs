@@ -2,4 +2,7 @@
 //! tables and plots. See the crate README.
 
 pub mod cmd;
+pub mod meta;
 pub mod plot;
+pub mod runner;
+pub mod table;

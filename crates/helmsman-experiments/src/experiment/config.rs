@@ -1,0 +1,233 @@
+//! Experiment configuration (`configs/experiments/*.toml`).
+//!
+//! Every key has a documented default; a file only needs the keys it changes. Angles are
+//! given in degrees in these files (they are a user-facing edge) and converted to radians
+//! on load.
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A vessel, as named in the files.
+pub type VesselName = String;
+
+/// An evaluation condition: a constant current.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvalCurrent {
+    /// Current speed, m/s.
+    pub speed: f64,
+    /// Direction the water flows towards, degrees clockwise from north.
+    pub direction_deg: f64,
+}
+
+/// Guided training (thesis eq. 3.21) with the LOS autopilot as the guide.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GuideConfig {
+    /// Vessels trained with guidance (default `["tanker"]`, as in the thesis).
+    pub vessels: Vec<VesselName>,
+    /// Initial probability p that an episode step uses the blended action (default 0.5).
+    pub probability: f64,
+    /// Blending weight ω of the guide's action (default 0.5).
+    pub weight: f64,
+    /// p decays linearly to 0 over this fraction of the episodes (default 0.5; 0 keeps
+    /// p constant).
+    pub decay_fraction: f64,
+}
+
+impl Default for GuideConfig {
+    fn default() -> Self {
+        Self {
+            vessels: vec!["tanker".into()],
+            probability: 0.5,
+            weight: 0.5,
+            decay_fraction: 0.5,
+        }
+    }
+}
+
+/// Training settings (`[train]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Training episodes per run (default 300).
+    pub episodes: usize,
+    /// Steps per episode, each of dt = 1 s (default 1000).
+    pub steps_per_episode: usize,
+    /// Agent config file, relative to the workspace (default `configs/agents/ddpg-thesis.toml`).
+    pub agent: PathBuf,
+    /// Checkpoint every this many episodes (default 10).
+    pub checkpoint_every: usize,
+    /// Largest random current speed of `current = "random"` trainings, m/s (default 1.0).
+    pub random_current_max_speed: f64,
+    /// Guided training.
+    pub guide: GuideConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 300,
+            steps_per_episode: 1000,
+            agent: PathBuf::from("configs/agents/ddpg-thesis.toml"),
+            checkpoint_every: 10,
+            random_current_max_speed: 1.0,
+            guide: GuideConfig::default(),
+        }
+    }
+}
+
+/// Evaluation settings (`[evaluate]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvalConfig {
+    /// Conditions; the first is also the "no current" column (default 0 m/s and
+    /// 0.9 m/s towards 45°).
+    pub currents: Vec<EvalCurrent>,
+    /// Time limit of an evaluation episode, s (default 3000).
+    pub time_limit: f64,
+    /// SSEC integral gain k_i, 1/s (default 0.002).
+    pub ssec_gain: f64,
+    /// SSEC anti-windup clamp on the estimate |ê|, m (default 200).
+    pub ssec_limit: f64,
+}
+
+impl Default for EvalConfig {
+    fn default() -> Self {
+        Self {
+            currents: vec![
+                EvalCurrent {
+                    speed: 0.0,
+                    direction_deg: 0.0,
+                },
+                EvalCurrent {
+                    speed: 0.9,
+                    direction_deg: 45.0,
+                },
+            ],
+            time_limit: 3000.0,
+            ssec_gain: 0.002,
+            ssec_limit: 200.0,
+        }
+    }
+}
+
+/// Settings that replace the normal ones under `--quick`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct QuickConfig {
+    /// Episodes per training (default 2).
+    pub episodes: usize,
+    /// Steps per episode (default 200).
+    pub steps_per_episode: usize,
+    /// Vessels (default: only the Mariner).
+    pub vessels: Vec<VesselName>,
+    /// Evaluation time limit, s (default 300).
+    pub time_limit: f64,
+}
+
+impl Default for QuickConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 2,
+            steps_per_episode: 200,
+            vessels: vec!["mariner".into()],
+            time_limit: 300.0,
+        }
+    }
+}
+
+/// One experiment (one file in `configs/experiments/`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Output folder, relative to the workspace (default `results/<experiment name>`).
+    pub output: Option<PathBuf>,
+    /// Vessels (default all three: mariner, container, tanker).
+    pub vessels: Vec<VesselName>,
+    /// Training seeds (default `[1]`); tables report the mean over seeds.
+    pub seeds: Vec<u64>,
+    /// Trainings run at once (default 2, one per core).
+    pub parallel: usize,
+    /// Intra-op threads of each training (default 1).
+    pub threads_per_training: usize,
+    /// Training settings.
+    pub train: TrainConfig,
+    /// Evaluation settings.
+    pub evaluate: EvalConfig,
+    /// `--quick` overrides.
+    pub quick: QuickConfig,
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        Self {
+            output: None,
+            vessels: vec!["mariner".into(), "container".into(), "tanker".into()],
+            seeds: vec![1],
+            parallel: 2,
+            threads_per_training: 1,
+            train: TrainConfig::default(),
+            evaluate: EvalConfig::default(),
+            quick: QuickConfig::default(),
+        }
+    }
+}
+
+impl ExperimentConfig {
+    /// Reads and validates a config file.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("could not read experiment config {}", path.display()))?;
+        let c: Self =
+            toml::from_str(&text).with_context(|| format!("invalid TOML in {}", path.display()))?;
+        c.validate()
+            .with_context(|| format!("invalid experiment config {}", path.display()))?;
+        Ok(c)
+    }
+
+    /// Applies the `--quick` overrides.
+    pub fn make_quick(&mut self) {
+        self.train.episodes = self.quick.episodes;
+        self.train.steps_per_episode = self.quick.steps_per_episode;
+        self.train.checkpoint_every = 1;
+        self.vessels = self.quick.vessels.clone();
+        self.evaluate.time_limit = self.quick.time_limit;
+        self.seeds.truncate(1);
+    }
+
+    /// Checks values that serde cannot.
+    pub fn validate(&self) -> Result<()> {
+        for v in self.vessels.iter().chain(&self.quick.vessels).chain(&self.train.guide.vessels) {
+            if !matches!(v.as_str(), "mariner" | "tanker" | "container") {
+                bail!("unknown vessel `{v}` (expected mariner, tanker or container)");
+            }
+        }
+        if self.vessels.is_empty() || self.seeds.is_empty() {
+            bail!("vessels and seeds must not be empty");
+        }
+        if self.train.episodes == 0 || self.train.steps_per_episode == 0 {
+            bail!("train.episodes and train.steps_per_episode must be ≥ 1");
+        }
+        if self.train.checkpoint_every == 0 {
+            bail!("train.checkpoint_every must be ≥ 1");
+        }
+        let g = &self.train.guide;
+        if !(0.0..=1.0).contains(&g.probability) || !(0.0..=1.0).contains(&g.weight) {
+            bail!("train.guide.probability and weight must lie in [0, 1]");
+        }
+        if !(self.evaluate.time_limit.is_finite() && self.evaluate.time_limit > 0.0) {
+            bail!("evaluate.time_limit must be > 0");
+        }
+        if self.evaluate.currents.is_empty() {
+            bail!("evaluate.currents must list at least one condition");
+        }
+        for c in &self.evaluate.currents {
+            if !(c.speed.is_finite() && c.speed >= 0.0 && c.direction_deg.is_finite()) {
+                bail!("evaluate.currents: speed must be ≥ 0 and direction finite");
+            }
+        }
+        Ok(())
+    }
+}

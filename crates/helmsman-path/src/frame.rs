@@ -29,8 +29,9 @@ pub struct PathFrame {
     /// ε̇ = [ẋ_e, ẏ_e], m/s (eq. 2.58), evaluated with the frame moving at `omega_dot`.
     pub eps_dot: Vec2,
     /// ω̇ implied by the frame's motion, unit ω per s: for projection tracking the rate at
-    /// which the closest point moves, ṗ·p_d' / (|p_d'|² − (p − p_d)·p_d'') (0 when pinned at a
-    /// range end); for waypoint tracking ẋ_e. For the thesis's ω̇ from a desired speed
+    /// which the closest point moves, ṗ·p_d' / (|p_d'|² − (p − p_d)·p_d''); for waypoint
+    /// tracking ẋ_e. Either is 0 while ω is pinned at a range end with the vessel moving
+    /// further out. For the thesis's ω̇ from a desired speed
     /// (eq. 2.52) use [`PathFrame::omega_dot_for_speed`].
     pub omega_dot: f64,
     /// γ̇_p = dγ_p/dω · ω̇, rad/s (eq. 2.55), with ω̇ = `omega_dot`.

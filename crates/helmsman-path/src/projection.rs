@@ -18,6 +18,8 @@ use serde::{Deserialize, Serialize};
 use crate::PathError;
 use crate::path::{Path, PathPoint};
 
+const MAX_COARSE_SAMPLES: usize = 1_000_000;
+
 /// Tuning of the projection. Defaults are given per field.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -27,8 +29,8 @@ pub struct ProjectionOptions {
     /// Convergence tolerance on the step |Δω|, as a fraction of the parameter span
     /// ω_max − ω_min. Default 1e-12.
     pub tolerance: f64,
-    /// Number of uniform samples of the whole range for the cold (first) projection.
-    /// Default 512.
+    /// Number of uniform samples of the whole range for the cold (first) projection,
+    /// 2 ..= 1 000 000. Default 512.
     pub coarse_samples: usize,
     /// Largest step per iteration, as a fraction of the parameter span. Default 0.02.
     pub max_step_fraction: f64,
@@ -49,7 +51,8 @@ impl ProjectionOptions {
     /// Checks the options.
     ///
     /// # Errors
-    /// [`PathError::InvalidOption`] for zero iterations, fewer than 2 samples, or a
+    /// [`PathError::InvalidOption`] for zero iterations, a sample count outside
+    /// 2 ..= 1 000 000, or a
     /// tolerance / step fraction that is not finite and > 0 (step fraction ≤ 1).
     pub fn validate(&self) -> Result<(), PathError> {
         if self.max_iterations == 0 {
@@ -59,11 +62,11 @@ impl ProjectionOptions {
                 reason: "must be >= 1",
             });
         }
-        if self.coarse_samples < 2 {
+        if !(2..=MAX_COARSE_SAMPLES).contains(&self.coarse_samples) {
             return Err(PathError::InvalidOption {
                 name: "coarse_samples",
                 value: self.coarse_samples as f64,
-                reason: "must be >= 2",
+                reason: "must be in 2..=1_000_000",
             });
         }
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {

@@ -141,15 +141,20 @@ impl Tracker for WaypointTracker {
         let eps = seg.errors(p);
         let eps_dot = helmsman_frames::ned_to_path(seg.gamma_p, p_dot);
         let (lo, hi) = self.path.range();
+        let omega_raw = seg.omega_start + eps[0];
+        let omega = omega_raw.clamp(lo, hi);
+        // like the projection tracker: ω̇ = 0 while ω is pinned at a range end and the
+        // vessel moves further out
+        let pinned = (omega_raw >= hi && eps_dot[0] > 0.0) || (omega_raw <= lo && eps_dot[0] < 0.0);
         let frame = check_frame(PathFrame {
-            omega: (seg.omega_start + eps[0]).clamp(lo, hi),
+            omega,
             p_d: seg.start,
             gamma_p: seg.gamma_p,
             dgamma_domega: 0.0,
             path_speed: 1.0,
             eps,
             eps_dot,
-            omega_dot: eps_dot[0],
+            omega_dot: if pinned { 0.0 } else { eps_dot[0] },
             gamma_p_dot: 0.0,
             segment: Some(k),
             finished,

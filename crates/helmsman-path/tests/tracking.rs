@@ -63,6 +63,11 @@ fn waypoint_switching_on_table2() {
     assert_eq!(f.segment, Some(3));
     assert!(f.finished);
     assert!((f.omega - path.length()).abs() < 1e-9);
+    let moving_on = t
+        .update(at(&last, last.length + 6.0, -3.0), last.tangent())
+        .unwrap();
+    assert_eq!(moving_on.omega_dot, 0.0);
+    assert!((moving_on.eps_dot[0] - 1.0).abs() < 1e-12);
     // finished is sticky until reset
     assert!(t.update(at(&last, 10.0, 0.0), [0.0, 0.0]).unwrap().finished);
     t.reset();
@@ -225,4 +230,31 @@ fn boxed_dyn_path_works() {
         let f = t.update([-1000.0, -5000.0], [1.0, 0.0]).unwrap();
         assert!(f.omega >= lo && f.omega <= hi);
     }
+}
+
+/// With the exact f'' the Newton iteration converges quadratically: a few iterations from
+/// a start one time step (≈ 5–50 m of path) away. (With eq. 2.51's typo, |p_d'|⁴-like
+/// curvature, it would crawl.)
+#[test]
+fn newton_converges_in_few_iterations() {
+    let path = SplinePath::thesis_table3(1.0).unwrap();
+    let o = ProjectionOptions::default();
+    let mut worst = 0;
+    for i in 1..50 {
+        let w = 100.0 * i as f64;
+        for d in [-300.0, 0.0, 300.0] {
+            let p = offset(&path, w, d);
+            for kick in [-5.0, 1.0, 5.0] {
+                let pr = helmsman_path::project_local(&path, p, w + kick, &o).unwrap();
+                assert!(pr.converged);
+                assert!(
+                    (pr.point.omega - w).abs() < 1e-7,
+                    "{} vs {w}",
+                    pr.point.omega
+                );
+                worst = worst.max(pr.iterations);
+            }
+        }
+    }
+    assert!(worst <= 6, "worst case {worst} iterations");
 }

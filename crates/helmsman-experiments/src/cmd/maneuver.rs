@@ -1,8 +1,364 @@
-//! `helmsman maneuver` (in progress).
+//! `helmsman maneuver`: standard vessel maneuvers (rudder step, zig-zag, turning circle)
+//! written to CSV, with an SVG plot (trajectory, heading, rudder) next to it.
 
 use std::ffi::OsString;
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use helmsman_vessel::maneuver::{self, ManeuverOptions, Trajectory};
+use helmsman_vessel::{Container, Current, Integrator, Mariner, Tanker, VesselModel};
+
+use crate::plot::{Figure, Panel, Series};
+
+const USAGE: &str = "\
+usage: helmsman maneuver step|zigzag|turning-circle --vessel mariner|tanker|container
+         --rudder DEG [--heading DEG] [--duration S] [--dt S] [--integrator rk4|euler]
+         [--sample S] [--current-speed M_S --current-dir DEG] [--depth M] [--shaft-rpm RPM]
+         --out FILE.csv
+
+Simulates a standard maneuver from the vessel's cruise state (the Mariner at its nominal
+7.7175 m/s; the tanker and the container ship at the surge equilibrium of 80 rpm, the
+tanker in 200 m of water) and writes one row every --sample seconds: t, the raw state in
+MSS order and units (radians, shaft in rpm), and U. A plot goes to FILE.svg.
+
+options:
+  --vessel NAME          mariner | tanker | container
+  --rudder DEG           value given to the model's rudder-command input, degrees (as in
+                         MSS: a positive command turns the Mariner and the container ship
+                         to starboard, the tanker to port)
+  --heading DEG          zig-zag switching heading deviation, degrees (default: |rudder|)
+  --duration S           simulated time, s (default 600; turning-circle 1500)
+  --dt S                 integration step, s (default 0.1)
+  --integrator NAME      rk4 | euler (default rk4)
+  --sample S             output interval, s, a multiple of dt (default 1)
+  --current-speed M_S    ocean current speed, m/s (default 0)
+  --current-dir DEG      direction the current flows towards, degrees clockwise from
+                         north (default 0)
+  --depth M              tanker only: water depth, m (>= 18.5; default 200)
+  --shaft-rpm RPM        tanker/container: shaft speed of the cruise state and of the
+                         shaft command, rpm (default 80)
+  --out FILE.csv         output CSV (required)";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Step,
+    ZigZag,
+    TurningCircle,
+}
+
+#[derive(Debug)]
+struct Args {
+    kind: Kind,
+    vessel: String,
+    rudder_deg: f64,
+    heading_deg: Option<f64>,
+    duration: Option<f64>,
+    dt: f64,
+    integrator: Integrator,
+    sample: f64,
+    current_speed: Option<f64>,
+    current_dir_deg: Option<f64>,
+    depth: Option<f64>,
+    shaft_rpm: Option<f64>,
+    out: PathBuf,
+}
+
+fn number(parser: &mut lexopt::Parser, name: &str) -> anyhow::Result<f64> {
+    let v = parser.value()?;
+    let s = v
+        .to_str()
+        .with_context(|| format!("{name}: not valid UTF-8"))?;
+    let x: f64 = s
+        .parse()
+        .with_context(|| format!("{name}: `{s}` is not a number"))?;
+    if !x.is_finite() {
+        bail!("{name}: `{s}` is not finite");
+    }
+    Ok(x)
+}
+
+/// Parses the arguments; `Ok(None)` when help was asked for.
+fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
+    use lexopt::prelude::*;
+    let mut parser = lexopt::Parser::from_args(args);
+    let mut kind = None;
+    let mut vessel = None;
+    let mut rudder_deg = None;
+    let mut a = Args {
+        kind: Kind::Step,
+        vessel: String::new(),
+        rudder_deg: 0.0,
+        heading_deg: None,
+        duration: None,
+        dt: 0.1,
+        integrator: Integrator::Rk4,
+        sample: 1.0,
+        current_speed: None,
+        current_dir_deg: None,
+        depth: None,
+        shaft_rpm: None,
+        out: PathBuf::new(),
+    };
+    let mut out = None;
+    while let Some(arg) = parser.next()? {
+        match arg {
+            Short('h') | Long("help") => return Ok(None),
+            Value(v) if kind.is_none() => {
+                kind = Some(match v.to_str() {
+                    Some("step") => Kind::Step,
+                    Some("zigzag" | "zig-zag") => Kind::ZigZag,
+                    Some("turning-circle") => Kind::TurningCircle,
+                    _ => bail!(
+                        "unknown maneuver `{}` (expected step, zigzag or turning-circle)",
+                        v.to_string_lossy()
+                    ),
+                });
+            }
+            Long("vessel") => vessel = Some(parser.value()?.string()?),
+            Long("rudder") => rudder_deg = Some(number(&mut parser, "--rudder")?),
+            Long("heading") => a.heading_deg = Some(number(&mut parser, "--heading")?),
+            Long("duration") => a.duration = Some(number(&mut parser, "--duration")?),
+            Long("dt") => a.dt = number(&mut parser, "--dt")?,
+            Long("integrator") => {
+                a.integrator = parser.value()?.string()?.parse().context("--integrator")?;
+            }
+            Long("sample") => a.sample = number(&mut parser, "--sample")?,
+            Long("current-speed") => {
+                a.current_speed = Some(number(&mut parser, "--current-speed")?);
+            }
+            Long("current-dir") => {
+                a.current_dir_deg = Some(number(&mut parser, "--current-dir")?);
+            }
+            Long("depth") => a.depth = Some(number(&mut parser, "--depth")?),
+            Long("shaft-rpm") => a.shaft_rpm = Some(number(&mut parser, "--shaft-rpm")?),
+            Long("out") => out = Some(PathBuf::from(parser.value()?)),
+            _ => return Err(arg.unexpected().into()),
+        }
+    }
+    a.kind = kind.context("missing maneuver: step, zigzag or turning-circle")?;
+    a.vessel = vessel.context("missing --vessel mariner|tanker|container")?;
+    a.rudder_deg = rudder_deg.context("missing --rudder DEG")?;
+    a.out = out.context("missing --out FILE.csv")?;
+    if a.heading_deg.is_some() && a.kind != Kind::ZigZag {
+        bail!("--heading is only used by zigzag");
+    }
+    if a.current_dir_deg.is_some() && a.current_speed.is_none() {
+        bail!("--current-dir needs --current-speed");
+    }
+    Ok(Some(a))
+}
+
+fn build_model(a: &Args) -> anyhow::Result<Box<dyn VesselModel>> {
+    Ok(match a.vessel.as_str() {
+        "mariner" => {
+            if a.depth.is_some() {
+                bail!("--depth applies to the tanker only");
+            }
+            if a.shaft_rpm.is_some() {
+                bail!(
+                    "the Mariner model has no shaft (--shaft-rpm applies to tanker and container)"
+                );
+            }
+            Box::new(Mariner::new())
+        }
+        "tanker" => Box::new(Tanker::with_cruise(
+            a.shaft_rpm.unwrap_or(Tanker::NOMINAL_RPM),
+            a.depth.unwrap_or(Tanker::NOMINAL_DEPTH),
+        )?),
+        "container" => {
+            if a.depth.is_some() {
+                bail!("--depth applies to the tanker only");
+            }
+            Box::new(Container::with_cruise(
+                a.shaft_rpm.unwrap_or(Container::NOMINAL_RPM),
+            )?)
+        }
+        other => bail!("unknown vessel `{other}` (expected mariner, tanker or container)"),
+    })
+}
 
 /// Runs the subcommand with its arguments (after the subcommand name).
-pub fn run(_args: Vec<OsString>) -> anyhow::Result<()> {
-    anyhow::bail!("`helmsman maneuver` is not implemented yet")
+pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
+    let parsed = parse(args)
+        .map_err(|e| anyhow::anyhow!("{e:#}\n(run `helmsman maneuver --help` for the options)"))?;
+    let Some(a) = parsed else {
+        println!("{USAGE}");
+        return Ok(());
+    };
+    let model = build_model(&a)?;
+    let m = model.as_ref();
+    let default_duration = if a.kind == Kind::TurningCircle {
+        1500.0
+    } else {
+        600.0
+    };
+    let opts = ManeuverOptions {
+        duration: a.duration.unwrap_or(default_duration),
+        dt: a.dt,
+        integrator: a.integrator,
+        sample: a.sample,
+        current: Current::from_degrees(
+            a.current_speed.unwrap_or(0.0),
+            a.current_dir_deg.unwrap_or(0.0),
+        ),
+        initial_state: None,
+        input: None,
+    };
+    let rudder = a.rudder_deg.to_radians();
+    let (trajectory, summary) = match a.kind {
+        Kind::Step => {
+            let tr = maneuver::rudder_step(m, rudder, &opts)?;
+            let s = tr.records.last().map_or_else(String::new, |r| {
+                let nu = m.velocity(&r.x);
+                format!(
+                    "rudder step {:+} deg: after {} s U = {:.3} m/s, r = {:+.4} deg/s, psi = {:+.2} deg",
+                    a.rudder_deg,
+                    r.t,
+                    r.speed,
+                    nu.r.to_degrees(),
+                    m.pose(&r.x).psi.to_degrees()
+                )
+            });
+            (tr, s)
+        }
+        Kind::ZigZag => {
+            let h = a.heading_deg.unwrap_or(a.rudder_deg.abs());
+            let z = maneuver::zigzag(m, rudder, h.to_radians(), &opts)?;
+            let ov: Vec<String> = z
+                .overshoots
+                .iter()
+                .map(|o| format!("{:.2}", o.to_degrees()))
+                .collect();
+            let s = format!(
+                "zig-zag {}/{}: turn sign {:+}, {} reversals, overshoots [{}] deg",
+                a.rudder_deg,
+                h,
+                z.turn_sign,
+                z.switch_times.len(),
+                ov.join(", ")
+            );
+            (z.trajectory, s)
+        }
+        Kind::TurningCircle => {
+            let tc = maneuver::turning_circle(m, rudder, &opts)?;
+            let f = |v: Option<f64>| v.map_or("not reached".to_owned(), |d| format!("{d:.1} m"));
+            let s = format!(
+                "turning circle {:+} deg: advance {}, transfer {}, tactical diameter {}, \
+                 final radius {:.1} m",
+                a.rudder_deg,
+                f(tc.advance),
+                f(tc.transfer),
+                f(tc.tactical_diameter),
+                tc.final_radius
+            );
+            (tc.trajectory, s)
+        }
+    };
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let file =
+        std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    trajectory
+        .write_csv(std::io::BufWriter::new(file))
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    let svg = a.out.with_extension("svg");
+    plot(m, &trajectory, &summary, &svg)?;
+    println!("{summary}");
+    println!("wrote {} and {}", a.out.display(), svg.display());
+    Ok(())
+}
+
+fn plot(
+    m: &dyn VesselModel,
+    tr: &Trajectory,
+    caption: &str,
+    path: &std::path::Path,
+) -> anyhow::Result<()> {
+    let col = |n: &str| tr.column(n).unwrap_or_default();
+    let deg = |v: Vec<f64>| v.into_iter().map(f64::to_degrees).collect::<Vec<_>>();
+    let t = col("t");
+    let rudder_cmd: Vec<f64> = if m.name() == "mariner" {
+        // MSS's Mariner negates its input: the rudder follows -ui.
+        col("delta_c")
+            .into_iter()
+            .map(|c| -c.to_degrees())
+            .collect()
+    } else {
+        deg(col("delta_c"))
+    };
+    let cmd_label = if m.name() == "mariner" {
+        "command (-ui)"
+    } else {
+        "command"
+    };
+    let fig = Figure::new(vec![
+        Panel::new("Trajectory", "east [m]", "north [m]")
+            .equal_aspect()
+            .with(Series::line(m.name(), &col("y"), &col("x"))),
+        Panel::new("Heading", "time [s]", "psi [deg]").with(Series::line(
+            "psi",
+            &t,
+            &deg(col("psi")),
+        )),
+        Panel::new("Rudder", "time [s]", "angle [deg]")
+            .with(Series::line("delta", &t, &deg(col("delta"))))
+            .with(Series::dashed(cmd_label, &t, &rudder_cmd)),
+    ])
+    .columns(3)
+    .caption(caption);
+    fig.write_svg(path)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(s: &str) -> Vec<OsString> {
+        s.split_whitespace().map(OsString::from).collect()
+    }
+
+    #[test]
+    fn parses_the_documented_interface() {
+        let a = parse(args(
+            "zigzag --vessel tanker --rudder 10 --heading 5 --duration 100 --dt 0.05 \
+             --integrator euler --sample 0.5 --current-speed 0.5 --current-dir 90 --depth 30 \
+             --shaft-rpm 70 --out x.csv",
+        ))
+        .unwrap()
+        .unwrap();
+        assert_eq!(a.kind, Kind::ZigZag);
+        assert_eq!(a.vessel, "tanker");
+        assert_eq!(
+            (a.rudder_deg, a.heading_deg, a.duration),
+            (10.0, Some(5.0), Some(100.0))
+        );
+        assert_eq!(
+            (a.dt, a.integrator, a.sample),
+            (0.05, Integrator::Euler, 0.5)
+        );
+        assert_eq!(
+            (a.current_speed, a.current_dir_deg),
+            (Some(0.5), Some(90.0))
+        );
+        assert_eq!((a.depth, a.shaft_rpm), (Some(30.0), Some(70.0)));
+        assert!(parse(args("step --vessel mariner --rudder 5")).is_err()); // no --out
+        assert!(
+            parse(args(
+                "step --vessel mariner --rudder 5 --heading 3 --out a.csv"
+            ))
+            .is_err()
+        );
+        assert!(parse(args("spin --vessel mariner --rudder 5 --out a.csv")).is_err());
+        assert!(parse(args("step --vessel mariner --rudder x --out a.csv")).is_err());
+        assert!(parse(args("--help")).unwrap().is_none());
+        let m = parse(args(
+            "step --vessel mariner --rudder 5 --shaft-rpm 70 --out a.csv",
+        ))
+        .unwrap()
+        .unwrap();
+        assert!(build_model(&m).is_err());
+    }
 }

@@ -25,7 +25,7 @@ fn bench(c: &mut Criterion) {
         let mut ui = m.cruise_input();
         m.set_rudder_command(&mut ui, 10f64.to_radians());
         let mut dx = vec![0.0; m.state_dim()];
-        g.bench_function(&format!("derivatives/{}", m.name()), |b| {
+        g.bench_function(format!("derivatives/{}", m.name()), |b| {
             b.iter(|| {
                 m.derivatives(black_box(&x0), black_box(&ui), &Current::NONE, &mut dx)
                     .unwrap();
@@ -34,21 +34,21 @@ fn bench(c: &mut Criterion) {
         });
         let mut st = Stepper::for_model(m, Integrator::Rk4, 0.1).unwrap();
         let mut x = x0.clone();
-        g.bench_function(&format!("rk4_step/{}", m.name()), |b| {
+        g.bench_function(format!("rk4_step/{}", m.name()), |b| {
             b.iter(|| {
                 x.copy_from_slice(&x0);
                 st.step(m, black_box(&mut x), black_box(&ui), &Current::NONE)
                     .unwrap();
             });
         });
-        g.bench_function(&format!("rk4_step_current/{}", m.name()), |b| {
+        g.bench_function(format!("rk4_step_current/{}", m.name()), |b| {
             b.iter(|| {
                 x.copy_from_slice(&x0);
                 st.step(m, black_box(&mut x), black_box(&ui), &current)
                     .unwrap();
             });
         });
-        g.bench_function(&format!("rk4_rollout_1000/{}", m.name()), |b| {
+        g.bench_function(format!("rk4_rollout_1000/{}", m.name()), |b| {
             b.iter(|| {
                 x.copy_from_slice(&x0);
                 for _ in 0..1000 {

@@ -22,6 +22,15 @@ pub trait Tracker: Send + std::fmt::Debug {
     /// Forgets the state: the next update starts from scratch (first segment / cold projection).
     fn reset(&mut self);
 
+    /// Starts the next update near path parameter `omega` (clamped to the range): the
+    /// projection tracker warm-starts Newton there; the waypoint tracker makes the segment
+    /// containing `omega` active and clears `finished`. Use it to place a vessel on the
+    /// path mid-way (e.g. a random spawn) without a global search.
+    ///
+    /// # Errors
+    /// [`PathError::NonFiniteInput`] if `omega` is not finite (the state is left unchanged).
+    fn warm_start(&mut self, omega: f64) -> Result<(), PathError>;
+
     /// The tracked path.
     fn path(&self) -> &dyn Path;
 }
@@ -40,6 +49,17 @@ fn check_inputs(p: Vec2, p_dot: Vec2) -> Result<(), PathError> {
         });
     }
     Ok(())
+}
+
+fn check_parameter(omega: f64) -> Result<(), PathError> {
+    if omega.is_finite() {
+        Ok(())
+    } else {
+        Err(PathError::NonFiniteInput {
+            what: "path parameter",
+            value: [omega, omega],
+        })
+    }
 }
 
 fn check_frame(frame: PathFrame) -> Result<PathFrame, PathError> {
@@ -169,6 +189,13 @@ impl Tracker for WaypointTracker {
         self.finished = false;
     }
 
+    fn warm_start(&mut self, omega: f64) -> Result<(), PathError> {
+        check_parameter(omega)?;
+        self.segment = self.path.segment_at(omega);
+        self.finished = false;
+        Ok(())
+    }
+
     fn path(&self) -> &dyn Path {
         &self.path
     }
@@ -285,6 +312,12 @@ impl<P: Path> Tracker for ProjectionTracker<P> {
         self.omega = None;
     }
 
+    fn warm_start(&mut self, omega: f64) -> Result<(), PathError> {
+        check_parameter(omega)?;
+        self.omega = Some(self.path.clamp_parameter(omega));
+        Ok(())
+    }
+
     fn path(&self) -> &dyn Path {
         &self.path
     }
@@ -338,6 +371,13 @@ impl Tracker for PathTracker {
         match self {
             Self::Waypoint(t) => t.reset(),
             Self::Projection(t) => t.reset(),
+        }
+    }
+
+    fn warm_start(&mut self, omega: f64) -> Result<(), PathError> {
+        match self {
+            Self::Waypoint(t) => t.warm_start(omega),
+            Self::Projection(t) => t.warm_start(omega),
         }
     }
 

@@ -258,3 +258,44 @@ fn newton_converges_in_few_iterations() {
     }
     assert!(worst <= 6, "worst case {worst} iterations");
 }
+
+#[test]
+fn warm_start_places_both_trackers_mid_path() {
+    let wp = WaypointPath::thesis_table2();
+    let s2 = wp.segments()[2];
+    let mid = [
+        0.5 * (s2.start[0] + s2.end[0]),
+        0.5 * (s2.start[1] + s2.end[1]),
+    ];
+    let mut t = PathTracker::waypoint(wp.clone(), None).unwrap();
+    t.warm_start(s2.omega_start + 10.0).unwrap();
+    let f = t.update(mid, [0.0, 0.0]).unwrap();
+    assert_eq!(f.segment, Some(2));
+    assert!((f.eps[0] - 0.5 * s2.length).abs() < 1e-6);
+    assert!(t.warm_start(f64::NAN).is_err());
+    assert_eq!(t.update(mid, [0.0, 0.0]).unwrap().segment, Some(2));
+
+    // the hairpin of the Fig. 16 test: warm start on the return leg keeps it there
+    let hairpin = SplinePath::new(
+        vec![0.0, 1.0, 2.0, 3.0, 4.0],
+        vec![
+            [0.0, 0.0],
+            [2000.0, 0.0],
+            [2400.0, 250.0],
+            [2000.0, 500.0],
+            [0.0, 500.0],
+        ],
+    )
+    .unwrap();
+    let mut t = PathTracker::projection(hairpin, ProjectionOptions::default()).unwrap();
+    t.warm_start(3.5).unwrap();
+    let f = t.update([1000.0, 100.0], [0.0, 0.0]).unwrap();
+    assert!(f.omega > 3.0, "omega {}", f.omega);
+    t.reset();
+    let f = t.update([1000.0, 100.0], [0.0, 0.0]).unwrap();
+    assert!(
+        f.omega < 1.0,
+        "cold start picks the nearer outbound leg: omega {}",
+        f.omega
+    );
+}

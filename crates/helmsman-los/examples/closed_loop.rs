@@ -10,11 +10,11 @@
 //! `--path table3` follows the thesis's benchmark paths instead (Table 2 waypoints,
 //! Table 3 spline; doubled for the tanker), starting on the path (plus `--offset` to
 //! starboard) with the path heading, and adds mean and max |y_e| to the table;
-//! `--acceptance A` switches Table 2 waypoints within A·L_pp of the segment's end.
+//! `--integral` turns on integral action; `--acceptance A` switches Table 2 waypoints within A·L_pp of the segment's end.
 
 use helmsman_los::closed_loop::{ClosedLoopOptions, convergence, simulate};
 use helmsman_los::{LosAutopilot, LosConfig, YawRateFeedforward};
-use helmsman_path::{Path, PathTracker, ProjectionOptions, SplinePath, Tracker, WaypointPath};
+use helmsman_path::{PathTracker, ProjectionOptions, SplinePath, Tracker, WaypointPath};
 use helmsman_vessel::{Container, Mariner, Tanker, VesselModel};
 use std::io::Write;
 
@@ -29,6 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut path_kind = String::from("line");
     let mut offset_given = false;
     let mut acceptance_lpp: Option<f64> = None;
+    let mut integral = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut val = || args.next().ok_or(format!("{a} needs a value"));
@@ -49,6 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             "--path" => path_kind = val()?,
             "--acceptance" => acceptance_lpp = Some(val()?.parse()?),
+            "--integral" => integral = Some(true),
             "--duration" => duration = val()?.parse()?,
             "--vessel" => only = Some(val()?),
             "--csv" => csv_dir = Some(std::path::PathBuf::from(val()?)),
@@ -83,7 +85,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if let Some(f) = feedforward {
             c.feedforward = f;
         }
-        let ap = LosAutopilot::from_config(m.as_ref(), &c)?;
+        if let Some(i) = integral {
+            c.integral = i;
+        }
+        let mut ap = LosAutopilot::from_config(m.as_ref(), &c)?;
         let scale = if m.name() == "tanker" { 2.0 } else { 1.0 };
         let mut tracker = match path_kind.as_str() {
             "line" => PathTracker::waypoint(
@@ -117,7 +122,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             duration,
             ..Default::default()
         };
-        let run = simulate(m.as_ref(), &x, &mut tracker, &ap, &opts)?;
+        let run = simulate(m.as_ref(), &x, &mut tracker, &mut ap, &opts)?;
         let cv = convergence(&run, 10.0).ok_or("empty run")?;
         let f = |o: Option<f64>| o.map_or("never".to_string(), |v| format!("{v:.0}"));
         let mean_abs = run.iter().map(|s| s.y_e.abs()).sum::<f64>() / run.len() as f64;

@@ -13,6 +13,15 @@
 //! an input so a caller with a smooth yaw-rate reference can use it (the LOS guidance
 //! of this crate passes `ṙ_d = 0`). The command is finally saturated at the vessel's
 //! rudder limit.
+//!
+//! # Optional integral action (not in the thesis)
+//!
+//! [`HeadingAutopilot::with_integral`] adds `−(T/K) K_i z` with `ż = ψ̃` and places all
+//! three poles of `s³ + K_d s² + K_p s + K_i = (s + λ)³`: `K_p = 3λ²`, `K_d = 3λ`,
+//! `K_i = λ³`. It removes the steady heading error that a PD autopilot needs to hold a
+//! rudder trim (and hence the small steady cross-track offset of the LOS loop). The
+//! integrator state lives in the caller ([`crate::LosAutopilot::step`] keeps it, with
+//! conditional integration as anti-windup); off by default.
 
 use crate::error::{LosError, finite};
 use crate::nomoto::NomotoModel;
@@ -35,6 +44,7 @@ pub struct HeadingAutopilot {
     nomoto: NomotoModel,
     lambda: f64,
     rudder_limit: f64,
+    integral: bool,
 }
 
 impl HeadingAutopilot {
@@ -57,7 +67,21 @@ impl HeadingAutopilot {
             nomoto,
             lambda,
             rudder_limit,
+            integral: false,
         })
+    }
+
+    /// Turns integral action on or off (see the module docs; changes K_p and K_d).
+    #[must_use]
+    pub fn with_integral(mut self, on: bool) -> Self {
+        self.integral = on;
+        self
+    }
+
+    /// Whether integral action is on.
+    #[must_use]
+    pub fn has_integral(&self) -> bool {
+        self.integral
     }
 
     /// The Nomoto model the gains are computed from.
@@ -78,26 +102,54 @@ impl HeadingAutopilot {
         self.rudder_limit
     }
 
-    /// Proportional gain K_p = λ², 1/s².
+    /// Proportional gain K_p, 1/s²: λ² (eq. 3.7), or 3λ² with integral action.
     #[must_use]
     pub fn kp(&self) -> f64 {
-        self.lambda * self.lambda
+        let l2 = self.lambda * self.lambda;
+        if self.integral { 3.0 * l2 } else { l2 }
     }
 
-    /// Derivative gain K_d = 2λ, 1/s.
+    /// Derivative gain K_d, 1/s: 2λ (eq. 3.7), or 3λ with integral action.
     #[must_use]
     pub fn kd(&self) -> f64 {
-        2.0 * self.lambda
+        if self.integral {
+            3.0 * self.lambda
+        } else {
+            2.0 * self.lambda
+        }
+    }
+
+    /// Integral gain K_i, 1/s³: 0, or λ³ with integral action.
+    #[must_use]
+    pub fn ki(&self) -> f64 {
+        if self.integral {
+            self.lambda.powi(3)
+        } else {
+            0.0
+        }
     }
 
     /// Rudder command before saturation, radians. Inputs: heading `psi` (rad), yaw
-    /// rate `r` (rad/s) and the setpoint.
+    /// rate `r` (rad/s) and the setpoint (integrator state taken as 0).
     pub fn command_unsaturated(
         &self,
         psi: f64,
         r: f64,
         setpoint: &HeadingSetpoint,
     ) -> Result<f64, LosError> {
+        self.command_with_integral_unsaturated(psi, r, setpoint, 0.0)
+    }
+
+    /// As [`HeadingAutopilot::command_unsaturated`] with integrator state `z = ∫ψ̃ dt`
+    /// (rad·s; ignored without integral action).
+    pub fn command_with_integral_unsaturated(
+        &self,
+        psi: f64,
+        r: f64,
+        setpoint: &HeadingSetpoint,
+        z: f64,
+    ) -> Result<f64, LosError> {
+        finite("heading integrator", z)?;
         finite("heading", psi)?;
         finite("yaw rate", r)?;
         finite("desired heading", setpoint.psi)?;
@@ -106,7 +158,26 @@ impl HeadingAutopilot {
         let psi_err = wrap_to_pi(psi - setpoint.psi);
         let r_err = r - setpoint.r;
         let NomotoModel { k, t } = self.nomoto;
-        Ok(t / k * (setpoint.r_dot - self.kp() * psi_err - self.kd() * r_err) + r / k)
+        Ok(
+            t / k * (setpoint.r_dot - self.kp() * psi_err - self.kd() * r_err - self.ki() * z)
+                + r / k,
+        )
+    }
+
+    /// The wrapped heading error ψ̃ = wrap(ψ − ψ_d) to (−π, π], radians.
+    #[must_use]
+    pub fn heading_error(psi: f64, psi_d: f64) -> f64 {
+        wrap_to_pi(psi - psi_d)
+    }
+
+    /// Whether integrating a heading error `psi_err` would drive an already saturated
+    /// unsaturated command `u` further into saturation (conditional-integration
+    /// anti-windup: the integrator is frozen then).
+    #[must_use]
+    pub fn integration_winds_up(&self, u: f64, psi_err: f64) -> bool {
+        let NomotoModel { k, t } = self.nomoto;
+        let du = -t / k * self.ki() * psi_err; // effect of ż = ψ̃ on u
+        (u > self.rudder_limit && du > 0.0) || (u < -self.rudder_limit && du < 0.0)
     }
 
     /// Rudder command δ_c in radians, saturated to ±[`HeadingAutopilot::rudder_limit`].
@@ -190,6 +261,51 @@ mod tests {
         );
         assert!(HeadingAutopilot::new(NomotoModel { k: 0.1, t: 1.0 }, 0.0, 0.5).is_err());
         assert!(HeadingAutopilot::new(NomotoModel { k: 0.1, t: 1.0 }, 0.1, 0.0).is_err());
+    }
+
+    /// With a constant rudder bias d (δ = δ_c + d), PD keeps the steady heading error
+    /// ψ̃ = K d / (T λ²), while PID drives it to zero.
+    #[test]
+    fn integral_action_removes_the_trim_error() {
+        let m = NomotoModel::new(0.08, 20.0).unwrap();
+        let lambda = 0.1;
+        let bias = 0.02;
+        for integral in [false, true] {
+            let a = HeadingAutopilot::new(m, lambda, f64::INFINITY)
+                .unwrap()
+                .with_integral(integral);
+            assert_eq!(a.ki() > 0.0, integral);
+            let sp = HeadingSetpoint::default();
+            let (mut psi, mut r, mut z) = (0.0_f64, 0.0_f64, 0.0_f64);
+            let dt = 0.01;
+            for _ in 0..(60.0 / lambda / dt) as usize {
+                // Explicit Euler is enough for a steady-state check.
+                let d = a.command_with_integral_unsaturated(psi, r, &sp, z).unwrap() + bias;
+                let rd = m.yaw_acceleration(r, d);
+                z += dt * HeadingAutopilot::heading_error(psi, sp.psi);
+                psi += dt * r;
+                r += dt * rd;
+            }
+            // PD: ṙ = −K_p ψ̃ − K_d r + K d / T → ψ̃ = K d / (T K_p).
+            let pd_err = 0.08 * bias / (20.0 * lambda * lambda);
+            if integral {
+                assert!(psi.abs() < 1e-6, "{psi}");
+            } else {
+                assert!((psi - pd_err).abs() < 1e-6, "{psi} vs {pd_err}");
+            }
+        }
+    }
+
+    #[test]
+    fn anti_windup_direction() {
+        let a = HeadingAutopilot::new(NomotoModel::new(0.08, 20.0).unwrap(), 0.1, 0.5)
+            .unwrap()
+            .with_integral(true);
+        // ψ̃ > 0 pushes u negative: winds up only when already below −limit.
+        assert!(a.integration_winds_up(-0.6, 0.1));
+        assert!(!a.integration_winds_up(0.6, 0.1));
+        assert!(!a.integration_winds_up(-0.4, 0.1));
+        assert!(a.integration_winds_up(0.6, -0.1));
     }
 
     /// Eq. 3.5 on the Nomoto model: ψ̃(t) = (ψ̃₀ + (r̃₀ + λ ψ̃₀) t) e^{−λt}.

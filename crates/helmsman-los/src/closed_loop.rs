@@ -54,14 +54,14 @@ pub struct ClosedLoopSample {
 
 /// Simulates `model` from raw state `x0` under `autopilot` along the tracker's path.
 ///
-/// Each step: the tracker turns position and NED velocity into a path frame, the
-/// autopilot gives δ_c, the cruise input with that rudder command is held for `dt`
+/// The autopilot's integrator is reset first. Each step: the tracker turns position and
+/// NED velocity into a path frame, [`LosAutopilot::step`] gives δ_c, the cruise input with that rudder command is held for `dt`
 /// while RK4 advances the state. Returns one sample per step, including `t = 0`.
 pub fn simulate(
     model: &dyn VesselModel,
     x0: &[f64],
     tracker: &mut dyn Tracker,
-    autopilot: &LosAutopilot,
+    autopilot: &mut LosAutopilot,
     options: &ClosedLoopOptions,
 ) -> Result<Vec<ClosedLoopSample>, LosError> {
     if !(options.dt.is_finite() && options.dt > 0.0 && options.duration.is_finite()) {
@@ -69,6 +69,7 @@ pub fn simulate(
             "closed loop needs dt > 0 and a finite duration, got {options:?}"
         )));
     }
+    autopilot.reset();
     let mut x = x0.to_vec();
     let mut ui = model.cruise_input();
     let mut stepper = Stepper::for_model(model, Integrator::Rk4, options.dt)?;
@@ -79,7 +80,7 @@ pub fn simulate(
         let nu = model.velocity(&x);
         let frame = tracker.update([pose.north, pose.east], body_to_ned(pose.psi, [nu.u, nu.v]))?;
         let input = LosInput::from_vessel(model, &x, PathErrors::from(&frame));
-        let cmd = autopilot.command(&input)?;
+        let cmd = autopilot.step(&input, options.dt)?;
         out.push(ClosedLoopSample {
             t: i as f64 * options.dt,
             north: pose.north,

@@ -5,6 +5,7 @@
 //! lambda = 0.2             # closed-loop heading pole −λ, rad/s
 //! lookahead_lpp = 2.5      # Δ / L_pp (thesis: 3)
 //! feedforward = "path-rate" # "none" | "path-rate" | "full"
+//! integral = false         # integral action (not in the thesis)
 //! # nomoto = { k = 0.0846, t = 19.0 }   # skip identification (1/s, s)
 //! [mariner.identification]
 //! rudder = 0.08726646259971647   # step rudder angle, rad (5°)
@@ -72,6 +73,10 @@ pub struct LosVesselConfig {
     /// Desired yaw rate fed forward. Thesis: `path-rate` (r_d = γ̇_p).
     #[serde(default)]
     pub feedforward: YawRateFeedforward,
+    /// Integral action in the heading autopilot (not in the thesis; poles (s + λ)³).
+    /// Default: false.
+    #[serde(default)]
+    pub integral: bool,
     /// Nomoto model to use instead of identifying one (K in 1/s, T in s). Default: none
     /// (identify from a step response).
     #[serde(default)]
@@ -111,6 +116,7 @@ impl LosVesselConfig {
             lambda,
             lookahead_lpp,
             feedforward: YawRateFeedforward::PathRate,
+            integral: false,
             nomoto: None,
             identification: IdentificationConfig::default(),
         }
@@ -154,6 +160,7 @@ struct PartialVessel {
     lambda: Option<f64>,
     lookahead_lpp: Option<f64>,
     feedforward: Option<YawRateFeedforward>,
+    integral: Option<bool>,
     nomoto: Option<NomotoModel>,
     identification: Option<IdentificationConfig>,
 }
@@ -164,6 +171,7 @@ impl PartialVessel {
             lambda: self.lambda.unwrap_or(d.lambda),
             lookahead_lpp: self.lookahead_lpp.unwrap_or(d.lookahead_lpp),
             feedforward: self.feedforward.unwrap_or(d.feedforward),
+            integral: self.integral.unwrap_or(d.integral),
             nomoto: self.nomoto.or(d.nomoto),
             identification: self.identification.unwrap_or(d.identification),
         }

@@ -85,10 +85,18 @@ pub struct LosOutput {
 }
 
 /// LOS guidance cascaded with the PD heading autopilot: path errors in, rudder out.
+///
+/// [`LosAutopilot::command`] is a pure function of its input (the thesis's PD loop).
+/// With integral action enabled ([`HeadingAutopilot::with_integral`], config key
+/// `integral`), call [`LosAutopilot::step`] once per control interval instead: it also
+/// advances the heading-error integrator (frozen while it would wind the saturated
+/// rudder up further), and [`LosAutopilot::reset`] clears it between episodes. Without
+/// integral action `step` returns exactly what `command` returns.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LosAutopilot {
     guidance: LosGuidance,
     autopilot: HeadingAutopilot,
+    integral: f64,
 }
 
 impl LosAutopilot {
@@ -98,6 +106,7 @@ impl LosAutopilot {
         Self {
             guidance,
             autopilot,
+            integral: 0.0,
         }
     }
 
@@ -114,7 +123,8 @@ impl LosAutopilot {
             Some(m) => m,
             None => nomoto::identify(model, &config.identification)?.fit.model,
         };
-        let autopilot = HeadingAutopilot::new(nomoto, config.lambda, model.rudder_limit())?;
+        let autopilot = HeadingAutopilot::new(nomoto, config.lambda, model.rudder_limit())?
+            .with_integral(config.integral);
         let guidance = LosGuidance::new(config.lookahead_lpp * model.length(), config.feedforward)?;
         Ok(Self::new(guidance, autopilot))
     }
@@ -131,17 +141,105 @@ impl LosAutopilot {
         &self.autopilot
     }
 
-    /// Rudder command and setpoint for one time step.
+    /// Rudder command and setpoint for the current input, using (not advancing) the
+    /// integrator state.
     pub fn command(&self, input: &LosInput) -> Result<LosOutput, LosError> {
+        let (out, _) = self.evaluate(input)?;
+        Ok(out)
+    }
+
+    /// Rudder command for a control interval of `dt` seconds starting now; advances the
+    /// heading-error integrator when integral action is on.
+    pub fn step(&mut self, input: &LosInput, dt: f64) -> Result<LosOutput, LosError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(LosError::InvalidParameter(format!(
+                "control interval must be finite and > 0 s, got {dt}"
+            )));
+        }
+        let (out, u) = self.evaluate(input)?;
+        if self.autopilot.has_integral() {
+            let e = HeadingAutopilot::heading_error(input.psi, out.setpoint.psi_d);
+            if !self.autopilot.integration_winds_up(u, e) {
+                self.integral += e * dt;
+            }
+        }
+        Ok(out)
+    }
+
+    /// Clears the integrator (start of an episode).
+    pub fn reset(&mut self) {
+        self.integral = 0.0;
+    }
+
+    /// Integrator state z = ∫ψ̃ dt, rad·s (0 without integral action).
+    #[must_use]
+    pub fn integral_state(&self) -> f64 {
+        self.integral
+    }
+
+    fn evaluate(&self, input: &LosInput) -> Result<(LosOutput, f64), LosError> {
         let setpoint = self.guidance.setpoint(&input.path, input.beta)?;
-        let rudder = self
-            .autopilot
-            .command(input.psi, input.r, &setpoint.heading())?;
-        Ok(LosOutput { rudder, setpoint })
+        let u = self.autopilot.command_with_integral_unsaturated(
+            input.psi,
+            input.r,
+            &setpoint.heading(),
+            self.integral,
+        )?;
+        let lim = self.autopilot.rudder_limit();
+        Ok((
+            LosOutput {
+                rudder: u.clamp(-lim, lim),
+                setpoint,
+            },
+            u,
+        ))
     }
 
     /// Rudder command δ_c only, radians.
     pub fn rudder(&self, input: &LosInput) -> Result<f64, LosError> {
         Ok(self.command(input)?.rudder)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn input(psi: f64) -> LosInput {
+        LosInput {
+            psi,
+            r: 0.0,
+            beta: 0.0,
+            path: PathErrors::default(),
+        }
+    }
+
+    #[test]
+    fn step_matches_command_and_integrates_only_when_enabled() {
+        let m = NomotoModel::new(0.08, 20.0).unwrap();
+        let g = LosGuidance::thesis(100.0).unwrap();
+        let mut pd = LosAutopilot::new(g, HeadingAutopilot::new(m, 0.1, 0.6).unwrap());
+        let a = pd.command(&input(0.01)).unwrap();
+        let b = pd.step(&input(0.01), 0.5).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(pd.integral_state(), 0.0);
+
+        let ap = HeadingAutopilot::new(m, 0.1, 0.6)
+            .unwrap()
+            .with_integral(true);
+        let mut pid = LosAutopilot::new(g, ap);
+        pid.step(&input(0.01), 0.5).unwrap();
+        assert!((pid.integral_state() - 0.005).abs() < 1e-15);
+        // The next command includes −(T/K) K_i z.
+        let with_z = pid.command(&input(0.01)).unwrap().rudder;
+        let expect = 20.0 / 0.08 * (-3.0 * 0.01 * 0.01 - 0.001 * 0.005);
+        assert!((with_z - expect).abs() < 1e-12, "{with_z} vs {expect}");
+        // Saturated in the direction the integrator would push: frozen.
+        pid.step(&input(0.5), 0.5).unwrap();
+        assert!((pid.integral_state() - 0.005).abs() < 1e-15);
+        pid.reset();
+        assert_eq!(pid.integral_state(), 0.0);
+        assert!(pid.step(&input(0.0), 0.0).is_err());
+        assert!(pid.step(&input(f64::NAN), 0.1).is_err());
     }
 }

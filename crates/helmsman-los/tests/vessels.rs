@@ -42,7 +42,7 @@ fn identified_models_match_the_thesis() {
 fn converges_to_a_straight_line() {
     for (m, _, _, _, bound) in vessels() {
         let cfg = LosVesselConfig::for_vessel(m.name()).unwrap();
-        let ap = LosAutopilot::from_config(m.as_ref(), &cfg).unwrap();
+        let mut ap = LosAutopilot::from_config(m.as_ref(), &cfg).unwrap();
         let mut x = m.cruise_state();
         let nu = m.velocity(&x);
         let mut pose = m.pose(&x);
@@ -54,7 +54,7 @@ fn converges_to_a_straight_line() {
             duration: 2.0 * bound + 600.0,
             ..Default::default()
         };
-        let run = simulate(m.as_ref(), &x, &mut tracker, &ap, &opts).unwrap();
+        let run = simulate(m.as_ref(), &x, &mut tracker, &mut ap, &opts).unwrap();
         let c = convergence(&run, 10.0).unwrap();
         assert_eq!(c.initial, 500.0);
         let settled = c.settled.unwrap_or(f64::INFINITY);

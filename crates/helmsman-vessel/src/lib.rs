@@ -49,6 +49,11 @@ pub use mariner::Mariner;
 pub use stepper::{Integrator, Stepper};
 pub use tanker::Tanker;
 
+/// The README's example, run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 use thiserror::Error;
 
 /// Errors reported by vessel models and steppers.

@@ -214,12 +214,22 @@ fn newton<P: Path + ?Sized>(
         let g = -2.0 * (r[0] * pt.d1[0] + r[1] * pt.d1[1]);
         let h = 2.0 * (s2 - (r[0] * pt.d2[0] + r[1] * pt.d2[1]));
         let curvature = if h > 0.0 { h } else { 2.0 * s2 };
-        if curvature.is_nan() || curvature <= 0.0 || g == 0.0 {
-            // stationary point, or the tangent vanishes here: nothing better nearby to descend to
-            converged = g == 0.0;
+        if curvature.is_nan() || curvature <= 0.0 {
+            // the tangent vanishes here: no direction to descend along
             break;
         }
-        let mut step = (-g / curvature).clamp(-max_step, max_step);
+        let mut step = if g != 0.0 {
+            (-g / curvature).clamp(-max_step, max_step)
+        } else if h > 0.0 {
+            converged = true; // exact stationary point with positive curvature: a minimum
+            break;
+        } else {
+            // stationary but not a minimum (e.g. a local maximum of f): leave it downhill
+            let d = 1e-6 * span;
+            let fl = dist2(p, path.position((pt.omega - d).max(lo)));
+            let fr = dist2(p, path.position((pt.omega + d).min(hi)));
+            if fl < fr { -max_step } else { max_step }
+        };
         let dist = f.sqrt();
         let noise = 64.0 * f64::EPSILON * (dist + 1.0) * (p[0].abs() + p[1].abs() + dist + 1.0);
         let mut accepted = false;

@@ -299,3 +299,20 @@ fn warm_start_places_both_trackers_mid_path() {
         f.omega
     );
 }
+
+#[test]
+fn projection_leaves_a_local_maximum_of_the_distance() {
+    // Not-a-knot through three points is the parabola x = ω, y = (ω − 1000)²/1000, vertex
+    // (1000, 0), radius of curvature 500 m there. For p on the axis 600 m above the vertex
+    // f'(1000) = 0 exactly, but f''(1000) < 0: a maximum. Newton started there must leave it.
+    let par = SplinePath::new(
+        vec![0.0, 1000.0, 2000.0],
+        vec![[0.0, 1000.0], [1000.0, 0.0], [2000.0, 1000.0]],
+    )
+    .unwrap();
+    let p = [1000.0, 600.0];
+    let pr = helmsman_path::project_local(&par, p, 1000.0, &ProjectionOptions::default()).unwrap();
+    let d = pr.distance_squared.sqrt();
+    assert!(d < 599.0, "stayed on the maximum: {d}");
+    assert!(pr.converged && (pr.point.omega - 1000.0).abs() > 100.0);
+}

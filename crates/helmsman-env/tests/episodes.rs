@@ -465,3 +465,30 @@ fn scenario_toml_round_trips() {
     assert!(EvalScenario::from_toml_str("time_limit = -1.0").is_err());
     assert!(EvalScenario::from_toml_str("bogus = 1").is_err());
 }
+
+#[test]
+fn spawns_on_multi_segment_paths_track_the_spawn_segment() {
+    let mut cfg = EnvConfig {
+        path: helmsman_env::PathConfig::table2(1.0),
+        ..mariner()
+    };
+    cfg.spawn.along_track = [0.0, 1.0];
+    let mut env = PathFollowingEnv::new(cfg).unwrap();
+    let path = helmsman_path::WaypointPath::thesis_table2();
+    let mut seen = [false; 4];
+    for seed in 0..100 {
+        let (_, info) = env.reset(seed).unwrap();
+        let k = info.path.segment.unwrap();
+        seen[k] = true;
+        let seg = path.segment(k).unwrap();
+        // The offset is along the spawn segment's normal, so |y_e| ≤ 1000 m there and the
+        // spawn point projects inside that segment.
+        assert!(
+            info.path.eps[1].abs() <= 1000.0 + 1e-9,
+            "{seed}: {}",
+            info.path.eps[1]
+        );
+        assert!((-1e-6..=seg.length + 1e-6).contains(&info.path.eps[0]));
+    }
+    assert!(seen.iter().all(|s| *s), "{seen:?}");
+}

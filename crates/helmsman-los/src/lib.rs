@@ -8,6 +8,13 @@
 //! - [`autopilot`]: `δ_c = (T/K)(−λ² ψ̃ − 2λ r̃) + r/K`, saturated (eqs. 3.4, 3.7).
 //! - [`guidance`]: `χ_d = γ_p + atan(−y_e/Δ)`, `ψ_d = χ_d − β` (eqs. 3.8–3.10).
 //! - [`config`]: per-vessel tuning (λ, Δ, feed-forward) read from TOML.
+//! - [`closed_loop`]: simulation of a vessel under the autopilot along a path tracker,
+//!   and convergence figures.
+//!
+//! [`LosAutopilot::from_config`] builds the whole cascade for a vessel model (identifying
+//! K and T from a 5° step unless the config fixes them); [`LosAutopilot::command`] maps
+//! a small plain [`LosInput`] (ψ, r, β and the path errors y_e, ẏ_e, γ_p, γ̇_p) to the
+//! saturated rudder command in radians.
 //!
 //! Angles are in radians, rates in rad/s, lengths in metres, time in seconds.
 //!

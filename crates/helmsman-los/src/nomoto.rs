@@ -106,7 +106,7 @@ pub struct NomotoFit {
 }
 
 impl NomotoFit {
-    /// The fitted response at sample times `time` (time[0] is the step instant).
+    /// The fitted response at sample times `time` (`time[0]` is the step instant).
     #[must_use]
     pub fn evaluate(&self, time: &[f64]) -> Vec<f64> {
         let t0 = time.first().copied().unwrap_or(0.0);

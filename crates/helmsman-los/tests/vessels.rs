@@ -6,9 +6,25 @@ use helmsman_los::{
 };
 use helmsman_path::{PathTracker, WaypointPath};
 use helmsman_vessel::{Container, Mariner, Tanker, VesselModel};
+use std::sync::OnceLock;
 
 /// Model, thesis K, thesis T, relative tolerance on K and T, bound on the settling time.
 type Case = (Box<dyn VesselModel>, f64, f64, f64, f64);
+
+/// Identified models of the three vessels (default settings), computed once per test run.
+fn identified(name: &str) -> nomoto::Identification {
+    static CACHE: OnceLock<Vec<(String, nomoto::Identification)>> = OnceLock::new();
+    let all = CACHE.get_or_init(|| {
+        vessels()
+            .into_iter()
+            .map(|(m, ..)| {
+                let id = nomoto::identify(m.as_ref(), &IdentificationConfig::default()).unwrap();
+                (m.name().to_string(), id)
+            })
+            .collect()
+    });
+    all.iter().find(|(n, _)| n == name).unwrap().1.clone()
+}
 
 fn vessels() -> Vec<Case> {
     vec![
@@ -21,7 +37,7 @@ fn vessels() -> Vec<Case> {
 #[test]
 fn identified_models_match_the_thesis() {
     for (m, k, t, tol, _) in vessels() {
-        let id = nomoto::identify(m.as_ref(), &IdentificationConfig::default()).unwrap();
+        let id = identified(m.name());
         let f = id.fit;
         assert!(
             ((f.model.k - k) / k).abs() < tol && ((f.model.t - t) / t).abs() < tol,
@@ -41,7 +57,10 @@ fn identified_models_match_the_thesis() {
 #[test]
 fn converges_to_a_straight_line() {
     for (m, _, _, _, bound) in vessels() {
-        let cfg = LosVesselConfig::for_vessel(m.name()).unwrap();
+        let mut cfg = LosVesselConfig::for_vessel(m.name()).unwrap();
+        // The default config identifies K, T itself; reuse the identical cached fit.
+        assert_eq!(cfg.identification, IdentificationConfig::default());
+        cfg.nomoto = Some(identified(m.name()).fit.model);
         let mut ap = LosAutopilot::from_config(m.as_ref(), &cfg).unwrap();
         let mut x = m.cruise_state();
         let nu = m.velocity(&x);
@@ -78,10 +97,8 @@ fn converges_to_a_straight_line() {
 fn autopilot_on_identified_model_is_critically_damped() {
     for (m, ..) in vessels() {
         let cfg = LosVesselConfig::for_vessel(m.name()).unwrap();
-        let model = nomoto::identify(m.as_ref(), &cfg.identification)
-            .unwrap()
-            .fit
-            .model;
+        assert_eq!(cfg.identification, IdentificationConfig::default());
+        let model = identified(m.name()).fit.model;
         let lambda = cfg.lambda;
         let ap = HeadingAutopilot::new(model, lambda, f64::INFINITY).unwrap();
         let sp = HeadingSetpoint {
@@ -114,4 +131,22 @@ fn autopilot_on_identified_model_is_critically_damped() {
             );
         }
     }
+}
+
+/// Without a fixed model, `from_config` identifies K and T with the config's settings.
+#[test]
+fn from_config_identifies_with_its_settings() {
+    let ship = Mariner::new();
+    let mut cfg = LosVesselConfig::mariner();
+    cfg.identification.duration = 300.0;
+    let ap = LosAutopilot::from_config(&ship, &cfg).unwrap();
+    let direct = nomoto::identify(&ship, &cfg.identification)
+        .unwrap()
+        .fit
+        .model;
+    assert_eq!(ap.autopilot().nomoto(), direct);
+    // A 300 s window gives a visibly different fit from the 5000 s default.
+    assert!((direct.t - identified("mariner").fit.model.t).abs() > 1.0);
+    assert_eq!(ap.autopilot().rudder_limit(), ship.rudder_limit());
+    assert!((ap.guidance().lookahead() - 2.5 * ship.length()).abs() < 1e-9);
 }

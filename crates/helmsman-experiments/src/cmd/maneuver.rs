@@ -361,4 +361,23 @@ mod tests {
         .unwrap();
         assert!(build_model(&m).is_err());
     }
+
+    #[test]
+    fn writes_csv_and_svg() {
+        let dir = std::env::temp_dir().join(format!("helmsman-maneuver-{}", std::process::id()));
+        let out = dir.join("zz.csv");
+        let cmd = format!(
+            "zigzag --vessel container --rudder 10 --duration 60 --sample 2 --out {}",
+            out.display()
+        );
+        run(args(&cmd)).unwrap();
+        let text = std::fs::read_to_string(&out).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], "t,u,v,r,x,y,psi,p,phi,delta,n,U");
+        assert_eq!(lines.len(), 1 + 31); // t = 0, 2, ..., 60
+        assert!(lines[1].starts_with("0,8.37667"));
+        let svg = std::fs::read_to_string(out.with_extension("svg")).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("Trajectory"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

@@ -2,6 +2,7 @@
 //! tables and plots. See the crate README.
 
 pub mod cmd;
+pub mod experiment;
 pub mod meta;
 pub mod plot;
 pub mod runner;

@@ -28,10 +28,9 @@ fn main() -> ExitCode {
             println!("{USAGE}");
             Ok(())
         }
-        "experiment" | "train" | "evaluate" => Err(anyhow::anyhow!(
-            "`{}` is not implemented yet. `experiment straight-line` will train DDPG on the \
-             Mariner, Container ship and Tanker and write results/straight-line/table.md \
-             (thesis Table 4).",
+        "experiment" => helmsman_experiments::experiment::run(args),
+        "train" | "evaluate" => Err(anyhow::anyhow!(
+            "`{}` is not implemented yet",
             cmd.to_string_lossy()
         )),
         other => Err(anyhow::anyhow!("unknown command `{other}`\n\n{USAGE}")),

@@ -47,10 +47,54 @@ impl Default for GuideConfig {
     }
 }
 
+/// One observation variant: a name for tables and the environment file it trains in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    /// Name in tables and folder names (e.g. `minimal`).
+    pub name: String,
+    /// Environment config file (observation layout, reward, spawn, ...).
+    pub env: PathBuf,
+}
+
+/// Current during training.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TrainCurrent {
+    /// No current.
+    None,
+    /// A random current per episode: speed ~ U(0, `random_current_max_speed`), any direction.
+    Random,
+}
+
+impl TrainCurrent {
+    /// Name used in folder names.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "no-current",
+            Self::Random => "random-current",
+        }
+    }
+}
+
 /// Training settings (`[train]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainConfig {
+    /// Observation variants (default: `minimal` = configs/envs/straight-minimal.toml and
+    /// `extended` = configs/envs/straight-extended.toml).
+    pub variants: Vec<Variant>,
+    /// Currents to train with (default `["none", "random"]`).
+    pub currents: Vec<TrainCurrent>,
+    /// Divide observations by their documented scales (default true).
+    pub normalize_observations: bool,
+    /// Start every run from the finished run of the same vessel, variant, current and
+    /// seed in this experiment output folder (transfer learning; default none).
+    pub transfer_from: Option<PathBuf>,
+    /// Vessels also trained from scratch, for the transfer-versus-scratch curve
+    /// (default none).
+    pub scratch_baseline: Vec<VesselName>,
     /// Training episodes per run (default 300).
     pub episodes: usize,
     /// Steps per episode, each of dt = 1 s (default 1000).
@@ -68,6 +112,20 @@ pub struct TrainConfig {
 impl Default for TrainConfig {
     fn default() -> Self {
         Self {
+            variants: vec![
+                Variant {
+                    name: "minimal".into(),
+                    env: PathBuf::from("configs/envs/straight-minimal.toml"),
+                },
+                Variant {
+                    name: "extended".into(),
+                    env: PathBuf::from("configs/envs/straight-extended.toml"),
+                },
+            ],
+            currents: vec![TrainCurrent::None, TrainCurrent::Random],
+            normalize_observations: true,
+            transfer_from: None,
+            scratch_baseline: Vec::new(),
             episodes: 300,
             steps_per_episode: 1000,
             agent: PathBuf::from("configs/agents/ddpg-thesis.toml"),
@@ -82,10 +140,15 @@ impl Default for TrainConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EvalConfig {
+    /// Benchmark path: `"table2"` (straight, default) or `"table3"` (curved).
+    pub path: String,
+    /// Scale of the benchmark path (and of a built-in training path) for the tanker
+    /// (default 1; the thesis uses 2 on the curved path).
+    pub tanker_path_scale: f64,
     /// Conditions; the first is also the "no current" column (default 0 m/s and
     /// 0.9 m/s towards 45°).
     pub currents: Vec<EvalCurrent>,
-    /// Time limit of an evaluation episode, s (default 3000).
+    /// Time limit of an evaluation episode, s (default 6000; runs also end at the path end).
     pub time_limit: f64,
     /// SSEC integral gain k_i, 1/s (default 0.002).
     pub ssec_gain: f64,
@@ -96,6 +159,8 @@ pub struct EvalConfig {
 impl Default for EvalConfig {
     fn default() -> Self {
         Self {
+            path: "table2".into(),
+            tanker_path_scale: 1.0,
             currents: vec![
                 EvalCurrent {
                     speed: 0.0,
@@ -106,7 +171,7 @@ impl Default for EvalConfig {
                     direction_deg: 45.0,
                 },
             ],
-            time_limit: 3000.0,
+            time_limit: 6000.0,
             ssec_gain: 0.002,
             ssec_limit: 200.0,
         }
@@ -199,7 +264,12 @@ impl ExperimentConfig {
 
     /// Checks values that serde cannot.
     pub fn validate(&self) -> Result<()> {
-        for v in self.vessels.iter().chain(&self.quick.vessels).chain(&self.train.guide.vessels) {
+        for v in self
+            .vessels
+            .iter()
+            .chain(&self.quick.vessels)
+            .chain(&self.train.guide.vessels)
+        {
             if !matches!(v.as_str(), "mariner" | "tanker" | "container") {
                 bail!("unknown vessel `{v}` (expected mariner, tanker or container)");
             }
@@ -219,6 +289,15 @@ impl ExperimentConfig {
         }
         if !(self.evaluate.time_limit.is_finite() && self.evaluate.time_limit > 0.0) {
             bail!("evaluate.time_limit must be > 0");
+        }
+        if !matches!(self.evaluate.path.as_str(), "table2" | "table3") {
+            bail!("evaluate.path must be \"table2\" or \"table3\"");
+        }
+        if !(self.evaluate.tanker_path_scale.is_finite() && self.evaluate.tanker_path_scale > 0.0) {
+            bail!("evaluate.tanker_path_scale must be > 0");
+        }
+        if self.train.variants.is_empty() || self.train.currents.is_empty() {
+            bail!("train.variants and train.currents must not be empty");
         }
         if self.evaluate.currents.is_empty() {
             bail!("evaluate.currents must list at least one condition");

@@ -1,0 +1,510 @@
+//! Pieces shared by the experiments: training runs with checkpoints and resume, the LOS
+//! baseline as a [`Policy`], evaluation runs, trajectory files and figures.
+
+use anyhow::{Context, Result, anyhow, bail};
+use helmsman_ddpg::{DdpgAgent, DdpgConfig, GreedyPolicy, LoadOptions, TransferMapping};
+use helmsman_env::{
+    Env, EnvConfig, EvalResult, EvalScenario, PathConfig, PathFollowingEnv, Policy, StepInfo,
+    VesselKind, evaluate, vessel_model,
+};
+use helmsman_frames::wrap_to_pi;
+use helmsman_los::{LosAutopilot, LosConfig, LosInput, PathErrors};
+use helmsman_plot::{Figure, Panel, Series};
+use helmsman_rl::{
+    EpisodeMetrics, GuideConfig as RlGuide, Schedule, ScheduleUnit, TrainHooks, TrainerConfig,
+    TrainerState, train,
+};
+use helmsman_vessel::Current;
+use indicatif::ProgressBar;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::config::{ExperimentConfig, GuideConfig};
+
+/// Folder (inside a run folder) holding the resumable training checkpoint.
+pub const CHECKPOINT_DIR: &str = "checkpoint";
+/// Folder (inside a run folder) holding the final trained agent.
+pub const FINAL_DIR: &str = "final";
+/// Per-episode training metrics of a run.
+pub const METRICS_FILE: &str = "training.csv";
+/// Default LOS tuning file.
+pub const LOS_CONFIG: &str = "configs/los.toml";
+
+/// Parses a vessel name of the experiment files.
+pub fn vessel_kind(name: &str) -> Result<VesselKind> {
+    match name {
+        "mariner" => Ok(VesselKind::Mariner),
+        "tanker" => Ok(VesselKind::Tanker),
+        "container" => Ok(VesselKind::Container),
+        other => bail!("unknown vessel `{other}`"),
+    }
+}
+
+/// Display name of a vessel.
+#[must_use]
+pub fn vessel_title(kind: VesselKind) -> &'static str {
+    match kind {
+        VesselKind::Mariner => "Mariner",
+        VesselKind::Tanker => "Tanker",
+        VesselKind::Container => "Container",
+    }
+}
+
+/// Reads an environment config file.
+pub fn load_env(path: &Path) -> Result<EnvConfig> {
+    EnvConfig::from_file(path).map_err(|e| anyhow!("{e}"))
+}
+
+/// Reads the agent config file.
+pub fn load_agent(path: &Path) -> Result<DdpgConfig> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("could not read agent config {}", path.display()))?;
+    DdpgConfig::from_toml_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// The LOS autopilot of a vessel, tuned by `configs/los.toml`.
+pub fn los_autopilot(kind: VesselKind) -> Result<LosAutopilot> {
+    let cfg = LosConfig::load(Path::new(LOS_CONFIG)).map_err(|e| anyhow!("{LOS_CONFIG}: {e}"))?;
+    let v = cfg.vessel(kind.name()).map_err(|e| anyhow!("{e}"))?;
+    let model = vessel_model(kind);
+    LosAutopilot::from_config(model.as_ref(), v)
+        .map_err(|e| anyhow!("LOS for {}: {e}", kind.name()))
+}
+
+/// The LOS autopilot acting through the environment's side information: it reads the
+/// true path-frame errors (never the SSEC-shifted observation) and returns the rudder
+/// command normalised by the vessel's rudder limit.
+#[derive(Debug, Clone)]
+pub struct LosPolicy {
+    los: LosAutopilot,
+}
+
+impl LosPolicy {
+    /// Wraps an autopilot.
+    #[must_use]
+    pub fn new(los: LosAutopilot) -> Self {
+        Self { los }
+    }
+}
+
+impl Policy<StepInfo> for LosPolicy {
+    fn act(&mut self, _observation: &[f64], info: &StepInfo) -> Vec<f64> {
+        let input = LosInput {
+            psi: info.pose.psi,
+            r: info.velocity.r,
+            beta: wrap_to_pi(info.course - info.pose.psi),
+            path: PathErrors::from(&info.path),
+        };
+        // A failure (non-finite state) yields NaN, which the environment rejects loudly.
+        let rudder = self.los.rudder(&input).unwrap_or(f64::NAN);
+        vec![rudder / info.rudder_limit]
+    }
+}
+
+/// Everything that defines one training run.
+#[derive(Debug, Clone)]
+pub struct TrainSpec {
+    /// Run name (also the progress-bar label).
+    pub name: String,
+    /// Run folder.
+    pub dir: PathBuf,
+    /// Training environment.
+    pub env: EnvConfig,
+    /// Agent hyper-parameters (seed included).
+    pub agent: DdpgConfig,
+    /// Episodes.
+    pub episodes: u64,
+    /// Checkpoint period in episodes.
+    pub checkpoint_every: u64,
+    /// Seed of the episode resets.
+    pub seed: u64,
+    /// LOS guidance for guided training.
+    pub guide: Option<GuideConfig>,
+    /// Start from this finished run's agent, mapping inputs (transfer learning).
+    pub init_from: Option<(PathBuf, TransferMapping)>,
+}
+
+struct Hooks<'a> {
+    bar: &'a ProgressBar,
+    metrics: std::fs::File,
+    checkpoint: PathBuf,
+    last_returns: Vec<f64>,
+}
+
+impl TrainHooks<DdpgAgent> for Hooks<'_> {
+    fn on_episode(&mut self, m: &EpisodeMetrics) {
+        let _ = writeln!(self.metrics, "{}", m.to_csv_row());
+        let _ = self.metrics.flush();
+        self.last_returns.push(m.episode_return);
+        let k = self.last_returns.len().min(10);
+        let mean: f64 = self.last_returns[self.last_returns.len() - k..]
+            .iter()
+            .sum::<f64>()
+            / k as f64;
+        self.bar.set_position(m.episode + 1);
+        self.bar.set_message(format!(
+            "return {:.0} (mean of last {k}: {mean:.0})",
+            m.episode_return
+        ));
+    }
+
+    fn on_checkpoint(&mut self, agent: &DdpgAgent, state: &TrainerState) -> Result<(), String> {
+        agent
+            .save_checkpoint(&self.checkpoint, true, Some(state))
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// Keeps the metrics rows of episodes before `episodes` (those after the last checkpoint
+/// are run again on resume) and returns the file opened for appending.
+fn open_metrics(path: &Path, episodes: u64) -> Result<std::fs::File> {
+    let kept: Vec<String> = std::fs::read_to_string(path)
+        .unwrap_or_default()
+        .lines()
+        .skip(1)
+        .filter(|l| {
+            l.split(',')
+                .next()
+                .and_then(|e| e.parse::<u64>().ok())
+                .is_some_and(|e| e < episodes)
+        })
+        .map(str::to_owned)
+        .collect();
+    let mut text = String::from(EpisodeMetrics::CSV_HEADER);
+    text.push('\n');
+    for l in kept {
+        text.push_str(&l);
+        text.push('\n');
+    }
+    std::fs::write(path, text)?;
+    Ok(std::fs::OpenOptions::new().append(true).open(path)?)
+}
+
+/// Runs (or resumes) one training; writes `checkpoint/`, `final/` and `training.csv`.
+pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
+    let mut env = PathFollowingEnv::new(spec.env.clone()).map_err(|e| anyhow!("{e}"))?;
+    let obs_dim = env.observation_space().dim();
+    let action_space = env.action_space().clone();
+    let mut agent_cfg = spec.agent.clone();
+    if let Some(g) = &spec.guide {
+        let ramp = (g.decay_fraction * spec.episodes as f64).round() as u64;
+        agent_cfg.guide = Some(RlGuide {
+            omega: g.weight,
+            probability: if ramp == 0 {
+                Schedule::Constant {
+                    value: g.probability,
+                }
+            } else {
+                Schedule::Linear {
+                    start: g.probability,
+                    end: 0.0,
+                    steps: ramp,
+                }
+            },
+            unit: ScheduleUnit::Episode,
+        });
+    }
+    let ckpt = spec.dir.join(CHECKPOINT_DIR);
+    let (mut agent, mut state) = if ckpt.join(helmsman_ddpg::checkpoint::SIDECAR_FILE).is_file() {
+        let opts = LoadOptions {
+            threads: Some(agent_cfg.threads),
+            expect_obs_dim: Some(obs_dim),
+            expect_action_space: Some(action_space.clone()),
+            ..LoadOptions::default()
+        };
+        let (a, s) = DdpgAgent::load_checkpoint(&ckpt, &opts)
+            .map_err(|e| anyhow!("cannot resume {}: {e}", ckpt.display()))?;
+        bar.println(format!(
+            "{}: resuming from episode {}",
+            spec.name,
+            s.map_or(0, |s| s.episode)
+        ));
+        (a, s.unwrap_or_default())
+    } else if let Some((from, mapping)) = &spec.init_from {
+        let a = DdpgAgent::from_checkpoint_transfer(
+            &from.join(FINAL_DIR),
+            agent_cfg.clone(),
+            obs_dim,
+            &action_space,
+            mapping,
+        )
+        .map_err(|e| anyhow!("transfer from {}: {e}", from.display()))?;
+        (a, TrainerState::default())
+    } else {
+        let a = DdpgAgent::new(agent_cfg.clone(), obs_dim, &action_space)
+            .map_err(|e| anyhow!("{e}"))?;
+        (a, TrainerState::default())
+    };
+    if let Some(note) = agent.device_note() {
+        bar.println(format!("{}: {note}", spec.name));
+    }
+    bar.set_position(state.episode);
+    let metrics = open_metrics(&spec.dir.join(METRICS_FILE), state.episode)?;
+    let trainer = TrainerConfig {
+        episodes: spec.episodes,
+        max_steps_per_episode: spec.env.max_steps as u64,
+        warmup_steps: agent_cfg.min_replay.max(agent_cfg.batch_size) as u64,
+        updates_per_step: 1,
+        seed: spec.seed,
+        checkpoint_every: spec.checkpoint_every,
+    };
+    let mut hooks = Hooks {
+        bar,
+        metrics,
+        checkpoint: ckpt,
+        last_returns: Vec::new(),
+    };
+    let kind = spec.env.vessel;
+    let mut los = match spec.guide {
+        Some(_) => Some(LosPolicy::new(los_autopilot(kind)?)),
+        None => None,
+    };
+    let guide: Option<&mut dyn Policy<StepInfo>> =
+        los.as_mut().map(|l| l as &mut dyn Policy<StepInfo>);
+    train(
+        &mut env, &mut agent, guide, &trainer, &mut state, &mut hooks,
+    )
+    .map_err(|e| anyhow!("{e}"))?;
+    agent
+        .save_checkpoint(&spec.dir.join(FINAL_DIR), false, Some(&state))
+        .map_err(|e| anyhow!("{e}"))?;
+    std::fs::write(
+        spec.dir.join("env.toml"),
+        spec.env.to_toml_string().map_err(|e| anyhow!("{e}"))?,
+    )?;
+    Ok(())
+}
+
+/// The greedy policy of a finished run.
+pub fn load_policy(run_dir: &Path, obs_dim: usize) -> Result<GreedyPolicy> {
+    let opts = LoadOptions {
+        threads: Some(1),
+        expect_obs_dim: Some(obs_dim),
+        ..LoadOptions::default()
+    };
+    let (agent, _) = DdpgAgent::load_checkpoint(&run_dir.join(FINAL_DIR), &opts).map_err(|e| {
+        anyhow!(
+            "cannot load the trained policy in {}: {e}",
+            run_dir.display()
+        )
+    })?;
+    Ok(agent.into_policy())
+}
+
+/// Reads the per-episode returns of a run's `training.csv`.
+pub fn read_returns(run_dir: &Path) -> Result<Vec<f64>> {
+    let p = run_dir.join(METRICS_FILE);
+    let text =
+        std::fs::read_to_string(&p).with_context(|| format!("no training log {}", p.display()))?;
+    Ok(text
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(2).and_then(|r| r.parse().ok()))
+        .collect())
+}
+
+/// An evaluation environment: the training config of a controller with the benchmark
+/// path put in place of the training path.
+pub fn eval_env(base: &EnvConfig, path: &PathConfig) -> Result<PathFollowingEnv> {
+    let mut cfg = base.clone();
+    cfg.path = path.clone();
+    cfg.current = helmsman_env::CurrentConfig::default();
+    PathFollowingEnv::new(cfg).map_err(|e| anyhow!("{e}"))
+}
+
+/// An evaluation scenario of the experiment settings.
+#[must_use]
+pub fn scenario(cfg: &ExperimentConfig, current: Current, ssec: bool) -> EvalScenario {
+    EvalScenario {
+        current,
+        time_limit: cfg.evaluate.time_limit,
+        ssec: ssec.then(|| helmsman_env::SsecConfig {
+            k_i: cfg.evaluate.ssec_gain,
+            limit: cfg.evaluate.ssec_limit,
+            ..helmsman_env::SsecConfig::default()
+        }),
+        ..EvalScenario::default()
+    }
+}
+
+/// Runs one evaluation.
+pub fn run_eval(
+    env: &mut PathFollowingEnv,
+    policy: &mut dyn Policy<StepInfo>,
+    sc: &EvalScenario,
+) -> Result<EvalResult> {
+    evaluate(env, policy, sc).map_err(|e| anyhow!("{e}"))
+}
+
+/// Writes an evaluation trajectory as CSV (SI units, radians).
+pub fn write_trajectory(path: &Path, res: &EvalResult, provenance: &str) -> Result<()> {
+    let mut s = String::from(provenance);
+    s.push_str("t,x,y,psi,u,v,r,speed,chi,x_e,y_e,gamma_p,delta,delta_c,n,ssec,reward,gaussian\n");
+    for p in &res.trajectory {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            p.t,
+            p.x,
+            p.y,
+            p.psi,
+            p.u,
+            p.v,
+            p.r,
+            p.speed,
+            p.chi,
+            p.x_e,
+            p.y_e,
+            p.gamma_p,
+            p.delta,
+            p.delta_c,
+            p.n,
+            p.ssec,
+            p.reward,
+            p.gaussian
+        );
+    }
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(path, s).with_context(|| format!("could not write {}", path.display()))
+}
+
+/// Samples the benchmark path for drawing: `(east, north)`.
+pub fn path_polyline(path: &PathConfig) -> Result<(Vec<f64>, Vec<f64>)> {
+    let env = PathFollowingEnv::new(EnvConfig {
+        path: path.clone(),
+        ..EnvConfig::default()
+    })
+    .map_err(|e| anyhow!("{e}"))?;
+    let p = env.geometry().path();
+    let (lo, hi) = p.range();
+    let n = 800;
+    let (mut east, mut north) = (Vec::with_capacity(n + 1), Vec::with_capacity(n + 1));
+    for i in 0..=n {
+        let w = lo + (hi - lo) * i as f64 / n as f64;
+        let pt = p.eval(w);
+        north.push(pt.position[0]);
+        east.push(pt.position[1]);
+    }
+    Ok((east, north))
+}
+
+/// Figure of several controllers on one scenario: the path followed, the cross-track
+/// error over time and the rudder angle with its command.
+pub fn comparison_figure(
+    title: &str,
+    path: &(Vec<f64>, Vec<f64>),
+    runs: &[(String, EvalResult)],
+) -> Figure {
+    let mut map = Panel::new("Path followed", "east [m]", "north [m]")
+        .equal_aspect()
+        .with(Series::dashed("desired path", &path.0, &path.1).color(7));
+    let mut ye = Panel::new("Cross-track error", "time [s]", "y_e [m]");
+    let mut rudder = Panel::new(
+        "Rudder angle (solid) and command (dashed)",
+        "time [s]",
+        "rudder [deg]",
+    );
+    for (i, (name, r)) in runs.iter().enumerate() {
+        let col = |f: fn(&helmsman_env::TrajectorySample) -> f64| -> Vec<f64> {
+            r.trajectory.iter().map(f).collect()
+        };
+        let t = col(|p| p.t);
+        map = map.with(Series::line(name, &col(|p| p.y), &col(|p| p.x)).color(i));
+        ye = ye.with(Series::line(name, &t, &col(|p| p.y_e)).color(i));
+        rudder = rudder
+            .with(Series::line(name, &t, &col(|p| p.delta.to_degrees())).color(i))
+            .with(Series::dashed("", &t, &col(|p| p.delta_c.to_degrees())).color(i));
+    }
+    Figure::new(vec![map, ye, rudder])
+        .panel_size(900, 420)
+        .caption(title)
+}
+
+/// Mean and standard deviation over runs of per-episode returns (shortest run length),
+/// smoothed by a trailing moving average of `window` episodes.
+#[must_use]
+pub fn mean_std(curves: &[Vec<f64>], window: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = curves.iter().map(Vec::len).min().unwrap_or(0);
+    let smooth: Vec<Vec<f64>> = curves
+        .iter()
+        .map(|c| {
+            (0..n)
+                .map(|i| {
+                    let lo = (i + 1).saturating_sub(window.max(1));
+                    c[lo..=i].iter().sum::<f64>() / (i + 1 - lo) as f64
+                })
+                .collect()
+        })
+        .collect();
+    let k = smooth.len().max(1) as f64;
+    let mean: Vec<f64> = (0..n)
+        .map(|i| smooth.iter().map(|c| c[i]).sum::<f64>() / k)
+        .collect();
+    let std: Vec<f64> = (0..n)
+        .map(|i| (smooth.iter().map(|c| (c[i] - mean[i]).powi(2)).sum::<f64>() / k).sqrt())
+        .collect();
+    (mean, std)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_std_of_two_runs() {
+        let (m, s) = mean_std(&[vec![0.0, 2.0, 4.0], vec![2.0, 2.0]], 1);
+        assert_eq!(m, vec![1.0, 2.0]);
+        assert_eq!(s, vec![1.0, 0.0]);
+        let (m, _) = mean_std(&[vec![0.0, 2.0, 4.0]], 2);
+        assert_eq!(m, vec![0.0, 1.0, 3.0]);
+    }
+
+    #[test]
+    fn metrics_rows_after_the_checkpoint_are_dropped() {
+        let dir = std::env::temp_dir().join(format!("helmsman-metrics-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let p = dir.join("m.csv");
+        std::fs::write(
+            &p,
+            format!("{}\n0,1,5\n1,2,6\n2,3,7\n", EpisodeMetrics::CSV_HEADER),
+        )
+        .expect("write");
+        drop(open_metrics(&p, 2).expect("open"));
+        let text = std::fs::read_to_string(&p).expect("read");
+        assert_eq!(text.lines().count(), 3);
+        assert!(!text.contains("2,3,7"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn los_policy_steers_towards_the_path() {
+        let mut env = PathFollowingEnv::new(EnvConfig::default()).expect("env");
+        let (obs, info) = env
+            .reset_with(
+                0,
+                &helmsman_env::EpisodeOptions {
+                    start: Some(helmsman_vessel::Pose {
+                        north: 0.0,
+                        east: 200.0,
+                        psi: 0.0,
+                    }),
+                    ..Default::default()
+                },
+            )
+            .expect("reset");
+        // 200 m to starboard of a northbound line, heading along it: within two
+        // minutes the LOS autopilot must have reduced the cross-track error.
+        let mut los = LosPolicy::new(los_autopilot(VesselKind::Mariner).expect("los"));
+        assert!(obs.len() == 6 && (info.path.eps[1] - 200.0).abs() < 1e-9);
+        let mut info = info;
+        for _ in 0..120 {
+            let a = los.act(&[], &info);
+            assert!(a.len() == 1 && a[0].abs() <= 1.0);
+            info = env.step(&a).expect("step").info;
+        }
+        assert!(info.path.eps[1] < 150.0, "y_e = {}", info.path.eps[1]);
+    }
+}

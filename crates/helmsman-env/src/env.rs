@@ -632,6 +632,7 @@ impl PathFollowingEnv {
         let ssec = match &mut self.ssec {
             Some(s) => s.update(
                 path.eps[1],
+                path.eps_dot[1],
                 if self.steps == 0 { 0.0 } else { self.config.dt },
             ),
             None => 0.0,

@@ -4,9 +4,11 @@
 //! the policy observes y_e + ê in place of y_e (eq. 4.3): it steers towards a virtual path
 //! offset so that its own steady-state bias puts the vessel on the real path.
 //!
-//! Anti-windup (two rules, both configurable):
-//! 1. *conditional integration*: ê only integrates while |y_e| ≤ `band` (the vessel is near
-//!    the path, so approach transients do not wind the integrator up);
+//! Anti-windup (both rules configurable):
+//! 1. *conditional integration*: ê only integrates while |y_e| ≤ `band` and
+//!    |ẏ_e| ≤ `rate_band` — the vessel is near the path and not approaching or leaving it
+//!    quickly, so approach transients do not wind the integrator up while a slowly varying
+//!    steady-state error is still integrated;
 //! 2. *clamp*: after each update ê is clamped to [−`limit`, `limit`].
 //!
 //! Use it only at evaluation, on a trained policy: during training the exploration noise
@@ -20,18 +22,21 @@ use serde::{Deserialize, Serialize};
 pub struct SsecConfig {
     /// Integral gain k_i in 1/s (default 0.01).
     pub k_i: f64,
-    /// Clamp on |ê| in m (default 50).
+    /// Clamp on |ê| in m (default 150).
     pub limit: f64,
-    /// Integrate only while |y_e| ≤ band, in m (default 50).
+    /// Integrate only while |y_e| ≤ band, in m (default 150).
     pub band: f64,
+    /// Integrate only while |ẏ_e| ≤ rate_band, in m/s (default 0.5).
+    pub rate_band: f64,
 }
 
 impl Default for SsecConfig {
     fn default() -> Self {
         Self {
             k_i: 0.01,
-            limit: 50.0,
-            band: 50.0,
+            limit: 150.0,
+            band: 150.0,
+            rate_band: 0.5,
         }
     }
 }
@@ -47,6 +52,9 @@ impl SsecConfig {
         }
         if self.band.is_nan() || self.band < 0.0 {
             return Err(format!("ssec.band = {} must be ≥ 0", self.band));
+        }
+        if self.rate_band.is_nan() || self.rate_band < 0.0 {
+            return Err(format!("ssec.rate_band = {} must be ≥ 0", self.rate_band));
         }
         Ok(())
     }
@@ -81,10 +89,13 @@ impl Ssec {
         self.estimate = 0.0;
     }
 
-    /// One update with the true cross-track error `y_e` (m) over `dt` (s); returns ê.
-    /// A non-finite `y_e` leaves ê unchanged.
-    pub fn update(&mut self, y_e: f64, dt: f64) -> f64 {
-        if y_e.is_finite() && y_e.abs() <= self.config.band {
+    /// One update with the true cross-track error `y_e` (m) and its rate `y_e_dot`
+    /// (m/s) over `dt` (s); returns ê. Non-finite input leaves ê unchanged.
+    pub fn update(&mut self, y_e: f64, y_e_dot: f64, dt: f64) -> f64 {
+        if y_e.is_finite()
+            && y_e.abs() <= self.config.band
+            && y_e_dot.abs() <= self.config.rate_band
+        {
             let l = self.config.limit;
             self.estimate = (self.estimate + dt * self.config.k_i * y_e).clamp(-l, l);
         }
@@ -102,16 +113,19 @@ mod tests {
             k_i: 0.1,
             limit: 2.0,
             band: 20.0,
+            rate_band: 1.0,
         });
-        assert_eq!(s.update(10.0, 1.0), 1.0);
-        assert_eq!(s.update(5.0, 0.5), 1.25);
-        // Outside the band: frozen.
-        assert_eq!(s.update(30.0, 1.0), 1.25);
-        assert_eq!(s.update(f64::NAN, 1.0), 1.25);
+        assert_eq!(s.update(10.0, 0.0, 1.0), 1.0);
+        assert_eq!(s.update(5.0, -1.0, 0.5), 1.25);
+        // Outside the bands: frozen.
+        assert_eq!(s.update(30.0, 0.0, 1.0), 1.25);
+        assert_eq!(s.update(10.0, 1.5, 1.0), 1.25);
+        assert_eq!(s.update(f64::NAN, 0.0, 1.0), 1.25);
+        assert_eq!(s.update(1.0, f64::NAN, 1.0), 1.25);
         // Clamp.
-        assert_eq!(s.update(20.0, 1.0), 2.0);
-        assert_eq!(s.update(-20.0, 1.0), 0.0);
-        assert_eq!(s.update(-20.0, 2.0), -2.0);
+        assert_eq!(s.update(20.0, 0.0, 1.0), 2.0);
+        assert_eq!(s.update(-20.0, 0.0, 1.0), 0.0);
+        assert_eq!(s.update(-20.0, 0.0, 2.0), -2.0);
         s.reset();
         assert_eq!(s.estimate(), 0.0);
         assert!(SsecConfig::default().validate().is_ok());

@@ -461,7 +461,7 @@ fn scenario_toml_round_trips() {
     assert_eq!(s.time_limit, 3000.0);
     assert_eq!(s.current.speed, 0.9);
     assert_eq!(s.ssec.unwrap().k_i, 0.02);
-    assert_eq!(s.ssec.unwrap().limit, 50.0);
+    assert_eq!(s.ssec.unwrap().limit, SsecConfig::default().limit);
     assert!(EvalScenario::from_toml_str("time_limit = -1.0").is_err());
     assert!(EvalScenario::from_toml_str("bogus = 1").is_err());
 }

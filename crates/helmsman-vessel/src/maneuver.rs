@@ -138,13 +138,15 @@ pub struct ZigZag {
     /// Times at which the rudder command was reversed, s.
     pub switch_times: Vec<f64>,
     /// Overshoot angles, rad: for each completed half-cycle, how far the heading
-    /// deviation went beyond the switching angle after the reversal.
+    /// deviation went beyond the switching angle after the reversal (the extreme over
+    /// the integration steps).
     pub overshoots: Vec<f64>,
 }
 
 /// Result of a turning-circle maneuver. Distances are measured from the position at
 /// rudder execute (t = 0) in the frame of the initial heading, positive towards the
-/// turn; `None` where the heading change was not reached within the duration.
+/// turn, over the ground (with a current the circle drifts with the water); `None`
+/// where the heading change was not reached within the duration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TurningCircle {
     /// The sampled motion.

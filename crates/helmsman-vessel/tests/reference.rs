@@ -103,3 +103,51 @@ fn tanker_matches_mss() {
 fn container_matches_mss() {
     check(&Container::new(), "container_reference.csv", 2, 0);
 }
+
+/// Rudder-step trajectories (10° from cruise, forward Euler, dt = 0.1 s, 300 s) agree row
+/// by row with the same simulation of MSS's `.m` files in Octave
+/// (`tests/data/gen_trajectory.m`): this checks the stepper and the cruise states too.
+fn check_trajectory<M: VesselModel>(model: &M, file: &str) {
+    use helmsman_vessel::Integrator;
+    use helmsman_vessel::maneuver::{ManeuverOptions, rudder_step};
+    let (header, rows) = load(file);
+    assert_eq!(&header[1..], model.state_names());
+    let opts = ManeuverOptions {
+        duration: 300.0,
+        dt: 0.1,
+        integrator: Integrator::Euler,
+        sample: 1.0,
+        ..ManeuverOptions::default()
+    };
+    let tr = rudder_step(model, 10f64.to_radians(), &opts).unwrap();
+    assert_eq!(tr.records.len(), rows.len());
+    assert_eq!(
+        tr.records[0].x,
+        rows[0][1..].to_vec(),
+        "{file}: initial state"
+    );
+    let n = model.state_dim();
+    // Scale of each column, for components that pass through zero.
+    let scale: Vec<f64> = (0..n)
+        .map(|i| rows.iter().map(|r| r[i + 1].abs()).fold(0.0, f64::max))
+        .collect();
+    for (rec, row) in tr.records.iter().zip(&rows) {
+        assert!((rec.t - row[0]).abs() < 1e-9);
+        for i in 0..n {
+            let (g, w) = (rec.x[i], row[i + 1]);
+            assert!(
+                (g - w).abs() <= 1e-9 * (w.abs() + scale[i]),
+                "{file} t = {} {}: {g} vs MSS {w}",
+                row[0],
+                header[i + 1]
+            );
+        }
+    }
+}
+
+#[test]
+fn euler_trajectories_match_mss() {
+    check_trajectory(&Mariner::new(), "mariner_euler_step10.csv");
+    check_trajectory(&Tanker::new(), "tanker_euler_step10.csv");
+    check_trajectory(&Container::new(), "container_euler_step10.csv");
+}

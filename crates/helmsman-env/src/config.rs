@@ -102,6 +102,21 @@ impl PathConfig {
         }
     }
 
+    /// The thesis's benchmark path for a shape and vessel: Table 2 (straight) at scale 1,
+    /// or the Table 3 spline (curved) at scale 1 — 2 for the tanker, whose turning rate
+    /// cannot follow the unscaled spline (thesis §4.1.5; the straight path is not scaled).
+    #[must_use]
+    pub fn benchmark(shape: PathShape, vessel: VesselKind) -> Self {
+        match shape {
+            PathShape::Straight => Self::table2(1.0),
+            PathShape::Curved => Self::table3(if vessel == VesselKind::Tanker {
+                2.0
+            } else {
+                1.0
+            }),
+        }
+    }
+
     /// The thesis's curved benchmark path (Table 3 spline) at `scale`.
     #[must_use]
     pub fn table3(scale: f64) -> Self {

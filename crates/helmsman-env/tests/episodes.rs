@@ -492,3 +492,27 @@ fn spawns_on_multi_segment_paths_track_the_spawn_segment() {
     }
     assert!(seen.iter().all(|s| *s), "{seen:?}");
 }
+
+#[test]
+fn benchmark_paths_and_thread_safety() {
+    use helmsman_env::{PathConfig, PathShape};
+    fn assert_send<T: Send>() {}
+    assert_send::<PathFollowingEnv>();
+    assert_eq!(
+        PathConfig::benchmark(PathShape::Straight, VesselKind::Tanker),
+        PathConfig::table2(1.0)
+    );
+    assert_eq!(
+        PathConfig::benchmark(PathShape::Curved, VesselKind::Tanker),
+        PathConfig::table3(2.0)
+    );
+    let env = PathFollowingEnv::new(EnvConfig {
+        vessel: VesselKind::Tanker,
+        path: PathConfig::benchmark(PathShape::Curved, VesselKind::Tanker),
+        ..mariner()
+    })
+    .unwrap();
+    // Scaled about the origin: the last Table 3 waypoint (0, −12000) becomes (0, −24000).
+    assert_eq!(env.geometry().end(), [0.0, -24000.0]);
+    assert_eq!(env.geometry().waypoints()[0], [0.0, 1200.0]);
+}

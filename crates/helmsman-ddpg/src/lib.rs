@@ -1,1 +1,124 @@
-//! helmsman-ddpg — see the crate README. (API in progress.)
+//! DDPG (Lillicrap et al. 2016; thesis §2.2.4, §3.2.1) on libtorch via `tch`.
+//!
+//! - [`DdpgConfig`]: every hyper-parameter, thesis values as defaults
+//!   (`configs/agents/ddpg-thesis.toml`);
+//! - [`DdpgAgent`]: actor obs → 400 → 300 → action (ReLU, tanh scaled to the bounds) and
+//!   critic with the action entering the second layer; Lillicrap initialisation; Adam whose
+//!   moments this crate owns ([`adam::Adam`]); targets `y = r + γ·(1 − terminated)·Q'(x', π'(x'))`
+//!   (truncated transitions bootstrap); soft target updates with rate τ. It implements
+//!   [`helmsman_rl::Agent`], so [`helmsman_rl::train`] drives it over any environment;
+//! - [`checkpoint`]: exact-resume checkpoints written atomically, with a TOML sidecar;
+//! - [`transfer`]: start from a checkpoint with a different observation layout.
+//!
+//! # Example
+//!
+//! Train on a one-dimensional integrator for a few episodes, then act greedily.
+//!
+//! ```
+//! use helmsman_ddpg::{DdpgAgent, DdpgConfig};
+//! use helmsman_env::{BoxSpace, Env, EnvError, Step};
+//! use helmsman_rl::{train, NoHooks, TrainerConfig, TrainerState};
+//!
+//! struct Integrator { x: f64, space_x: BoxSpace, space_u: BoxSpace }
+//! impl Env for Integrator {
+//!     type Info = ();
+//!     fn observation_space(&self) -> &BoxSpace { &self.space_x }
+//!     fn action_space(&self) -> &BoxSpace { &self.space_u }
+//!     fn reset(&mut self, seed: u64) -> Result<(Vec<f64>, ()), EnvError> {
+//!         self.x = if seed % 2 == 0 { 1.0 } else { -1.0 };
+//!         Ok((vec![self.x], ()))
+//!     }
+//!     fn step(&mut self, u: &[f64]) -> Result<Step<()>, EnvError> {
+//!         self.x += 0.5 * u[0];
+//!         Ok(Step { observation: vec![self.x], reward: -self.x * self.x,
+//!                   terminated: false, truncated: false, info: () })
+//!     }
+//! }
+//!
+//! let mut env = Integrator { x: 0.0,
+//!     space_x: BoxSpace { low: vec![-5.0], high: vec![5.0] },
+//!     space_u: BoxSpace { low: vec![-1.0], high: vec![1.0] } };
+//! let config = DdpgConfig { actor_hidden: [16, 16], critic_hidden: [16, 16],
+//!                           replay_capacity: 1000, batch_size: 16, min_replay: 16,
+//!                           ..DdpgConfig::default() };
+//! let mut agent = DdpgAgent::new(config, 1, env.action_space()).unwrap();
+//! let trainer = TrainerConfig { episodes: 3, max_steps_per_episode: 20, warmup_steps: 16,
+//!                               ..TrainerConfig::default() };
+//! let mut state = TrainerState::default();
+//! let metrics = train(&mut env, &mut agent, None, &trainer, &mut state, &mut NoHooks).unwrap();
+//! assert_eq!(metrics.len(), 3);
+//! assert!(metrics.iter().all(|m| m.truncated && m.length == 20));
+//! assert!(agent.updates() > 0);
+//! let u = agent.act(&[0.3]).unwrap();
+//! assert!((-1.0..=1.0).contains(&u[0]));
+//! ```
+
+pub mod adam;
+pub mod agent;
+pub mod checkpoint;
+pub mod config;
+pub mod net;
+pub mod transfer;
+
+pub use agent::{DdpgAgent, GreedyPolicy, resolve_device};
+pub use checkpoint::{CHECKPOINT_SCHEMA_VERSION, LoadOptions};
+pub use config::{DdpgConfig, DeviceRequest};
+pub use transfer::TransferMapping;
+
+use std::path::PathBuf;
+
+/// Errors of the DDPG learner.
+#[derive(Debug, thiserror::Error)]
+pub enum DdpgError {
+    /// Invalid configuration or construction arguments.
+    #[error("invalid DDPG configuration: {0}")]
+    Config(String),
+    /// From the replay buffer, noise or exploration (dimensions, non-finite values).
+    #[error(transparent)]
+    Rl(#[from] helmsman_rl::RlError),
+    /// `update` called before enough transitions are stored.
+    #[error("not enough experience for an update: {have} transitions stored, {need} needed")]
+    NotReady {
+        /// Stored.
+        have: usize,
+        /// Needed.
+        need: usize,
+    },
+    /// A loss became NaN or infinite.
+    #[error("training diverged: {what} is {value}")]
+    Diverged {
+        /// Which loss.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// Reading or writing a file failed.
+    #[error("I/O error on {}: {message}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS message.
+        message: String,
+    },
+    /// A checkpoint file is malformed, truncated or fails its checksum.
+    #[error("corrupt checkpoint file {}: {reason}", file.display())]
+    CheckpointCorrupt {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A checkpoint does not match what is expected of it.
+    #[error("checkpoint mismatch in {what}: expected {expected}, found {found}")]
+    CheckpointMismatch {
+        /// What does not match.
+        what: String,
+        /// What was expected.
+        expected: String,
+        /// What the checkpoint holds.
+        found: String,
+    },
+    /// A transfer mapping does not fit.
+    #[error("invalid transfer: {0}")]
+    Transfer(String),
+}

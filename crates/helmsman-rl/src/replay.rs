@@ -434,7 +434,7 @@ fn io(e: std::io::Error) -> RlError {
 }
 
 /// FNV-1a 64-bit offset basis.
-pub(crate) const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// Folds `bytes` into an FNV-1a 64-bit hash.
 #[must_use]

@@ -1,0 +1,553 @@
+//! The DDPG agent: networks, targets, owned Adam state, replay and exploration.
+
+use helmsman_env::{BoxSpace, Policy};
+use helmsman_rl::rng::seeded_rng;
+use helmsman_rl::{
+    ActionSource, Agent, Batch, Exploration, ReplayBuffer, RlError, Transition, UpdateStats,
+};
+use tch::{Device, Kind, Tensor};
+
+use crate::DdpgError;
+use crate::adam::{Adam, AdamParams};
+use crate::config::{DdpgConfig, DeviceRequest};
+use crate::net::{Layout, NetKind, param_tensor, soft_update};
+
+const INIT_SALT: u64 = 0x494e_4954;
+
+/// Resolves a [`DeviceRequest`]: the device to use and, on fallback, why.
+#[must_use]
+pub fn resolve_device(request: DeviceRequest) -> (Device, Option<String>) {
+    match request {
+        DeviceRequest::Cpu => (Device::Cpu, None),
+        DeviceRequest::Cuda => {
+            if tch::Cuda::is_available() {
+                (Device::Cuda(0), None)
+            } else {
+                (
+                    Device::Cpu,
+                    Some("CUDA was requested but libtorch reports no usable CUDA device; running on the CPU".to_string()),
+                )
+            }
+        }
+    }
+}
+
+/// A DDPG learner (Lillicrap et al.; thesis Algorithm 3) for `obs_dim` observations and a
+/// box of actions.
+///
+/// Internally the actor outputs and the critic consumes actions normalised to [−1, 1]
+/// (`u_norm = (u − mid)/half_width` per component); [`DdpgAgent::act`] and the
+/// [`Agent`] methods speak physical units. Stored actions are clipped to the bounds.
+#[derive(Debug)]
+pub struct DdpgAgent {
+    pub(crate) config: DdpgConfig,
+    pub(crate) obs_dim: usize,
+    pub(crate) action_low: Vec<f64>,
+    pub(crate) action_high: Vec<f64>,
+    pub(crate) device: Device,
+    pub(crate) device_note: Option<String>,
+    pub(crate) actor_layout: Layout,
+    pub(crate) critic_layout: Layout,
+    pub(crate) actor: Tensor,
+    pub(crate) critic: Tensor,
+    pub(crate) actor_target: Tensor,
+    pub(crate) critic_target: Tensor,
+    pub(crate) actor_adam: Adam,
+    pub(crate) critic_adam: Adam,
+    pub(crate) replay: ReplayBuffer,
+    pub(crate) exploration: Exploration,
+    pub(crate) updates: u64,
+    pub(crate) batch: Batch,
+}
+
+impl DdpgAgent {
+    /// Builds a freshly initialised agent.
+    ///
+    /// Sets libtorch's process-wide intra-op thread count to `config.threads`.
+    ///
+    /// # Errors
+    /// [`DdpgError::Config`] for an invalid configuration, zero `obs_dim`, or action bounds
+    /// that are not finite with `low < high`.
+    pub fn new(
+        config: DdpgConfig,
+        obs_dim: usize,
+        action_space: &BoxSpace,
+    ) -> Result<Self, DdpgError> {
+        config.validate()?;
+        if obs_dim == 0 {
+            return Err(DdpgError::Config(
+                "observation dimension must be positive".into(),
+            ));
+        }
+        let (low, high) = (action_space.low.clone(), action_space.high.clone());
+        if low.is_empty() || low.len() != high.len() {
+            return Err(DdpgError::Config(format!(
+                "action space bounds have lengths {} and {}",
+                low.len(),
+                high.len()
+            )));
+        }
+        for (i, (l, h)) in low.iter().zip(&high).enumerate() {
+            if !(l.is_finite() && h.is_finite() && l < h) {
+                return Err(DdpgError::Config(format!(
+                    "action bound {i} must be finite with low < high, got [{l}, {h}]"
+                )));
+            }
+        }
+        let action_dim = low.len();
+        tch::set_num_threads(config.threads as i32);
+        let (device, device_note) = resolve_device(config.device);
+        let actor_layout = Layout::new(
+            NetKind::Actor,
+            obs_dim,
+            action_dim,
+            config.actor_hidden,
+            config.final_layer_init,
+        );
+        let critic_layout = Layout::new(
+            NetKind::Critic,
+            obs_dim,
+            action_dim,
+            config.critic_hidden,
+            config.final_layer_init,
+        );
+        let mut rng = seeded_rng(config.seed, INIT_SALT);
+        let a0 = actor_layout.init(&mut rng);
+        let c0 = critic_layout.init(&mut rng);
+        let actor = param_tensor(&a0, device);
+        let critic = param_tensor(&c0, device);
+        let actor_target = param_tensor(&a0, device).set_requires_grad(false);
+        let critic_target = param_tensor(&c0, device).set_requires_grad(false);
+        let replay = ReplayBuffer::new(config.replay_capacity, obs_dim, action_dim, config.seed)?;
+        let exploration = Exploration::new(
+            config.noise.clone(),
+            config.guide.clone(),
+            action_dim,
+            config.seed,
+        )?;
+        Ok(Self {
+            actor_adam: Adam::new(&actor),
+            critic_adam: Adam::new(&critic),
+            config,
+            obs_dim,
+            action_low: low,
+            action_high: high,
+            device,
+            device_note,
+            actor_layout,
+            critic_layout,
+            actor,
+            critic,
+            actor_target,
+            critic_target,
+            replay,
+            exploration,
+            updates: 0,
+            batch: Batch::default(),
+        })
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &DdpgConfig {
+        &self.config
+    }
+    /// Observation width.
+    #[must_use]
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+    /// Action width.
+    #[must_use]
+    pub fn action_dim(&self) -> usize {
+        self.action_low.len()
+    }
+    /// The action box.
+    #[must_use]
+    pub fn action_space(&self) -> BoxSpace {
+        BoxSpace {
+            low: self.action_low.clone(),
+            high: self.action_high.clone(),
+        }
+    }
+    /// The device in use.
+    #[must_use]
+    pub fn device(&self) -> Device {
+        self.device
+    }
+    /// Why the requested device was not used (CUDA requested but unavailable), if so.
+    #[must_use]
+    pub fn device_note(&self) -> Option<&str> {
+        self.device_note.as_deref()
+    }
+    /// Updates performed.
+    #[must_use]
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+    /// The replay buffer.
+    #[must_use]
+    pub fn replay(&self) -> &ReplayBuffer {
+        &self.replay
+    }
+    /// The exploration state (noise, guide schedule, counters).
+    #[must_use]
+    pub fn exploration(&self) -> &Exploration {
+        &self.exploration
+    }
+    /// Actor and critic layouts.
+    #[must_use]
+    pub fn layouts(&self) -> (&Layout, &Layout) {
+        (&self.actor_layout, &self.critic_layout)
+    }
+
+    /// Copies of the flat parameter vectors `(actor, critic, actor_target, critic_target)`.
+    #[must_use]
+    pub fn parameters(&self) -> [Vec<f32>; 4] {
+        [
+            &self.actor,
+            &self.critic,
+            &self.actor_target,
+            &self.critic_target,
+        ]
+        .map(to_vec)
+    }
+
+    fn check_obs(&self, obs: &[f64]) -> Result<(), DdpgError> {
+        if obs.len() != self.obs_dim {
+            return Err(RlError::Dimension {
+                what: "observation",
+                got: obs.len(),
+                expected: self.obs_dim,
+            }
+            .into());
+        }
+        if let Some((index, &value)) = obs.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(RlError::NonFinite {
+                what: "observation",
+                index,
+                value,
+            }
+            .into());
+        }
+        Ok(())
+    }
+
+    fn to_norm(&self, u: &[f64]) -> Vec<f64> {
+        u.iter()
+            .zip(self.action_low.iter().zip(&self.action_high))
+            .map(|(u, (l, h))| (u - 0.5 * (l + h)) / (0.5 * (h - l)))
+            .collect()
+    }
+    fn denorm(&self, a: &[f64]) -> Vec<f64> {
+        a.iter()
+            .zip(self.action_low.iter().zip(&self.action_high))
+            .map(|(a, (l, h))| (0.5 * (l + h) + 0.5 * (h - l) * a).clamp(*l, *h))
+            .collect()
+    }
+
+    /// The normalised deterministic action π(x) ∈ [−1, 1]ᵐ.
+    fn actor_norm(&self, obs: &[f64]) -> Result<Vec<f64>, DdpgError> {
+        self.check_obs(obs)?;
+        let x: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
+        let out = tch::no_grad(|| {
+            let x = Tensor::from_slice(&x)
+                .to_device(self.device)
+                .view([1, self.obs_dim as i64]);
+            self.actor_layout.actor(&self.actor, &x)
+        });
+        let v = to_vec(&out);
+        if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(RlError::NonFinite {
+                what: "actor output",
+                index,
+                value: f64::from(value),
+            }
+            .into());
+        }
+        Ok(v.into_iter().map(f64::from).collect())
+    }
+
+    /// The critic's value Q(x, u) of physical action `u` (diagnostics, tests).
+    ///
+    /// # Errors
+    /// Wrong lengths or non-finite inputs.
+    pub fn q_value(&self, obs: &[f64], action: &[f64]) -> Result<f64, DdpgError> {
+        self.check_obs(obs)?;
+        if action.len() != self.action_dim() {
+            return Err(RlError::Dimension {
+                what: "action",
+                got: action.len(),
+                expected: self.action_dim(),
+            }
+            .into());
+        }
+        let x: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
+        let u: Vec<f32> = self.to_norm(action).iter().map(|&v| v as f32).collect();
+        let q = tch::no_grad(|| {
+            let x = Tensor::from_slice(&x)
+                .to_device(self.device)
+                .view([1, self.obs_dim as i64]);
+            let u = Tensor::from_slice(&u)
+                .to_device(self.device)
+                .view([1, self.action_dim() as i64]);
+            self.critic_layout.critic(&self.critic, &x, &u)
+        });
+        Ok(q.double_value(&[0, 0]))
+    }
+
+    /// The greedy action π(x) in physical units.
+    ///
+    /// # Errors
+    /// Wrong observation length or non-finite values.
+    pub fn act(&self, obs: &[f64]) -> Result<Vec<f64>, DdpgError> {
+        Ok(self.denorm(&self.actor_norm(obs)?))
+    }
+
+    /// `y = r + γ·(1 − terminated)·Q'(x', π'(x'))` from the target networks, without gradients.
+    fn targets(&self, r: &Tensor, x2: &Tensor, term: &Tensor) -> Tensor {
+        tch::no_grad(|| {
+            let u2 = self.actor_layout.actor(&self.actor_target, x2);
+            let q2 = self.critic_layout.critic(&self.critic_target, x2, &u2);
+            let not_done = term.neg() + 1.0;
+            r + q2 * not_done * self.config.gamma
+        })
+    }
+
+    /// The critic targets `y` the next update on `batch` would regress to: terminated rows
+    /// do not bootstrap, truncated ones do.
+    ///
+    /// # Errors
+    /// A batch whose widths do not fit the agent.
+    pub fn td_targets(&self, batch: &Batch) -> Result<Vec<f32>, DdpgError> {
+        self.check_batch(batch)?;
+        let (n, od) = (batch.size as i64, self.obs_dim as i64);
+        let dev = self.device;
+        let t = |v: &[f32], cols: i64| Tensor::from_slice(v).to_device(dev).view([n, cols]);
+        Ok(to_vec(&self.targets(
+            &t(&batch.rewards, 1),
+            &t(&batch.next_obs, od),
+            &t(&batch.terminated, 1),
+        )))
+    }
+
+    fn check_batch(&self, batch: &Batch) -> Result<(), DdpgError> {
+        let ok = batch.obs_dim == self.obs_dim
+            && batch.action_dim == self.action_dim()
+            && batch.size > 0
+            && batch.obs.len() == batch.size * batch.obs_dim
+            && batch.next_obs.len() == batch.size * batch.obs_dim
+            && batch.actions.len() == batch.size * batch.action_dim
+            && batch.rewards.len() == batch.size
+            && batch.terminated.len() == batch.size;
+        if ok {
+            Ok(())
+        } else {
+            Err(DdpgError::Config(format!(
+                "batch of {} rows with widths ({}, {}) does not fit the agent ({}, {}) or has inconsistent lengths",
+                batch.size,
+                batch.obs_dim,
+                batch.action_dim,
+                self.obs_dim,
+                self.action_dim()
+            )))
+        }
+    }
+
+    /// One DDPG update on an explicit minibatch (normalised actions, as stored):
+    /// critic towards `y = r + γ·(1 − terminated)·Q'(x', π'(x'))`, actor along
+    /// `∇θ mean Q(x, π(x))`, then soft target updates.
+    ///
+    /// # Errors
+    /// [`DdpgError::Diverged`] for a non-finite loss (parameters are then unchanged
+    /// only if the critic loss was the non-finite one).
+    pub fn update_on(&mut self, batch: &Batch) -> Result<UpdateStats, DdpgError> {
+        let (n, od, ad) = (
+            batch.size as i64,
+            self.obs_dim as i64,
+            self.action_dim() as i64,
+        );
+        self.check_batch(batch)?;
+        let dev = self.device;
+        let t = |v: &[f32], cols: i64| Tensor::from_slice(v).to_device(dev).view([n, cols]);
+        let (x, u, r, x2, term) = (
+            t(&batch.obs, od),
+            t(&batch.actions, ad),
+            t(&batch.rewards, 1),
+            t(&batch.next_obs, od),
+            t(&batch.terminated, 1),
+        );
+        let y = self.targets(&r, &x2, &term);
+        let q = self.critic_layout.critic(&self.critic, &x, &u);
+        let critic_loss = (&q - &y).square().mean(Kind::Float);
+        let cl = critic_loss.double_value(&[]);
+        if !cl.is_finite() {
+            return Err(DdpgError::Diverged {
+                what: "critic loss",
+                value: cl,
+            });
+        }
+        let mean_q = tch::no_grad(|| q.mean(Kind::Float)).double_value(&[]);
+        let gc = Tensor::run_backward(&[&critic_loss], &[&self.critic], false, false);
+        let c = &self.config;
+        let cp = AdamParams {
+            lr: c.critic_lr,
+            beta1: c.adam_beta1,
+            beta2: c.adam_beta2,
+            eps: c.adam_eps,
+            weight_decay: c.critic_weight_decay,
+        };
+        let ap = AdamParams {
+            lr: c.actor_lr,
+            weight_decay: 0.0,
+            ..cp
+        };
+        self.critic_adam.step(&mut self.critic, &gc[0], &cp);
+
+        let pi = self.actor_layout.actor(&self.actor, &x);
+        let actor_loss = self
+            .critic_layout
+            .critic(&self.critic, &x, &pi)
+            .mean(Kind::Float)
+            .neg();
+        let al = actor_loss.double_value(&[]);
+        if !al.is_finite() {
+            return Err(DdpgError::Diverged {
+                what: "actor loss",
+                value: al,
+            });
+        }
+        let ga = Tensor::run_backward(&[&actor_loss], &[&self.actor], false, false);
+        self.actor_adam.step(&mut self.actor, &ga[0], &ap);
+
+        soft_update(&mut self.critic_target, &self.critic, c.tau);
+        soft_update(&mut self.actor_target, &self.actor, c.tau);
+        self.updates += 1;
+        Ok(UpdateStats {
+            critic_loss: cl,
+            actor_loss: al,
+            mean_q,
+        })
+    }
+
+    /// Consumes the agent and returns its greedy policy for evaluation.
+    #[must_use]
+    pub fn into_policy(self) -> GreedyPolicy {
+        GreedyPolicy { agent: self }
+    }
+}
+
+pub(crate) fn to_vec(t: &Tensor) -> Vec<f32> {
+    let flat = t
+        .detach()
+        .to_device(Device::Cpu)
+        .to_kind(Kind::Float)
+        .contiguous()
+        .view([-1]);
+    Vec::<f32>::try_from(&flat).unwrap_or_default()
+}
+
+impl Agent for DdpgAgent {
+    type Error = DdpgError;
+
+    fn act(&mut self, obs: &[f64]) -> Result<Vec<f64>, DdpgError> {
+        DdpgAgent::act(self, obs)
+    }
+
+    fn explore(
+        &mut self,
+        obs: &[f64],
+        guide: Option<&[f64]>,
+    ) -> Result<(Vec<f64>, ActionSource), DdpgError> {
+        let a = self.actor_norm(obs)?;
+        let g = match guide {
+            Some(g) if g.len() != self.action_dim() => {
+                return Err(RlError::Dimension {
+                    what: "guide action",
+                    got: g.len(),
+                    expected: self.action_dim(),
+                }
+                .into());
+            }
+            Some(g) => Some(self.to_norm(g)),
+            None => None,
+        };
+        let (e, src) = self.exploration.apply(&a, g.as_deref())?;
+        Ok((self.denorm(&e), src))
+    }
+
+    fn begin_episode(&mut self) {
+        self.exploration.begin_episode();
+    }
+
+    fn observe(&mut self, t: Transition<'_>) -> Result<(), DdpgError> {
+        if t.action.len() != self.action_dim() {
+            return Err(RlError::Dimension {
+                what: "action",
+                got: t.action.len(),
+                expected: self.action_dim(),
+            }
+            .into());
+        }
+        if let Some((index, &value)) = t.action.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(RlError::NonFinite {
+                what: "action",
+                index,
+                value,
+            }
+            .into());
+        }
+        let a: Vec<f64> = self
+            .to_norm(t.action)
+            .into_iter()
+            .map(|v| v.clamp(-1.0, 1.0))
+            .collect();
+        self.replay.push(Transition { action: &a, ..t })?;
+        Ok(())
+    }
+
+    fn ready(&self) -> bool {
+        self.replay.len() >= self.config.batch_size.max(self.config.min_replay)
+    }
+
+    fn update(&mut self) -> Result<UpdateStats, DdpgError> {
+        if !self.ready() {
+            return Err(DdpgError::NotReady {
+                have: self.replay.len(),
+                need: self.config.batch_size.max(self.config.min_replay),
+            });
+        }
+        let mut batch = std::mem::take(&mut self.batch);
+        let r = self
+            .replay
+            .sample_into(self.config.batch_size, &mut batch)
+            .map_err(DdpgError::from)
+            .and_then(|()| self.update_on(&batch));
+        self.batch = batch;
+        r
+    }
+}
+
+/// The greedy actor of a [`DdpgAgent`] as a [`Policy`] for evaluation. A failure (wrong
+/// observation length, non-finite observation) yields an all-NaN action, which
+/// environments reject with a clear error instead of acting on it.
+#[derive(Debug)]
+pub struct GreedyPolicy {
+    agent: DdpgAgent,
+}
+
+impl GreedyPolicy {
+    /// The wrapped agent.
+    #[must_use]
+    pub fn agent(&self) -> &DdpgAgent {
+        &self.agent
+    }
+}
+
+impl<I> Policy<I> for GreedyPolicy {
+    fn act(&mut self, observation: &[f64], _info: &I) -> Vec<f64> {
+        self.agent
+            .act(observation)
+            .unwrap_or_else(|_| vec![f64::NAN; self.agent.action_dim()])
+    }
+}

@@ -1,0 +1,523 @@
+//! Exact-resume checkpoints.
+//!
+//! A checkpoint is a directory holding
+//!
+//! - `checkpoint.toml` — the sidecar: format name, [`CHECKPOINT_SCHEMA_VERSION`], the full
+//!   [`DdpgConfig`], dimensions and action bounds, update counters, Adam step counts,
+//!   exploration state (noise value and generator, guide schedule counters), the optional
+//!   [`TrainerState`], and the names and checksums of the data files;
+//! - `tensors-<hash>.bin` — actor, critic, both targets and the four Adam moment vectors
+//!   (`f32`, little endian, checksummed);
+//! - `replay-<hash>.bin` — optionally, the replay buffer with its sampler state.
+//!
+//! Every file is written to a temporary name, synced and renamed; the sidecar is renamed
+//! last and data files carry their content hash in their name, so an interrupted save
+//! leaves the previous checkpoint loadable. Data files no longer referenced are removed.
+//!
+//! Saving with the replay buffer and loading gives an agent whose further training is
+//! bitwise identical to never having stopped (CPU, same thread count).
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use helmsman_env::BoxSpace;
+use helmsman_rl::replay::{FNV_OFFSET, fnv1a};
+use helmsman_rl::{Exploration, ExplorationState, ReplayBuffer, TrainerState};
+use serde::{Deserialize, Serialize};
+use tch::Tensor;
+
+use crate::DdpgError;
+use crate::adam::Adam;
+use crate::agent::{DdpgAgent, to_vec};
+use crate::config::{DdpgConfig, DeviceRequest};
+use crate::net::param_tensor;
+
+/// Version of the checkpoint layout; loading any other version is refused.
+pub const CHECKPOINT_SCHEMA_VERSION: u32 = 1;
+/// The sidecar's file name inside a checkpoint directory.
+pub const SIDECAR_FILE: &str = "checkpoint.toml";
+const FORMAT: &str = "helmsman-ddpg-checkpoint";
+const TENSOR_MAGIC: &[u8; 8] = b"HMTENS01";
+const TENSOR_NAMES: [&str; 8] = [
+    "actor",
+    "critic",
+    "actor_target",
+    "critic_target",
+    "actor_adam_m",
+    "actor_adam_v",
+    "critic_adam_m",
+    "critic_adam_v",
+];
+
+/// Overrides applied when loading a checkpoint.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LoadOptions {
+    /// Run on this device instead of the saved one.
+    pub device: Option<DeviceRequest>,
+    /// Use this many libtorch threads instead of the saved number.
+    pub threads: Option<usize>,
+    /// Refuse the checkpoint unless its observation width is this.
+    pub expect_obs_dim: Option<usize>,
+    /// Refuse the checkpoint unless its action bounds are these.
+    pub expect_action_space: Option<BoxSpace>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileRef {
+    file: String,
+    checksum: String,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Sidecar {
+    format: String,
+    schema_version: u32,
+    obs_dim: usize,
+    action_dim: usize,
+    action_low: Vec<f64>,
+    action_high: Vec<f64>,
+    updates: u64,
+    actor_adam_step: u64,
+    critic_adam_step: u64,
+    tensor_names: Vec<String>,
+    tensor_lengths: Vec<usize>,
+    tensors: FileRef,
+    replay: Option<FileRef>,
+    trainer: Option<TrainerState>,
+    exploration: ExplorationState,
+    config: DdpgConfig,
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DdpgError + '_ {
+    move |e| DdpgError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Writes `bytes` to `path` atomically: temporary file, fsync, rename.
+///
+/// # Errors
+/// [`DdpgError::Io`].
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DdpgError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    {
+        let mut f = fs::File::create(&tmp).map_err(io_err(&tmp))?;
+        f.write_all(bytes).map_err(io_err(&tmp))?;
+        f.sync_all().map_err(io_err(&tmp))?;
+    }
+    fs::rename(&tmp, path).map_err(io_err(path))?;
+    if let Some(dir) = path.parent() {
+        if let Ok(d) = fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    Ok(())
+}
+
+fn hash_hex(bytes: &[u8]) -> String {
+    format!("{:016x}", fnv1a(FNV_OFFSET, bytes))
+}
+
+fn encode_tensors(entries: &[(&str, Vec<f32>)]) -> Vec<u8> {
+    let mut out = Vec::new();
+    out.extend_from_slice(TENSOR_MAGIC);
+    out.extend_from_slice(&(entries.len() as u32).to_le_bytes());
+    for (name, data) in entries {
+        out.extend_from_slice(&(name.len() as u16).to_le_bytes());
+        out.extend_from_slice(name.as_bytes());
+        out.extend_from_slice(&(data.len() as u64).to_le_bytes());
+        for x in data {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    let sum = fnv1a(FNV_OFFSET, &out);
+    out.extend_from_slice(&sum.to_le_bytes());
+    out
+}
+
+fn decode_tensors(file: &Path, bytes: &[u8]) -> Result<NamedTensors, DdpgError> {
+    let corrupt = |reason: String| DdpgError::CheckpointCorrupt {
+        file: file.to_path_buf(),
+        reason,
+    };
+    if bytes.len() < 20 || &bytes[..8] != TENSOR_MAGIC {
+        return Err(corrupt("not a tensor file (bad magic or too short)".into()));
+    }
+    let (body, tail) = bytes.split_at(bytes.len() - 8);
+    let mut sum = [0u8; 8];
+    sum.copy_from_slice(tail);
+    if u64::from_le_bytes(sum) != fnv1a(FNV_OFFSET, body) {
+        return Err(corrupt(
+            "checksum mismatch (file damaged or truncated)".into(),
+        ));
+    }
+    let mut pos = 8;
+    let mut take = |n: usize| -> Result<&[u8], DdpgError> {
+        let s = body
+            .get(pos..pos + n)
+            .ok_or_else(|| corrupt("unexpected end of data".into()))?;
+        pos += n;
+        Ok(s)
+    };
+    let count = u32::from_le_bytes(take(4)?.try_into().unwrap_or([0; 4])) as usize;
+    let mut out = Vec::with_capacity(count.min(64));
+    for _ in 0..count {
+        let nlen = u16::from_le_bytes(take(2)?.try_into().unwrap_or([0; 2])) as usize;
+        let name = String::from_utf8(take(nlen)?.to_vec())
+            .map_err(|_| corrupt("tensor name not UTF-8".into()))?;
+        let numel = u64::from_le_bytes(take(8)?.try_into().unwrap_or([0; 8])) as usize;
+        let raw = take(
+            numel
+                .checked_mul(4)
+                .ok_or_else(|| corrupt("tensor too large".into()))?,
+        )?;
+        let data: Vec<f32> = raw
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        out.push((name, data));
+    }
+    Ok(out)
+}
+
+fn mismatch(what: impl Into<String>, expected: impl ToString, found: impl ToString) -> DdpgError {
+    DdpgError::CheckpointMismatch {
+        what: what.into(),
+        expected: expected.to_string(),
+        found: found.to_string(),
+    }
+}
+
+impl DdpgAgent {
+    /// Saves a checkpoint into directory `dir` (created if missing), optionally with the
+    /// replay buffer (needed for exact resumption) and the trainer counters.
+    ///
+    /// # Errors
+    /// [`DdpgError::Io`] if a file cannot be written; the previous checkpoint in `dir`
+    /// then stays loadable.
+    pub fn save_checkpoint(
+        &self,
+        dir: &Path,
+        include_replay: bool,
+        trainer: Option<&TrainerState>,
+    ) -> Result<(), DdpgError> {
+        fs::create_dir_all(dir).map_err(io_err(dir))?;
+        let entries: Vec<(&str, Vec<f32>)> = TENSOR_NAMES
+            .iter()
+            .zip([
+                &self.actor,
+                &self.critic,
+                &self.actor_target,
+                &self.critic_target,
+                &self.actor_adam.m,
+                &self.actor_adam.v,
+                &self.critic_adam.m,
+                &self.critic_adam.v,
+            ])
+            .map(|(n, t)| (*n, to_vec(t)))
+            .collect();
+        let tensor_bytes = encode_tensors(&entries);
+        let tensor_sum = hash_hex(&tensor_bytes);
+        let tensor_file = format!("tensors-{tensor_sum}.bin");
+        write_atomic(&dir.join(&tensor_file), &tensor_bytes)?;
+        let replay = if include_replay {
+            let mut bytes = Vec::new();
+            self.replay.write_to(&mut bytes)?;
+            let sum = hash_hex(&bytes);
+            let file = format!("replay-{sum}.bin");
+            write_atomic(&dir.join(&file), &bytes)?;
+            Some(FileRef {
+                file,
+                checksum: sum,
+            })
+        } else {
+            None
+        };
+        let sidecar = Sidecar {
+            format: FORMAT.into(),
+            schema_version: CHECKPOINT_SCHEMA_VERSION,
+            obs_dim: self.obs_dim,
+            action_dim: self.action_dim(),
+            action_low: self.action_low.clone(),
+            action_high: self.action_high.clone(),
+            updates: self.updates,
+            actor_adam_step: self.actor_adam.step,
+            critic_adam_step: self.critic_adam.step,
+            tensor_names: entries.iter().map(|(n, _)| (*n).to_string()).collect(),
+            tensor_lengths: entries.iter().map(|(_, d)| d.len()).collect(),
+            tensors: FileRef {
+                file: tensor_file.clone(),
+                checksum: tensor_sum,
+            },
+            replay: replay.clone(),
+            trainer: trainer.copied(),
+            exploration: self.exploration.state(),
+            config: self.config.clone(),
+        };
+        let text = toml::to_string(&sidecar).map_err(|e| DdpgError::Io {
+            path: dir.join(SIDECAR_FILE),
+            message: e.to_string(),
+        })?;
+        let header = format!(
+            "# Helmsman DDPG checkpoint sidecar (schema {CHECKPOINT_SCHEMA_VERSION}); data in {tensor_file}{}.\n",
+            replay
+                .as_ref()
+                .map(|r| format!(" and {}", r.file))
+                .unwrap_or_default()
+        );
+        write_atomic(
+            &dir.join(SIDECAR_FILE),
+            format!("{header}{text}").as_bytes(),
+        )?;
+        // Remove data files of earlier saves.
+        if let Ok(rd) = fs::read_dir(dir) {
+            for e in rd.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                let ours = (name.starts_with("tensors-") || name.starts_with("replay-"))
+                    && name.ends_with(".bin");
+                let keep = name == tensor_file || replay.as_ref().is_some_and(|r| r.file == name);
+                if ours && !keep {
+                    let _ = fs::remove_file(e.path());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Loads a checkpoint written by [`DdpgAgent::save_checkpoint`]; returns the agent and
+    /// the saved trainer counters. Without a saved replay buffer the buffer starts empty.
+    ///
+    /// # Errors
+    /// [`DdpgError::Io`] for missing files, [`DdpgError::CheckpointCorrupt`] for damaged
+    /// ones, [`DdpgError::CheckpointMismatch`] naming the field that differs (format,
+    /// schema version, tensor names or lengths, dimensions, expected bounds).
+    pub fn load_checkpoint(
+        dir: &Path,
+        options: &LoadOptions,
+    ) -> Result<(Self, Option<TrainerState>), DdpgError> {
+        let side_path = dir.join(SIDECAR_FILE);
+        let text = fs::read_to_string(&side_path).map_err(io_err(&side_path))?;
+        let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
+            file: side_path.clone(),
+            reason: e.to_string(),
+        })?;
+        if sc.format != FORMAT {
+            return Err(mismatch("format", FORMAT, &sc.format));
+        }
+        if sc.schema_version != CHECKPOINT_SCHEMA_VERSION {
+            return Err(mismatch(
+                "schema_version",
+                CHECKPOINT_SCHEMA_VERSION,
+                sc.schema_version,
+            ));
+        }
+        if let Some(o) = options.expect_obs_dim {
+            if o != sc.obs_dim {
+                return Err(mismatch("observation dimension", o, sc.obs_dim));
+            }
+        }
+        if let Some(space) = &options.expect_action_space {
+            if space.low != sc.action_low || space.high != sc.action_high {
+                return Err(mismatch(
+                    "action bounds",
+                    format!("{:?}..{:?}", space.low, space.high),
+                    format!("{:?}..{:?}", sc.action_low, sc.action_high),
+                ));
+            }
+        }
+        if sc.action_low.len() != sc.action_dim || sc.action_high.len() != sc.action_dim {
+            return Err(mismatch(
+                "action bound lengths",
+                sc.action_dim,
+                sc.action_low.len(),
+            ));
+        }
+        let mut config = sc.config.clone();
+        if let Some(d) = options.device {
+            config.device = d;
+        }
+        if let Some(t) = options.threads {
+            config.threads = t;
+        }
+        let space = BoxSpace {
+            low: sc.action_low.clone(),
+            high: sc.action_high.clone(),
+        };
+        let mut agent = DdpgAgent::new(config, sc.obs_dim, &space)?;
+
+        let (tensors, tensor_path) = read_tensor_file(dir, &sc.tensors)?;
+        let lens = [
+            agent.actor_layout.numel(),
+            agent.critic_layout.numel(),
+            agent.actor_layout.numel(),
+            agent.critic_layout.numel(),
+            agent.actor_layout.numel(),
+            agent.actor_layout.numel(),
+            agent.critic_layout.numel(),
+            agent.critic_layout.numel(),
+        ];
+        if tensors.len() != TENSOR_NAMES.len() {
+            return Err(DdpgError::CheckpointCorrupt {
+                file: tensor_path,
+                reason: format!(
+                    "holds {} tensors, expected {}",
+                    tensors.len(),
+                    TENSOR_NAMES.len()
+                ),
+            });
+        }
+        for ((name, data), (want, len)) in tensors.iter().zip(TENSOR_NAMES.iter().zip(lens)) {
+            if name != want {
+                return Err(mismatch("tensor name", want, name));
+            }
+            if data.len() != len {
+                return Err(mismatch(
+                    format!("length of tensor {name} (network shape from config and dimensions)"),
+                    len,
+                    data.len(),
+                ));
+            }
+            if let Some(i) = data.iter().position(|x| !x.is_finite()) {
+                return Err(DdpgError::CheckpointCorrupt {
+                    file: tensor_path,
+                    reason: format!("tensor {name} holds a non-finite value at {i}"),
+                });
+            }
+        }
+        let dev = agent.device;
+        let flat = |i: usize| Tensor::from_slice(&tensors[i].1).to_device(dev);
+        agent.actor = param_tensor(&tensors[0].1, dev);
+        agent.critic = param_tensor(&tensors[1].1, dev);
+        agent.actor_target = flat(2);
+        agent.critic_target = flat(3);
+        agent.actor_adam = Adam {
+            m: flat(4),
+            v: flat(5),
+            step: sc.actor_adam_step,
+        };
+        agent.critic_adam = Adam {
+            m: flat(6),
+            v: flat(7),
+            step: sc.critic_adam_step,
+        };
+        agent.updates = sc.updates;
+        agent.exploration =
+            Exploration::from_state(&sc.exploration).map_err(|e| DdpgError::CheckpointCorrupt {
+                file: side_path.clone(),
+                reason: format!("exploration state: {e}"),
+            })?;
+        if sc.exploration.noise.value.len() != sc.action_dim {
+            return Err(mismatch(
+                "noise dimension",
+                sc.action_dim,
+                sc.exploration.noise.value.len(),
+            ));
+        }
+        if let Some(r) = &sc.replay {
+            let path = dir.join(&r.file);
+            let bytes = fs::read(&path).map_err(io_err(&path))?;
+            if hash_hex(&bytes) != r.checksum {
+                return Err(DdpgError::CheckpointCorrupt {
+                    file: path,
+                    reason: "checksum does not match the sidecar".into(),
+                });
+            }
+            let buf = ReplayBuffer::read_from(bytes.as_slice()).map_err(|e| {
+                DdpgError::CheckpointCorrupt {
+                    file: path.clone(),
+                    reason: e.to_string(),
+                }
+            })?;
+            if buf.obs_dim() != sc.obs_dim || buf.action_dim() != sc.action_dim {
+                return Err(mismatch(
+                    "replay buffer widths",
+                    format!("({}, {})", sc.obs_dim, sc.action_dim),
+                    format!("({}, {})", buf.obs_dim(), buf.action_dim()),
+                ));
+            }
+            if buf.capacity() != sc.config.replay_capacity {
+                return Err(mismatch(
+                    "replay capacity",
+                    sc.config.replay_capacity,
+                    buf.capacity(),
+                ));
+            }
+            agent.replay = buf;
+        }
+        Ok((agent, sc.trainer))
+    }
+}
+
+/// Named flat tensors as stored.
+type NamedTensors = Vec<(String, Vec<f32>)>;
+
+/// Reads and verifies the tensor file named by a sidecar.
+fn read_tensor_file(dir: &Path, r: &FileRef) -> Result<(NamedTensors, PathBuf), DdpgError> {
+    let path = dir.join(&r.file);
+    let bytes = fs::read(&path).map_err(io_err(&path))?;
+    if hash_hex(&bytes) != r.checksum {
+        return Err(DdpgError::CheckpointCorrupt {
+            file: path,
+            reason: "checksum does not match the sidecar".into(),
+        });
+    }
+    Ok((decode_tensors(&path, &bytes)?, path))
+}
+
+/// The actor and critic parameter vectors `(actor, critic)` and the dimensions stored in a
+/// checkpoint, without building an agent (used by transfer learning).
+pub(crate) struct SavedNets {
+    pub obs_dim: usize,
+    pub action_low: Vec<f64>,
+    pub config: DdpgConfig,
+    pub actor: Vec<f32>,
+    pub critic: Vec<f32>,
+}
+
+pub(crate) fn read_nets(dir: &Path) -> Result<SavedNets, DdpgError> {
+    let side_path = dir.join(SIDECAR_FILE);
+    let text = fs::read_to_string(&side_path).map_err(io_err(&side_path))?;
+    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
+        file: side_path.clone(),
+        reason: e.to_string(),
+    })?;
+    if sc.format != FORMAT {
+        return Err(mismatch("format", FORMAT, &sc.format));
+    }
+    if sc.schema_version != CHECKPOINT_SCHEMA_VERSION {
+        return Err(mismatch(
+            "schema_version",
+            CHECKPOINT_SCHEMA_VERSION,
+            sc.schema_version,
+        ));
+    }
+    let (mut tensors, _) = read_tensor_file(dir, &sc.tensors)?;
+    if tensors.len() < 2 || tensors[0].0 != "actor" || tensors[1].0 != "critic" {
+        return Err(mismatch(
+            "tensor names",
+            "actor, critic, ...",
+            tensors
+                .iter()
+                .map(|t| t.0.clone())
+                .collect::<Vec<_>>()
+                .join(", "),
+        ));
+    }
+    let critic = std::mem::take(&mut tensors[1].1);
+    let actor = std::mem::take(&mut tensors[0].1);
+    Ok(SavedNets {
+        obs_dim: sc.obs_dim,
+        action_low: sc.action_low,
+        config: sc.config,
+        actor,
+        critic,
+    })
+}

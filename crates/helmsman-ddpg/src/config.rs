@@ -1,0 +1,172 @@
+//! The DDPG configuration with the thesis values (§3.2.1) as defaults.
+
+use helmsman_rl::{GuideConfig, NoiseConfig};
+use serde::{Deserialize, Serialize};
+
+use crate::DdpgError;
+
+/// Where the networks live.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DeviceRequest {
+    /// The CPU (default; deterministic with a fixed thread count).
+    #[default]
+    Cpu,
+    /// The first CUDA device; falls back to the CPU with a note when none is available.
+    Cuda,
+}
+
+/// DDPG hyper-parameters. Defaults are the thesis values (§3.2.1) and, where the thesis is
+/// silent, those of Lillicrap et al. (2016); `configs/agents/ddpg-thesis.toml` lists them all.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DdpgConfig {
+    /// Actor hidden layer widths (default [400, 300]).
+    pub actor_hidden: [usize; 2],
+    /// Critic hidden layer widths; the action enters at the second (default [400, 300]).
+    pub critic_hidden: [usize; 2],
+    /// Actor Adam learning rate (default 1e-4).
+    pub actor_lr: f64,
+    /// Critic Adam learning rate (default 1e-3).
+    pub critic_lr: f64,
+    /// L2 weight decay on the critic, added to its gradient (default 0: the thesis does not
+    /// use it; Lillicrap et al. use 1e-2).
+    pub critic_weight_decay: f64,
+    /// Adam β₁ (default 0.9).
+    pub adam_beta1: f64,
+    /// Adam β₂ (default 0.999).
+    pub adam_beta2: f64,
+    /// Adam ε (default 1e-8).
+    pub adam_eps: f64,
+    /// Discount factor γ (default 0.99).
+    pub gamma: f64,
+    /// Soft target update rate τ (default 1e-3).
+    pub tau: f64,
+    /// Minibatch size (default 64).
+    pub batch_size: usize,
+    /// Replay capacity in transitions (default 1 000 000).
+    pub replay_capacity: usize,
+    /// Updates start once the buffer holds this many transitions, and never before it
+    /// holds `batch_size` (default 64).
+    pub min_replay: usize,
+    /// Half-width of the uniform initialisation of the output layers (default 3e-3).
+    pub final_layer_init: f64,
+    /// Exploration noise, in normalised action units (default OU θ 0.15, σ 0.2, μ 0, dt 1).
+    pub noise: NoiseConfig,
+    /// Guided training (thesis eq. 3.21); absent: off (default).
+    pub guide: Option<GuideConfig>,
+    /// Seed of initialisation, replay sampling and exploration (default 0; at most 2⁶³ − 1).
+    pub seed: u64,
+    /// Device (default cpu).
+    pub device: DeviceRequest,
+    /// Intra-op threads libtorch uses in this process (default 1, so that two trainings
+    /// run side by side on two cores). This is a process-wide libtorch setting.
+    pub threads: usize,
+}
+
+impl Default for DdpgConfig {
+    fn default() -> Self {
+        Self {
+            actor_hidden: [400, 300],
+            critic_hidden: [400, 300],
+            actor_lr: 1e-4,
+            critic_lr: 1e-3,
+            critic_weight_decay: 0.0,
+            adam_beta1: 0.9,
+            adam_beta2: 0.999,
+            adam_eps: 1e-8,
+            gamma: 0.99,
+            tau: 1e-3,
+            batch_size: 64,
+            replay_capacity: 1_000_000,
+            min_replay: 64,
+            final_layer_init: 3e-3,
+            noise: NoiseConfig::default(),
+            guide: None,
+            seed: 0,
+            device: DeviceRequest::Cpu,
+            threads: 1,
+        }
+    }
+}
+
+impl DdpgConfig {
+    /// Parses a TOML document (unknown keys are errors).
+    ///
+    /// # Errors
+    /// [`DdpgError::Config`] with the parser's message, or from [`DdpgConfig::validate`].
+    pub fn from_toml_str(text: &str) -> Result<Self, DdpgError> {
+        let c: Self = toml::from_str(text).map_err(|e| DdpgError::Config(e.to_string()))?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks every value.
+    ///
+    /// # Errors
+    /// [`DdpgError::Config`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), DdpgError> {
+        let bad = |k: &str, v: String| Err(DdpgError::Config(format!("{k} = {v} is out of range")));
+        for (k, v) in [
+            ("actor_lr", self.actor_lr),
+            ("critic_lr", self.critic_lr),
+            ("adam_eps", self.adam_eps),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(k, v.to_string());
+            }
+        }
+        for (k, v) in [
+            ("adam_beta1", self.adam_beta1),
+            ("adam_beta2", self.adam_beta2),
+        ] {
+            if !(v.is_finite() && (0.0..1.0).contains(&v)) {
+                return bad(k, v.to_string());
+            }
+        }
+        if !(self.critic_weight_decay.is_finite() && self.critic_weight_decay >= 0.0) {
+            return bad("critic_weight_decay", self.critic_weight_decay.to_string());
+        }
+        if !(self.gamma.is_finite() && (0.0..=1.0).contains(&self.gamma)) {
+            return bad("gamma", self.gamma.to_string());
+        }
+        if !(self.tau.is_finite() && self.tau > 0.0 && self.tau <= 1.0) {
+            return bad("tau", self.tau.to_string());
+        }
+        if !(self.final_layer_init.is_finite() && self.final_layer_init >= 0.0) {
+            return bad("final_layer_init", self.final_layer_init.to_string());
+        }
+        if self.actor_hidden.contains(&0) || self.critic_hidden.contains(&0) {
+            return bad("hidden layer width", "0".into());
+        }
+        if self.batch_size == 0 {
+            return bad("batch_size", "0".into());
+        }
+        if self.replay_capacity < self.batch_size {
+            return bad(
+                "replay_capacity",
+                format!(
+                    "{} (< batch_size {})",
+                    self.replay_capacity, self.batch_size
+                ),
+            );
+        }
+        if self.threads == 0 || self.threads > 1024 {
+            return bad("threads", self.threads.to_string());
+        }
+        if self.seed > i64::MAX as u64 {
+            return bad(
+                "seed",
+                format!("{} (TOML integers are signed 64-bit)", self.seed),
+            );
+        }
+        self.noise
+            .validate()
+            .map_err(|e| DdpgError::Config(format!("noise: {e}")))?;
+        if let Some(g) = &self.guide {
+            g.validate()
+                .map_err(|e| DdpgError::Config(format!("guide: {e}")))?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,160 @@
+//! Transfer learning across observation layouts (thesis §3.2.4: straight-line → curved
+//! path following, where the curved task adds inputs).
+//!
+//! [`DdpgAgent::from_checkpoint_transfer`] builds an agent for a new observation layout
+//! from a saved one. A [`TransferMapping`] says, for every *new* input `i`, which *old*
+//! input `j` it is (`Some(j)`) or that it is new (`None`):
+//!
+//! - the first-layer weight columns of actor and critic are copied from old column `j`
+//!   to new column `i`; columns of new inputs are zero, so at the start the transferred
+//!   networks compute exactly what the old ones computed on the mapped inputs, whatever
+//!   the new inputs hold;
+//! - every other weight and bias (hidden, action and output layers) is copied unchanged;
+//!   hidden widths and the action dimension must therefore match the checkpoint;
+//! - the target networks start equal to the transferred networks (Algorithm 3, line 2),
+//!   the Adam moments, replay buffer, exploration state and counters start fresh, and the
+//!   new configuration's learning rates, noise and seed apply.
+
+use std::path::Path;
+
+use helmsman_env::BoxSpace;
+
+use crate::DdpgError;
+use crate::agent::DdpgAgent;
+use crate::checkpoint::read_nets;
+use crate::config::DdpgConfig;
+use crate::net::{Layout, NetKind, param_tensor};
+
+/// For every new observation input, the old input it maps to (`None`: a new input whose
+/// first-layer weights start at zero). Several new inputs may map to the same old one.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TransferMapping {
+    /// `inputs[i] = Some(j)`: new input `i` ← old input `j`.
+    pub inputs: Vec<Option<usize>>,
+}
+
+impl TransferMapping {
+    /// An explicit mapping.
+    #[must_use]
+    pub fn new(inputs: Vec<Option<usize>>) -> Self {
+        Self { inputs }
+    }
+
+    /// The old `old_dim` inputs keep their positions; inputs `old_dim..new_dim` are new.
+    #[must_use]
+    pub fn append(old_dim: usize, new_dim: usize) -> Self {
+        Self {
+            inputs: (0..new_dim).map(|i| (i < old_dim).then_some(i)).collect(),
+        }
+    }
+}
+
+/// Copies `old` (laid out by `old_l`) into the layout `new_l`, remapping the `w1` columns.
+fn remap(old_l: &Layout, old: &[f32], new_l: &Layout, map: &[Option<usize>]) -> Vec<f32> {
+    let mut out = vec![0.0f32; new_l.numel()];
+    for nb in &new_l.blocks {
+        let ob = old_l
+            .block(nb.name)
+            .expect("layouts of the same kind have the same blocks");
+        if nb.name == "w1" {
+            let rows = nb.shape[0] as usize;
+            let (ncols, ocols) = (new_l.obs_dim, old_l.obs_dim);
+            for r in 0..rows {
+                for (i, m) in map.iter().enumerate() {
+                    if let Some(j) = *m {
+                        out[nb.offset + r * ncols + i] = old[ob.offset + r * ocols + j];
+                    }
+                }
+            }
+        } else {
+            out[nb.offset..nb.offset + nb.numel()]
+                .copy_from_slice(&old[ob.offset..ob.offset + ob.numel()]);
+        }
+    }
+    out
+}
+
+impl DdpgAgent {
+    /// Builds an agent for `obs_dim` observations from the checkpoint in `dir`, mapping
+    /// inputs as `mapping` says (see the [module docs](crate::transfer)).
+    ///
+    /// # Errors
+    /// [`DdpgError::Transfer`] if the mapping's length is not `obs_dim`, names an old input
+    /// that does not exist, or the hidden widths or action dimension differ from the
+    /// checkpoint's; checkpoint errors as in [`DdpgAgent::load_checkpoint`].
+    pub fn from_checkpoint_transfer(
+        dir: &Path,
+        config: DdpgConfig,
+        obs_dim: usize,
+        action_space: &BoxSpace,
+        mapping: &TransferMapping,
+    ) -> Result<Self, DdpgError> {
+        let saved = read_nets(dir)?;
+        if mapping.inputs.len() != obs_dim {
+            return Err(DdpgError::Transfer(format!(
+                "mapping has {} entries for {obs_dim} new inputs",
+                mapping.inputs.len()
+            )));
+        }
+        if let Some((i, j)) = mapping
+            .inputs
+            .iter()
+            .enumerate()
+            .find_map(|(i, m)| m.filter(|&j| j >= saved.obs_dim).map(|j| (i, j)))
+        {
+            return Err(DdpgError::Transfer(format!(
+                "new input {i} maps to old input {j}, but the checkpoint has {} inputs",
+                saved.obs_dim
+            )));
+        }
+        if action_space.dim() != saved.action_low.len() {
+            return Err(DdpgError::Transfer(format!(
+                "action dimension {} differs from the checkpoint's {}",
+                action_space.dim(),
+                saved.action_low.len()
+            )));
+        }
+        if config.actor_hidden != saved.config.actor_hidden
+            || config.critic_hidden != saved.config.critic_hidden
+        {
+            return Err(DdpgError::Transfer(format!(
+                "hidden widths actor {:?} / critic {:?} differ from the checkpoint's {:?} / {:?}",
+                config.actor_hidden,
+                config.critic_hidden,
+                saved.config.actor_hidden,
+                saved.config.critic_hidden
+            )));
+        }
+        let ad = action_space.dim();
+        let old_a = Layout::new(
+            NetKind::Actor,
+            saved.obs_dim,
+            ad,
+            saved.config.actor_hidden,
+            saved.config.final_layer_init,
+        );
+        let old_c = Layout::new(
+            NetKind::Critic,
+            saved.obs_dim,
+            ad,
+            saved.config.critic_hidden,
+            saved.config.final_layer_init,
+        );
+        if old_a.numel() != saved.actor.len() || old_c.numel() != saved.critic.len() {
+            return Err(DdpgError::CheckpointMismatch {
+                what: "network sizes".into(),
+                expected: format!("{} / {}", old_a.numel(), old_c.numel()),
+                found: format!("{} / {}", saved.actor.len(), saved.critic.len()),
+            });
+        }
+        let mut agent = DdpgAgent::new(config, obs_dim, action_space)?;
+        let a = remap(&old_a, &saved.actor, &agent.actor_layout, &mapping.inputs);
+        let c = remap(&old_c, &saved.critic, &agent.critic_layout, &mapping.inputs);
+        let dev = agent.device;
+        agent.actor = param_tensor(&a, dev);
+        agent.critic = param_tensor(&c, dev);
+        agent.actor_target = param_tensor(&a, dev).set_requires_grad(false);
+        agent.critic_target = param_tensor(&c, dev).set_requires_grad(false);
+        Ok(agent)
+    }
+}

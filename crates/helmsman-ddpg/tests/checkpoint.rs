@@ -1,0 +1,387 @@
+//! Exact resume, corrupt and mismatched checkpoints, and transfer learning.
+
+use std::path::PathBuf;
+
+use helmsman_ddpg::{DdpgAgent, DdpgConfig, DdpgError, LoadOptions, TransferMapping};
+use helmsman_env::{BoxSpace, Env, EnvError, Step};
+use helmsman_rl::{
+    EpisodeMetrics, GuideConfig, NoHooks, Schedule, ScheduleUnit, TrainHooks, TrainerConfig,
+    TrainerState, train,
+};
+
+/// Two-dimensional damped oscillator driven by one input; ends (terminated) if it leaves
+/// the box, the trainer truncates at 15 steps.
+struct Osc {
+    s: [f64; 2],
+    xs: BoxSpace,
+    us: BoxSpace,
+}
+impl Osc {
+    fn new() -> Self {
+        Self {
+            s: [0.0; 2],
+            xs: BoxSpace {
+                low: vec![-5.0; 2],
+                high: vec![5.0; 2],
+            },
+            us: BoxSpace {
+                low: vec![-2.0],
+                high: vec![2.0],
+            },
+        }
+    }
+}
+impl Env for Osc {
+    type Info = ();
+    fn observation_space(&self) -> &BoxSpace {
+        &self.xs
+    }
+    fn action_space(&self) -> &BoxSpace {
+        &self.us
+    }
+    fn reset(&mut self, seed: u64) -> Result<(Vec<f64>, ()), EnvError> {
+        let f = |k: u32| ((seed >> k) & 0xffff) as f64 / 65535.0 * 2.0 - 1.0;
+        self.s = [f(0), f(16)];
+        Ok((self.s.to_vec(), ()))
+    }
+    fn step(&mut self, u: &[f64]) -> Result<Step<()>, EnvError> {
+        let [x, v] = self.s;
+        self.s = [x + 0.1 * v, v + 0.1 * (-x - 0.2 * v + u[0])];
+        let reward = -(self.s[0].powi(2) + 0.1 * u[0] * u[0]);
+        let terminated = self.s[0].abs() > 1.5;
+        Ok(Step {
+            observation: self.s.to_vec(),
+            reward,
+            terminated,
+            truncated: false,
+            info: (),
+        })
+    }
+}
+
+fn config() -> DdpgConfig {
+    DdpgConfig {
+        actor_hidden: [16, 12],
+        critic_hidden: [16, 12],
+        actor_lr: 1e-3,
+        critic_lr: 1e-3,
+        critic_weight_decay: 1e-3,
+        tau: 0.05,
+        batch_size: 16,
+        replay_capacity: 150,
+        min_replay: 32,
+        guide: Some(GuideConfig {
+            omega: 0.5,
+            probability: Schedule::Exponential {
+                start: 0.8,
+                end: 0.1,
+                half_life: 2.0,
+            },
+            unit: ScheduleUnit::Episode,
+        }),
+        seed: 11,
+        ..DdpgConfig::default()
+    }
+}
+
+fn trainer(episodes: u64) -> TrainerConfig {
+    TrainerConfig {
+        episodes,
+        max_steps_per_episode: 15,
+        warmup_steps: 20,
+        updates_per_step: 2,
+        seed: 5,
+        checkpoint_every: 0,
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("helmsman-ddpg-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// A PD-like guide the trainer blends in.
+fn guide() -> helmsman_rl::FnPolicy<impl FnMut(&[f64], &()) -> Vec<f64>> {
+    helmsman_rl::FnPolicy(|o: &[f64], _: &()| vec![(-2.0 * o[0] - o[1]).clamp(-2.0, 2.0)])
+}
+
+struct SaveAt {
+    dir: PathBuf,
+}
+impl TrainHooks<DdpgAgent> for SaveAt {
+    fn on_checkpoint(&mut self, agent: &DdpgAgent, state: &TrainerState) -> Result<(), String> {
+        agent
+            .save_checkpoint(&self.dir, true, Some(state))
+            .map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn save_load_continue_equals_uninterrupted_training_bitwise() {
+    // Uninterrupted: 12 episodes (the replay buffer wraps around).
+    let mut env = Osc::new();
+    let mut a = DdpgAgent::new(config(), 2, env.action_space()).unwrap();
+    let mut g = guide();
+    let mut sa = TrainerState::default();
+    let ma: Vec<EpisodeMetrics> = train(
+        &mut env,
+        &mut a,
+        Some(&mut g),
+        &trainer(12),
+        &mut sa,
+        &mut NoHooks,
+    )
+    .unwrap();
+    assert!(
+        ma.iter().any(|m| m.guided_steps > 0)
+            && ma.iter().any(|m| m.terminated)
+            && ma.iter().any(|m| m.truncated)
+    );
+
+    // Interrupted: 5 episodes, checkpoint, drop everything, load, 7 more.
+    let dir = scratch("resume");
+    let mut env = Osc::new();
+    let mut b = DdpgAgent::new(config(), 2, env.action_space()).unwrap();
+    let mut g = guide();
+    let mut sb = TrainerState::default();
+    let first = train(
+        &mut env,
+        &mut b,
+        Some(&mut g),
+        &TrainerConfig {
+            checkpoint_every: 5,
+            ..trainer(5)
+        },
+        &mut sb,
+        &mut SaveAt { dir: dir.clone() },
+    )
+    .unwrap();
+    // a second save in the same directory replaces the first one's data files
+    b.save_checkpoint(&dir, true, Some(&sb)).unwrap();
+    drop(b);
+    let (mut c, saved) = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap();
+    let mut sc = saved.unwrap();
+    assert_eq!(sc, sb);
+    let mut env = Osc::new();
+    let mut g = guide();
+    let rest = train(
+        &mut env,
+        &mut c,
+        Some(&mut g),
+        &trainer(12),
+        &mut sc,
+        &mut NoHooks,
+    )
+    .unwrap();
+
+    let joined: Vec<EpisodeMetrics> = first.into_iter().chain(rest).collect();
+    assert_eq!(joined.len(), ma.len());
+    for (x, y) in joined.iter().zip(&ma) {
+        assert_eq!(format!("{x:?}"), format!("{y:?}"), "episode metrics differ");
+    }
+    assert_eq!(sc, sa);
+    assert_eq!(c.updates(), a.updates());
+    assert_eq!(
+        c.parameters(),
+        a.parameters(),
+        "parameters differ after resume"
+    );
+    let bins: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        bins.len(),
+        3,
+        "sidecar + tensors + replay, old files removed: {bins:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn corrupt_and_mismatched_checkpoints_give_clear_errors() {
+    let dir = scratch("corrupt");
+    let space = BoxSpace {
+        low: vec![-2.0],
+        high: vec![2.0],
+    };
+    let agent = DdpgAgent::new(config(), 2, &space).unwrap();
+    agent.save_checkpoint(&dir, true, None).unwrap();
+    let (back, st) = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap();
+    assert_eq!(back.parameters(), agent.parameters());
+    assert!(st.is_none());
+    let file = |prefix: &str| {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .find(|p| p.file_name().unwrap().to_string_lossy().starts_with(prefix))
+            .unwrap()
+    };
+
+    // expected dimensions
+    let err = DdpgAgent::load_checkpoint(
+        &dir,
+        &LoadOptions {
+            expect_obs_dim: Some(3),
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&err, DdpgError::CheckpointMismatch { what, .. } if what == "observation dimension"),
+        "{err}"
+    );
+    let err = DdpgAgent::load_checkpoint(
+        &dir,
+        &LoadOptions {
+            expect_action_space: Some(BoxSpace {
+                low: vec![-1.0],
+                high: vec![1.0],
+            }),
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("action bounds"), "{err}");
+
+    // flipped byte in the tensor file
+    let t = file("tensors-");
+    let good = std::fs::read(&t).unwrap();
+    let mut bad = good.clone();
+    bad[100] ^= 1;
+    std::fs::write(&t, &bad).unwrap();
+    let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(&err, DdpgError::CheckpointCorrupt { file, .. } if file == &t),
+        "{err}"
+    );
+    assert!(err.to_string().contains("checksum"), "{err}");
+    std::fs::write(&t, &good).unwrap();
+
+    // truncated replay file
+    let r = file("replay-");
+    let good_r = std::fs::read(&r).unwrap();
+    std::fs::write(&r, &good_r[..good_r.len() / 2]).unwrap();
+    let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
+    assert!(err.to_string().contains("replay-"), "{err}");
+    std::fs::write(&r, &good_r).unwrap();
+
+    // sidecar edits: schema version, network shape, garbage
+    let side = dir.join("checkpoint.toml");
+    let text = std::fs::read_to_string(&side).unwrap();
+    std::fs::write(
+        &side,
+        text.replace("schema_version = 1", "schema_version = 7"),
+    )
+    .unwrap();
+    let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "checkpoint mismatch in schema_version: expected 1, found 7"
+    );
+    std::fs::write(
+        &side,
+        text.replace("actor_hidden = [16, 12]", "actor_hidden = [16, 13]"),
+    )
+    .unwrap();
+    let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
+    assert!(err.to_string().contains("length of tensor actor"), "{err}");
+    std::fs::write(&side, &text[..text.len() / 2]).unwrap();
+    let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
+    assert!(matches!(err, DdpgError::CheckpointCorrupt { .. }), "{err}");
+    std::fs::remove_file(&side).unwrap();
+    assert!(matches!(
+        DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()),
+        Err(DdpgError::Io { .. })
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn transfer_copies_mapped_columns_and_zeroes_new_inputs() {
+    let dir = scratch("transfer");
+    let space = BoxSpace {
+        low: vec![-2.0],
+        high: vec![2.0],
+    };
+    // train briefly so that the weights are not the initial ones
+    let mut env = Osc::new();
+    let mut old = DdpgAgent::new(config(), 2, &space).unwrap();
+    train(
+        &mut env,
+        &mut old,
+        None,
+        &trainer(3),
+        &mut TrainerState::default(),
+        &mut NoHooks,
+    )
+    .unwrap();
+    old.save_checkpoint(&dir, false, None).unwrap();
+
+    // new layout: [old 1, new, old 0, new]
+    let map = TransferMapping::new(vec![Some(1), None, Some(0), None]);
+    let new_cfg = DdpgConfig {
+        seed: 99,
+        ..config()
+    };
+    let new = DdpgAgent::from_checkpoint_transfer(&dir, new_cfg.clone(), 4, &space, &map).unwrap();
+    for (a, b, z) in [(0.3, -0.7, 5.0), (-1.0, 0.2, -3.0)] {
+        let want = old.act(&[a, b]).unwrap();
+        let got = new.act(&[b, z, a, -z]).unwrap();
+        assert!(
+            (want[0] - got[0]).abs() < 1e-5,
+            "actor: {want:?} vs {got:?}"
+        );
+        let qw = old.q_value(&[a, b], &[0.5]).unwrap();
+        let qg = new.q_value(&[b, z, a, 2.0 * z], &[0.5]).unwrap();
+        assert!((qw - qg).abs() < 1e-5, "critic: {qw} vs {qg}");
+    }
+    let (al, _) = new.layouts();
+    let [p, _, pt, _] = new.parameters();
+    assert_eq!(p, pt, "targets start at the transferred networks");
+    let w1 = al.block("w1").unwrap();
+    let [po, ..] = old.parameters();
+    for r in 0..16 {
+        assert_eq!(p[w1.offset + r * 4 + 1], 0.0);
+        assert_eq!(p[w1.offset + r * 4 + 3], 0.0);
+        assert_eq!(p[w1.offset + r * 4], po[w1.offset + r * 2 + 1]);
+        assert_eq!(p[w1.offset + r * 4 + 2], po[w1.offset + r * 2]);
+    }
+    assert_eq!(new.updates(), 0);
+    assert!(new.replay().is_empty());
+    // the appended layout maps the old inputs to themselves
+    assert_eq!(
+        TransferMapping::append(2, 4).inputs,
+        vec![Some(0), Some(1), None, None]
+    );
+
+    // errors
+    let e =
+        DdpgAgent::from_checkpoint_transfer(&dir, new_cfg.clone(), 3, &space, &map).unwrap_err();
+    assert!(e.to_string().contains("4 entries for 3 new inputs"), "{e}");
+    let e = DdpgAgent::from_checkpoint_transfer(
+        &dir,
+        new_cfg.clone(),
+        2,
+        &space,
+        &TransferMapping::new(vec![Some(0), Some(2)]),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("old input 2"), "{e}");
+    let e = DdpgAgent::from_checkpoint_transfer(
+        &dir,
+        DdpgConfig {
+            critic_hidden: [16, 16],
+            ..new_cfg
+        },
+        4,
+        &space,
+        &map,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("hidden widths"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,295 @@
+//! The DDPG update's arithmetic against independent f64 reference computations.
+
+use helmsman_ddpg::net::{Layout, soft_update};
+use helmsman_ddpg::{DdpgAgent, DdpgConfig, DeviceRequest};
+use helmsman_env::BoxSpace;
+use helmsman_rl::{Agent, Batch, NoiseConfig, Transition};
+use tch::Tensor;
+
+fn small(seed: u64) -> DdpgConfig {
+    DdpgConfig {
+        actor_hidden: [8, 6],
+        critic_hidden: [7, 5],
+        replay_capacity: 100,
+        batch_size: 4,
+        min_replay: 4,
+        gamma: 0.7,
+        seed,
+        ..DdpgConfig::default()
+    }
+}
+
+fn block<'a>(l: &Layout, p: &'a [f32], name: &str) -> (&'a [f32], Vec<usize>) {
+    let b = l.block(name).unwrap();
+    (
+        &p[b.offset..b.offset + b.numel()],
+        b.shape.iter().map(|&s| s as usize).collect(),
+    )
+}
+
+/// y = W·x + b in f64.
+fn affine(l: &Layout, p: &[f32], w: &str, b: Option<&str>, x: &[f64]) -> Vec<f64> {
+    let (wv, s) = block(l, p, w);
+    (0..s[0])
+        .map(|i| {
+            let bias = b.map_or(0.0, |b| f64::from(block(l, p, b).0[i]));
+            bias + (0..s[1])
+                .map(|j| f64::from(wv[i * s[1] + j]) * x[j])
+                .sum::<f64>()
+        })
+        .collect()
+}
+fn relu(v: Vec<f64>) -> Vec<f64> {
+    v.into_iter().map(|x| x.max(0.0)).collect()
+}
+fn actor_ref(l: &Layout, p: &[f32], x: &[f64]) -> Vec<f64> {
+    let h1 = relu(affine(l, p, "w1", Some("b1"), x));
+    let h2 = relu(affine(l, p, "w2", Some("b2"), &h1));
+    affine(l, p, "w3", Some("b3"), &h2)
+        .into_iter()
+        .map(f64::tanh)
+        .collect()
+}
+fn critic_ref(l: &Layout, p: &[f32], x: &[f64], u: &[f64]) -> f64 {
+    let h1 = relu(affine(l, p, "w1", Some("b1"), x));
+    let a = affine(l, p, "w2", Some("b2"), &h1);
+    let b = affine(l, p, "w2u", None, u);
+    let h2 = relu(a.iter().zip(&b).map(|(a, b)| a + b).collect());
+    affine(l, p, "w3", Some("b3"), &h2)[0]
+}
+
+#[test]
+fn soft_update_is_convex_combination() {
+    let mut target = Tensor::from_slice(&[1.0f32, -2.0, 4.0]);
+    let online = Tensor::from_slice(&[3.0f32, 2.0, -4.0]);
+    soft_update(&mut target, &online, 0.25);
+    let got = Vec::<f32>::try_from(&target).unwrap();
+    let want = [
+        0.75 * 1.0 + 0.25 * 3.0,
+        0.75 * -2.0 + 0.25 * 2.0,
+        0.75 * 4.0 + 0.25 * -4.0,
+    ];
+    for (g, w) in got.iter().zip(want) {
+        assert!((f64::from(*g) - w).abs() < 1e-6, "{got:?} vs {want:?}");
+    }
+}
+
+#[test]
+fn networks_match_reference_and_action_scaling() {
+    let space = BoxSpace {
+        low: vec![-0.6, 10.0],
+        high: vec![0.6, 30.0],
+    };
+    let agent = DdpgAgent::new(
+        DdpgConfig {
+            final_layer_init: 0.5,
+            ..small(2)
+        },
+        3,
+        &space,
+    )
+    .unwrap();
+    let (al, cl) = agent.layouts();
+    let [actor, critic, actor_t, critic_t] = agent.parameters();
+    assert_eq!(actor, actor_t, "targets start equal to the online networks");
+    assert_eq!(critic, critic_t);
+    let x = [0.3, -1.2, 2.0];
+    let a = actor_ref(al, &actor, &x);
+    let u = agent.act(&x).unwrap();
+    assert!((u[0] - 0.6 * a[0]).abs() < 1e-5, "{u:?} {a:?}");
+    assert!((u[1] - (20.0 + 10.0 * a[1])).abs() < 1e-4, "{u:?} {a:?}");
+    // Q takes the normalised action; the action enters at the second layer.
+    let q = agent.q_value(&x, &[0.3, 25.0]).unwrap();
+    assert!((q - critic_ref(cl, &critic, &x, &[0.5, 0.5])).abs() < 1e-5);
+    // Lillicrap initialisation bounds.
+    let (w1, _) = block(al, &actor, "w1");
+    assert!(w1.iter().all(|w| w.abs() <= 1.0 / 3f32.sqrt()));
+    let (w2u, _) = block(cl, &critic, "w2u");
+    assert!(w2u.iter().all(|w| w.abs() <= 1.0 / 9f32.sqrt()));
+    assert!(
+        w1.iter().any(|w| w.abs() > 0.3),
+        "init does not use its range"
+    );
+    let fresh = DdpgAgent::new(small(2), 3, &space).unwrap();
+    let [p, ..] = fresh.parameters();
+    let (w3, _) = block(al, &p, "w3");
+    assert!(w3.iter().all(|w| w.abs() <= 3e-3));
+}
+
+#[test]
+fn terminated_does_not_bootstrap_truncated_does() {
+    let space = BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let agent = DdpgAgent::new(
+        DdpgConfig {
+            final_layer_init: 0.5,
+            ..small(4)
+        },
+        2,
+        &space,
+    )
+    .unwrap();
+    let (al, cl) = agent.layouts();
+    let [_, _, at, ct] = agent.parameters();
+    let next = [0.4f32, -0.9];
+    let batch = Batch {
+        size: 3,
+        obs_dim: 2,
+        action_dim: 1,
+        obs: vec![0.0; 6],
+        actions: vec![0.0; 3],
+        rewards: vec![1.5, 1.5, 1.5],
+        next_obs: next.repeat(3),
+        terminated: vec![1.0, 0.0, 0.0],
+        truncated: vec![0.0, 1.0, 0.0],
+        slots: vec![],
+    };
+    let y = agent.td_targets(&batch).unwrap();
+    let x2 = [0.4, -0.9];
+    let q2 = critic_ref(cl, &ct, &x2, &actor_ref(al, &at, &x2));
+    assert!(q2.abs() > 1e-3, "test needs a non-zero bootstrap value");
+    assert_eq!(y[0], 1.5, "terminated: y = r");
+    assert!(
+        (f64::from(y[1]) - (1.5 + 0.7 * q2)).abs() < 1e-5,
+        "truncated bootstraps: {} vs {}",
+        y[1],
+        1.5 + 0.7 * q2
+    );
+    assert_eq!(y[1], y[2]);
+}
+
+#[test]
+fn update_moves_critic_towards_targets_and_targets_by_tau() {
+    let space = BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let mut agent = DdpgAgent::new(
+        DdpgConfig {
+            critic_lr: 1e-2,
+            tau: 0.1,
+            noise: NoiseConfig::None,
+            ..small(5)
+        },
+        1,
+        &space,
+    )
+    .unwrap();
+    for i in 0..4 {
+        let x = f64::from(i) * 0.3;
+        agent
+            .observe(Transition {
+                obs: &[x],
+                action: &[0.2],
+                reward: 1.0,
+                next_obs: &[x],
+                terminated: true,
+                truncated: false,
+            })
+            .unwrap();
+    }
+    let [a0, c0, at0, ct0] = agent.parameters();
+    let first = agent.update().unwrap();
+    let [a1, c1, at1, ct1] = agent.parameters();
+    // targets moved exactly τ of the way to the updated online networks
+    for (t1, (t0, o1)) in ct1.iter().zip(ct0.iter().zip(&c1)) {
+        assert!((t1 - (0.9 * t0 + 0.1 * o1)).abs() < 1e-6);
+    }
+    for (t1, (t0, o1)) in at1.iter().zip(at0.iter().zip(&a1)) {
+        assert!((t1 - (0.9 * t0 + 0.1 * o1)).abs() < 1e-6);
+    }
+    assert_ne!(a0, a1);
+    assert_ne!(c0, c1);
+    // all terminal with reward 1: the critic regresses Q → 1
+    let mut last = first;
+    for _ in 0..300 {
+        last = agent.update().unwrap();
+    }
+    assert!(
+        last.critic_loss < 1e-3 * first.critic_loss.max(1e-3),
+        "{first:?} → {last:?}"
+    );
+    assert!((agent.q_value(&[0.3], &[0.2]).unwrap() - 1.0).abs() < 0.05);
+    assert_eq!(agent.updates(), 301);
+}
+
+#[test]
+fn bad_inputs_give_errors() {
+    let space = BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let mut agent = DdpgAgent::new(small(0), 2, &space).unwrap();
+    assert!(agent.act(&[0.0]).is_err());
+    assert!(agent.act(&[f64::NAN, 0.0]).is_err());
+    assert!(matches!(
+        agent.update(),
+        Err(helmsman_ddpg::DdpgError::NotReady { have: 0, need: 4 })
+    ));
+    assert!(agent.explore(&[0.0, 0.0], Some(&[0.0, 1.0])).is_err());
+    assert!(
+        DdpgAgent::new(
+            small(0),
+            2,
+            &BoxSpace {
+                low: vec![1.0],
+                high: vec![1.0]
+            }
+        )
+        .is_err()
+    );
+    assert!(
+        DdpgAgent::new(
+            DdpgConfig {
+                tau: 0.0,
+                ..small(0)
+            },
+            2,
+            &space
+        )
+        .is_err()
+    );
+    let err = DdpgConfig::from_toml_str("gama = 0.9")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("gama"), "{err}");
+}
+
+#[test]
+fn cuda_request_falls_back_with_a_note_when_unavailable() {
+    let space = BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let agent = DdpgAgent::new(
+        DdpgConfig {
+            device: DeviceRequest::Cuda,
+            ..small(0)
+        },
+        2,
+        &space,
+    )
+    .unwrap();
+    if tch::Cuda::is_available() {
+        assert!(agent.device().is_cuda());
+        assert!(agent.device_note().is_none());
+    } else {
+        assert_eq!(agent.device(), tch::Device::Cpu);
+        assert!(agent.device_note().unwrap().contains("CUDA"));
+    }
+}
+
+#[test]
+fn thesis_config_file_parses_to_the_defaults() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/agents/ddpg-thesis.toml"
+    ))
+    .unwrap();
+    assert_eq!(
+        DdpgConfig::from_toml_str(&text).unwrap(),
+        DdpgConfig::default()
+    );
+}

@@ -150,3 +150,44 @@ fn from_config_identifies_with_its_settings() {
     assert_eq!(ap.autopilot().rudder_limit(), ship.rudder_limit());
     assert!((ap.guidance().lookahead() - 2.5 * ship.length()).abs() < 1e-9);
 }
+
+/// On the thesis's curved path (Table 3 spline, projection tracking), starting on the
+/// path with its heading, the Mariner and the Container ship stay within 15 m of it
+/// after the first 600 s, thanks to the r_d = γ̇_p feed-forward.
+#[test]
+fn follows_the_curved_benchmark_path() {
+    use helmsman_path::{Path, ProjectionOptions, SplinePath};
+    for m in [
+        Box::new(Mariner::new()) as Box<dyn VesselModel>,
+        Box::new(Container::new()),
+    ] {
+        let path = SplinePath::thesis_table3(1.0).unwrap();
+        let start = path.eval(path.range().0);
+        let mut cfg = LosVesselConfig::for_vessel(m.name()).unwrap();
+        cfg.nomoto = Some(identified(m.name()).fit.model);
+        let mut ap = LosAutopilot::from_config(m.as_ref(), &cfg).unwrap();
+        let mut x = m.cruise_state();
+        let nu = m.velocity(&x);
+        let mut pose = m.pose(&x);
+        (pose.north, pose.east, pose.psi) = (start.position[0], start.position[1], start.gamma_p());
+        m.set_pose_velocity(&mut x, pose, nu);
+        let mut tracker = PathTracker::projection(path, ProjectionOptions::default()).unwrap();
+        let opts = ClosedLoopOptions {
+            duration: 4000.0,
+            ..Default::default()
+        };
+        let run = simulate(m.as_ref(), &x, &mut tracker, &mut ap, &opts).unwrap();
+        let end = run.last().unwrap().t;
+        assert!(
+            end < 3500.0,
+            "{}: did not reach the end ({end} s)",
+            m.name()
+        );
+        let worst = run
+            .iter()
+            .filter(|s| s.t > 600.0)
+            .map(|s| s.y_e.abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 15.0, "{}: max |y_e| {worst} m", m.name());
+    }
+}

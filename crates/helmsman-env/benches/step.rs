@@ -48,12 +48,14 @@ fn bench_steps(c: &mut Criterion) {
                 ..EnvConfig::default()
             };
             let mut env = PathFollowingEnv::new(cfg).unwrap();
+            let sign = env.rudder_sign();
             let mut seed = 0;
             let (mut obs, _) = env.reset(seed).unwrap();
             g.bench_function(format!("{}/{shape}", vessel.name()), |b| {
                 b.iter(|| {
-                    // Heading-hold law towards the path direction (obs[4] = ψ̃, obs[5] = r − γ̇_p).
-                    let a = (-2.0 * obs[4] - 40.0 * obs[5]).clamp(-1.0, 1.0);
+                    // Heading-hold law towards the path direction (obs[4] = ψ̃, obs[5] = r − γ̇_p),
+                    // in the model's rudder convention.
+                    let a = (sign * (-2.0 * obs[4] - 40.0 * obs[5])).clamp(-1.0, 1.0);
                     let s = env.step(black_box(&[a])).unwrap();
                     if s.terminated || s.truncated {
                         seed += 1;

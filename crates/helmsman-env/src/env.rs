@@ -94,16 +94,15 @@ pub struct StepInfo {
     pub course_error: f64,
     /// Rudder angle δ, rad.
     pub rudder_angle: f64,
-    /// Raw commanded rudder angle δ_c of the last step (the model's sign convention), rad
-    /// (0 after reset).
+    /// Commanded rudder angle δ_c = a · rudder_limit of the last step (the model's sign
+    /// convention), rad (0 after reset).
     pub rudder_command: f64,
     /// Mean rudder rate over the last step, (δ(t) − δ(t − dt))/dt, rad/s (0 after reset).
     pub rudder_rate: f64,
     /// Rudder angle limit of the vessel, rad (|action| = 1 ↦ this angle).
     pub rudder_limit: f64,
-    /// Sign s of the action → raw command map (δ_c = s·a·limit): +1 for models where a
-    /// positive raw command turns to starboard, −1 otherwise. A positive action always
-    /// turns the vessel to starboard.
+    /// Turning sense of the rudder command: +1 if a positive command (and action) turns
+    /// the vessel to starboard (Mariner, Container), −1 if to port (Tanker).
     pub rudder_sign: f64,
     /// Shaft speed n, rpm (`None` for the Mariner, which has no shaft state).
     pub shaft_speed: Option<f64>,
@@ -128,19 +127,20 @@ pub struct StepInfo {
 impl StepInfo {
     /// The normalised action that gives the raw rudder command `delta_c` (rad, the
     /// vessel model's own sign convention), clipped to [−1, 1]:
-    /// `rudder_sign · delta_c / rudder_limit`. For controllers that compute a rudder angle
-    /// (an autopilot) and act through [`crate::Policy`].
+    /// `delta_c / rudder_limit`. For controllers that compute a rudder command in the
+    /// model's convention (an autopilot identified on the model) and act through
+    /// [`crate::Policy`].
     #[must_use]
     pub fn action_for_rudder(&self, delta_c: f64) -> f64 {
-        (self.rudder_sign * delta_c / self.rudder_limit).clamp(-1.0, 1.0)
+        (delta_c / self.rudder_limit).clamp(-1.0, 1.0)
     }
 
     /// The normalised action for a *starboard-positive* rudder command `delta` (rad; a
     /// positive value turns the vessel to starboard, whatever the model's convention):
-    /// `delta / rudder_limit`, clipped to [−1, 1].
+    /// `rudder_sign · delta / rudder_limit`, clipped to [−1, 1].
     #[must_use]
     pub fn action_for_starboard_rudder(&self, delta: f64) -> f64 {
-        (delta / self.rudder_limit).clamp(-1.0, 1.0)
+        (self.rudder_sign * delta / self.rudder_limit).clamp(-1.0, 1.0)
     }
 }
 
@@ -398,23 +398,22 @@ impl PathFollowingEnv {
         &self.geometry
     }
 
-    /// Raw rudder command δ_c (rad, the model's own sign convention) of a normalised
-    /// action `a` (clipped to [−1, 1]): `s · a · rudder_limit`, see
-    /// [`PathFollowingEnv::rudder_sign`].
+    /// Rudder command δ_c (rad, the model's own sign convention) of a normalised action
+    /// `a` (clipped to [−1, 1]): `a · rudder_limit`.
     #[must_use]
     pub fn rudder_command(&self, action: f64) -> f64 {
-        self.rudder_sign * action.clamp(-1.0, 1.0) * self.vessel.rudder_limit()
+        action.clamp(-1.0, 1.0) * self.vessel.rudder_limit()
     }
 
-    /// The normalised action that gives the raw rudder command `delta_c` (rad, the
-    /// model's convention), clipped to [−1, 1]: `s · delta_c / rudder_limit`.
+    /// The normalised action that gives the rudder command `delta_c` (rad, the model's
+    /// convention), clipped to [−1, 1]: `delta_c / rudder_limit`.
     #[must_use]
     pub fn action_for_rudder(&self, delta_c: f64) -> f64 {
-        (self.rudder_sign * delta_c / self.vessel.rudder_limit()).clamp(-1.0, 1.0)
+        (delta_c / self.vessel.rudder_limit()).clamp(-1.0, 1.0)
     }
 
-    /// The sign s that makes a positive action turn the vessel to starboard (r > 0):
-    /// +1 when a positive raw command does so (Mariner, Container), −1 otherwise (Tanker).
+    /// Turning sense of the rudder: +1 if a positive action (raw command) turns the
+    /// vessel to starboard (r > 0; Mariner, Container), −1 if to port (Tanker, as in MSS).
     /// Found once at construction by simulating ±10 % of the rudder limit for 20 s from
     /// the cruise state.
     #[must_use]

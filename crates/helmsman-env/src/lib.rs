@@ -13,11 +13,13 @@
 //!
 //! # Action
 //!
-//! One component `a ∈ [−1, 1]`: the rudder command δ_c = s · a · δ_max, with δ_max the
-//! vessel's rudder limit ([`helmsman_vessel::VesselModel::rudder_limit`]: Mariner 40°,
-//! Tanker 10°, Container 10°) and s = ±1 chosen so that **a positive action turns every
-//! vessel to starboard** (s = +1 for the Mariner and the container ship, −1 for the tanker,
-//! whose positive raw command turns to port; [`PathFollowingEnv::rudder_sign`]). The shaft
+//! One component `a ∈ [−1, 1]`: the rudder command δ_c = a · δ_max in the vessel model's
+//! own convention, with δ_max the rudder limit
+//! ([`helmsman_vessel::VesselModel::rudder_limit`]: Mariner 40°, Tanker 10°, Container
+//! 10°). A positive command turns the Mariner and the container ship to starboard and the
+//! tanker to port (as in MSS); [`StepInfo::rudder_sign`] / [`PathFollowingEnv::rudder_sign`]
+//! give that sense (+1 / −1) and [`StepInfo::action_for_starboard_rudder`] maps a
+//! starboard-positive angle to an action for any vessel. The shaft
 //! is held at the cruise rpm of the model. A non-finite
 //! component is an error ([`EnvError::NonFiniteAction`]); a value outside [−1, 1] is
 //! clipped, flagged in [`StepInfo::action_clipped`] and counted in
@@ -82,8 +84,9 @@
 //! assert!(info.path.eps[1].abs() <= 1000.0); // spawned within 1000 m of the path
 //! let mut total = 0.0;
 //! for _ in 0..50 {
-//!     // Steer towards the path direction: a positive action turns to starboard.
-//!     let a = -2.0 * env.last_info().unwrap().heading_error;
+//!     // Steer towards the path direction (starboard-positive rudder angle, rad).
+//!     let info = env.last_info().unwrap();
+//!     let a = info.action_for_starboard_rudder(-1.4 * info.heading_error);
 //!     let step = env.step(&[a])?;
 //!     total += step.reward;
 //!     if step.terminated || step.truncated {

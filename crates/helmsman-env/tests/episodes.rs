@@ -212,30 +212,43 @@ fn bad_actions_are_errors_or_clipped_and_counted() {
 }
 
 #[test]
-fn positive_action_turns_every_vessel_to_starboard() {
-    for vessel in [
-        VesselKind::Mariner,
-        VesselKind::Tanker,
-        VesselKind::Container,
+fn action_is_the_model_command_and_rudder_sign_gives_its_turning_sense() {
+    for (vessel, sign) in [
+        (VesselKind::Mariner, 1.0),
+        (VesselKind::Tanker, -1.0),
+        (VesselKind::Container, 1.0),
     ] {
         let mut env = PathFollowingEnv::new(EnvConfig {
             vessel,
             ..EnvConfig::default()
         })
         .unwrap();
+        assert_eq!(env.rudder_sign(), sign, "{vessel:?}");
         let opts = EpisodeOptions {
             start: Some(Pose::default()),
             ..EpisodeOptions::default()
         };
         let mut yaw = [0.0; 2];
         for (k, a) in [0.5, -0.5].into_iter().enumerate() {
-            env.reset_with(0, &opts).unwrap();
+            let (_, info) = env.reset_with(0, &opts).unwrap();
+            // A starboard-positive rudder angle maps to an action that turns to starboard.
+            let starboard = info.action_for_starboard_rudder(a * info.rudder_limit);
+            assert_eq!(starboard, sign * a);
+            let mut last = None;
             for _ in 0..60 {
-                yaw[k] = env.step(&[a]).unwrap().info.velocity.r;
+                last = Some(env.step(&[a]).unwrap().info);
             }
+            let last = last.unwrap();
+            assert_eq!(last.rudder_command, a * env.vessel().rudder_limit());
+            assert_eq!(last.rudder_sign, sign);
+            yaw[k] = last.velocity.r;
         }
-        assert!(yaw[0] > 0.0 && yaw[1] < 0.0, "{vessel:?}: {yaw:?}");
-        assert!((env.rudder_command(1.0).abs() - env.vessel().rudder_limit()).abs() < 1e-15);
+        // Positive command: starboard (r > 0) for sign +1, port for sign −1.
+        assert!(
+            sign * yaw[0] > 0.0 && sign * yaw[1] < 0.0,
+            "{vessel:?}: {yaw:?}"
+        );
+        assert!((env.rudder_command(1.0) - env.vessel().rudder_limit()).abs() < 1e-15);
         assert!((env.action_for_rudder(env.rudder_command(0.3)) - 0.3).abs() < 1e-12);
     }
 }

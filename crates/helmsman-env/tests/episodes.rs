@@ -396,11 +396,12 @@ fn ssec_removes_a_constant_bias_and_its_absence_keeps_it() {
 
 #[test]
 fn evaluation_metrics_are_consistent_with_the_trajectory() {
-    let mut env = PathFollowingEnv::new(EnvConfig {
+    let mut cfg = EnvConfig {
         path: helmsman_env::PathConfig::table2(1.0),
         ..mariner()
-    })
-    .unwrap();
+    };
+    cfg.current.mode = CurrentMode::Random;
+    let mut env = PathFollowingEnv::new(cfg).unwrap();
     let r = evaluate(
         &mut env,
         &mut BiasedLos { bias: 0.0 },
@@ -408,6 +409,10 @@ fn evaluation_metrics_are_consistent_with_the_trajectory() {
     )
     .unwrap();
     let m = &r.metrics;
+    // The scenario's current, not the configuration's, drove the episode.
+    let info = env.last_info().unwrap();
+    assert_eq!(info.current.speed, 0.9);
+    assert_eq!(info.current.direction, PI / 4.0);
     assert_eq!(r.trajectory.len(), m.steps + 1);
     assert_eq!(r.trajectory[0].t, 0.0);
     // Table 2 start: origin, 355 m from the first segment.

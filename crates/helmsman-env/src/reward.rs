@@ -163,6 +163,32 @@ mod tests {
         assert!((gaussian_reward(0.0, 0.0, 10.0, 2.5) - 2.5).abs() < 1e-15);
     }
 
+    proptest::proptest! {
+        #[test]
+        fn gaussian_is_symmetric_bounded_and_decreasing(
+            y in -500.0f64..500.0,
+            dy in 0.0f64..100.0,
+            psi in -10.0f64..10.0,
+            sigma in 0.5f64..50.0,
+        ) {
+            let ok = heading_ok(psi);
+            let g = gaussian_reward(y, psi, sigma, 1.0);
+            proptest::prop_assert_eq!(g, gaussian_reward(-y, psi, sigma, 1.0));
+            proptest::prop_assert!((0.0..=1.0).contains(&g));
+            let farther = gaussian_reward(y.abs() + dy, psi, sigma, 1.0);
+            proptest::prop_assert!(farther <= g);
+            if !ok {
+                proptest::prop_assert_eq!(g, 0.0);
+            } else if y.abs() < 30.0 * sigma {
+                proptest::prop_assert!(g > 0.0);
+            }
+            let b = boundary_reward(y, psi, 10.0);
+            proptest::prop_assert_eq!(b, if ok && y.abs() < 10.0 { 1.0 } else { 0.0 });
+            // ψ̃ and ψ̃ + 2π are the same heading.
+            proptest::prop_assert_eq!(ok, heading_ok(psi + 2.0 * PI));
+        }
+    }
+
     #[test]
     fn penalty_and_composition() {
         let cfg = RewardConfig {

@@ -43,7 +43,11 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec
     let mut queue = VecDeque::new();
     for job in jobs {
         if !retrain && is_done(&job.dir) {
-            eprintln!("reusing finished training {} ({})", job.name, job.dir.display());
+            eprintln!(
+                "reusing finished training {} ({})",
+                job.name,
+                job.dir.display()
+            );
             continue;
         }
         if retrain && job.dir.exists() {

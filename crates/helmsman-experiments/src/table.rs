@@ -24,7 +24,10 @@ pub struct Table {
 
 impl Table {
     fn best_in_column(&self, c: usize) -> Option<f64> {
-        let vals = self.rows.iter().filter_map(|(_, v)| v.get(c).copied().flatten());
+        let vals = self
+            .rows
+            .iter()
+            .filter_map(|(_, v)| v.get(c).copied().flatten());
         if self.lower_is_better {
             vals.fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.min(v))))
         } else {

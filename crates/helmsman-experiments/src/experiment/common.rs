@@ -51,6 +51,17 @@ pub fn vessel_title(kind: VesselKind) -> &'static str {
     }
 }
 
+/// Factor that shows a vessel's rudder state in the sign convention of its command: the
+/// MSS Mariner negates its command internally (δ settles at −δ_c), the other models do not.
+#[must_use]
+pub fn rudder_display_sign(kind: VesselKind) -> f64 {
+    if kind == VesselKind::Mariner {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
 /// Reads an environment config file.
 pub fn load_env(path: &Path) -> Result<EnvConfig> {
     EnvConfig::from_file(path).map_err(|e| anyhow!("{e}"))
@@ -397,6 +408,7 @@ pub fn comparison_figure(
     title: &str,
     path: &(Vec<f64>, Vec<f64>),
     runs: &[(String, EvalResult)],
+    rudder_sign: f64,
 ) -> Figure {
     let mut map = Panel::new("Path followed", "east [m]", "north [m]")
         .equal_aspect()
@@ -415,7 +427,17 @@ pub fn comparison_figure(
         map = map.with(Series::line(name, &col(|p| p.y), &col(|p| p.x)).color(i));
         ye = ye.with(Series::line(name, &t, &col(|p| p.y_e)).color(i));
         rudder = rudder
-            .with(Series::line(name, &t, &col(|p| p.delta.to_degrees())).color(i))
+            .with(
+                Series::line(
+                    name,
+                    &t,
+                    &col(|p| p.delta.to_degrees())
+                        .iter()
+                        .map(|d| rudder_sign * d)
+                        .collect::<Vec<_>>(),
+                )
+                .color(i),
+            )
             .with(Series::dashed("", &t, &col(|p| p.delta_c.to_degrees())).color(i));
     }
     Figure::new(vec![map, ye, rudder])

@@ -203,6 +203,29 @@ impl Default for QuickConfig {
     }
 }
 
+/// One arm of a comparison experiment (`[[arms]]`: `training`, `rudder-penalty`,
+/// `convergence`): a training setup whose results are compared with the other arms'.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Arm {
+    /// Name in legends, tables and folder names.
+    pub name: String,
+    /// Environment config file it trains in.
+    pub env: PathBuf,
+    /// LOS-guided training with `[train.guide]`'s settings (default false).
+    #[serde(default)]
+    pub guided: bool,
+    /// Reward path term instead of the environment file's: `"gaussian"` or `"boundary"`.
+    #[serde(default)]
+    pub reward: Option<helmsman_env::RewardKind>,
+    /// Rudder-rate penalty weight c (per (rad/s)²) instead of the environment file's.
+    #[serde(default)]
+    pub rudder_rate_weight: Option<f64>,
+    /// Also evaluate this arm's policy with steady-state error compensation (default false).
+    #[serde(default)]
+    pub with_ssec: bool,
+}
+
 /// One experiment (one file in `configs/experiments/`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -223,6 +246,8 @@ pub struct ExperimentConfig {
     pub evaluate: EvalConfig,
     /// `--quick` overrides.
     pub quick: QuickConfig,
+    /// Arms of a comparison experiment (`training`, `rudder-penalty`, `convergence`).
+    pub arms: Vec<Arm>,
 }
 
 impl Default for ExperimentConfig {
@@ -236,6 +261,7 @@ impl Default for ExperimentConfig {
             train: TrainConfig::default(),
             evaluate: EvalConfig::default(),
             quick: QuickConfig::default(),
+            arms: Vec::new(),
         }
     }
 }
@@ -282,6 +308,13 @@ impl ExperimentConfig {
         }
         if self.train.checkpoint_every == 0 {
             bail!("train.checkpoint_every must be ≥ 1");
+        }
+        for a in &self.arms {
+            if let Some(c) = a.rudder_rate_weight {
+                if !(c.is_finite() && c >= 0.0) {
+                    bail!("arms.{}: rudder_rate_weight must be ≥ 0", a.name);
+                }
+            }
         }
         let g = &self.train.guide;
         if !(0.0..=1.0).contains(&g.probability) || !(0.0..=1.0).contains(&g.weight) {

@@ -4,6 +4,7 @@
 //! last checkpoint), evaluates, and writes tables and figures under `results/NAME/`.
 
 pub mod common;
+pub mod compare;
 pub mod config;
 pub mod tables;
 
@@ -118,7 +119,28 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let started = std::time::Instant::now();
     match name.as_str() {
         "straight-line" | "curved" => tables::run(&name_out, &cfg, &opts, &config_path)?,
-        other => bail!("experiment `{other}` is not available yet"),
+        "training" => compare::run(
+            &name_out,
+            compare::Kind::Training,
+            &cfg,
+            &opts,
+            &config_path,
+        )?,
+        "rudder-penalty" => compare::run(
+            &name_out,
+            compare::Kind::RudderPenalty,
+            &cfg,
+            &opts,
+            &config_path,
+        )?,
+        "convergence" => compare::run(
+            &name_out,
+            compare::Kind::Convergence,
+            &cfg,
+            &opts,
+            &config_path,
+        )?,
+        other => bail!("unknown experiment `{other}`"),
     }
     eprintln!(
         "{name}: finished in {:.1} min",

@@ -19,8 +19,8 @@ use std::path::{Path, PathBuf};
 
 use super::common::{
     LosPolicy, TrainSpec, comparison_figure, eval_env, load_agent, load_env, load_policy,
-    los_autopilot, mean_std, path_polyline, read_returns, run_eval, run_training, scenario,
-    vessel_kind, vessel_title, write_trajectory,
+    los_autopilot, mean_std, path_polyline, read_returns, rudder_display_sign, run_eval,
+    run_training, scenario, vessel_kind, vessel_title, write_trajectory,
 };
 use super::config::{ExperimentConfig, TrainCurrent};
 use super::{Options, resolve};
@@ -334,7 +334,7 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
                 current.direction.to_degrees()
             );
             std::fs::create_dir_all(out.join("plots"))?;
-            comparison_figure(&title, &poly, &plotted)
+            comparison_figure(&title, &poly, &plotted, rudder_display_sign(vessel))
                 .write_svg(out.join("plots").join(format!("{cond_dir}.svg")))
                 .map_err(|e| anyhow!("{e}"))?;
         }

@@ -1,0 +1,71 @@
+//! Milliseconds per DDPG update: thesis networks (400/300), batch 64, 8 observations,
+//! 1 action, CPU, 2 libtorch threads. `update` includes sampling the minibatch from a
+//! filled replay buffer; `update_on` is the network work alone on a fixed batch.
+//! Also prints the FLOP count of one update. Reference: `benches/ddpg_update_torch.py`.
+
+#![allow(missing_docs)] // criterion_group! generates an undocumented function
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use helmsman_ddpg::net::forward_flops;
+use helmsman_ddpg::{DdpgAgent, DdpgConfig};
+use helmsman_env::BoxSpace;
+use helmsman_rl::{Agent, Transition};
+use rand::{Rng, SeedableRng};
+
+fn agent() -> DdpgAgent {
+    let config = DdpgConfig {
+        replay_capacity: 100_000,
+        threads: 2,
+        ..DdpgConfig::default()
+    };
+    let mut agent = DdpgAgent::new(
+        config,
+        8,
+        &BoxSpace {
+            low: vec![-0.6],
+            high: vec![0.6],
+        },
+    )
+    .expect("agent");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    for _ in 0..10_000 {
+        let o: Vec<f64> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let n: Vec<f64> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let u = [rng.random_range(-0.6..0.6)];
+        agent
+            .observe(Transition {
+                obs: &o,
+                action: &u,
+                reward: rng.random_range(-1.0..0.0),
+                next_obs: &n,
+                terminated: false,
+                truncated: false,
+            })
+            .expect("observe");
+    }
+    agent
+}
+
+fn bench(c: &mut Criterion) {
+    let mut a = agent();
+    let (al, cl) = a.layouts();
+    let (fa, fc) = (forward_flops(al, 64), forward_flops(cl, 64));
+    // target actor + target critic forward; critic forward + backward (weight and input
+    // gradients, ≈ 2 forwards); actor forward, critic forward, critic input-gradient
+    // backward (≈ 1 forward), actor backward (≈ 2 forwards).
+    let total = 4 * fa + 6 * fc;
+    eprintln!("forward FLOPs at batch 64: actor {fa}, critic {fc}; one update ≈ {total} FLOPs");
+    let mut g = c.benchmark_group("ddpg");
+    g.bench_function(
+        "update (sample + step, thesis nets, batch 64, obs 8, 2 threads)",
+        |b| b.iter(|| a.update().expect("update")),
+    );
+    let batch = a.replay().clone().sample(64).expect("batch");
+    g.bench_function("update_on (fixed batch)", |b| {
+        b.iter(|| a.update_on(&batch).expect("update"))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -9,8 +9,9 @@ usage: helmsman <command> [args...]
 commands:
   maneuver step|zigzag|turning-circle ...   standard vessel maneuvers to CSV + SVG
   nomoto ...                                first-order Nomoto identification from a rudder step
-  experiment NAME [--quick] [--config FILE]  reproduce a thesis experiment
-  train ... | evaluate ...                   train or evaluate a single controller
+  experiment NAME [--quick] [--retrain] [--config FILE]  reproduce a thesis experiment
+  train --env FILE --out DIR ...             one DDPG training run
+  evaluate (--policy DIR | --los --vessel V) ...  one evaluation on a benchmark path
 
 run `helmsman <command> --help` for the options of a command";
 
@@ -29,10 +30,8 @@ fn main() -> ExitCode {
             Ok(())
         }
         "experiment" => helmsman_experiments::experiment::run(args),
-        "train" | "evaluate" => Err(anyhow::anyhow!(
-            "`{}` is not implemented yet",
-            cmd.to_string_lossy()
-        )),
+        "train" => helmsman_experiments::cmd::train::run(args),
+        "evaluate" => helmsman_experiments::cmd::evaluate::run(args),
         other => Err(anyhow::anyhow!("unknown command `{other}`\n\n{USAGE}")),
     };
     match res {

@@ -150,9 +150,9 @@ pub struct EvalConfig {
     pub currents: Vec<EvalCurrent>,
     /// Time limit of an evaluation episode, s (default 6000; runs also end at the path end).
     pub time_limit: f64,
-    /// SSEC integral gain k_i, 1/s (default 0.002).
+    /// SSEC integral gain k_i, 1/s (default 0.01).
     pub ssec_gain: f64,
-    /// SSEC anti-windup clamp on the estimate |ê|, m (default 200).
+    /// SSEC anti-windup clamp on the estimate |ê|, m (default 150).
     pub ssec_limit: f64,
 }
 
@@ -172,8 +172,8 @@ impl Default for EvalConfig {
                 },
             ],
             time_limit: 6000.0,
-            ssec_gain: 0.002,
-            ssec_limit: 200.0,
+            ssec_gain: 0.01,
+            ssec_limit: 150.0,
         }
     }
 }

@@ -1,0 +1,135 @@
+//! `helmsman evaluate`: one evaluation episode of a trained policy or of the LOS
+//! baseline on a benchmark path.
+//!
+//! ```text
+//! helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) [--path table2|table3]
+//!     [--scale S] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] --out DIR
+//! ```
+//!
+//! `RUN_DIR` is the output folder of `helmsman train` (or an experiment's
+//! `runs/<name>/`). Writes `DIR/trajectory.csv`, `DIR/metrics.toml` and `DIR/plot.svg`.
+
+use anyhow::{Context, Result, anyhow, bail};
+use helmsman_env::{Env, EnvConfig, EvalScenario, PathConfig, Policy, StepInfo};
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use crate::experiment::common::{
+    LosPolicy, comparison_figure, eval_env, load_env, load_policy, los_autopilot, path_polyline,
+    rudder_display_sign, run_eval, vessel_kind, write_trajectory,
+};
+use crate::meta::git_revision;
+
+const USAGE: &str = "usage: helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) \
+[--path table2|table3] [--scale S] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] --out DIR";
+
+/// Runs `helmsman evaluate`.
+pub fn run(args: Vec<OsString>) -> Result<()> {
+    use lexopt::prelude::*;
+    let mut p = lexopt::Parser::from_args(args);
+    let (mut policy_dir, mut los, mut vessel, mut out) =
+        (None::<PathBuf>, false, None::<String>, None::<PathBuf>);
+    let (mut path, mut scale) = ("table2".to_owned(), 1.0f64);
+    let (mut speed, mut dir_deg, mut ssec, mut limit) = (0.0f64, 0.0f64, false, 6000.0f64);
+    while let Some(arg) = p.next()? {
+        match arg {
+            Long("policy") => policy_dir = Some(PathBuf::from(p.value()?)),
+            Long("los") => los = true,
+            Long("vessel") => vessel = Some(p.value()?.string()?),
+            Long("path") => path = p.value()?.string()?,
+            Long("scale") => scale = p.value()?.parse()?,
+            Long("current-speed") => speed = p.value()?.parse()?,
+            Long("current-dir") => dir_deg = p.value()?.parse()?,
+            Long("ssec") => ssec = true,
+            Long("time-limit") => limit = p.value()?.parse()?,
+            Long("out") => out = Some(PathBuf::from(p.value()?)),
+            Short('h') | Long("help") => {
+                println!("{USAGE}");
+                return Ok(());
+            }
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    let Some(out) = out else {
+        bail!("--out is required\n{USAGE}")
+    };
+    let bench = match path.as_str() {
+        "table2" => PathConfig::table2(scale),
+        "table3" => PathConfig::table3(scale),
+        other => bail!("unknown --path `{other}` (table2 or table3)"),
+    };
+    let sc = EvalScenario {
+        current: helmsman_vessel::Current {
+            speed,
+            direction: dir_deg.to_radians(),
+        },
+        time_limit: limit,
+        ssec: ssec.then(helmsman_env::SsecConfig::default),
+        ..EvalScenario::default()
+    };
+    let (mut env, mut policy, label): (_, Box<dyn Policy<StepInfo>>, String) =
+        match (policy_dir, los) {
+            (Some(dir), false) => {
+                let base = load_env(&dir.join("env.toml"))
+                    .with_context(|| format!("{} is not a finished training run", dir.display()))?;
+                let env = eval_env(&base, &bench)?;
+                let pol = load_policy(&dir, env.observation_space().dim())?;
+                (env, Box::new(pol), format!("DRL ({})", dir.display()))
+            }
+            (None, true) => {
+                let kind = vessel_kind(
+                    vessel
+                        .as_deref()
+                        .ok_or_else(|| anyhow!("--los needs --vessel"))?,
+                )?;
+                let base = EnvConfig {
+                    vessel: kind,
+                    ..EnvConfig::default()
+                };
+                (
+                    eval_env(&base, &bench)?,
+                    Box::new(LosPolicy::new(los_autopilot(kind)?)),
+                    "LOS".to_owned(),
+                )
+            }
+            _ => bail!("give exactly one of --policy RUN_DIR and --los\n{USAGE}"),
+        };
+    let kind = env.config().vessel;
+    let res = run_eval(&mut env, policy.as_mut(), &sc)?;
+    std::fs::create_dir_all(&out)?;
+    let note = format!(
+        "# evaluate: {label}; path {path} ×{scale}; current {speed} m/s towards {dir_deg}°; ssec {ssec}; git {}\n",
+        git_revision()
+    );
+    write_trajectory(&out.join("trajectory.csv"), &res, &note)?;
+    let m = &res.metrics;
+    let text = format!(
+        "{note}cumulative_gaussian_reward = {}\nmean_abs_cross_track_m = {}\nfinal_abs_cross_track_m = {}\nrudder_travel_rad = {}\nsettle_time_s = {}\nduration_s = {}\nreached_end = {}\n",
+        m.cumulative_gaussian_reward,
+        m.mean_abs_cross_track,
+        m.final_abs_cross_track,
+        m.rudder_travel,
+        m.settle_time
+            .map_or("\"never\"".to_owned(), |t| t.to_string()),
+        m.duration,
+        m.reached_end
+    );
+    std::fs::write(out.join("metrics.toml"), &text)?;
+    let poly = path_polyline(&bench)?;
+    comparison_figure(
+        &format!("{label} on {path}"),
+        &poly,
+        &[(label.clone(), res.clone())],
+        rudder_display_sign(kind),
+    )
+    .write_svg(out.join("plot.svg"))
+    .map_err(|e| anyhow!("{e}"))?;
+    print!(
+        "{}",
+        text.lines()
+            .skip(1)
+            .map(|l| format!("{l}\n"))
+            .collect::<String>()
+    );
+    Ok(())
+}

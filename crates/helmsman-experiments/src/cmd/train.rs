@@ -1,0 +1,106 @@
+//! `helmsman train`: one DDPG training run in a path-following environment.
+//!
+//! ```text
+//! helmsman train --env configs/envs/straight-minimal.toml [--vessel mariner|tanker|container]
+//!     [--agent configs/agents/ddpg-thesis.toml] [--episodes 300] [--seed 1] [--guided]
+//!     [--random-current MAX_M_S] [--checkpoint-every 10] [--device cpu|cuda] --out DIR
+//! ```
+//!
+//! Writes `DIR/training.csv` (one row per episode), `DIR/checkpoint/` (resumable; an
+//! interrupted run continues from it when started again with the same arguments),
+//! `DIR/final/` (the trained agent, loadable by `helmsman evaluate --policy DIR`) and
+//! `DIR/env.toml`.
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use crate::experiment::common::{TrainSpec, load_agent, load_env, run_training, vessel_kind};
+use crate::experiment::config::GuideConfig;
+use crate::experiment::resolve;
+
+const USAGE: &str = "usage: helmsman train --env FILE --out DIR [--vessel NAME] [--agent FILE] \
+[--episodes N] [--seed S] [--guided] [--random-current MAX_M_S] [--checkpoint-every N] [--device cpu|cuda]";
+
+/// Runs `helmsman train`.
+pub fn run(args: Vec<OsString>) -> Result<()> {
+    use lexopt::prelude::*;
+    let mut p = lexopt::Parser::from_args(args);
+    let (mut env_file, mut out, mut vessel) = (None, None, None);
+    let mut agent_file = PathBuf::from("configs/agents/ddpg-thesis.toml");
+    let (mut episodes, mut seed, mut every) = (300u64, 1u64, 10u64);
+    let (mut guided, mut random_current, mut device) = (false, None::<f64>, None::<String>);
+    while let Some(arg) = p.next()? {
+        match arg {
+            Long("env") => env_file = Some(PathBuf::from(p.value()?)),
+            Long("out") => out = Some(PathBuf::from(p.value()?)),
+            Long("vessel") => vessel = Some(p.value()?.string()?),
+            Long("agent") => agent_file = PathBuf::from(p.value()?),
+            Long("episodes") => episodes = p.value()?.parse()?,
+            Long("seed") => seed = p.value()?.parse()?,
+            Long("checkpoint-every") => every = p.value()?.parse()?,
+            Long("guided") => guided = true,
+            Long("random-current") => random_current = Some(p.value()?.parse()?),
+            Long("device") => device = Some(p.value()?.string()?),
+            Short('h') | Long("help") => {
+                println!("{USAGE}");
+                return Ok(());
+            }
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    let (Some(env_file), Some(out)) = (env_file, out) else {
+        bail!("--env and --out are required\n{USAGE}");
+    };
+    if episodes == 0 || every == 0 {
+        bail!("--episodes and --checkpoint-every must be ≥ 1");
+    }
+    let mut env = load_env(&resolve(&env_file))?;
+    if let Some(v) = vessel {
+        env.vessel = vessel_kind(&v)?;
+    }
+    if let Some(max) = random_current {
+        if !(max.is_finite() && max >= 0.0) {
+            bail!("--random-current must be a speed ≥ 0 in m/s");
+        }
+        env.current = helmsman_env::CurrentConfig {
+            mode: helmsman_env::CurrentMode::Random,
+            speed_range: [0.0, max],
+            ..helmsman_env::CurrentConfig::default()
+        };
+    }
+    let mut agent = load_agent(&resolve(&agent_file))?;
+    agent.seed = seed;
+    match device.as_deref() {
+        None => {}
+        Some("cpu") => agent.device = helmsman_ddpg::DeviceRequest::Cpu,
+        Some("cuda") => agent.device = helmsman_ddpg::DeviceRequest::Cuda,
+        Some(other) => bail!("unknown --device `{other}` (cpu or cuda)"),
+    }
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let spec = TrainSpec {
+        name: format!("{}-s{seed}", env.vessel.name()),
+        dir: out.clone(),
+        env,
+        agent,
+        episodes,
+        checkpoint_every: every,
+        seed,
+        guide: guided.then(GuideConfig::default),
+        init_from: None,
+    };
+    let bar = ProgressBar::new(episodes);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix} [{bar:30}] {pos}/{len} episodes {elapsed_precise} eta {eta_precise} {msg}",
+        )
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(spec.name.clone());
+    run_training(&spec, &bar)?;
+    bar.finish_with_message("done");
+    eprintln!("trained agent in {}", out.join("final").display());
+    Ok(())
+}

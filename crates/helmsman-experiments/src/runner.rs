@@ -13,6 +13,9 @@ use std::sync::Mutex;
 /// Name of the marker file written when a job has finished.
 pub const DONE_MARKER: &str = "done";
 
+/// The work of a job: it reports progress on the bar it is given.
+pub type JobFn<'a> = Box<dyn FnOnce(&ProgressBar) -> Result<()> + Send + 'a>;
+
 /// A unit of work with its own output folder.
 pub struct Job<'a> {
     /// Short name shown beside the progress bar.
@@ -22,7 +25,7 @@ pub struct Job<'a> {
     /// Number of progress units (e.g. episodes).
     pub len: u64,
     /// The work. It reports progress on the bar it is given.
-    pub run: Box<dyn FnOnce(&ProgressBar) -> Result<()> + Send + 'a>,
+    pub run: JobFn<'a>,
 }
 
 /// Whether the job in `dir` has finished before.

@@ -1,21 +1,32 @@
 """Reference timing: the same DDPG update as helmsman-ddpg in eager PyTorch.
 
 Thesis networks (actor 8-400-300-1 tanh, critic with the action entering the second
-layer), batch 64, torch.optim.Adam, soft target updates with tau, 2 CPU threads.
+layer), batch 64, torch.optim.Adam, soft target updates with tau, 2 CPU threads
+(or the number given as the first argument).
 Sampling a minibatch from a preallocated replay of 10 000 transitions is included,
 as in the Rust `update` benchmark.
 
     PYTHONPATH=/work/main/target/libtorch python3 benches/ddpg_update_torch.py
+
+If the wheel's CUDA libraries are absent, build stand-ins first (the CPU path never
+calls them) and put them on the library path:
+
+    bash benches/torch_cpu_stubs.sh /tmp/torchstubs
+    LD_LIBRARY_PATH=/tmp/torchstubs:$LD_LIBRARY_PATH PYTHONPATH=... python3 ...
 """
 
 import copy
+import os
 import statistics
+import sys
 import time
 
-import torch
+# Lazy binding, so that unused CUDA entry points need not resolve.
+sys.setdlopenflags(os.RTLD_LAZY | os.RTLD_GLOBAL)
+import torch  # noqa: E402
 from torch import nn
 
-torch.set_num_threads(2)
+torch.set_num_threads(int(sys.argv[1]) if len(sys.argv) > 1 else 2)
 torch.manual_seed(0)
 OBS, ACT, H1, H2, BATCH, N = 8, 1, 400, 300, 64, 10_000
 GAMMA, TAU = 0.99, 1e-3

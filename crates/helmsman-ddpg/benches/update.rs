@@ -1,5 +1,5 @@
 //! Milliseconds per DDPG update: thesis networks (400/300), batch 64, 8 observations,
-//! 1 action, CPU, 2 libtorch threads. `update` includes sampling the minibatch from a
+//! 1 action, CPU, 2 libtorch threads (`HELMSMAN_BENCH_THREADS` overrides). `update` includes sampling the minibatch from a
 //! filled replay buffer; `update_on` is the network work alone on a fixed batch.
 //! Also prints the FLOP count of one update. Reference: `benches/ddpg_update_torch.py`.
 
@@ -12,10 +12,18 @@ use helmsman_env::BoxSpace;
 use helmsman_rl::{Agent, Transition};
 use rand::{Rng, SeedableRng};
 
+/// libtorch threads: 2, or `HELMSMAN_BENCH_THREADS`.
+fn threads() -> usize {
+    std::env::var("HELMSMAN_BENCH_THREADS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2)
+}
+
 fn agent() -> DdpgAgent {
     let config = DdpgConfig {
         replay_capacity: 100_000,
-        threads: 2,
+        threads: threads(),
         ..DdpgConfig::default()
     };
     let mut agent = DdpgAgent::new(
@@ -55,11 +63,8 @@ fn bench(c: &mut Criterion) {
     // backward (≈ 1 forward), actor backward (≈ 2 forwards).
     let total = 4 * fa + 6 * fc;
     eprintln!("forward FLOPs at batch 64: actor {fa}, critic {fc}; one update ≈ {total} FLOPs");
-    let mut g = c.benchmark_group("ddpg");
-    g.bench_function(
-        "update (sample + step, thesis nets, batch 64, obs 8, 2 threads)",
-        |b| b.iter(|| a.update().expect("update")),
-    );
+    let mut g = c.benchmark_group(format!("ddpg-{}-threads", threads()));
+    g.bench_function("update", |b| b.iter(|| a.update().expect("update")));
     let batch = a.replay().clone().sample(64).expect("batch");
     g.bench_function("update_on (fixed batch)", |b| {
         b.iter(|| a.update_on(&batch).expect("update"))

@@ -430,6 +430,12 @@ impl DdpgAgent {
         })
     }
 
+    /// The greedy policy, borrowed, for evaluation between training runs.
+    #[must_use]
+    pub fn as_policy(&self) -> BorrowedPolicy<'_> {
+        BorrowedPolicy { agent: self }
+    }
+
     /// Consumes the agent and returns its greedy policy for evaluation.
     #[must_use]
     pub fn into_policy(self) -> GreedyPolicy {
@@ -545,6 +551,21 @@ impl GreedyPolicy {
 }
 
 impl<I> Policy<I> for GreedyPolicy {
+    fn act(&mut self, observation: &[f64], _info: &I) -> Vec<f64> {
+        self.agent
+            .act(observation)
+            .unwrap_or_else(|_| vec![f64::NAN; self.agent.action_dim()])
+    }
+}
+
+/// The greedy actor of a borrowed [`DdpgAgent`] as a [`Policy`]; failures yield an all-NaN
+/// action as for [`GreedyPolicy`].
+#[derive(Debug, Clone, Copy)]
+pub struct BorrowedPolicy<'a> {
+    agent: &'a DdpgAgent,
+}
+
+impl<I> Policy<I> for BorrowedPolicy<'_> {
     fn act(&mut self, observation: &[f64], _info: &I) -> Vec<f64> {
         self.agent
             .act(observation)

@@ -60,7 +60,7 @@ pub mod config;
 pub mod net;
 pub mod transfer;
 
-pub use agent::{DdpgAgent, GreedyPolicy, resolve_device};
+pub use agent::{BorrowedPolicy, DdpgAgent, GreedyPolicy, resolve_device};
 pub use checkpoint::{CHECKPOINT_SCHEMA_VERSION, LoadOptions};
 pub use config::{DdpgConfig, DeviceRequest};
 pub use transfer::TransferMapping;

@@ -251,6 +251,20 @@ fn bad_inputs_give_errors() {
         )
         .is_err()
     );
+    // as an evaluation policy: the greedy action, NaN (rejected by environments) on bad input
+    use helmsman_env::Policy;
+    let mut p = agent.as_policy();
+    assert_eq!(
+        Policy::<()>::act(&mut p, &[0.1, 0.2], &()),
+        agent.act(&[0.1, 0.2]).unwrap()
+    );
+    assert!(
+        Policy::<()>::act(&mut p, &[0.1], &())
+            .iter()
+            .all(|v| v.is_nan())
+    );
+    let mut owned = DdpgAgent::new(small(0), 2, &space).unwrap().into_policy();
+    assert_eq!(Policy::<()>::act(&mut owned, &[0.1, 0.2], &()).len(), 1);
     let err = DdpgConfig::from_toml_str("gama = 0.9")
         .unwrap_err()
         .to_string();

@@ -321,6 +321,12 @@ fn transfer_copies_mapped_columns_and_zeroes_new_inputs() {
     .unwrap();
     old.save_checkpoint(&dir, false, None).unwrap();
 
+    // without the replay buffer, a load restores everything but an empty buffer
+    let (back, _) = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap();
+    assert_eq!(back.parameters(), old.parameters());
+    assert_eq!(back.updates(), old.updates());
+    assert!(back.replay().is_empty() && !old.replay().is_empty());
+
     // new layout: [old 1, new, old 0, new]
     let map = TransferMapping::new(vec![Some(1), None, Some(0), None]);
     let new_cfg = DdpgConfig {

@@ -76,7 +76,8 @@ pub fn load_agent(path: &Path) -> Result<DdpgConfig> {
 
 /// The LOS autopilot of a vessel, tuned by `configs/los.toml`.
 pub fn los_autopilot(kind: VesselKind) -> Result<LosAutopilot> {
-    let cfg = LosConfig::load(&super::resolve(Path::new(LOS_CONFIG))).map_err(|e| anyhow!("{e}"))?;
+    let cfg =
+        LosConfig::load(&super::resolve(Path::new(LOS_CONFIG))).map_err(|e| anyhow!("{e}"))?;
     let v = cfg.vessel(kind.name()).map_err(|e| anyhow!("{e}"))?;
     let model = vessel_model(kind);
     LosAutopilot::from_config(model.as_ref(), v)

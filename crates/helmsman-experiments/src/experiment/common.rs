@@ -26,6 +26,15 @@ use super::config::{ExperimentConfig, GuideConfig};
 pub const CHECKPOINT_DIR: &str = "checkpoint";
 /// Folder (inside a run folder) holding the final trained agent.
 pub const FINAL_DIR: &str = "final";
+/// Folder (inside a run folder) holding the agent that scored best on the validation
+/// episodes at a checkpoint; evaluations use it when present.
+pub const BEST_DIR: &str = "best";
+/// Validation score of the agent in [`BEST_DIR`] (TOML: `episode`, `score`).
+pub const BEST_SCORE_FILE: &str = "best-score.toml";
+/// Number of fixed validation episodes run with the greedy policy at every checkpoint.
+pub const VALIDATION_EPISODES: u64 = 3;
+/// Seeds of the validation episodes start here (training episodes use other seeds).
+const VALIDATION_SEED: u64 = 0x5EED_0000_0000;
 /// Per-episode training metrics of a run.
 pub const METRICS_FILE: &str = "training.csv";
 /// Default LOS tuning file.
@@ -142,6 +151,35 @@ struct Hooks<'a> {
     metrics: std::fs::File,
     checkpoint: PathBuf,
     last_returns: Vec<f64>,
+    run_dir: PathBuf,
+    validation: PathFollowingEnv,
+    best: Option<f64>,
+}
+
+/// Mean return of the greedy policy over the fixed validation episodes (training
+/// environment, random spawns and currents drawn from fixed seeds, no exploration noise).
+fn validate(agent: &DdpgAgent, env: &mut PathFollowingEnv) -> Result<f64, String> {
+    let mut total = 0.0;
+    for k in 0..VALIDATION_EPISODES {
+        let (mut obs, _) = env.reset(VALIDATION_SEED + k).map_err(|e| e.to_string())?;
+        loop {
+            let a = agent.act(&obs).map_err(|e| e.to_string())?;
+            let s = env.step(&a).map_err(|e| e.to_string())?;
+            total += s.reward;
+            if s.terminated || s.truncated {
+                break;
+            }
+            obs = s.observation;
+        }
+    }
+    Ok(total / VALIDATION_EPISODES as f64)
+}
+
+fn read_best(run_dir: &Path) -> Option<f64> {
+    let text = std::fs::read_to_string(run_dir.join(BEST_SCORE_FILE)).ok()?;
+    text.lines()
+        .find_map(|l| l.strip_prefix("score = "))
+        .and_then(|v| v.trim().parse().ok())
 }
 
 impl TrainHooks<DdpgAgent> for Hooks<'_> {
@@ -155,6 +193,15 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
             .sum::<f64>()
             / k as f64;
         self.bar.set_position(m.episode + 1);
+        if self.bar.is_hidden() && (m.episode + 1) % 10 == 0 {
+            // No terminal (a log file, CI): a line every ten episodes instead of a bar.
+            eprintln!(
+                "{}: episode {} of {}, mean return of the last {k}: {mean:.0}",
+                self.bar.prefix(),
+                m.episode + 1,
+                self.bar.length().unwrap_or(0)
+            );
+        }
         self.bar.set_message(format!(
             "return {:.0} (mean of last {k}: {mean:.0})",
             m.episode_return
@@ -162,6 +209,27 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
     }
 
     fn on_checkpoint(&mut self, agent: &DdpgAgent, state: &TrainerState) -> Result<(), String> {
+        let score = validate(agent, &mut self.validation)?;
+        if self.best.is_none_or(|b| score > b) {
+            agent
+                .save_checkpoint(&self.run_dir.join(BEST_DIR), false, Some(state))
+                .map_err(|e| e.to_string())?;
+            let text = format!(
+                "# Best greedy validation return so far ({VALIDATION_EPISODES} fixed episodes).\nepisode = {}\nscore = {score}\n",
+                state.episode
+            );
+            helmsman_ddpg::checkpoint::write_atomic(
+                &self.run_dir.join(BEST_SCORE_FILE),
+                text.as_bytes(),
+            )
+            .map_err(|e| e.to_string())?;
+            self.best = Some(score);
+        }
+        self.bar.set_message(format!(
+            "validation {score:.0} (best {:.0})",
+            self.best.unwrap_or(score)
+        ));
+        // The resumable checkpoint is written last, so a resume never loses a best agent.
         agent
             .save_checkpoint(&self.checkpoint, true, Some(state))
             .map_err(|e| e.to_string())
@@ -235,7 +303,7 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
         (a, s.unwrap_or_default())
     } else if let Some((from, mapping)) = &spec.init_from {
         let a = DdpgAgent::from_checkpoint_transfer(
-            &from.join(FINAL_DIR),
+            &selected_agent_dir(from),
             agent_cfg.clone(),
             obs_dim,
             &action_space,
@@ -266,6 +334,9 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
         metrics,
         checkpoint: ckpt,
         last_returns: Vec::new(),
+        run_dir: spec.dir.clone(),
+        validation: PathFollowingEnv::new(spec.env.clone()).map_err(|e| anyhow!("{e}"))?,
+        best: read_best(&spec.dir),
     };
     let kind = spec.env.vessel;
     let mut los = match spec.guide {
@@ -288,19 +359,32 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
     Ok(())
 }
 
-/// The greedy policy of a finished run.
+/// The agent a finished run hands on: the one that scored best on the validation
+/// episodes (`best/`), or the last one (`final/`) when no validation ran.
+#[must_use]
+pub fn selected_agent_dir(run_dir: &Path) -> PathBuf {
+    let best = run_dir.join(BEST_DIR);
+    if best.join(helmsman_ddpg::checkpoint::SIDECAR_FILE).is_file() {
+        best
+    } else {
+        run_dir.join(FINAL_DIR)
+    }
+}
+
+/// The greedy policy of a finished run (see [`selected_agent_dir`]).
 pub fn load_policy(run_dir: &Path, obs_dim: usize) -> Result<GreedyPolicy> {
     let opts = LoadOptions {
         threads: Some(1),
         expect_obs_dim: Some(obs_dim),
         ..LoadOptions::default()
     };
-    let (agent, _) = DdpgAgent::load_checkpoint(&run_dir.join(FINAL_DIR), &opts).map_err(|e| {
-        anyhow!(
-            "cannot load the trained policy in {}: {e}",
-            run_dir.display()
-        )
-    })?;
+    let (agent, _) =
+        DdpgAgent::load_checkpoint(&selected_agent_dir(run_dir), &opts).map_err(|e| {
+            anyhow!(
+                "cannot load the trained policy in {}: {e}",
+                run_dir.display()
+            )
+        })?;
     Ok(agent.into_policy())
 }
 
@@ -475,6 +559,30 @@ pub fn mean_std(curves: &[Vec<f64>], window: usize) -> (Vec<f64>, Vec<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn best_agent_is_preferred_and_its_score_read_back() {
+        let dir = std::env::temp_dir().join(format!("helmsman-best-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join(BEST_DIR)).expect("dir");
+        // Without a sidecar in best/, the final agent is the selected one.
+        assert_eq!(selected_agent_dir(&dir), dir.join(FINAL_DIR));
+        std::fs::write(
+            dir.join(BEST_DIR)
+                .join(helmsman_ddpg::checkpoint::SIDECAR_FILE),
+            "",
+        )
+        .expect("w");
+        assert_eq!(selected_agent_dir(&dir), dir.join(BEST_DIR));
+        assert_eq!(read_best(&dir), None);
+        std::fs::write(
+            dir.join(BEST_SCORE_FILE),
+            "# c\nepisode = 30\nscore = -12.5\n",
+        )
+        .expect("w");
+        assert_eq!(read_best(&dir), Some(-12.5));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn mean_std_of_two_runs() {

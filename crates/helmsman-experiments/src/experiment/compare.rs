@@ -124,12 +124,15 @@ pub fn run(
     let train_secs = started.elapsed().as_secs_f64();
     let mut md = format!("# {name}\n\n{}\n", prov.markdown());
     md.push_str(&format!(
-        "Training: {} episodes × {} steps per run, {} run(s), {:.0} s of training wall time in this invocation.\n\n",
+        "Training (as configured): {} episodes × {} steps per run, {} run(s), {:.0} s of training wall time in this invocation.\n\n",
         cfg.train.episodes,
         cfg.train.steps_per_episode,
         runs.len(),
         train_secs
     ));
+    md.push_str(&super::tables::runs_summary(
+        &runs.iter().map(|r| &r.spec).collect::<Vec<_>>(),
+    )?);
     match kind {
         Kind::Training => training_outputs(cfg, &runs, &out, &mut md)?,
         Kind::RudderPenalty | Kind::Convergence => {

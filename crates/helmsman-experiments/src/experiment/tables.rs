@@ -422,7 +422,7 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
         prov.markdown()
     );
     md.push_str(&format!(
-        "Training: {} episodes × {} steps per run, {} run(s), {:.0} s of training wall time in this invocation.\n\n",
+        "Training (as configured): {} episodes × {} steps per run, {} run(s), {:.0} s of training wall time in this invocation.\n\n",
         cfg.train.episodes,
         cfg.train.steps_per_episode,
         runs.len(),
@@ -432,6 +432,9 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
         md.push_str(&t.markdown());
         md.push('\n');
     }
+    md.push_str(&runs_summary(
+        &runs.iter().map(|r| &r.spec).collect::<Vec<_>>(),
+    )?);
     if cfg.vessels == ["mariner", "container", "tanker"] && conds.len() == 2 {
         let t = Table {
             title: format!(
@@ -544,6 +547,38 @@ fn training_figure(name: &str, runs: &[Run], cfg: &ExperimentConfig, out: &Path)
         ))
         .write_svg(out.join("plots").join("training.svg"))
         .map_err(|e| anyhow!("{e}"))
+}
+
+/// A Markdown list of the training runs: episodes trained and the agent selected.
+pub fn runs_summary(specs: &[&super::common::TrainSpec]) -> Result<String> {
+    let mut md = String::from(
+        "**Training runs** (episodes trained; agent used: best greedy validation return at a checkpoint)\n\n| run | episodes | guided | agent used | validation return |\n|---|---:|---|---|---:|\n",
+    );
+    for s in specs {
+        let episodes = read_returns(&s.dir)?.len();
+        let best = std::fs::read_to_string(s.dir.join(super::common::BEST_SCORE_FILE)).ok();
+        let field = |k: &str| {
+            best.as_deref().and_then(|t| {
+                t.lines()
+                    .find_map(|l| l.strip_prefix(k))
+                    .map(|v| v.trim().to_owned())
+            })
+        };
+        let (agent, score) = match (field("episode = "), field("score = ")) {
+            (Some(e), Some(v)) => (
+                format!("best/ (episode {e})"),
+                v.parse::<f64>().map_or(v, |x| format!("{x:.0}")),
+            ),
+            _ => ("final/".to_owned(), "–".to_owned()),
+        };
+        md.push_str(&format!(
+            "| {} | {episodes} | {} | {agent} | {score} |\n",
+            s.name,
+            if s.guide.is_some() { "yes" } else { "no" }
+        ));
+    }
+    md.push('\n');
+    Ok(md)
 }
 
 /// Reads an environment file (used by the other experiments).

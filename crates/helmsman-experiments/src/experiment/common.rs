@@ -400,12 +400,19 @@ pub fn read_returns(run_dir: &Path) -> Result<Vec<f64>> {
         .collect())
 }
 
+/// Cross-track error (m) beyond which an evaluation run counts as diverged.
+pub const EVAL_MAX_CROSS_TRACK: f64 = 10_000.0;
+
 /// An evaluation environment: the training config of a controller with the benchmark
 /// path put in place of the training path.
 pub fn eval_env(base: &EnvConfig, path: &PathConfig) -> Result<PathFollowingEnv> {
     let mut cfg = base.clone();
     cfg.path = path.clone();
     cfg.current = helmsman_env::CurrentConfig::default();
+    // The training threshold (three spawn radii) would end a benchmark run while a slow
+    // vessel is still turning towards a path that starts 1 km away (the tanker on the ×2
+    // spline); an evaluation only ends early for a vessel that is truly lost.
+    cfg.termination.max_cross_track = cfg.termination.max_cross_track.max(EVAL_MAX_CROSS_TRACK);
     PathFollowingEnv::new(cfg).map_err(|e| anyhow!("{e}"))
 }
 

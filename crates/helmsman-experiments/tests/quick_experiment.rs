@@ -1,0 +1,68 @@
+//! The straight-line experiment end to end in its `--quick` form (2 training episodes of
+//! 200 steps per run, Mariner only, 300 s evaluations): trains, evaluates LOS and DRL,
+//! writes the tables and figures; a second invocation reuses the finished trainings.
+
+use helmsman_experiments::experiment::{ExperimentConfig, Options, resolve, tables};
+use std::path::Path;
+
+#[test]
+fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
+    let config = Path::new("configs/experiments/straight-line.toml");
+    let mut cfg = ExperimentConfig::from_file(&resolve(config)).expect("shipped config parses");
+    cfg.make_quick();
+    let out = std::env::temp_dir().join(format!("helmsman-quick-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    cfg.output = Some(out.clone());
+    let opts = Options {
+        quick: true,
+        ..Options::default()
+    };
+    tables::run("straight-line-quick", &cfg, &opts, config).expect("quick experiment runs");
+
+    let md = std::fs::read_to_string(out.join("table.md")).expect("table.md");
+    for row in [
+        "| LOS |",
+        "| DRL minimal |",
+        "| DRL extended |",
+        "| DRL minimal + SSEC |",
+    ] {
+        assert!(md.contains(row), "table.md lacks {row}:\n{md}");
+    }
+    assert!(md.contains("Mariner 0 m/s") && md.contains("Mariner 0.9 m/s"));
+    let csv = std::fs::read_to_string(out.join("table.csv")).expect("table.csv");
+    let los: Vec<f64> = csv
+        .lines()
+        .find(|l| l.starts_with("cumulative_gaussian_reward,LOS,"))
+        .expect("LOS row")
+        .split(',')
+        .skip(2)
+        .map(|v| v.parse().expect("number"))
+        .collect();
+    assert_eq!(los.len(), 2);
+    // At most one point per simulated second of the 300 s evaluation.
+    assert!(
+        los.iter()
+            .all(|v| v.is_finite() && (0.0..=301.0).contains(v)),
+        "{los:?}"
+    );
+    for f in [
+        "plots/mariner-0ms.svg",
+        "plots/mariner-0p9ms.svg",
+        "plots/training.svg",
+        "eval/mariner-0ms/los.csv",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let runs = out.join("runs");
+    let marker = runs.join("mariner-minimal-no-current-s1").join("done");
+    let before = std::fs::metadata(&marker)
+        .and_then(|m| m.modified())
+        .expect("done marker");
+    // Second run: finished trainings are reused, not trained again.
+    tables::run("straight-line-quick", &cfg, &opts, config).expect("second run");
+    let after = std::fs::metadata(&marker)
+        .and_then(|m| m.modified())
+        .expect("done marker");
+    assert_eq!(before, after, "a finished training was run again");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -69,7 +69,7 @@ impl Table {
                     None => "–".to_owned(),
                     Some(x) if !x.is_finite() => format!("{x}"),
                     Some(x) => {
-                        let t = format!("{x:.*}", self.decimals);
+                        let t = fixed(*x, self.decimals);
                         if self.mark_best && best[c] == Some(*x) && self.rows.len() > 1 {
                             format!("**{t}**")
                         } else {
@@ -97,6 +97,16 @@ impl Table {
             let _ = writeln!(s, "{},{}", csv_field(label), cells.join(","));
         }
         s
+    }
+}
+
+/// `x` with `decimals` places, without the sign of a value that rounds to zero ("-0").
+#[must_use]
+pub fn fixed(x: f64, decimals: usize) -> String {
+    let t = format!("{x:.decimals$}");
+    match t.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_owned(),
+        _ => t,
     }
 }
 
@@ -133,6 +143,14 @@ mod tests {
         assert!(md.contains("| | Mariner 0 m/s | Mariner 0.9 m/s |"), "{md}");
         assert!(md.contains("| LOS | 1885 | **1137** |"), "{md}");
         assert!(md.contains("| DRL, minimal | **2174** | – |"), "{md}");
+    }
+
+    #[test]
+    fn values_rounding_to_zero_lose_their_sign() {
+        assert_eq!(fixed(-0.3, 0), "0");
+        assert_eq!(fixed(-0.04, 1), "0.0");
+        assert_eq!(fixed(-0.6, 0), "-1");
+        assert_eq!(fixed(12.345, 2), "12.35");
     }
 
     #[test]

@@ -567,7 +567,7 @@ pub fn runs_summary(specs: &[&super::common::TrainSpec]) -> Result<String> {
         let (agent, score) = match (field("episode = "), field("score = ")) {
             (Some(e), Some(v)) => (
                 format!("best/ (episode {e})"),
-                v.parse::<f64>().map_or(v, |x| format!("{x:.0}")),
+                v.parse::<f64>().map_or(v, |x| crate::table::fixed(x, 0)),
             ),
             _ => ("final/".to_owned(), "–".to_owned()),
         };

@@ -37,11 +37,11 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             Long("los") => los = true,
             Long("vessel") => vessel = Some(p.value()?.string()?),
             Long("path") => path = p.value()?.string()?,
-            Long("scale") => scale = p.value()?.parse()?,
-            Long("current-speed") => speed = p.value()?.parse()?,
-            Long("current-dir") => dir_deg = p.value()?.parse()?,
+            Long("scale") => scale = super::number(&mut p, "--scale")?,
+            Long("current-speed") => speed = super::number(&mut p, "--current-speed")?,
+            Long("current-dir") => dir_deg = super::number(&mut p, "--current-dir")?,
             Long("ssec") => ssec = true,
-            Long("time-limit") => limit = p.value()?.parse()?,
+            Long("time-limit") => limit = super::number(&mut p, "--time-limit")?,
             Long("out") => out = Some(PathBuf::from(p.value()?)),
             Short('h') | Long("help") => {
                 println!("{USAGE}");

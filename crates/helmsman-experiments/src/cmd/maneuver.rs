@@ -2,6 +2,8 @@
 //! written to CSV, with an SVG plot (trajectory, heading, rudder) next to it.
 
 use std::ffi::OsString;
+
+use super::number;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
@@ -61,20 +63,6 @@ struct Args {
     depth: Option<f64>,
     shaft_rpm: Option<f64>,
     out: PathBuf,
-}
-
-fn number(parser: &mut lexopt::Parser, name: &str) -> anyhow::Result<f64> {
-    let v = parser.value()?;
-    let s = v
-        .to_str()
-        .with_context(|| format!("{name}: not valid UTF-8"))?;
-    let x: f64 = s
-        .parse()
-        .with_context(|| format!("{name}: `{s}` is not a number"))?;
-    if !x.is_finite() {
-        bail!("{name}: `{s}` is not finite");
-    }
-    Ok(x)
 }
 
 /// Parses the arguments; `Ok(None)` when help was asked for.

@@ -2,12 +2,13 @@
 //! §3.1.1, Fig. 18). Prints K and T, writes the response and the fit to CSV and SVG.
 
 use std::ffi::OsString;
+
+use super::number;
 use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use helmsman_los::{IdentificationConfig, nomoto};
-use helmsman_vessel::{Container, Mariner, Tanker, VesselModel};
 
 use crate::plot::{Figure, Panel, Series};
 
@@ -38,20 +39,6 @@ struct Args {
     vessel: String,
     settings: IdentificationConfig,
     out: PathBuf,
-}
-
-fn number(parser: &mut lexopt::Parser, name: &str) -> anyhow::Result<f64> {
-    let v = parser.value()?;
-    let s = v
-        .to_str()
-        .with_context(|| format!("{name}: not valid UTF-8"))?;
-    let x: f64 = s
-        .parse()
-        .with_context(|| format!("{name}: `{s}` is not a number"))?;
-    if !x.is_finite() {
-        bail!("{name}: `{s}` is not finite");
-    }
-    Ok(x)
 }
 
 /// Parses the arguments; `Ok(None)` when help was asked for.
@@ -85,22 +72,13 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
     }))
 }
 
-fn model(name: &str) -> anyhow::Result<Box<dyn VesselModel>> {
-    Ok(match name {
-        "mariner" => Box::new(Mariner::new()),
-        "tanker" => Box::new(Tanker::new()),
-        "container" => Box::new(Container::new()),
-        other => bail!("unknown vessel `{other}` (expected mariner, tanker or container)"),
-    })
-}
-
 /// Runs the subcommand with its arguments (after the subcommand name).
 pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
     let Some(args) = parse(args)? else {
         println!("{USAGE}");
         return Ok(());
     };
-    let ship = model(&args.vessel)?;
+    let ship = helmsman_env::vessel_model(crate::experiment::common::vessel_kind(&args.vessel)?);
     let id = nomoto::identify(ship.as_ref(), &args.settings)
         .with_context(|| format!("identifying the {}", args.vessel))?;
     let fit = id.fit;
@@ -194,6 +172,6 @@ mod tests {
         assert!(parse(os(&[])).is_err());
         assert!(parse(os(&["--vessel", "mariner", "--rudder", "0"])).is_err());
         assert!(parse(os(&["--vessel", "mariner", "--bogus"])).is_err());
-        assert!(model("ferry").is_err());
+        assert!(crate::experiment::common::vessel_kind("ferry").is_err());
     }
 }

@@ -41,7 +41,9 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             Long("seed") => seed = p.value()?.parse()?,
             Long("checkpoint-every") => every = p.value()?.parse()?,
             Long("guided") => guided = true,
-            Long("random-current") => random_current = Some(p.value()?.parse()?),
+            Long("random-current") => {
+                random_current = Some(super::number(&mut p, "--random-current")?)
+            }
             Long("device") => device = Some(p.value()?.string()?),
             Short('h') | Long("help") => {
                 println!("{USAGE}");
@@ -61,7 +63,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         env.vessel = vessel_kind(&v)?;
     }
     if let Some(max) = random_current {
-        if !(max.is_finite() && max >= 0.0) {
+        if max < 0.0 {
             bail!("--random-current must be a speed ≥ 0 in m/s");
         }
         env.current = helmsman_env::CurrentConfig {

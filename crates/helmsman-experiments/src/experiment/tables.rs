@@ -269,6 +269,8 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
         let vessel = vessel_kind(vname)?;
         let path = benchmark_path(cfg, vessel);
         let poly = path_polyline(&path)?;
+        // Identified once per vessel (a 5000 s step-response simulation), used in every condition.
+        let los_vessel = los_autopilot(vessel)?;
         for (ci, (label, current)) in conds.iter().enumerate() {
             let col = vi * conds.len() + ci;
             let tc = current_for(cfg, current.speed);
@@ -286,7 +288,7 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
                 .spec
                 .env;
             let mut env = eval_env(base, &path)?;
-            let mut los = LosPolicy::new(los_autopilot(vessel)?);
+            let mut los = LosPolicy::new(los_vessel);
             let res = run_eval(&mut env, &mut los, &scenario(cfg, *current, false))?;
             write_trajectory(
                 &out.join("eval").join(&cond_dir).join("los.csv"),

@@ -1,8 +1,11 @@
 //! Runs independent jobs (trainings) in parallel with one progress bar each.
 //!
-//! A job whose output folder holds a `done` marker is skipped unless `retrain` is set, so
-//! an interrupted experiment picks up where it stopped: finished trainings are reused and
-//! an unfinished one resumes from its last checkpoint (the job itself handles that).
+//! A job whose output folder holds a `done` marker for at least its current length is
+//! skipped unless `retrain` is set, so an interrupted experiment picks up where it
+//! stopped: finished trainings are reused and an unfinished one resumes from its last
+//! checkpoint (the job itself handles that). The marker records the length the job ran
+//! to; a job whose length was raised since (a larger episode budget) runs again and
+//! continues from where it finished.
 
 use anyhow::{Result, anyhow};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
@@ -28,10 +31,22 @@ pub struct Job<'a> {
     pub run: JobFn<'a>,
 }
 
-/// Whether the job in `dir` has finished before.
+/// The length a finished job in `dir` ran to: `Some(None)` for a marker that records
+/// no length, `None` when the job has not finished.
+fn finished_len(dir: &Path) -> Option<Option<u64>> {
+    let text = std::fs::read_to_string(dir.join(DONE_MARKER)).ok()?;
+    Some(
+        text.lines()
+            .find_map(|l| l.strip_prefix("len = "))
+            .and_then(|v| v.trim().parse().ok()),
+    )
+}
+
+/// Whether the job in `dir` has finished before with at least `len` progress units. A
+/// marker without a recorded length counts as finished for any length.
 #[must_use]
-pub fn is_done(dir: &Path) -> bool {
-    dir.join(DONE_MARKER).is_file()
+pub fn is_done(dir: &Path, len: u64) -> bool {
+    finished_len(dir).is_some_and(|done| done.is_none_or(|d| d >= len))
 }
 
 /// Runs `jobs` on `workers` threads. Returns the names of the jobs that ran (not
@@ -45,13 +60,21 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec
     .progress_chars("=> ");
     let mut queue = VecDeque::new();
     for job in jobs {
-        if !retrain && is_done(&job.dir) {
+        if !retrain && is_done(&job.dir, job.len) {
             eprintln!(
                 "reusing finished training {} ({})",
                 job.name,
                 job.dir.display()
             );
             continue;
+        }
+        if let (false, Some(Some(done))) = (retrain, finished_len(&job.dir)) {
+            eprintln!(
+                "extending finished training {} from {done} to {} ({})",
+                job.name,
+                job.len,
+                job.dir.display()
+            );
         }
         if retrain && job.dir.exists() {
             std::fs::remove_dir_all(&job.dir)?;
@@ -72,11 +95,12 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec
                     bar.set_prefix(job.name.clone());
                     let name = job.name.clone();
                     let dir = job.dir.clone();
+                    let marker = format!("finished\nlen = {}\n", job.len);
                     let res = std::fs::create_dir_all(&dir)
                         .map_err(anyhow::Error::from)
                         .and_then(|()| (job.run)(&bar))
                         .and_then(|()| {
-                            std::fs::write(dir.join(DONE_MARKER), b"finished\n")?;
+                            std::fs::write(dir.join(DONE_MARKER), marker.as_bytes())?;
                             Ok(())
                         });
                     match res {
@@ -121,7 +145,7 @@ mod tests {
         let mk = |name: &str, fail: bool| Job {
             name: name.into(),
             dir: root.join(name),
-            len: 1,
+            len: 3,
             run: Box::new({
                 let count = &count;
                 move |bar: &ProgressBar| {
@@ -133,7 +157,11 @@ mod tests {
         };
         let ran = run_jobs(vec![mk("a", false), mk("b", false)], 2, false).expect("run");
         assert_eq!(ran.len(), 2);
-        assert!(is_done(&root.join("a")));
+        assert!(is_done(&root.join("a"), 3));
+        assert!(
+            !is_done(&root.join("a"), 4),
+            "a longer budget is not finished"
+        );
         // Second time: both reused, nothing runs.
         let ran = run_jobs(vec![mk("a", false), mk("b", false)], 2, false).expect("run");
         assert!(ran.is_empty());
@@ -141,7 +169,15 @@ mod tests {
         // A failing job is reported and leaves no marker.
         let err = run_jobs(vec![mk("c", true)], 1, false).expect_err("fails");
         assert!(err.to_string().contains("c: boom"));
-        assert!(!is_done(&root.join("c")));
+        assert!(!is_done(&root.join("c"), 1));
+        // A raised length runs the job again; a marker without a length is finished.
+        let mut longer = mk("a", false);
+        longer.len = 5;
+        let ran = run_jobs(vec![longer], 1, false).expect("run");
+        assert_eq!(ran, vec!["a".to_owned()]);
+        assert!(is_done(&root.join("a"), 5));
+        std::fs::write(root.join("b").join(DONE_MARKER), b"finished\n").expect("legacy");
+        assert!(is_done(&root.join("b"), 1_000));
         let _ = std::fs::remove_dir_all(&root);
     }
 }

@@ -75,6 +75,12 @@ pub struct PathConfig {
     /// Factor applied to the waypoints and knots about the NED origin (default 1; the
     /// thesis uses 2 for the tanker on the curved path).
     pub scale: f64,
+    /// Straight paths only: radius R of the circle of acceptance, m. The active segment
+    /// then also switches to the next one as soon as the vessel is within R of the
+    /// segment's end waypoint (and the path counts as finished within R of the final
+    /// one). Default absent: switch only on passing the waypoint's normal line.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub acceptance_radius: Option<f64>,
 }
 
 impl Default for PathConfig {
@@ -85,6 +91,7 @@ impl Default for PathConfig {
             waypoints: vec![[0.0, 0.0], [30_000.0, 0.0]],
             knots: None,
             scale: 1.0,
+            acceptance_radius: None,
         }
     }
 }
@@ -99,6 +106,7 @@ impl PathConfig {
             waypoints: Vec::new(),
             knots: None,
             scale,
+            acceptance_radius: None,
         }
     }
 
@@ -126,6 +134,7 @@ impl PathConfig {
             waypoints: Vec::new(),
             knots: None,
             scale,
+            acceptance_radius: None,
         }
     }
 }
@@ -351,6 +360,12 @@ impl EnvConfig {
             return Err("max_steps must be ≥ 1".into());
         }
         positive("path.scale", self.path.scale)?;
+        if let Some(r) = self.path.acceptance_radius {
+            positive("path.acceptance_radius", r)?;
+            if self.path.shape != PathShape::Straight {
+                return Err("path.acceptance_radius applies to straight paths only".into());
+            }
+        }
         if self.path.builtin.is_none() && self.path.waypoints.len() < 2 {
             return Err("path.waypoints needs at least 2 waypoints (or set path.builtin)".into());
         }
@@ -403,6 +418,12 @@ mod tests {
         assert!(EnvConfig::from_toml_str("[reward]\nsigma = 0.0").is_err());
         assert!(EnvConfig::from_toml_str("[path]\nwaypoints = [[0.0, 0.0]]").is_err());
         assert!(EnvConfig::from_toml_str("[current]\nspeed_range = [1.0, 0.5]").is_err());
+        assert!(EnvConfig::from_toml_str("[path]\nacceptance_radius = -5.0").is_err());
+        assert!(EnvConfig::from_toml_str("[path]\nacceptance_radius = nan").is_err());
+        let curved = "[path]\nshape = \"curved\"\nbuiltin = \"table3\"\nacceptance_radius = 300.0";
+        assert!(EnvConfig::from_toml_str(curved).is_err());
+        let ok = EnvConfig::from_toml_str("[path]\nacceptance_radius = 300.0").unwrap();
+        assert_eq!(ok.path.acceptance_radius, Some(300.0));
         let c = EnvConfig::from_toml_str(
             "vessel = \"tanker\"\n[path]\nshape = \"curved\"\nbuiltin = \"table3\"\nscale = 2.0",
         )

@@ -543,7 +543,7 @@ impl PathFollowingEnv {
     fn warm_start(&mut self, omega: f64) -> Result<(), EnvError> {
         match (&mut self.tracker, &self.geometry) {
             (PathTracker::Projection(t), _) => t.set_omega(Some(omega)),
-            (PathTracker::Waypoint(t), PathGeometry::Straight(path)) => {
+            (PathTracker::Waypoint(t), PathGeometry::Straight(path, _)) => {
                 let target = path.segment_at(omega);
                 for seg in &path.segments()[..target] {
                     let tan = seg.tangent();

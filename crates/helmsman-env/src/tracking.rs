@@ -1,9 +1,10 @@
 //! Path geometry of an environment and the tracking rule of each shape.
 //!
-//! - Straight paths ([`PathShape::Straight`]): [`helmsman_path::WaypointTracker`] without an
-//!   acceptance circle: the error is taken relative to the active segment k (eq. 2.42),
-//!   ε = R_p(γ_k)ᵀ (p − p_k), and the segment switches to k + 1 once x_e ≥ L_k (the vessel
-//!   has passed the normal line through waypoint k + 1); γ̇_p = 0 on a segment.
+//! - Straight paths ([`PathShape::Straight`]): [`helmsman_path::WaypointTracker`]: the
+//!   error is taken relative to the active segment k (eq. 2.42), ε = R_p(γ_k)ᵀ (p − p_k),
+//!   and the segment switches to k + 1 once x_e ≥ L_k (the vessel has passed the normal
+//!   line through waypoint k + 1) or, with `path.acceptance_radius` = R set, once the
+//!   vessel is within R of waypoint k + 1; γ̇_p = 0 on a segment.
 //! - Curved paths ([`PathShape::Curved`]): [`helmsman_path::ProjectionTracker`]: the
 //!   closest point p_d(ω*) (warm-started Newton, eqs. 2.48–2.50) gives
 //!   ε = R_p(γ_p(ω*))ᵀ (p − p_d) (eq. 2.56), ω̇ from the optimality condition, γ̇_p (eq. 2.55)
@@ -18,8 +19,9 @@ use crate::config::{BuiltinPath, PathConfig, PathShape};
 /// The path of an environment: its geometry plus the tracking rule of its shape.
 #[derive(Debug, Clone)]
 pub enum PathGeometry {
-    /// Straight segments with segment switching.
-    Straight(WaypointPath),
+    /// Straight segments with segment switching, and the optional circle-of-acceptance
+    /// radius (m).
+    Straight(WaypointPath, Option<f64>),
     /// Cubic spline with closest-point tracking.
     Curved(SplinePath),
 }
@@ -55,6 +57,7 @@ impl PathGeometry {
         match c.shape {
             PathShape::Straight => Ok(Self::Straight(
                 WaypointPath::new(waypoints).map_err(path_err)?,
+                c.acceptance_radius,
             )),
             PathShape::Curved => {
                 let knots = match (&c.knots, c.builtin) {
@@ -76,7 +79,7 @@ impl PathGeometry {
     #[must_use]
     pub fn path(&self) -> &dyn Path {
         match self {
-            Self::Straight(p) => p,
+            Self::Straight(p, _) => p,
             Self::Curved(p) => p,
         }
     }
@@ -85,7 +88,7 @@ impl PathGeometry {
     #[must_use]
     pub fn waypoints(&self) -> &[Vec2] {
         match self {
-            Self::Straight(p) => p.waypoints(),
+            Self::Straight(p, _) => p.waypoints(),
             Self::Curved(p) => p.waypoints(),
         }
     }
@@ -99,17 +102,55 @@ impl PathGeometry {
 }
 
 impl PathGeometry {
-    /// A fresh tracker for this geometry: segment switching (no acceptance circle) for
-    /// straight paths, warm-started projection for curved ones.
+    /// A fresh tracker for this geometry: segment switching (with the configured
+    /// acceptance circle, if any) for straight paths, warm-started projection for curved
+    /// ones.
     ///
     /// # Errors
     /// [`EnvError::Config`] if the tracker rejects its options.
     pub fn tracker(&self) -> Result<PathTracker, EnvError> {
         match self {
-            Self::Straight(p) => PathTracker::waypoint(p.clone(), None).map_err(path_err),
+            Self::Straight(p, radius) => {
+                PathTracker::waypoint(p.clone(), *radius).map_err(path_err)
+            }
             Self::Curved(p) => {
                 PathTracker::projection(p.clone(), ProjectionOptions::default()).map_err(path_err)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use helmsman_path::Tracker as _;
+
+    /// An L-shaped path: 1 km north, then 1 km east.
+    fn corner(radius: Option<f64>) -> PathTracker {
+        let cfg = PathConfig {
+            waypoints: vec![[0.0, 0.0], [1000.0, 0.0], [1000.0, 1000.0]],
+            acceptance_radius: radius,
+            ..PathConfig::default()
+        };
+        PathGeometry::from_config(&cfg).unwrap().tracker().unwrap()
+    }
+
+    #[test]
+    fn acceptance_circle_switches_before_the_normal_line() {
+        // 150 m short of the corner, 20 m west of the first leg.
+        let p = [850.0, -20.0];
+        let mut plain = corner(None);
+        let f = plain.update(p, [5.0, 0.0]).unwrap();
+        // Still on leg 1: y_e is the 20 m to port of a northbound leg (negative: west).
+        assert!((f.eps[1] + 20.0).abs() < 1e-9, "{:?}", f.eps);
+        let mut early = corner(Some(200.0));
+        let f = early.update(p, [5.0, 0.0]).unwrap();
+        // Distance to the corner is hypot(150, 20) ≈ 151 m < 200 m: leg 2 (eastbound,
+        // starting at the corner); the vessel is 150 m south of it: y_e = +150 m.
+        assert!((f.eps[1] - 150.0).abs() < 1e-9, "{:?}", f.eps);
+        assert!((f.gamma_p - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // The path counts as finished within R of the final waypoint.
+        let f = early.update([1000.0, 850.0], [0.0, 5.0]).unwrap();
+        assert!(f.finished);
     }
 }

@@ -3,7 +3,11 @@
 //!
 //! ```text
 //! helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) [--path table2|table3]
-//!     [--scale S] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] --out DIR
+//!     [--scale S] [--acceptance-radius M] [--current-speed M_S --current-dir DEG] [--ssec]
+//!     [--time-limit S] --out DIR
+//!
+//! `--acceptance-radius` (table2 only) switches to the next leg within M metres of the
+//! active leg's end waypoint.
 //! ```
 //!
 //! `RUN_DIR` is the output folder of `helmsman train` (or an experiment's
@@ -21,7 +25,7 @@ use crate::experiment::common::{
 use crate::meta::git_revision;
 
 const USAGE: &str = "usage: helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) \
-[--path table2|table3] [--scale S] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] --out DIR";
+[--path table2|table3] [--scale S] [--acceptance-radius M] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] --out DIR";
 
 /// Runs `helmsman evaluate`.
 pub fn run(args: Vec<OsString>) -> Result<()> {
@@ -29,7 +33,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let mut p = lexopt::Parser::from_args(args);
     let (mut policy_dir, mut los, mut vessel, mut out) =
         (None::<PathBuf>, false, None::<String>, None::<PathBuf>);
-    let (mut path, mut scale) = ("table2".to_owned(), 1.0f64);
+    let (mut path, mut scale, mut radius) = ("table2".to_owned(), 1.0f64, None::<f64>);
     let (mut speed, mut dir_deg, mut ssec, mut limit) = (0.0f64, 0.0f64, false, 6000.0f64);
     while let Some(arg) = p.next()? {
         match arg {
@@ -38,6 +42,9 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             Long("vessel") => vessel = Some(p.value()?.string()?),
             Long("path") => path = p.value()?.string()?,
             Long("scale") => scale = super::number(&mut p, "--scale")?,
+            Long("acceptance-radius") => {
+                radius = Some(super::number(&mut p, "--acceptance-radius")?);
+            }
             Long("current-speed") => speed = super::number(&mut p, "--current-speed")?,
             Long("current-dir") => dir_deg = super::number(&mut p, "--current-dir")?,
             Long("ssec") => ssec = true,
@@ -54,7 +61,11 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         bail!("--out is required\n{USAGE}")
     };
     let bench = match path.as_str() {
-        "table2" => PathConfig::table2(scale),
+        "table2" => PathConfig {
+            acceptance_radius: radius,
+            ..PathConfig::table2(scale)
+        },
+        "table3" if radius.is_some() => bail!("--acceptance-radius applies to table2 only"),
         "table3" => PathConfig::table3(scale),
         other => bail!("unknown --path `{other}` (table2 or table3)"),
     };

@@ -400,6 +400,29 @@ pub fn read_returns(run_dir: &Path) -> Result<Vec<f64>> {
         .collect())
 }
 
+/// The benchmark path of a vessel: Table 2 or the Table 3 spline (`evaluate.path`), the
+/// tanker's scaled by `evaluate.tanker_path_scale`, with the circle of acceptance of
+/// `evaluate.acceptance_radius_lpp` ship lengths on the straight path.
+#[must_use]
+pub fn benchmark_path(cfg: &ExperimentConfig, vessel: VesselKind) -> PathConfig {
+    let scale = if vessel == VesselKind::Tanker {
+        cfg.evaluate.tanker_path_scale
+    } else {
+        1.0
+    };
+    if cfg.evaluate.path == "table3" {
+        PathConfig::table3(scale)
+    } else {
+        PathConfig {
+            acceptance_radius: cfg
+                .evaluate
+                .acceptance_radius_lpp
+                .map(|k| k * vessel_model(vessel).length()),
+            ..PathConfig::table2(scale)
+        }
+    }
+}
+
 /// Cross-track error (m) beyond which an evaluation run counts as diverged.
 pub const EVAL_MAX_CROSS_TRACK: f64 = 10_000.0;
 

@@ -4,13 +4,13 @@
 //! Fig. 27). Arms are listed as `[[arms]]` in the experiment file.
 
 use anyhow::{Result, anyhow, bail};
-use helmsman_env::{EvalMetrics, EvalResult, PathConfig, VesselKind};
+use helmsman_env::{EvalMetrics, EvalResult, VesselKind};
 use helmsman_plot::{Figure, Panel, Series};
 use helmsman_vessel::Current;
 use std::path::{Path, PathBuf};
 
 use super::common::{
-    TrainSpec, eval_env, load_agent, load_env, load_policy, mean_std, read_returns,
+    TrainSpec, benchmark_path, eval_env, load_agent, load_env, load_policy, mean_std, read_returns,
     rudder_display_sign, run_eval, run_training, scenario, vessel_kind, vessel_title,
     write_trajectory,
 };
@@ -291,16 +291,7 @@ fn eval_outputs(
     for (vi, vname) in cfg.vessels.iter().enumerate() {
         let vessel = vessel_kind(vname)?;
         let sign = rudder_display_sign(vessel);
-        let scale = if vessel == VesselKind::Tanker {
-            cfg.evaluate.tanker_path_scale
-        } else {
-            1.0
-        };
-        let path = if cfg.evaluate.path == "table3" {
-            PathConfig::table3(scale)
-        } else {
-            PathConfig::table2(scale)
-        };
+        let path = benchmark_path(cfg, vessel);
         let mut shown: Vec<(String, EvalResult)> = Vec::new();
         let mut li = 0;
         for (ai, arm) in cfg.arms.iter().enumerate() {

@@ -154,6 +154,11 @@ pub struct EvalConfig {
     pub ssec_gain: f64,
     /// SSEC anti-windup clamp on the estimate |ê|, m (default 150).
     pub ssec_limit: f64,
+    /// Straight benchmark path only: radius of the circle of acceptance in ship lengths
+    /// L_pp (the active leg switches to the next one within this distance of its end
+    /// waypoint). Default absent: switch on passing the waypoint's normal line.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub acceptance_radius_lpp: Option<f64>,
 }
 
 impl Default for EvalConfig {
@@ -174,6 +179,7 @@ impl Default for EvalConfig {
             time_limit: 6000.0,
             ssec_gain: 0.01,
             ssec_limit: 150.0,
+            acceptance_radius_lpp: None,
         }
     }
 }
@@ -328,6 +334,14 @@ impl ExperimentConfig {
         }
         if !(self.evaluate.tanker_path_scale.is_finite() && self.evaluate.tanker_path_scale > 0.0) {
             bail!("evaluate.tanker_path_scale must be > 0");
+        }
+        if let Some(r) = self.evaluate.acceptance_radius_lpp {
+            if !(r.is_finite() && r > 0.0) {
+                bail!("evaluate.acceptance_radius_lpp must be > 0");
+            }
+            if self.evaluate.path != "table2" {
+                bail!("evaluate.acceptance_radius_lpp applies to the straight (table2) path only");
+            }
         }
         if self.train.variants.is_empty() || self.train.currents.is_empty() {
             bail!("train.variants and train.currents must not be empty");

@@ -11,16 +11,16 @@
 
 use anyhow::{Result, anyhow};
 use helmsman_ddpg::TransferMapping;
-use helmsman_env::{Env, EnvConfig, EvalMetrics, PathConfig, VesselKind};
+use helmsman_env::{Env, EnvConfig, EvalMetrics, VesselKind};
 use helmsman_frames::deg;
 use helmsman_plot::{Figure, Panel, Series};
 use helmsman_vessel::Current;
 use std::path::{Path, PathBuf};
 
 use super::common::{
-    LosPolicy, TrainSpec, comparison_figure, eval_env, load_agent, load_env, load_policy,
-    los_autopilot, mean_std, path_polyline, read_returns, rudder_display_sign, run_eval,
-    run_training, scenario, vessel_kind, vessel_title, write_trajectory,
+    LosPolicy, TrainSpec, benchmark_path, comparison_figure, eval_env, load_agent, load_env,
+    load_policy, los_autopilot, mean_std, path_polyline, read_returns, rudder_display_sign,
+    run_eval, run_training, scenario, vessel_kind, vessel_title, write_trajectory,
 };
 use super::config::{ExperimentConfig, TrainCurrent};
 use super::{Options, resolve};
@@ -75,20 +75,6 @@ fn run_name(
         current.name(),
         if scratch { "-scratch" } else { "" }
     )
-}
-
-/// The benchmark path of a vessel.
-fn benchmark_path(cfg: &ExperimentConfig, vessel: VesselKind) -> PathConfig {
-    let scale = if vessel == VesselKind::Tanker {
-        cfg.evaluate.tanker_path_scale
-    } else {
-        1.0
-    };
-    if cfg.evaluate.path == "table3" {
-        PathConfig::table3(scale)
-    } else {
-        PathConfig::table2(scale)
-    }
 }
 
 fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Run>> {

@@ -538,29 +538,12 @@ impl PathFollowingEnv {
     }
 
     /// Points the tracker at the path parameter `omega` of a spawn: the projection
-    /// tracker is warm-started there; the waypoint tracker is stepped through the segments
-    /// before the one containing `omega` by feeding it points just past each segment's end.
+    /// tracker warm-starts Newton there, the waypoint tracker starts on the segment that
+    /// contains `omega`.
     fn warm_start(&mut self, omega: f64) -> Result<(), EnvError> {
-        match (&mut self.tracker, &self.geometry) {
-            (PathTracker::Projection(t), _) => t.set_omega(Some(omega)),
-            (PathTracker::Waypoint(t), PathGeometry::Straight(path, _)) => {
-                let target = path.segment_at(omega);
-                for seg in &path.segments()[..target] {
-                    let tan = seg.tangent();
-                    let eps = 1e-6 * seg.length.max(1.0);
-                    let p = [seg.end[0] + eps * tan[0], seg.end[1] + eps * tan[1]];
-                    t.update(p, [0.0, 0.0])
-                        .map_err(|e| EnvError::Other(format!("path tracking: {e}")))?;
-                }
-                if t.active_segment() != target {
-                    return Err(EnvError::Other(format!(
-                        "path tracking: could not start on segment {target}"
-                    )));
-                }
-            }
-            (PathTracker::Waypoint(_), PathGeometry::Curved(_)) => {}
-        }
-        Ok(())
+        self.tracker
+            .warm_start(omega)
+            .map_err(|e| EnvError::Other(format!("path tracking: {e}")))
     }
 
     /// Computes kinematics, path frame, reward terms and the observation (into

@@ -221,6 +221,9 @@ pub struct EvalMetrics {
     pub max_abs_cross_track: f64,
     /// Rudder travel Σ|δ̇|·dt = Σ|δ_k − δ_{k−1}|, rad.
     pub rudder_travel: f64,
+    /// Fraction of the steps ending with the rudder hard over, |δ| ≥
+    /// [`SATURATION_LEVEL`] · δ_max (bang-bang control shows as a large fraction).
+    pub rudder_saturated_fraction: f64,
     /// Time from which |y_e| stays ≤ `settle_band` to the end, s (`None` if the last
     /// sample is outside the band).
     pub settle_time: Option<f64>,
@@ -233,6 +236,10 @@ pub struct EvalMetrics {
     /// Clipped actions.
     pub clipped_actions: usize,
 }
+
+/// Share of the rudder limit from which [`EvalMetrics::rudder_saturated_fraction`]
+/// counts the rudder as hard over.
+pub const SATURATION_LEVEL: f64 = 0.98;
 
 /// The outcome of [`evaluate`].
 #[derive(Debug, Clone, PartialEq)]
@@ -283,6 +290,7 @@ pub fn evaluate(
     let mut abs_sum = 0.0;
     let mut abs_max: f64 = 0.0;
     let mut travel = 0.0;
+    let mut saturated = 0usize;
     let mut prev_delta = info.rudder_angle;
     let termination = loop {
         let action = policy.act(&obs, &info);
@@ -295,6 +303,9 @@ pub fn evaluate(
         abs_sum += y.abs();
         abs_max = abs_max.max(y.abs());
         travel += (i.rudder_angle - prev_delta).abs();
+        if i.rudder_angle.abs() >= SATURATION_LEVEL * i.rudder_limit {
+            saturated += 1;
+        }
         prev_delta = i.rudder_angle;
         trajectory.push(TrajectorySample::from_info(i, step.reward, g));
         obs = step.observation;
@@ -324,6 +335,7 @@ pub fn evaluate(
         final_abs_cross_track: trajectory.last().map_or(0.0, |t| t.y_e.abs()),
         max_abs_cross_track: abs_max,
         rudder_travel: travel,
+        rudder_saturated_fraction: saturated as f64 / steps.max(1) as f64,
         settle_time,
         duration: info.time,
         steps,

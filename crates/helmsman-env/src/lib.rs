@@ -115,7 +115,8 @@ pub use config::{
 };
 pub use env::{EpisodeOptions, PathFollowingEnv, StepInfo, TerminationReason, vessel_model};
 pub use eval::{
-    EvalMetrics, EvalResult, EvalScenario, StartPose, TrajectorySample, evaluate, evaluate_config,
+    EvalMetrics, EvalResult, EvalScenario, SATURATION_LEVEL, StartPose, TrajectorySample, evaluate,
+    evaluate_config,
 };
 pub use observation::{Kinematics, ObservationConfig, ObservationLayout, ObservationScales};
 pub use reward::{RewardConfig, RewardKind};

@@ -430,6 +430,14 @@ fn evaluation_metrics_are_consistent_with_the_trajectory() {
     assert!((travel - m.rudder_travel).abs() < 1e-12);
     let dd: f64 = rows.iter().map(|s| s.delta_dot.abs()).sum();
     assert!((dd - m.rudder_travel).abs() < 1e-9);
+    let limit = env.last_info().unwrap().rudder_limit;
+    let hard_over = rows
+        .iter()
+        .filter(|s| s.delta.abs() >= 0.98 * limit)
+        .count();
+    assert!((m.rudder_saturated_fraction - hard_over as f64 / rows.len() as f64).abs() < 1e-12);
+    // LOS puts the rudder hard over in the turns onto the path, not all the time.
+    assert!(m.rudder_saturated_fraction > 0.0 && m.rudder_saturated_fraction < 0.5);
     assert!(m.reached_end, "{:?}", r.termination);
     assert_eq!(r.termination, TerminationReason::EndOfPath);
     if let Some(t) = m.settle_time {

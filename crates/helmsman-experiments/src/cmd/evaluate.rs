@@ -115,11 +115,12 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     write_trajectory(&out.join("trajectory.csv"), &res, &note)?;
     let m = &res.metrics;
     let text = format!(
-        "{note}cumulative_gaussian_reward = {}\nmean_abs_cross_track_m = {}\nfinal_abs_cross_track_m = {}\nrudder_travel_rad = {}\nsettle_time_s = {}\nduration_s = {}\nreached_end = {}\n",
+        "{note}cumulative_gaussian_reward = {}\nmean_abs_cross_track_m = {}\nfinal_abs_cross_track_m = {}\nrudder_travel_rad = {}\nrudder_saturated_fraction = {}\nsettle_time_s = {}\nduration_s = {}\nreached_end = {}\n",
         m.cumulative_gaussian_reward,
         m.mean_abs_cross_track,
         m.final_abs_cross_track,
         m.rudder_travel,
+        m.rudder_saturated_fraction,
         m.settle_time
             .map_or("\"never\"".to_owned(), |t| t.to_string()),
         m.duration,

@@ -415,6 +415,18 @@ fn eval_outputs(
                 &|m| Some(m.rudder_travel.to_degrees()),
             ),
         );
+        tables.insert(
+            1,
+            table(
+                "Time with the rudder hard over (|δ| ≥ 98 % of its limit) [%]",
+                0,
+                true,
+                &|m| Some(100.0 * m.rudder_saturated_fraction),
+            ),
+        );
+        tables.push(table("Evaluation run length [s]", 0, false, &|m| {
+            Some(m.duration)
+        }));
     } else {
         tables.push(table(
             "Time until |y_e| stays within 10 m [s] (– : never)",

@@ -394,6 +394,15 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
                 &|m| Some(m.rudder_travel.to_degrees()),
             ),
         ),
+        (
+            "rudder_saturated_percent",
+            mk(
+                "Time with the rudder hard over (|δ| ≥ 98 % of its limit) [%] (lower is better)",
+                0,
+                true,
+                &|m| Some(100.0 * m.rudder_saturated_fraction),
+            ),
+        ),
     ];
     let thesis = if cfg.evaluate.path == "table3" {
         &THESIS_TABLE5

@@ -113,6 +113,67 @@ impl Series {
         self
     }
 
+    /// The line through the points as runs of connected points: a run breaks at a
+    /// non-finite point, and with a `band` (lo, hi) each segment is clipped to it (a
+    /// segment leaving the band ends its run at the crossing, one coming back starts a
+    /// new run there), so nothing outside a fixed y range is drawn at its edge.
+    fn line_runs(&self, ys: &[f64], band: Option<(f64, f64)>) -> Vec<Vec<(f64, f64)>> {
+        let (lo, hi) = band.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+        let mut current: Vec<(f64, f64)> = Vec::new();
+        let mut prev: Option<(f64, f64)> = None;
+        let flush = |current: &mut Vec<(f64, f64)>, runs: &mut Vec<Vec<(f64, f64)>>| {
+            if !current.is_empty() {
+                runs.push(std::mem::take(current));
+            }
+        };
+        for (&x, &y) in self.x.iter().zip(ys) {
+            if !(x.is_finite() && y.is_finite()) {
+                flush(&mut current, &mut runs);
+                prev = None;
+                continue;
+            }
+            let Some((x0, y0)) = prev else {
+                if (lo..=hi).contains(&y) {
+                    current.push((x, y));
+                }
+                prev = Some((x, y));
+                continue;
+            };
+            // Clip the segment (x0, y0)–(x, y) to lo ≤ y ≤ hi (parameter t in [0, 1]).
+            let (mut t0, mut t1) = (0.0f64, 1.0f64);
+            let dy = y - y0;
+            if dy == 0.0 {
+                if !(lo..=hi).contains(&y) {
+                    t0 = 1.0;
+                    t1 = 0.0;
+                }
+            } else {
+                let (ta, tb) = ((lo - y0) / dy, (hi - y0) / dy);
+                t0 = t0.max(ta.min(tb));
+                t1 = t1.min(ta.max(tb));
+            }
+            if t0 <= t1 {
+                let at = |t: f64| (x0 + t * (x - x0), (y0 + t * dy).clamp(lo, hi));
+                if t0 > 0.0 {
+                    flush(&mut current, &mut runs);
+                    current.push(at(t0));
+                } else if current.is_empty() {
+                    current.push((x0, y0));
+                }
+                current.push(if t1 < 1.0 { at(t1) } else { (x, y) });
+                if t1 < 1.0 {
+                    flush(&mut current, &mut runs);
+                }
+            } else {
+                flush(&mut current, &mut runs);
+            }
+            prev = Some((x, y));
+        }
+        flush(&mut current, &mut runs);
+        runs
+    }
+
     fn finite_points(&self, ys: &[f64]) -> Vec<(f64, f64)> {
         self.x
             .iter()
@@ -343,9 +404,33 @@ fn draw_panel(
         let color = PALETTE[ci % PALETTE.len()];
         let pts = s.finite_points(&s.y);
         let anno = match s.style {
-            Style::Line => chart.draw_series(LineSeries::new(pts, color.stroke_width(2)))?,
-            Style::Dashed => {
-                chart.draw_series(DashedLineSeries::new(pts, 6, 4, color.stroke_width(2)))?
+            Style::Line | Style::Dashed => {
+                // One series per connected run; the last one drawn carries the legend
+                // entry (an empty run when nothing is visible).
+                let mut runs = s.line_runs(&s.y, panel.y_range);
+                let labelled = runs.pop().unwrap_or_default();
+                for run in runs {
+                    if s.style == Style::Line {
+                        chart.draw_series(LineSeries::new(run, color.stroke_width(2)))?;
+                    } else {
+                        chart.draw_series(DashedLineSeries::new(
+                            run,
+                            6,
+                            4,
+                            color.stroke_width(2),
+                        ))?;
+                    }
+                }
+                if s.style == Style::Line {
+                    chart.draw_series(LineSeries::new(labelled, color.stroke_width(2)))?
+                } else {
+                    chart.draw_series(DashedLineSeries::new(
+                        labelled,
+                        6,
+                        4,
+                        color.stroke_width(2),
+                    ))?
+                }
             }
             Style::Markers => {
                 chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, color.filled())))?
@@ -386,6 +471,41 @@ fn draw_panel(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn close(a: &[Vec<(f64, f64)>], b: &[Vec<(f64, f64)>]) -> bool {
+        a.len() == b.len()
+            && a.iter().zip(b).all(|(r, q)| {
+                r.len() == q.len()
+                    && r.iter()
+                        .zip(q)
+                        .all(|(p, o)| (p.0 - o.0).abs() < 1e-12 && (p.1 - o.1).abs() < 1e-12)
+            })
+    }
+
+    #[test]
+    fn line_runs_break_at_gaps_and_clip_to_the_band() {
+        let s = Series::line(
+            "",
+            &[0.0, 1.0, 2.0, 3.0, 4.0],
+            &[0.0, 10.0, 30.0, 10.0, 0.0],
+        );
+        let runs = s.line_runs(&s.y, Some((-20.0, 20.0)));
+        let want = vec![
+            vec![(0.0, 0.0), (1.0, 10.0), (1.5, 20.0)],
+            vec![(2.5, 20.0), (3.0, 10.0), (4.0, 0.0)],
+        ];
+        assert!(close(&runs, &want), "{runs:?}");
+        // Without a band the same data is one run.
+        assert_eq!(s.line_runs(&s.y, None).len(), 1);
+        // A gap breaks the line instead of bridging it.
+        let s = Series::line("", &[0.0, 1.0, 2.0, 3.0], &[0.0, f64::NAN, 1.0, 2.0]);
+        let want = vec![vec![(0.0, 0.0)], vec![(2.0, 1.0), (3.0, 2.0)]];
+        assert!(close(&s.line_runs(&s.y, None), &want));
+        // A segment crossing the whole band keeps only its middle; data outside is dropped.
+        let s = Series::line("", &[0.0, 1.0, 2.0], &[-30.0, 30.0, 40.0]);
+        let want = vec![vec![(1.0 / 6.0, -20.0), (5.0 / 6.0, 20.0)]];
+        assert!(close(&s.line_runs(&s.y, Some((-20.0, 20.0))), &want));
+    }
 
     #[test]
     fn writes_svg_with_labels_and_skips_nan() {

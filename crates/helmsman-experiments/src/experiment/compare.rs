@@ -75,6 +75,9 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<ArmRun>> {
     Ok(runs)
 }
 
+/// Half-height of the zoomed cross-track panel of the convergence figure, m.
+const ZOOM_BAND: f64 = 25.0;
+
 /// Which figure and table an experiment produces.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -345,13 +348,26 @@ fn eval_outputs(
                 }
             }
             Kind::Convergence | Kind::Training => {
+                // The whole run, and a zoom on the band around the path where a
+                // steady-state error shows (thesis Fig. 27 is about that band).
                 let mut p = Panel::new(vessel_title(vessel), "time [s]", "y_e [m]");
+                let mut zoom = Panel::new(
+                    &format!(
+                        "{} — zoom: |y_e| ≤ {ZOOM_BAND} m (steady-state error)",
+                        vessel_title(vessel)
+                    ),
+                    "time [s]",
+                    "y_e [m]",
+                )
+                .y_range(-ZOOM_BAND, ZOOM_BAND);
                 for (i, (label, res)) in shown.iter().enumerate() {
                     let t: Vec<f64> = res.trajectory.iter().map(|p| p.t).collect();
                     let y: Vec<f64> = res.trajectory.iter().map(|p| p.y_e).collect();
                     p = p.with(Series::line(label, &t, &y).color(i));
+                    zoom = zoom.with(Series::line(label, &t, &y).color(i));
                 }
                 panels.push(p);
+                panels.push(zoom);
             }
         }
     }
@@ -368,7 +384,7 @@ fn eval_outputs(
     let cols = if kind == Kind::RudderPenalty {
         cfg.arms.len().max(1)
     } else {
-        1
+        2
     };
     Figure::new(panels)
         .columns(cols)

@@ -78,6 +78,7 @@ fn config() -> DdpgConfig {
                 half_life: 2.0,
             },
             unit: ScheduleUnit::Episode,
+            noise: true,
         }),
         seed: 11,
         ..DdpgConfig::default()

@@ -92,7 +92,8 @@ pub enum ScheduleUnit {
 }
 
 /// Guided training (thesis eq. 3.21): with probability `p` the applied action is
-/// `(1 − ω)·π(x) + ω·π_guide(x)`, otherwise `π(x)` plus noise.
+/// `(1 − ω)·π(x) + ω·π_guide(x)` (plus the exploration noise if `noise` is set),
+/// otherwise `π(x)` plus noise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GuideConfig {
@@ -103,6 +104,12 @@ pub struct GuideConfig {
     /// What the schedule's counter counts (default: episodes).
     #[serde(default)]
     pub unit: ScheduleUnit,
+    /// Also add the exploration noise to blended actions (default false: the blended
+    /// action as eq. 3.21 gives it). With ω = 1 and no noise every guided action is a
+    /// deterministic function of the state, so the critic sees no action variation
+    /// around the guide's actions; the noise supplies it.
+    #[serde(default)]
+    pub noise: bool,
 }
 
 impl GuideConfig {
@@ -290,7 +297,11 @@ impl Exploration {
                 let omega = cfg.omega;
                 let coin: f64 = self.rng.random();
                 if coin < p {
-                    (blend(policy, g, omega)?, ActionSource::Guided)
+                    let mut a = blend(policy, g, omega)?;
+                    if cfg.noise {
+                        a.iter_mut().zip(&noise).for_each(|(a, n)| *a += n);
+                    }
+                    (a, ActionSource::Guided)
                 } else {
                     (
                         policy.iter().zip(&noise).map(|(a, n)| a + n).collect(),
@@ -350,6 +361,7 @@ mod tests {
             omega: 0.5,
             probability: Schedule::Constant { value: 0.3 },
             unit: ScheduleUnit::Episode,
+            noise: false,
         };
         let mut e = Exploration::new(NoiseConfig::None, Some(guide), 1, 5).unwrap();
         e.begin_episode();
@@ -380,6 +392,7 @@ mod tests {
                 steps: 2,
             },
             unit: ScheduleUnit::Episode,
+            noise: false,
         };
         let mut e =
             Exploration::new(NoiseConfig::Gaussian { sigma: 5.0 }, Some(guide), 2, 5).unwrap();
@@ -403,5 +416,40 @@ mod tests {
         );
         assert!(e.apply(&[f64::NAN, 0.0], None).is_err());
         assert!(e.apply(&[0.0], None).is_err());
+    }
+
+    #[test]
+    fn guided_actions_carry_the_noise_when_asked() {
+        let mk = |noise| GuideConfig {
+            omega: 1.0,
+            probability: Schedule::Constant { value: 1.0 },
+            unit: ScheduleUnit::Episode,
+            noise,
+        };
+        let cfg = NoiseConfig::Gaussian { sigma: 0.1 };
+        let mut plain = Exploration::new(cfg.clone(), Some(mk(false)), 1, 9).unwrap();
+        let mut noisy = Exploration::new(cfg.clone(), Some(mk(true)), 1, 9).unwrap();
+        // The same seed draws the same noise sequence: the noisy action is the guide's
+        // plus exactly the sample a noise-only step would have added.
+        let mut reference = Exploration::new(cfg, None, 1, 9).unwrap();
+        plain.begin_episode();
+        noisy.begin_episode();
+        reference.begin_episode();
+        let mut spread = 0.0;
+        for _ in 0..200 {
+            let (a, src) = plain.apply(&[0.0], Some(&[0.3])).unwrap();
+            assert_eq!((a[0], src), (0.3, ActionSource::Guided));
+            let (b, src) = noisy.apply(&[0.0], Some(&[0.3])).unwrap();
+            assert_eq!(src, ActionSource::Guided);
+            let (n, _) = reference.apply(&[0.0], None).unwrap();
+            assert!((b[0] - (0.3 + n[0]).clamp(-1.0, 1.0)).abs() < 1e-15);
+            spread += (b[0] - 0.3).abs();
+        }
+        assert!(spread / 200.0 > 0.05, "noise actually added: {spread}");
+        // Old configurations without the key keep the noise-free blend.
+        let old: GuideConfig =
+            toml::from_str("omega = 1.0\nprobability = { kind = \"constant\", value = 1.0 }")
+                .unwrap();
+        assert!(!old.noise);
     }
 }

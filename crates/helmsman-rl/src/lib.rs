@@ -35,6 +35,7 @@
 //!     omega: 0.5,
 //!     probability: Schedule::Linear { start: 1.0, end: 0.0, steps: 100 },
 //!     unit: ScheduleUnit::Episode,
+//!     noise: false,
 //! };
 //! let mut explore = Exploration::new(NoiseConfig::default(), Some(guide), 1, 7).unwrap();
 //! explore.begin_episode();

@@ -283,6 +283,7 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
                 }
             },
             unit: ScheduleUnit::Episode,
+            noise: g.noise,
         });
     }
     let ckpt = spec.dir.join(CHECKPOINT_DIR);

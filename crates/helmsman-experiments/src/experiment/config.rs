@@ -34,6 +34,8 @@ pub struct GuideConfig {
     /// p decays linearly to 0 over this fraction of the episodes (default 0.5; 0 keeps
     /// p constant).
     pub decay_fraction: f64,
+    /// Add the exploration noise to blended actions too (default false, eq. 3.21 as is).
+    pub noise: bool,
 }
 
 impl Default for GuideConfig {
@@ -43,6 +45,7 @@ impl Default for GuideConfig {
             probability: 0.5,
             weight: 0.5,
             decay_fraction: 0.5,
+            noise: false,
         }
     }
 }

@@ -5,14 +5,25 @@ use helmsman_rl::rng::seeded_rng;
 use helmsman_rl::{
     ActionSource, Agent, Batch, Exploration, ReplayBuffer, RlError, Transition, UpdateStats,
 };
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use tch::{Device, Kind, Tensor};
 
 use crate::DdpgError;
 use crate::adam::{Adam, AdamParams};
-use crate::config::{DdpgConfig, DeviceRequest};
+use crate::config::{DdpgConfig, DeviceRequest, Td3Config};
 use crate::net::{Layout, NetKind, param_tensor, soft_update};
 
 const INIT_SALT: u64 = 0x494e_4954;
+pub(crate) const TARGET_NOISE_SALT: u64 = 0x5444_3353;
+
+/// The second critic of TD3, with its target and Adam state.
+#[derive(Debug)]
+pub(crate) struct TwinCritic {
+    pub(crate) critic: Tensor,
+    pub(crate) target: Tensor,
+    pub(crate) adam: Adam,
+}
 
 /// Resolves a [`DeviceRequest`]: the device to use and, on fallback, why.
 #[must_use]
@@ -33,7 +44,8 @@ pub fn resolve_device(request: DeviceRequest) -> (Device, Option<String>) {
 }
 
 /// A DDPG learner (Lillicrap et al.; thesis Algorithm 3) for `obs_dim` observations and a
-/// box of actions.
+/// box of actions; with [`DdpgConfig::td3`] set, the TD3 variant (two critics, the smaller
+/// of their target values, smoothed target actions, delayed actor updates).
 ///
 /// Internally the actor outputs and the critic consumes actions normalised to [−1, 1]
 /// (`u_norm = (u − mid)/half_width` per component); [`DdpgAgent::act`] and the
@@ -58,6 +70,9 @@ pub struct DdpgAgent {
     pub(crate) exploration: Exploration,
     pub(crate) updates: u64,
     pub(crate) batch: Batch,
+    pub(crate) twin: Option<TwinCritic>,
+    pub(crate) target_rng: ChaCha8Rng,
+    pub(crate) last_actor_loss: f64,
 }
 
 impl DdpgAgent {
@@ -114,6 +129,17 @@ impl DdpgAgent {
         let mut rng = seeded_rng(config.seed, INIT_SALT);
         let a0 = actor_layout.init(&mut rng);
         let c0 = critic_layout.init(&mut rng);
+        // Drawn after the first critic, so that plain DDPG initialises as before.
+        let twin = config.td3.as_ref().map(|_| {
+            let c1 = critic_layout.init(&mut rng);
+            let critic = param_tensor(&c1, device);
+            TwinCritic {
+                adam: Adam::new(&critic),
+                target: param_tensor(&c1, device).set_requires_grad(false),
+                critic,
+            }
+        });
+        let target_rng = seeded_rng(config.seed, TARGET_NOISE_SALT);
         let actor = param_tensor(&a0, device);
         let critic = param_tensor(&c0, device);
         let actor_target = param_tensor(&a0, device).set_requires_grad(false);
@@ -144,6 +170,9 @@ impl DdpgAgent {
             exploration,
             updates: 0,
             batch: Batch::default(),
+            twin,
+            target_rng,
+            last_actor_loss: 0.0,
         })
     }
 
@@ -211,6 +240,14 @@ impl DdpgAgent {
             &self.critic_target,
         ]
         .map(to_vec)
+    }
+
+    /// TD3 only: copies of the second critic and its target, `(critic2, critic2_target)`.
+    #[must_use]
+    pub fn twin_parameters(&self) -> Option<[Vec<f32>; 2]> {
+        self.twin
+            .as_ref()
+            .map(|t| [to_vec(&t.critic), to_vec(&t.target)])
     }
 
     fn check_obs(&self, obs: &[f64]) -> Result<(), DdpgError> {
@@ -304,18 +341,27 @@ impl DdpgAgent {
         Ok(self.denorm(&self.actor_norm(obs)?))
     }
 
-    /// `y = r + γ·(1 − terminated)·Q'(x', π'(x'))` from the target networks, without gradients.
-    fn targets(&self, r: &Tensor, x2: &Tensor, term: &Tensor) -> Tensor {
+    /// `y = r + γ·(1 − terminated)·Q'(x', π'(x'))` from the target networks, without
+    /// gradients. With TD3, `π'(x')` gets the clipped noise `eps` (then is clipped to the
+    /// box) and `Q'` is the smaller of the two target critics.
+    fn targets(&self, r: &Tensor, x2: &Tensor, term: &Tensor, eps: Option<&Tensor>) -> Tensor {
         tch::no_grad(|| {
-            let u2 = self.actor_layout.actor(&self.actor_target, x2);
-            let q2 = self.critic_layout.critic(&self.critic_target, x2, &u2);
+            let mut u2 = self.actor_layout.actor(&self.actor_target, x2);
+            if let Some(e) = eps {
+                u2 = (u2 + e).clamp(-1.0, 1.0);
+            }
+            let mut q2 = self.critic_layout.critic(&self.critic_target, x2, &u2);
+            if let Some(t) = &self.twin {
+                q2 = q2.minimum(&self.critic_layout.critic(&t.target, x2, &u2));
+            }
             let not_done = term.neg() + 1.0;
             r + q2 * not_done * self.config.gamma
         })
     }
 
     /// The critic targets `y` the next update on `batch` would regress to: terminated rows
-    /// do not bootstrap, truncated ones do.
+    /// do not bootstrap, truncated ones do. With TD3 they include the target noise that
+    /// update would draw (the generator is not advanced).
     ///
     /// # Errors
     /// A batch whose widths do not fit the agent.
@@ -324,10 +370,19 @@ impl DdpgAgent {
         let (n, od) = (batch.size as i64, self.obs_dim as i64);
         let dev = self.device;
         let t = |v: &[f32], cols: i64| Tensor::from_slice(v).to_device(dev).view([n, cols]);
+        let mut rng = self.target_rng.clone();
+        let eps = target_noise(
+            self.config.td3.as_ref(),
+            &mut rng,
+            batch.size,
+            self.action_dim(),
+            dev,
+        );
         Ok(to_vec(&self.targets(
             &t(&batch.rewards, 1),
             &t(&batch.next_obs, od),
             &t(&batch.terminated, 1),
+            eps.as_ref(),
         )))
     }
 
@@ -356,7 +411,11 @@ impl DdpgAgent {
 
     /// One DDPG update on an explicit minibatch (normalised actions, as stored):
     /// critic towards `y = r + γ·(1 − terminated)·Q'(x', π'(x'))`, actor along
-    /// `∇θ mean Q(x, π(x))`, then soft target updates.
+    /// `∇θ [mean Q(x, π(x)) − λ·mean(z²)]` (`z` the pre-tanh output, λ =
+    /// [`DdpgConfig::actor_preactivation_l2`]), then soft target updates. With TD3 both
+    /// critics regress to the clipped double-Q target, and the actor (with the first
+    /// critic) and all targets are updated only every `policy_delay`-th call; the reported
+    /// actor loss is then that of the latest actor update.
     ///
     /// # Errors
     /// [`DdpgError::Diverged`] for a non-finite loss (parameters are then unchanged
@@ -377,10 +436,27 @@ impl DdpgAgent {
             t(&batch.next_obs, od),
             t(&batch.terminated, 1),
         );
-        let y = self.targets(&r, &x2, &term);
+        let eps = target_noise(
+            self.config.td3.as_ref(),
+            &mut self.target_rng,
+            batch.size,
+            ad as usize,
+            dev,
+        );
+        let y = self.targets(&r, &x2, &term, eps.as_ref());
         let q = self.critic_layout.critic(&self.critic, &x, &u);
         let critic_loss = (&q - &y).square().mean(Kind::Float);
-        let cl = critic_loss.double_value(&[]);
+        let mut cl = critic_loss.double_value(&[]);
+        let twin_loss = match &self.twin {
+            Some(tw) => {
+                let q1 = self.critic_layout.critic(&tw.critic, &x, &u);
+                Some((&q1 - &y).square().mean(Kind::Float))
+            }
+            None => None,
+        };
+        if let Some(l) = &twin_loss {
+            cl = 0.5 * (cl + l.double_value(&[]));
+        }
         if !cl.is_finite() {
             return Err(DdpgError::Diverged {
                 what: "critic loss",
@@ -389,7 +465,7 @@ impl DdpgAgent {
         }
         let mean_q = tch::no_grad(|| q.mean(Kind::Float)).double_value(&[]);
         let gc = Tensor::run_backward(&[&critic_loss], &[&self.critic], false, false);
-        let c = &self.config;
+        let c = self.config.clone();
         let cp = AdamParams {
             lr: c.critic_lr,
             beta1: c.adam_beta1,
@@ -403,29 +479,44 @@ impl DdpgAgent {
             ..cp
         };
         self.critic_adam.step(&mut self.critic, &gc[0], &cp);
-
-        let pi = self.actor_layout.actor(&self.actor, &x);
-        let actor_loss = self
-            .critic_layout
-            .critic(&self.critic, &x, &pi)
-            .mean(Kind::Float)
-            .neg();
-        let al = actor_loss.double_value(&[]);
-        if !al.is_finite() {
-            return Err(DdpgError::Diverged {
-                what: "actor loss",
-                value: al,
-            });
+        if let (Some(tw), Some(l)) = (self.twin.as_mut(), twin_loss) {
+            let g = Tensor::run_backward(&[&l], &[&tw.critic], false, false);
+            tw.adam.step(&mut tw.critic, &g[0], &cp);
         }
-        let ga = Tensor::run_backward(&[&actor_loss], &[&self.actor], false, false);
-        self.actor_adam.step(&mut self.actor, &ga[0], &ap);
 
-        soft_update(&mut self.critic_target, &self.critic, c.tau);
-        soft_update(&mut self.actor_target, &self.actor, c.tau);
+        let delay = c.td3.as_ref().map_or(1, |t| u64::from(t.policy_delay));
+        if self.updates % delay == 0 {
+            let z = self.actor_layout.actor_preactivation(&self.actor, &x);
+            let pi = z.tanh();
+            let mut actor_loss = self
+                .critic_layout
+                .critic(&self.critic, &x, &pi)
+                .mean(Kind::Float)
+                .neg();
+            if c.actor_preactivation_l2 > 0.0 {
+                actor_loss = actor_loss + z.square().mean(Kind::Float) * c.actor_preactivation_l2;
+            }
+            let al = actor_loss.double_value(&[]);
+            if !al.is_finite() {
+                return Err(DdpgError::Diverged {
+                    what: "actor loss",
+                    value: al,
+                });
+            }
+            let ga = Tensor::run_backward(&[&actor_loss], &[&self.actor], false, false);
+            self.actor_adam.step(&mut self.actor, &ga[0], &ap);
+            self.last_actor_loss = al;
+
+            soft_update(&mut self.critic_target, &self.critic, c.tau);
+            if let Some(tw) = self.twin.as_mut() {
+                soft_update(&mut tw.target, &tw.critic, c.tau);
+            }
+            soft_update(&mut self.actor_target, &self.actor, c.tau);
+        }
         self.updates += 1;
         Ok(UpdateStats {
             critic_loss: cl,
-            actor_loss: al,
+            actor_loss: self.last_actor_loss,
             mean_q,
         })
     }
@@ -441,6 +532,32 @@ impl DdpgAgent {
     pub fn into_policy(self) -> GreedyPolicy {
         GreedyPolicy { agent: self }
     }
+}
+
+/// Clipped Gaussian target-policy noise (TD3) for `n` rows of `ad` actions, drawn from
+/// `rng`; `None` without TD3 or with zero noise.
+fn target_noise(
+    td3: Option<&Td3Config>,
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    ad: usize,
+    device: Device,
+) -> Option<Tensor> {
+    let t = td3?;
+    if t.target_noise == 0.0 {
+        return None;
+    }
+    let eps: Vec<f32> = (0..n * ad)
+        .map(|_| {
+            let z: f64 = StandardNormal.sample(rng);
+            (z * t.target_noise).clamp(-t.target_noise_clip, t.target_noise_clip) as f32
+        })
+        .collect();
+    Some(
+        Tensor::from_slice(&eps)
+            .to_device(device)
+            .view([n as i64, ad as i64]),
+    )
 }
 
 pub(crate) fn to_vec(t: &Tensor) -> Vec<f32> {

@@ -7,7 +7,8 @@
 //!   exploration state (noise value and generator, guide schedule counters), the optional
 //!   [`TrainerState`], and the names and checksums of the data files;
 //! - `tensors-<hash>.bin` — actor, critic, both targets and the four Adam moment vectors
-//!   (`f32`, little endian, checksummed);
+//!   (`f32`, little endian, checksummed); with TD3 also the second critic, its target and
+//!   its two Adam moment vectors;
 //! - `replay-<hash>.bin` — optionally, the replay buffer with its sampler state.
 //!
 //! Every file is written to a temporary name, synced and renamed; the sidecar is renamed
@@ -23,6 +24,7 @@ use std::path::{Path, PathBuf};
 
 use helmsman_env::BoxSpace;
 use helmsman_rl::replay::{FNV_OFFSET, fnv1a};
+use helmsman_rl::rng::RngState;
 use helmsman_rl::{Exploration, ExplorationState, ReplayBuffer, TrainerState};
 use serde::{Deserialize, Serialize};
 use tch::Tensor;
@@ -48,6 +50,13 @@ const TENSOR_NAMES: [&str; 8] = [
     "actor_adam_v",
     "critic_adam_m",
     "critic_adam_v",
+];
+/// The tensors a TD3 checkpoint adds after [`TENSOR_NAMES`].
+const TWIN_TENSOR_NAMES: [&str; 4] = [
+    "critic2",
+    "critic2_target",
+    "critic2_adam_m",
+    "critic2_adam_v",
 ];
 
 /// Overrides applied when loading a checkpoint.
@@ -89,6 +98,15 @@ struct Sidecar {
     trainer: Option<TrainerState>,
     exploration: ExplorationState,
     config: DdpgConfig,
+    /// TD3 only: the Adam step count of the second critic.
+    #[serde(default)]
+    critic2_adam_step: Option<u64>,
+    /// TD3 only: the generator of the target-policy noise.
+    #[serde(default)]
+    target_noise_rng: Option<RngState>,
+    /// TD3 only: the loss of the latest actor update (reported between delayed updates).
+    #[serde(default)]
+    last_actor_loss: Option<f64>,
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DdpgError + '_ {
@@ -210,7 +228,7 @@ impl DdpgAgent {
         trainer: Option<&TrainerState>,
     ) -> Result<(), DdpgError> {
         fs::create_dir_all(dir).map_err(io_err(dir))?;
-        let entries: Vec<(&str, Vec<f32>)> = TENSOR_NAMES
+        let mut entries: Vec<(&str, Vec<f32>)> = TENSOR_NAMES
             .iter()
             .zip([
                 &self.actor,
@@ -224,6 +242,14 @@ impl DdpgAgent {
             ])
             .map(|(n, t)| (*n, to_vec(t)))
             .collect();
+        if let Some(tw) = &self.twin {
+            entries.extend(
+                TWIN_TENSOR_NAMES
+                    .iter()
+                    .zip([&tw.critic, &tw.target, &tw.adam.m, &tw.adam.v])
+                    .map(|(n, t)| (*n, to_vec(t))),
+            );
+        }
         let tensor_bytes = encode_tensors(&entries);
         let tensor_sum = hash_hex(&tensor_bytes);
         let tensor_file = format!("tensors-{tensor_sum}.bin");
@@ -261,6 +287,9 @@ impl DdpgAgent {
             trainer: trainer.copied(),
             exploration: self.exploration.state(),
             config: self.config.clone(),
+            critic2_adam_step: self.twin.as_ref().map(|t| t.adam.step),
+            target_noise_rng: self.twin.as_ref().map(|_| RngState::of(&self.target_rng)),
+            last_actor_loss: self.twin.as_ref().map(|_| self.last_actor_loss),
         };
         let text = toml::to_string(&sidecar).map_err(|e| DdpgError::Io {
             path: dir.join(SIDECAR_FILE),
@@ -354,27 +383,24 @@ impl DdpgAgent {
         let mut agent = DdpgAgent::new(config, sc.obs_dim, &space)?;
 
         let (tensors, tensor_path) = read_tensor_file(dir, &sc.tensors)?;
-        let lens = [
-            agent.actor_layout.numel(),
-            agent.critic_layout.numel(),
-            agent.actor_layout.numel(),
-            agent.critic_layout.numel(),
-            agent.actor_layout.numel(),
-            agent.actor_layout.numel(),
-            agent.critic_layout.numel(),
-            agent.critic_layout.numel(),
-        ];
-        if tensors.len() != TENSOR_NAMES.len() {
+        let (na, nc) = (agent.actor_layout.numel(), agent.critic_layout.numel());
+        let mut names: Vec<&str> = TENSOR_NAMES.to_vec();
+        let mut lens = vec![na, nc, na, nc, na, na, nc, nc];
+        if agent.twin.is_some() {
+            names.extend(TWIN_TENSOR_NAMES);
+            lens.extend([nc; 4]);
+        }
+        if tensors.len() != names.len() {
             return Err(DdpgError::CheckpointCorrupt {
                 file: tensor_path,
                 reason: format!(
-                    "holds {} tensors, expected {}",
+                    "holds {} tensors, expected {} for its configuration",
                     tensors.len(),
-                    TENSOR_NAMES.len()
+                    names.len()
                 ),
             });
         }
-        for ((name, data), (want, len)) in tensors.iter().zip(TENSOR_NAMES.iter().zip(lens)) {
+        for ((name, data), (want, len)) in tensors.iter().zip(names.iter().zip(lens)) {
             if name != want {
                 return Err(mismatch("tensor name", want, name));
             }
@@ -408,6 +434,24 @@ impl DdpgAgent {
             v: flat(7),
             step: sc.critic_adam_step,
         };
+        if let Some(tw) = agent.twin.as_mut() {
+            let (Some(step), Some(rng)) = (sc.critic2_adam_step, &sc.target_noise_rng) else {
+                return Err(DdpgError::CheckpointCorrupt {
+                    file: side_path.clone(),
+                    reason: "a TD3 checkpoint must record critic2_adam_step and target_noise_rng"
+                        .into(),
+                });
+            };
+            tw.critic = param_tensor(&tensors[8].1, dev);
+            tw.target = flat(9);
+            tw.adam = Adam {
+                m: flat(10),
+                v: flat(11),
+                step,
+            };
+            agent.target_rng = rng.to_rng();
+            agent.last_actor_loss = sc.last_actor_loss.unwrap_or(0.0);
+        }
         agent.updates = sc.updates;
         agent.exploration =
             Exploration::from_state(&sc.exploration).map_err(|e| DdpgError::CheckpointCorrupt {
@@ -480,6 +524,8 @@ pub(crate) struct SavedNets {
     pub config: DdpgConfig,
     pub actor: Vec<f32>,
     pub critic: Vec<f32>,
+    /// The second critic of a TD3 checkpoint.
+    pub critic2: Option<Vec<f32>>,
 }
 
 pub(crate) fn read_nets(dir: &Path) -> Result<SavedNets, DdpgError> {
@@ -511,6 +557,10 @@ pub(crate) fn read_nets(dir: &Path) -> Result<SavedNets, DdpgError> {
                 .join(", "),
         ));
     }
+    let critic2 = tensors
+        .iter_mut()
+        .find(|t| t.0 == TWIN_TENSOR_NAMES[0])
+        .map(|t| std::mem::take(&mut t.1));
     let critic = std::mem::take(&mut tensors[1].1);
     let actor = std::mem::take(&mut tensors[0].1);
     Ok(SavedNets {
@@ -519,5 +569,6 @@ pub(crate) fn read_nets(dir: &Path) -> Result<SavedNets, DdpgError> {
         config: sc.config,
         actor,
         critic,
+        critic2,
     })
 }

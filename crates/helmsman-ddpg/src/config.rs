@@ -16,6 +16,49 @@ pub enum DeviceRequest {
     Cuda,
 }
 
+/// TD3 refinements of DDPG (Fujimoto et al., 2018): clipped double-Q learning with two
+/// critics, target policy smoothing and delayed actor updates. Off in the thesis
+/// configuration; every field has the paper's default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Td3Config {
+    /// Standard deviation of the Gaussian noise added to the target action π'(x'), in
+    /// normalised action units (default 0.2; 0 turns smoothing off).
+    pub target_noise: f64,
+    /// The target noise is clipped to ±this, normalised units (default 0.5).
+    pub target_noise_clip: f64,
+    /// The actor and the target networks are updated once every this many critic
+    /// updates (default 2; 1 updates them every time).
+    pub policy_delay: u32,
+}
+
+impl Default for Td3Config {
+    fn default() -> Self {
+        Self {
+            target_noise: 0.2,
+            target_noise_clip: 0.5,
+            policy_delay: 2,
+        }
+    }
+}
+
+impl Td3Config {
+    fn validate(&self) -> Result<(), DdpgError> {
+        let bad =
+            |k: &str, v: String| Err(DdpgError::Config(format!("td3.{k} = {v} is out of range")));
+        if !(self.target_noise.is_finite() && self.target_noise >= 0.0) {
+            return bad("target_noise", self.target_noise.to_string());
+        }
+        if !(self.target_noise_clip.is_finite() && self.target_noise_clip >= 0.0) {
+            return bad("target_noise_clip", self.target_noise_clip.to_string());
+        }
+        if self.policy_delay == 0 || self.policy_delay > 1000 {
+            return bad("policy_delay", self.policy_delay.to_string());
+        }
+        Ok(())
+    }
+}
+
 /// DDPG hyper-parameters. Defaults are the thesis values (§3.2.1) and, where the thesis is
 /// silent, those of Lillicrap et al. (2016); `configs/agents/ddpg-thesis.toml` lists them all.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -55,6 +98,13 @@ pub struct DdpgConfig {
     pub noise: NoiseConfig,
     /// Guided training (thesis eq. 3.21); absent: off (default).
     pub guide: Option<GuideConfig>,
+    /// TD3 refinements (twin critics, target smoothing, delayed actor); absent: plain
+    /// DDPG as in the thesis (default).
+    pub td3: Option<Td3Config>,
+    /// Weight λ of a penalty `λ·mean(z²)` on the actor's pre-tanh outputs `z`, added to
+    /// the actor loss. It keeps the actor out of tanh saturation (bang-bang rudder);
+    /// dimensionless (default 0: off, as in the thesis).
+    pub actor_preactivation_l2: f64,
     /// Seed of initialisation, replay sampling and exploration (default 0; at most 2⁶³ − 1).
     pub seed: u64,
     /// Device (default cpu).
@@ -83,6 +133,8 @@ impl Default for DdpgConfig {
             final_layer_init: 3e-3,
             noise: NoiseConfig::default(),
             guide: None,
+            td3: None,
+            actor_preactivation_l2: 0.0,
             seed: 0,
             device: DeviceRequest::Cpu,
             threads: 1,
@@ -135,6 +187,15 @@ impl DdpgConfig {
         }
         if !(self.final_layer_init.is_finite() && self.final_layer_init >= 0.0) {
             return bad("final_layer_init", self.final_layer_init.to_string());
+        }
+        if !(self.actor_preactivation_l2.is_finite() && self.actor_preactivation_l2 >= 0.0) {
+            return bad(
+                "actor_preactivation_l2",
+                self.actor_preactivation_l2.to_string(),
+            );
+        }
+        if let Some(t) = &self.td3 {
+            t.validate()?;
         }
         if self.actor_hidden.contains(&0) || self.critic_hidden.contains(&0) {
             return bad("hidden layer width", "0".into());

@@ -62,7 +62,7 @@ pub mod transfer;
 
 pub use agent::{BorrowedPolicy, DdpgAgent, GreedyPolicy, resolve_device};
 pub use checkpoint::{CHECKPOINT_SCHEMA_VERSION, LoadOptions};
-pub use config::{DdpgConfig, DeviceRequest};
+pub use config::{DdpgConfig, DeviceRequest, Td3Config};
 pub use transfer::TransferMapping;
 
 use std::path::PathBuf;

@@ -158,11 +158,16 @@ impl Layout {
 
     /// Actor forward pass: `x` is `[n, obs_dim]`, the result `[n, action_dim]` in [−1, 1].
     pub fn actor(&self, params: &Tensor, x: &Tensor) -> Tensor {
+        self.actor_preactivation(params, x).tanh()
+    }
+
+    /// The actor's output before the tanh: `π(x) = tanh(z)`, `z` is `[n, action_dim]`.
+    pub fn actor_preactivation(&self, params: &Tensor, x: &Tensor) -> Tensor {
         debug_assert_eq!(self.kind, NetKind::Actor);
         let v = self.views(params);
         let h1 = x.linear(&v[0], Some(&v[1])).relu();
         let h2 = h1.linear(&v[2], Some(&v[3])).relu();
-        h2.linear(&v[4], Some(&v[5])).tanh()
+        h2.linear(&v[4], Some(&v[5]))
     }
 
     /// Critic forward pass: `x` is `[n, obs_dim]`, `u` `[n, action_dim]`; the result `[n, 1]`.

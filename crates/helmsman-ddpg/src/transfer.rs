@@ -11,6 +11,8 @@
 //!   the new inputs hold;
 //! - every other weight and bias (hidden, action and output layers) is copied unchanged;
 //!   hidden widths and the action dimension must therefore match the checkpoint;
+//! - a TD3 agent's second critic is transferred in the same way when the checkpoint has
+//!   one; from a plain DDPG checkpoint it keeps its fresh initialisation;
 //! - the target networks start equal to the transferred networks (Algorithm 3, line 2),
 //!   the Adam moments, replay buffer, exploration state and counters start fresh, and the
 //!   new configuration's learning rates, noise and seed apply.
@@ -20,6 +22,7 @@ use std::path::Path;
 use helmsman_env::BoxSpace;
 
 use crate::DdpgError;
+use crate::adam::Adam;
 use crate::agent::DdpgAgent;
 use crate::checkpoint::read_nets;
 use crate::config::DdpgConfig;
@@ -140,7 +143,13 @@ impl DdpgAgent {
             saved.config.critic_hidden,
             saved.config.final_layer_init,
         );
-        if old_a.numel() != saved.actor.len() || old_c.numel() != saved.critic.len() {
+        if old_a.numel() != saved.actor.len()
+            || old_c.numel() != saved.critic.len()
+            || saved
+                .critic2
+                .as_ref()
+                .is_some_and(|c2| c2.len() != old_c.numel())
+        {
             return Err(DdpgError::CheckpointMismatch {
                 what: "network sizes".into(),
                 expected: format!("{} / {}", old_a.numel(), old_c.numel()),
@@ -155,6 +164,15 @@ impl DdpgAgent {
         agent.critic = param_tensor(&c, dev);
         agent.actor_target = param_tensor(&a, dev).set_requires_grad(false);
         agent.critic_target = param_tensor(&c, dev).set_requires_grad(false);
+        // A TD3 agent takes the checkpoint's second critic; from a plain DDPG checkpoint
+        // its second critic keeps the fresh initialisation (a copy of the first would
+        // receive identical updates and never differ from it).
+        if let (Some(tw), Some(c2)) = (agent.twin.as_mut(), &saved.critic2) {
+            let c2 = remap(&old_c, c2, &agent.critic_layout, &mapping.inputs);
+            tw.critic = param_tensor(&c2, dev);
+            tw.target = param_tensor(&c2, dev).set_requires_grad(false);
+            tw.adam = Adam::new(&tw.critic);
+        }
         Ok(agent)
     }
 }

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use helmsman_ddpg::{DdpgAgent, DdpgConfig, DdpgError, LoadOptions, TransferMapping};
+use helmsman_ddpg::{DdpgAgent, DdpgConfig, DdpgError, LoadOptions, Td3Config, TransferMapping};
 use helmsman_env::{BoxSpace, Env, EnvError, Step};
 use helmsman_rl::{
     EpisodeMetrics, GuideConfig, NoHooks, Schedule, ScheduleUnit, TrainHooks, TrainerConfig,
@@ -120,9 +120,29 @@ impl TrainHooks<DdpgAgent> for SaveAt {
 
 #[test]
 fn save_load_continue_equals_uninterrupted_training_bitwise() {
+    resume_case(config(), "resume", true);
+}
+
+#[test]
+fn td3_save_load_continue_equals_uninterrupted_training_bitwise() {
+    resume_case(
+        DdpgConfig {
+            td3: Some(Td3Config::default()),
+            actor_preactivation_l2: 0.1,
+            ..config()
+        },
+        "resume-td3",
+        false,
+    );
+}
+
+/// Trains 12 episodes at once and 5 + 7 with a save and load in between; both must agree
+/// bitwise. `both_endings`: also require that the run saw terminated and truncated
+/// episodes (the plain case covers both; TD3's run happens not to terminate).
+fn resume_case(cfg: DdpgConfig, name: &str, both_endings: bool) {
     // Uninterrupted: 12 episodes (the replay buffer wraps around).
     let mut env = Osc::new();
-    let mut a = DdpgAgent::new(config(), 2, env.action_space()).unwrap();
+    let mut a = DdpgAgent::new(cfg.clone(), 2, env.action_space()).unwrap();
     let mut g = guide();
     let mut sa = TrainerState::default();
     let ma: Vec<EpisodeMetrics> = train(
@@ -134,16 +154,13 @@ fn save_load_continue_equals_uninterrupted_training_bitwise() {
         &mut NoHooks,
     )
     .unwrap();
-    assert!(
-        ma.iter().any(|m| m.guided_steps > 0)
-            && ma.iter().any(|m| m.terminated)
-            && ma.iter().any(|m| m.truncated)
-    );
+    assert!(ma.iter().any(|m| m.guided_steps > 0));
+    assert!(!both_endings || (ma.iter().any(|m| m.terminated) && ma.iter().any(|m| m.truncated)));
 
     // Interrupted: 5 episodes, checkpoint, drop everything, load, 7 more.
-    let dir = scratch("resume");
+    let dir = scratch(name);
     let mut env = Osc::new();
-    let mut b = DdpgAgent::new(config(), 2, env.action_space()).unwrap();
+    let mut b = DdpgAgent::new(cfg, 2, env.action_space()).unwrap();
     let mut g = guide();
     let mut sb = TrainerState::default();
     let first = train(
@@ -187,6 +204,11 @@ fn save_load_continue_equals_uninterrupted_training_bitwise() {
         c.parameters(),
         a.parameters(),
         "parameters differ after resume"
+    );
+    assert_eq!(
+        c.twin_parameters(),
+        a.twin_parameters(),
+        "second critic differs after resume"
     );
     let bins: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
@@ -390,5 +412,65 @@ fn transfer_copies_mapped_columns_and_zeroes_new_inputs() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("hidden widths"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn td3_transfer_carries_the_second_critic_and_plain_checkpoints_load_into_td3() {
+    let space = BoxSpace {
+        low: vec![-2.0],
+        high: vec![2.0],
+    };
+    let td3_cfg = DdpgConfig {
+        td3: Some(Td3Config::default()),
+        ..config()
+    };
+    let map = TransferMapping::append(2, 3);
+    let w1_cols = |agent: &DdpgAgent, p: &[f32], col: usize| -> Vec<f32> {
+        let (_, cl) = agent.layouts();
+        let w1 = cl.block("w1").unwrap();
+        let fan_in = w1.shape[1] as usize;
+        (0..w1.shape[0] as usize)
+            .map(|r| p[w1.offset + r * fan_in + col])
+            .collect()
+    };
+
+    // TD3 → TD3: the second critic is remapped like the first
+    let dir = scratch("transfer-td3");
+    let mut env = Osc::new();
+    let mut old = DdpgAgent::new(td3_cfg.clone(), 2, &space).unwrap();
+    train(
+        &mut env,
+        &mut old,
+        None,
+        &trainer(3),
+        &mut TrainerState::default(),
+        &mut NoHooks,
+    )
+    .unwrap();
+    old.save_checkpoint(&dir, false, None).unwrap();
+    let (back, _) = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap();
+    assert_eq!(back.twin_parameters(), old.twin_parameters());
+    let new = DdpgAgent::from_checkpoint_transfer(&dir, td3_cfg.clone(), 3, &space, &map).unwrap();
+    let [oc2, _] = old.twin_parameters().unwrap();
+    let [nc2, nc2t] = new.twin_parameters().unwrap();
+    assert_eq!(nc2, nc2t);
+    for col in 0..2 {
+        assert_eq!(w1_cols(&new, &nc2, col), w1_cols(&old, &oc2, col));
+    }
+    assert!(w1_cols(&new, &nc2, 2).iter().all(|&w| w == 0.0));
+    let _ = std::fs::remove_dir_all(&dir);
+
+    // plain → TD3: the second critic keeps its fresh initialisation
+    let dir = scratch("transfer-plain-td3");
+    let plain = DdpgAgent::new(config(), 2, &space).unwrap();
+    plain.save_checkpoint(&dir, false, None).unwrap();
+    let new = DdpgAgent::from_checkpoint_transfer(&dir, td3_cfg.clone(), 3, &space, &map).unwrap();
+    let [_, c1, ..] = new.parameters();
+    let [c2, _] = new.twin_parameters().unwrap();
+    assert_ne!(c1, c2);
+    // the plain checkpoint still loads as what it is
+    let (back, _) = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap();
+    assert!(back.twin_parameters().is_none());
     let _ = std::fs::remove_dir_all(&dir);
 }

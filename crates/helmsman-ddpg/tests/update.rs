@@ -1,7 +1,7 @@
 //! The DDPG update's arithmetic against independent f64 reference computations.
 
 use helmsman_ddpg::net::{Layout, soft_update};
-use helmsman_ddpg::{DdpgAgent, DdpgConfig, DeviceRequest};
+use helmsman_ddpg::{DdpgAgent, DdpgConfig, DeviceRequest, Td3Config};
 use helmsman_env::BoxSpace;
 use helmsman_rl::{Agent, Batch, NoiseConfig, Transition};
 use tch::Tensor;
@@ -305,5 +305,302 @@ fn thesis_config_file_parses_to_the_defaults() {
     assert_eq!(
         DdpgConfig::from_toml_str(&text).unwrap(),
         DdpgConfig::default()
+    );
+}
+
+fn td3(noise: f64, clip: f64, delay: u32) -> Option<Td3Config> {
+    Some(Td3Config {
+        target_noise: noise,
+        target_noise_clip: clip,
+        policy_delay: delay,
+    })
+}
+
+#[test]
+fn td3_target_is_the_smaller_twin_target_value() {
+    let space = BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let make = |seed, td3_on: bool| {
+        DdpgAgent::new(
+            DdpgConfig {
+                final_layer_init: 0.5,
+                td3: if td3_on { td3(0.0, 0.5, 2) } else { None },
+                ..small(seed)
+            },
+            2,
+            &space,
+        )
+        .unwrap()
+    };
+    // a 5 × 5 grid of next states over [−3, 3]²
+    let rows: Vec<[f64; 2]> = (0..25)
+        .map(|k| [f64::from(k % 5) * 1.5 - 3.0, f64::from(k / 5) * 1.5 - 3.0])
+        .collect();
+    let n = rows.len();
+    let batch = Batch {
+        size: n,
+        obs_dim: 2,
+        action_dim: 1,
+        obs: vec![0.0; 2 * n],
+        actions: vec![0.0; n],
+        rewards: vec![0.25; n],
+        next_obs: rows.iter().flatten().map(|&v| v as f32).collect(),
+        terminated: vec![0.0; n],
+        truncated: vec![0.0; n],
+        slots: vec![],
+    };
+    // reference (Q1', Q2') per row from the agent's parameters
+    let reference = |agent: &DdpgAgent| -> Vec<(f64, f64)> {
+        let (al, cl) = agent.layouts();
+        let [_, _, at, ct] = agent.parameters();
+        let [_, c2t] = agent.twin_parameters().unwrap();
+        rows.iter()
+            .map(|x2| {
+                let u2 = actor_ref(al, &at, x2);
+                (critic_ref(cl, &ct, x2, &u2), critic_ref(cl, &c2t, x2, &u2))
+            })
+            .collect()
+    };
+    // the first seed whose twins cross on the grid, so that both branches of the min act
+    let seed = (0..50)
+        .find(|&s| {
+            let q = reference(&make(s, true));
+            q.iter().any(|(a, b)| a < b) && q.iter().any(|(a, b)| b < a)
+        })
+        .expect("some seed has crossing twin critics");
+    let agent = make(seed, true);
+    let plain = make(seed, false);
+    // plain DDPG with the same seed initialises actor and first critic identically
+    assert_eq!(agent.parameters(), plain.parameters());
+    assert!(plain.twin_parameters().is_none());
+    let [c2, c2t] = agent.twin_parameters().unwrap();
+    assert_eq!(c2, c2t, "the second target starts at the second critic");
+    let [_, c1, ..] = agent.parameters();
+    assert_ne!(c1, c2, "the twins are initialised independently");
+    let y = agent.td_targets(&batch).unwrap();
+    for ((q1, q2), yi) in reference(&agent).into_iter().zip(&y) {
+        let want = 0.25 + 0.7 * q1.min(q2);
+        assert!((f64::from(*yi) - want).abs() < 1e-5, "{yi} vs {want}");
+    }
+    // the plain agent bootstraps from its only critic, which is larger in some rows
+    let yp = plain.td_targets(&batch).unwrap();
+    assert!(y.iter().zip(&yp).all(|(a, b)| a <= b));
+    assert!(y.iter().zip(&yp).any(|(a, b)| a < b), "{y:?} vs {yp:?}");
+}
+
+#[test]
+fn td3_target_noise_is_clipped_per_row_and_not_drawn_by_a_preview() {
+    let space = BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let make = |t| {
+        DdpgAgent::new(
+            DdpgConfig {
+                final_layer_init: 0.5,
+                td3: t,
+                ..small(7)
+            },
+            2,
+            &space,
+        )
+        .unwrap()
+    };
+    let batch = Batch {
+        size: 6,
+        obs_dim: 2,
+        action_dim: 1,
+        obs: vec![0.0; 12],
+        actions: vec![0.0; 6],
+        rewards: vec![0.0; 6],
+        next_obs: [0.3f32, -0.2].repeat(6),
+        terminated: vec![0.0; 6],
+        truncated: vec![0.0; 6],
+        slots: vec![],
+    };
+    let noisy = make(td3(0.3, 0.4, 1));
+    let y = noisy.td_targets(&batch).unwrap();
+    assert_eq!(
+        y,
+        noisy.td_targets(&batch).unwrap(),
+        "preview is repeatable"
+    );
+    assert!(
+        y.windows(2).any(|w| w[0] != w[1]),
+        "identical rows get different noise: {y:?}"
+    );
+    // a zero clip removes the noise: every row equals the noiseless target
+    let clean = make(td3(0.3, 0.0, 1)).td_targets(&batch).unwrap();
+    let none = make(td3(0.0, 0.5, 1)).td_targets(&batch).unwrap();
+    assert_eq!(clean, none);
+    assert!(clean.windows(2).all(|w| w[0] == w[1]));
+    // bounded: with |ε| ≤ 0.4 the targets stay within the range the critic takes over
+    // actions within ±0.4 of the noiseless one
+    let (al, cl) = noisy.layouts();
+    let [_, _, at, ct] = noisy.parameters();
+    let [_, c2t] = noisy.twin_parameters().unwrap();
+    let x2 = [0.3f32 as f64, -0.2f32 as f64];
+    let u0 = actor_ref(al, &at, &x2)[0];
+    let vals: Vec<f64> = (0..=80)
+        .map(|k| {
+            let u = (u0 - 0.4 + 0.01 * f64::from(k)).clamp(-1.0, 1.0);
+            0.7 * critic_ref(cl, &ct, &x2, &[u]).min(critic_ref(cl, &c2t, &x2, &[u]))
+        })
+        .collect();
+    let (lo, hi) = vals
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(l, h), v| (l.min(*v), h.max(*v)));
+    for v in &y {
+        let v = f64::from(*v);
+        assert!(v >= lo - 1e-4 && v <= hi + 1e-4, "{v} outside [{lo}, {hi}]");
+    }
+}
+
+#[test]
+fn td3_delays_actor_and_target_updates() {
+    let space = BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let mut agent = DdpgAgent::new(
+        DdpgConfig {
+            critic_lr: 1e-2,
+            actor_lr: 1e-2,
+            tau: 0.1,
+            noise: NoiseConfig::None,
+            td3: td3(0.2, 0.5, 2),
+            ..small(5)
+        },
+        1,
+        &space,
+    )
+    .unwrap();
+    for i in 0..4 {
+        let x = f64::from(i) * 0.3;
+        agent
+            .observe(Transition {
+                obs: &[x],
+                action: &[0.2],
+                reward: 1.0,
+                next_obs: &[x],
+                terminated: false,
+                truncated: false,
+            })
+            .unwrap();
+    }
+    let snap = |a: &DdpgAgent| {
+        let [p, c, pt, ct] = a.parameters();
+        let [c2, c2t] = a.twin_parameters().unwrap();
+        (p, c, pt, ct, c2, c2t)
+    };
+    let s0 = snap(&agent);
+    let u1 = agent.update().unwrap();
+    let s1 = snap(&agent);
+    // update 0: everything moves
+    assert_ne!(s1.0, s0.0, "actor");
+    assert_ne!(s1.1, s0.1, "critic 1");
+    assert_ne!(s1.4, s0.4, "critic 2");
+    assert_ne!(s1.2, s0.2, "actor target");
+    assert_ne!(s1.3, s0.3, "critic target");
+    assert_ne!(s1.5, s0.5, "critic 2 target");
+    let u2 = agent.update().unwrap();
+    let s2 = snap(&agent);
+    // update 1: only the critics move; the actor loss reported is the latest one
+    assert_eq!(s2.0, s1.0, "actor waits");
+    assert_eq!((&s2.2, &s2.3, &s2.5), (&s1.2, &s1.3, &s1.5), "targets wait");
+    assert_ne!(s2.1, s1.1);
+    assert_ne!(s2.4, s1.4);
+    assert_eq!(u2.actor_loss, u1.actor_loss);
+    agent.update().unwrap();
+    let s3 = snap(&agent);
+    assert_ne!(s3.0, s2.0, "update 2 moves the actor again");
+    assert_ne!(s3.2, s2.2);
+    assert_eq!(agent.updates(), 3);
+}
+
+#[test]
+fn preactivation_penalty_pulls_the_actor_out_of_saturation() {
+    let space = BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let run = |l2: f64| {
+        let mut agent = DdpgAgent::new(
+            DdpgConfig {
+                final_layer_init: 3.0,
+                actor_lr: 1e-2,
+                critic_lr: 1e-9,
+                noise: NoiseConfig::None,
+                actor_preactivation_l2: l2,
+                ..small(3)
+            },
+            1,
+            &space,
+        )
+        .unwrap();
+        for i in 0..8 {
+            let x = f64::from(i) * 0.25 - 1.0;
+            agent
+                .observe(Transition {
+                    obs: &[x],
+                    action: &[0.0],
+                    reward: 0.0,
+                    next_obs: &[x],
+                    terminated: true,
+                    truncated: false,
+                })
+                .unwrap();
+        }
+        let mean_abs = |a: &DdpgAgent| {
+            (0..8)
+                .map(|i| a.act(&[f64::from(i) * 0.25 - 1.0]).unwrap()[0].abs())
+                .sum::<f64>()
+                / 8.0
+        };
+        let before = mean_abs(&agent);
+        for _ in 0..200 {
+            agent.update().unwrap();
+        }
+        (before, mean_abs(&agent))
+    };
+    let (b0, a0) = run(0.0);
+    let (b1, a1) = run(1.0);
+    assert_eq!(b0, b1, "same initial actor");
+    assert!(b0 > 0.5, "the test starts saturated-ish: {b0}");
+    assert!(a1 < 0.5 * b1, "the penalty shrinks |π|: {b1} → {a1}");
+    assert!(a1 < a0, "more than without it: {a0} vs {a1}");
+}
+
+#[test]
+fn td3_config_values_are_validated() {
+    for (t, key) in [
+        (td3(-0.1, 0.5, 2), "target_noise"),
+        (td3(0.2, f64::NAN, 2), "target_noise_clip"),
+        (td3(0.2, 0.5, 0), "policy_delay"),
+    ] {
+        let e = DdpgConfig {
+            td3: t,
+            ..DdpgConfig::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.to_string().contains(key), "{e}");
+    }
+    let e = DdpgConfig {
+        actor_preactivation_l2: -1.0,
+        ..DdpgConfig::default()
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.to_string().contains("actor_preactivation_l2"), "{e}");
+    let parsed = DdpgConfig::from_toml_str("[td3]\npolicy_delay = 3\n").unwrap();
+    assert_eq!(
+        parsed.td3,
+        Some(Td3Config {
+            policy_delay: 3,
+            ..Td3Config::default()
+        })
     );
 }

@@ -494,7 +494,7 @@ impl DdpgAgent {
                 .mean(Kind::Float)
                 .neg();
             if c.actor_preactivation_l2 > 0.0 {
-                actor_loss = actor_loss + z.square().mean(Kind::Float) * c.actor_preactivation_l2;
+                actor_loss += z.square().mean(Kind::Float) * c.actor_preactivation_l2;
             }
             let al = actor_loss.double_value(&[]);
             if !al.is_finite() {

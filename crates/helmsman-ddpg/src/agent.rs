@@ -411,8 +411,10 @@ impl DdpgAgent {
 
     /// One DDPG update on an explicit minibatch (normalised actions, as stored):
     /// critic towards `y = r + γ·(1 − terminated)·Q'(x', π'(x'))`, actor along
-    /// `∇θ [mean Q(x, π(x)) − λ·mean(z²)]` (`z` the pre-tanh output, λ =
-    /// [`DdpgConfig::actor_preactivation_l2`]), then soft target updates. With TD3 both
+    /// `∇θ [mean Q(x, π(x)) − λ·mean(z²) − β·p·mean|Q|·mean((π(x) − u)²)]` (`z` the
+    /// pre-tanh output, λ = [`DdpgConfig::actor_preactivation_l2`], β =
+    /// [`DdpgConfig::bc_weight`], `p` the current guide probability), then soft target
+    /// updates. With TD3 both
     /// critics regress to the clipped double-Q target, and the actor (with the first
     /// critic) and all targets are updated only every `policy_delay`-th call; the reported
     /// actor loss is then that of the latest actor update.
@@ -488,11 +490,13 @@ impl DdpgAgent {
         if self.updates % delay == 0 {
             let z = self.actor_layout.actor_preactivation(&self.actor, &x);
             let pi = z.tanh();
-            let mut actor_loss = self
-                .critic_layout
-                .critic(&self.critic, &x, &pi)
-                .mean(Kind::Float)
-                .neg();
+            let q_pi = self.critic_layout.critic(&self.critic, &x, &pi);
+            let mut actor_loss = q_pi.mean(Kind::Float).neg();
+            let bc = c.bc_weight * self.exploration.guide_probability();
+            if bc > 0.0 {
+                let scale = tch::no_grad(|| q_pi.abs().mean(Kind::Float)).double_value(&[]);
+                actor_loss += (&pi - &u).square().mean(Kind::Float) * (bc * scale);
+            }
             if c.actor_preactivation_l2 > 0.0 {
                 actor_loss += z.square().mean(Kind::Float) * c.actor_preactivation_l2;
             }

@@ -105,6 +105,14 @@ pub struct DdpgConfig {
     /// the actor loss. It keeps the actor out of tanh saturation (bang-bang rudder);
     /// dimensionless (default 0: off, as in the thesis).
     pub actor_preactivation_l2: f64,
+    /// Behaviour cloning during guided training: weight β of the term
+    /// `β·p·mean|Q|·mean((π(x) − u)²)` added to the actor loss, where `u` are the stored
+    /// actions of the minibatch, `p` the current guide probability (0 without a guide, so
+    /// the term fades out with the guide) and `mean|Q|` (no gradient) makes β independent
+    /// of the reward scale, as in TD3+BC (Fujimoto & Gu, 2021). With ω = 1 the stored
+    /// actions of guided steps are the guide's, so the actor learns to imitate it while
+    /// the critic learns its value. Dimensionless (default 0: off, as in the thesis).
+    pub bc_weight: f64,
     /// Seed of initialisation, replay sampling and exploration (default 0; at most 2⁶³ − 1).
     pub seed: u64,
     /// Device (default cpu).
@@ -135,6 +143,7 @@ impl Default for DdpgConfig {
             guide: None,
             td3: None,
             actor_preactivation_l2: 0.0,
+            bc_weight: 0.0,
             seed: 0,
             device: DeviceRequest::Cpu,
             threads: 1,
@@ -193,6 +202,9 @@ impl DdpgConfig {
                 "actor_preactivation_l2",
                 self.actor_preactivation_l2.to_string(),
             );
+        }
+        if !(self.bc_weight.is_finite() && self.bc_weight >= 0.0) {
+            return bad("bc_weight", self.bc_weight.to_string());
         }
         if let Some(t) = &self.td3 {
             t.validate()?;

@@ -3,7 +3,7 @@
 use helmsman_ddpg::net::{Layout, soft_update};
 use helmsman_ddpg::{DdpgAgent, DdpgConfig, DeviceRequest, Td3Config};
 use helmsman_env::BoxSpace;
-use helmsman_rl::{Agent, Batch, NoiseConfig, Transition};
+use helmsman_rl::{Agent, Batch, GuideConfig, NoiseConfig, Schedule, ScheduleUnit, Transition};
 use tch::Tensor;
 
 fn small(seed: u64) -> DdpgConfig {
@@ -603,4 +603,81 @@ fn td3_config_values_are_validated() {
             ..Td3Config::default()
         })
     );
+}
+
+#[test]
+fn behaviour_cloning_imitates_stored_actions_while_the_guide_is_on() {
+    let space = BoxSpace {
+        low: vec![-2.0],
+        high: vec![2.0],
+    };
+    let guide = |p: f64| {
+        Some(GuideConfig {
+            omega: 1.0,
+            probability: Schedule::Constant { value: p },
+            unit: ScheduleUnit::Episode,
+            noise: false,
+        })
+    };
+    let run = |bc: f64, g: Option<GuideConfig>| {
+        let mut agent = DdpgAgent::new(
+            DdpgConfig {
+                final_layer_init: 0.5,
+                actor_lr: 1e-2,
+                critic_lr: 1e-6,
+                noise: NoiseConfig::None,
+                bc_weight: bc,
+                guide: g,
+                ..small(8)
+            },
+            1,
+            &space,
+        )
+        .unwrap();
+        agent.begin_episode();
+        // the "guide" always applied 1.2 (0.6 normalised)
+        for i in 0..8 {
+            let x = f64::from(i) * 0.25 - 1.0;
+            agent
+                .observe(Transition {
+                    obs: &[x],
+                    action: &[1.2],
+                    reward: 0.1,
+                    next_obs: &[x],
+                    terminated: true,
+                    truncated: false,
+                })
+                .unwrap();
+        }
+        for _ in 0..400 {
+            agent.update().unwrap();
+        }
+        agent
+    };
+    let worst = |a: &DdpgAgent| {
+        (0..8)
+            .map(|i| (a.act(&[f64::from(i) * 0.25 - 1.0]).unwrap()[0] - 1.2).abs())
+            .fold(0.0, f64::max)
+    };
+    let cloned = run(10.0, guide(1.0));
+    let free = run(0.0, guide(1.0));
+    assert!(worst(&cloned) < 0.1, "imitates: {}", worst(&cloned));
+    assert!(worst(&free) > 0.3, "without the term it does not: {}", worst(&free));
+    // p = 0 (guide handed over, or no guide at all): the term is off exactly
+    assert_eq!(run(10.0, guide(0.0)).parameters(), free_with(&run, guide(0.0)));
+    assert_eq!(run(10.0, None).parameters(), free_with(&run, None));
+    let e = DdpgConfig {
+        bc_weight: f64::NAN,
+        ..DdpgConfig::default()
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.to_string().contains("bc_weight"), "{e}");
+}
+
+fn free_with(
+    run: &impl Fn(f64, Option<GuideConfig>) -> DdpgAgent,
+    g: Option<GuideConfig>,
+) -> [Vec<f32>; 4] {
+    run(0.0, g).parameters()
 }

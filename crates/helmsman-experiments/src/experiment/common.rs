@@ -261,6 +261,45 @@ fn open_metrics(path: &Path, episodes: u64) -> Result<std::fs::File> {
     Ok(std::fs::OpenOptions::new().append(true).open(path)?)
 }
 
+/// The first setting in which two agent configurations differ, ignoring what a resume may
+/// change (libtorch threads and device) and the guide schedule (which follows the episode
+/// budget, and a continued run keeps its own); `None` when they agree.
+fn learner_config_difference(saved: &DdpgConfig, requested: &DdpgConfig) -> Option<String> {
+    let norm = |c: &DdpgConfig| {
+        let mut c = c.clone();
+        c.threads = 1;
+        c.device = helmsman_ddpg::DeviceRequest::Cpu;
+        c.guide = None;
+        toml::to_string(&c).unwrap_or_default()
+    };
+    // "table.key = value" lines, so that a difference names its table
+    let flat = |text: String| -> Vec<String> {
+        let mut table = String::new();
+        let mut out = Vec::new();
+        for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+            if let Some(t) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+                table = format!("{t}.");
+            } else {
+                out.push(format!("{table}{line}"));
+            }
+        }
+        out
+    };
+    let (a, b) = (flat(norm(saved)), flat(norm(requested)));
+    if a == b {
+        return None;
+    }
+    let i = (0..a.len().max(b.len()))
+        .find(|&i| a.get(i) != b.get(i))
+        .unwrap_or(0);
+    let show = |v: &[String]| v.get(i).map_or("(nothing)".to_string(), Clone::clone);
+    Some(format!(
+        "checkpoint `{}`, requested `{}`",
+        show(&a),
+        show(&b)
+    ))
+}
+
 /// Runs (or resumes) one training; writes `checkpoint/`, `final/` and `training.csv`.
 pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
     let mut env = PathFollowingEnv::new(spec.env.clone()).map_err(|e| anyhow!("{e}"))?;
@@ -296,6 +335,13 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
         };
         let (a, s) = DdpgAgent::load_checkpoint(&ckpt, &opts)
             .map_err(|e| anyhow!("cannot resume {}: {e}", ckpt.display()))?;
+        if let Some(diff) = learner_config_difference(a.config(), &agent_cfg) {
+            bail!(
+                "cannot resume {}: it was trained with another agent configuration ({diff}); \
+                 pass --retrain to start it again, or choose another output folder",
+                ckpt.display()
+            );
+        }
         bar.println(format!(
             "{}: resuming from episode {}",
             spec.name,
@@ -590,6 +636,29 @@ pub fn mean_std(curves: &[Vec<f64>], window: usize) -> (Vec<f64>, Vec<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn resume_refuses_another_learner_but_not_another_thread_count() {
+        let base = DdpgConfig::default();
+        let same = DdpgConfig {
+            threads: 2,
+            device: helmsman_ddpg::DeviceRequest::Cuda,
+            ..base.clone()
+        };
+        assert_eq!(learner_config_difference(&base, &same), None);
+        let lr = DdpgConfig {
+            actor_lr: 3e-4,
+            ..base.clone()
+        };
+        let d = learner_config_difference(&base, &lr).expect("differs");
+        assert!(d.contains("actor_lr = 0.0001") && d.contains("actor_lr = 0.0003"), "{d}");
+        let td3 = DdpgConfig {
+            td3: Some(helmsman_ddpg::Td3Config::default()),
+            ..base.clone()
+        };
+        let d = learner_config_difference(&base, &td3).expect("differs");
+        assert!(d.contains("requested `td3."), "{d}");
+    }
 
     #[test]
     fn best_agent_is_preferred_and_its_score_read_back() {

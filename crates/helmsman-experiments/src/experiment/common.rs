@@ -35,6 +35,8 @@ pub const BEST_SCORE_FILE: &str = "best-score.toml";
 pub const VALIDATION_EPISODES: u64 = 3;
 /// Seeds of the validation episodes start here (training episodes use other seeds).
 const VALIDATION_SEED: u64 = 0x5EED_0000_0000;
+/// Greedy validation return at every checkpoint of a run (CSV: `episode,score`).
+pub const VALIDATION_FILE: &str = "validation.csv";
 /// Per-episode training metrics of a run.
 pub const METRICS_FILE: &str = "training.csv";
 /// Default LOS tuning file.
@@ -154,25 +156,56 @@ struct Hooks<'a> {
     run_dir: PathBuf,
     validation: PathFollowingEnv,
     best: Option<f64>,
+    los_score: f64,
 }
 
 /// Mean return of the greedy policy over the fixed validation episodes (training
 /// environment, random spawns and currents drawn from fixed seeds, no exploration noise).
 fn validate(agent: &DdpgAgent, env: &mut PathFollowingEnv) -> Result<f64, String> {
+    validate_policy(&mut agent.as_policy(), env)
+}
+
+/// Mean return of `policy` over the fixed validation episodes.
+fn validate_policy(
+    policy: &mut dyn Policy<StepInfo>,
+    env: &mut PathFollowingEnv,
+) -> Result<f64, String> {
     let mut total = 0.0;
     for k in 0..VALIDATION_EPISODES {
-        let (mut obs, _) = env.reset(VALIDATION_SEED + k).map_err(|e| e.to_string())?;
+        policy.reset();
+        let (mut obs, mut info) = env.reset(VALIDATION_SEED + k).map_err(|e| e.to_string())?;
         loop {
-            let a = agent.act(&obs).map_err(|e| e.to_string())?;
+            let a = policy.act(&obs, &info);
             let s = env.step(&a).map_err(|e| e.to_string())?;
             total += s.reward;
             if s.terminated || s.truncated {
                 break;
             }
             obs = s.observation;
+            info = s.info;
         }
     }
     Ok(total / VALIDATION_EPISODES as f64)
+}
+
+/// Appends `episode,score,los_score` to the validation log (`los_score`: LOS on the same
+/// episodes, for reference), replacing rows of the same or later episodes (a resumed run
+/// validates those checkpoints again).
+fn append_validation(path: &Path, episode: u64, score: f64, los: f64) -> std::io::Result<()> {
+    let mut text = String::from("episode,score,los_score\n");
+    for l in std::fs::read_to_string(path).unwrap_or_default().lines().skip(1) {
+        if l.split(',')
+            .next()
+            .and_then(|e| e.parse::<u64>().ok())
+            .is_some_and(|e| e < episode)
+        {
+            text.push_str(l);
+            text.push('\n');
+        }
+    }
+    let _ = writeln!(text, "{episode},{score},{los}");
+    helmsman_ddpg::checkpoint::write_atomic(path, text.as_bytes())
+        .map_err(|e| std::io::Error::other(e.to_string()))
 }
 
 fn read_best(run_dir: &Path) -> Option<f64> {
@@ -210,6 +243,22 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
 
     fn on_checkpoint(&mut self, agent: &DdpgAgent, state: &TrainerState) -> Result<(), String> {
         let score = validate(agent, &mut self.validation)?;
+        append_validation(
+            &self.run_dir.join(VALIDATION_FILE),
+            state.episode,
+            score,
+            self.los_score,
+        )
+        .map_err(|e| format!("{VALIDATION_FILE}: {e}"))?;
+        if self.bar.is_hidden() {
+            eprintln!(
+                "{}: validation return {score:.0} after episode {} (best so far {:.0}; LOS {:.0})",
+                self.bar.prefix(),
+                state.episode,
+                self.best.map_or(score, |b| b.max(score)),
+                self.los_score
+            );
+        }
         if self.best.is_none_or(|b| score > b) {
             agent
                 .save_checkpoint(&self.run_dir.join(BEST_DIR), false, Some(state))
@@ -376,14 +425,21 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
         seed: spec.seed,
         checkpoint_every: spec.checkpoint_every,
     };
+    let mut validation = PathFollowingEnv::new(spec.env.clone()).map_err(|e| anyhow!("{e}"))?;
+    let los_score = validate_policy(
+        &mut LosPolicy::new(los_autopilot(spec.env.vessel)?),
+        &mut validation,
+    )
+    .map_err(|e| anyhow!("LOS validation: {e}"))?;
     let mut hooks = Hooks {
         bar,
         metrics,
         checkpoint: ckpt,
         last_returns: Vec::new(),
         run_dir: spec.dir.clone(),
-        validation: PathFollowingEnv::new(spec.env.clone()).map_err(|e| anyhow!("{e}"))?,
+        validation,
         best: read_best(&spec.dir),
+        los_score,
     };
     let kind = spec.env.vessel;
     let mut los = match spec.guide {
@@ -636,6 +692,22 @@ pub fn mean_std(curves: &[Vec<f64>], window: usize) -> (Vec<f64>, Vec<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn validation_log_keeps_earlier_rows_and_replaces_rerun_ones() {
+        let dir = std::env::temp_dir().join(format!("helmsman-val-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("dir");
+        let f = dir.join(VALIDATION_FILE);
+        append_validation(&f, 10, 1.5, 9.0).expect("write");
+        append_validation(&f, 20, -2.0, 9.0).expect("write");
+        append_validation(&f, 30, 7.0, 9.0).expect("write");
+        // resumed from episode 20: its checkpoint is validated again
+        append_validation(&f, 20, 4.0, 9.0).expect("write");
+        let text = std::fs::read_to_string(&f).expect("read");
+        assert_eq!(text, "episode,score,los_score\n10,1.5,9\n20,4,9\n");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn resume_refuses_another_learner_but_not_another_thread_count() {

@@ -413,7 +413,8 @@ impl DdpgAgent {
     /// critic towards `y = r + γ·(1 − terminated)·Q'(x', π'(x'))`, actor along
     /// `∇θ [mean Q(x, π(x)) − λ·mean(z²) − β·p·mean|Q|·mean((π(x) − u)²)]` (`z` the
     /// pre-tanh output, λ = [`DdpgConfig::actor_preactivation_l2`], β =
-    /// [`DdpgConfig::bc_weight`], `p` the current guide probability), then soft target
+    /// [`DdpgConfig::bc_weight`], `p` the current guide probability, at least
+    /// [`DdpgConfig::bc_floor`]), then soft target
     /// updates. With TD3 both
     /// critics regress to the clipped double-Q target, and the actor (with the first
     /// critic) and all targets are updated only every `policy_delay`-th call; the reported
@@ -492,7 +493,7 @@ impl DdpgAgent {
             let pi = z.tanh();
             let q_pi = self.critic_layout.critic(&self.critic, &x, &pi);
             let mut actor_loss = q_pi.mean(Kind::Float).neg();
-            let bc = c.bc_weight * self.exploration.guide_probability();
+            let bc = c.bc_weight * self.exploration.guide_probability().max(c.bc_floor);
             if bc > 0.0 {
                 let scale = tch::no_grad(|| q_pi.abs().mean(Kind::Float)).double_value(&[]);
                 actor_loss += (&pi - &u).square().mean(Kind::Float) * (bc * scale);

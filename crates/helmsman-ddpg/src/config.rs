@@ -113,6 +113,11 @@ pub struct DdpgConfig {
     /// actions of guided steps are the guide's, so the actor learns to imitate it while
     /// the critic learns its value. Dimensionless (default 0: off, as in the thesis).
     pub bc_weight: f64,
+    /// The factor `p` of the behaviour-cloning term never drops below this, so that a
+    /// floor of cloning the replayed actions stays after the hand-over (TD3+BC's constant
+    /// regulariser; 0.04 with β = 10 is its usual strength). In [0, 1]; default 0: the
+    /// term ends with the guide.
+    pub bc_floor: f64,
     /// Seed of initialisation, replay sampling and exploration (default 0; at most 2⁶³ − 1).
     pub seed: u64,
     /// Device (default cpu).
@@ -144,6 +149,7 @@ impl Default for DdpgConfig {
             td3: None,
             actor_preactivation_l2: 0.0,
             bc_weight: 0.0,
+            bc_floor: 0.0,
             seed: 0,
             device: DeviceRequest::Cpu,
             threads: 1,
@@ -205,6 +211,9 @@ impl DdpgConfig {
         }
         if !(self.bc_weight.is_finite() && self.bc_weight >= 0.0) {
             return bad("bc_weight", self.bc_weight.to_string());
+        }
+        if !(self.bc_floor.is_finite() && (0.0..=1.0).contains(&self.bc_floor)) {
+            return bad("bc_floor", self.bc_floor.to_string());
         }
         if let Some(t) = &self.td3 {
             t.validate()?;

@@ -673,6 +673,49 @@ fn behaviour_cloning_imitates_stored_actions_while_the_guide_is_on() {
     .validate()
     .unwrap_err();
     assert!(e.to_string().contains("bc_weight"), "{e}");
+    // a floor keeps the term on after the hand-over (p = 0)
+    let floored = |floor: f64| {
+        let mut agent = DdpgAgent::new(
+            DdpgConfig {
+                final_layer_init: 0.5,
+                actor_lr: 1e-2,
+                critic_lr: 1e-6,
+                noise: NoiseConfig::None,
+                bc_weight: 10.0,
+                bc_floor: floor,
+                guide: guide(0.0),
+                ..small(8)
+            },
+            1,
+            &space,
+        )
+        .unwrap();
+        for i in 0..8 {
+            let x = f64::from(i) * 0.25 - 1.0;
+            agent
+                .observe(Transition {
+                    obs: &[x],
+                    action: &[1.2],
+                    reward: 0.1,
+                    next_obs: &[x],
+                    terminated: true,
+                    truncated: false,
+                })
+                .unwrap();
+        }
+        for _ in 0..400 {
+            agent.update().unwrap();
+        }
+        worst(&agent)
+    };
+    assert!(floored(1.0) < 0.1, "{}", floored(1.0));
+    let e = DdpgConfig {
+        bc_floor: 1.5,
+        ..DdpgConfig::default()
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.to_string().contains("bc_floor"), "{e}");
 }
 
 fn free_with(

@@ -500,6 +500,31 @@ impl DdpgAgent {
     }
 }
 
+/// The agent configuration a checkpoint was saved with, read from its sidecar alone.
+///
+/// # Errors
+/// [`DdpgError::Io`] without a sidecar, [`DdpgError::CheckpointCorrupt`] for one that
+/// does not parse, [`DdpgError::CheckpointMismatch`] for another format or schema.
+pub fn saved_config(dir: &Path) -> Result<DdpgConfig, DdpgError> {
+    let side_path = dir.join(SIDECAR_FILE);
+    let text = fs::read_to_string(&side_path).map_err(io_err(&side_path))?;
+    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
+        file: side_path.clone(),
+        reason: e.to_string(),
+    })?;
+    if sc.format != FORMAT {
+        return Err(mismatch("format", FORMAT, &sc.format));
+    }
+    if sc.schema_version != CHECKPOINT_SCHEMA_VERSION {
+        return Err(mismatch(
+            "schema_version",
+            CHECKPOINT_SCHEMA_VERSION,
+            sc.schema_version,
+        ));
+    }
+    Ok(sc.config)
+}
+
 /// Named flat tensors as stored.
 type NamedTensors = Vec<(String, Vec<f32>)>;
 

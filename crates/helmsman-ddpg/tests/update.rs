@@ -662,9 +662,16 @@ fn behaviour_cloning_imitates_stored_actions_while_the_guide_is_on() {
     let cloned = run(10.0, guide(1.0));
     let free = run(0.0, guide(1.0));
     assert!(worst(&cloned) < 0.1, "imitates: {}", worst(&cloned));
-    assert!(worst(&free) > 0.3, "without the term it does not: {}", worst(&free));
+    assert!(
+        worst(&free) > 0.3,
+        "without the term it does not: {}",
+        worst(&free)
+    );
     // p = 0 (guide handed over, or no guide at all): the term is off exactly
-    assert_eq!(run(10.0, guide(0.0)).parameters(), free_with(&run, guide(0.0)));
+    assert_eq!(
+        run(10.0, guide(0.0)).parameters(),
+        free_with(&run, guide(0.0))
+    );
     assert_eq!(run(10.0, None).parameters(), free_with(&run, None));
     let e = DdpgConfig {
         bc_weight: f64::NAN,

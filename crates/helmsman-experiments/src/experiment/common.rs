@@ -193,7 +193,11 @@ fn validate_policy(
 /// validates those checkpoints again).
 fn append_validation(path: &Path, episode: u64, score: f64, los: f64) -> std::io::Result<()> {
     let mut text = String::from("episode,score,los_score\n");
-    for l in std::fs::read_to_string(path).unwrap_or_default().lines().skip(1) {
+    for l in std::fs::read_to_string(path)
+        .unwrap_or_default()
+        .lines()
+        .skip(1)
+    {
         if l.split(',')
             .next()
             .and_then(|e| e.parse::<u64>().ok())
@@ -347,6 +351,42 @@ fn learner_config_difference(saved: &DdpgConfig, requested: &DdpgConfig) -> Opti
         show(&a),
         show(&b)
     ))
+}
+
+/// Refuses to reuse, continue or resume runs that were trained with another agent
+/// configuration than their spec now asks for (unless `retrain`, which starts them again):
+/// without this check a changed `train.agent` would silently keep the old agents.
+///
+/// # Errors
+/// One message listing every such run, or an unreadable checkpoint.
+pub fn check_reusable<'a>(
+    specs: impl IntoIterator<Item = &'a TrainSpec>,
+    retrain: bool,
+) -> Result<()> {
+    if retrain {
+        return Ok(());
+    }
+    let mut stale = Vec::new();
+    for spec in specs {
+        let ckpt = spec.dir.join(CHECKPOINT_DIR);
+        if !ckpt.join(helmsman_ddpg::checkpoint::SIDECAR_FILE).is_file() {
+            continue;
+        }
+        let saved = helmsman_ddpg::checkpoint::saved_config(&ckpt)
+            .map_err(|e| anyhow!("{}: {e}", ckpt.display()))?;
+        if let Some(diff) = learner_config_difference(&saved, &spec.agent) {
+            stale.push(format!("  {} ({diff})", spec.dir.display()));
+        }
+    }
+    if stale.is_empty() {
+        Ok(())
+    } else {
+        bail!(
+            "these runs were trained with another agent configuration than the experiment now \
+             asks for:\n{}\npass --retrain to train them again, or choose another output folder",
+            stale.join("\n")
+        )
+    }
 }
 
 /// Runs (or resumes) one training; writes `checkpoint/`, `final/` and `training.csv`.
@@ -710,6 +750,55 @@ mod tests {
     }
 
     #[test]
+    fn runs_of_another_agent_configuration_are_not_reused() {
+        let dir = std::env::temp_dir().join(format!("helmsman-reuse-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let space = helmsman_env::BoxSpace {
+            low: vec![-1.0],
+            high: vec![1.0],
+        };
+        let plain = DdpgConfig {
+            actor_hidden: [4, 3],
+            critic_hidden: [4, 3],
+            replay_capacity: 64,
+            ..DdpgConfig::default()
+        };
+        DdpgAgent::new(plain.clone(), 2, &space)
+            .expect("agent")
+            .save_checkpoint(&dir.join("run").join(CHECKPOINT_DIR), false, None)
+            .expect("save");
+        let spec = |agent: DdpgConfig| TrainSpec {
+            name: "run".into(),
+            dir: dir.join("run"),
+            env: EnvConfig::default(),
+            agent,
+            episodes: 10,
+            checkpoint_every: 10,
+            seed: 1,
+            guide: None,
+            init_from: None,
+        };
+        let fresh = TrainSpec {
+            dir: dir.join("never-trained"),
+            ..spec(plain.clone())
+        };
+        check_reusable([&spec(plain.clone()), &fresh], false).expect("same config");
+        let td3 = spec(DdpgConfig {
+            td3: Some(helmsman_ddpg::Td3Config::default()),
+            ..plain
+        });
+        let e = check_reusable([&td3], false)
+            .expect_err("other config")
+            .to_string();
+        assert!(
+            e.contains("--retrain") && e.contains("run") && e.contains("td3."),
+            "{e}"
+        );
+        check_reusable([&td3], true).expect("retrain starts afresh");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
     fn resume_refuses_another_learner_but_not_another_thread_count() {
         let base = DdpgConfig::default();
         let same = DdpgConfig {
@@ -723,7 +812,10 @@ mod tests {
             ..base.clone()
         };
         let d = learner_config_difference(&base, &lr).expect("differs");
-        assert!(d.contains("actor_lr = 0.0001") && d.contains("actor_lr = 0.0003"), "{d}");
+        assert!(
+            d.contains("actor_lr = 0.0001") && d.contains("actor_lr = 0.0003"),
+            "{d}"
+        );
         let td3 = DdpgConfig {
             td3: Some(helmsman_ddpg::Td3Config::default()),
             ..base.clone()

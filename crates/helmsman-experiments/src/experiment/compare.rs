@@ -10,9 +10,9 @@ use helmsman_vessel::Current;
 use std::path::{Path, PathBuf};
 
 use super::common::{
-    TrainSpec, benchmark_path, eval_env, load_agent, load_env, load_policy, mean_std, read_returns,
-    rudder_display_sign, run_eval, run_training, scenario, vessel_kind, vessel_title,
-    write_trajectory,
+    TrainSpec, benchmark_path, check_reusable, eval_env, load_agent, load_env, load_policy,
+    mean_std, read_returns, rudder_display_sign, run_eval, run_training, scenario, vessel_kind,
+    vessel_title, write_trajectory,
 };
 use super::config::ExperimentConfig;
 use super::{Options, resolve};
@@ -123,6 +123,7 @@ pub fn run(
             run: Box::new(move |bar| run_training(&r.spec, bar)),
         })
         .collect();
+    check_reusable(runs.iter().map(|r| &r.spec), opts.retrain)?;
     run_jobs(jobs, cfg.parallel, opts.retrain)?;
     let train_secs = started.elapsed().as_secs_f64();
     let mut md = format!("# {name}\n\n{}\n", prov.markdown());

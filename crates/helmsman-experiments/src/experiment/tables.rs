@@ -18,9 +18,10 @@ use helmsman_vessel::Current;
 use std::path::{Path, PathBuf};
 
 use super::common::{
-    LosPolicy, TrainSpec, benchmark_path, comparison_figure, eval_env, load_agent, load_env,
-    load_policy, los_autopilot, mean_std, path_polyline, read_returns, rudder_display_sign,
-    run_eval, run_training, scenario, vessel_kind, vessel_title, write_trajectory,
+    LosPolicy, TrainSpec, benchmark_path, check_reusable, comparison_figure, eval_env, load_agent,
+    load_env, load_policy, los_autopilot, mean_std, path_polyline, read_returns,
+    rudder_display_sign, run_eval, run_training, scenario, vessel_kind, vessel_title,
+    write_trajectory,
 };
 use super::config::{ExperimentConfig, TrainCurrent};
 use super::{Options, resolve};
@@ -218,6 +219,7 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
             run: Box::new(move |bar| run_training(&r.spec, bar)),
         })
         .collect();
+    check_reusable(runs.iter().map(|r| &r.spec), opts.retrain)?;
     run_jobs(jobs, cfg.parallel, opts.retrain)?;
     let train_secs = started.elapsed().as_secs_f64();
 

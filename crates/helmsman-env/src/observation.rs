@@ -282,6 +282,12 @@ pub struct ObservationConfig {
     pub normalize: bool,
     /// Scales used when `normalize` is true.
     pub scales: ObservationScales,
+    /// Saturate the cross-track distance component at ±this, m, before normalising
+    /// (default none: unbounded). A learned policy sees nothing beyond the distances it
+    /// was trained at (as LOS's atan(y_e/Δ) saturates), so a vessel pushed further off
+    /// the path meets a familiar observation instead of an extrapolation.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance_clip: Option<f64>,
 }
 
 impl Default for ObservationConfig {
@@ -290,6 +296,7 @@ impl Default for ObservationConfig {
             layout: ObservationLayout::StraightMinimal,
             normalize: false,
             scales: ObservationScales::default(),
+            distance_clip: None,
         }
     }
 }
@@ -309,6 +316,13 @@ impl ObservationConfig {
                 return Err(format!("observation.scales.{name} = {v} must be > 0"));
             }
         }
+        if let Some(c) = self.distance_clip {
+            if !(c.is_finite() && c > 0.0) {
+                return Err(format!(
+                    "observation.distance_clip = {c} must be finite and > 0"
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -321,6 +335,13 @@ impl ObservationConfig {
     /// Writes the (optionally normalised) observation into `out`.
     pub fn write(&self, k: &Kinematics, y_offset: f64, out: &mut Vec<f64>) {
         self.layout.write(k, y_offset, out);
+        if let Some(c) = self.distance_clip {
+            for (x, q) in out.iter_mut().zip(self.layout.quantities()) {
+                if *q == Quantity::Distance {
+                    *x = x.clamp(-c, c);
+                }
+            }
+        }
         if self.normalize {
             for (x, q) in out.iter_mut().zip(self.layout.quantities()) {
                 *x /= self.scales.of(*q);
@@ -336,19 +357,20 @@ impl ObservationConfig {
         v
     }
 
-    /// Nominal bounds: angles (in their normalised unit when `normalize`) in [−π, π],
-    /// everything else unbounded (±∞). Observations are never clipped.
+    /// Nominal bounds: angles (in their normalised unit when `normalize`) in [−π, π], the
+    /// distance within ±`distance_clip` when set, everything else unbounded (±∞).
     #[must_use]
     pub fn space(&self) -> crate::BoxSpace {
         let mut low = Vec::with_capacity(self.dim());
         let mut high = Vec::with_capacity(self.dim());
         for q in self.layout.quantities() {
-            if *q == Quantity::Angle {
-                let b = if self.normalize {
-                    PI / self.scales.angle
-                } else {
-                    PI
-                };
+            let bound = match (*q, self.distance_clip) {
+                (Quantity::Angle, _) => Some((PI, self.scales.angle)),
+                (Quantity::Distance, Some(c)) => Some((c, self.scales.distance)),
+                _ => None,
+            };
+            if let Some((b, scale)) = bound {
+                let b = if self.normalize { b / scale } else { b };
                 low.push(-b);
                 high.push(b);
             } else {
@@ -451,6 +473,42 @@ mod tests {
         assert_eq!(sp.dim(), 9);
         assert_eq!(sp.high[4], 1.0);
         assert!(sp.high[0].is_infinite());
+    }
+
+    #[test]
+    fn distance_clip_saturates_only_the_distance() {
+        let far = Kinematics {
+            y_e: -4800.0,
+            ..sample()
+        };
+        let o = ObservationConfig {
+            normalize: true,
+            distance_clip: Some(1000.0),
+            ..ObservationConfig::default()
+        };
+        let x = o.observe(&far, 0.0);
+        let free = ObservationConfig {
+            distance_clip: None,
+            ..o
+        }
+        .observe(&far, 0.0);
+        assert_eq!(x[0], -10.0, "−4800 m seen as −1000 m / 100 m");
+        assert_eq!(free[0], -48.0);
+        assert_eq!(x[1..], free[1..], "other components untouched");
+        // inside the clip nothing changes, SSEC offset included
+        let near = o.observe(&sample(), 3.0);
+        assert!((near[0] - 0.15).abs() < 1e-12);
+        let sp = o.space();
+        assert_eq!((sp.low[0], sp.high[0]), (-10.0, 10.0));
+        assert!(sp.high[1].is_infinite());
+        assert!(
+            ObservationConfig {
+                distance_clip: Some(0.0),
+                ..o
+            }
+            .validate()
+            .is_err()
+        );
     }
 
     #[test]

@@ -32,7 +32,7 @@ pub const BEST_DIR: &str = "best";
 /// Validation score of the agent in [`BEST_DIR`] (TOML: `episode`, `score`).
 pub const BEST_SCORE_FILE: &str = "best-score.toml";
 /// Number of fixed validation episodes run with the greedy policy at every checkpoint.
-pub const VALIDATION_EPISODES: u64 = 3;
+pub const VALIDATION_EPISODES: u64 = 10;
 /// Seeds of the validation episodes start here (training episodes use other seeds).
 const VALIDATION_SEED: u64 = 0x5EED_0000_0000;
 /// Greedy validation return at every checkpoint of a run (CSV: `episode,score`).

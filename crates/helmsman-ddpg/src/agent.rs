@@ -493,7 +493,11 @@ impl DdpgAgent {
             let pi = z.tanh();
             let q_pi = self.critic_layout.critic(&self.critic, &x, &pi);
             let mut actor_loss = q_pi.mean(Kind::Float).neg();
-            let bc = c.bc_weight * self.exploration.guide_probability().max(c.bc_floor);
+            // Off without a guide: there is nothing to clone.
+            let bc = match c.guide {
+                Some(_) => c.bc_weight * self.exploration.guide_probability().max(c.bc_floor),
+                None => 0.0,
+            };
             if bc > 0.0 {
                 let scale = tch::no_grad(|| q_pi.abs().mean(Kind::Float)).double_value(&[]);
                 actor_loss += (&pi - &u).square().mean(Kind::Float) * (bc * scale);

@@ -115,8 +115,8 @@ pub struct DdpgConfig {
     pub bc_weight: f64,
     /// The factor `p` of the behaviour-cloning term never drops below this, so that a
     /// floor of cloning the replayed actions stays after the hand-over (TD3+BC's constant
-    /// regulariser; 0.04 with β = 10 is its usual strength). In [0, 1]; default 0: the
-    /// term ends with the guide.
+    /// regulariser; 0.04 with β = 10 is its usual strength). Without a guide the term is
+    /// off whatever the floor. In [0, 1]; default 0: the term ends with the guide.
     pub bc_floor: f64,
     /// Seed of initialisation, replay sampling and exploration (default 0; at most 2⁶³ − 1).
     pub seed: u64,

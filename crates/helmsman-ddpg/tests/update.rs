@@ -716,6 +716,39 @@ fn behaviour_cloning_imitates_stored_actions_while_the_guide_is_on() {
         worst(&agent)
     };
     assert!(floored(1.0) < 0.1, "{}", floored(1.0));
+    // without a guide there is nothing to clone: the floor does not switch the term on
+    let unguided = |floor: f64| {
+        let mut agent = DdpgAgent::new(
+            DdpgConfig {
+                final_layer_init: 0.5,
+                noise: NoiseConfig::None,
+                bc_weight: 10.0,
+                bc_floor: floor,
+                ..small(8)
+            },
+            1,
+            &space,
+        )
+        .unwrap();
+        for i in 0..8 {
+            let x = f64::from(i) * 0.25 - 1.0;
+            agent
+                .observe(Transition {
+                    obs: &[x],
+                    action: &[1.2],
+                    reward: 0.1,
+                    next_obs: &[x],
+                    terminated: true,
+                    truncated: false,
+                })
+                .unwrap();
+        }
+        for _ in 0..20 {
+            agent.update().unwrap();
+        }
+        agent.parameters()
+    };
+    assert_eq!(unguided(1.0), unguided(0.0));
     let e = DdpgConfig {
         bc_floor: 1.5,
         ..DdpgConfig::default()

@@ -1,6 +1,9 @@
 //! Milliseconds per DDPG update: thesis networks (400/300), batch 64, 8 observations,
 //! 1 action, CPU, 2 libtorch threads (`HELMSMAN_BENCH_THREADS` overrides). `update` includes sampling the minibatch from a
 //! filled replay buffer; `update_on` is the network work alone on a fixed batch.
+//! `td3-bc update_on` is the same fixed-batch update with the experiments' agent
+//! (`configs/agents/td3-bc.toml`: twin critics, target smoothing, policy delay 2,
+//! behaviour cloning under an active guide, pre-activation penalty).
 //! Also prints the FLOP count of one update. Reference: `benches/ddpg_update_torch.py`.
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
@@ -20,11 +23,11 @@ fn threads() -> usize {
         .unwrap_or(2)
 }
 
-fn agent() -> DdpgAgent {
+fn agent(base: DdpgConfig) -> DdpgAgent {
     let config = DdpgConfig {
         replay_capacity: 100_000,
         threads: threads(),
-        ..DdpgConfig::default()
+        ..base
     };
     let mut agent = DdpgAgent::new(
         config,
@@ -55,7 +58,7 @@ fn agent() -> DdpgAgent {
 }
 
 fn bench(c: &mut Criterion) {
-    let mut a = agent();
+    let mut a = agent(DdpgConfig::default());
     let (al, cl) = a.layouts();
     let (fa, fc) = (forward_flops(al, 64), forward_flops(cl, 64));
     // target actor + target critic forward; critic forward + backward (weight and input
@@ -68,6 +71,27 @@ fn bench(c: &mut Criterion) {
     let batch = a.replay().clone().sample(64).expect("batch");
     g.bench_function("update_on (fixed batch)", |b| {
         b.iter(|| a.update_on(&batch).expect("update"))
+    });
+    let td3_bc = DdpgConfig::from_toml_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../configs/agents/td3-bc.toml"
+        ))
+        .expect("configs/agents/td3-bc.toml"),
+    )
+    .expect("td3-bc config");
+    let mut t = agent(DdpgConfig {
+        // a guide whose probability stays 1, so that the cloning term is always computed
+        guide: Some(helmsman_rl::GuideConfig {
+            omega: 1.0,
+            probability: helmsman_rl::Schedule::Constant { value: 1.0 },
+            unit: helmsman_rl::ScheduleUnit::Episode,
+            noise: false,
+        }),
+        ..td3_bc
+    });
+    g.bench_function("td3-bc update_on (fixed batch)", |b| {
+        b.iter(|| t.update_on(&batch).expect("update"))
     });
     g.finish();
 }

@@ -468,7 +468,7 @@ impl DdpgAgent {
         }
         let mean_q = tch::no_grad(|| q.mean(Kind::Float)).double_value(&[]);
         let gc = Tensor::run_backward(&[&critic_loss], &[&self.critic], false, false);
-        let c = self.config.clone();
+        let c = &self.config;
         let cp = AdamParams {
             lr: c.critic_lr,
             beta1: c.adam_beta1,

@@ -332,22 +332,7 @@ impl DdpgAgent {
         dir: &Path,
         options: &LoadOptions,
     ) -> Result<(Self, Option<TrainerState>), DdpgError> {
-        let side_path = dir.join(SIDECAR_FILE);
-        let text = fs::read_to_string(&side_path).map_err(io_err(&side_path))?;
-        let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
-            file: side_path.clone(),
-            reason: e.to_string(),
-        })?;
-        if sc.format != FORMAT {
-            return Err(mismatch("format", FORMAT, &sc.format));
-        }
-        if sc.schema_version != CHECKPOINT_SCHEMA_VERSION {
-            return Err(mismatch(
-                "schema_version",
-                CHECKPOINT_SCHEMA_VERSION,
-                sc.schema_version,
-            ));
-        }
+        let (sc, side_path) = read_sidecar(dir)?;
         if let Some(o) = options.expect_obs_dim {
             if o != sc.obs_dim {
                 return Err(mismatch("observation dimension", o, sc.obs_dim));
@@ -506,6 +491,12 @@ impl DdpgAgent {
 /// [`DdpgError::Io`] without a sidecar, [`DdpgError::CheckpointCorrupt`] for one that
 /// does not parse, [`DdpgError::CheckpointMismatch`] for another format or schema.
 pub fn saved_config(dir: &Path) -> Result<DdpgConfig, DdpgError> {
+    Ok(read_sidecar(dir)?.0.config)
+}
+
+/// Reads and parses the sidecar of `dir` and checks its format and schema version;
+/// returns it with its path.
+fn read_sidecar(dir: &Path) -> Result<(Sidecar, PathBuf), DdpgError> {
     let side_path = dir.join(SIDECAR_FILE);
     let text = fs::read_to_string(&side_path).map_err(io_err(&side_path))?;
     let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
@@ -522,7 +513,7 @@ pub fn saved_config(dir: &Path) -> Result<DdpgConfig, DdpgError> {
             sc.schema_version,
         ));
     }
-    Ok(sc.config)
+    Ok((sc, side_path))
 }
 
 /// Named flat tensors as stored.
@@ -554,22 +545,7 @@ pub(crate) struct SavedNets {
 }
 
 pub(crate) fn read_nets(dir: &Path) -> Result<SavedNets, DdpgError> {
-    let side_path = dir.join(SIDECAR_FILE);
-    let text = fs::read_to_string(&side_path).map_err(io_err(&side_path))?;
-    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
-        file: side_path.clone(),
-        reason: e.to_string(),
-    })?;
-    if sc.format != FORMAT {
-        return Err(mismatch("format", FORMAT, &sc.format));
-    }
-    if sc.schema_version != CHECKPOINT_SCHEMA_VERSION {
-        return Err(mismatch(
-            "schema_version",
-            CHECKPOINT_SCHEMA_VERSION,
-            sc.schema_version,
-        ));
-    }
+    let (sc, _) = read_sidecar(dir)?;
     let (mut tensors, _) = read_tensor_file(dir, &sc.tensors)?;
     if tensors.len() < 2 || tensors[0].0 != "actor" || tensors[1].0 != "critic" {
         return Err(mismatch(

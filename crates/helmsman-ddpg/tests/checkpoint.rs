@@ -323,6 +323,22 @@ fn corrupt_and_mismatched_checkpoints_give_clear_errors() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// An agent trained for 3 unguided episodes, so that its weights are not the initial ones.
+fn briefly_trained(cfg: DdpgConfig, space: &BoxSpace) -> DdpgAgent {
+    let mut env = Osc::new();
+    let mut agent = DdpgAgent::new(cfg, 2, space).unwrap();
+    train(
+        &mut env,
+        &mut agent,
+        None,
+        &trainer(3),
+        &mut TrainerState::default(),
+        &mut NoHooks,
+    )
+    .unwrap();
+    agent
+}
+
 #[test]
 fn transfer_copies_mapped_columns_and_zeroes_new_inputs() {
     let dir = scratch("transfer");
@@ -330,18 +346,7 @@ fn transfer_copies_mapped_columns_and_zeroes_new_inputs() {
         low: vec![-2.0],
         high: vec![2.0],
     };
-    // train briefly so that the weights are not the initial ones
-    let mut env = Osc::new();
-    let mut old = DdpgAgent::new(config(), 2, &space).unwrap();
-    train(
-        &mut env,
-        &mut old,
-        None,
-        &trainer(3),
-        &mut TrainerState::default(),
-        &mut NoHooks,
-    )
-    .unwrap();
+    let old = briefly_trained(config(), &space);
     old.save_checkpoint(&dir, false, None).unwrap();
 
     // without the replay buffer, a load restores everything but an empty buffer
@@ -437,17 +442,7 @@ fn td3_transfer_carries_the_second_critic_and_plain_checkpoints_load_into_td3() 
 
     // TD3 → TD3: the second critic is remapped like the first
     let dir = scratch("transfer-td3");
-    let mut env = Osc::new();
-    let mut old = DdpgAgent::new(td3_cfg.clone(), 2, &space).unwrap();
-    train(
-        &mut env,
-        &mut old,
-        None,
-        &trainer(3),
-        &mut TrainerState::default(),
-        &mut NoHooks,
-    )
-    .unwrap();
+    let old = briefly_trained(td3_cfg.clone(), &space);
     old.save_checkpoint(&dir, false, None).unwrap();
     let (back, _) = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap();
     assert_eq!(back.twin_parameters(), old.twin_parameters());

@@ -308,6 +308,40 @@ fn thesis_config_file_parses_to_the_defaults() {
     );
 }
 
+/// The states of the cloning and saturation tests: one input on a grid of 8 points.
+fn grid() -> impl Iterator<Item = f64> {
+    (0..8).map(|i| f64::from(i) * 0.25 - 1.0)
+}
+
+/// A 1-input agent whose replay holds one terminal transition per [`grid`] state, all
+/// with `action` and `reward`, after `updates` updates.
+fn trained_on_grid(
+    config: DdpgConfig,
+    space: &BoxSpace,
+    action: f64,
+    reward: f64,
+    updates: usize,
+) -> DdpgAgent {
+    let mut agent = DdpgAgent::new(config, 1, space).unwrap();
+    agent.begin_episode();
+    for x in grid() {
+        agent
+            .observe(Transition {
+                obs: &[x],
+                action: &[action],
+                reward,
+                next_obs: &[x],
+                terminated: true,
+                truncated: false,
+            })
+            .unwrap();
+    }
+    for _ in 0..updates {
+        agent.update().unwrap();
+    }
+    agent
+}
+
 fn td3(noise: f64, clip: f64, delay: u32) -> Option<Td3Config> {
     Some(Td3Config {
         target_noise: noise,
@@ -526,44 +560,20 @@ fn preactivation_penalty_pulls_the_actor_out_of_saturation() {
         low: vec![-1.0],
         high: vec![1.0],
     };
+    let config = |l2: f64| DdpgConfig {
+        final_layer_init: 3.0,
+        actor_lr: 1e-2,
+        critic_lr: 1e-9,
+        noise: NoiseConfig::None,
+        actor_preactivation_l2: l2,
+        ..small(3)
+    };
+    let mean_abs = |a: &DdpgAgent| grid().map(|x| a.act(&[x]).unwrap()[0].abs()).sum::<f64>() / 8.0;
     let run = |l2: f64| {
-        let mut agent = DdpgAgent::new(
-            DdpgConfig {
-                final_layer_init: 3.0,
-                actor_lr: 1e-2,
-                critic_lr: 1e-9,
-                noise: NoiseConfig::None,
-                actor_preactivation_l2: l2,
-                ..small(3)
-            },
-            1,
-            &space,
+        (
+            mean_abs(&trained_on_grid(config(l2), &space, 0.0, 0.0, 0)),
+            mean_abs(&trained_on_grid(config(l2), &space, 0.0, 0.0, 200)),
         )
-        .unwrap();
-        for i in 0..8 {
-            let x = f64::from(i) * 0.25 - 1.0;
-            agent
-                .observe(Transition {
-                    obs: &[x],
-                    action: &[0.0],
-                    reward: 0.0,
-                    next_obs: &[x],
-                    terminated: true,
-                    truncated: false,
-                })
-                .unwrap();
-        }
-        let mean_abs = |a: &DdpgAgent| {
-            (0..8)
-                .map(|i| a.act(&[f64::from(i) * 0.25 - 1.0]).unwrap()[0].abs())
-                .sum::<f64>()
-                / 8.0
-        };
-        let before = mean_abs(&agent);
-        for _ in 0..200 {
-            agent.update().unwrap();
-        }
-        (before, mean_abs(&agent))
     };
     let (b0, a0) = run(0.0);
     let (b1, a1) = run(1.0);
@@ -619,48 +629,27 @@ fn behaviour_cloning_imitates_stored_actions_while_the_guide_is_on() {
             noise: false,
         })
     };
-    let run = |bc: f64, g: Option<GuideConfig>| {
-        let mut agent = DdpgAgent::new(
-            DdpgConfig {
-                final_layer_init: 0.5,
-                actor_lr: 1e-2,
-                critic_lr: 1e-6,
-                noise: NoiseConfig::None,
-                bc_weight: bc,
-                guide: g,
-                ..small(8)
-            },
-            1,
-            &space,
-        )
-        .unwrap();
-        agent.begin_episode();
-        // the "guide" always applied 1.2 (0.6 normalised)
-        for i in 0..8 {
-            let x = f64::from(i) * 0.25 - 1.0;
-            agent
-                .observe(Transition {
-                    obs: &[x],
-                    action: &[1.2],
-                    reward: 0.1,
-                    next_obs: &[x],
-                    terminated: true,
-                    truncated: false,
-                })
-                .unwrap();
-        }
-        for _ in 0..400 {
-            agent.update().unwrap();
-        }
-        agent
+    let config = |bc: f64, floor: f64, g: Option<GuideConfig>| DdpgConfig {
+        final_layer_init: 0.5,
+        actor_lr: 1e-2,
+        critic_lr: 1e-6,
+        noise: NoiseConfig::None,
+        bc_weight: bc,
+        bc_floor: floor,
+        guide: g,
+        ..small(8)
+    };
+    // the "guide" always applied 1.2 (0.6 normalised)
+    let run = |bc: f64, floor: f64, g: Option<GuideConfig>, updates: usize| {
+        trained_on_grid(config(bc, floor, g), &space, 1.2, 0.1, updates)
     };
     let worst = |a: &DdpgAgent| {
-        (0..8)
-            .map(|i| (a.act(&[f64::from(i) * 0.25 - 1.0]).unwrap()[0] - 1.2).abs())
+        grid()
+            .map(|x| (a.act(&[x]).unwrap()[0] - 1.2).abs())
             .fold(0.0, f64::max)
     };
-    let cloned = run(10.0, guide(1.0));
-    let free = run(0.0, guide(1.0));
+    let cloned = run(10.0, 0.0, guide(1.0), 400);
+    let free = run(0.0, 0.0, guide(1.0), 400);
     assert!(worst(&cloned) < 0.1, "imitates: {}", worst(&cloned));
     assert!(
         worst(&free) > 0.3,
@@ -668,99 +657,37 @@ fn behaviour_cloning_imitates_stored_actions_while_the_guide_is_on() {
         worst(&free)
     );
     // p = 0 (guide handed over, or no guide at all): the term is off exactly
-    assert_eq!(
-        run(10.0, guide(0.0)).parameters(),
-        free_with(&run, guide(0.0))
-    );
-    assert_eq!(run(10.0, None).parameters(), free_with(&run, None));
-    let e = DdpgConfig {
-        bc_weight: f64::NAN,
-        ..DdpgConfig::default()
+    for g in [guide(0.0), None] {
+        assert_eq!(
+            run(10.0, 0.0, g.clone(), 400).parameters(),
+            run(0.0, 0.0, g, 400).parameters()
+        );
     }
-    .validate()
-    .unwrap_err();
-    assert!(e.to_string().contains("bc_weight"), "{e}");
     // a floor keeps the term on after the hand-over (p = 0)
-    let floored = |floor: f64| {
-        let mut agent = DdpgAgent::new(
-            DdpgConfig {
-                final_layer_init: 0.5,
-                actor_lr: 1e-2,
-                critic_lr: 1e-6,
-                noise: NoiseConfig::None,
-                bc_weight: 10.0,
-                bc_floor: floor,
-                guide: guide(0.0),
-                ..small(8)
-            },
-            1,
-            &space,
-        )
-        .unwrap();
-        for i in 0..8 {
-            let x = f64::from(i) * 0.25 - 1.0;
-            agent
-                .observe(Transition {
-                    obs: &[x],
-                    action: &[1.2],
-                    reward: 0.1,
-                    next_obs: &[x],
-                    terminated: true,
-                    truncated: false,
-                })
-                .unwrap();
-        }
-        for _ in 0..400 {
-            agent.update().unwrap();
-        }
-        worst(&agent)
-    };
-    assert!(floored(1.0) < 0.1, "{}", floored(1.0));
+    let floored = worst(&run(10.0, 1.0, guide(0.0), 400));
+    assert!(floored < 0.1, "{floored}");
     // without a guide there is nothing to clone: the floor does not switch the term on
-    let unguided = |floor: f64| {
-        let mut agent = DdpgAgent::new(
+    assert_eq!(
+        run(10.0, 1.0, None, 20).parameters(),
+        run(10.0, 0.0, None, 20).parameters()
+    );
+    for (cfg, key) in [
+        (
             DdpgConfig {
-                final_layer_init: 0.5,
-                noise: NoiseConfig::None,
-                bc_weight: 10.0,
-                bc_floor: floor,
-                ..small(8)
+                bc_weight: f64::NAN,
+                ..DdpgConfig::default()
             },
-            1,
-            &space,
-        )
-        .unwrap();
-        for i in 0..8 {
-            let x = f64::from(i) * 0.25 - 1.0;
-            agent
-                .observe(Transition {
-                    obs: &[x],
-                    action: &[1.2],
-                    reward: 0.1,
-                    next_obs: &[x],
-                    terminated: true,
-                    truncated: false,
-                })
-                .unwrap();
-        }
-        for _ in 0..20 {
-            agent.update().unwrap();
-        }
-        agent.parameters()
-    };
-    assert_eq!(unguided(1.0), unguided(0.0));
-    let e = DdpgConfig {
-        bc_floor: 1.5,
-        ..DdpgConfig::default()
+            "bc_weight",
+        ),
+        (
+            DdpgConfig {
+                bc_floor: 1.5,
+                ..DdpgConfig::default()
+            },
+            "bc_floor",
+        ),
+    ] {
+        let e = cfg.validate().unwrap_err();
+        assert!(e.to_string().contains(key), "{e}");
     }
-    .validate()
-    .unwrap_err();
-    assert!(e.to_string().contains("bc_floor"), "{e}");
-}
-
-fn free_with(
-    run: &impl Fn(f64, Option<GuideConfig>) -> DdpgAgent,
-    g: Option<GuideConfig>,
-) -> [Vec<f32>; 4] {
-    run(0.0, g).parameters()
 }

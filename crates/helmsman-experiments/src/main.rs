@@ -12,6 +12,7 @@ commands:
   experiment NAME [--quick] [--retrain] [--config FILE]  reproduce a thesis experiment
   train --env FILE --out DIR ...             one DDPG training run
   evaluate (--policy DIR | --los --vessel V) ...  one evaluation on a benchmark path
+  tune-los [--config FILE] --out DIR ...     grid search of the LOS tuning on the training episodes
 
 run `helmsman <command> --help` for the options of a command";
 
@@ -32,6 +33,7 @@ fn main() -> ExitCode {
         "experiment" => helmsman_experiments::experiment::run(args),
         "train" => helmsman_experiments::cmd::train::run(args),
         "evaluate" => helmsman_experiments::cmd::evaluate::run(args),
+        "tune-los" => helmsman_experiments::cmd::tune_los::run(args),
         other => Err(anyhow::anyhow!("unknown command `{other}`\n\n{USAGE}")),
     };
     match res {

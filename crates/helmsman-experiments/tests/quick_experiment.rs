@@ -1,6 +1,7 @@
 //! The straight-line experiment end to end in its `--quick` form (2 training episodes of
 //! 200 steps per run, Mariner only, 300 s evaluations): trains, evaluates LOS and DRL,
-//! writes the tables and figures; a second invocation reuses the finished trainings.
+//! writes the tables and figures (with the reference LOS rows); a second invocation
+//! reuses the finished trainings.
 
 use helmsman_experiments::experiment::{ExperimentConfig, Options, resolve, tables};
 use std::path::Path;
@@ -13,6 +14,13 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
     let out = std::env::temp_dir().join(format!("helmsman-quick-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     cfg.output = Some(out.clone());
+    // A reference baseline with the shipped tuning must reproduce the LOS row exactly.
+    cfg.evaluate
+        .reference_los
+        .push(helmsman_experiments::experiment::config::ReferenceLos {
+            name: "LOS again".into(),
+            file: "configs/los.toml".into(),
+        });
     let opts = Options {
         quick: true,
         ..Options::default()
@@ -39,6 +47,20 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
         .map(|v| v.parse().expect("number"))
         .collect();
     assert_eq!(los.len(), 2);
+    let row = |name: &str| -> Vec<f64> {
+        let prefix = format!("cumulative_gaussian_reward,{name},");
+        csv.lines()
+            .find(|l| l.starts_with(&prefix))
+            .unwrap_or_else(|| panic!("no {name} row in table.csv:\n{csv}"))
+            .split(',')
+            .skip(2)
+            .map(|v| v.parse().expect("number"))
+            .collect()
+    };
+    assert_eq!(row("LOS again"), los);
+    let tuned = row("LOS (tuned on training episodes)");
+    assert_eq!(tuned.len(), 2);
+    assert!(tuned.iter().all(|v| v.is_finite()), "{tuned:?}");
     // At most one point per simulated second of the 300 s evaluation.
     assert!(
         los.iter()
@@ -50,6 +72,8 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
         "plots/mariner-0p9ms.svg",
         "plots/training.svg",
         "eval/mariner-0ms/los.csv",
+        "eval/mariner-0ms/los-ref1.csv",
+        "eval/mariner-0ms/los-ref2.csv",
     ] {
         assert!(out.join(f).is_file(), "missing {f}");
     }

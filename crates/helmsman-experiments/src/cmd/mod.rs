@@ -5,6 +5,7 @@ pub mod evaluate;
 pub mod maneuver;
 pub mod nomoto;
 pub mod train;
+pub mod tune_los;
 
 use anyhow::{Context, bail};
 

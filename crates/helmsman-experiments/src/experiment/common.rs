@@ -87,9 +87,15 @@ pub fn load_agent(path: &Path) -> Result<DdpgConfig> {
 
 /// The LOS autopilot of a vessel, tuned by `configs/los.toml`.
 pub fn los_autopilot(kind: VesselKind) -> Result<LosAutopilot> {
-    let cfg =
-        LosConfig::load(&super::resolve(Path::new(LOS_CONFIG))).map_err(|e| anyhow!("{e}"))?;
-    let v = cfg.vessel(kind.name()).map_err(|e| anyhow!("{e}"))?;
+    los_autopilot_from(Path::new(LOS_CONFIG), kind)
+}
+
+/// The LOS autopilot of a vessel, tuned by the file `file` (layout of `configs/los.toml`).
+pub fn los_autopilot_from(file: &Path, kind: VesselKind) -> Result<LosAutopilot> {
+    let cfg = LosConfig::load(&super::resolve(file)).map_err(|e| anyhow!("{e}"))?;
+    let v = cfg
+        .vessel(kind.name())
+        .map_err(|e| anyhow!("{}: {e}", file.display()))?;
     let model = vessel_model(kind);
     LosAutopilot::from_config(model.as_ref(), v)
         .map_err(|e| anyhow!("LOS for {}: {e}", kind.name()))
@@ -166,7 +172,7 @@ fn validate(agent: &DdpgAgent, env: &mut PathFollowingEnv) -> Result<f64, String
 }
 
 /// Mean return of `policy` over the fixed validation episodes.
-fn validate_policy(
+pub(crate) fn validate_policy(
     policy: &mut dyn Policy<StepInfo>,
     env: &mut PathFollowingEnv,
 ) -> Result<f64, String> {

@@ -162,6 +162,21 @@ pub struct EvalConfig {
     /// waypoint). Default absent: switch on passing the waypoint's normal line.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub acceptance_radius_lpp: Option<f64>,
+    /// Further LOS baselines evaluated beside the one of `configs/los.toml` (which also
+    /// guides training), each a row of the tables: `{ name = "...", file = "..." }`, the
+    /// file in the layout of `configs/los.toml`. Default: none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub reference_los: Vec<ReferenceLos>,
+}
+
+/// A further LOS baseline of the result tables (`[[evaluate.reference_los]]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceLos {
+    /// Row label, e.g. `"LOS (tuned on the training episodes)"`.
+    pub name: String,
+    /// LOS tuning file (workspace-relative or absolute).
+    pub file: PathBuf,
 }
 
 impl Default for EvalConfig {
@@ -183,6 +198,7 @@ impl Default for EvalConfig {
             ssec_gain: 0.01,
             ssec_limit: 150.0,
             acceptance_radius_lpp: None,
+            reference_los: Vec::new(),
         }
     }
 }
@@ -349,6 +365,11 @@ impl ExperimentConfig {
         if self.train.variants.is_empty() || self.train.currents.is_empty() {
             bail!("train.variants and train.currents must not be empty");
         }
+        for r in &self.evaluate.reference_los {
+            if r.name.trim().is_empty() || r.name == "LOS" {
+                bail!("evaluate.reference_los: each needs a name other than \"LOS\"");
+            }
+        }
         if self.evaluate.currents.is_empty() {
             bail!("evaluate.currents must list at least one condition");
         }
@@ -358,5 +379,35 @@ impl ExperimentConfig {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped(name: &str) -> ExperimentConfig {
+        ExperimentConfig::from_file(&crate::experiment::resolve(Path::new(&format!(
+            "configs/experiments/{name}.toml"
+        ))))
+        .expect("shipped config parses")
+    }
+
+    #[test]
+    fn reference_los_rows_need_their_own_name_and_an_existing_tuning() {
+        let mut cfg = shipped("straight-line");
+        assert_eq!(cfg.evaluate.reference_los.len(), 1);
+        for r in &cfg.evaluate.reference_los {
+            assert!(crate::experiment::resolve(&r.file).is_file(), "{r:?}");
+        }
+        cfg.evaluate.reference_los[0].name = "LOS".into();
+        assert!(cfg.validate().is_err());
+        cfg.evaluate.reference_los[0].name = " ".into();
+        assert!(cfg.validate().is_err());
+        let text = "[evaluate]\nreference_los = [{ name = \"x\", file = \"a.toml\", k = 1 }]\n";
+        assert!(
+            toml::from_str::<ExperimentConfig>(text).is_err(),
+            "unknown key accepted"
+        );
     }
 }

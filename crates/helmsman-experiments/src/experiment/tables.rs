@@ -19,11 +19,11 @@ use std::path::{Path, PathBuf};
 
 use super::common::{
     LosPolicy, TrainSpec, benchmark_path, check_reusable, comparison_figure, eval_env, load_agent,
-    load_env, load_policy, los_autopilot, mean_std, path_polyline, read_returns,
-    rudder_display_sign, run_eval, run_training, scenario, vessel_kind, vessel_title,
+    load_env, load_policy, los_autopilot, los_autopilot_from, mean_std, path_polyline,
+    read_returns, rudder_display_sign, run_eval, run_training, scenario, vessel_kind, vessel_title,
     write_trajectory,
 };
-use super::config::{ExperimentConfig, TrainCurrent};
+use super::config::{ExperimentConfig, TrainCurrent, Variant};
 use super::{Options, resolve};
 use crate::meta::Provenance;
 use crate::runner::{Job, run_jobs};
@@ -78,31 +78,39 @@ fn run_name(
     )
 }
 
+/// The training environment of one vessel, observation variant and training current.
+pub(crate) fn training_env(
+    cfg: &ExperimentConfig,
+    vessel: VesselKind,
+    variant: &Variant,
+    current: TrainCurrent,
+) -> Result<EnvConfig> {
+    let mut env = load_env(&resolve(&variant.env))?;
+    env.vessel = vessel;
+    env.max_steps = cfg.train.steps_per_episode;
+    env.observation.normalize = cfg.train.normalize_observations;
+    if vessel == VesselKind::Tanker && env.path.builtin.is_some() {
+        env.path.scale = cfg.evaluate.tanker_path_scale;
+    }
+    env.current = match current {
+        TrainCurrent::None => helmsman_env::CurrentConfig::default(),
+        TrainCurrent::Random => helmsman_env::CurrentConfig {
+            mode: helmsman_env::CurrentMode::Random,
+            speed_range: [0.0, cfg.train.random_current_max_speed],
+            ..helmsman_env::CurrentConfig::default()
+        },
+    };
+    Ok(env)
+}
+
 fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Run>> {
     let agent_base = load_agent(&resolve(&cfg.train.agent))?;
     let mut runs = Vec::new();
     for vname in &cfg.vessels {
         let vessel = vessel_kind(vname)?;
         for (vi, variant) in cfg.train.variants.iter().enumerate() {
-            let mut env = load_env(&resolve(&variant.env))?;
-            env.vessel = vessel;
-            env.max_steps = cfg.train.steps_per_episode;
-            env.observation.normalize = cfg.train.normalize_observations;
-            if vessel == VesselKind::Tanker && env.path.builtin.is_some() {
-                env.path.scale = cfg.evaluate.tanker_path_scale;
-            }
             for &current in &cfg.train.currents {
-                let mut env = env.clone();
-                match current {
-                    TrainCurrent::None => env.current = helmsman_env::CurrentConfig::default(),
-                    TrainCurrent::Random => {
-                        env.current = helmsman_env::CurrentConfig {
-                            mode: helmsman_env::CurrentMode::Random,
-                            speed_range: [0.0, cfg.train.random_current_max_speed],
-                            ..helmsman_env::CurrentConfig::default()
-                        }
-                    }
-                }
+                let env = training_env(cfg, vessel, variant, current)?;
                 for &seed in &cfg.seeds {
                     let scratch_too = cfg.train.transfer_from.is_some()
                         && cfg.train.scratch_baseline.iter().any(|v| v == vname);
@@ -172,7 +180,7 @@ fn source_obs_dim(src: &Path) -> Result<usize> {
 }
 
 /// Which training current serves an evaluation condition.
-fn current_for(cfg: &ExperimentConfig, speed: f64) -> TrainCurrent {
+pub(crate) fn current_for(cfg: &ExperimentConfig, speed: f64) -> TrainCurrent {
     let want = if speed > 0.0 {
         TrainCurrent::Random
     } else {
@@ -244,6 +252,8 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
         })
         .collect();
     let mut row_names = vec!["LOS".to_owned()];
+    let refs = &cfg.evaluate.reference_los;
+    row_names.extend(refs.iter().map(|r| r.name.clone()));
     for v in &cfg.train.variants {
         row_names.push(format!("DRL {}", v.name));
     }
@@ -259,6 +269,10 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
         let poly = path_polyline(&path)?;
         // Identified once per vessel (a 5000 s step-response simulation), used in every condition.
         let los_vessel = los_autopilot(vessel)?;
+        let los_refs = refs
+            .iter()
+            .map(|r| los_autopilot_from(&r.file, vessel))
+            .collect::<Result<Vec<_>>>()?;
         for (ci, (label, current)) in conds.iter().enumerate() {
             let col = vi * conds.len() + ci;
             let tc = current_for(cfg, current.speed);
@@ -285,9 +299,24 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
             )?;
             metrics[0][col].push(res.metrics.clone());
             plotted.push(("LOS".to_owned(), res));
+            for (k, (r, ap)) in refs.iter().zip(&los_refs).enumerate() {
+                let res = run_eval(
+                    &mut env,
+                    &mut LosPolicy::new(*ap),
+                    &scenario(cfg, *current, false),
+                )?;
+                write_trajectory(
+                    &out.join("eval")
+                        .join(&cond_dir)
+                        .join(format!("los-ref{}.csv", k + 1)),
+                    &res,
+                    &format!("{}# {}: {}\n", prov.csv_comment(), r.name, r.file.display()),
+                )?;
+                metrics[1 + k][col].push(res.metrics.clone());
+            }
             for ssec in [false, true] {
                 for (ui, v) in cfg.train.variants.iter().enumerate() {
-                    let row = 1 + ui + if ssec { cfg.train.variants.len() } else { 0 };
+                    let row = 1 + refs.len() + ui + if ssec { cfg.train.variants.len() } else { 0 };
                     for r in runs.iter().filter(|r| {
                         r.vessel == vessel && r.variant == ui && r.current == tc && !r.scratch
                     }) {

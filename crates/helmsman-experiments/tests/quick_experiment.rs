@@ -78,6 +78,12 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
         assert!(out.join(f).is_file(), "missing {f}");
     }
     let runs = out.join("runs");
+    let guide = std::fs::read_to_string(runs.join("mariner-minimal-no-current-s1/guide-los.toml"))
+        .expect("a guided run records its guide");
+    assert!(
+        guide.contains("lambda") && guide.contains("lookahead_lpp"),
+        "{guide}"
+    );
     let marker = runs.join("mariner-minimal-no-current-s1").join("done");
     let before = std::fs::metadata(&marker)
         .and_then(|m| m.modified())

@@ -8,7 +8,7 @@ use helmsman_env::{
     VesselKind, evaluate, vessel_model,
 };
 use helmsman_frames::wrap_to_pi;
-use helmsman_los::{LosAutopilot, LosConfig, LosInput, PathErrors};
+use helmsman_los::{LosAutopilot, LosConfig, LosInput, LosVesselConfig, PathErrors};
 use helmsman_plot::{Figure, Panel, Series};
 use helmsman_rl::{
     EpisodeMetrics, GuideConfig as RlGuide, Schedule, ScheduleUnit, TrainHooks, TrainerConfig,
@@ -41,6 +41,37 @@ pub const VALIDATION_FILE: &str = "validation.csv";
 pub const METRICS_FILE: &str = "training.csv";
 /// Default LOS tuning file.
 pub const LOS_CONFIG: &str = "configs/los.toml";
+/// The LOS tuning a guided run was trained with (inside its run folder; TOML of one
+/// vessel's table of `configs/los.toml`). Runs without it predate the record and were
+/// guided by `configs/los.toml`.
+pub const GUIDE_LOS_FILE: &str = "guide-los.toml";
+
+/// The guide tuning a run folder records, or `None` when it has no record.
+fn recorded_guide(run_dir: &Path) -> Result<Option<LosVesselConfig>> {
+    let p = run_dir.join(GUIDE_LOS_FILE);
+    if !p.is_file() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&p)?;
+    toml::from_str(&text)
+        .map(Some)
+        .map_err(|e| anyhow!("{}: {e}", p.display()))
+}
+
+/// Why a guided run cannot continue with the guide tuning `requested`: it was guided by
+/// another (its record, or `configs/los.toml` for runs without one). `None` when they agree.
+fn guide_difference(spec: &TrainSpec, requested: &LosVesselConfig) -> Result<Option<String>> {
+    let saved = match recorded_guide(&spec.dir)? {
+        Some(s) => s,
+        None => los_tuning(Path::new(LOS_CONFIG), spec.env.vessel)?,
+    };
+    Ok((saved != *requested).then(|| {
+        format!(
+            "guided by LOS λ = {}, Δ = {} L_pp, requested λ = {}, Δ = {} L_pp",
+            saved.lambda, saved.lookahead_lpp, requested.lambda, requested.lookahead_lpp
+        )
+    }))
+}
 
 /// Parses a vessel name of the experiment files.
 pub fn vessel_kind(name: &str) -> Result<VesselKind> {
@@ -90,12 +121,17 @@ pub fn los_autopilot(kind: VesselKind) -> Result<LosAutopilot> {
     los_autopilot_from(Path::new(LOS_CONFIG), kind)
 }
 
+/// The LOS tuning of a vessel in the file `file` (layout of `configs/los.toml`).
+pub fn los_tuning(file: &Path, kind: VesselKind) -> Result<LosVesselConfig> {
+    let cfg = LosConfig::load(&super::resolve(file)).map_err(|e| anyhow!("{e}"))?;
+    cfg.vessel(kind.name())
+        .copied()
+        .map_err(|e| anyhow!("{}: {e}", file.display()))
+}
+
 /// The LOS autopilot of a vessel, tuned by the file `file` (layout of `configs/los.toml`).
 pub fn los_autopilot_from(file: &Path, kind: VesselKind) -> Result<LosAutopilot> {
-    let cfg = LosConfig::load(&super::resolve(file)).map_err(|e| anyhow!("{e}"))?;
-    let v = cfg
-        .vessel(kind.name())
-        .map_err(|e| anyhow!("{}: {e}", file.display()))?;
+    let v = &los_tuning(file, kind)?;
     let model = vessel_model(kind);
     LosAutopilot::from_config(model.as_ref(), v)
         .map_err(|e| anyhow!("LOS for {}: {e}", kind.name()))
@@ -382,14 +418,18 @@ pub fn check_reusable<'a>(
             .map_err(|e| anyhow!("{}: {e}", ckpt.display()))?;
         if let Some(diff) = learner_config_difference(&saved, &spec.agent) {
             stale.push(format!("  {} ({diff})", spec.dir.display()));
+        } else if let Some(g) = &spec.guide {
+            if let Some(diff) = guide_difference(spec, &los_tuning(&g.los, spec.env.vessel)?)? {
+                stale.push(format!("  {} ({diff})", spec.dir.display()));
+            }
         }
     }
     if stale.is_empty() {
         Ok(())
     } else {
         bail!(
-            "these runs were trained with another agent configuration than the experiment now \
-             asks for:\n{}\npass --retrain to train them again, or choose another output folder",
+            "these runs were trained with another agent configuration or LOS guide than the \
+             experiment now asks for:\n{}\npass --retrain to train them again, or choose another output folder",
             stale.join("\n")
         )
     }
@@ -471,12 +511,39 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
         seed: spec.seed,
         checkpoint_every: spec.checkpoint_every,
     };
+    let kind = spec.env.vessel;
+    // The guide's tuning (the baseline's when not guided): the LOS reference of the
+    // validation log, and the guide of a guided run, recorded in the run folder.
+    let los_file = spec
+        .guide
+        .as_ref()
+        .map_or_else(|| PathBuf::from(LOS_CONFIG), |g| g.los.clone());
+    let tuning = los_tuning(&los_file, kind)?;
+    if spec.guide.is_some() {
+        if let Some(diff) = guide_difference(spec, &tuning)? {
+            if ckpt.join(helmsman_ddpg::checkpoint::SIDECAR_FILE).is_file() {
+                bail!(
+                    "cannot resume {}: {diff}; pass --retrain to start it again",
+                    spec.dir.display()
+                );
+            }
+        }
+        std::fs::create_dir_all(&spec.dir)?;
+        std::fs::write(
+            spec.dir.join(GUIDE_LOS_FILE),
+            format!(
+                "# LOS tuning of the guide ({}, {})\n{}",
+                los_file.display(),
+                kind.name(),
+                toml::to_string(&tuning)?
+            ),
+        )?;
+    }
+    let los_ap = LosAutopilot::from_config(vessel_model(kind).as_ref(), &tuning)
+        .map_err(|e| anyhow!("LOS for {}: {e}", kind.name()))?;
     let mut validation = PathFollowingEnv::new(spec.env.clone()).map_err(|e| anyhow!("{e}"))?;
-    let los_score = validate_policy(
-        &mut LosPolicy::new(los_autopilot(spec.env.vessel)?),
-        &mut validation,
-    )
-    .map_err(|e| anyhow!("LOS validation: {e}"))?;
+    let los_score = validate_policy(&mut LosPolicy::new(los_ap), &mut validation)
+        .map_err(|e| anyhow!("LOS validation: {e}"))?;
     let mut hooks = Hooks {
         bar,
         metrics,
@@ -487,11 +554,7 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
         best: read_best(&spec.dir),
         los_score,
     };
-    let kind = spec.env.vessel;
-    let mut los = match spec.guide {
-        Some(_) => Some(LosPolicy::new(los_autopilot(kind)?)),
-        None => None,
-    };
+    let mut los = spec.guide.as_ref().map(|_| LosPolicy::new(los_ap));
     let guide: Option<&mut dyn Policy<StepInfo>> =
         los.as_mut().map(|l| l as &mut dyn Policy<StepInfo>);
     train(
@@ -791,7 +854,7 @@ mod tests {
         check_reusable([&spec(plain.clone()), &fresh], false).expect("same config");
         let td3 = spec(DdpgConfig {
             td3: Some(helmsman_ddpg::Td3Config::default()),
-            ..plain
+            ..plain.clone()
         });
         let e = check_reusable([&td3], false)
             .expect_err("other config")
@@ -801,6 +864,37 @@ mod tests {
             "{e}"
         );
         check_reusable([&td3], true).expect("retrain starts afresh");
+
+        // Guided by the shipped tuning (no record: runs before the record was kept).
+        let guided = |los: &str| TrainSpec {
+            guide: Some(GuideConfig {
+                los: PathBuf::from(los),
+                ..GuideConfig::default()
+            }),
+            ..spec(plain.clone())
+        };
+        check_reusable([&guided(LOS_CONFIG)], false).expect("legacy run, shipped guide");
+        let e = check_reusable([&guided("configs/los-tuned-straight.toml")], false)
+            .expect_err("another guide")
+            .to_string();
+        assert!(
+            e.contains("guided by LOS λ = 0.2") && e.contains("λ = 0.15"),
+            "{e}"
+        );
+        // A recorded guide is what counts.
+        let tuned = los_tuning(
+            Path::new("configs/los-tuned-straight.toml"),
+            VesselKind::Mariner,
+        )
+        .expect("tuned file");
+        std::fs::write(
+            dir.join("run").join(GUIDE_LOS_FILE),
+            toml::to_string(&tuned).expect("toml"),
+        )
+        .expect("record");
+        assert_eq!(recorded_guide(&dir.join("run")).expect("read"), Some(tuned));
+        check_reusable([&guided("configs/los-tuned-straight.toml")], false).expect("same guide");
+        assert!(check_reusable([&guided(LOS_CONFIG)], false).is_err());
         let _ = std::fs::remove_dir_all(&dir);
     }
 

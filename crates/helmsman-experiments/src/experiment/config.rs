@@ -36,6 +36,10 @@ pub struct GuideConfig {
     pub decay_fraction: f64,
     /// Add the exploration noise to blended actions too (default false, eq. 3.21 as is).
     pub noise: bool,
+    /// LOS tuning file of the guide, in the layout of `configs/los.toml` (default
+    /// `configs/los.toml`, the baseline's tuning). A run records the tuning it was guided
+    /// with (`guide-los.toml`), and a run guided with another one is not reused.
+    pub los: PathBuf,
 }
 
 impl Default for GuideConfig {
@@ -46,6 +50,7 @@ impl Default for GuideConfig {
             weight: 0.5,
             decay_fraction: 0.5,
             noise: false,
+            los: PathBuf::from(super::common::LOS_CONFIG),
         }
     }
 }

@@ -37,6 +37,14 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
         assert!(md.contains(row), "table.md lacks {row}:\n{md}");
     }
     assert!(md.contains("Mariner 0 m/s") && md.contains("Mariner 0.9 m/s"));
+    // The runs table shows each run's validation return beside LOS's on the same episodes.
+    let run_row = md
+        .lines()
+        .find(|l| l.starts_with("| mariner-minimal-no-current-s1 |"))
+        .expect("runs table row");
+    let cells: Vec<&str> = run_row.split('|').map(str::trim).collect();
+    assert_eq!(cells.len(), 8, "{run_row}");
+    assert!(cells[6].parse::<f64>().is_ok(), "LOS cell: {run_row}");
     let csv = std::fs::read_to_string(out.join("table.csv")).expect("table.csv");
     let los: Vec<f64> = csv
         .lines()

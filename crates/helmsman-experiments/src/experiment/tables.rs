@@ -580,7 +580,7 @@ fn training_figure(name: &str, runs: &[Run], cfg: &ExperimentConfig, out: &Path)
 /// A Markdown list of the training runs: episodes trained and the agent selected.
 pub fn runs_summary(specs: &[&super::common::TrainSpec]) -> Result<String> {
     let mut md = String::from(
-        "**Training runs** (episodes trained; agent used: best greedy validation return at a checkpoint)\n\n| run | episodes | guided | agent used | validation return |\n|---|---:|---|---|---:|\n",
+        "**Training runs** (episodes trained; agent used: best greedy validation return at a checkpoint; LOS: the guide's tuning, or `configs/los.toml` for an unguided run, on the same validation episodes)\n\n| run | episodes | guided | agent used | validation return | LOS |\n|---|---:|---|---|---:|---:|\n",
     );
     for s in specs {
         let episodes = read_returns(&s.dir)?.len();
@@ -599,8 +599,18 @@ pub fn runs_summary(specs: &[&super::common::TrainSpec]) -> Result<String> {
             ),
             _ => ("final/".to_owned(), "–".to_owned()),
         };
+        // The LOS reference of the validation log (the same at every checkpoint).
+        let los = std::fs::read_to_string(s.dir.join(super::common::VALIDATION_FILE))
+            .ok()
+            .and_then(|t| {
+                t.lines()
+                    .nth(1)
+                    .and_then(|l| l.split(',').nth(2))
+                    .and_then(|v| v.trim().parse::<f64>().ok())
+            })
+            .map_or("–".to_owned(), |x| crate::table::fixed(x, 0));
         md.push_str(&format!(
-            "| {} | {episodes} | {} | {agent} | {score} |\n",
+            "| {} | {episodes} | {} | {agent} | {score} | {los} |\n",
             s.name,
             if s.guide.is_some() { "yes" } else { "no" }
         ));

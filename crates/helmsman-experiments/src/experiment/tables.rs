@@ -313,6 +313,7 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
                     &format!("{}# {}: {}\n", prov.csv_comment(), r.name, r.file.display()),
                 )?;
                 metrics[1 + k][col].push(res.metrics.clone());
+                plotted.push((r.name.clone(), res));
             }
             for ssec in [false, true] {
                 for (ui, v) in cfg.train.variants.iter().enumerate() {

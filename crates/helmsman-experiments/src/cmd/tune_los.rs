@@ -233,16 +233,23 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
                 lambdas.len() * lookaheads.len()
             );
             let points = sweep(&cfg, vessel, tc, &currents, &base, &lambdas, &lookaheads)?;
-            let shipped_point = sweep(
-                &cfg,
-                vessel,
-                tc,
-                &currents,
-                &base,
-                &[base.lambda],
-                &[base.lookahead_lpp],
-            )?
-            .remove(0);
+            // The shipped tuning: taken from the grid when it lies on it, else run once more.
+            let shipped_point = match points
+                .iter()
+                .find(|q| q.lambda == base.lambda && q.lookahead_lpp == base.lookahead_lpp)
+            {
+                Some(q) => q.clone(),
+                None => sweep(
+                    &cfg,
+                    vessel,
+                    tc,
+                    &currents,
+                    &base,
+                    &[base.lambda],
+                    &[base.lookahead_lpp],
+                )?
+                .remove(0),
+            };
             for q in points.iter().chain(std::iter::once(&shipped_point)) {
                 let is_shipped = std::ptr::eq(q, &shipped_point);
                 for ((speed, _), b) in conds.iter().zip(&q.benchmark) {

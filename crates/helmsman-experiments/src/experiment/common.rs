@@ -520,8 +520,8 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
         .map_or_else(|| PathBuf::from(LOS_CONFIG), |g| g.los.clone());
     let tuning = los_tuning(&los_file, kind)?;
     if spec.guide.is_some() {
-        if let Some(diff) = guide_difference(spec, &tuning)? {
-            if ckpt.join(helmsman_ddpg::checkpoint::SIDECAR_FILE).is_file() {
+        if ckpt.join(helmsman_ddpg::checkpoint::SIDECAR_FILE).is_file() {
+            if let Some(diff) = guide_difference(spec, &tuning)? {
                 bail!(
                     "cannot resume {}: {diff}; pass --retrain to start it again",
                     spec.dir.display()

@@ -414,7 +414,8 @@ impl DdpgAgent {
     /// `∇θ [mean Q(x, π(x)) − λ·mean(z²) − β·p·mean|Q|·mean((π(x) − u)²)]` (`z` the
     /// pre-tanh output, λ = [`DdpgConfig::actor_preactivation_l2`], β =
     /// [`DdpgConfig::bc_weight`], `p` the current guide probability, at least
-    /// [`DdpgConfig::bc_floor`]), then soft target
+    /// [`DdpgConfig::bc_floor`]; with [`DdpgConfig::bc_q_filter`] only rows with
+    /// `Q(x, u) > Q(x, π(x))` enter the last mean), then soft target
     /// updates. With TD3 both
     /// critics regress to the clipped double-Q target, and the actor (with the first
     /// critic) and all targets are updated only every `policy_delay`-th call; the reported
@@ -500,7 +501,20 @@ impl DdpgAgent {
             };
             if bc > 0.0 {
                 let scale = tch::no_grad(|| q_pi.abs().mean(Kind::Float)).double_value(&[]);
-                actor_loss += (&pi - &u).square().mean(Kind::Float) * (bc * scale);
+                let sq = (&pi - &u).square();
+                let sq = if c.bc_q_filter {
+                    // rows whose stored action the critic prefers to the actor's
+                    let keep = tch::no_grad(|| {
+                        self.critic_layout
+                            .critic(&self.critic, &x, &u)
+                            .gt_tensor(&q_pi)
+                            .to_kind(Kind::Float)
+                    });
+                    sq * keep
+                } else {
+                    sq
+                };
+                actor_loss += sq.mean(Kind::Float) * (bc * scale);
             }
             if c.actor_preactivation_l2 > 0.0 {
                 actor_loss += z.square().mean(Kind::Float) * c.actor_preactivation_l2;

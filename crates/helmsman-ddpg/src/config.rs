@@ -118,6 +118,13 @@ pub struct DdpgConfig {
     /// regulariser; 0.04 with β = 10 is its usual strength). Without a guide the term is
     /// off whatever the floor. In [0, 1]; default 0: the term ends with the guide.
     pub bc_floor: f64,
+    /// Q-filter on the behaviour-cloning term (Nair et al., 2018): a minibatch row is
+    /// cloned only where the critic values its stored action above the actor's,
+    /// `Q(x, u) > Q(x, π(x))`, so the actor may leave the replayed behaviour wherever its
+    /// critic finds something better and keeps to it elsewhere. The term's mean is still
+    /// over the whole minibatch (rows filtered out count as zero). Default false: every
+    /// row is cloned.
+    pub bc_q_filter: bool,
     /// Seed of initialisation, replay sampling and exploration (default 0; at most 2⁶³ − 1).
     pub seed: u64,
     /// Device (default cpu).
@@ -150,6 +157,7 @@ impl Default for DdpgConfig {
             actor_preactivation_l2: 0.0,
             bc_weight: 0.0,
             bc_floor: 0.0,
+            bc_q_filter: false,
             seed: 0,
             device: DeviceRequest::Cpu,
             threads: 1,

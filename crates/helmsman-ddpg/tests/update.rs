@@ -691,3 +691,69 @@ fn behaviour_cloning_imitates_stored_actions_while_the_guide_is_on() {
         assert!(e.to_string().contains(key), "{e}");
     }
 }
+
+#[test]
+fn the_q_filter_clones_only_stored_actions_the_critic_prefers() {
+    let space = BoxSpace {
+        low: vec![-2.0],
+        high: vec![2.0],
+    };
+    let guide = Some(GuideConfig {
+        omega: 1.0,
+        probability: Schedule::Constant { value: 1.0 },
+        unit: ScheduleUnit::Episode,
+        noise: false,
+    });
+    // A one-step task whose replay holds, for every state, a good stored action (+1.2,
+    // reward +1) and a bad one (−1.2, reward −1): Q(x, a) grows with a.
+    let run = |filter: bool| {
+        let config = DdpgConfig {
+            final_layer_init: 0.5,
+            actor_lr: 1e-2,
+            critic_lr: 1e-2,
+            noise: NoiseConfig::None,
+            bc_weight: 10.0,
+            bc_q_filter: filter,
+            guide: guide.clone(),
+            batch_size: 16,
+            ..small(5)
+        };
+        let mut agent = DdpgAgent::new(config, 1, &space).unwrap();
+        agent.begin_episode();
+        for x in grid() {
+            for (a, r) in [(1.2, 1.0), (-1.2, -1.0)] {
+                agent
+                    .observe(Transition {
+                        obs: &[x],
+                        action: &[a],
+                        reward: r,
+                        next_obs: &[x],
+                        terminated: true,
+                        truncated: false,
+                    })
+                    .unwrap();
+            }
+        }
+        for _ in 0..800 {
+            agent.update().unwrap();
+        }
+        grid().map(|x| agent.act(&[x]).unwrap()[0]).sum::<f64>() / 8.0
+    };
+    let plain = run(false);
+    let filtered = run(true);
+    // Cloning both rows pulls the actor towards their mean, 0, against the critic's pull
+    // upwards. The filter drops the bad rows at once and the good ones as soon as the
+    // actor's action is valued above them, so nothing holds the actor below +1.2: the
+    // critic, linear in a here, takes it on towards the bound.
+    assert!(
+        plain < 0.8,
+        "unfiltered cloning stays near the mean: {plain}"
+    );
+    assert!(
+        filtered > 1.2,
+        "filtered cloning does not hold the actor back: {filtered}"
+    );
+    let parsed = DdpgConfig::from_toml_str("bc_q_filter = true\n").unwrap();
+    assert!(parsed.bc_q_filter);
+    assert!(!DdpgConfig::default().bc_q_filter);
+}

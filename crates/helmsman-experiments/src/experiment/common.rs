@@ -73,6 +73,55 @@ fn guide_difference(spec: &TrainSpec, requested: &LosVesselConfig) -> Result<Opt
     }))
 }
 
+/// How the environment a finished run recorded (`env.toml`) differs from the one its spec
+/// asks for (at most three settings named); `None` when they agree or nothing is recorded.
+fn env_difference(spec: &TrainSpec) -> Result<Option<String>> {
+    let p = spec.dir.join("env.toml");
+    if !p.is_file() {
+        return Ok(None);
+    }
+    let saved = load_env(&p)?;
+    if saved == spec.env {
+        return Ok(None);
+    }
+    let text = |e: &EnvConfig| -> Result<Vec<String>> {
+        let t = e.to_toml_string().map_err(|e| anyhow!("{e}"))?;
+        // each setting with its table, so that equal keys of two tables stay apart
+        let mut table = String::new();
+        let mut out = Vec::new();
+        for line in t.lines().filter(|l| !l.trim().is_empty()) {
+            if line.starts_with('[') {
+                table = line.trim_matches(|c| c == '[' || c == ']').to_string() + ".";
+            } else {
+                out.push(format!("{table}{}", line.trim()));
+            }
+        }
+        Ok(out)
+    };
+    let (was, now) = (text(&saved)?, text(&spec.env)?);
+    let changed: Vec<String> = now
+        .iter()
+        .filter(|l| !was.contains(l))
+        .take(3)
+        .map(|l| {
+            let key = l.split('=').next().unwrap_or(l).trim();
+            let old = was
+                .iter()
+                .find(|w| w.split('=').next().map(str::trim) == Some(key))
+                .map_or("absent", |w| {
+                    w.split_once('=').map_or("", |(_, v)| v.trim())
+                });
+            let new = l.split_once('=').map_or("", |(_, v)| v.trim());
+            format!("{key}: trained with {old}, requested {new}")
+        })
+        .collect();
+    Ok(Some(if changed.is_empty() {
+        "trained in another environment".to_string()
+    } else {
+        format!("environment {}", changed.join("; "))
+    }))
+}
+
 /// Parses a vessel name of the experiment files.
 pub fn vessel_kind(name: &str) -> Result<VesselKind> {
     match name {
@@ -418,6 +467,8 @@ pub fn check_reusable<'a>(
             .map_err(|e| anyhow!("{}: {e}", ckpt.display()))?;
         if let Some(diff) = learner_config_difference(&saved, &spec.agent) {
             stale.push(format!("  {} ({diff})", spec.dir.display()));
+        } else if let Some(diff) = env_difference(spec)? {
+            stale.push(format!("  {} ({diff})", spec.dir.display()));
         } else if let Some(g) = &spec.guide {
             if let Some(diff) = guide_difference(spec, &los_tuning(&g.los, spec.env.vessel)?)? {
                 stale.push(format!("  {} ({diff})", spec.dir.display()));
@@ -428,8 +479,8 @@ pub fn check_reusable<'a>(
         Ok(())
     } else {
         bail!(
-            "these runs were trained with another agent configuration or LOS guide than the \
-             experiment now asks for:\n{}\npass --retrain to train them again, or choose another output folder",
+            "these runs were trained with another agent configuration, environment or LOS \
+             guide than the experiment now asks for:\n{}\npass --retrain to train them again, or choose another output folder",
             stale.join("\n")
         )
     }
@@ -864,6 +915,29 @@ mod tests {
             "{e}"
         );
         check_reusable([&td3], true).expect("retrain starts afresh");
+
+        // A finished run records its environment; another one is not reused.
+        std::fs::write(
+            dir.join("run").join("env.toml"),
+            EnvConfig::default().to_toml_string().expect("toml"),
+        )
+        .expect("env record");
+        check_reusable([&spec(plain.clone())], false).expect("same environment");
+        let longer = TrainSpec {
+            env: EnvConfig {
+                max_steps: 3000,
+                ..EnvConfig::default()
+            },
+            ..spec(plain.clone())
+        };
+        let e = check_reusable([&longer], false)
+            .expect_err("other environment")
+            .to_string();
+        assert!(
+            e.contains("max_steps: trained with 1000, requested 3000"),
+            "{e}"
+        );
+        std::fs::remove_file(dir.join("run").join("env.toml")).expect("remove record");
 
         // Guided by the shipped tuning (no record: runs before the record was kept).
         let guided = |los: &str| TrainSpec {

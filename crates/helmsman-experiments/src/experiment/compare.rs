@@ -39,7 +39,7 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<ArmRun>> {
         for (ai, arm) in cfg.arms.iter().enumerate() {
             let mut env = load_env(&resolve(&arm.env))?;
             env.vessel = vessel;
-            env.max_steps = cfg.train.steps_per_episode;
+            env.max_steps = cfg.train.steps_for(vname);
             env.observation.normalize = cfg.train.normalize_observations;
             if let Some(k) = arm.reward {
                 env.reward.kind = k;
@@ -106,10 +106,9 @@ pub fn run(
     let prov = Provenance::new(name, config_path, &cfg.seeds, opts.quick);
     let runs = plan(cfg, &out)?;
     eprintln!(
-        "{name}: {} training run(s) of {} episodes × {} steps, {} at a time; results in {}",
+        "{name}: {} training run(s) of {}, {} at a time; results in {}",
         runs.len(),
-        cfg.train.episodes,
-        cfg.train.steps_per_episode,
+        cfg.train.budget_text(),
         cfg.parallel,
         out.display()
     );
@@ -128,9 +127,8 @@ pub fn run(
     let train_secs = started.elapsed().as_secs_f64();
     let mut md = format!("# {name}\n\n{}\n", prov.markdown());
     md.push_str(&format!(
-        "Training (as configured): {} episodes × {} steps per run, {} run(s), {:.0} s of training wall time in this invocation.\n\n",
-        cfg.train.episodes,
-        cfg.train.steps_per_episode,
+        "Training (as configured): {} per run, {} run(s), {:.0} s of training wall time in this invocation.\n\n",
+        cfg.train.budget_text(),
         runs.len(),
         train_secs
     ));

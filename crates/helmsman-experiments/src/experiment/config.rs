@@ -6,6 +6,7 @@
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// A vessel, as named in the files.
@@ -107,6 +108,10 @@ pub struct TrainConfig {
     pub episodes: usize,
     /// Steps per episode, each of dt = 1 s (default 1000).
     pub steps_per_episode: usize,
+    /// Steps per episode for particular vessels, overriding `steps_per_episode`, e.g.
+    /// `{ tanker = 3000 }` for a vessel that needs longer to reach the path (default
+    /// none). `--quick` ignores it.
+    pub steps_per_episode_by_vessel: BTreeMap<VesselName, usize>,
     /// Agent config file, relative to the workspace (default `configs/agents/ddpg-thesis.toml`).
     pub agent: PathBuf,
     /// Checkpoint every this many episodes (default 10).
@@ -115,6 +120,36 @@ pub struct TrainConfig {
     pub random_current_max_speed: f64,
     /// Guided training.
     pub guide: GuideConfig,
+}
+
+impl TrainConfig {
+    /// Steps per training episode of a vessel (by its experiment-file name): its entry in
+    /// `steps_per_episode_by_vessel`, else `steps_per_episode`.
+    #[must_use]
+    pub fn steps_for(&self, vessel: &str) -> usize {
+        self.steps_per_episode_by_vessel
+            .get(vessel)
+            .copied()
+            .unwrap_or(self.steps_per_episode)
+    }
+
+    /// The training budget in words, e.g. `60 episodes × 1000 steps (tanker 3000 steps)`.
+    #[must_use]
+    pub fn budget_text(&self) -> String {
+        let mut t = format!(
+            "{} episodes × {} steps",
+            self.episodes, self.steps_per_episode
+        );
+        if !self.steps_per_episode_by_vessel.is_empty() {
+            let each: Vec<String> = self
+                .steps_per_episode_by_vessel
+                .iter()
+                .map(|(v, n)| format!("{v} {n} steps"))
+                .collect();
+            t.push_str(&format!(" ({})", each.join(", ")));
+        }
+        t
+    }
 }
 
 impl Default for TrainConfig {
@@ -136,6 +171,7 @@ impl Default for TrainConfig {
             scratch_baseline: Vec::new(),
             episodes: 300,
             steps_per_episode: 1000,
+            steps_per_episode_by_vessel: BTreeMap::new(),
             agent: PathBuf::from("configs/agents/ddpg-thesis.toml"),
             checkpoint_every: 10,
             random_current_max_speed: 1.0,
@@ -312,6 +348,7 @@ impl ExperimentConfig {
     pub fn make_quick(&mut self) {
         self.train.episodes = self.quick.episodes;
         self.train.steps_per_episode = self.quick.steps_per_episode;
+        self.train.steps_per_episode_by_vessel.clear();
         self.train.checkpoint_every = 1;
         self.vessels = self.quick.vessels.clone();
         self.evaluate.time_limit = self.quick.time_limit;
@@ -335,6 +372,16 @@ impl ExperimentConfig {
         }
         if self.train.episodes == 0 || self.train.steps_per_episode == 0 {
             bail!("train.episodes and train.steps_per_episode must be ≥ 1");
+        }
+        for (v, &n) in &self.train.steps_per_episode_by_vessel {
+            if !matches!(v.as_str(), "mariner" | "tanker" | "container") {
+                bail!(
+                    "train.steps_per_episode_by_vessel: unknown vessel `{v}` (expected mariner, tanker or container)"
+                );
+            }
+            if n == 0 {
+                bail!("train.steps_per_episode_by_vessel.{v} must be ≥ 1");
+            }
         }
         if self.train.checkpoint_every == 0 {
             bail!("train.checkpoint_every must be ≥ 1");
@@ -414,5 +461,35 @@ mod tests {
             toml::from_str::<ExperimentConfig>(text).is_err(),
             "unknown key accepted"
         );
+    }
+
+    #[test]
+    fn a_vessel_can_have_its_own_episode_length() {
+        let text =
+            "[train]\nsteps_per_episode = 1000\nsteps_per_episode_by_vessel = { tanker = 3000 }\n";
+        let mut cfg: ExperimentConfig = toml::from_str(text).expect("parses");
+        cfg.validate().expect("valid");
+        assert_eq!(cfg.train.steps_for("tanker"), 3000);
+        assert_eq!(cfg.train.steps_for("mariner"), 1000);
+        assert_eq!(
+            cfg.train.budget_text(),
+            "300 episodes × 1000 steps (tanker 3000 steps)"
+        );
+        let mut quick = cfg.clone();
+        quick.make_quick();
+        assert_eq!(
+            quick.train.steps_for("tanker"),
+            quick.quick.steps_per_episode
+        );
+        cfg.train
+            .steps_per_episode_by_vessel
+            .insert("tanker".into(), 0);
+        assert!(cfg.validate().is_err());
+        cfg.train.steps_per_episode_by_vessel.clear();
+        cfg.train
+            .steps_per_episode_by_vessel
+            .insert("trawler".into(), 10);
+        let e = cfg.validate().expect_err("unknown vessel").to_string();
+        assert!(e.contains("trawler"), "{e}");
     }
 }

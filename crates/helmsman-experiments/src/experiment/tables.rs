@@ -87,7 +87,7 @@ pub(crate) fn training_env(
 ) -> Result<EnvConfig> {
     let mut env = load_env(&resolve(&variant.env))?;
     env.vessel = vessel;
-    env.max_steps = cfg.train.steps_per_episode;
+    env.max_steps = cfg.train.steps_for(vessel.name());
     env.observation.normalize = cfg.train.normalize_observations;
     if vessel == VesselKind::Tanker && env.path.builtin.is_some() {
         env.path.scale = cfg.evaluate.tanker_path_scale;
@@ -211,10 +211,9 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
     let runs = plan(cfg, &out)?;
     let started = std::time::Instant::now();
     eprintln!(
-        "{name}: {} training run(s) of {} episodes × {} steps, {} at a time; results in {}",
+        "{name}: {} training run(s) of {}, {} at a time; results in {}",
         runs.len(),
-        cfg.train.episodes,
-        cfg.train.steps_per_episode,
+        cfg.train.budget_text(),
         cfg.parallel,
         out.display()
     );
@@ -451,9 +450,8 @@ pub fn run(name: &str, cfg: &ExperimentConfig, opts: &Options, config_path: &Pat
         prov.markdown()
     );
     md.push_str(&format!(
-        "Training (as configured): {} episodes × {} steps per run, {} run(s), {:.0} s of training wall time in this invocation.\n\n",
-        cfg.train.episodes,
-        cfg.train.steps_per_episode,
+        "Training (as configured): {} per run, {} run(s), {:.0} s of training wall time in this invocation.\n\n",
+        cfg.train.budget_text(),
         runs.len(),
         train_secs
     ));

@@ -39,7 +39,7 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<ArmRun>> {
         for (ai, arm) in cfg.arms.iter().enumerate() {
             let mut env = load_env(&resolve(&arm.env))?;
             env.vessel = vessel;
-            env.max_steps = cfg.train.steps_for(vname);
+            env.max_steps = cfg.train.budget_for(vname).steps_per_episode;
             env.observation.normalize = cfg.train.normalize_observations;
             if let Some(k) = arm.reward {
                 env.reward.kind = k;
@@ -62,8 +62,8 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<ArmRun>> {
                             threads: cfg.threads_per_training,
                             ..agent_base.clone()
                         },
-                        episodes: cfg.train.episodes as u64,
-                        checkpoint_every: cfg.train.checkpoint_every as u64,
+                        episodes: cfg.train.budget_for(vname).episodes as u64,
+                        checkpoint_every: cfg.train.budget_for(vname).checkpoint_every as u64,
                         seed,
                         guide: arm.guided.then(|| cfg.train.guide.clone()),
                         init_from: None,

@@ -108,10 +108,11 @@ pub struct TrainConfig {
     pub episodes: usize,
     /// Steps per episode, each of dt = 1 s (default 1000).
     pub steps_per_episode: usize,
-    /// Steps per episode for particular vessels, overriding `steps_per_episode`, e.g.
-    /// `{ tanker = 3000 }` for a vessel that needs longer to reach the path (default
-    /// none). `--quick` ignores it.
-    pub steps_per_episode_by_vessel: BTreeMap<VesselName, usize>,
+    /// Budgets of particular vessels, overriding `episodes`, `steps_per_episode` and
+    /// `checkpoint_every` for that vessel's runs, e.g. `[train.by_vessel.tanker]` with
+    /// `steps_per_episode = 3000` for a vessel that needs longer to reach the path
+    /// (default none). `--quick` ignores it.
+    pub by_vessel: BTreeMap<VesselName, VesselBudget>,
     /// Agent config file, relative to the workspace (default `configs/agents/ddpg-thesis.toml`).
     pub agent: PathBuf,
     /// Checkpoint every this many episodes (default 10).
@@ -122,31 +123,64 @@ pub struct TrainConfig {
     pub guide: GuideConfig,
 }
 
+/// A vessel's own training budget (`[train.by_vessel.<vessel>]`); every key absent takes
+/// the experiment-wide value of `[train]`.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VesselBudget {
+    /// Training episodes per run.
+    pub episodes: Option<usize>,
+    /// Steps per episode, each of dt = 1 s.
+    pub steps_per_episode: Option<usize>,
+    /// Checkpoint (and validate) every this many episodes.
+    pub checkpoint_every: Option<usize>,
+}
+
+/// The budget one vessel's runs train with, overrides applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Budget {
+    /// Training episodes per run.
+    pub episodes: usize,
+    /// Steps per episode.
+    pub steps_per_episode: usize,
+    /// Checkpoint every this many episodes.
+    pub checkpoint_every: usize,
+}
+
 impl TrainConfig {
-    /// Steps per training episode of a vessel (by its experiment-file name): its entry in
-    /// `steps_per_episode_by_vessel`, else `steps_per_episode`.
+    /// The budget of a vessel (by its experiment-file name): its `by_vessel` entries,
+    /// else the experiment-wide values.
     #[must_use]
-    pub fn steps_for(&self, vessel: &str) -> usize {
-        self.steps_per_episode_by_vessel
-            .get(vessel)
-            .copied()
-            .unwrap_or(self.steps_per_episode)
+    pub fn budget_for(&self, vessel: &str) -> Budget {
+        let o = self.by_vessel.get(vessel).cloned().unwrap_or_default();
+        Budget {
+            episodes: o.episodes.unwrap_or(self.episodes),
+            steps_per_episode: o.steps_per_episode.unwrap_or(self.steps_per_episode),
+            checkpoint_every: o.checkpoint_every.unwrap_or(self.checkpoint_every),
+        }
     }
 
-    /// The training budget in words, e.g. `60 episodes × 1000 steps (tanker 3000 steps)`.
+    /// The training budget in words, e.g.
+    /// `60 episodes × 1000 steps (tanker: 30 episodes × 3000 steps)`.
     #[must_use]
     pub fn budget_text(&self) -> String {
         let mut t = format!(
             "{} episodes × {} steps",
             self.episodes, self.steps_per_episode
         );
-        if !self.steps_per_episode_by_vessel.is_empty() {
+        if !self.by_vessel.is_empty() {
             let each: Vec<String> = self
-                .steps_per_episode_by_vessel
-                .iter()
-                .map(|(v, n)| format!("{v} {n} steps"))
+                .by_vessel
+                .keys()
+                .map(|v| {
+                    let b = self.budget_for(v);
+                    format!(
+                        "{v}: {} episodes × {} steps",
+                        b.episodes, b.steps_per_episode
+                    )
+                })
                 .collect();
-            t.push_str(&format!(" ({})", each.join(", ")));
+            t.push_str(&format!(" ({})", each.join("; ")));
         }
         t
     }
@@ -171,7 +205,7 @@ impl Default for TrainConfig {
             scratch_baseline: Vec::new(),
             episodes: 300,
             steps_per_episode: 1000,
-            steps_per_episode_by_vessel: BTreeMap::new(),
+            by_vessel: BTreeMap::new(),
             agent: PathBuf::from("configs/agents/ddpg-thesis.toml"),
             checkpoint_every: 10,
             random_current_max_speed: 1.0,
@@ -348,7 +382,7 @@ impl ExperimentConfig {
     pub fn make_quick(&mut self) {
         self.train.episodes = self.quick.episodes;
         self.train.steps_per_episode = self.quick.steps_per_episode;
-        self.train.steps_per_episode_by_vessel.clear();
+        self.train.by_vessel.clear();
         self.train.checkpoint_every = 1;
         self.vessels = self.quick.vessels.clone();
         self.evaluate.time_limit = self.quick.time_limit;
@@ -373,14 +407,20 @@ impl ExperimentConfig {
         if self.train.episodes == 0 || self.train.steps_per_episode == 0 {
             bail!("train.episodes and train.steps_per_episode must be ≥ 1");
         }
-        for (v, &n) in &self.train.steps_per_episode_by_vessel {
+        for (v, b) in &self.train.by_vessel {
             if !matches!(v.as_str(), "mariner" | "tanker" | "container") {
                 bail!(
-                    "train.steps_per_episode_by_vessel: unknown vessel `{v}` (expected mariner, tanker or container)"
+                    "train.by_vessel: unknown vessel `{v}` (expected mariner, tanker or container)"
                 );
             }
-            if n == 0 {
-                bail!("train.steps_per_episode_by_vessel.{v} must be ≥ 1");
+            for (key, n) in [
+                ("episodes", b.episodes),
+                ("steps_per_episode", b.steps_per_episode),
+                ("checkpoint_every", b.checkpoint_every),
+            ] {
+                if n == Some(0) {
+                    bail!("train.by_vessel.{v}.{key} must be ≥ 1");
+                }
             }
         }
         if self.train.checkpoint_every == 0 {
@@ -464,32 +504,39 @@ mod tests {
     }
 
     #[test]
-    fn a_vessel_can_have_its_own_episode_length() {
-        let text =
-            "[train]\nsteps_per_episode = 1000\nsteps_per_episode_by_vessel = { tanker = 3000 }\n";
+    fn a_vessel_can_have_its_own_budget() {
+        let text = "[train]\nepisodes = 60\nsteps_per_episode = 1000\n\n[train.by_vessel.tanker]\nepisodes = 30\nsteps_per_episode = 3000\n";
         let mut cfg: ExperimentConfig = toml::from_str(text).expect("parses");
         cfg.validate().expect("valid");
-        assert_eq!(cfg.train.steps_for("tanker"), 3000);
-        assert_eq!(cfg.train.steps_for("mariner"), 1000);
+        let tanker = cfg.train.budget_for("tanker");
+        assert_eq!((tanker.episodes, tanker.steps_per_episode), (30, 3000));
+        assert_eq!(tanker.checkpoint_every, cfg.train.checkpoint_every);
+        let mariner = cfg.train.budget_for("mariner");
+        assert_eq!((mariner.episodes, mariner.steps_per_episode), (60, 1000));
         assert_eq!(
             cfg.train.budget_text(),
-            "300 episodes × 1000 steps (tanker 3000 steps)"
+            "60 episodes × 1000 steps (tanker: 30 episodes × 3000 steps)"
         );
         let mut quick = cfg.clone();
         quick.make_quick();
         assert_eq!(
-            quick.train.steps_for("tanker"),
+            quick.train.budget_for("tanker").steps_per_episode,
             quick.quick.steps_per_episode
         );
         cfg.train
-            .steps_per_episode_by_vessel
-            .insert("tanker".into(), 0);
-        assert!(cfg.validate().is_err());
-        cfg.train.steps_per_episode_by_vessel.clear();
+            .by_vessel
+            .get_mut("tanker")
+            .expect("entry")
+            .checkpoint_every = Some(0);
+        let e = cfg.validate().expect_err("zero").to_string();
+        assert!(e.contains("tanker.checkpoint_every"), "{e}");
+        cfg.train.by_vessel.clear();
         cfg.train
-            .steps_per_episode_by_vessel
-            .insert("trawler".into(), 10);
+            .by_vessel
+            .insert("trawler".into(), VesselBudget::default());
         let e = cfg.validate().expect_err("unknown vessel").to_string();
         assert!(e.contains("trawler"), "{e}");
+        let typo = "[train.by_vessel.tanker]\nsteps = 3000\n";
+        assert!(toml::from_str::<ExperimentConfig>(typo).is_err());
     }
 }

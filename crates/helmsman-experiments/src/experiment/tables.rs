@@ -87,7 +87,7 @@ pub(crate) fn training_env(
 ) -> Result<EnvConfig> {
     let mut env = load_env(&resolve(&variant.env))?;
     env.vessel = vessel;
-    env.max_steps = cfg.train.steps_for(vessel.name());
+    env.max_steps = cfg.train.budget_for(vessel.name()).steps_per_episode;
     env.observation.normalize = cfg.train.normalize_observations;
     if vessel == VesselKind::Tanker && env.path.builtin.is_some() {
         env.path.scale = cfg.evaluate.tanker_path_scale;
@@ -151,8 +151,9 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Run>> {
                                 name,
                                 env: env.clone(),
                                 agent,
-                                episodes: cfg.train.episodes as u64,
-                                checkpoint_every: cfg.train.checkpoint_every as u64,
+                                episodes: cfg.train.budget_for(vname).episodes as u64,
+                                checkpoint_every: cfg.train.budget_for(vname).checkpoint_every
+                                    as u64,
                                 seed,
                                 guide: guided.then(|| cfg.train.guide.clone()),
                                 init_from,

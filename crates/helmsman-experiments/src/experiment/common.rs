@@ -58,6 +58,45 @@ fn recorded_guide(run_dir: &Path) -> Result<Option<LosVesselConfig>> {
         .map_err(|e| anyhow!("{}: {e}", p.display()))
 }
 
+/// File in a transferred run's folder naming the agent it started from.
+pub const TRANSFER_SOURCE_FILE: &str = "transfer-source.toml";
+
+/// The identity of the agent a finished run hands on: the name of its tensor file, which
+/// carries a hash of the parameters (`tensors-<hash>.bin`).
+fn agent_identity(run_dir: &Path) -> Result<String> {
+    let dir = selected_agent_dir(run_dir);
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .with_context(|| format!("cannot read {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .filter(|n| n.starts_with("tensors-"))
+        .collect();
+    names.sort();
+    names
+        .pop()
+        .ok_or_else(|| anyhow!("{} holds no saved agent", dir.display()))
+}
+
+/// Why a transferred run cannot be reused: the agent it started from has been trained
+/// again since. `None` when it is the same one, or for runs from before the record.
+fn transfer_difference(spec: &TrainSpec) -> Result<Option<String>> {
+    let (Some((from, _)), p) = (&spec.init_from, spec.dir.join(TRANSFER_SOURCE_FILE)) else {
+        return Ok(None);
+    };
+    if !p.is_file() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&p)?;
+    let rec: toml::Table = toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", p.display()))?;
+    let was = rec.get("agent").and_then(|v| v.as_str()).unwrap_or("");
+    let now = agent_identity(from)?;
+    Ok((was != now).then(|| {
+        format!(
+            "transferred from an agent of {} that has since been trained again ({was}, now {now})",
+            from.display()
+        )
+    }))
+}
+
 /// Why a guided run cannot continue with the guide tuning `requested`: it was guided by
 /// another (its record, or `configs/los.toml` for runs without one). `None` when they agree.
 fn guide_difference(spec: &TrainSpec, requested: &LosVesselConfig) -> Result<Option<String>> {
@@ -469,6 +508,8 @@ pub fn check_reusable<'a>(
             stale.push(format!("  {} ({diff})", spec.dir.display()));
         } else if let Some(diff) = env_difference(spec)? {
             stale.push(format!("  {} ({diff})", spec.dir.display()));
+        } else if let Some(diff) = transfer_difference(spec)? {
+            stale.push(format!("  {} ({diff})", spec.dir.display()));
         } else if let Some(g) = &spec.guide {
             if let Some(diff) = guide_difference(spec, &los_tuning(&g.los, spec.env.vessel)?)? {
                 stale.push(format!("  {} ({diff})", spec.dir.display()));
@@ -479,8 +520,8 @@ pub fn check_reusable<'a>(
         Ok(())
     } else {
         bail!(
-            "these runs were trained with another agent configuration, environment or LOS \
-             guide than the experiment now asks for:\n{}\npass --retrain to train them again, or choose another output folder",
+            "these runs were trained with another agent configuration, environment, LOS \
+             guide or transfer source than the experiment now asks for:\n{}\npass --retrain to train every run again, delete just these run folders, or choose another output folder",
             stale.join("\n")
         )
     }
@@ -543,6 +584,11 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
             mapping,
         )
         .map_err(|e| anyhow!("transfer from {}: {e}", from.display()))?;
+        std::fs::create_dir_all(&spec.dir)?;
+        let mut rec = toml::Table::new();
+        rec.insert("run".into(), from.display().to_string().into());
+        rec.insert("agent".into(), agent_identity(from)?.into());
+        std::fs::write(spec.dir.join(TRANSFER_SOURCE_FILE), toml::to_string(&rec)?)?;
         (a, TrainerState::default())
     } else {
         let a = DdpgAgent::new(agent_cfg.clone(), obs_dim, &action_space)
@@ -969,6 +1015,45 @@ mod tests {
         assert_eq!(recorded_guide(&dir.join("run")).expect("read"), Some(tuned));
         check_reusable([&guided("configs/los-tuned-straight.toml")], false).expect("same guide");
         assert!(check_reusable([&guided(LOS_CONFIG)], false).is_err());
+
+        // A transferred run records the agent it started from; once that source is
+        // trained again, the run is not reused.
+        let src = dir.join("source");
+        let save_source = |seed: u64| {
+            DdpgAgent::new(
+                DdpgConfig {
+                    seed,
+                    ..plain.clone()
+                },
+                2,
+                &space,
+            )
+            .expect("agent")
+            .save_checkpoint(&src.join(BEST_DIR), false, None)
+            .expect("save source");
+        };
+        save_source(1);
+        let transferred = TrainSpec {
+            init_from: Some((src.clone(), TransferMapping::append(2, 2))),
+            ..spec(plain.clone())
+        };
+        check_reusable([&transferred], false).expect("legacy run without a record");
+        let mut rec = toml::Table::new();
+        rec.insert(
+            "agent".into(),
+            agent_identity(&src).expect("identity").into(),
+        );
+        std::fs::write(
+            dir.join("run").join(TRANSFER_SOURCE_FILE),
+            toml::to_string(&rec).expect("toml"),
+        )
+        .expect("record");
+        check_reusable([&transferred], false).expect("same source");
+        save_source(2);
+        let e = check_reusable([&transferred], false)
+            .expect_err("source trained again")
+            .to_string();
+        assert!(e.contains("has since been trained again"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -539,4 +539,26 @@ mod tests {
         let typo = "[train.by_vessel.tanker]\nsteps = 3000\n";
         assert!(toml::from_str::<ExperimentConfig>(typo).is_err());
     }
+
+    #[test]
+    fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
+        for name in [
+            "straight-line",
+            "curved",
+            "training",
+            "rudder-penalty",
+            "convergence",
+        ] {
+            let cfg = shipped(name);
+            let b = cfg.train.budget_for("tanker");
+            if cfg.vessels.iter().any(|v| v == "tanker") {
+                assert_eq!(b.steps_per_episode, 3000, "{name}");
+            }
+            assert_eq!(
+                cfg.train.budget_for("mariner").steps_per_episode,
+                1000,
+                "{name}"
+            );
+        }
+    }
 }

@@ -756,4 +756,11 @@ fn the_q_filter_clones_only_stored_actions_the_critic_prefers() {
     let parsed = DdpgConfig::from_toml_str("bc_q_filter = true\n").unwrap();
     assert!(parsed.bc_q_filter);
     assert!(!DdpgConfig::default().bc_q_filter);
+    let trial = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/agents/td3-bc-qfilter.toml"
+    ))
+    .unwrap();
+    let trial = DdpgConfig::from_toml_str(&trial).unwrap();
+    assert!(trial.bc_q_filter && trial.bc_floor == 1.0 && trial.td3.is_some());
 }

@@ -123,35 +123,16 @@ fn env_difference(spec: &TrainSpec) -> Result<Option<String>> {
     if saved == spec.env {
         return Ok(None);
     }
-    let text = |e: &EnvConfig| -> Result<Vec<String>> {
-        let t = e.to_toml_string().map_err(|e| anyhow!("{e}"))?;
-        // each setting with its table, so that equal keys of two tables stay apart
-        let mut table = String::new();
-        let mut out = Vec::new();
-        for line in t.lines().filter(|l| !l.trim().is_empty()) {
-            if line.starts_with('[') {
-                table = line.trim_matches(|c| c == '[' || c == ']').to_string() + ".";
-            } else {
-                out.push(format!("{table}{}", line.trim()));
-            }
-        }
-        Ok(out)
-    };
-    let (was, now) = (text(&saved)?, text(&spec.env)?);
+    let (was, now) = (flat_settings(&saved)?, flat_settings(&spec.env)?);
     let changed: Vec<String> = now
         .iter()
-        .filter(|l| !was.contains(l))
+        .filter(|(k, v)| was.get(*k) != Some(*v))
         .take(3)
-        .map(|l| {
-            let key = l.split('=').next().unwrap_or(l).trim();
+        .map(|(k, v)| {
             let old = was
-                .iter()
-                .find(|w| w.split('=').next().map(str::trim) == Some(key))
-                .map_or("absent", |w| {
-                    w.split_once('=').map_or("", |(_, v)| v.trim())
-                });
-            let new = l.split_once('=').map_or("", |(_, v)| v.trim());
-            format!("{key}: trained with {old}, requested {new}")
+                .get(k)
+                .map_or_else(|| "absent".to_string(), ToString::to_string);
+            format!("{k}: trained with {old}, requested {v}")
         })
         .collect();
     Ok(Some(if changed.is_empty() {
@@ -159,6 +140,29 @@ fn env_difference(spec: &TrainSpec) -> Result<Option<String>> {
     } else {
         format!("environment {}", changed.join("; "))
     }))
+}
+
+/// Every setting of an environment config as `table.key` → value.
+fn flat_settings(env: &EnvConfig) -> Result<std::collections::BTreeMap<String, toml::Value>> {
+    fn walk(
+        prefix: &str,
+        t: &toml::Table,
+        out: &mut std::collections::BTreeMap<String, toml::Value>,
+    ) {
+        for (k, v) in t {
+            let key = format!("{prefix}{k}");
+            match v {
+                toml::Value::Table(sub) => walk(&format!("{key}."), sub, out),
+                other => {
+                    out.insert(key, other.clone());
+                }
+            }
+        }
+    }
+    let table = toml::Table::try_from(env).map_err(|e| anyhow!("{e}"))?;
+    let mut out = std::collections::BTreeMap::new();
+    walk("", &table, &mut out);
+    Ok(out)
 }
 
 /// Parses a vessel name of the experiment files.

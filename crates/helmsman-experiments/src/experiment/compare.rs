@@ -36,10 +36,11 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<ArmRun>> {
     let mut runs = Vec::new();
     for vname in &cfg.vessels {
         let vessel = vessel_kind(vname)?;
+        let budget = cfg.train.budget_for(vname);
         for (ai, arm) in cfg.arms.iter().enumerate() {
             let mut env = load_env(&resolve(&arm.env))?;
             env.vessel = vessel;
-            env.max_steps = cfg.train.budget_for(vname).steps_per_episode;
+            env.max_steps = budget.steps_per_episode;
             env.observation.normalize = cfg.train.normalize_observations;
             if let Some(k) = arm.reward {
                 env.reward.kind = k;
@@ -62,8 +63,8 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<ArmRun>> {
                             threads: cfg.threads_per_training,
                             ..agent_base.clone()
                         },
-                        episodes: cfg.train.budget_for(vname).episodes as u64,
-                        checkpoint_every: cfg.train.budget_for(vname).checkpoint_every as u64,
+                        episodes: budget.episodes as u64,
+                        checkpoint_every: budget.checkpoint_every as u64,
                         seed,
                         guide: arm.guided.then(|| cfg.train.guide.clone()),
                         init_from: None,

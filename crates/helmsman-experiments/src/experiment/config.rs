@@ -397,9 +397,7 @@ impl ExperimentConfig {
             .chain(&self.quick.vessels)
             .chain(&self.train.guide.vessels)
         {
-            if !matches!(v.as_str(), "mariner" | "tanker" | "container") {
-                bail!("unknown vessel `{v}` (expected mariner, tanker or container)");
-            }
+            check_vessel_name(v, "")?;
         }
         if self.vessels.is_empty() || self.seeds.is_empty() {
             bail!("vessels and seeds must not be empty");
@@ -408,11 +406,7 @@ impl ExperimentConfig {
             bail!("train.episodes and train.steps_per_episode must be ≥ 1");
         }
         for (v, b) in &self.train.by_vessel {
-            if !matches!(v.as_str(), "mariner" | "tanker" | "container") {
-                bail!(
-                    "train.by_vessel: unknown vessel `{v}` (expected mariner, tanker or container)"
-                );
-            }
+            check_vessel_name(v, "train.by_vessel: ")?;
             for (key, n) in [
                 ("episodes", b.episodes),
                 ("steps_per_episode", b.steps_per_episode),
@@ -471,6 +465,15 @@ impl ExperimentConfig {
             }
         }
         Ok(())
+    }
+}
+
+/// An error for a vessel name the experiments do not know, prefixed by `what`.
+fn check_vessel_name(v: &str, what: &str) -> Result<()> {
+    if matches!(v, "mariner" | "tanker" | "container") {
+        Ok(())
+    } else {
+        bail!("{what}unknown vessel `{v}` (expected mariner, tanker or container)")
     }
 }
 

@@ -108,6 +108,7 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Run>> {
     let mut runs = Vec::new();
     for vname in &cfg.vessels {
         let vessel = vessel_kind(vname)?;
+        let budget = cfg.train.budget_for(vname);
         for (vi, variant) in cfg.train.variants.iter().enumerate() {
             for &current in &cfg.train.currents {
                 let env = training_env(cfg, vessel, variant, current)?;
@@ -151,9 +152,8 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Run>> {
                                 name,
                                 env: env.clone(),
                                 agent,
-                                episodes: cfg.train.budget_for(vname).episodes as u64,
-                                checkpoint_every: cfg.train.budget_for(vname).checkpoint_every
-                                    as u64,
+                                episodes: budget.episodes as u64,
+                                checkpoint_every: budget.checkpoint_every as u64,
                                 seed,
                                 guide: guided.then(|| cfg.train.guide.clone()),
                                 init_from,

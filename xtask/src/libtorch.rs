@@ -196,10 +196,17 @@ fn install(install_root: &Path) -> Result<()> {
         ),
     }
 
+    check_free_space(parent)?;
+
     let staging = parent.join(format!("libtorch.partial-{}", std::process::id()));
     if staging.exists() {
         std::fs::remove_dir_all(&staging).ok();
     }
+    // pip's download and unpack scratch goes beside the staging folder, on the
+    // disk that was just checked, and is removed with it.
+    let scratch = parent.join(format!("libtorch.scratch-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch)
+        .with_context(|| format!("could not create {}", scratch.display()))?;
     eprintln!(
         "xtask: installing libtorch {TORCH_VERSION} (CPU, about 1.3 GB) into {} — first run only",
         install_root.display()
@@ -213,6 +220,7 @@ fn install(install_root: &Path) -> Result<()> {
             "--no-input",
             "--disable-pip-version-check",
             "--no-warn-script-location",
+            "--no-cache-dir",
             "--progress-bar",
             "on",
             "--target",
@@ -221,14 +229,18 @@ fn install(install_root: &Path) -> Result<()> {
         .arg(format!("torch=={TORCH_VERSION}"))
         .args(EXTRA_WHEELS)
         .env("PIP_ROOT_USER_ACTION", "ignore")
+        .env("TMPDIR", &scratch)
         .status();
+    std::fs::remove_dir_all(&scratch).ok();
     let ok = matches!(&status, Ok(s) if s.success());
     if !ok {
         std::fs::remove_dir_all(&staging).ok();
         bail!(
             "pip could not install torch=={TORCH_VERSION} (see its output above). Check that \
              the Python package index can be reached (a proxy may need PIP_INDEX_URL or \
-             HTTPS_PROXY), or download libtorch {TORCH_VERSION} yourself and set LIBTORCH to it"
+             HTTPS_PROXY) and that {} has about {NEEDED_GIB} GiB free, or download libtorch \
+             {TORCH_VERSION} yourself and set LIBTORCH to it",
+            parent.display()
         );
     }
     let finish = || -> Result<()> {
@@ -261,6 +273,43 @@ fn install(install_root: &Path) -> Result<()> {
     res
 }
 
+/// Disk space an install needs at its peak: the 0.54 GB wheel being unpacked
+/// plus the 1.3 GB it unpacks to, with some room to spare.
+const NEEDED_GIB: f64 = 2.5;
+
+/// Free space on the file system holding `dir`, in bytes, as `df` reports it;
+/// `None` where `df` is missing or prints something unexpected.
+fn free_bytes(dir: &Path) -> Option<u64> {
+    let out = Command::new("df").arg("-Pk").arg(dir).output().ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    parse_df_available_kib(&String::from_utf8_lossy(&out.stdout)).map(|k| k * 1024)
+}
+
+/// The "Available" column (KiB) of the data line of `df -Pk DIR`.
+fn parse_df_available_kib(text: &str) -> Option<u64> {
+    let line = text.lines().nth(1)?;
+    line.split_whitespace().nth(3)?.parse().ok()
+}
+
+/// Refuses to start an install that would run the disk full half way.
+fn check_free_space(dir: &Path) -> Result<()> {
+    let Some(free) = free_bytes(dir) else {
+        return Ok(());
+    };
+    let free_gib = free as f64 / (1u64 << 30) as f64;
+    if free_gib < NEEDED_GIB {
+        bail!(
+            "installing libtorch needs about {NEEDED_GIB} GiB free in {}, but only {free_gib:.2} GiB \
+             is; free some space (old build folders are the usual culprit) or set LIBTORCH to an \
+             existing libtorch {TORCH_VERSION}",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
 /// Removes staging folders of installs whose process is gone (killed mid-install).
 fn remove_stale_staging(parent: &Path) {
     let Ok(entries) = std::fs::read_dir(parent) else {
@@ -268,10 +317,10 @@ fn remove_stale_staging(parent: &Path) {
     };
     for e in entries.flatten() {
         let name = e.file_name();
-        let Some(pid) = name
-            .to_str()
-            .and_then(|n| n.strip_prefix("libtorch.partial-"))
-        else {
+        let Some(pid) = name.to_str().and_then(|n| {
+            n.strip_prefix("libtorch.partial-")
+                .or_else(|| n.strip_prefix("libtorch.scratch-"))
+        }) else {
             continue;
         };
         let alive = Path::new("/proc").join(pid).exists();
@@ -282,5 +331,19 @@ fn remove_stale_staging(parent: &Path) {
             );
             std::fs::remove_dir_all(e.path()).ok();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_df_available_kib;
+
+    #[test]
+    fn df_available_column_is_read_from_the_data_line() {
+        let text = "Filesystem     1024-blocks      Used Available Capacity Mounted on\n\
+                    /dev/vda         263174212  95420144    831488     100% /\n";
+        assert_eq!(parse_df_available_kib(text), Some(831_488));
+        assert_eq!(parse_df_available_kib("Filesystem only\n"), None);
+        assert_eq!(parse_df_available_kib("h\n/dev/x 1 2 n/a 3% /\n"), None);
     }
 }

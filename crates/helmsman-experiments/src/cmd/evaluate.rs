@@ -13,14 +13,14 @@
 //! `RUN_DIR` is the output folder of `helmsman train` (or an experiment's
 //! `runs/<name>/`). Writes `DIR/trajectory.csv`, `DIR/metrics.toml` and `DIR/plot.svg`.
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use helmsman_env::{Env, EnvConfig, EvalScenario, PathConfig, Policy, StepInfo};
 use std::ffi::OsString;
 use std::path::PathBuf;
 
 use crate::experiment::common::{
-    LosPolicy, comparison_figure, eval_env, load_env, load_policy, los_autopilot, path_polyline,
-    rudder_display_sign, run_eval, vessel_kind, write_trajectory,
+    LosPolicy, comparison_figure, eval_env, finished_run_env, load_policy, los_autopilot,
+    path_polyline, rudder_display_sign, run_eval, vessel_kind, write_trajectory,
 };
 use crate::meta::git_revision;
 
@@ -81,8 +81,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let (mut env, mut policy, label): (_, Box<dyn Policy<StepInfo>>, String) =
         match (policy_dir, los) {
             (Some(dir), false) => {
-                let base = load_env(&dir.join("env.toml"))
-                    .with_context(|| format!("{} is not a finished training run", dir.display()))?;
+                let base = finished_run_env(&dir)?;
                 let env = eval_env(&base, &bench)?;
                 let pol = load_policy(&dir, env.observation_space().dim())?;
                 (env, Box::new(pol), format!("DRL ({})", dir.display()))

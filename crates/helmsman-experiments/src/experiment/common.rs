@@ -112,8 +112,9 @@ fn guide_difference(spec: &TrainSpec, requested: &LosVesselConfig) -> Result<Opt
     }))
 }
 
-/// How the environment a finished run recorded (`env.toml`) differs from the one its spec
-/// asks for (at most three settings named); `None` when they agree or nothing is recorded.
+/// How the environment a run recorded when it started (`env.toml`) differs from the one
+/// its spec asks for (at most three settings named); `None` when they agree or nothing is
+/// recorded (runs from before the record was kept at the start and never finished).
 fn env_difference(spec: &TrainSpec) -> Result<Option<String>> {
     let p = spec.dir.join("env.toml");
     if !p.is_file() {
@@ -556,6 +557,14 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
             noise: g.noise,
         });
     }
+    // The environment is recorded before the first episode, so that an interrupted run
+    // is held to it as strictly as a finished one (see `check_reusable`).
+    std::fs::create_dir_all(&spec.dir)
+        .with_context(|| format!("could not create {}", spec.dir.display()))?;
+    std::fs::write(
+        spec.dir.join("env.toml"),
+        spec.env.to_toml_string().map_err(|e| anyhow!("{e}"))?,
+    )?;
     let ckpt = spec.dir.join(CHECKPOINT_DIR);
     let (mut agent, mut state) = if ckpt.join(helmsman_ddpg::checkpoint::SIDECAR_FILE).is_file() {
         let opts = LoadOptions {
@@ -665,11 +674,24 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
     agent
         .save_checkpoint(&spec.dir.join(FINAL_DIR), false, Some(&state))
         .map_err(|e| anyhow!("{e}"))?;
-    std::fs::write(
-        spec.dir.join("env.toml"),
-        spec.env.to_toml_string().map_err(|e| anyhow!("{e}"))?,
-    )?;
     Ok(())
+}
+
+/// The environment of a finished training run in `run_dir`: its recorded `env.toml`,
+/// once `final/` has been written (a run still training, or interrupted, has none).
+///
+/// # Errors
+/// A run that has not finished, or an unreadable record.
+pub fn finished_run_env(run_dir: &Path) -> Result<EnvConfig> {
+    let finished = run_dir
+        .join(FINAL_DIR)
+        .join(helmsman_ddpg::checkpoint::SIDECAR_FILE)
+        .is_file();
+    let record = run_dir.join("env.toml");
+    if !finished || !record.is_file() {
+        bail!("{} is not a finished training run", run_dir.display());
+    }
+    load_env(&record)
 }
 
 /// The agent a finished run hands on: the one that scored best on the validation
@@ -966,7 +988,7 @@ mod tests {
         );
         check_reusable([&td3], true).expect("retrain starts afresh");
 
-        // A finished run records its environment; another one is not reused.
+        // A run records its environment when it starts; another one is not reused.
         std::fs::write(
             dir.join("run").join("env.toml"),
             EnvConfig::default().to_toml_string().expect("toml"),
@@ -1085,6 +1107,32 @@ mod tests {
         };
         let d = learner_config_difference(&base, &td3).expect("differs");
         assert!(d.contains("requested `td3."), "{d}");
+    }
+
+    #[test]
+    fn a_run_counts_as_finished_only_once_its_final_agent_is_written() {
+        let dir = std::env::temp_dir().join(format!("helmsman-finished-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join(FINAL_DIR)).expect("dir");
+        assert!(finished_run_env(&dir).is_err(), "nothing recorded");
+        // Recorded at the start of training: still running or interrupted.
+        let env = EnvConfig {
+            max_steps: 321,
+            ..EnvConfig::default()
+        };
+        std::fs::write(dir.join("env.toml"), env.to_toml_string().expect("toml")).expect("w");
+        let e = finished_run_env(&dir)
+            .expect_err("not finished")
+            .to_string();
+        assert!(e.contains("not a finished training run"), "{e}");
+        std::fs::write(
+            dir.join(FINAL_DIR)
+                .join(helmsman_ddpg::checkpoint::SIDECAR_FILE),
+            "",
+        )
+        .expect("w");
+        assert_eq!(finished_run_env(&dir).expect("finished").max_steps, 321);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -169,15 +169,14 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Run>> {
 
 /// Observation width of a finished source run (for transfer), from its saved env config.
 fn source_obs_dim(src: &Path) -> Result<usize> {
-    let p = src.join("env.toml");
-    if !p.is_file() {
-        return Err(anyhow!(
+    let env = super::common::finished_run_env(src).map_err(|_| {
+        anyhow!(
             "transfer source {} has no finished training; run its experiment first \
              (e.g. `cargo xtask experiment straight-line`, with the same --quick setting)",
             src.display()
-        ));
-    }
-    Ok(load_env(&p)?.observation.dim())
+        )
+    })?;
+    Ok(env.observation.dim())
 }
 
 /// Which training current serves an evaluation condition.

@@ -51,6 +51,7 @@ fn agent(base: DdpgConfig) -> DdpgAgent {
                 next_obs: &n,
                 terminated: false,
                 truncated: false,
+                demonstration: false,
             })
             .expect("observe");
     }

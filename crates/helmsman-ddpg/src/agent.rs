@@ -394,7 +394,8 @@ impl DdpgAgent {
             && batch.next_obs.len() == batch.size * batch.obs_dim
             && batch.actions.len() == batch.size * batch.action_dim
             && batch.rewards.len() == batch.size
-            && batch.terminated.len() == batch.size;
+            && batch.terminated.len() == batch.size
+            && (batch.demonstration.is_empty() || batch.demonstration.len() == batch.size);
         if ok {
             Ok(())
         } else {
@@ -415,7 +416,9 @@ impl DdpgAgent {
     /// pre-tanh output, λ = [`DdpgConfig::actor_preactivation_l2`], β =
     /// [`DdpgConfig::bc_weight`], `p` the current guide probability, at least
     /// [`DdpgConfig::bc_floor`]; with [`DdpgConfig::bc_q_filter`] only rows with
-    /// `Q(x, u) > Q(x, π(x))` enter the last mean), then soft target
+    /// `Q(x, u) > Q(x, π(x))` count in the last mean, and with
+    /// [`DdpgConfig::bc_demonstrations_only`] it is the mean over the demonstration rows
+    /// alone; a batch without the demonstration column has none), then soft target
     /// updates. With TD3 both
     /// critics regress to the clipped double-Q target, and the actor (with the first
     /// critic) and all targets are updated only every `policy_delay`-th call; the reported
@@ -514,7 +517,16 @@ impl DdpgAgent {
                 } else {
                     sq
                 };
-                actor_loss += sq.mean(Kind::Float) * (bc * scale);
+                if c.bc_demonstrations_only {
+                    let demos = batch.demonstration.iter().filter(|&&d| d > 0.5).count();
+                    if demos > 0 {
+                        let mask = t(&batch.demonstration, 1);
+                        let per_demo = (sq * mask).sum(Kind::Float) / (demos as f64 * ad as f64);
+                        actor_loss += per_demo * (bc * scale);
+                    }
+                } else {
+                    actor_loss += sq.mean(Kind::Float) * (bc * scale);
+                }
             }
             if c.actor_preactivation_l2 > 0.0 {
                 actor_loss += z.square().mean(Kind::Float) * c.actor_preactivation_l2;

@@ -125,6 +125,13 @@ pub struct DdpgConfig {
     /// over the whole minibatch (rows filtered out count as zero). Default false: every
     /// row is cloned.
     pub bc_q_filter: bool,
+    /// Clone only demonstrations: the behaviour-cloning term is the mean over the
+    /// minibatch rows whose stored action was the guide's (replay flag `demonstration`),
+    /// as DDPGfD keeps demonstrations apart from the agent's own experience, so that after
+    /// the hand-over the floor pulls the actor towards the guide and not towards its own
+    /// noisy past actions. A minibatch without such rows adds no cloning. Default false:
+    /// every row is cloned.
+    pub bc_demonstrations_only: bool,
     /// Seed of initialisation, replay sampling and exploration (default 0; at most 2⁶³ − 1).
     pub seed: u64,
     /// Device (default cpu).
@@ -158,6 +165,7 @@ impl Default for DdpgConfig {
             bc_weight: 0.0,
             bc_floor: 0.0,
             bc_q_filter: false,
+            bc_demonstrations_only: false,
             seed: 0,
             device: DeviceRequest::Cpu,
             threads: 1,

@@ -144,6 +144,7 @@ fn terminated_does_not_bootstrap_truncated_does() {
         next_obs: next.repeat(3),
         terminated: vec![1.0, 0.0, 0.0],
         truncated: vec![0.0, 1.0, 0.0],
+        demonstration: vec![0.0; 3],
         slots: vec![],
     };
     let y = agent.td_targets(&batch).unwrap();
@@ -187,6 +188,7 @@ fn update_moves_critic_towards_targets_and_targets_by_tau() {
                 next_obs: &[x],
                 terminated: true,
                 truncated: false,
+                demonstration: false,
             })
             .unwrap();
     }
@@ -333,6 +335,7 @@ fn trained_on_grid(
                 next_obs: &[x],
                 terminated: true,
                 truncated: false,
+                demonstration: false,
             })
             .unwrap();
     }
@@ -383,6 +386,7 @@ fn td3_target_is_the_smaller_twin_target_value() {
         next_obs: rows.iter().flatten().map(|&v| v as f32).collect(),
         terminated: vec![0.0; n],
         truncated: vec![0.0; n],
+        demonstration: vec![0.0; n],
         slots: vec![],
     };
     // reference (Q1', Q2') per row from the agent's parameters
@@ -452,6 +456,7 @@ fn td3_target_noise_is_clipped_per_row_and_not_drawn_by_a_preview() {
         next_obs: [0.3f32, -0.2].repeat(6),
         terminated: vec![0.0; 6],
         truncated: vec![0.0; 6],
+        demonstration: vec![0.0; 6],
         slots: vec![],
     };
     let noisy = make(td3(0.3, 0.4, 1));
@@ -521,6 +526,7 @@ fn td3_delays_actor_and_target_updates() {
                 next_obs: &[x],
                 terminated: false,
                 truncated: false,
+                demonstration: false,
             })
             .unwrap();
     }
@@ -730,6 +736,7 @@ fn the_q_filter_clones_only_stored_actions_the_critic_prefers() {
                         next_obs: &[x],
                         terminated: true,
                         truncated: false,
+                        demonstration: false,
                     })
                     .unwrap();
             }
@@ -763,4 +770,68 @@ fn the_q_filter_clones_only_stored_actions_the_critic_prefers() {
     .unwrap();
     let trial = DdpgConfig::from_toml_str(&trial).unwrap();
     assert!(trial.bc_q_filter && trial.bc_floor == 1.0 && trial.td3.is_some());
+}
+
+#[test]
+fn cloning_demonstrations_only_follows_the_guide_not_the_agents_own_actions() {
+    let space = BoxSpace {
+        low: vec![-2.0],
+        high: vec![2.0],
+    };
+    let guide = Some(GuideConfig {
+        omega: 1.0,
+        probability: Schedule::Constant { value: 1.0 },
+        unit: ScheduleUnit::Episode,
+        noise: false,
+    });
+    // For every state the replay holds the guide's action (+1.2, a demonstration) and the
+    // agent's own (−1.2), both rewarded alike, so the critic is flat in the action and
+    // cloning alone decides where the actor goes.
+    let run = |demos_only: bool| {
+        let config = DdpgConfig {
+            final_layer_init: 0.5,
+            actor_lr: 1e-2,
+            critic_lr: 1e-2,
+            noise: NoiseConfig::None,
+            bc_weight: 10.0,
+            bc_demonstrations_only: demos_only,
+            guide: guide.clone(),
+            batch_size: 16,
+            ..small(6)
+        };
+        let mut agent = DdpgAgent::new(config, 1, &space).unwrap();
+        agent.begin_episode();
+        for x in grid() {
+            for (a, demonstration) in [(1.2, true), (-1.2, false)] {
+                agent
+                    .observe(Transition {
+                        obs: &[x],
+                        action: &[a],
+                        reward: 1.0,
+                        next_obs: &[x],
+                        terminated: true,
+                        truncated: false,
+                        demonstration,
+                    })
+                    .unwrap();
+            }
+        }
+        for _ in 0..800 {
+            agent.update().unwrap();
+        }
+        grid().map(|x| agent.act(&[x]).unwrap()[0]).sum::<f64>() / 8.0
+    };
+    let all_rows = run(false);
+    let demos = run(true);
+    assert!(
+        all_rows.abs() < 0.4,
+        "cloning every row goes to the mean of both actions: {all_rows}"
+    );
+    assert!(
+        (demos - 1.2).abs() < 0.25,
+        "cloning demonstrations goes to the guide's action: {demos}"
+    );
+    let parsed = DdpgConfig::from_toml_str("bc_demonstrations_only = true\n").unwrap();
+    assert!(parsed.bc_demonstrations_only);
+    assert!(!DdpgConfig::default().bc_demonstrations_only);
 }

@@ -21,7 +21,7 @@
 //! let mut buffer = ReplayBuffer::new(1000, 2, 1, 42).unwrap();
 //! buffer.push(Transition {
 //!     obs: &[0.1, -0.2], action: &[0.5], reward: -1.0, next_obs: &[0.2, -0.1],
-//!     terminated: false, truncated: true,
+//!     terminated: false, truncated: true, demonstration: false,
 //! }).unwrap();
 //! let batch = buffer.sample(8).unwrap();
 //! assert_eq!(batch.obs.len(), 8 * 2);

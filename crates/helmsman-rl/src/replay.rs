@@ -23,6 +23,9 @@ pub struct Transition<'a> {
     pub terminated: bool,
     /// The episode was cut off at `x′` by a time limit (bootstrapping from `x′` is correct).
     pub truncated: bool,
+    /// The action was a demonstration (a guide's, e.g. LOS's during guided training)
+    /// rather than the learner's own; learners may treat such rows apart (DDPGfD).
+    pub demonstration: bool,
 }
 
 /// A transition as stored (`f32`), see [`ReplayBuffer::get`].
@@ -40,6 +43,8 @@ pub struct StoredTransition<'a> {
     pub terminated: bool,
     /// Truncated flag.
     pub truncated: bool,
+    /// Demonstration flag.
+    pub demonstration: bool,
 }
 
 /// A sampled minibatch, row-major: row `i` of `obs` is `obs[i*obs_dim..(i+1)*obs_dim]`.
@@ -63,6 +68,8 @@ pub struct Batch {
     pub terminated: Vec<f32>,
     /// 1.0 where the transition was truncated, else 0.0 (informational; targets bootstrap).
     pub truncated: Vec<f32>,
+    /// 1.0 where the action was a demonstration, else 0.0 (empty when not recorded).
+    pub demonstration: Vec<f32>,
     /// Buffer slots the rows were drawn from.
     pub slots: Vec<usize>,
 }
@@ -84,6 +91,7 @@ pub struct ReplayBuffer {
     next_obs: Vec<f32>,
     terminated: Vec<bool>,
     truncated: Vec<bool>,
+    demonstration: Vec<bool>,
     len: usize,
     next: usize,
     pushed: u64,
@@ -142,6 +150,7 @@ impl ReplayBuffer {
             next_obs: vec![0.0; n_obs],
             terminated: vec![false; capacity],
             truncated: vec![false; capacity],
+            demonstration: vec![false; capacity],
             len: 0,
             next: 0,
             pushed: 0,
@@ -216,6 +225,7 @@ impl ReplayBuffer {
         self.rewards[s] = reward;
         self.terminated[s] = t.terminated;
         self.truncated[s] = t.truncated;
+        self.demonstration[s] = t.demonstration;
         self.next = (s + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
         self.pushed += 1;
@@ -234,6 +244,7 @@ impl ReplayBuffer {
                 next_obs: &self.next_obs[slot * od..(slot + 1) * od],
                 terminated: self.terminated[slot],
                 truncated: self.truncated[slot],
+                demonstration: self.demonstration[slot],
             }
         })
     }
@@ -273,6 +284,7 @@ impl ReplayBuffer {
         }
         batch.terminated.clear();
         batch.truncated.clear();
+        batch.demonstration.clear();
         batch.slots.clear();
         for _ in 0..batch_size {
             let s = self.rng.random_range(0..self.len);
@@ -291,6 +303,9 @@ impl ReplayBuffer {
             batch
                 .truncated
                 .push(if self.truncated[s] { 1.0 } else { 0.0 });
+            batch
+                .demonstration
+                .push(if self.demonstration[s] { 1.0 } else { 0.0 });
         }
         Ok(())
     }
@@ -328,7 +343,11 @@ impl ReplayBuffer {
         put_f32(&mut w, &self.rewards[..n])?;
         put_f32(&mut w, &self.next_obs[..n * od])?;
         let flags: Vec<u8> = (0..n)
-            .map(|i| u8::from(self.terminated[i]) | (u8::from(self.truncated[i]) << 1))
+            .map(|i| {
+                u8::from(self.terminated[i])
+                    | (u8::from(self.truncated[i]) << 1)
+                    | (u8::from(self.demonstration[i]) << 2)
+            })
             .collect();
         w.put(&flags)?;
         let sum = w.hash;
@@ -391,13 +410,14 @@ impl ReplayBuffer {
         let mut flags = vec![0u8; len];
         r.take(&mut flags)?;
         for (i, f) in flags.iter().enumerate() {
-            if *f > 3 {
+            if *f > 7 {
                 return Err(RlError::Format(format!(
                     "replay buffer: bad flag byte at slot {i}"
                 )));
             }
             buf.terminated[i] = f & 1 != 0;
             buf.truncated[i] = f & 2 != 0;
+            buf.demonstration[i] = f & 4 != 0;
         }
         let expected = r.hash;
         let mut sum = [0u8; 8];
@@ -514,6 +534,7 @@ mod tests {
             next_obs: &n,
             terminated: term,
             truncated: trunc,
+            demonstration: false,
         })
         .unwrap();
     }
@@ -589,6 +610,7 @@ mod tests {
                 next_obs: &[0.0, 0.0],
                 terminated: false,
                 truncated: false,
+                demonstration: false,
             })
             .unwrap_err();
         assert!(matches!(
@@ -607,6 +629,7 @@ mod tests {
                 next_obs: &[0.0, 0.0],
                 terminated: false,
                 truncated: false,
+                demonstration: false,
             })
             .unwrap_err();
         assert!(matches!(
@@ -624,13 +647,49 @@ mod tests {
                 reward: 0.0,
                 next_obs: &[0.0, 0.0],
                 terminated: false,
-                truncated: false
+                truncated: false,
+                demonstration: false,
             })
             .is_err()
         );
         assert_eq!(b.len(), 1);
         assert!(ReplayBuffer::new(4, 2, 1, 0).unwrap().sample(1).is_err());
         assert!(ReplayBuffer::new(0, 2, 1, 0).is_err());
+    }
+
+    #[test]
+    fn demonstration_flags_are_kept_sampled_and_saved() {
+        let mut b = ReplayBuffer::new(6, 2, 1, 9).unwrap();
+        for i in 0..6 {
+            let (o, a, n) = tr(f64::from(i));
+            b.push(Transition {
+                obs: &o,
+                action: &a,
+                reward: f64::from(i),
+                next_obs: &n,
+                terminated: i == 5,
+                truncated: false,
+                demonstration: i % 3 == 0,
+            })
+            .unwrap();
+        }
+        for s in 0..6 {
+            assert_eq!(b.get(s).unwrap().demonstration, s % 3 == 0, "slot {s}");
+        }
+        let batch = b.sample(40).unwrap();
+        assert_eq!(batch.demonstration.len(), 40);
+        for (row, &slot) in batch.slots.iter().enumerate() {
+            let want = if slot % 3 == 0 { 1.0 } else { 0.0 };
+            assert_eq!(batch.demonstration[row], want, "row {row} from slot {slot}");
+            // the reward tells which slot the row came from
+            assert_eq!(batch.rewards[row], slot as f32);
+        }
+        let mut bytes = Vec::new();
+        b.write_to(&mut bytes).unwrap();
+        let c = ReplayBuffer::read_from(bytes.as_slice()).unwrap();
+        for s in 0..6 {
+            assert_eq!(b.get(s), c.get(s), "slot {s}");
+        }
     }
 
     #[test]
@@ -675,7 +734,7 @@ mod proptests {
             let mut b = ReplayBuffer::new(cap, 1, 1, 0).unwrap();
             for i in 0..n {
                 let v = i as f64;
-                b.push(Transition { obs: &[v], action: &[-v], reward: v, next_obs: &[v + 1.0], terminated: i % 2 == 0, truncated: false }).unwrap();
+                b.push(Transition { obs: &[v], action: &[-v], reward: v, next_obs: &[v + 1.0], terminated: i % 2 == 0, truncated: false, demonstration: false }).unwrap();
             }
             prop_assert_eq!(b.len(), n.min(cap));
             prop_assert_eq!(b.next_slot(), n % cap);

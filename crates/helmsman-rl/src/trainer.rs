@@ -266,6 +266,7 @@ where
                     next_obs: &out.observation,
                     terminated: out.terminated,
                     truncated,
+                    demonstration: source == ActionSource::Guided,
                 })
                 .map_err(|e| agent_err(step, e))?;
             state.total_steps += 1;

@@ -65,6 +65,7 @@ impl Env for Walk {
 struct Recorder {
     push: f64,
     stored: Vec<(f64, f64, f64, bool, bool)>,
+    demonstrations: Vec<bool>,
     episodes: u64,
     updates: u64,
 }
@@ -87,6 +88,7 @@ impl Agent for Recorder {
         self.episodes += 1;
     }
     fn observe(&mut self, t: Transition<'_>) -> Result<(), RlError> {
+        self.demonstrations.push(t.demonstration);
         self.stored.push((
             t.obs[0],
             t.action[0],
@@ -177,6 +179,10 @@ fn termination_truncation_warmup_and_counters() {
     assert_eq!(agent.episodes, 3);
     // the last transition of each episode is terminated; next_obs of step k is obs of step k+1
     assert_eq!(agent.stored[2], (4.0, 2.0, 6.0, true, false));
+    assert!(
+        agent.demonstrations.iter().all(|d| !d),
+        "the agent's own actions are no demonstrations"
+    );
     assert_eq!(agent.stored[1], (2.0, 2.0, 4.0, false, false));
     // distinct, reproducible reset seeds
     assert_eq!(env.seeds.len(), 3);
@@ -274,4 +280,9 @@ fn guide_actions_reach_the_agent_and_resume_continues_at_episode() {
     // step 1: obs 0, info 0 → 0.1; step 2: obs 0.1, info 1 → 1.2
     assert!((agent.stored[0].1 - 0.1).abs() < 1e-12);
     assert!((agent.stored[1].1 - 1.2).abs() < 1e-12);
+    assert_eq!(
+        agent.demonstrations,
+        vec![true; 3],
+        "guided steps are demonstrations"
+    );
 }

@@ -562,6 +562,16 @@ mod tests {
                 1000,
                 "{name}"
             );
+            crate::experiment::common::load_agent(&crate::experiment::resolve(&cfg.train.agent))
+                .unwrap_or_else(|e| panic!("{name}: agent file: {e}"));
         }
+        // The curved runs continue the straight-line ones, so they learn with the same agent.
+        let straight = shipped("straight-line");
+        assert_eq!(shipped("curved").train.agent, straight.train.agent);
+        let agent = crate::experiment::common::load_agent(&crate::experiment::resolve(
+            &straight.train.agent,
+        ))
+        .expect("agent");
+        assert!(agent.bc_demonstrations_only && agent.bc_floor == 0.04 && agent.td3.is_some());
     }
 }

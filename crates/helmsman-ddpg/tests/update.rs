@@ -698,53 +698,65 @@ fn behaviour_cloning_imitates_stored_actions_while_the_guide_is_on() {
     }
 }
 
-#[test]
-fn the_q_filter_clones_only_stored_actions_the_critic_prefers() {
+/// Mean greedy action over `grid()` of a guided cloning agent (β = 10) trained 800
+/// updates on a one-step task whose replay holds, for every state, the rows
+/// `(action, reward, demonstration)`; `tweak` sets the cloning options under test.
+fn cloned_action(tweak: impl Fn(DdpgConfig) -> DdpgConfig, rows: &[(f64, f64, bool)]) -> f64 {
     let space = BoxSpace {
         low: vec![-2.0],
         high: vec![2.0],
     };
-    let guide = Some(GuideConfig {
-        omega: 1.0,
-        probability: Schedule::Constant { value: 1.0 },
-        unit: ScheduleUnit::Episode,
-        noise: false,
+    let config = tweak(DdpgConfig {
+        final_layer_init: 0.5,
+        actor_lr: 1e-2,
+        critic_lr: 1e-2,
+        noise: NoiseConfig::None,
+        bc_weight: 10.0,
+        guide: Some(GuideConfig {
+            omega: 1.0,
+            probability: Schedule::Constant { value: 1.0 },
+            unit: ScheduleUnit::Episode,
+            noise: false,
+        }),
+        batch_size: 16,
+        ..small(0)
     });
-    // A one-step task whose replay holds, for every state, a good stored action (+1.2,
-    // reward +1) and a bad one (−1.2, reward −1): Q(x, a) grows with a.
+    let mut agent = DdpgAgent::new(config, 1, &space).unwrap();
+    agent.begin_episode();
+    for x in grid() {
+        for &(a, r, demonstration) in rows {
+            agent
+                .observe(Transition {
+                    obs: &[x],
+                    action: &[a],
+                    reward: r,
+                    next_obs: &[x],
+                    terminated: true,
+                    truncated: false,
+                    demonstration,
+                })
+                .unwrap();
+        }
+    }
+    for _ in 0..800 {
+        agent.update().unwrap();
+    }
+    grid().map(|x| agent.act(&[x]).unwrap()[0]).sum::<f64>() / 8.0
+}
+
+#[test]
+fn the_q_filter_clones_only_stored_actions_the_critic_prefers() {
+    // For every state a good stored action (+1.2, reward +1) and a bad one (−1.2,
+    // reward −1): Q(x, a) grows with a.
     let run = |filter: bool| {
-        let config = DdpgConfig {
-            final_layer_init: 0.5,
-            actor_lr: 1e-2,
-            critic_lr: 1e-2,
-            noise: NoiseConfig::None,
-            bc_weight: 10.0,
-            bc_q_filter: filter,
-            guide: guide.clone(),
-            batch_size: 16,
-            ..small(5)
-        };
-        let mut agent = DdpgAgent::new(config, 1, &space).unwrap();
-        agent.begin_episode();
-        for x in grid() {
-            for (a, r) in [(1.2, 1.0), (-1.2, -1.0)] {
-                agent
-                    .observe(Transition {
-                        obs: &[x],
-                        action: &[a],
-                        reward: r,
-                        next_obs: &[x],
-                        terminated: true,
-                        truncated: false,
-                        demonstration: false,
-                    })
-                    .unwrap();
-            }
-        }
-        for _ in 0..800 {
-            agent.update().unwrap();
-        }
-        grid().map(|x| agent.act(&[x]).unwrap()[0]).sum::<f64>() / 8.0
+        cloned_action(
+            |c| DdpgConfig {
+                bc_q_filter: filter,
+                seed: 5,
+                ..c
+            },
+            &[(1.2, 1.0, false), (-1.2, -1.0, false)],
+        )
     };
     let plain = run(false);
     let filtered = run(true);
@@ -774,52 +786,18 @@ fn the_q_filter_clones_only_stored_actions_the_critic_prefers() {
 
 #[test]
 fn cloning_demonstrations_only_follows_the_guide_not_the_agents_own_actions() {
-    let space = BoxSpace {
-        low: vec![-2.0],
-        high: vec![2.0],
-    };
-    let guide = Some(GuideConfig {
-        omega: 1.0,
-        probability: Schedule::Constant { value: 1.0 },
-        unit: ScheduleUnit::Episode,
-        noise: false,
-    });
     // For every state the replay holds the guide's action (+1.2, a demonstration) and the
     // agent's own (−1.2), both rewarded alike, so the critic is flat in the action and
     // cloning alone decides where the actor goes.
     let run = |demos_only: bool| {
-        let config = DdpgConfig {
-            final_layer_init: 0.5,
-            actor_lr: 1e-2,
-            critic_lr: 1e-2,
-            noise: NoiseConfig::None,
-            bc_weight: 10.0,
-            bc_demonstrations_only: demos_only,
-            guide: guide.clone(),
-            batch_size: 16,
-            ..small(6)
-        };
-        let mut agent = DdpgAgent::new(config, 1, &space).unwrap();
-        agent.begin_episode();
-        for x in grid() {
-            for (a, demonstration) in [(1.2, true), (-1.2, false)] {
-                agent
-                    .observe(Transition {
-                        obs: &[x],
-                        action: &[a],
-                        reward: 1.0,
-                        next_obs: &[x],
-                        terminated: true,
-                        truncated: false,
-                        demonstration,
-                    })
-                    .unwrap();
-            }
-        }
-        for _ in 0..800 {
-            agent.update().unwrap();
-        }
-        grid().map(|x| agent.act(&[x]).unwrap()[0]).sum::<f64>() / 8.0
+        cloned_action(
+            |c| DdpgConfig {
+                bc_demonstrations_only: demos_only,
+                seed: 6,
+                ..c
+            },
+            &[(1.2, 1.0, true), (-1.2, 1.0, false)],
+        )
     };
     let all_rows = run(false);
     let demos = run(true);

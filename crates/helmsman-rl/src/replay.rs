@@ -23,8 +23,9 @@ pub struct Transition<'a> {
     pub terminated: bool,
     /// The episode was cut off at `x′` by a time limit (bootstrapping from `x′` is correct).
     pub truncated: bool,
-    /// The action was a demonstration (a guide's, e.g. LOS's during guided training)
-    /// rather than the learner's own; learners may treat such rows apart (DDPGfD).
+    /// The action came from a guide (e.g. LOS during guided training: the blended action
+    /// of eq. 3.21, the guide's own with ω = 1) rather than from the learner's policy and
+    /// noise; learners may treat such rows apart (DDPGfD).
     pub demonstration: bool,
 }
 

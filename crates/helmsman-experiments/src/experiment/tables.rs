@@ -9,7 +9,7 @@
 //! currents in conditions with a current (as in the thesis); where only one kind was
 //! trained it is used everywhere.
 
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result, anyhow};
 use helmsman_ddpg::TransferMapping;
 use helmsman_env::{Env, EnvConfig, EvalMetrics, VesselKind};
 use helmsman_frames::deg;
@@ -169,8 +169,8 @@ fn plan(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Run>> {
 
 /// Observation width of a finished source run (for transfer), from its saved env config.
 fn source_obs_dim(src: &Path) -> Result<usize> {
-    let env = super::common::finished_run_env(src).map_err(|_| {
-        anyhow!(
+    let env = super::common::finished_run_env(src).with_context(|| {
+        format!(
             "transfer source {} has no finished training; run its experiment first \
              (e.g. `cargo xtask experiment straight-line`, with the same --quick setting)",
             src.display()

@@ -34,6 +34,13 @@ const L: f64 = 175.0;
 /// the propeller advance ratio J is zero (u = 0 with sway). A **positive rudder command
 /// turns the ship to starboard (r > 0)**. MSS's kinematics move the ship with
 /// `ẏ_n = sin ψ u + cos ψ cos φ v` and `ψ̇ = cos φ r`.
+///
+/// The roll mode has little restoring moment, and far above the service speed the model
+/// can roll over: at the 160 rpm shaft saturation (about 14 m/s), a 10° turn followed by
+/// centring the rudder takes the roll past 90° and the state diverges about two minutes
+/// later, at any step size. [`crate::Stepper`] then reports
+/// [`VesselError::NonFinite`](crate::VesselError::NonFinite) and keeps the last finite
+/// state; hard-over turns held at 80–160 rpm heel 7–25° and stay finite.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Container {
     shaft_rpm: f64,

@@ -161,7 +161,8 @@ proptest! {
         let lim = m.rudder_limit();
         let rate = m.rudder_rate_limit();
         let n_max = m.input_bounds().get(1).map(|b| b.1);
-        for (rud, shaft, hold) in cmds {
+        let iphi = idx(m, "phi");
+        'run: for (rud, shaft, hold) in cmds {
             m.set_rudder_command(&mut ui, rud * lim);
             if let Some(nm) = n_max {
                 // Shaft commands from 25 % to 150 % of the saturation.
@@ -169,7 +170,18 @@ proptest! {
             }
             for _ in 0..hold {
                 let before = x[id];
-                st.step(m, &mut x, &ui, &Current::NONE).unwrap();
+                let state = x.clone();
+                if let Err(e) = st.step(m, &mut x, &ui, &Current::NONE) {
+                    // Only a capsize may end a run (the container ship at full shaft
+                    // speed can roll over in the model, see
+                    // `container_capsize_is_reported_not_written`): it is reported as
+                    // a divergence after the roll has passed 90°, with the state kept.
+                    let rolled_over = iphi.is_some_and(|i| x[i].abs() > std::f64::consts::FRAC_PI_2);
+                    prop_assert!(rolled_over, "{} failed without capsizing: {e}", m.name());
+                    prop_assert!(matches!(e, helmsman_vessel::VesselError::NonFinite { .. }), "{e}");
+                    prop_assert_eq!(&x, &state);
+                    break 'run;
+                }
                 prop_assert!(x[id].abs() <= lim * (1.0 + 1e-12), "{} delta {}", m.name(), x[id]);
                 prop_assert!((x[id] - before).abs() <= rate * dt * (1.0 + 1e-9), "{} rate", m.name());
                 if let (Some(n), Some(nm)) = (m.shaft_speed(&x), n_max) {
@@ -177,5 +189,56 @@ proptest! {
                 }
             }
         }
+    }
+}
+
+/// The container ship at full shaft speed (160 rpm, twice its service speed), turned
+/// with 4.7° then 10° of rudder and then steadied, rolls over in the model: the roll
+/// angle passes 90° and the state diverges about 135 s in, at every step size (so it is
+/// the model, not the integrator). The stepper reports the divergence as an error and
+/// leaves the last finite state in place; it never writes a NaN.
+#[test]
+fn container_capsize_is_reported_not_written() {
+    let m = Container::new();
+    for (integrator, dt) in [
+        (Integrator::Rk4, 0.01),
+        (Integrator::Rk4, 0.1),
+        (Integrator::Euler, 0.05),
+    ] {
+        let mut st = Stepper::for_model(&m, integrator, dt).unwrap();
+        let mut x = m.cruise_state();
+        let mut ui = m.cruise_input();
+        ui[1] = Container::MAX_RPM;
+        let mut t = 0.0;
+        let mut failed = None;
+        'run: for (rudder_deg, seconds) in [(0.0, 57.0), (4.7, 23.0), (10.0, 27.0), (0.0, 100.0)] {
+            m.set_rudder_command(&mut ui, f64::to_radians(rudder_deg));
+            for _ in 0..(seconds / dt).round() as usize {
+                let before = x.clone();
+                match st.step(&m, &mut x, &ui, &Current::NONE) {
+                    Ok(()) => t += dt,
+                    Err(e) => {
+                        assert!(
+                            matches!(e, helmsman_vessel::VesselError::NonFinite { .. }),
+                            "{e}"
+                        );
+                        assert_eq!(x, before, "a failed step must leave the state as it was");
+                        failed = Some(t);
+                        break 'run;
+                    }
+                }
+                assert!(x.iter().all(|v| v.is_finite()));
+            }
+        }
+        let t = failed.unwrap_or_else(|| panic!("{integrator} dt {dt}: no capsize"));
+        assert!(
+            (125.0..140.0).contains(&t),
+            "{integrator} dt {dt}: failed at {t} s"
+        );
+        assert!(
+            x[7].abs() > std::f64::consts::FRAC_PI_2,
+            "roll before the failure: {}",
+            x[7]
+        );
     }
 }

@@ -37,8 +37,8 @@ const L: f64 = 175.0;
 ///
 /// The roll mode has little restoring moment, and far above the service speed the model
 /// can roll over: at the 160 rpm shaft saturation (about 14 m/s), a 10° turn followed by
-/// centring the rudder takes the roll past 90° and the state diverges about two minutes
-/// later, at any step size. [`crate::Stepper`] then reports
+/// centring the rudder takes the roll past 90° about two minutes in, at any step size,
+/// and the state then diverges. [`crate::Stepper`] then reports
 /// [`VesselError::NonFinite`](crate::VesselError::NonFinite) and keeps the last finite
 /// state; hard-over turns held at 80–160 rpm heel 7–25° and stay finite.
 #[derive(Debug, Clone, PartialEq)]

@@ -42,8 +42,8 @@ pub const METRICS_FILE: &str = "training.csv";
 /// Default LOS tuning file.
 pub const LOS_CONFIG: &str = "configs/los.toml";
 /// The LOS tuning a guided run was trained with (inside its run folder; TOML of one
-/// vessel's table of `configs/los.toml`). Runs without it predate the record and were
-/// guided by `configs/los.toml`.
+/// vessel's table of `configs/los.toml`), written before its first episode. A guided run
+/// with a checkpoint but no record is not reused (it predates the record).
 pub const GUIDE_LOS_FILE: &str = "guide-los.toml";
 
 /// The guide tuning a run folder records, or `None` when it has no record.
@@ -77,13 +77,15 @@ fn agent_identity(run_dir: &Path) -> Result<String> {
 }
 
 /// Why a transferred run cannot be reused: the agent it started from has been trained
-/// again since. `None` when it is the same one, or for runs from before the record.
+/// again since, or the run has no record of it. `None` when it is the same one.
 fn transfer_difference(spec: &TrainSpec) -> Result<Option<String>> {
     let (Some((from, _)), p) = (&spec.init_from, spec.dir.join(TRANSFER_SOURCE_FILE)) else {
         return Ok(None);
     };
     if !p.is_file() {
-        return Ok(None);
+        return Ok(Some(format!(
+            "no record of the agent it was transferred from ({TRANSFER_SOURCE_FILE})"
+        )));
     }
     let text = std::fs::read_to_string(&p)?;
     let rec: toml::Table = toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", p.display()))?;
@@ -98,11 +100,12 @@ fn transfer_difference(spec: &TrainSpec) -> Result<Option<String>> {
 }
 
 /// Why a guided run cannot continue with the guide tuning `requested`: it was guided by
-/// another (its record, or `configs/los.toml` for runs without one). `None` when they agree.
+/// another, or it has no record of its guide. `None` when they agree.
 fn guide_difference(spec: &TrainSpec, requested: &LosVesselConfig) -> Result<Option<String>> {
-    let saved = match recorded_guide(&spec.dir)? {
-        Some(s) => s,
-        None => los_tuning(Path::new(LOS_CONFIG), spec.env.vessel)?,
+    let Some(saved) = recorded_guide(&spec.dir)? else {
+        return Ok(Some(format!(
+            "no record of its LOS guide ({GUIDE_LOS_FILE})"
+        )));
     };
     Ok((saved != *requested).then(|| {
         format!(
@@ -113,12 +116,12 @@ fn guide_difference(spec: &TrainSpec, requested: &LosVesselConfig) -> Result<Opt
 }
 
 /// How the environment a run recorded when it started (`env.toml`) differs from the one
-/// its spec asks for (at most three settings named); `None` when they agree or nothing is
-/// recorded (runs from before the record was kept at the start and never finished).
+/// its spec asks for (at most three settings named), or that it recorded none; `None`
+/// when they agree.
 fn env_difference(spec: &TrainSpec) -> Result<Option<String>> {
     let p = spec.dir.join("env.toml");
     if !p.is_file() {
-        return Ok(None);
+        return Ok(Some("no record of its environment (env.toml)".to_string()));
     }
     let saved = load_env(&p)?;
     if saved == spec.env {
@@ -526,7 +529,8 @@ pub fn check_reusable<'a>(
     } else {
         bail!(
             "these runs were trained with another agent configuration, environment, LOS \
-             guide or transfer source than the experiment now asks for:\n{}\npass --retrain to train every run again, delete just these run folders, or choose another output folder",
+             guide or transfer source than the experiment now asks for, or lack the record \
+             of one (runs from before the records were kept):\n{}\npass --retrain to train every run again, delete just these run folders, or choose another output folder",
             stale.join("\n")
         )
     }
@@ -974,6 +978,18 @@ mod tests {
             dir: dir.join("never-trained"),
             ..spec(plain.clone())
         };
+        // A checkpoint without the environment record it should have been written with
+        // (runs from before the record was kept) is not reused.
+        let e = check_reusable([&spec(plain.clone())], false)
+            .expect_err("no environment record")
+            .to_string();
+        assert!(e.contains("no record of its environment"), "{e}");
+        let env_record = dir.join("run").join("env.toml");
+        std::fs::write(
+            &env_record,
+            EnvConfig::default().to_toml_string().expect("toml"),
+        )
+        .expect("env record");
         check_reusable([&spec(plain.clone()), &fresh], false).expect("same config");
         let td3 = spec(DdpgConfig {
             td3: Some(helmsman_ddpg::Td3Config::default()),
@@ -989,11 +1005,6 @@ mod tests {
         check_reusable([&td3], true).expect("retrain starts afresh");
 
         // A run records its environment when it starts; another one is not reused.
-        std::fs::write(
-            dir.join("run").join("env.toml"),
-            EnvConfig::default().to_toml_string().expect("toml"),
-        )
-        .expect("env record");
         check_reusable([&spec(plain.clone())], false).expect("same environment");
         let longer = TrainSpec {
             env: EnvConfig {
@@ -1009,9 +1020,9 @@ mod tests {
             e.contains("max_steps: trained with 1000, requested 3000"),
             "{e}"
         );
-        std::fs::remove_file(dir.join("run").join("env.toml")).expect("remove record");
 
-        // Guided by the shipped tuning (no record: runs before the record was kept).
+        // A guided run is held to the guide it recorded, and one without a record (from
+        // before the record was kept) is not reused.
         let guided = |los: &str| TrainSpec {
             guide: Some(GuideConfig {
                 los: PathBuf::from(los),
@@ -1019,7 +1030,17 @@ mod tests {
             }),
             ..spec(plain.clone())
         };
-        check_reusable([&guided(LOS_CONFIG)], false).expect("legacy run, shipped guide");
+        let e = check_reusable([&guided(LOS_CONFIG)], false)
+            .expect_err("no guide record")
+            .to_string();
+        assert!(e.contains("no record of its LOS guide"), "{e}");
+        let shipped = los_tuning(Path::new(LOS_CONFIG), VesselKind::Mariner).expect("shipped");
+        std::fs::write(
+            dir.join("run").join(GUIDE_LOS_FILE),
+            toml::to_string(&shipped).expect("toml"),
+        )
+        .expect("record");
+        check_reusable([&guided(LOS_CONFIG)], false).expect("same guide");
         let e = check_reusable([&guided("configs/los-tuned-straight.toml")], false)
             .expect_err("another guide")
             .to_string();
@@ -1027,7 +1048,6 @@ mod tests {
             e.contains("guided by LOS λ = 0.2") && e.contains("λ = 0.15"),
             "{e}"
         );
-        // A recorded guide is what counts.
         let tuned = los_tuning(
             Path::new("configs/los-tuned-straight.toml"),
             VesselKind::Mariner,
@@ -1063,7 +1083,13 @@ mod tests {
             init_from: Some((src.clone(), TransferMapping::append(2, 2))),
             ..spec(plain.clone())
         };
-        check_reusable([&transferred], false).expect("legacy run without a record");
+        let e = check_reusable([&transferred], false)
+            .expect_err("no transfer record")
+            .to_string();
+        assert!(
+            e.contains("no record of the agent it was transferred from"),
+            "{e}"
+        );
         let mut rec = toml::Table::new();
         rec.insert(
             "agent".into(),

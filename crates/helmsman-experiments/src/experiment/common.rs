@@ -45,6 +45,9 @@ pub const LOS_CONFIG: &str = "configs/los.toml";
 /// vessel's table of `configs/los.toml`), written before its first episode. A guided run
 /// with a checkpoint but no record is not reused (it predates the record).
 pub const GUIDE_LOS_FILE: &str = "guide-los.toml";
+/// The environment a run was trained in (inside its run folder; an env TOML), written
+/// before its first episode.
+pub const ENV_FILE: &str = "env.toml";
 
 /// The guide tuning a run folder records, or `None` when it has no record.
 fn recorded_guide(run_dir: &Path) -> Result<Option<LosVesselConfig>> {
@@ -119,9 +122,9 @@ fn guide_difference(spec: &TrainSpec, requested: &LosVesselConfig) -> Result<Opt
 /// its spec asks for (at most three settings named), or that it recorded none; `None`
 /// when they agree.
 fn env_difference(spec: &TrainSpec) -> Result<Option<String>> {
-    let p = spec.dir.join("env.toml");
+    let p = spec.dir.join(ENV_FILE);
     if !p.is_file() {
-        return Ok(Some("no record of its environment (env.toml)".to_string()));
+        return Ok(Some(format!("no record of its environment ({ENV_FILE})")));
     }
     let saved = load_env(&p)?;
     if saved == spec.env {
@@ -566,7 +569,7 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
     std::fs::create_dir_all(&spec.dir)
         .with_context(|| format!("could not create {}", spec.dir.display()))?;
     std::fs::write(
-        spec.dir.join("env.toml"),
+        spec.dir.join(ENV_FILE),
         spec.env.to_toml_string().map_err(|e| anyhow!("{e}"))?,
     )?;
     let ckpt = spec.dir.join(CHECKPOINT_DIR);
@@ -691,7 +694,7 @@ pub fn finished_run_env(run_dir: &Path) -> Result<EnvConfig> {
         .join(FINAL_DIR)
         .join(helmsman_ddpg::checkpoint::SIDECAR_FILE)
         .is_file();
-    let record = run_dir.join("env.toml");
+    let record = run_dir.join(ENV_FILE);
     if !finished || !record.is_file() {
         bail!("{} is not a finished training run", run_dir.display());
     }
@@ -978,15 +981,18 @@ mod tests {
             dir: dir.join("never-trained"),
             ..spec(plain.clone())
         };
+        // The message of a refused reuse.
+        let refused = |s: &TrainSpec| {
+            check_reusable([s], false)
+                .expect_err("the run must not be reused")
+                .to_string()
+        };
         // A checkpoint without the environment record it should have been written with
         // (runs from before the record was kept) is not reused.
-        let e = check_reusable([&spec(plain.clone())], false)
-            .expect_err("no environment record")
-            .to_string();
+        let e = refused(&spec(plain.clone()));
         assert!(e.contains("no record of its environment"), "{e}");
-        let env_record = dir.join("run").join("env.toml");
         std::fs::write(
-            &env_record,
+            dir.join("run").join(ENV_FILE),
             EnvConfig::default().to_toml_string().expect("toml"),
         )
         .expect("env record");
@@ -995,9 +1001,7 @@ mod tests {
             td3: Some(helmsman_ddpg::Td3Config::default()),
             ..plain.clone()
         });
-        let e = check_reusable([&td3], false)
-            .expect_err("other config")
-            .to_string();
+        let e = refused(&td3);
         assert!(
             e.contains("--retrain") && e.contains("run") && e.contains("td3."),
             "{e}"
@@ -1013,9 +1017,7 @@ mod tests {
             },
             ..spec(plain.clone())
         };
-        let e = check_reusable([&longer], false)
-            .expect_err("other environment")
-            .to_string();
+        let e = refused(&longer);
         assert!(
             e.contains("max_steps: trained with 1000, requested 3000"),
             "{e}"
@@ -1030,9 +1032,7 @@ mod tests {
             }),
             ..spec(plain.clone())
         };
-        let e = check_reusable([&guided(LOS_CONFIG)], false)
-            .expect_err("no guide record")
-            .to_string();
+        let e = refused(&guided(LOS_CONFIG));
         assert!(e.contains("no record of its LOS guide"), "{e}");
         let shipped = los_tuning(Path::new(LOS_CONFIG), VesselKind::Mariner).expect("shipped");
         std::fs::write(
@@ -1041,9 +1041,7 @@ mod tests {
         )
         .expect("record");
         check_reusable([&guided(LOS_CONFIG)], false).expect("same guide");
-        let e = check_reusable([&guided("configs/los-tuned-straight.toml")], false)
-            .expect_err("another guide")
-            .to_string();
+        let e = refused(&guided("configs/los-tuned-straight.toml"));
         assert!(
             e.contains("guided by LOS λ = 0.2") && e.contains("λ = 0.15"),
             "{e}"
@@ -1083,9 +1081,7 @@ mod tests {
             init_from: Some((src.clone(), TransferMapping::append(2, 2))),
             ..spec(plain.clone())
         };
-        let e = check_reusable([&transferred], false)
-            .expect_err("no transfer record")
-            .to_string();
+        let e = refused(&transferred);
         assert!(
             e.contains("no record of the agent it was transferred from"),
             "{e}"
@@ -1102,9 +1098,7 @@ mod tests {
         .expect("record");
         check_reusable([&transferred], false).expect("same source");
         save_source(2);
-        let e = check_reusable([&transferred], false)
-            .expect_err("source trained again")
-            .to_string();
+        let e = refused(&transferred);
         assert!(e.contains("has since been trained again"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
@@ -1146,7 +1140,7 @@ mod tests {
             max_steps: 321,
             ..EnvConfig::default()
         };
-        std::fs::write(dir.join("env.toml"), env.to_toml_string().expect("toml")).expect("w");
+        std::fs::write(dir.join(ENV_FILE), env.to_toml_string().expect("toml")).expect("w");
         let e = finished_run_env(&dir)
             .expect_err("not finished")
             .to_string();

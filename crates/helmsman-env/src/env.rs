@@ -4,7 +4,7 @@
 use std::fmt;
 
 use helmsman_frames::{body_to_ned, wrap_to_pi};
-use helmsman_vessel::{BodyVelocity, Current, Pose, VesselError, VesselModel};
+use helmsman_vessel::{BodyVelocity, Current, Integrator, Pose, Stepper, VesselError, VesselModel};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -170,51 +170,24 @@ pub fn vessel_model(kind: VesselKind) -> Box<dyn VesselModel> {
     }
 }
 
-/// Fixed-step RK4 with preallocated stages (no allocation per step).
-#[derive(Debug, Clone)]
-struct Rk4 {
-    k: [Vec<f64>; 4],
-    tmp: Vec<f64>,
-}
-
-impl Rk4 {
-    fn new(n: usize) -> Self {
-        Self {
-            k: [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]],
-            tmp: vec![0.0; n],
-        }
-    }
-
-    /// Advances `x` by `h`; on error `x` is left unchanged.
-    fn step(
-        &mut self,
-        m: &dyn VesselModel,
-        x: &mut [f64],
-        ui: &[f64],
-        c: &Current,
-        h: f64,
-    ) -> Result<(), VesselError> {
-        let [k1, k2, k3, k4] = &mut self.k;
-        let tmp = &mut self.tmp;
-        m.derivatives(x, ui, c, k1)?;
-        for i in 0..x.len() {
-            tmp[i] = x[i] + 0.5 * h * k1[i];
-        }
-        m.derivatives(tmp, ui, c, k2)?;
-        for i in 0..x.len() {
-            tmp[i] = x[i] + 0.5 * h * k2[i];
-        }
-        m.derivatives(tmp, ui, c, k3)?;
-        for i in 0..x.len() {
-            tmp[i] = x[i] + h * k3[i];
-        }
-        m.derivatives(tmp, ui, c, k4)?;
-        for i in 0..x.len() {
-            tmp[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        x.copy_from_slice(tmp);
-        Ok(())
-    }
+/// One RK4 step of `h` seconds with [`Stepper`]; a non-finite result is reported as
+/// [`TerminationReason::NonFiniteState`], any other model failure as
+/// [`TerminationReason::VesselModel`]. On error `x` is unchanged.
+fn rk4_substep(
+    stepper: &mut Stepper,
+    m: &dyn VesselModel,
+    x: &mut [f64],
+    ui: &[f64],
+    c: &Current,
+) -> Result<(), TerminationReason> {
+    stepper.step(m, x, ui, c).map_err(|e| match e {
+        VesselError::NonFinite {
+            what: "next state",
+            index,
+            ..
+        } => TerminationReason::NonFiniteState { index },
+        e => TerminationReason::VesselModel(e),
+    })
 }
 
 /// The path-following environment of thesis §3.2 (see the crate docs).
@@ -225,7 +198,7 @@ pub struct PathFollowingEnv {
     observation_space: BoxSpace,
     action_space: BoxSpace,
     substeps: usize,
-    rk4: Rk4,
+    rk4: Stepper,
     x: Vec<f64>,
     x_prev: Vec<f64>,
     ui: Vec<f64>,
@@ -258,7 +231,8 @@ impl fmt::Debug for PathFollowingEnv {
 /// +1 if a positive raw rudder command turns `m` to starboard, −1 if to port.
 fn probe_rudder_sign(m: &dyn VesselModel) -> Result<f64, EnvError> {
     let n = m.state_dim();
-    let mut rk = Rk4::new(n);
+    let mut rk = Stepper::new(Integrator::Rk4, 0.2, n)
+        .map_err(|e| EnvError::Config(format!("vessel {}: {e}", m.name())))?;
     let mut yaw = [0.0; 2];
     for (k, cmd) in [0.1, -0.1].into_iter().enumerate() {
         let mut x = m.cruise_state();
@@ -271,7 +245,7 @@ fn probe_rudder_sign(m: &dyn VesselModel) -> Result<f64, EnvError> {
         }
         m.set_rudder_command(&mut ui, cmd * m.rudder_limit());
         for _ in 0..100 {
-            rk.step(m, &mut x, &ui, &Current::NONE, 0.2)
+            rk.step(m, &mut x, &ui, &Current::NONE)
                 .map_err(|e| EnvError::Config(format!("vessel {}: {e}", m.name())))?;
         }
         yaw[k] = m.velocity(&x).r;
@@ -357,7 +331,8 @@ impl PathFollowingEnv {
                 high: vec![1.0],
             },
             substeps: config.substeps(),
-            rk4: Rk4::new(n),
+            rk4: Stepper::new(Integrator::Rk4, config.dt / config.substeps() as f64, n)
+                .map_err(|e| EnvError::Config(format!("integration step: {e}")))?,
             x_prev: x.clone(),
             x,
             ui,
@@ -715,21 +690,16 @@ impl Env for PathFollowingEnv {
         self.vessel.set_rudder_command(&mut self.ui, delta_c);
         self.delta_c = delta_c;
         self.x_prev.copy_from_slice(&self.x);
-        let h = self.config.dt / self.substeps as f64;
         let mut reason = None;
         for _ in 0..self.substeps {
-            if let Err(e) = self.rk4.step(
+            if let Err(r) = rk4_substep(
+                &mut self.rk4,
                 self.vessel.as_ref(),
                 &mut self.x,
                 &self.ui,
                 &self.current,
-                h,
             ) {
-                reason = Some(TerminationReason::VesselModel(e));
-                break;
-            }
-            if let Some(index) = self.x.iter().position(|v| !v.is_finite()) {
-                reason = Some(TerminationReason::NonFiniteState { index });
+                reason = Some(r);
                 break;
             }
         }

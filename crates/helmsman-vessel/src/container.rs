@@ -2,9 +2,9 @@
 
 use std::f64::consts::PI;
 
-use crate::common::{check_current, check_finite, check_len, rudder_servo, sign};
+use crate::common::{check_finite, rudder_servo, sign};
 use crate::equilibrium::surge_equilibrium;
-use crate::{BodyVelocity, Current, Pose, VesselError, VesselModel};
+use crate::{Current, InputLayout, StateLayout, VesselError, VesselModel, derivatives_in_current};
 
 /// Length L = 175 m.
 const L: f64 = 175.0;
@@ -70,6 +70,15 @@ impl Container {
         ["u", "v", "r", "x", "y", "psi", "p", "phi", "delta", "n"];
     /// MSS names of the input components.
     pub const INPUT_NAMES: [&'static str; 2] = ["delta_c", "n_c"];
+    /// Where each quantity sits in the raw state.
+    pub const STATE_LAYOUT: StateLayout = StateLayout::four_dof_with_shaft();
+    /// Where each command sits in the raw input.
+    pub const INPUT_LAYOUT: InputLayout = InputLayout {
+        dim: 2,
+        rudder: 0,
+        shaft: Some(1),
+        depth: None,
+    };
 
     const BOUNDS: [(f64, f64); 2] = [
         (
@@ -400,11 +409,11 @@ impl VesselModel for Container {
     fn name(&self) -> &'static str {
         "container"
     }
-    fn state_dim(&self) -> usize {
-        10
+    fn state_layout(&self) -> StateLayout {
+        Self::STATE_LAYOUT
     }
-    fn input_dim(&self) -> usize {
-        2
+    fn input_layout(&self) -> InputLayout {
+        Self::INPUT_LAYOUT
     }
     fn state_names(&self) -> &'static [&'static str] {
         &Self::STATE_NAMES
@@ -432,99 +441,26 @@ impl VesselModel for Container {
         current: &Current,
         dx: &mut [f64],
     ) -> Result<(), VesselError> {
-        check_len("state", x.len(), 10)?;
-        check_len("input", ui.len(), 2)?;
-        check_len("derivative buffer", dx.len(), 10)?;
-        check_finite("state", x)?;
-        check_finite("input", ui)?;
-        check_current(current)?;
-        let mut xs = [0.0; 10];
-        xs.copy_from_slice(x);
-        let mut us = [0.0; 2];
-        us.copy_from_slice(ui);
-        let mut out = [0.0; 10];
-        if current.is_none() {
-            self.still_water(&xs, &us, &mut out)?;
-        } else {
-            let (psi, p, phi) = (xs[5], xs[6], xs[7]);
-            let (sphi, cphi) = phi.sin_cos();
-            if cphi.is_nan() || cphi <= 1e-9 {
-                return Err(VesselError::Singular {
-                    model: "container",
-                    quantity: "phi",
-                    value: phi,
-                    reason: "the current's sway component is undefined at |phi| >= 90 deg",
-                });
-            }
-            let (sa, ca) = (current.direction - psi).sin_cos();
-            let vcur = current.speed;
-            let uc = vcur * ca;
-            let vc = vcur * sa / cphi;
-            let mut xr = xs;
-            xr[0] -= uc;
-            xr[1] -= vc;
-            self.still_water(&xr, &us, &mut out)?;
-            let psi_dot = xs[2] * cphi;
-            let [vn, ve] = current.ned();
-            out[0] += vcur * sa * psi_dot;
-            out[1] += -vcur * ca * psi_dot / cphi + vcur * sa * sphi * p / (cphi * cphi);
-            out[3] += vn;
-            out[4] += ve;
-        }
-        check_finite("derivative", &out)?;
-        dx.copy_from_slice(&out);
-        Ok(())
+        derivatives_in_current(
+            "container",
+            &Self::STATE_LAYOUT,
+            x,
+            ui,
+            current,
+            dx,
+            |x: &[f64; 10], ui: &[f64; 2], out: &mut [f64; 10]| {
+                self.still_water(x, ui, out).map(|_| ())
+            },
+        )
     }
 
-    fn pose(&self, x: &[f64]) -> Pose {
-        Pose {
-            north: x[3],
-            east: x[4],
-            psi: x[5],
-        }
-    }
-    fn velocity(&self, x: &[f64]) -> BodyVelocity {
-        BodyVelocity {
-            u: x[0],
-            v: x[1],
-            r: x[2],
-        }
-    }
-    fn rudder_angle(&self, x: &[f64]) -> f64 {
-        x[8]
-    }
-    fn rudder_rate(&self, x: &[f64], ui: &[f64]) -> f64 {
-        rudder_servo(ui[0], x[8], self.rudder_limit(), self.rudder_rate_limit())
-    }
-    fn shaft_speed(&self, x: &[f64]) -> Option<f64> {
-        Some(x[9])
-    }
     fn cruise_state(&self) -> Vec<f64> {
-        vec![
-            self.cruise_u,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            self.shaft_rpm,
-        ]
+        let mut x = vec![0.0; 10];
+        x[0] = self.cruise_u;
+        x[9] = self.shaft_rpm;
+        x
     }
     fn cruise_input(&self) -> Vec<f64> {
         vec![0.0, self.shaft_rpm]
-    }
-    fn set_rudder_command(&self, ui: &mut [f64], delta_c: f64) {
-        ui[0] = delta_c;
-    }
-    fn set_pose_velocity(&self, x: &mut [f64], pose: Pose, nu: BodyVelocity) {
-        x[0] = nu.u;
-        x[1] = nu.v;
-        x[2] = nu.r;
-        x[3] = pose.north;
-        x[4] = pose.east;
-        x[5] = pose.psi;
     }
 }

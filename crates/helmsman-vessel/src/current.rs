@@ -35,6 +35,11 @@
 //! Consequences, checked by property tests: the motion relative to the water is the
 //! still-water motion (the hull drifts with the water), and a zero current reproduces
 //! MSS bit for bit (the current code path is skipped).
+//!
+//! [`derivatives_in_current`] applies this to any model written for still water.
+
+use crate::common::{check_current, check_finite, check_len};
+use crate::{RollIndices, StateLayout, VesselError};
 
 /// A constant, irrotational ocean current in NED.
 ///
@@ -94,4 +99,146 @@ impl Current {
         let (s, c) = (self.direction - psi).sin_cos();
         [self.speed * c, self.speed * s]
     }
+}
+
+/// Evaluates a model written for still water in a current: the one place where the
+/// current enters every model (see the [module docs](self) for the formulation).
+///
+/// Checks the lengths (`N` states, `M` inputs, `N` derivatives), that the state, input
+/// and current are finite and the current speed is ≥ 0, then calls `still_water` at the
+/// relative velocity ν_r = ν − ν_c, adds ν̇_c to the velocity rates and V_c to the
+/// position rates, and writes the result into `dx` only if it is finite. With a zero
+/// current `still_water` is called on the state itself, so the result is the model's
+/// bit for bit. Models with roll ([`StateLayout::roll`]) use the roll-corrected sway
+/// component and fail with [`VesselError::Singular`] at |φ| ≥ 90°.
+///
+/// `model` names the model in errors.
+///
+/// ```
+/// use helmsman_vessel::{Current, StateLayout, VesselError, derivatives_in_current};
+///
+/// // A hull that keeps its velocity through the water (no forces).
+/// let layout = StateLayout::three_dof(false);
+/// let drift = |x: &[f64; 7], _ui: &[f64; 1], dx: &mut [f64; 7]| {
+///     let (s, c) = x[5].sin_cos();
+///     *dx = [0.0, 0.0, 0.0, c * x[0] - s * x[1], s * x[0] + c * x[1], x[2], 0.0];
+///     Ok::<(), VesselError>(())
+/// };
+/// let x = [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]; // 2 m/s north over ground
+/// let mut dx = [0.0; 7];
+/// let current = Current::new(1.0, std::f64::consts::FRAC_PI_2); // 1 m/s towards east
+/// derivatives_in_current("drift", &layout, &x, &[0.0], &current, &mut dx, drift)?;
+/// // Relative to the water the hull moves at (2, −1) m/s; over ground at (2, 0) m/s.
+/// assert!((dx[3] - 2.0).abs() < 1e-12 && dx[4].abs() < 1e-12);
+/// # Ok::<(), VesselError>(())
+/// ```
+///
+/// # Errors
+/// [`VesselError::Dimension`], [`VesselError::NonFinite`] (state, input, current or
+/// derivative), [`VesselError::OutOfRange`] for a negative current speed, and whatever
+/// `still_water` returns.
+pub fn derivatives_in_current<const N: usize, const M: usize>(
+    model: &'static str,
+    layout: &StateLayout,
+    x: &[f64],
+    ui: &[f64],
+    current: &Current,
+    dx: &mut [f64],
+    still_water: impl FnOnce(&[f64; N], &[f64; M], &mut [f64; N]) -> Result<(), VesselError>,
+) -> Result<(), VesselError> {
+    check_len("state", x.len(), N)?;
+    check_len("input", ui.len(), M)?;
+    check_len("derivative buffer", dx.len(), N)?;
+    check_finite("state", x)?;
+    check_finite("input", ui)?;
+    check_current(current)?;
+    let mut xs = [0.0; N];
+    xs.copy_from_slice(x);
+    let mut us = [0.0; M];
+    us.copy_from_slice(ui);
+    let mut out = [0.0; N];
+    if current.is_none() {
+        still_water(&xs, &us, &mut out)?;
+    } else {
+        match layout.roll {
+            None => upright(layout, &xs, &us, current, &mut out, still_water)?,
+            Some(roll) => rolling(
+                model,
+                layout,
+                roll,
+                &xs,
+                &us,
+                current,
+                &mut out,
+                still_water,
+            )?,
+        }
+    }
+    check_finite("derivative", &out)?;
+    dx.copy_from_slice(&out);
+    Ok(())
+}
+
+/// The 3-DOF correction: ν_c = (u_c, v_c, 0), ν̇_c = (v_c r, −u_c r, 0).
+fn upright<const N: usize, const M: usize>(
+    l: &StateLayout,
+    xs: &[f64; N],
+    us: &[f64; M],
+    current: &Current,
+    out: &mut [f64; N],
+    still_water: impl FnOnce(&[f64; N], &[f64; M], &mut [f64; N]) -> Result<(), VesselError>,
+) -> Result<(), VesselError> {
+    // For the Mariner x[u] is a perturbation of the surge speed, so
+    // U0 + x_r[u] = (U0 + x[u]) − u_c: the same subtraction.
+    let [uc, vc] = current.body(xs[l.psi]);
+    let mut xr = *xs;
+    xr[l.u] -= uc;
+    xr[l.v] -= vc;
+    still_water(&xr, us, out)?;
+    let psi_dot = xs[l.r];
+    let [vn, ve] = current.ned();
+    out[l.u] += vc * psi_dot;
+    out[l.v] -= uc * psi_dot;
+    out[l.north] += vn;
+    out[l.east] += ve;
+    Ok(())
+}
+
+/// The 4-DOF correction with roll: v_c = V_c sin(β_c − ψ)/cos φ, ψ̇ = r cos φ, φ̇ = p.
+#[allow(clippy::too_many_arguments)]
+fn rolling<const N: usize, const M: usize>(
+    model: &'static str,
+    l: &StateLayout,
+    roll: RollIndices,
+    xs: &[f64; N],
+    us: &[f64; M],
+    current: &Current,
+    out: &mut [f64; N],
+    still_water: impl FnOnce(&[f64; N], &[f64; M], &mut [f64; N]) -> Result<(), VesselError>,
+) -> Result<(), VesselError> {
+    let (psi, p, phi) = (xs[l.psi], xs[roll.p], xs[roll.phi]);
+    let (sphi, cphi) = phi.sin_cos();
+    if cphi.is_nan() || cphi <= 1e-9 {
+        return Err(VesselError::Singular {
+            model,
+            quantity: "phi",
+            value: phi,
+            reason: "the current's sway component is undefined at |phi| >= 90 deg",
+        });
+    }
+    let (sa, ca) = (current.direction - psi).sin_cos();
+    let vcur = current.speed;
+    let uc = vcur * ca;
+    let vc = vcur * sa / cphi;
+    let mut xr = *xs;
+    xr[l.u] -= uc;
+    xr[l.v] -= vc;
+    still_water(&xr, us, out)?;
+    let psi_dot = xs[l.r] * cphi;
+    let [vn, ve] = current.ned();
+    out[l.u] += vcur * sa * psi_dot;
+    out[l.v] += -vcur * ca * psi_dot / cphi + vcur * sa * sphi * p / (cphi * cphi);
+    out[l.north] += vn;
+    out[l.east] += ve;
+    Ok(())
 }

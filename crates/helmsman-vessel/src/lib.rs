@@ -38,13 +38,15 @@ mod common;
 mod container;
 pub mod current;
 mod equilibrium;
+mod layout;
 pub mod maneuver;
 mod mariner;
 mod stepper;
 mod tanker;
 
 pub use container::Container;
-pub use current::Current;
+pub use current::{Current, derivatives_in_current};
+pub use layout::{InputLayout, RollIndices, StateLayout};
 pub use mariner::Mariner;
 pub use stepper::{Integrator, Stepper};
 pub use tanker::Tanker;
@@ -146,10 +148,11 @@ pub struct BodyVelocity {
 pub trait VesselModel: Send + Sync {
     /// Short lower-case model name (`"mariner"`, `"tanker"`, `"container"`).
     fn name(&self) -> &'static str;
-    /// Length of the raw state vector.
-    fn state_dim(&self) -> usize;
-    /// Length of the raw input vector.
-    fn input_dim(&self) -> usize;
+    /// Where u, v, r, x, y, ψ, δ (and n, p, φ where the model has them) sit in the raw
+    /// state; the provided accessors read the state through it.
+    fn state_layout(&self) -> StateLayout;
+    /// Where the rudder command (and shaft command, water depth) sit in the raw input.
+    fn input_layout(&self) -> InputLayout;
     /// MSS names of the raw state components, in order.
     fn state_names(&self) -> &'static [&'static str];
     /// MSS names of the raw input components, in order.
@@ -167,6 +170,8 @@ pub trait VesselModel: Send + Sync {
 
     /// Writes ẋ = f(x, ui, current) into `dx`. Fails, without writing NaN, on
     /// non-finite input or a state outside the model's domain.
+    ///
+    /// Models written for still water implement it with [`derivatives_in_current`].
     fn derivatives(
         &self,
         x: &[f64],
@@ -175,26 +180,84 @@ pub trait VesselModel: Send + Sync {
         dx: &mut [f64],
     ) -> Result<(), VesselError>;
 
-    /// Pose η from a raw state.
-    fn pose(&self, x: &[f64]) -> Pose;
-    /// Absolute body velocity ν (ground-relative) from a raw state.
-    fn velocity(&self, x: &[f64]) -> BodyVelocity;
-    /// Rudder angle δ in radians.
-    fn rudder_angle(&self, x: &[f64]) -> f64;
-    /// Rudder rate δ̇ in rad/s for state `x` and input `ui` (the actuator's response).
-    fn rudder_rate(&self, x: &[f64], ui: &[f64]) -> f64;
-    /// Shaft speed n in rpm, for models with a shaft.
-    fn shaft_speed(&self, x: &[f64]) -> Option<f64>;
-
     /// Cruise state: the Mariner at its nominal speed, the others at the surge
     /// equilibrium of the nominal shaft speed (found by the model itself).
     fn cruise_state(&self) -> Vec<f64>;
     /// The input that holds the cruise state with zero rudder.
     fn cruise_input(&self) -> Vec<f64>;
+
+    /// Length of the raw state vector ([`StateLayout::dim`]).
+    fn state_dim(&self) -> usize {
+        self.state_layout().dim
+    }
+    /// Length of the raw input vector ([`InputLayout::dim`]).
+    fn input_dim(&self) -> usize {
+        self.input_layout().dim
+    }
+    /// The surge speed the raw state's u is a perturbation about (the Mariner's U₀),
+    /// or `None` when the raw u is the absolute surge speed (the default).
+    fn surge_reference(&self) -> Option<f64> {
+        None
+    }
+    /// Pose η from a raw state.
+    fn pose(&self, x: &[f64]) -> Pose {
+        let l = self.state_layout();
+        Pose {
+            north: x[l.north],
+            east: x[l.east],
+            psi: x[l.psi],
+        }
+    }
+    /// Absolute body velocity ν (ground-relative) from a raw state.
+    fn velocity(&self, x: &[f64]) -> BodyVelocity {
+        let l = self.state_layout();
+        BodyVelocity {
+            u: match self.surge_reference() {
+                Some(u0) => u0 + x[l.u],
+                None => x[l.u],
+            },
+            v: x[l.v],
+            r: x[l.r],
+        }
+    }
+    /// Rudder angle δ in radians.
+    fn rudder_angle(&self, x: &[f64]) -> f64 {
+        x[self.state_layout().delta]
+    }
+    /// Rudder rate δ̇ in rad/s for state `x` and input `ui` (the actuator's response).
+    ///
+    /// The default is MSS's rudder servo: the command saturated at
+    /// [`VesselModel::rudder_limit`], a unit-gain first-order lag δ̇ = δ_c − δ (time
+    /// constant 1 s) whose rate is saturated at [`VesselModel::rudder_rate_limit`].
+    fn rudder_rate(&self, x: &[f64], ui: &[f64]) -> f64 {
+        common::rudder_servo(
+            ui[self.input_layout().rudder],
+            x[self.state_layout().delta],
+            self.rudder_limit(),
+            self.rudder_rate_limit(),
+        )
+    }
+    /// Shaft speed n in rpm, for models with a shaft.
+    fn shaft_speed(&self, x: &[f64]) -> Option<f64> {
+        self.state_layout().shaft.map(|i| x[i])
+    }
     /// Sets the rudder-command component of a raw input vector.
-    fn set_rudder_command(&self, ui: &mut [f64], delta_c: f64);
+    fn set_rudder_command(&self, ui: &mut [f64], delta_c: f64) {
+        ui[self.input_layout().rudder] = delta_c;
+    }
     /// Writes a pose and absolute velocity into a raw state (the rest unchanged).
-    fn set_pose_velocity(&self, x: &mut [f64], pose: Pose, nu: BodyVelocity);
+    fn set_pose_velocity(&self, x: &mut [f64], pose: Pose, nu: BodyVelocity) {
+        let l = self.state_layout();
+        x[l.u] = match self.surge_reference() {
+            Some(u0) => nu.u - u0,
+            None => nu.u,
+        };
+        x[l.v] = nu.v;
+        x[l.r] = nu.r;
+        x[l.north] = pose.north;
+        x[l.east] = pose.east;
+        x[l.psi] = pose.psi;
+    }
 
     /// Speed over ground U = sqrt(u² + v²), m/s.
     fn speed(&self, x: &[f64]) -> f64 {

@@ -2,8 +2,8 @@
 
 use std::f64::consts::PI;
 
-use crate::common::{check_current, check_finite, check_len, rudder_servo};
-use crate::{BodyVelocity, Current, Pose, VesselError, VesselModel};
+use crate::common::{check_finite, rudder_servo};
+use crate::{Current, InputLayout, StateLayout, VesselError, VesselModel, derivatives_in_current};
 
 /// Length between perpendiculars L = 160.93 m.
 const L: f64 = 160.93;
@@ -55,6 +55,15 @@ impl Mariner {
     pub const STATE_NAMES: [&'static str; 7] = ["u", "v", "r", "x", "y", "psi", "delta"];
     /// MSS names of the input components.
     pub const INPUT_NAMES: [&'static str; 1] = ["delta_c"];
+    /// Where each quantity sits in the raw state.
+    pub const STATE_LAYOUT: StateLayout = StateLayout::three_dof(false);
+    /// Where each command sits in the raw input.
+    pub const INPUT_LAYOUT: InputLayout = InputLayout {
+        dim: 1,
+        rudder: 0,
+        shaft: None,
+        depth: None,
+    };
 
     /// The Mariner at MSS's default nominal speed U₀ = 7.7175 m/s.
     #[must_use]
@@ -247,11 +256,11 @@ impl VesselModel for Mariner {
     fn name(&self) -> &'static str {
         "mariner"
     }
-    fn state_dim(&self) -> usize {
-        7
+    fn state_layout(&self) -> StateLayout {
+        Self::STATE_LAYOUT
     }
-    fn input_dim(&self) -> usize {
-        1
+    fn input_layout(&self) -> InputLayout {
+        Self::INPUT_LAYOUT
     }
     fn state_names(&self) -> &'static [&'static str] {
         &Self::STATE_NAMES
@@ -279,76 +288,30 @@ impl VesselModel for Mariner {
         current: &Current,
         dx: &mut [f64],
     ) -> Result<(), VesselError> {
-        check_len("state", x.len(), 7)?;
-        check_len("input", ui.len(), 1)?;
-        check_len("derivative buffer", dx.len(), 7)?;
-        check_finite("state", x)?;
-        check_finite("input", ui)?;
-        check_current(current)?;
-        let mut xs = [0.0; 7];
-        xs.copy_from_slice(x);
-        let mut out = [0.0; 7];
-        if current.is_none() {
-            self.still_water(&xs, ui[0], &mut out)?;
-        } else {
-            // ν_r = ν − ν_c; x[0] is a perturbation of the surge speed, so
-            // U0 + x_r[0] = (U0 + x[0]) − u_c.
-            let psi = xs[5];
-            let [uc, vc] = current.body(psi);
-            let mut xr = xs;
-            xr[0] -= uc;
-            xr[1] -= vc;
-            self.still_water(&xr, ui[0], &mut out)?;
-            let psi_dot = xs[2];
-            let [vn, ve] = current.ned();
-            out[0] += vc * psi_dot;
-            out[1] -= uc * psi_dot;
-            out[3] += vn;
-            out[4] += ve;
-        }
-        check_finite("derivative", &out)?;
-        dx.copy_from_slice(&out);
-        Ok(())
+        derivatives_in_current(
+            "mariner",
+            &Self::STATE_LAYOUT,
+            x,
+            ui,
+            current,
+            dx,
+            |x: &[f64; 7], ui: &[f64; 1], out: &mut [f64; 7]| {
+                self.still_water(x, ui[0], out).map(|_| ())
+            },
+        )
     }
 
-    fn pose(&self, x: &[f64]) -> Pose {
-        Pose {
-            north: x[3],
-            east: x[4],
-            psi: x[5],
-        }
+    fn surge_reference(&self) -> Option<f64> {
+        Some(self.u0)
     }
-    fn velocity(&self, x: &[f64]) -> BodyVelocity {
-        BodyVelocity {
-            u: self.u0 + x[0],
-            v: x[1],
-            r: x[2],
-        }
-    }
-    fn rudder_angle(&self, x: &[f64]) -> f64 {
-        x[6]
-    }
+    /// MSS negates the command (`delta_c = -ui`) before its rudder servo.
     fn rudder_rate(&self, x: &[f64], ui: &[f64]) -> f64 {
         rudder_servo(-ui[0], x[6], self.rudder_limit(), self.rudder_rate_limit())
-    }
-    fn shaft_speed(&self, _x: &[f64]) -> Option<f64> {
-        None
     }
     fn cruise_state(&self) -> Vec<f64> {
         vec![0.0; 7]
     }
     fn cruise_input(&self) -> Vec<f64> {
         vec![0.0]
-    }
-    fn set_rudder_command(&self, ui: &mut [f64], delta_c: f64) {
-        ui[0] = delta_c;
-    }
-    fn set_pose_velocity(&self, x: &mut [f64], pose: Pose, nu: BodyVelocity) {
-        x[0] = nu.u - self.u0;
-        x[1] = nu.v;
-        x[2] = nu.r;
-        x[3] = pose.north;
-        x[4] = pose.east;
-        x[5] = pose.psi;
     }
 }

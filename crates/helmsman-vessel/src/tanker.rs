@@ -1,8 +1,8 @@
 //! The Esso Osaka 190 000 dwt tanker (MSS `tanker.m`).
 
-use crate::common::{check_current, check_finite, check_len, rudder_servo, sign};
+use crate::common::{check_finite, rudder_servo, sign};
 use crate::equilibrium::surge_equilibrium;
-use crate::{BodyVelocity, Current, Pose, VesselError, VesselModel};
+use crate::{Current, InputLayout, StateLayout, VesselError, VesselModel, derivatives_in_current};
 
 /// Length L = 304.8 m.
 const L: f64 = 304.8;
@@ -70,6 +70,15 @@ impl Tanker {
     pub const STATE_NAMES: [&'static str; 8] = ["u", "v", "r", "x", "y", "psi", "delta", "n"];
     /// MSS names of the input components.
     pub const INPUT_NAMES: [&'static str; 3] = ["delta_c", "n_c", "h"];
+    /// Where each quantity sits in the raw state.
+    pub const STATE_LAYOUT: StateLayout = StateLayout::three_dof(true);
+    /// Where each command sits in the raw input.
+    pub const INPUT_LAYOUT: InputLayout = InputLayout {
+        dim: 3,
+        rudder: 0,
+        shaft: Some(1),
+        depth: Some(2),
+    };
 
     /// The tanker cruising in 200 m of water at 80 rpm.
     #[must_use]
@@ -331,11 +340,11 @@ impl VesselModel for Tanker {
     fn name(&self) -> &'static str {
         "tanker"
     }
-    fn state_dim(&self) -> usize {
-        8
+    fn state_layout(&self) -> StateLayout {
+        Self::STATE_LAYOUT
     }
-    fn input_dim(&self) -> usize {
-        3
+    fn input_layout(&self) -> InputLayout {
+        Self::INPUT_LAYOUT
     }
     fn state_names(&self) -> &'static [&'static str] {
         &Self::STATE_NAMES
@@ -363,75 +372,23 @@ impl VesselModel for Tanker {
         current: &Current,
         dx: &mut [f64],
     ) -> Result<(), VesselError> {
-        check_len("state", x.len(), 8)?;
-        check_len("input", ui.len(), 3)?;
-        check_len("derivative buffer", dx.len(), 8)?;
-        check_finite("state", x)?;
-        check_finite("input", ui)?;
-        check_current(current)?;
-        let mut xs = [0.0; 8];
-        xs.copy_from_slice(x);
-        let mut us = [0.0; 3];
-        us.copy_from_slice(ui);
-        let mut out = [0.0; 8];
-        if current.is_none() {
-            self.still_water(&xs, &us, &mut out)?;
-        } else {
-            let [uc, vc] = current.body(xs[5]);
-            let mut xr = xs;
-            xr[0] -= uc;
-            xr[1] -= vc;
-            self.still_water(&xr, &us, &mut out)?;
-            let psi_dot = xs[2];
-            let [vn, ve] = current.ned();
-            out[0] += vc * psi_dot;
-            out[1] -= uc * psi_dot;
-            out[3] += vn;
-            out[4] += ve;
-        }
-        check_finite("derivative", &out)?;
-        dx.copy_from_slice(&out);
-        Ok(())
+        derivatives_in_current(
+            "tanker",
+            &Self::STATE_LAYOUT,
+            x,
+            ui,
+            current,
+            dx,
+            |x: &[f64; 8], ui: &[f64; 3], out: &mut [f64; 8]| {
+                self.still_water(x, ui, out).map(|_| ())
+            },
+        )
     }
 
-    fn pose(&self, x: &[f64]) -> Pose {
-        Pose {
-            north: x[3],
-            east: x[4],
-            psi: x[5],
-        }
-    }
-    fn velocity(&self, x: &[f64]) -> BodyVelocity {
-        BodyVelocity {
-            u: x[0],
-            v: x[1],
-            r: x[2],
-        }
-    }
-    fn rudder_angle(&self, x: &[f64]) -> f64 {
-        x[6]
-    }
-    fn rudder_rate(&self, x: &[f64], ui: &[f64]) -> f64 {
-        rudder_servo(ui[0], x[6], self.rudder_limit(), self.rudder_rate_limit())
-    }
-    fn shaft_speed(&self, x: &[f64]) -> Option<f64> {
-        Some(x[7])
-    }
     fn cruise_state(&self) -> Vec<f64> {
         vec![self.cruise_u, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, self.shaft_rpm]
     }
     fn cruise_input(&self) -> Vec<f64> {
         vec![0.0, self.shaft_rpm, self.depth]
-    }
-    fn set_rudder_command(&self, ui: &mut [f64], delta_c: f64) {
-        ui[0] = delta_c;
-    }
-    fn set_pose_velocity(&self, x: &mut [f64], pose: Pose, nu: BodyVelocity) {
-        x[0] = nu.u;
-        x[1] = nu.v;
-        x[2] = nu.r;
-        x[3] = pose.north;
-        x[4] = pose.east;
-        x[5] = pose.psi;
     }
 }

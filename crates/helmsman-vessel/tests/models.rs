@@ -296,3 +296,63 @@ fn shallow_water_slows_the_tanker() {
     let shallow = Tanker::with_cruise(80.0, 25.0).unwrap().cruise_speed();
     assert!(shallow < deep, "{shallow} vs {deep}");
 }
+
+#[test]
+fn layouts_name_the_mss_components() {
+    // Every index of a layout points at the MSS state name of its quantity.
+    for m in models() {
+        let l = m.state_layout();
+        let names = m.state_names();
+        assert_eq!(l.dim, names.len(), "{}", m.name());
+        let named = [
+            (l.u, "u"),
+            (l.v, "v"),
+            (l.r, "r"),
+            (l.north, "x"),
+            (l.east, "y"),
+            (l.psi, "psi"),
+            (l.delta, "delta"),
+        ];
+        for (i, name) in named {
+            assert_eq!(names[i], name, "{}", m.name());
+        }
+        assert_eq!(
+            l.shaft.map(|i| names[i]),
+            names.contains(&"n").then_some("n")
+        );
+        assert_eq!(
+            l.roll.map(|r| (names[r.p], names[r.phi])),
+            names.contains(&"phi").then_some(("p", "phi"))
+        );
+        let il = m.input_layout();
+        let inames = m.input_names();
+        assert_eq!(il.dim, inames.len());
+        assert_eq!(inames[il.rudder], "delta_c");
+        assert_eq!(
+            il.shaft.map(|i| inames[i]),
+            inames.contains(&"n_c").then_some("n_c")
+        );
+        assert_eq!(
+            il.depth.map(|i| inames[i]),
+            inames.contains(&"h").then_some("h")
+        );
+    }
+}
+
+#[test]
+fn provided_accessors_read_the_layout() {
+    // Hand-placed values: each accessor returns the component its layout names.
+    let c = Container::new();
+    let x: Vec<f64> = (0..10).map(|i| f64::from(i) + 0.5).collect();
+    let pose = c.pose(&x);
+    assert_eq!((pose.north, pose.east, pose.psi), (3.5, 4.5, 5.5));
+    assert_eq!(c.rudder_angle(&x), 8.5);
+    assert_eq!(c.shaft_speed(&x), Some(9.5));
+    let m = Mariner::new();
+    let xm = [0.25, 1.0, 0.01, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(m.velocity(&xm).u, Mariner::NOMINAL_SPEED + 0.25);
+    assert_eq!(m.shaft_speed(&xm), None);
+    let mut ui = Tanker::new().cruise_input();
+    Tanker::new().set_rudder_command(&mut ui, 0.1);
+    assert_eq!(ui, vec![0.1, 80.0, 200.0]);
+}

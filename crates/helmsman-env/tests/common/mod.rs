@@ -2,7 +2,9 @@
 
 #![allow(dead_code)]
 
-use helmsman_vessel::{BodyVelocity, Current, Pose, VesselError, VesselModel};
+use helmsman_vessel::{
+    Current, InputLayout, StateLayout, VesselError, VesselModel, derivatives_in_current,
+};
 
 /// How the toy vessel fails once it is north of `fail_north`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,15 +37,36 @@ impl ToyVessel {
     }
 }
 
+impl ToyVessel {
+    /// The toy's equations in still water.
+    fn still_water(&self, x: &[f64; 7], ui: &[f64; 1], dx: &mut [f64; 7]) {
+        let dc = ui[0].clamp(-0.5, 0.5);
+        let dd = (dc - x[6]).clamp(-0.1, 0.1);
+        let (s, c) = x[5].sin_cos();
+        dx[0] = 0.0;
+        dx[1] = -0.05 * x[1];
+        dx[2] = (0.02 * x[6] - x[2]) / 10.0;
+        dx[3] = x[0] * c - x[1] * s;
+        dx[4] = x[0] * s + x[1] * c;
+        dx[5] = x[2];
+        dx[6] = dd;
+    }
+}
+
 impl VesselModel for ToyVessel {
     fn name(&self) -> &'static str {
         "toy"
     }
-    fn state_dim(&self) -> usize {
-        7
+    fn state_layout(&self) -> StateLayout {
+        StateLayout::three_dof(false)
     }
-    fn input_dim(&self) -> usize {
-        1
+    fn input_layout(&self) -> InputLayout {
+        InputLayout {
+            dim: 1,
+            rudder: 0,
+            shaft: None,
+            depth: None,
+        }
     }
     fn state_names(&self) -> &'static [&'static str] {
         &["u", "v", "r", "x", "y", "psi", "delta"]
@@ -87,57 +110,16 @@ impl VesselModel for ToyVessel {
                 }
             }
         }
-        let dc = ui[0].clamp(-0.5, 0.5);
-        let dd = (dc - x[6]).clamp(-0.1, 0.1);
-        let (s, c) = x[5].sin_cos();
-        let cn = current.ned();
-        dx[0] = 0.0;
-        dx[1] = -0.05 * x[1];
-        dx[2] = (0.02 * x[6] - x[2]) / 10.0;
-        dx[3] = x[0] * c - x[1] * s + cn[0];
-        dx[4] = x[0] * s + x[1] * c + cn[1];
-        dx[5] = x[2];
-        dx[6] = dd;
-        Ok(())
-    }
-    fn pose(&self, x: &[f64]) -> Pose {
-        Pose {
-            north: x[3],
-            east: x[4],
-            psi: x[5],
-        }
-    }
-    fn velocity(&self, x: &[f64]) -> BodyVelocity {
-        BodyVelocity {
-            u: x[0],
-            v: x[1],
-            r: x[2],
-        }
-    }
-    fn rudder_angle(&self, x: &[f64]) -> f64 {
-        x[6]
-    }
-    fn rudder_rate(&self, x: &[f64], ui: &[f64]) -> f64 {
-        (ui[0].clamp(-0.5, 0.5) - x[6]).clamp(-0.1, 0.1)
-    }
-    fn shaft_speed(&self, _x: &[f64]) -> Option<f64> {
-        None
+        let layout = self.state_layout();
+        derivatives_in_current("toy", &layout, x, ui, current, dx, |x, ui, dx| {
+            self.still_water(x, ui, dx);
+            Ok(())
+        })
     }
     fn cruise_state(&self) -> Vec<f64> {
         vec![self.speed, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     }
     fn cruise_input(&self) -> Vec<f64> {
         vec![0.0]
-    }
-    fn set_rudder_command(&self, ui: &mut [f64], delta_c: f64) {
-        ui[0] = delta_c;
-    }
-    fn set_pose_velocity(&self, x: &mut [f64], pose: Pose, nu: BodyVelocity) {
-        x[0] = nu.u;
-        x[1] = nu.v;
-        x[2] = nu.r;
-        x[3] = pose.north;
-        x[4] = pose.east;
-        x[5] = pose.psi;
     }
 }

@@ -4,9 +4,9 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::EnvError;
 use crate::observation::ObservationConfig;
 use crate::reward::RewardConfig;
+use crate::{ConfigError, EnvError};
 
 /// Which MSS vessel model to simulate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -279,37 +279,44 @@ impl Default for EnvConfig {
     }
 }
 
-fn positive(name: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("{name} = {v} must be finite and > 0"))
+/// `r` must be finite and ordered, and lie within `[lo, hi]` (`bounds` in words).
+fn interval(
+    field: &'static str,
+    r: [f64; 2],
+    (lo, hi): (f64, f64),
+    bounds: &'static str,
+) -> Result<(), ConfigError> {
+    let ordered = r[0].is_finite() && r[1].is_finite() && r[0] <= r[1];
+    if !ordered {
+        return Err(ConfigError::Interval {
+            field,
+            lo: r[0],
+            hi: r[1],
+            allowed: "finite with lo <= hi",
+        });
     }
-}
-
-fn non_negative(name: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!("{name} = {v} must be finite and ≥ 0"))
+    if r[0] < lo || r[1] > hi {
+        return Err(ConfigError::Interval {
+            field,
+            lo: r[0],
+            hi: r[1],
+            allowed: bounds,
+        });
     }
-}
-
-fn range(name: &str, r: [f64; 2]) -> Result<(), String> {
-    if r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] {
-        Ok(())
-    } else {
-        Err(format!("{name} = {r:?} must be finite with lo ≤ hi"))
-    }
+    Ok(())
 }
 
 impl EnvConfig {
     /// Parses a TOML document and validates it.
     ///
     /// # Errors
-    /// [`EnvError::Config`] for a syntax error, an unknown key or an invalid value.
+    /// [`EnvError::Parse`] for a syntax error, an unknown key or a wrong type,
+    /// [`EnvError::Config`] for an invalid value.
     pub fn from_toml_str(s: &str) -> Result<Self, EnvError> {
-        let c: Self = toml::from_str(s).map_err(|e| EnvError::Config(e.to_string()))?;
+        let c: Self = toml::from_str(s).map_err(|source| EnvError::Parse {
+            what: "environment",
+            source,
+        })?;
         c.validate()?;
         Ok(c)
     }
@@ -317,23 +324,26 @@ impl EnvConfig {
     /// Reads and parses a TOML file.
     ///
     /// # Errors
-    /// [`EnvError::Config`] if the file cannot be read or is invalid.
+    /// [`EnvError::Io`] if the file cannot be read, [`EnvError::File`] (naming the file,
+    /// with the error of [`EnvConfig::from_toml_str`] as its source) if it is invalid.
     pub fn from_file(path: impl AsRef<std::path::Path>) -> Result<Self, EnvError> {
         let p = path.as_ref();
-        let s = std::fs::read_to_string(p)
-            .map_err(|e| EnvError::Config(format!("{}: {e}", p.display())))?;
-        Self::from_toml_str(&s).map_err(|e| match e {
-            EnvError::Config(m) => EnvError::Config(format!("{}: {m}", p.display())),
-            other => other,
+        let s = std::fs::read_to_string(p).map_err(|source| EnvError::Io {
+            path: p.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&s).map_err(|e| EnvError::File {
+            path: p.to_path_buf(),
+            source: Box::new(e),
         })
     }
 
     /// Serialises to TOML.
     ///
     /// # Errors
-    /// [`EnvError::Config`] if serialisation fails.
+    /// [`EnvError::Serialize`] if serialisation fails.
     pub fn to_toml_string(&self) -> Result<String, EnvError> {
-        toml::to_string(self).map_err(|e| EnvError::Config(e.to_string()))
+        Ok(toml::to_string(self)?)
     }
 
     /// Number of RK4 substeps per control interval.
@@ -347,51 +357,80 @@ impl EnvConfig {
     /// # Errors
     /// [`EnvError::Config`] naming the first invalid key.
     pub fn validate(&self) -> Result<(), EnvError> {
-        self.check().map_err(EnvError::Config)
+        Ok(self.check()?)
     }
 
-    fn check(&self) -> Result<(), String> {
-        positive("dt", self.dt)?;
-        positive("integration_step", self.integration_step)?;
-        if self.dt / self.integration_step > 1.0e4 {
-            return Err("dt / integration_step exceeds 10000 substeps".into());
-        }
+    fn check(&self) -> Result<(), ConfigError> {
+        ConfigError::positive("dt", self.dt)?;
+        ConfigError::positive("integration_step", self.integration_step)?;
+        let ratio = self.dt / self.integration_step;
+        ConfigError::check(
+            "dt / integration_step",
+            ratio,
+            ratio <= 1.0e4,
+            "<= 10000 substeps",
+        )?;
         if self.max_steps == 0 {
-            return Err("max_steps must be ≥ 1".into());
+            return Err(ConfigError::Count {
+                field: "max_steps",
+                value: 0,
+                allowed: ">= 1",
+            });
         }
-        positive("path.scale", self.path.scale)?;
+        ConfigError::positive("path.scale", self.path.scale)?;
         if let Some(r) = self.path.acceptance_radius {
-            positive("path.acceptance_radius", r)?;
+            ConfigError::positive("path.acceptance_radius", r)?;
             if self.path.shape != PathShape::Straight {
-                return Err("path.acceptance_radius applies to straight paths only".into());
+                return Err(ConfigError::Conflict {
+                    field: "path.acceptance_radius",
+                    reason: "applies to straight paths only",
+                });
             }
         }
         if self.path.builtin.is_none() && self.path.waypoints.len() < 2 {
-            return Err("path.waypoints needs at least 2 waypoints (or set path.builtin)".into());
+            return Err(ConfigError::Count {
+                field: "path.waypoints",
+                value: self.path.waypoints.len(),
+                allowed: ">= 2 waypoints (or set path.builtin)",
+            });
         }
         self.reward.validate()?;
         self.observation.validate()?;
-        non_negative("spawn.max_distance", self.spawn.max_distance)?;
-        range("spawn.along_track", self.spawn.along_track)?;
-        if self.spawn.along_track[0] < 0.0 || self.spawn.along_track[1] > 1.0 {
-            return Err("spawn.along_track must lie within [0, 1]".into());
-        }
-        non_negative("spawn.heading_spread", self.spawn.heading_spread)?;
-        non_negative("current.speed", self.current.speed)?;
-        if !self.current.direction.is_finite() {
-            return Err("current.direction must be finite".into());
-        }
-        range("current.speed_range", self.current.speed_range)?;
-        if self.current.speed_range[0] < 0.0 {
-            return Err("current.speed_range must be ≥ 0".into());
-        }
-        range("current.direction_range", self.current.direction_range)?;
-        positive(
-            "termination.max_cross_track",
-            self.termination.max_cross_track,
+        self.check_spawn_current()?;
+        let t = &self.termination;
+        ConfigError::positive("termination.max_cross_track", t.max_cross_track)?;
+        ConfigError::non_negative("termination.min_speed", t.min_speed)
+    }
+
+    fn check_spawn_current(&self) -> Result<(), ConfigError> {
+        ConfigError::non_negative("spawn.max_distance", self.spawn.max_distance)?;
+        interval(
+            "spawn.along_track",
+            self.spawn.along_track,
+            (0.0, 1.0),
+            "within [0, 1]",
         )?;
-        non_negative("termination.min_speed", self.termination.min_speed)?;
-        Ok(())
+        ConfigError::non_negative("spawn.heading_spread", self.spawn.heading_spread)?;
+        let c = &self.current;
+        ConfigError::non_negative("current.speed", c.speed)?;
+        ConfigError::check(
+            "current.direction",
+            c.direction,
+            c.direction.is_finite(),
+            "finite",
+        )?;
+        interval(
+            "current.speed_range",
+            c.speed_range,
+            (0.0, f64::INFINITY),
+            "lo >= 0 m/s",
+        )?;
+        interval(
+            "current.direction_range",
+            c.direction_range,
+            (f64::NEG_INFINITY, f64::INFINITY),
+            "finite",
+        )
     }
 }
 
@@ -409,11 +448,58 @@ mod tests {
     }
 
     #[test]
+    fn file_errors_keep_their_cause() {
+        use std::error::Error as _;
+        let dir = std::env::temp_dir().join(format!("helmsman-env-cfg-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let missing = dir.join("missing.toml");
+        let e = EnvConfig::from_file(&missing).unwrap_err();
+        assert!(
+            matches!(&e, EnvError::Io { path, .. } if *path == missing),
+            "{e}"
+        );
+        let io = e.source().and_then(|s| s.downcast_ref::<std::io::Error>());
+        assert_eq!(
+            io.map(std::io::Error::kind),
+            Some(std::io::ErrorKind::NotFound)
+        );
+        let bad = dir.join("bad.toml");
+        std::fs::write(&bad, "max_steps = 0\n").unwrap();
+        let e = EnvConfig::from_file(&bad).unwrap_err();
+        let inner = e.source().and_then(|s| s.downcast_ref::<Box<EnvError>>());
+        assert!(
+            matches!(
+                inner.map(|b| &**b),
+                Some(EnvError::Config(ConfigError::Count {
+                    field: "max_steps",
+                    value: 0,
+                    ..
+                }))
+            ),
+            "{e}"
+        );
+        assert!(e.to_string().starts_with(&bad.display().to_string()), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn bad_values_are_errors() {
         assert!(matches!(
             EnvConfig::from_toml_str("dt = -1.0"),
-            Err(EnvError::Config(_))
+            Err(EnvError::Config(ConfigError::OutOfRange {
+                field: "dt",
+                ..
+            }))
         ));
+        assert!(matches!(
+            EnvConfig::from_toml_str("no_such_key = 1"),
+            Err(EnvError::Parse { .. })
+        ));
+        let e = EnvConfig::from_toml_str("[spawn]\nalong_track = [0.5, 1.5]").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "invalid configuration: spawn.along_track = [0.5, 1.5] is not allowed: within [0, 1]"
+        );
         assert!(EnvConfig::from_toml_str("no_such_key = 1").is_err());
         assert!(EnvConfig::from_toml_str("[reward]\nsigma = 0.0").is_err());
         assert!(EnvConfig::from_toml_str("[path]\nwaypoints = [[0.0, 0.0]]").is_err());

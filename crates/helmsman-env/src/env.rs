@@ -9,11 +9,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{CurrentMode, EnvConfig, VesselKind};
+use crate::eval::check_current;
 use crate::observation::Kinematics;
 use crate::ssec::{Ssec, SsecConfig};
 use crate::tracking::PathGeometry;
-use crate::{BoxSpace, Env, EnvError, Step};
-use helmsman_path::{PathFrame, PathTracker, Tracker};
+use crate::{BoxSpace, ConfigError, Env, EnvError, Step};
+use helmsman_path::{PathError, PathFrame, PathTracker, Tracker};
 
 /// Why an episode ended as *terminated* (or, for [`TerminationReason::TimeLimit`],
 /// truncated).
@@ -42,7 +43,7 @@ pub enum TerminationReason {
     /// last valid state.
     VesselModel(VesselError),
     /// The path projection failed; the info keeps the last valid state.
-    Tracking(String),
+    Tracking(PathError),
 }
 
 impl TerminationReason {
@@ -230,23 +231,18 @@ impl fmt::Debug for PathFollowingEnv {
 
 /// +1 if a positive raw rudder command turns `m` to starboard, −1 if to port.
 fn probe_rudder_sign(m: &dyn VesselModel) -> Result<f64, EnvError> {
-    let n = m.state_dim();
-    let mut rk = Stepper::new(Integrator::Rk4, 0.2, n)
-        .map_err(|e| EnvError::Config(format!("vessel {}: {e}", m.name())))?;
+    let vessel_err = |source| EnvError::Vessel {
+        model: m.name(),
+        source,
+    };
+    let mut rk = Stepper::new(Integrator::Rk4, 0.2, m.state_dim()).map_err(vessel_err)?;
     let mut yaw = [0.0; 2];
     for (k, cmd) in [0.1, -0.1].into_iter().enumerate() {
-        let mut x = m.cruise_state();
-        let mut ui = m.cruise_input();
-        if x.len() != n || ui.len() != m.input_dim() {
-            return Err(EnvError::Config(format!(
-                "vessel {}: cruise state/input have the wrong length",
-                m.name()
-            )));
-        }
+        let (mut x, mut ui) = cruise(m)?;
         m.set_rudder_command(&mut ui, cmd * m.rudder_limit());
         for _ in 0..100 {
             rk.step(m, &mut x, &ui, &Current::NONE)
-                .map_err(|e| EnvError::Config(format!("vessel {}: {e}", m.name())))?;
+                .map_err(vessel_err)?;
         }
         yaw[k] = m.velocity(&x).r;
     }
@@ -254,11 +250,27 @@ fn probe_rudder_sign(m: &dyn VesselModel) -> Result<f64, EnvError> {
     if d.is_finite() && d != 0.0 {
         Ok(d.signum())
     } else {
-        Err(EnvError::Config(format!(
-            "vessel {}: the rudder does not turn the ship (yaw rates {yaw:?})",
-            m.name()
-        )))
+        Err(EnvError::RudderIneffective {
+            model: m.name(),
+            rudder_limit: m.rudder_limit(),
+            yaw_rates: yaw,
+        })
     }
+}
+
+/// The model's cruise state and input, checked against its dimensions.
+fn cruise(m: &dyn VesselModel) -> Result<(Vec<f64>, Vec<f64>), EnvError> {
+    let (x, ui) = (m.cruise_state(), m.cruise_input());
+    if x.len() != m.state_dim() || ui.len() != m.input_dim() {
+        return Err(EnvError::CruiseDimension {
+            model: m.name(),
+            state: x.len(),
+            input: ui.len(),
+            state_dim: m.state_dim(),
+            input_dim: m.input_dim(),
+        });
+    }
+    Ok((x, ui))
 }
 
 fn empty_frame() -> PathFrame {
@@ -277,6 +289,10 @@ fn empty_frame() -> PathFrame {
     }
 }
 
+fn finite(field: &'static str, v: f64) -> Result<(), ConfigError> {
+    ConfigError::check(field, v, v.is_finite(), "finite")
+}
+
 fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
     lo + (hi - lo) * rng.random::<f64>()
 }
@@ -285,7 +301,7 @@ impl PathFollowingEnv {
     /// Builds the environment of a configuration with the configured vessel model.
     ///
     /// # Errors
-    /// [`EnvError::Config`] for an invalid configuration or path.
+    /// As [`PathFollowingEnv::with_model`].
     pub fn new(config: EnvConfig) -> Result<Self, EnvError> {
         let vessel = vessel_model(config.vessel);
         Self::with_model(config, vessel)
@@ -302,28 +318,27 @@ impl PathFollowingEnv {
     /// Builds the environment around any vessel model (`config.vessel` is ignored).
     ///
     /// # Errors
-    /// [`EnvError::Config`] for an invalid configuration or path, or a model whose rudder
-    /// limit is not positive.
+    /// [`EnvError::Config`] for an invalid configuration, [`EnvError::Path`] for an
+    /// invalid path, [`EnvError::RudderLimit`], [`EnvError::RudderIneffective`],
+    /// [`EnvError::CruiseDimension`] or [`EnvError::Vessel`] for an unusable model.
     pub fn with_model(config: EnvConfig, vessel: Box<dyn VesselModel>) -> Result<Self, EnvError> {
         config.validate()?;
         let lim = vessel.rudder_limit();
         if !(lim.is_finite() && lim > 0.0) {
-            return Err(EnvError::Config(format!(
-                "vessel {} has rudder limit {lim}",
-                vessel.name()
-            )));
+            return Err(EnvError::RudderLimit {
+                model: vessel.name(),
+                rudder_limit: lim,
+            });
         }
         let geometry = PathGeometry::from_config(&config.path)?;
         let rudder_sign = probe_rudder_sign(vessel.as_ref())?;
         let n = vessel.state_dim();
-        let x = vessel.cruise_state();
-        let ui = vessel.cruise_input();
-        if x.len() != n || ui.len() != vessel.input_dim() {
-            return Err(EnvError::Config(format!(
-                "vessel {}: cruise state/input have the wrong length",
-                vessel.name()
-            )));
-        }
+        let (x, ui) = cruise(vessel.as_ref())?;
+        let h = config.dt / config.substeps() as f64;
+        let rk4 = Stepper::new(Integrator::Rk4, h, n).map_err(|source| EnvError::Vessel {
+            model: vessel.name(),
+            source,
+        })?;
         Ok(Self {
             observation_space: config.observation.space(),
             action_space: BoxSpace {
@@ -331,8 +346,7 @@ impl PathFollowingEnv {
                 high: vec![1.0],
             },
             substeps: config.substeps(),
-            rk4: Stepper::new(Integrator::Rk4, config.dt / config.substeps() as f64, n)
-                .map_err(|e| EnvError::Config(format!("integration step: {e}")))?,
+            rk4,
             x_prev: x.clone(),
             x,
             ui,
@@ -414,8 +428,9 @@ impl PathFollowingEnv {
     /// a bitwise-identical episode.
     ///
     /// # Errors
-    /// [`EnvError::Config`] for invalid options, [`EnvError::Other`] if the initial
-    /// state cannot be evaluated by the vessel model or tracked on the path.
+    /// [`EnvError::Config`] for invalid options, [`EnvError::Path`] if the tracker
+    /// cannot be started at the spawn, [`EnvError::InitialState`] if the initial state
+    /// cannot be evaluated by the vessel model or tracked on the path.
     pub fn reset_with(
         &mut self,
         seed: u64,
@@ -454,22 +469,28 @@ impl PathFollowingEnv {
             }
         };
         let current = options.current.unwrap_or(drawn);
-        if !(current.speed.is_finite() && current.speed >= 0.0 && current.direction.is_finite()) {
-            return Err(EnvError::Config(format!("invalid current {current:?}")));
-        }
+        check_current(
+            ("options.current.speed", "options.current.direction"),
+            &current,
+        )?;
         if let Some(s) = &options.ssec {
-            s.validate().map_err(EnvError::Config)?;
+            s.validate()?;
         }
         let max_steps = options.max_steps.unwrap_or(self.config.max_steps);
         if max_steps == 0 {
-            return Err(EnvError::Config("max_steps must be ≥ 1".into()));
+            return Err(ConfigError::Count {
+                field: "options.max_steps",
+                value: 0,
+                allowed: ">= 1",
+            }
+            .into());
         }
         self.tracker.reset();
         let pose = match options.start {
             Some(p) => {
-                if !(p.north.is_finite() && p.east.is_finite() && p.psi.is_finite()) {
-                    return Err(EnvError::Config(format!("non-finite start pose {p:?}")));
-                }
+                finite("options.start.north", p.north)?;
+                finite("options.start.east", p.east)?;
+                finite("options.start.psi", p.psi)?;
                 p
             }
             None => {
@@ -485,11 +506,9 @@ impl PathFollowingEnv {
             v: 0.0,
             r: 0.0,
         });
-        if !(nu.u.is_finite() && nu.v.is_finite() && nu.r.is_finite()) {
-            return Err(EnvError::Config(format!(
-                "non-finite start velocity {nu:?}"
-            )));
-        }
+        finite("options.velocity.u", nu.u)?;
+        finite("options.velocity.v", nu.v)?;
+        finite("options.velocity.r", nu.r)?;
         self.vessel.set_pose_velocity(&mut x, pose, nu);
         self.x.copy_from_slice(&x);
         self.x_prev.copy_from_slice(&x);
@@ -503,8 +522,8 @@ impl PathFollowingEnv {
         self.clipped = 0;
 
         let (info, reason) = self.evaluate_state(0.0, false)?;
-        if let Some(r) = reason {
-            return Err(EnvError::Other(format!("initial state is invalid: {r}")));
+        if let Some(reason) = reason {
+            return Err(EnvError::InitialState { reason });
         }
         self.running = true;
         let obs = self.obs.clone();
@@ -516,9 +535,7 @@ impl PathFollowingEnv {
     /// tracker warm-starts Newton there, the waypoint tracker starts on the segment that
     /// contains `omega`.
     fn warm_start(&mut self, omega: f64) -> Result<(), EnvError> {
-        self.tracker
-            .warm_start(omega)
-            .map_err(|e| EnvError::Other(format!("path tracking: {e}")))
+        Ok(self.tracker.warm_start(omega)?)
     }
 
     /// Computes kinematics, path frame, reward terms and the observation (into
@@ -570,7 +587,7 @@ impl PathFollowingEnv {
                         rudder_rate,
                         clipped_now,
                     ),
-                    Some(TerminationReason::Tracking(e.to_string())),
+                    Some(TerminationReason::Tracking(e)),
                 ));
             }
         };

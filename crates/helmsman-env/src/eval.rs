@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::env::{EpisodeOptions, PathFollowingEnv, StepInfo, TerminationReason};
 use crate::reward::gaussian_reward;
 use crate::ssec::SsecConfig;
-use crate::{Env, EnvConfig, EnvError, Policy};
+use crate::{ConfigError, Env, EnvConfig, EnvError, Policy};
 
 /// A fixed start pose (TOML inline table `{ north, east, psi }`), m, m, rad.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -75,9 +75,13 @@ impl EvalScenario {
     /// Parses a TOML document (the keys of [`EvalScenario`]) and validates it.
     ///
     /// # Errors
-    /// [`EnvError::Config`] for a syntax error, an unknown key or an invalid value.
+    /// [`EnvError::Parse`] for a syntax error, an unknown key or a wrong type,
+    /// [`EnvError::Config`] for an invalid value.
     pub fn from_toml_str(s: &str) -> Result<Self, EnvError> {
-        let c: Self = toml::from_str(s).map_err(|e| EnvError::Config(e.to_string()))?;
+        let c: Self = toml::from_str(s).map_err(|source| EnvError::Parse {
+            what: "scenario",
+            source,
+        })?;
         c.validate()?;
         Ok(c)
     }
@@ -87,40 +91,34 @@ impl EvalScenario {
     /// # Errors
     /// [`EnvError::Config`] naming the invalid field.
     pub fn validate(&self) -> Result<(), EnvError> {
-        let bad = |m: String| Err(EnvError::Config(m));
         let s = &self.start;
-        if !(s.north.is_finite() && s.east.is_finite() && s.psi.is_finite()) {
-            return bad(format!("scenario.start {s:?} must be finite"));
+        for (field, v) in [
+            ("scenario.start.north", s.north),
+            ("scenario.start.east", s.east),
+            ("scenario.start.psi", s.psi),
+        ] {
+            ConfigError::check(field, v, v.is_finite(), "finite")?;
         }
-        if !(self.current.speed.is_finite()
-            && self.current.speed >= 0.0
-            && self.current.direction.is_finite())
-        {
-            return bad(format!("scenario.current {:?} is invalid", self.current));
-        }
-        if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
-            return bad(format!(
-                "scenario.time_limit = {} must be > 0",
-                self.time_limit
-            ));
-        }
-        if !(self.settle_band.is_finite() && self.settle_band > 0.0) {
-            return bad(format!(
-                "scenario.settle_band = {} must be > 0",
-                self.settle_band
-            ));
-        }
-        if !(self.metric_sigma.is_finite() && self.metric_sigma > 0.0) {
-            return bad(format!(
-                "scenario.metric_sigma = {} must be > 0",
-                self.metric_sigma
-            ));
-        }
+        let keys = ("scenario.current.speed", "scenario.current.direction");
+        check_current(keys, &self.current)?;
+        ConfigError::positive("scenario.time_limit", self.time_limit)?;
+        ConfigError::positive("scenario.settle_band", self.settle_band)?;
+        ConfigError::positive("scenario.metric_sigma", self.metric_sigma)?;
         if let Some(c) = &self.ssec {
-            c.validate().map_err(EnvError::Config)?;
+            c.validate()?;
         }
         Ok(())
     }
+}
+
+/// A current must have a finite speed ≥ 0 m/s and a finite direction; the error names
+/// the key (`keys`: speed, direction).
+pub(crate) fn check_current(
+    keys: (&'static str, &'static str),
+    c: &Current,
+) -> Result<(), ConfigError> {
+    ConfigError::non_negative(keys.0, c.speed)?;
+    ConfigError::check(keys.1, c.direction, c.direction.is_finite(), "finite")
 }
 
 /// One row of an evaluation trajectory (SI units, radians). Serialises to a flat record

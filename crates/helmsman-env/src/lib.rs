@@ -103,6 +103,7 @@ pub struct ReadmeDoctests;
 
 pub mod config;
 mod env;
+mod error;
 mod eval;
 pub mod observation;
 pub mod reward;
@@ -114,6 +115,7 @@ pub use config::{
     TerminationConfig, VesselKind,
 };
 pub use env::{EpisodeOptions, PathFollowingEnv, StepInfo, TerminationReason, vessel_model};
+pub use error::{ConfigError, EnvError};
 pub use eval::{
     EvalMetrics, EvalResult, EvalScenario, SATURATION_LEVEL, StartPose, TrajectorySample, evaluate,
     evaluate_config,
@@ -122,39 +124,6 @@ pub use observation::{Kinematics, ObservationConfig, ObservationLayout, Observat
 pub use reward::{RewardConfig, RewardKind};
 pub use ssec::{Ssec, SsecConfig};
 pub use tracking::PathGeometry;
-
-use thiserror::Error;
-
-/// Errors raised by environments.
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum EnvError {
-    /// The action had the wrong length.
-    #[error("action has {got} components, expected {expected}")]
-    ActionDimension {
-        /// Length received.
-        got: usize,
-        /// Length expected.
-        expected: usize,
-    },
-    /// An action component was NaN or infinite.
-    #[error("non-finite action[{index}] = {value}")]
-    NonFiniteAction {
-        /// Component index.
-        index: usize,
-        /// The offending value.
-        value: f64,
-    },
-    /// `step` was called before `reset`, or after the episode ended.
-    #[error("step called on an episode that is not running; call reset first")]
-    NotRunning,
-    /// A configuration value is invalid.
-    #[error("invalid configuration: {0}")]
-    Config(String),
-    /// Anything else the environment reports (vessel or path failures that do not
-    /// end an episode cleanly).
-    #[error("{0}")]
-    Other(String),
-}
 
 /// A box-shaped space: per-component lower and upper bounds.
 #[derive(Debug, Clone, PartialEq)]

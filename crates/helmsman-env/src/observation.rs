@@ -5,6 +5,7 @@
 //! paths transfers to curved ones by appending input columns (see the crate docs for the
 //! table). Angles are wrapped to (−π, π].
 
+use crate::ConfigError;
 use helmsman_frames::wrap_to_pi;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -303,25 +304,22 @@ impl Default for ObservationConfig {
 
 impl ObservationConfig {
     /// Checks the scales.
-    pub fn validate(&self) -> Result<(), String> {
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] naming the first invalid key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
         let s = &self.scales;
-        for (name, v) in [
-            ("distance", s.distance),
-            ("distance_rate", s.distance_rate),
-            ("angle", s.angle),
-            ("angle_rate", s.angle_rate),
-            ("speed", s.speed),
+        for (field, v) in [
+            ("observation.scales.distance", s.distance),
+            ("observation.scales.distance_rate", s.distance_rate),
+            ("observation.scales.angle", s.angle),
+            ("observation.scales.angle_rate", s.angle_rate),
+            ("observation.scales.speed", s.speed),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("observation.scales.{name} = {v} must be > 0"));
-            }
+            ConfigError::positive(field, v)?;
         }
         if let Some(c) = self.distance_clip {
-            if !(c.is_finite() && c > 0.0) {
-                return Err(format!(
-                    "observation.distance_clip = {c} must be finite and > 0"
-                ));
-            }
+            ConfigError::positive("observation.distance_clip", c)?;
         }
         Ok(())
     }

@@ -10,6 +10,7 @@
 //! weight would give penalties of several hundred per step, which does not match the
 //! reward totals the thesis reports, so rad/s is the unit used here.
 
+use crate::ConfigError;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
@@ -54,27 +55,16 @@ impl Default for RewardConfig {
 }
 
 impl RewardConfig {
-    /// Checks the parameters; returns a description of the first invalid one.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(self.boundary.is_finite() && self.boundary > 0.0) {
-            return Err(format!("reward.boundary = {} must be > 0", self.boundary));
-        }
-        if !(self.sigma.is_finite() && self.sigma > 0.0) {
-            return Err(format!("reward.sigma = {} must be > 0", self.sigma));
-        }
-        if !self.amplitude.is_finite() {
-            return Err(format!(
-                "reward.amplitude = {} must be finite",
-                self.amplitude
-            ));
-        }
-        if !(self.rudder_rate_weight.is_finite() && self.rudder_rate_weight >= 0.0) {
-            return Err(format!(
-                "reward.rudder_rate_weight = {} must be ≥ 0",
-                self.rudder_rate_weight
-            ));
-        }
-        Ok(())
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] naming the first invalid key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        ConfigError::positive("reward.boundary", self.boundary)?;
+        ConfigError::positive("reward.sigma", self.sigma)?;
+        let a = self.amplitude;
+        ConfigError::check("reward.amplitude", a, a.is_finite(), "finite")?;
+        ConfigError::non_negative("reward.rudder_rate_weight", self.rudder_rate_weight)
     }
 
     /// The path term (without the rudder penalty) for cross-track error `y_e` (m) and

@@ -14,6 +14,7 @@
 //! Use it only at evaluation, on a trained policy: during training the exploration noise
 //! would be integrated too.
 
+use crate::ConfigError;
 use serde::{Deserialize, Serialize};
 
 /// SSEC parameters (TOML table `[ssec]` of an evaluation scenario).
@@ -43,20 +44,21 @@ impl Default for SsecConfig {
 
 impl SsecConfig {
     /// Checks the parameters.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(self.k_i.is_finite() && self.k_i >= 0.0) {
-            return Err(format!("ssec.k_i = {} must be ≥ 0", self.k_i));
-        }
-        if !(self.limit.is_finite() && self.limit >= 0.0) {
-            return Err(format!("ssec.limit = {} must be ≥ 0", self.limit));
-        }
-        if self.band.is_nan() || self.band < 0.0 {
-            return Err(format!("ssec.band = {} must be ≥ 0", self.band));
-        }
-        if self.rate_band.is_nan() || self.rate_band < 0.0 {
-            return Err(format!("ssec.rate_band = {} must be ≥ 0", self.rate_band));
-        }
-        Ok(())
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] naming the first invalid key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        ConfigError::non_negative("ssec.k_i", self.k_i)?;
+        ConfigError::non_negative("ssec.limit", self.limit)?;
+        let unbounded = ">= 0 m (may be infinite)";
+        ConfigError::check("ssec.band", self.band, self.band >= 0.0, unbounded)?;
+        let ok = self.rate_band >= 0.0;
+        ConfigError::check(
+            "ssec.rate_band",
+            self.rate_band,
+            ok,
+            ">= 0 m/s (may be infinite)",
+        )
     }
 }
 

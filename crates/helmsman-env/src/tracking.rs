@@ -11,7 +11,7 @@
 //!   and ε̇ (eq. 2.58).
 
 use helmsman_frames::Vec2;
-use helmsman_path::{Path, PathError, PathTracker, ProjectionOptions, SplinePath, WaypointPath};
+use helmsman_path::{Path, PathTracker, ProjectionOptions, SplinePath, WaypointPath};
 
 use crate::EnvError;
 use crate::config::{BuiltinPath, PathConfig, PathShape};
@@ -24,10 +24,6 @@ pub enum PathGeometry {
     Straight(WaypointPath, Option<f64>),
     /// Cubic spline with closest-point tracking.
     Curved(SplinePath),
-}
-
-fn path_err(e: PathError) -> EnvError {
-    EnvError::Config(format!("path: {e}"))
 }
 
 fn chord_knots(w: &[Vec2]) -> Vec<f64> {
@@ -45,7 +41,7 @@ impl PathGeometry {
     /// Builds the path of a configuration.
     ///
     /// # Errors
-    /// [`EnvError::Config`] for invalid waypoints, knots or scale.
+    /// [`EnvError::Path`] for invalid waypoints, knots or scale.
     pub fn from_config(c: &PathConfig) -> Result<Self, EnvError> {
         let s = c.scale;
         let waypoints: Vec<Vec2> = match c.builtin {
@@ -56,7 +52,7 @@ impl PathGeometry {
         let waypoints: Vec<Vec2> = waypoints.iter().map(|w| [w[0] * s, w[1] * s]).collect();
         match c.shape {
             PathShape::Straight => Ok(Self::Straight(
-                WaypointPath::new(waypoints).map_err(path_err)?,
+                WaypointPath::new(waypoints)?,
                 c.acceptance_radius,
             )),
             PathShape::Curved => {
@@ -68,9 +64,7 @@ impl PathGeometry {
                         .collect(),
                     (None, _) => chord_knots(&waypoints),
                 };
-                Ok(Self::Curved(
-                    SplinePath::new(knots, waypoints).map_err(path_err)?,
-                ))
+                Ok(Self::Curved(SplinePath::new(knots, waypoints)?))
             }
         }
     }
@@ -107,16 +101,12 @@ impl PathGeometry {
     /// ones.
     ///
     /// # Errors
-    /// [`EnvError::Config`] if the tracker rejects its options.
+    /// [`EnvError::Path`] if the tracker rejects its options.
     pub fn tracker(&self) -> Result<PathTracker, EnvError> {
-        match self {
-            Self::Straight(p, radius) => {
-                PathTracker::waypoint(p.clone(), *radius).map_err(path_err)
-            }
-            Self::Curved(p) => {
-                PathTracker::projection(p.clone(), ProjectionOptions::default()).map_err(path_err)
-            }
-        }
+        Ok(match self {
+            Self::Straight(p, radius) => PathTracker::waypoint(p.clone(), *radius)?,
+            Self::Curved(p) => PathTracker::projection(p.clone(), ProjectionOptions::default())?,
+        })
     }
 }
 

@@ -172,13 +172,13 @@ fn episodes_truncate_after_max_steps() {
             assert_eq!(s.info.termination, Some(TerminationReason::TimeLimit));
         }
     }
-    assert_eq!(env.step(&[0.0]), Err(EnvError::NotRunning));
+    assert!(matches!(env.step(&[0.0]), Err(EnvError::NotRunning)));
 }
 
 #[test]
 fn bad_actions_are_errors_or_clipped_and_counted() {
     let mut env = PathFollowingEnv::new(mariner()).unwrap();
-    assert_eq!(env.step(&[0.0]), Err(EnvError::NotRunning));
+    assert!(matches!(env.step(&[0.0]), Err(EnvError::NotRunning)));
     env.reset(3).unwrap();
     assert!(matches!(
         env.step(&[f64::NAN]),
@@ -188,13 +188,13 @@ fn bad_actions_are_errors_or_clipped_and_counted() {
         env.step(&[f64::INFINITY]),
         Err(EnvError::NonFiniteAction { .. })
     ));
-    assert_eq!(
+    assert!(matches!(
         env.step(&[0.0, 1.0]),
         Err(EnvError::ActionDimension {
             got: 2,
             expected: 1
         })
-    );
+    ));
     // Errors do not advance the episode.
     let s = env.step(&[2.5]).unwrap();
     assert_eq!(s.info.step, 1);

@@ -22,14 +22,16 @@ use thiserror::Error;
 
 /// Errors from writing a figure.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum PlotError {
     /// The drawing backend failed (e.g. the file could not be written).
-    #[error("could not draw {path}: {message}")]
+    #[error("could not draw {}: {source}", path.display())]
     Draw {
         /// Output path.
-        path: String,
-        /// Backend message.
-        message: String,
+        path: std::path::PathBuf,
+        /// The backend's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A series had x and y of different lengths.
     #[error("series `{label}` has {x} x values but {y} y values")]
@@ -345,9 +347,9 @@ impl Figure {
                 }
             }
         }
-        let err = |e: &dyn std::fmt::Display| PlotError::Draw {
-            path: path.display().to_string(),
-            message: e.to_string(),
+        let err = |e: Box<dyn std::error::Error + Send + Sync>| PlotError::Draw {
+            path: path.to_path_buf(),
+            source: e,
         };
         let n = self.panels.len().max(1);
         let cols = self.columns.min(n);
@@ -356,19 +358,20 @@ impl Figure {
         let (pw, ph) = self.panel_size;
         let size = (pw * cols as u32, ph * rows as u32 + cap_h);
         let root = SVGBackend::new(path, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
+        root.fill(&WHITE).map_err(|e| err(e.into()))?;
         let body = if let Some(c) = &self.caption {
             let (top, rest) = root.split_vertically(cap_h);
-            top.titled(c, ("sans-serif", 22)).map_err(|e| err(&e))?;
+            top.titled(c, ("sans-serif", 22))
+                .map_err(|e| err(e.into()))?;
             rest
         } else {
             root.clone()
         };
         let areas = body.split_evenly((rows, cols));
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
-            draw_panel(panel, area, (pw, ph)).map_err(|e| err(&e))?;
+            draw_panel(panel, area, (pw, ph)).map_err(err)?;
         }
-        root.present().map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(e.into()))?;
         Ok(())
     }
 }
@@ -379,7 +382,7 @@ fn draw_panel(
     panel: &Panel,
     area: &Area<'_>,
     (pw, ph): (u32, u32),
-) -> Result<(), Box<dyn std::error::Error>> {
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let (xr, yr) = panel.ranges(f64::from(pw) - 90.0, f64::from(ph) - 90.0);
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 18))
@@ -552,6 +555,23 @@ mod tests {
             .write_svg(std::env::temp_dir().join("helmsman-never.svg"))
             .expect_err("must fail");
         assert!(matches!(e, PlotError::Length { x: 2, y: 1, .. }));
+    }
+
+    #[test]
+    fn an_unwritable_file_is_an_error_with_its_cause() {
+        use std::error::Error as _;
+        let fig = Figure::new(vec![Panel::new("a", "x", "y").with(Series::line(
+            "ok",
+            &[0.0, 1.0],
+            &[0.0, 1.0],
+        ))]);
+        let out = std::env::temp_dir().join("helmsman-no-such-dir/x/fig.svg");
+        let e = fig.write_svg(&out).expect_err("must fail");
+        assert!(
+            matches!(&e, PlotError::Draw { path, .. } if *path == out),
+            "{e}"
+        );
+        assert!(e.source().is_some(), "{e}");
     }
 
     #[test]

@@ -35,10 +35,11 @@ pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<(), VesselEr
 pub(crate) fn check_current(c: &Current) -> Result<(), VesselError> {
     check_finite("current", &[c.speed, c.direction])?;
     if c.speed < 0.0 {
-        return Err(VesselError::InvalidParameter(format!(
-            "current speed must be >= 0 m/s, got {}",
-            c.speed
-        )));
+        return Err(VesselError::OutOfRange {
+            name: "current speed",
+            value: c.speed,
+            allowed: ">= 0 m/s",
+        });
     }
     Ok(())
 }

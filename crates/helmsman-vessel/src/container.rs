@@ -104,9 +104,11 @@ impl Container {
     /// `rpm` (0 < rpm ≤ 160), found by bisection on u̇ = 0 with v = r = p = φ = δ = 0.
     pub fn with_cruise(rpm: f64) -> Result<Self, VesselError> {
         if !(rpm.is_finite() && rpm > 0.0 && rpm <= Self::MAX_RPM) {
-            return Err(VesselError::InvalidParameter(format!(
-                "container cruise shaft speed must be in (0, 160] rpm, got {rpm}"
-            )));
+            return Err(VesselError::OutOfRange {
+                name: "container cruise shaft speed",
+                value: rpm,
+                allowed: "(0, 160] rpm",
+            });
         }
         let mut me = Self {
             shaft_rpm: rpm,

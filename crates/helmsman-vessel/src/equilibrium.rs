@@ -16,9 +16,13 @@ pub(crate) fn surge_equilibrium(
     let (mut a, mut b) = (lo, hi);
     let (fa, fb) = (udot(a)?, udot(b)?);
     if !(fa > 0.0 && fb < 0.0) {
-        return Err(VesselError::InvalidParameter(format!(
-            "{model}: no surge equilibrium in [{lo}, {hi}] m/s (u_dot = {fa} at {lo}, {fb} at {hi})"
-        )));
+        return Err(VesselError::NoEquilibrium {
+            model,
+            lo,
+            hi,
+            udot_lo: fa,
+            udot_hi: fb,
+        });
     }
     for _ in 0..200 {
         let m = 0.5 * (a + b);

@@ -58,8 +58,12 @@ pub struct ReadmeDoctests;
 
 use thiserror::Error;
 
-/// Errors reported by vessel models and steppers.
+/// Errors reported by vessel models, steppers and maneuvers.
+///
+/// No variant wraps an I/O error, so the enum is `Clone` and `PartialEq` (an episode's
+/// termination reason keeps it).
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum VesselError {
     /// A state or input component was NaN or infinite.
     #[error("non-finite {what}[{index}] = {value}")]
@@ -95,9 +99,49 @@ pub enum VesselError {
         /// Length expected.
         expected: usize,
     },
-    /// An invalid parameter (e.g. a non-positive time step or depth).
-    #[error("invalid parameter: {0}")]
-    InvalidParameter(String),
+    /// A parameter lies outside its allowed range (a non-positive time step, a depth
+    /// below MSS's limit, a negative current speed, …).
+    #[error("{name} = {value} is outside its allowed range: {allowed}")]
+    OutOfRange {
+        /// The parameter, as the caller names it (e.g. `"dt"`, `"tanker depth"`).
+        name: &'static str,
+        /// The value received.
+        value: f64,
+        /// The allowed range, in words with units (e.g. `"finite and > 0 s"`).
+        allowed: &'static str,
+    },
+    /// An integrator name other than `rk4` or `euler`.
+    #[error("unknown integrator `{name}` (expected rk4 or euler)")]
+    UnknownIntegrator {
+        /// The name received.
+        name: String,
+    },
+    /// The surge equation has no root in the searched bracket of speeds.
+    #[error(
+        "{model}: no surge equilibrium in [{lo}, {hi}] m/s \
+         (u_dot = {udot_lo} at {lo}, {udot_hi} at {hi})"
+    )]
+    NoEquilibrium {
+        /// Model name.
+        model: &'static str,
+        /// Lower end of the bracket, m/s.
+        lo: f64,
+        /// Upper end of the bracket, m/s.
+        hi: f64,
+        /// u̇ at `lo`, m/s².
+        udot_lo: f64,
+        /// u̇ at `hi`, m/s².
+        udot_hi: f64,
+    },
+    /// A rudder command does not change the vessel's heading, so the turning sense of
+    /// a maneuver cannot be found.
+    #[error("{model}: a rudder command of {command} rad does not change the heading")]
+    RudderIneffective {
+        /// Model name.
+        model: &'static str,
+        /// The command tried, rad.
+        command: f64,
+    },
 }
 
 /// Planar pose η = (north, east, heading) in m, m, rad.

@@ -188,36 +188,38 @@ fn steps_in(span: f64, dt: f64) -> usize {
 }
 
 fn validate(opts: &ManeuverOptions) -> Result<(usize, usize), VesselError> {
-    let bad = |m: String| Err(VesselError::InvalidParameter(m));
+    let bad = |name, value, allowed| {
+        Err(VesselError::OutOfRange {
+            name,
+            value,
+            allowed,
+        })
+    };
     if !(opts.dt.is_finite() && opts.dt > 0.0) {
-        return bad(format!("dt must be finite and > 0 s, got {}", opts.dt));
+        return bad("maneuver dt", opts.dt, "finite and > 0 s");
     }
     if !(opts.duration.is_finite() && opts.duration >= 0.0) {
-        return bad(format!(
-            "duration must be finite and >= 0 s, got {}",
-            opts.duration
-        ));
+        return bad("maneuver duration", opts.duration, "finite and >= 0 s");
     }
     if !(opts.sample.is_finite() && opts.sample > 0.0) {
-        return bad(format!(
-            "sample must be finite and > 0 s, got {}",
-            opts.sample
-        ));
+        return bad("maneuver sample", opts.sample, "finite and > 0 s");
     }
     if opts.duration / opts.dt > 1e8 {
-        return bad(format!(
-            "duration/dt = {} steps is too many (at most 1e8)",
-            opts.duration / opts.dt
-        ));
+        return bad(
+            "maneuver duration / dt",
+            opts.duration / opts.dt,
+            "<= 1e8 steps",
+        );
     }
     let stride = steps_in(opts.sample, opts.dt);
     #[allow(clippy::cast_precision_loss)]
     let back = stride as f64 * opts.dt;
     if stride == 0 || (back - opts.sample).abs() > 1e-9 * opts.sample {
-        return bad(format!(
-            "sample ({} s) must be a positive whole multiple of dt ({} s)",
-            opts.sample, opts.dt
-        ));
+        return bad(
+            "maneuver sample",
+            opts.sample,
+            "a positive whole multiple of dt",
+        );
     }
     Ok((steps_in(opts.duration, opts.dt), stride))
 }
@@ -320,10 +322,10 @@ fn turn_direction_from<M: VesselModel + ?Sized>(
     let d = heading(0.5 * model.rudder_limit())? - heading(0.0)?;
     let s = sign(d);
     if s == 0.0 {
-        return Err(VesselError::InvalidParameter(format!(
-            "{}: a rudder command does not change the heading",
-            model.name()
-        )));
+        return Err(VesselError::RudderIneffective {
+            model: model.name(),
+            command: 0.5 * model.rudder_limit(),
+        });
     }
     Ok(s)
 }
@@ -408,14 +410,18 @@ pub fn zigzag<M: VesselModel + ?Sized>(
 ) -> Result<ZigZag, VesselError> {
     check_command(rudder)?;
     if rudder == 0.0 {
-        return Err(VesselError::InvalidParameter(
-            "zig-zag rudder command must be non-zero".into(),
-        ));
+        return Err(VesselError::OutOfRange {
+            name: "zig-zag rudder command",
+            value: rudder,
+            allowed: "non-zero rad",
+        });
     }
     if !(heading.is_finite() && heading > 0.0) {
-        return Err(VesselError::InvalidParameter(format!(
-            "zig-zag switching heading must be finite and > 0 rad, got {heading}"
-        )));
+        return Err(VesselError::OutOfRange {
+            name: "zig-zag switching heading",
+            value: heading,
+            allowed: "finite and > 0 rad",
+        });
     }
     validate(opts)?;
     let (x0, _) = initial(model, opts)?;
@@ -523,9 +529,11 @@ pub fn turning_circle<M: VesselModel + ?Sized>(
 ) -> Result<TurningCircle, VesselError> {
     check_command(rudder)?;
     if rudder == 0.0 {
-        return Err(VesselError::InvalidParameter(
-            "turning-circle rudder command must be non-zero".into(),
-        ));
+        return Err(VesselError::OutOfRange {
+            name: "turning-circle rudder command",
+            value: rudder,
+            allowed: "non-zero rad",
+        });
     }
     validate(opts)?;
     let (x0, _) = initial(model, opts)?;

@@ -79,9 +79,11 @@ impl Mariner {
     /// optional third argument `U0`.
     pub fn with_nominal_speed(u0: f64) -> Result<Self, VesselError> {
         if !(u0.is_finite() && u0 > 0.0) {
-            return Err(VesselError::InvalidParameter(format!(
-                "Mariner nominal speed U0 must be finite and > 0 m/s, got {u0}"
-            )));
+            return Err(VesselError::OutOfRange {
+                name: "Mariner nominal speed U0",
+                value: u0,
+                allowed: "finite and > 0 m/s",
+            });
         }
         Ok(Self { u0, ..Self::new() })
     }

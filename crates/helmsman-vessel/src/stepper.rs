@@ -33,9 +33,7 @@ impl FromStr for Integrator {
         match s.to_ascii_lowercase().as_str() {
             "rk4" => Ok(Self::Rk4),
             "euler" => Ok(Self::Euler),
-            other => Err(VesselError::InvalidParameter(format!(
-                "unknown integrator `{other}` (expected rk4 or euler)"
-            ))),
+            _ => Err(VesselError::UnknownIntegrator { name: s.to_owned() }),
         }
     }
 }
@@ -80,9 +78,11 @@ impl Stepper {
     /// A stepper for states of length `state_dim` with time step `dt` (s, finite, > 0).
     pub fn new(integrator: Integrator, dt: f64, state_dim: usize) -> Result<Self, VesselError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(VesselError::InvalidParameter(format!(
-                "time step must be finite and > 0 s, got {dt}"
-            )));
+            return Err(VesselError::OutOfRange {
+                name: "time step dt",
+                value: dt,
+                allowed: "finite and > 0 s",
+            });
         }
         let z = vec![0.0; state_dim];
         Ok(Self {

@@ -107,14 +107,18 @@ impl Tanker {
     /// with v = r = δ = 0 and n = `rpm`.
     pub fn with_cruise(rpm: f64, depth: f64) -> Result<Self, VesselError> {
         if !(rpm.is_finite() && rpm > 0.0 && rpm <= Self::MAX_RPM) {
-            return Err(VesselError::InvalidParameter(format!(
-                "tanker cruise shaft speed must be in (0, 80] rpm, got {rpm}"
-            )));
+            return Err(VesselError::OutOfRange {
+                name: "tanker cruise shaft speed",
+                value: rpm,
+                allowed: "(0, 80] rpm",
+            });
         }
         if !(depth.is_finite() && depth >= Self::MIN_DEPTH) {
-            return Err(VesselError::InvalidParameter(format!(
-                "tanker water depth must be >= 18.5 m (MSS), got {depth}"
-            )));
+            return Err(VesselError::OutOfRange {
+                name: "tanker water depth",
+                value: depth,
+                allowed: ">= 18.5 m (MSS; the draft is 18.46 m)",
+            });
         }
         let mut me = Self {
             depth,

@@ -246,7 +246,10 @@ fn bad_inputs_are_clear_errors_and_leave_buffers_untouched() {
         ));
         assert!(matches!(
             m.derivatives(&x, &ui, &Current::new(-1.0, 0.0), &mut dx),
-            Err(VesselError::InvalidParameter(_))
+            Err(VesselError::OutOfRange {
+                name: "current speed",
+                ..
+            })
         ));
         assert!(
             dx.iter().all(|d| *d == 7.0),
@@ -272,7 +275,25 @@ fn bad_inputs_are_clear_errors_and_leave_buffers_untouched() {
     assert!(Tanker::with_cruise(80.0, 10.0).is_err());
     assert!(Container::with_cruise(200.0).is_err());
     assert_eq!("RK4".parse::<Integrator>().unwrap(), Integrator::Rk4);
-    assert!("midpoint".parse::<Integrator>().is_err());
+    assert_eq!(
+        "midpoint".parse::<Integrator>(),
+        Err(VesselError::UnknownIntegrator {
+            name: "midpoint".into()
+        })
+    );
+    // Messages name the parameter, the value and the allowed range.
+    let e = Tanker::with_cruise(80.0, 10.0).unwrap_err().to_string();
+    assert!(
+        e.contains("tanker water depth") && e.contains("10") && e.contains(">= 18.5 m"),
+        "{e}"
+    );
+    let e = Stepper::new(Integrator::Rk4, -1.0, 7)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "time step dt = -1 is outside its allowed range: finite and > 0 s"
+    );
 }
 
 #[test]

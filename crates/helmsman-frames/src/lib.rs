@@ -92,6 +92,59 @@ pub fn norm(v: Vec2) -> f64 {
     v[0].hypot(v[1])
 }
 
+/// [`nalgebra`] interop (default feature `nalgebra`).
+///
+/// [`Vec2`] is a plain `[f64; 2]`, which `nalgebra` converts to and from
+/// `Vector2<f64>` with `From`/`Into`; these functions give the rotations and poses of
+/// this crate's conventions as `nalgebra` types.
+///
+/// ```
+/// use helmsman_frames::{body_to_ned, na};
+/// use nalgebra::Vector2;
+///
+/// let psi = 0.3;
+/// let v_body = Vector2::new(5.0, -1.0);
+/// // R(ψ) as a `Rotation2` agrees with `body_to_ned` on arrays.
+/// let v_ned: Vector2<f64> = body_to_ned(psi, v_body.into()).into();
+/// assert!((na::body_to_ned_rotation(psi) * v_body - v_ned).norm() < 1e-12);
+/// // A pose as an `Isometry2`: body point (10, 0) of a ship at (100, 50) heading east.
+/// let iso = na::pose_isometry(100.0, 50.0, std::f64::consts::FRAC_PI_2);
+/// let p = iso * nalgebra::Point2::new(10.0, 0.0);
+/// assert!((p.x - 100.0).abs() < 1e-12 && (p.y - 60.0).abs() < 1e-12);
+/// ```
+#[cfg(feature = "nalgebra")]
+pub mod na {
+    use nalgebra::{Isometry2, Rotation2, Vector2};
+
+    /// The rotation R(ψ) from the body frame to NED (as [`crate::body_to_ned`]).
+    #[must_use]
+    pub fn body_to_ned_rotation(psi: f64) -> Rotation2<f64> {
+        Rotation2::new(psi)
+    }
+
+    /// The rotation R(γ)ᵀ from NED to a path frame of angle `gamma` (as
+    /// [`crate::ned_to_path`]).
+    #[must_use]
+    pub fn ned_to_path_rotation(gamma: f64) -> Rotation2<f64> {
+        Rotation2::new(gamma).inverse()
+    }
+
+    /// The planar pose (north, east in m, heading ψ in rad) as the isometry that maps
+    /// body coordinates to NED.
+    #[must_use]
+    pub fn pose_isometry(north: f64, east: f64, psi: f64) -> Isometry2<f64> {
+        Isometry2::new(Vector2::new(north, east), psi)
+    }
+
+    /// North, east (m) and heading ψ wrapped to (−π, π] (rad) of an isometry from body
+    /// coordinates to NED.
+    #[must_use]
+    pub fn isometry_pose(iso: &Isometry2<f64>) -> (f64, f64, f64) {
+        let t = iso.translation.vector;
+        (t.x, t.y, crate::wrap_to_pi(iso.rotation.angle()))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -127,6 +180,25 @@ mod tests {
             let b = ned_to_body(psi, body_to_ned(psi, [x, y]));
             prop_assert!((b[0] - x).abs() < 1e-9 && (b[1] - y).abs() < 1e-9);
             prop_assert!((norm(body_to_ned(psi, [x, y])) - norm([x, y])).abs() < 1e-9);
+        }
+
+        #[cfg(feature = "nalgebra")]
+        #[test]
+        fn nalgebra_rotations_match_the_array_functions(
+            psi in -10.0f64..10.0, x in -1e3f64..1e3, y in -1e3f64..1e3,
+        ) {
+            use ::nalgebra::Vector2;
+            let v = Vector2::new(x, y);
+            let a: Vector2<f64> = body_to_ned(psi, [x, y]).into();
+            let b = crate::na::body_to_ned_rotation(psi) * v;
+            prop_assert!((a - b).norm() < 1e-9);
+            let p: Vector2<f64> = ned_to_path(psi, [x, y]).into();
+            let q = crate::na::ned_to_path_rotation(psi) * v;
+            prop_assert!((p - q).norm() < 1e-9);
+            let iso = crate::na::pose_isometry(x, y, psi);
+            let (n, e, h) = crate::na::isometry_pose(&iso);
+            prop_assert!((n - x).abs() < 1e-12 && (e - y).abs() < 1e-12);
+            prop_assert!(angle_diff(h, psi).abs() < 1e-9);
         }
     }
 }

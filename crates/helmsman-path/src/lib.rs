@@ -38,6 +38,8 @@
 
 mod error;
 mod frame;
+#[cfg(feature = "nalgebra")]
+pub mod interop;
 mod path;
 mod projection;
 mod spline;

@@ -38,6 +38,8 @@ mod common;
 mod container;
 pub mod current;
 mod equilibrium;
+#[cfg(feature = "nalgebra")]
+pub mod interop;
 mod layout;
 pub mod maneuver;
 mod mariner;

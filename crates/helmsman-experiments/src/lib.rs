@@ -3,6 +3,7 @@
 
 pub mod cmd;
 pub mod experiment;
+pub mod los_vessel;
 pub mod meta;
 pub mod plot;
 pub mod runner;

@@ -10,10 +10,15 @@
 //! `--path table3` follows the thesis's benchmark paths instead (Table 2 waypoints,
 //! Table 3 spline; doubled for the tanker), starting on the path (plus `--offset` to
 //! starboard) with the path heading, and adds mean and max |y_e| to the table;
-//! `--integral` turns on integral action; `--acceptance A` switches Table 2 waypoints within A·L_pp of the segment's end.
+//! `--integral` turns on integral action (PID); `--guidance los|ilos|alos` picks the law;
+//! `--acceptance A` switches Table 2 waypoints within A·L_pp of the segment's end;
+//! `--dt S` sets the control interval (default 0.1 s; RK4 steps stay 0.1 s).
 
-use helmsman_los::closed_loop::{ClosedLoopOptions, convergence, simulate};
-use helmsman_los::{LosAutopilot, LosConfig, YawRateFeedforward};
+#[path = "../tests/integration/harness.rs"]
+mod harness;
+
+use harness::{ClosedLoopOptions, autopilot, convergence, simulate};
+use helmsman_los::{GuidanceKind, LosConfig, YawRateFeedforward};
 use helmsman_path::{PathTracker, ProjectionOptions, SplinePath, Tracker, WaypointPath};
 use helmsman_vessel::{Container, Mariner, Tanker, VesselModel};
 use std::io::Write;
@@ -30,6 +35,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut offset_given = false;
     let mut acceptance_lpp: Option<f64> = None;
     let mut integral = None;
+    let mut guidance = None;
+    let mut dt = 0.1;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut val = || args.next().ok_or(format!("{a} needs a value"));
@@ -51,6 +58,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--path" => path_kind = val()?,
             "--acceptance" => acceptance_lpp = Some(val()?.parse()?),
             "--integral" => integral = Some(true),
+            "--dt" => dt = val()?.parse()?,
+            "--guidance" => {
+                guidance = Some(match val()?.as_str() {
+                    "los" => GuidanceKind::Los,
+                    "ilos" => GuidanceKind::Ilos,
+                    "alos" => GuidanceKind::Alos,
+                    o => return Err(format!("unknown guidance {o}").into()),
+                })
+            }
             "--duration" => duration = val()?.parse()?,
             "--vessel" => only = Some(val()?),
             "--csv" => csv_dir = Some(std::path::PathBuf::from(val()?)),
@@ -88,7 +104,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if let Some(i) = integral {
             c.integral = i;
         }
-        let mut ap = LosAutopilot::from_config(m.as_ref(), &c)?;
+        if let Some(g) = guidance {
+            c.guidance = g;
+        }
+        let mut ap = autopilot(m.as_ref(), &c)?;
         let scale = if m.name() == "tanker" { 2.0 } else { 1.0 };
         let mut tracker = match path_kind.as_str() {
             "line" => PathTracker::waypoint(
@@ -120,6 +139,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         m.set_pose_velocity(&mut x, pose, nu);
         let opts = ClosedLoopOptions {
             duration,
+            dt,
+            substeps: (dt / 0.1).round().max(1.0) as usize,
             ..Default::default()
         };
         let run = simulate(m.as_ref(), &x, &mut tracker, &mut ap, &opts)?;

@@ -5,7 +5,11 @@
 //! lambda = 0.2             # closed-loop heading pole −λ, rad/s
 //! lookahead_lpp = 2.5      # Δ / L_pp (thesis: 3)
 //! feedforward = "path-rate" # "none" | "path-rate" | "full"
-//! integral = false         # integral action (not in the thesis)
+//! integral = false         # PID instead of PD (not in the thesis)
+//! guidance = "los"         # "los" | "ilos" | "alos"
+//! kappa = 2.0              # ILOS integral gain κ, m/s
+//! adaptation_gain = 1.2e-5 # ALOS gain γ, rad/(m s)
+//! crab_limit = 0.5236      # ALOS projection bound |β̂| ≤ this, rad (30°)
 //! # nomoto = { k = 0.0846, t = 19.0 }   # skip identification (1/s, s)
 //! [mariner.identification]
 //! rudder = 0.08726646259971647   # step rudder angle, rad (5°)
@@ -17,7 +21,7 @@
 //! table every key is optional and takes that vessel's default.
 
 use crate::error::LosError;
-use crate::guidance::YawRateFeedforward;
+use crate::guidance::{GuidanceKind, YawRateFeedforward};
 use crate::nomoto::NomotoModel;
 use serde::{Deserialize, Serialize};
 
@@ -52,12 +56,28 @@ impl IdentificationConfig {
             && self.duration.is_finite()
             && self.dt > 0.0
             && self.duration > 2.0 * self.dt;
+        if !(self.rudder.is_finite() && self.rudder != 0.0) {
+            return Err(LosError::OutOfRange {
+                name: "identification.rudder",
+                value: self.rudder,
+                allowed: "finite and non-zero rad",
+            });
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(LosError::OutOfRange {
+                name: "identification.dt",
+                value: self.dt,
+                allowed: "finite and > 0 s",
+            });
+        }
         if ok {
             Ok(())
         } else {
-            Err(LosError::Config(format!(
-                "identification needs a non-zero finite rudder and 0 < 2·dt < duration, got {self:?}"
-            )))
+            Err(LosError::OutOfRange {
+                name: "identification.duration",
+                value: self.duration,
+                allowed: "finite and > 2 dt",
+            })
         }
     }
 }
@@ -73,10 +93,28 @@ pub struct LosVesselConfig {
     /// Desired yaw rate fed forward. Thesis: `path-rate` (r_d = γ̇_p).
     #[serde(default)]
     pub feedforward: YawRateFeedforward,
-    /// Integral action in the heading autopilot (not in the thesis; poles (s + λ)³).
-    /// Default: false.
+    /// Integral action in the heading autopilot (not in the thesis): MSS's PID pole
+    /// placement, K_i = λ³/10, with anti-windup against the rudder's angle and rate
+    /// limits. Default: false.
     #[serde(default)]
     pub integral: bool,
+    /// Guidance law. Thesis: `los`.
+    #[serde(default)]
+    pub guidance: GuidanceKind,
+    /// ILOS integral gain κ, m/s (> 0; MSS's `kappa`). Default 2.0 ≈ U/4, which
+    /// damps the linearised cross-track loop `ÿ_e + (U/Δ) ẏ_e + (Uκ/Δ²) y_e = 0`
+    /// critically at cruise speed U ≈ 8 m/s.
+    #[serde(default = "default_kappa")]
+    pub kappa: f64,
+    /// ALOS adaptation gain γ, rad/(m·s) (> 0; MSS's `gamma_h`). Default per vessel
+    /// U/(4Δ²) at its default lookahead, which damps the linearised loop
+    /// `ÿ_e + (U/Δ) ẏ_e + Uγ y_e = 0` critically: Mariner 1.2e-5, Tanker 6e-7,
+    /// Container 7.5e-6.
+    #[serde(default = "default_adaptation_gain")]
+    pub adaptation_gain: f64,
+    /// ALOS projection bound β̂_max, rad, in (0, π/2]. Default π/6 (30°).
+    #[serde(default = "default_crab_limit")]
+    pub crab_limit: f64,
     /// Nomoto model to use instead of identifying one (K in 1/s, T in s). Default: none
     /// (identify from a step response).
     #[serde(default)]
@@ -86,26 +124,47 @@ pub struct LosVesselConfig {
     pub identification: IdentificationConfig,
 }
 
+fn default_kappa() -> f64 {
+    2.0
+}
+
+fn default_adaptation_gain() -> f64 {
+    1e-5
+}
+
+fn default_crab_limit() -> f64 {
+    std::f64::consts::FRAC_PI_6
+}
+
 impl LosVesselConfig {
     /// Default tuning for the Mariner (L_pp = 160.93 m, T ≈ 19 s, rudder ±40°):
     /// λ = 0.2 rad/s, Δ = 2.5 L_pp (see the crate README for the tuning study).
     #[must_use]
     pub fn mariner() -> Self {
-        Self::with(0.2, 2.5)
+        Self {
+            adaptation_gain: 1.2e-5,
+            ..Self::with(0.2, 2.5)
+        }
     }
 
     /// Default tuning for the Tanker (L_pp = 304.8 m, T ≈ 100 s, rudder ±10°):
     /// λ = 0.1 rad/s, Δ = 6 L_pp.
     #[must_use]
     pub fn tanker() -> Self {
-        Self::with(0.1, 6.0)
+        Self {
+            adaptation_gain: 6e-7,
+            ..Self::with(0.1, 6.0)
+        }
     }
 
     /// Default tuning for the Container ship (L_pp = 175 m, T ≈ 30 s, rudder ±10°):
     /// λ = 0.1 rad/s, Δ = 3 L_pp (the thesis's lookahead).
     #[must_use]
     pub fn container() -> Self {
-        Self::with(0.1, 3.0)
+        Self {
+            adaptation_gain: 7.5e-6,
+            ..Self::with(0.1, 3.0)
+        }
     }
 
     /// The thesis structure with pole `lambda` and lookahead `lookahead_lpp`·L_pp:
@@ -117,6 +176,10 @@ impl LosVesselConfig {
             lookahead_lpp,
             feedforward: YawRateFeedforward::PathRate,
             integral: false,
+            guidance: GuidanceKind::Los,
+            kappa: default_kappa(),
+            adaptation_gain: default_adaptation_gain(),
+            crab_limit: default_crab_limit(),
             nomoto: None,
             identification: IdentificationConfig::default(),
         }
@@ -128,23 +191,31 @@ impl LosVesselConfig {
             "mariner" => Ok(Self::mariner()),
             "tanker" => Ok(Self::tanker()),
             "container" => Ok(Self::container()),
-            other => Err(LosError::Config(format!("unknown vessel `{other}`"))),
+            other => Err(LosError::UnknownVessel {
+                name: other.to_string(),
+            }),
         }
     }
 
-    /// Checks λ > 0, lookahead > 0, a valid Nomoto override and identification.
+    /// Checks λ > 0, lookahead > 0, the ILOS/ALOS gains, a valid Nomoto override and
+    /// identification.
     pub fn validate(&self) -> Result<(), LosError> {
-        if !(self.lambda.is_finite() && self.lambda > 0.0) {
-            return Err(LosError::Config(format!(
-                "lambda must be positive and finite, got {}",
-                self.lambda
-            )));
-        }
-        if !(self.lookahead_lpp.is_finite() && self.lookahead_lpp > 0.0) {
-            return Err(LosError::Config(format!(
-                "lookahead_lpp must be positive and finite, got {}",
-                self.lookahead_lpp
-            )));
+        use crate::error::positive;
+        positive("lambda", self.lambda, "finite and > 0 rad/s")?;
+        positive("lookahead_lpp", self.lookahead_lpp, "finite and > 0")?;
+        positive("kappa", self.kappa, "finite and > 0")?;
+        positive(
+            "adaptation_gain",
+            self.adaptation_gain,
+            "finite and > 0 1/(m s)",
+        )?;
+        positive("crab_limit", self.crab_limit, "in (0, π/2] rad")?;
+        if self.crab_limit > std::f64::consts::FRAC_PI_2 {
+            return Err(LosError::OutOfRange {
+                name: "crab_limit",
+                value: self.crab_limit,
+                allowed: "in (0, π/2] rad",
+            });
         }
         if let Some(m) = &self.nomoto {
             m.validate()?;
@@ -161,6 +232,10 @@ struct PartialVessel {
     lookahead_lpp: Option<f64>,
     feedforward: Option<YawRateFeedforward>,
     integral: Option<bool>,
+    guidance: Option<GuidanceKind>,
+    kappa: Option<f64>,
+    adaptation_gain: Option<f64>,
+    crab_limit: Option<f64>,
     nomoto: Option<NomotoModel>,
     identification: Option<IdentificationConfig>,
 }
@@ -172,6 +247,10 @@ impl PartialVessel {
             lookahead_lpp: self.lookahead_lpp.unwrap_or(d.lookahead_lpp),
             feedforward: self.feedforward.unwrap_or(d.feedforward),
             integral: self.integral.unwrap_or(d.integral),
+            guidance: self.guidance.unwrap_or(d.guidance),
+            kappa: self.kappa.unwrap_or(d.kappa),
+            adaptation_gain: self.adaptation_gain.unwrap_or(d.adaptation_gain),
+            crab_limit: self.crab_limit.unwrap_or(d.crab_limit),
             nomoto: self.nomoto.or(d.nomoto),
             identification: self.identification.unwrap_or(d.identification),
         }
@@ -213,22 +292,31 @@ impl Default for LosConfig {
 impl LosConfig {
     /// Parses a TOML document; missing tables and keys take the defaults.
     pub fn from_toml_str(s: &str) -> Result<Self, LosError> {
-        let p: PartialConfig = toml::from_str(s).map_err(|e| LosError::Config(e.to_string()))?;
+        let p: PartialConfig = toml::from_str(s)?;
         let c = Self {
             mariner: p.mariner.over(LosVesselConfig::mariner()),
             tanker: p.tanker.over(LosVesselConfig::tanker()),
             container: p.container.over(LosVesselConfig::container()),
         };
-        c.mariner.validate()?;
-        c.tanker.validate()?;
-        c.container.validate()?;
+        for (vessel, v) in [
+            ("mariner", &c.mariner),
+            ("tanker", &c.tanker),
+            ("container", &c.container),
+        ] {
+            v.validate().map_err(|e| LosError::InvalidVesselConfig {
+                vessel,
+                source: Box::new(e),
+            })?;
+        }
         Ok(c)
     }
 
     /// Reads and parses a TOML file.
     pub fn load(path: &std::path::Path) -> Result<Self, LosError> {
-        let s = std::fs::read_to_string(path)
-            .map_err(|e| LosError::Config(format!("{}: {e}", path.display())))?;
+        let s = std::fs::read_to_string(path).map_err(|source| LosError::ConfigRead {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Self::from_toml_str(&s)
     }
 
@@ -238,7 +326,9 @@ impl LosConfig {
             "mariner" => Ok(&self.mariner),
             "tanker" => Ok(&self.tanker),
             "container" => Ok(&self.container),
-            other => Err(LosError::Config(format!("unknown vessel `{other}`"))),
+            other => Err(LosError::UnknownVessel {
+                name: other.to_string(),
+            }),
         }
     }
 }
@@ -263,15 +353,36 @@ mod tests {
         assert_eq!(c.mariner.identification.dt, 0.1);
         assert_eq!(c.container, LosVesselConfig::container());
         assert_eq!(LosConfig::from_toml_str("").unwrap(), LosConfig::default());
+        let c =
+            LosConfig::from_toml_str("[container]\nguidance = \"alos\"\nadaptation_gain = 2e-4\n")
+                .unwrap();
+        assert_eq!(c.container.guidance, GuidanceKind::Alos);
+        assert_eq!(c.container.adaptation_gain, 2e-4);
+        assert_eq!(c.container.kappa, 2.0);
     }
 
     #[test]
     fn bad_config_is_an_error() {
-        assert!(LosConfig::from_toml_str("[mariner]\nlambda = -1.0\n").is_err());
+        let e = LosConfig::from_toml_str("[tanker]\nlambda = -1.0\n").unwrap_err();
+        let LosError::InvalidVesselConfig { vessel, source } = &e else {
+            panic!("{e:?}")
+        };
+        assert_eq!(*vessel, "tanker");
+        assert!(matches!(
+            **source,
+            LosError::OutOfRange { name: "lambda", .. }
+        ));
+        assert!(LosConfig::from_toml_str("[alos]\n").is_err());
+        assert!(LosConfig::from_toml_str("[mariner]\ncrab_limit = 2.0\n").is_err());
+        assert!(LosConfig::from_toml_str("[mariner]\nkappa = 0.0\n").is_err());
+        assert!(LosConfig::from_toml_str("[mariner]\nguidance = \"pid\"\n").is_err());
         assert!(LosConfig::from_toml_str("[mariner]\nlamda = 1.0\n").is_err());
         assert!(LosConfig::from_toml_str("[ferry]\nlambda = 1.0\n").is_err());
         assert!(LosConfig::from_toml_str("[mariner]\nnomoto = { k = 0.0, t = 1.0 }\n").is_err());
-        assert!(LosConfig::default().vessel("ferry").is_err());
+        assert!(matches!(
+            LosConfig::default().vessel("ferry"),
+            Err(LosError::UnknownVessel { .. })
+        ));
     }
 
     #[test]

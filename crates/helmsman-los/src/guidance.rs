@@ -1,13 +1,25 @@
-//! Line-of-sight guidance with sideslip compensation (thesis eqs. 2.43–2.45, 3.8–3.10).
+//! Path-following guidance: plain LOS with sideslip compensation (thesis eqs. 3.8–3.10),
+//! integral LOS (ILOS) and adaptive LOS (ALOS), behind one interface, [`Guidance`].
+//!
+//! Every law turns the path-frame errors at the vessel's projection ([`PathErrors`]: y_e,
+//! ẏ_e, γ_p, γ̇_p, from any tracker of `helmsman-path`, waypoint or spline) into a
+//! desired course, heading and yaw rate ([`LosSetpoint`]):
 //!
 //! ```text
-//! χ_d = γ_p + atan(−y_e / Δ)          (3.8, 3.9)
-//! ψ_d = χ_d − β                       (3.10)
+//! LOS   χ_d = γ_p − atan(y_e/Δ)                 ψ_d = χ_d − β      (β measured)
+//! ILOS  ψ_d = γ_p − atan((y_e + κ y_int)/Δ)      ẏ_int = Δ y_e / (Δ² + (y_e + κ y_int)²)
+//! ALOS  χ_d = γ_p − atan(y_e/Δ)                 ψ_d = χ_d − β̂
+//!       β̂̇ = γ Δ y_e / √(Δ² + y_e²), projected onto |β̂| ≤ β̂_max
 //! ```
 //!
-//! with `γ_p` the path angle at the vessel's projection on the path, `y_e` the
-//! cross-track error (positive to starboard of the path direction, see
-//! `helmsman-frames`), `Δ > 0` the lookahead distance and `β` the sideslip angle.
+//! ILOS and ALOS are MSS's `GNC/ILOSpsi.m` (Børhaug, Pavlov & Pettersen 2008) and
+//! `GNC/ALOSpsi.m` (Fossen 2023) with the waypoint bookkeeping left to the tracker: per
+//! step the output is computed from the current state, then the state is advanced by
+//! one forward-Euler step of length h with the same y_e ([`Guidance::step`]), exactly
+//! as MSS orders it. ILOS's integral and ALOS's crab-angle estimate are carried across
+//! segment switches (as in MSS), cleared by [`Guidance::reset`] and reported by
+//! [`Guidance::state`]. Neither uses the measured sideslip: the integral / the
+//! estimate take its place.
 //!
 //! # Yaw-rate feed-forward
 //!
@@ -17,15 +29,21 @@
 //! - [`YawRateFeedforward::PathRate`] (the thesis, default): `r_d = γ̇_p`, the rate at
 //!   which the path angle at the projection point turns (zero on straight segments,
 //!   `κ·ṡ` on curved paths).
-//! - [`YawRateFeedforward::Full`]: `r_d = χ̇_d = γ̇_p − Δ ẏ_e / (Δ² + y_e²)`, the exact
-//!   time derivative of eq. 3.8 (the sideslip rate β̇ is neglected).
+//! - [`YawRateFeedforward::Full`]: `r_d = ψ̇_d`, the exact time derivative of the law's
+//!   ψ_d with the measured sideslip's rate neglected (LOS:
+//!   `γ̇_p − Δ ẏ_e / (Δ² + y_e²)`).
 //! - [`YawRateFeedforward::None`]: `r_d = 0`.
-//!
-//! The desired yaw acceleration is always passed as 0 (eq. 3.4 has no such term).
+
+mod alos;
+mod ilos;
+mod los;
+
+pub use alos::AlosGuidance;
+pub use ilos::IlosGuidance;
+pub use los::LosGuidance;
 
 use crate::autopilot::HeadingSetpoint;
 use crate::error::{LosError, finite};
-use helmsman_frames::wrap_to_pi;
 
 /// What the guidance feeds forward as desired yaw rate (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -36,7 +54,7 @@ pub enum YawRateFeedforward {
     /// `r_d = γ̇_p` (thesis).
     #[default]
     PathRate,
-    /// `r_d = γ̇_p − Δ ẏ_e / (Δ² + y_e²)`.
+    /// `r_d = ψ̇_d` of the law (LOS: `γ̇_p − Δ ẏ_e / (Δ² + y_e²)`).
     Full,
 }
 
@@ -53,6 +71,16 @@ pub struct PathErrors {
     pub gamma_p_dot: f64,
 }
 
+impl PathErrors {
+    /// Checks that y_e, γ_p and γ̇_p are finite (ẏ_e is checked where it is used).
+    pub(crate) fn check(&self) -> Result<(), LosError> {
+        finite("cross-track error", self.y_e)?;
+        finite("path angle", self.gamma_p)?;
+        finite("path-angle rate", self.gamma_p_dot)?;
+        Ok(())
+    }
+}
+
 impl From<&helmsman_path::PathFrame> for PathErrors {
     /// Takes y_e = `eps[1]`, ẏ_e = `eps_dot[1]`, γ_p and γ̇_p = dγ_p/dω·ω̇ from a tracker's
     /// frame.
@@ -66,12 +94,13 @@ impl From<&helmsman_path::PathFrame> for PathErrors {
     }
 }
 
-/// Output of the guidance law.
+/// Output of a guidance law.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LosSetpoint {
-    /// Desired course χ_d, radians wrapped to (−π, π].
+    /// Desired course χ_d, radians wrapped to (−π, π] (ILOS, a heading law: equal to
+    /// ψ_d).
     pub chi_d: f64,
-    /// Desired heading ψ_d = χ_d − β, radians wrapped to (−π, π].
+    /// Desired heading ψ_d, radians wrapped to (−π, π].
     pub psi_d: f64,
     /// Desired yaw rate r_d, rad/s (see [`YawRateFeedforward`]).
     pub r_d: f64,
@@ -89,146 +118,123 @@ impl LosSetpoint {
     }
 }
 
-/// Lookahead-based LOS guidance.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LosGuidance {
-    lookahead: f64,
-    feedforward: YawRateFeedforward,
+/// The internal state of a guidance law, as [`Guidance::state`] reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GuidanceState {
+    /// ILOS integral state y_int, m (0 for the other laws).
+    pub integral: f64,
+    /// ALOS crab-angle estimate β̂, rad (0 for the other laws).
+    pub crab_estimate: f64,
 }
 
-impl LosGuidance {
-    /// Guidance with lookahead distance `lookahead` Δ (m, > 0).
-    pub fn new(lookahead: f64, feedforward: YawRateFeedforward) -> Result<Self, LosError> {
-        finite("lookahead distance", lookahead)?;
-        if lookahead <= 0.0 {
-            return Err(LosError::InvalidParameter(format!(
-                "lookahead distance must be positive, got {lookahead} m"
-            )));
-        }
-        Ok(Self {
-            lookahead,
-            feedforward,
-        })
-    }
+/// Which law a [`Guidance`] is (the `guidance` key of the configuration).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GuidanceKind {
+    /// Plain LOS with measured-sideslip compensation (thesis).
+    #[default]
+    Los,
+    /// Integral LOS.
+    Ilos,
+    /// Adaptive LOS.
+    Alos,
+}
 
-    /// The thesis setting: Δ = 3·L_pp with `r_d = γ̇_p`.
-    pub fn thesis(length_pp: f64) -> Result<Self, LosError> {
-        Self::new(3.0 * length_pp, YawRateFeedforward::PathRate)
+/// One of the guidance laws, with its state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Guidance {
+    /// Plain LOS (stateless).
+    Los(LosGuidance),
+    /// Integral LOS.
+    Ilos(IlosGuidance),
+    /// Adaptive LOS.
+    Alos(AlosGuidance),
+}
+
+impl Guidance {
+    /// Which law this is.
+    #[must_use]
+    pub fn kind(&self) -> GuidanceKind {
+        match self {
+            Self::Los(_) => GuidanceKind::Los,
+            Self::Ilos(_) => GuidanceKind::Ilos,
+            Self::Alos(_) => GuidanceKind::Alos,
+        }
     }
 
     /// Lookahead distance Δ, metres.
     #[must_use]
     pub fn lookahead(&self) -> f64 {
-        self.lookahead
+        match self {
+            Self::Los(g) => g.lookahead(),
+            Self::Ilos(g) => g.lookahead(),
+            Self::Alos(g) => g.lookahead(),
+        }
     }
 
-    /// Yaw-rate feed-forward in use.
-    #[must_use]
-    pub fn feedforward(&self) -> YawRateFeedforward {
-        self.feedforward
-    }
-
-    /// Desired course, heading and yaw rate for path errors `path` and sideslip `beta`
-    /// (radians).
+    /// Desired course, heading and yaw rate for path errors `path` and measured sideslip
+    /// `beta` (rad; used by LOS only), from the current state (not advanced).
     pub fn setpoint(&self, path: &PathErrors, beta: f64) -> Result<LosSetpoint, LosError> {
-        finite("cross-track error", path.y_e)?;
-        finite("path angle", path.gamma_p)?;
-        finite("path-angle rate", path.gamma_p_dot)?;
-        finite("sideslip", beta)?;
-        let d = self.lookahead;
-        let chi_d = wrap_to_pi(path.gamma_p + (-path.y_e / d).atan());
-        let psi_d = wrap_to_pi(chi_d - beta);
-        let r_d = match self.feedforward {
-            YawRateFeedforward::None => 0.0,
-            YawRateFeedforward::PathRate => path.gamma_p_dot,
-            YawRateFeedforward::Full => {
-                finite("cross-track error rate", path.y_e_dot)?;
-                path.gamma_p_dot - d * path.y_e_dot / (d * d + path.y_e * path.y_e)
+        match self {
+            Self::Los(g) => g.setpoint(path, beta),
+            Self::Ilos(g) => g.setpoint(path),
+            Self::Alos(g) => g.setpoint(path),
+        }
+    }
+
+    /// The setpoint of [`Guidance::setpoint`], then the state advanced by `dt` seconds
+    /// (> 0) with the same path errors (MSS's order).
+    pub fn step(&mut self, path: &PathErrors, beta: f64, dt: f64) -> Result<LosSetpoint, LosError> {
+        match self {
+            Self::Los(g) => {
+                crate::error::positive("control interval", dt, "> 0 s")?;
+                g.setpoint(path, beta)
             }
-        };
-        Ok(LosSetpoint { chi_d, psi_d, r_d })
+            Self::Ilos(g) => g.step(path, dt),
+            Self::Alos(g) => g.step(path, dt),
+        }
+    }
+
+    /// Clears the state (start of an episode).
+    pub fn reset(&mut self) {
+        match self {
+            Self::Los(_) => {}
+            Self::Ilos(g) => g.reset(),
+            Self::Alos(g) => g.reset(),
+        }
+    }
+
+    /// The current state.
+    #[must_use]
+    pub fn state(&self) -> GuidanceState {
+        match self {
+            Self::Los(_) => GuidanceState::default(),
+            Self::Ilos(g) => GuidanceState {
+                integral: g.integral(),
+                ..GuidanceState::default()
+            },
+            Self::Alos(g) => GuidanceState {
+                crab_estimate: g.crab_estimate(),
+                ..GuidanceState::default()
+            },
+        }
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::f64::consts::{FRAC_PI_4, PI};
-
-    #[test]
-    fn steers_towards_the_path() {
-        let g = LosGuidance::new(100.0, YawRateFeedforward::PathRate).unwrap();
-        // Northbound path, vessel 100 m to starboard (east): steer 45° to port.
-        let p = PathErrors {
-            y_e: 100.0,
-            ..Default::default()
-        };
-        let s = g.setpoint(&p, 0.0).unwrap();
-        assert!((s.chi_d + FRAC_PI_4).abs() < 1e-12);
-        // Sideslip of +0.1 rad: the bow points 0.1 rad further to port.
-        let s = g.setpoint(&p, 0.1).unwrap();
-        assert!((s.psi_d - (-FRAC_PI_4 - 0.1)).abs() < 1e-12);
-        // Far away the correction saturates towards ±90°.
-        let p = PathErrors {
-            y_e: -1e9,
-            gamma_p: PI / 2.0,
-            ..Default::default()
-        };
-        let s = g.setpoint(&p, 0.0).unwrap();
-        assert!((s.chi_d - PI).abs() < 1e-6);
+impl From<LosGuidance> for Guidance {
+    fn from(g: LosGuidance) -> Self {
+        Self::Los(g)
     }
+}
 
-    #[test]
-    fn wraps_across_pi() {
-        let g = LosGuidance::new(50.0, YawRateFeedforward::None).unwrap();
-        // Southbound path (γ_p = π), vessel to port (y_e < 0): steer to starboard of
-        // south, i.e. past +π into negative angles.
-        let p = PathErrors {
-            y_e: -50.0,
-            gamma_p: PI,
-            ..Default::default()
-        };
-        let s = g.setpoint(&p, 0.0).unwrap();
-        assert!((s.chi_d - (-3.0 * FRAC_PI_4)).abs() < 1e-12);
-        assert!(s.psi_d > -PI && s.psi_d <= PI);
+impl From<IlosGuidance> for Guidance {
+    fn from(g: IlosGuidance) -> Self {
+        Self::Ilos(g)
     }
+}
 
-    #[test]
-    fn feedforward_variants() {
-        let p = PathErrors {
-            y_e: 30.0,
-            y_e_dot: -2.0,
-            gamma_p: 0.0,
-            gamma_p_dot: 0.01,
-        };
-        let r = |ff| {
-            LosGuidance::new(40.0, ff)
-                .unwrap()
-                .setpoint(&p, 0.0)
-                .unwrap()
-                .r_d
-        };
-        assert_eq!(r(YawRateFeedforward::None), 0.0);
-        assert_eq!(r(YawRateFeedforward::PathRate), 0.01);
-        // d/dt atan(−y/Δ) = −Δ ẏ / (Δ² + y²) = 80 / 2500.
-        assert!((r(YawRateFeedforward::Full) - (0.01 + 80.0 / 2500.0)).abs() < 1e-15);
-        // Numerical check of the derivative.
-        let h = 1e-4;
-        let chi = |y: f64| (-y / 40.0f64).atan();
-        let num = (chi(30.0 + h * -2.0) - chi(30.0 - h * -2.0)) / (2.0 * h);
-        assert!((num - 80.0 / 2500.0).abs() < 1e-9);
-    }
-
-    #[test]
-    fn rejects_bad_input() {
-        assert!(LosGuidance::new(0.0, YawRateFeedforward::None).is_err());
-        assert!(LosGuidance::new(f64::NAN, YawRateFeedforward::None).is_err());
-        let g = LosGuidance::thesis(100.0).unwrap();
-        assert_eq!(g.lookahead(), 300.0);
-        let p = PathErrors {
-            y_e: f64::INFINITY,
-            ..Default::default()
-        };
-        assert!(g.setpoint(&p, 0.0).is_err());
+impl From<AlosGuidance> for Guidance {
+    fn from(g: AlosGuidance) -> Self {
+        Self::Alos(g)
     }
 }

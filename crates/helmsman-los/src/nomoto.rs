@@ -17,10 +17,8 @@
 //!
 //! Units: `δ` in radians, `r` in rad/s, so `K` is in 1/s and `T` in seconds.
 
-use crate::config::IdentificationConfig;
 use crate::error::{LosError, finite};
 use faer::prelude::*;
-use helmsman_vessel::{Current, Integrator, Stepper, VesselModel};
 
 /// First-order Nomoto model `r/δ (s) = K / (1 + T s)`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -45,15 +43,18 @@ impl NomotoModel {
         finite("Nomoto K", self.k)?;
         finite("Nomoto T", self.t)?;
         if self.k == 0.0 {
-            return Err(LosError::InvalidParameter(
-                "Nomoto gain K must be non-zero".into(),
-            ));
+            return Err(LosError::OutOfRange {
+                name: "Nomoto K",
+                value: self.k,
+                allowed: "finite and non-zero 1/s",
+            });
         }
         if self.t <= 0.0 {
-            return Err(LosError::InvalidParameter(format!(
-                "Nomoto time constant T must be positive, got {}",
-                self.t
-            )));
+            return Err(LosError::OutOfRange {
+                name: "Nomoto T",
+                value: self.t,
+                allowed: "finite and > 0 s",
+            });
         }
         Ok(())
     }
@@ -138,30 +139,31 @@ pub fn fit_step_response(
 ) -> Result<NomotoFit, LosError> {
     let n = time.len();
     if n != yaw_rate.len() {
-        return Err(LosError::InvalidData(format!(
-            "time has {n} samples but yaw_rate has {}",
-            yaw_rate.len()
-        )));
+        return Err(LosError::LengthMismatch {
+            time: n,
+            yaw_rate: yaw_rate.len(),
+        });
     }
     if n < 3 {
-        return Err(LosError::InvalidData(format!(
-            "need at least 3 samples, got {n}"
-        )));
+        return Err(LosError::TooFewSamples { got: n, needed: 3 });
     }
     finite("rudder step", delta0)?;
     if delta0 == 0.0 {
-        return Err(LosError::InvalidData(
-            "rudder step is zero: the response carries no information on K".into(),
-        ));
+        return Err(LosError::OutOfRange {
+            name: "rudder step",
+            value: delta0,
+            allowed: "non-zero rad (a zero step carries no information on K)",
+        });
     }
     for (&t, &r) in time.iter().zip(yaw_rate) {
         finite("sample time", t)?;
         finite("yaw rate sample", r)?;
     }
-    if time.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(LosError::InvalidData(
-            "sample times must be strictly increasing".into(),
-        ));
+    if let Some(i) = time.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(LosError::TimeNotIncreasing {
+            index: i + 1,
+            value: time[i + 1],
+        });
     }
     let t0 = time[0];
     let tau: Vec<f64> = time.iter().map(|&t| t - t0).collect();
@@ -173,9 +175,7 @@ pub fn fit_step_response(
         .fold(f64::INFINITY, f64::min);
     let r_max = yaw_rate.iter().fold(0.0_f64, |m, r| m.max(r.abs()));
     if yaw_rate.iter().all(|&r| r == r0) {
-        return Err(LosError::InvalidData(
-            "the yaw rate never changes: no step response to fit".into(),
-        ));
+        return Err(LosError::NoExcitation { r0 });
     }
 
     // Admissible range of T: from a tenth of the sampling interval to 100 windows.
@@ -279,10 +279,10 @@ pub fn fit_step_response(
         }
     }
     let t_fit = theta.exp();
-    if !(k.is_finite() && t_fit.is_finite() && ssr.is_finite()) {
-        return Err(LosError::FitFailed("non-finite parameters".into()));
+    let model = NomotoModel::new(k, t_fit).map_err(|_| LosError::FitFailed { k, t: t_fit, ssr })?;
+    if !ssr.is_finite() {
+        return Err(LosError::FitFailed { k, t: t_fit, ssr });
     }
-    let model = NomotoModel::new(k, t_fit).map_err(|e| LosError::FitFailed(e.to_string()))?;
     let rms = (ssr / n as f64).sqrt();
     Ok(NomotoFit {
         model,
@@ -295,58 +295,11 @@ pub fn fit_step_response(
     })
 }
 
-/// A simulated step response together with its Nomoto fit.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Identification {
-    /// The simulated response (yaw rate from the cruise state after the rudder step).
-    pub response: StepResponse,
-    /// The fit over the whole window.
-    pub fit: NomotoFit,
-}
-
-/// Simulates a rudder step from the vessel's cruise state and fits a first-order
-/// Nomoto model over the whole window.
-///
-/// The vessel starts in [`VesselModel::cruise_state`] with
-/// [`VesselModel::cruise_input`]; at `t = 0` the rudder command is set to
-/// `settings.rudder` (the rudder actuator then moves at its rate limit) and the state is
-/// integrated with RK4 at `settings.dt` for `settings.duration` seconds, recording the
-/// yaw rate at every step.
-pub fn identify(
-    model: &dyn VesselModel,
-    settings: &IdentificationConfig,
-) -> Result<Identification, LosError> {
-    settings.validate()?;
-    let response = simulate_step(model, settings)?;
-    let fit = fit_step_response(&response.time, &response.yaw_rate, response.rudder)?;
-    Ok(Identification { response, fit })
-}
-
-/// The step experiment of [`identify`] without the fit.
-pub fn simulate_step(
-    model: &dyn VesselModel,
-    settings: &IdentificationConfig,
-) -> Result<StepResponse, LosError> {
-    settings.validate()?;
-    let mut x = model.cruise_state();
-    let mut ui = model.cruise_input();
-    model.set_rudder_command(&mut ui, settings.rudder);
-    let steps = (settings.duration / settings.dt).round() as usize;
-    let mut time = Vec::with_capacity(steps + 1);
-    let mut yaw_rate = Vec::with_capacity(steps + 1);
-    time.push(0.0);
-    yaw_rate.push(model.velocity(&x).r);
-    let mut stepper = Stepper::for_model(model, Integrator::Rk4, settings.dt)?;
-    for i in 1..=steps {
-        stepper.step(model, &mut x, &ui, &Current::NONE)?;
-        time.push(i as f64 * settings.dt);
-        yaw_rate.push(model.velocity(&x).r);
+impl StepResponse {
+    /// Fits a first-order Nomoto model to this response ([`fit_step_response`]).
+    pub fn fit(&self) -> Result<NomotoFit, LosError> {
+        fit_step_response(&self.time, &self.yaw_rate, self.rudder)
     }
-    Ok(StepResponse {
-        time,
-        yaw_rate,
-        rudder: settings.rudder,
-    })
 }
 
 #[cfg(test)]
@@ -400,11 +353,21 @@ mod tests {
         let t = [0.0, 1.0, 2.0];
         assert!(matches!(
             fit_step_response(&t, &[0.0, 1.0], 0.1),
-            Err(LosError::InvalidData(_))
+            Err(LosError::LengthMismatch {
+                time: 3,
+                yaw_rate: 2
+            })
+        ));
+        assert!(matches!(
+            fit_step_response(&t[..2], &[0.0, 1.0], 0.1),
+            Err(LosError::TooFewSamples { got: 2, needed: 3 })
         ));
         assert!(matches!(
             fit_step_response(&t, &[0.0, 0.1, 0.2], 0.0),
-            Err(LosError::InvalidData(_))
+            Err(LosError::OutOfRange {
+                name: "rudder step",
+                ..
+            })
         ));
         assert!(matches!(
             fit_step_response(&t, &[0.0, f64::NAN, 0.2], 0.1),
@@ -412,11 +375,11 @@ mod tests {
         ));
         assert!(matches!(
             fit_step_response(&[0.0, 2.0, 1.0], &[0.0, 0.1, 0.2], 0.1),
-            Err(LosError::InvalidData(_))
+            Err(LosError::TimeNotIncreasing { index: 2, .. })
         ));
         assert!(matches!(
             fit_step_response(&t, &[0.0, 0.0, 0.0], 0.1),
-            Err(LosError::InvalidData(_))
+            Err(LosError::NoExcitation { .. })
         ));
         assert!(NomotoModel::new(0.0, 1.0).is_err());
         assert!(NomotoModel::new(1.0, -1.0).is_err());

@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use helmsman_los::{IdentificationConfig, nomoto};
+use helmsman_los::IdentificationConfig;
 
 use crate::plot::{Figure, Panel, Series};
 
@@ -79,7 +79,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
         return Ok(());
     };
     let ship = helmsman_env::vessel_model(crate::experiment::common::vessel_kind(&args.vessel)?);
-    let id = nomoto::identify(ship.as_ref(), &args.settings)
+    let id = crate::los_vessel::identify(ship.as_ref(), &args.settings)
         .with_context(|| format!("identifying the {}", args.vessel))?;
     let fit = id.fit;
     let time = &id.response.time;

@@ -106,7 +106,7 @@ pub fn sweep(
                 lookahead_lpp,
                 ..*base
             };
-            let los = LosAutopilot::from_config(model.as_ref(), &tuning).map_err(|e| {
+            let los = crate::los_vessel::los_autopilot(model.as_ref(), &tuning).map_err(|e| {
                 anyhow!(
                     "LOS for {} (λ {lambda}, Δ {lookahead_lpp}): {e}",
                     vessel.name()

@@ -232,7 +232,7 @@ pub fn los_tuning(file: &Path, kind: VesselKind) -> Result<LosVesselConfig> {
 pub fn los_autopilot_from(file: &Path, kind: VesselKind) -> Result<LosAutopilot> {
     let v = &los_tuning(file, kind)?;
     let model = vessel_model(kind);
-    LosAutopilot::from_config(model.as_ref(), v)
+    crate::los_vessel::los_autopilot(model.as_ref(), v)
         .map_err(|e| anyhow!("LOS for {}: {e}", kind.name()))
 }
 
@@ -656,7 +656,7 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<()> {
             ),
         )?;
     }
-    let los_ap = LosAutopilot::from_config(vessel_model(kind).as_ref(), &tuning)
+    let los_ap = crate::los_vessel::los_autopilot(vessel_model(kind).as_ref(), &tuning)
         .map_err(|e| anyhow!("LOS for {}: {e}", kind.name()))?;
     let mut validation = PathFollowingEnv::new(spec.env.clone()).map_err(|e| anyhow!("{e}"))?;
     let los_score = validate_policy(&mut LosPolicy::new(los_ap), &mut validation)

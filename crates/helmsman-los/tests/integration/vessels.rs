@@ -1,9 +1,9 @@
 //! Identification and closed-loop behaviour on the three MSS vessels (no current).
 
-use helmsman_los::closed_loop::{ClosedLoopOptions, convergence, simulate};
-use helmsman_los::{
-    HeadingAutopilot, HeadingSetpoint, IdentificationConfig, LosAutopilot, LosVesselConfig, nomoto,
+use crate::harness::{
+    ClosedLoopOptions, Identification, autopilot, convergence, identify, simulate,
 };
+use helmsman_los::{HeadingAutopilot, HeadingSetpoint, IdentificationConfig, LosVesselConfig};
 use helmsman_path::{PathTracker, WaypointPath};
 use helmsman_vessel::{Container, Mariner, Tanker, VesselModel};
 use std::sync::OnceLock;
@@ -12,13 +12,13 @@ use std::sync::OnceLock;
 type Case = (Box<dyn VesselModel>, f64, f64, f64, f64);
 
 /// Identified models of the three vessels (default settings), computed once per test run.
-fn identified(name: &str) -> nomoto::Identification {
-    static CACHE: OnceLock<Vec<(String, nomoto::Identification)>> = OnceLock::new();
+pub fn identified(name: &str) -> Identification {
+    static CACHE: OnceLock<Vec<(String, Identification)>> = OnceLock::new();
     let all = CACHE.get_or_init(|| {
         vessels()
             .into_iter()
             .map(|(m, ..)| {
-                let id = nomoto::identify(m.as_ref(), &IdentificationConfig::default()).unwrap();
+                let id = identify(m.as_ref(), &IdentificationConfig::default()).unwrap();
                 (m.name().to_string(), id)
             })
             .collect()
@@ -26,7 +26,7 @@ fn identified(name: &str) -> nomoto::Identification {
     all.iter().find(|(n, _)| n == name).unwrap().1.clone()
 }
 
-fn vessels() -> Vec<Case> {
+pub fn vessels() -> Vec<Case> {
     vec![
         (Box::new(Mariner::new()), 0.0846, 19.0006, 0.01, 400.0),
         (Box::new(Tanker::new()), -0.0676, 98.5742, 0.025, 800.0),
@@ -61,7 +61,7 @@ fn converges_to_a_straight_line() {
         // The default config identifies K, T itself; reuse the identical cached fit.
         assert_eq!(cfg.identification, IdentificationConfig::default());
         cfg.nomoto = Some(identified(m.name()).fit.model);
-        let mut ap = LosAutopilot::from_config(m.as_ref(), &cfg).unwrap();
+        let mut ap = autopilot(m.as_ref(), &cfg).unwrap();
         let mut x = m.cruise_state();
         let nu = m.velocity(&x);
         let mut pose = m.pose(&x);
@@ -139,11 +139,8 @@ fn from_config_identifies_with_its_settings() {
     let ship = Mariner::new();
     let mut cfg = LosVesselConfig::mariner();
     cfg.identification.duration = 300.0;
-    let ap = LosAutopilot::from_config(&ship, &cfg).unwrap();
-    let direct = nomoto::identify(&ship, &cfg.identification)
-        .unwrap()
-        .fit
-        .model;
+    let ap = autopilot(&ship, &cfg).unwrap();
+    let direct = identify(&ship, &cfg.identification).unwrap().fit.model;
     assert_eq!(ap.autopilot().nomoto(), direct);
     // A 300 s window gives a visibly different fit from the 5000 s default.
     assert!((direct.t - identified("mariner").fit.model.t).abs() > 1.0);
@@ -165,7 +162,7 @@ fn follows_the_curved_benchmark_path() {
         let start = path.eval(path.range().0);
         let mut cfg = LosVesselConfig::for_vessel(m.name()).unwrap();
         cfg.nomoto = Some(identified(m.name()).fit.model);
-        let mut ap = LosAutopilot::from_config(m.as_ref(), &cfg).unwrap();
+        let mut ap = autopilot(m.as_ref(), &cfg).unwrap();
         let mut x = m.cruise_state();
         let nu = m.velocity(&x);
         let mut pose = m.pose(&x);

@@ -1,9 +1,40 @@
-//! Library behind the `helmsman` command-line tool: subcommands, experiment drivers,
-//! tables and plots. See the crate README.
+//! Library behind the `helmsman` command-line tool, cut by job. The flow of an
+//! experiment runs one way through these modules:
+//!
+//! ```text
+//! config ─▶ plan ─▶ training (run_store, baselines, evaluation) ─▶ evaluation ─▶ report
+//! ```
+//!
+//! - leaves: [`workspace`] (shipped paths, `resolve`), [`vessels`] (names, titles),
+//!   [`error`];
+//! - [`config`]: the experiment TOML; [`plan`]: the experiment kinds and typed jobs;
+//! - [`run_store`]: a run folder's records and the reuse rules ([`run_store::RunDir`]);
+//! - [`baselines`]: LOS as a [`helmsman_env::Policy`], its tunings and tuning grid;
+//! - [`evaluation`]: validation episodes, benchmark runs, the metrics grid;
+//! - [`training`]: one run, and [`training::train_all`] for every experiment;
+//! - [`report`]: tables, provenance, trajectories, figures;
+//! - on top: [`experiment`] (one driver per experiment) and [`cmd`] (one module per
+//!   subcommand), neither of which the modules above depend on.
+//!
+//! ```
+//! use helmsman_experiments::{plan::ExperimentKind, vessels};
+//! assert_eq!(ExperimentKind::ALL.len(), 5);
+//! assert_eq!(vessels::title(vessels::parse("container")?), "Container");
+//! # Ok::<(), helmsman_experiments::Error>(())
+//! ```
 
+pub mod baselines;
 pub mod cmd;
+pub mod config;
+pub mod error;
+pub mod evaluation;
 pub mod experiment;
-pub mod meta;
+pub mod plan;
 pub mod plot;
-pub mod runner;
-pub mod table;
+pub mod report;
+pub mod run_store;
+pub mod training;
+pub mod vessels;
+pub mod workspace;
+
+pub use error::{Error, Result};

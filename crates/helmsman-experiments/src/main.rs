@@ -1,5 +1,7 @@
-//! The `helmsman` command-line tool.
+//! The `helmsman` command-line tool: one dispatch to the subcommands of
+//! [`helmsman_experiments::cmd`]; errors are printed with their whole chain of causes.
 
+use helmsman_experiments::cmd::{self, Command};
 use std::ffi::OsString;
 use std::process::ExitCode;
 
@@ -22,19 +24,20 @@ fn main() -> ExitCode {
         eprintln!("{USAGE}");
         return ExitCode::from(2);
     }
-    let cmd = args.remove(0);
-    let res = match cmd.to_str().unwrap_or("") {
-        "maneuver" => helmsman_experiments::cmd::maneuver::run(args),
-        "nomoto" => helmsman_experiments::cmd::nomoto::run(args),
-        "-h" | "--help" | "help" => {
+    let name = args.remove(0);
+    let name = name.to_string_lossy();
+    let res = match Command::from_name(&name) {
+        Some(Command::Maneuver) => cmd::maneuver::run(args),
+        Some(Command::Nomoto) => cmd::nomoto::run(args),
+        Some(Command::Experiment) => cmd::experiment::run(args),
+        Some(Command::Train) => cmd::train::run(args),
+        Some(Command::Evaluate) => cmd::evaluate::run(args),
+        Some(Command::TuneLos) => cmd::tune_los::run(args),
+        Some(Command::Help) => {
             println!("{USAGE}");
             Ok(())
         }
-        "experiment" => helmsman_experiments::experiment::run(args),
-        "train" => helmsman_experiments::cmd::train::run(args),
-        "evaluate" => helmsman_experiments::cmd::evaluate::run(args),
-        "tune-los" => helmsman_experiments::cmd::tune_los::run(args),
-        other => Err(anyhow::anyhow!("unknown command `{other}`\n\n{USAGE}")),
+        None => Err(anyhow::anyhow!("unknown command `{name}`\n\n{USAGE}")),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,29 +3,27 @@
 //! writes the tables and figures (with the reference LOS rows); a second invocation
 //! reuses the finished trainings.
 
-use helmsman_experiments::experiment::{ExperimentConfig, Options, resolve, tables};
-use std::path::Path;
+use helmsman_experiments::config::ReferenceLos;
+use helmsman_experiments::experiment::{self, Options, Prepared};
+use helmsman_experiments::plan::ExperimentKind;
 
 #[test]
 fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
-    let config = Path::new("configs/experiments/straight-line.toml");
-    let mut cfg = ExperimentConfig::from_file(&resolve(config)).expect("shipped config parses");
-    cfg.make_quick();
-    let out = std::env::temp_dir().join(format!("helmsman-quick-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    cfg.output = Some(out.clone());
-    // A reference baseline with the shipped tuning must reproduce the LOS row exactly.
-    cfg.evaluate
-        .reference_los
-        .push(helmsman_experiments::experiment::config::ReferenceLos {
-            name: "LOS again".into(),
-            file: "configs/los.toml".into(),
-        });
     let opts = Options {
         quick: true,
         ..Options::default()
     };
-    tables::run("straight-line-quick", &cfg, &opts, config).expect("quick experiment runs");
+    let mut exp = Prepared::new(ExperimentKind::StraightLine, opts).expect("shipped config parses");
+    assert_eq!(exp.name, "straight-line-quick");
+    let out = std::env::temp_dir().join(format!("helmsman-quick-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    exp.cfg.output = Some(out.clone());
+    // A reference baseline with the shipped tuning must reproduce the LOS row exactly.
+    exp.cfg.evaluate.reference_los.push(ReferenceLos {
+        name: "LOS again".into(),
+        file: "configs/los.toml".into(),
+    });
+    experiment::run(&exp).expect("quick experiment runs");
 
     let md = std::fs::read_to_string(out.join("table.md")).expect("table.md");
     for row in [
@@ -97,7 +95,7 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
         .and_then(|m| m.modified())
         .expect("done marker");
     // Second run: finished trainings are reused, not trained again.
-    tables::run("straight-line-quick", &cfg, &opts, config).expect("second run");
+    experiment::run(&exp).expect("second run");
     let after = std::fs::metadata(&marker)
         .and_then(|m| m.modified())
         .expect("done marker");

@@ -13,33 +13,87 @@
 //! `RUN_DIR` is the output folder of `helmsman train` (or an experiment's
 //! `runs/<name>/`). Writes `DIR/trajectory.csv`, `DIR/metrics.toml` and `DIR/plot.svg`.
 
-use anyhow::{Result, anyhow, bail};
-use helmsman_env::{Env, EnvConfig, EvalScenario, PathConfig, Policy, StepInfo};
+use anyhow::{Context, Result, bail};
+use helmsman_env::{
+    Env, EnvConfig, EvalMetrics, EvalScenario, PathConfig, PathFollowingEnv, Policy, StepInfo,
+    VesselKind,
+};
 use std::ffi::OsString;
 use std::path::PathBuf;
 
-use crate::experiment::common::{
-    LosPolicy, comparison_figure, eval_env, finished_run_env, load_policy, los_autopilot,
-    path_polyline, rudder_display_sign, run_eval, vessel_kind, write_trajectory,
-};
-use crate::meta::git_revision;
+use crate::baselines::{LosPolicy, los_autopilot};
+use crate::evaluation::{eval_env, run_eval};
+use crate::report::figures::{comparison_figure, path_polyline, write_svg};
+use crate::report::provenance::git_revision;
+use crate::report::{write_text, write_trajectory};
+use crate::run_store::RunDir;
+use crate::training::load_policy;
+use crate::vessels;
 
 const USAGE: &str = "usage: helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) \
 [--path table2|table3] [--scale S] [--acceptance-radius M] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] --out DIR";
+
+/// The controller to evaluate, its environment and its label: a finished run's policy
+/// in the run's recorded environment, or LOS.
+fn controller(
+    policy_dir: Option<PathBuf>,
+    los: bool,
+    vessel: Option<VesselKind>,
+    bench: &PathConfig,
+) -> Result<(PathFollowingEnv, Box<dyn Policy<StepInfo>>, String)> {
+    Ok(match (policy_dir, los) {
+        (Some(dir), false) => {
+            let run = RunDir::new(&dir);
+            let base = run.finished_env()?;
+            let env = eval_env(&base, bench)?;
+            let pol = load_policy(&run, env.observation_space().dim())?;
+            (env, Box::new(pol), format!("DRL ({})", dir.display()))
+        }
+        (None, true) => {
+            let kind = vessel.context("--los needs --vessel")?;
+            let base = EnvConfig {
+                vessel: kind,
+                ..EnvConfig::default()
+            };
+            (
+                eval_env(&base, bench)?,
+                Box::new(LosPolicy::new(los_autopilot(kind)?)),
+                "LOS".to_owned(),
+            )
+        }
+        _ => bail!("give exactly one of --policy RUN_DIR and --los\n{USAGE}"),
+    })
+}
+
+/// `metrics.toml`: the note, then one `key = value` line per metric.
+fn metrics_toml(note: &str, m: &EvalMetrics) -> String {
+    format!(
+        "{note}cumulative_gaussian_reward = {}\nmean_abs_cross_track_m = {}\nfinal_abs_cross_track_m = {}\nrudder_travel_rad = {}\nrudder_saturated_fraction = {}\nsettle_time_s = {}\nduration_s = {}\nreached_end = {}\n",
+        m.cumulative_gaussian_reward,
+        m.mean_abs_cross_track,
+        m.final_abs_cross_track,
+        m.rudder_travel,
+        m.rudder_saturated_fraction,
+        m.settle_time
+            .map_or("\"never\"".to_owned(), |t| t.to_string()),
+        m.duration,
+        m.reached_end
+    )
+}
 
 /// Runs `helmsman evaluate`.
 pub fn run(args: Vec<OsString>) -> Result<()> {
     use lexopt::prelude::*;
     let mut p = lexopt::Parser::from_args(args);
     let (mut policy_dir, mut los, mut vessel, mut out) =
-        (None::<PathBuf>, false, None::<String>, None::<PathBuf>);
+        (None::<PathBuf>, false, None::<VesselKind>, None::<PathBuf>);
     let (mut path, mut scale, mut radius) = ("table2".to_owned(), 1.0f64, None::<f64>);
     let (mut speed, mut dir_deg, mut ssec, mut limit) = (0.0f64, 0.0f64, false, 6000.0f64);
     while let Some(arg) = p.next()? {
         match arg {
             Long("policy") => policy_dir = Some(PathBuf::from(p.value()?)),
             Long("los") => los = true,
-            Long("vessel") => vessel = Some(p.value()?.string()?),
+            Long("vessel") => vessel = Some(vessels::parse(&p.value()?.string()?)?),
             Long("path") => path = p.value()?.string()?,
             Long("scale") => scale = super::number(&mut p, "--scale")?,
             Long("acceptance-radius") => {
@@ -78,63 +132,24 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         ssec: ssec.then(helmsman_env::SsecConfig::default),
         ..EvalScenario::default()
     };
-    let (mut env, mut policy, label): (_, Box<dyn Policy<StepInfo>>, String) =
-        match (policy_dir, los) {
-            (Some(dir), false) => {
-                let base = finished_run_env(&dir)?;
-                let env = eval_env(&base, &bench)?;
-                let pol = load_policy(&dir, env.observation_space().dim())?;
-                (env, Box::new(pol), format!("DRL ({})", dir.display()))
-            }
-            (None, true) => {
-                let kind = vessel_kind(
-                    vessel
-                        .as_deref()
-                        .ok_or_else(|| anyhow!("--los needs --vessel"))?,
-                )?;
-                let base = EnvConfig {
-                    vessel: kind,
-                    ..EnvConfig::default()
-                };
-                (
-                    eval_env(&base, &bench)?,
-                    Box::new(LosPolicy::new(los_autopilot(kind)?)),
-                    "LOS".to_owned(),
-                )
-            }
-            _ => bail!("give exactly one of --policy RUN_DIR and --los\n{USAGE}"),
-        };
+    let (mut env, mut policy, label) = controller(policy_dir, los, vessel, &bench)?;
     let kind = env.config().vessel;
     let res = run_eval(&mut env, policy.as_mut(), &sc)?;
-    std::fs::create_dir_all(&out)?;
     let note = format!(
         "# evaluate: {label}; path {path} ×{scale}; current {speed} m/s towards {dir_deg}°; ssec {ssec}; git {}\n",
         git_revision()
     );
     write_trajectory(&out.join("trajectory.csv"), &res, &note)?;
-    let m = &res.metrics;
-    let text = format!(
-        "{note}cumulative_gaussian_reward = {}\nmean_abs_cross_track_m = {}\nfinal_abs_cross_track_m = {}\nrudder_travel_rad = {}\nrudder_saturated_fraction = {}\nsettle_time_s = {}\nduration_s = {}\nreached_end = {}\n",
-        m.cumulative_gaussian_reward,
-        m.mean_abs_cross_track,
-        m.final_abs_cross_track,
-        m.rudder_travel,
-        m.rudder_saturated_fraction,
-        m.settle_time
-            .map_or("\"never\"".to_owned(), |t| t.to_string()),
-        m.duration,
-        m.reached_end
-    );
-    std::fs::write(out.join("metrics.toml"), &text)?;
+    let text = metrics_toml(&note, &res.metrics);
+    write_text(&out.join("metrics.toml"), &text)?;
     let poly = path_polyline(&bench)?;
-    comparison_figure(
+    let fig = comparison_figure(
         &format!("{label} on {path}"),
         &poly,
         &[(label.clone(), res.clone())],
-        rudder_display_sign(kind),
-    )
-    .write_svg(out.join("plot.svg"))
-    .map_err(|e| anyhow!("{e}"))?;
+        vessels::rudder_display_sign(kind),
+    );
+    write_svg(&fig, &out.join("plot.svg"))?;
     print!(
         "{}",
         text.lines()

@@ -7,6 +7,7 @@ use super::number;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
+use helmsman_env::VesselKind;
 use helmsman_vessel::maneuver::{self, ManeuverOptions, Trajectory};
 use helmsman_vessel::{Container, Current, Integrator, Mariner, Tanker, VesselModel};
 
@@ -51,7 +52,7 @@ enum Kind {
 #[derive(Debug)]
 struct Args {
     kind: Kind,
-    vessel: String,
+    vessel: VesselKind,
     rudder_deg: f64,
     heading_deg: Option<f64>,
     duration: Option<f64>,
@@ -74,7 +75,7 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
     let mut rudder_deg = None;
     let mut a = Args {
         kind: Kind::Step,
-        vessel: String::new(),
+        vessel: VesselKind::Mariner,
         rudder_deg: 0.0,
         heading_deg: None,
         duration: None,
@@ -102,7 +103,7 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
                     ),
                 });
             }
-            Long("vessel") => vessel = Some(parser.value()?.string()?),
+            Long("vessel") => vessel = Some(crate::vessels::parse(&parser.value()?.string()?)?),
             Long("rudder") => rudder_deg = Some(number(&mut parser, "--rudder")?),
             Long("heading") => a.heading_deg = Some(number(&mut parser, "--heading")?),
             Long("duration") => a.duration = Some(number(&mut parser, "--duration")?),
@@ -137,8 +138,8 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
 }
 
 fn build_model(a: &Args) -> anyhow::Result<Box<dyn VesselModel>> {
-    Ok(match a.vessel.as_str() {
-        "mariner" => {
+    Ok(match a.vessel {
+        VesselKind::Mariner => {
             if a.depth.is_some() {
                 bail!("--depth applies to the tanker only");
             }
@@ -149,11 +150,11 @@ fn build_model(a: &Args) -> anyhow::Result<Box<dyn VesselModel>> {
             }
             Box::new(Mariner::new())
         }
-        "tanker" => Box::new(Tanker::with_cruise(
+        VesselKind::Tanker => Box::new(Tanker::with_cruise(
             a.shaft_rpm.unwrap_or(Tanker::NOMINAL_RPM),
             a.depth.unwrap_or(Tanker::NOMINAL_DEPTH),
         )?),
-        "container" => {
+        VesselKind::Container => {
             if a.depth.is_some() {
                 bail!("--depth applies to the tanker only");
             }
@@ -161,14 +162,13 @@ fn build_model(a: &Args) -> anyhow::Result<Box<dyn VesselModel>> {
                 a.shaft_rpm.unwrap_or(Container::NOMINAL_RPM),
             )?)
         }
-        other => bail!("unknown vessel `{other}` (expected mariner, tanker or container)"),
     })
 }
 
 /// Runs the subcommand with its arguments (after the subcommand name).
 pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
     let parsed = parse(args)
-        .map_err(|e| anyhow::anyhow!("{e:#}\n(run `helmsman maneuver --help` for the options)"))?;
+        .context("invalid arguments (run `helmsman maneuver --help` for the options)")?;
     let Some(a) = parsed else {
         println!("{USAGE}");
         return Ok(());
@@ -318,7 +318,7 @@ mod tests {
         .unwrap()
         .unwrap();
         assert_eq!(a.kind, Kind::ZigZag);
-        assert_eq!(a.vessel, "tanker");
+        assert_eq!(a.vessel, VesselKind::Tanker);
         assert_eq!(
             (a.rudder_deg, a.heading_deg, a.duration),
             (10.0, Some(5.0), Some(100.0))

@@ -1,13 +1,57 @@
-//! Subcommands of the `helmsman` binary. Each module exposes
-//! `pub fn run(args: Vec<std::ffi::OsString>) -> anyhow::Result<()>`.
+//! Subcommands of the `helmsman` binary, one module each. Each exposes
+//! `pub fn run(args: Vec<std::ffi::OsString>) -> anyhow::Result<()>`; [`Command`] names
+//! them for the binary's single dispatch.
 
 pub mod evaluate;
+pub mod experiment;
 pub mod maneuver;
 pub mod nomoto;
 pub mod train;
 pub mod tune_los;
 
 use anyhow::{Context, bail};
+
+/// A subcommand of the `helmsman` binary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    /// `maneuver`.
+    Maneuver,
+    /// `nomoto`.
+    Nomoto,
+    /// `experiment`.
+    Experiment,
+    /// `train`.
+    Train,
+    /// `evaluate`.
+    Evaluate,
+    /// `tune-los`.
+    TuneLos,
+    /// `help`, `-h`, `--help`.
+    Help,
+}
+
+impl Command {
+    /// The subcommand of a name.
+    ///
+    /// ```
+    /// use helmsman_experiments::cmd::Command;
+    /// assert_eq!(Command::from_name("tune-los"), Some(Command::TuneLos));
+    /// assert_eq!(Command::from_name("fly"), None);
+    /// ```
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Some(match name {
+            "maneuver" => Self::Maneuver,
+            "nomoto" => Self::Nomoto,
+            "experiment" => Self::Experiment,
+            "train" => Self::Train,
+            "evaluate" => Self::Evaluate,
+            "tune-los" => Self::TuneLos,
+            "-h" | "--help" | "help" => Self::Help,
+            _ => return None,
+        })
+    }
+}
 
 /// The next option value as a finite number; `name` (e.g. `--dt`) goes into the error.
 pub(crate) fn number(parser: &mut lexopt::Parser, name: &str) -> anyhow::Result<f64> {
@@ -22,4 +66,14 @@ pub(crate) fn number(parser: &mut lexopt::Parser, name: &str) -> anyhow::Result<
         bail!("{name}: `{s}` is not finite");
     }
     Ok(x)
+}
+
+/// The next option value as a whole number; `name` goes into the error.
+pub(crate) fn count(parser: &mut lexopt::Parser, name: &str) -> anyhow::Result<u64> {
+    let v = parser.value()?;
+    let s = v
+        .to_str()
+        .with_context(|| format!("{name}: not valid UTF-8"))?;
+    s.parse()
+        .with_context(|| format!("{name}: `{s}` is not a whole number ≥ 0"))
 }

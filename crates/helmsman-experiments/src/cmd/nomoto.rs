@@ -36,7 +36,7 @@ options:
 
 #[derive(Debug)]
 struct Args {
-    vessel: String,
+    vessel: helmsman_env::VesselKind,
     settings: IdentificationConfig,
     out: PathBuf,
 }
@@ -51,7 +51,7 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
     while let Some(arg) = parser.next()? {
         match arg {
             Short('h') | Long("help") => return Ok(None),
-            Long("vessel") => vessel = Some(parser.value()?.string()?),
+            Long("vessel") => vessel = Some(crate::vessels::parse(&parser.value()?.string()?)?),
             Long("rudder") => settings.rudder = number(&mut parser, "--rudder")?.to_radians(),
             Long("duration") => settings.duration = number(&mut parser, "--duration")?,
             Long("dt") => settings.dt = number(&mut parser, "--dt")?,
@@ -62,9 +62,9 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
     let Some(vessel) = vessel else {
         bail!("--vessel is required\n\n{USAGE}");
     };
-    settings
-        .validate()
-        .map_err(|e| anyhow::anyhow!("{e}\n\n{USAGE}"))?;
+    settings.validate().context(
+        "invalid identification settings (run `helmsman nomoto --help` for the options)",
+    )?;
     Ok(Some(Args {
         vessel,
         settings,
@@ -78,9 +78,9 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
         println!("{USAGE}");
         return Ok(());
     };
-    let ship = helmsman_env::vessel_model(crate::experiment::common::vessel_kind(&args.vessel)?);
+    let ship = helmsman_env::vessel_model(args.vessel);
     let id = nomoto::identify(ship.as_ref(), &args.settings)
-        .with_context(|| format!("identifying the {}", args.vessel))?;
+        .with_context(|| format!("identifying the {}", args.vessel.name()))?;
     let fit = id.fit;
     let time = &id.response.time;
     let r = &id.response.yaw_rate;
@@ -164,7 +164,7 @@ mod tests {
         ]))
         .unwrap()
         .unwrap();
-        assert_eq!(a.vessel, "tanker");
+        assert_eq!(a.vessel, helmsman_env::VesselKind::Tanker);
         assert!((a.settings.rudder - 10f64.to_radians()).abs() < 1e-15);
         assert_eq!(a.settings.duration, 300.0);
         assert_eq!(a.out, PathBuf::from("results/nomoto"));
@@ -172,6 +172,6 @@ mod tests {
         assert!(parse(os(&[])).is_err());
         assert!(parse(os(&["--vessel", "mariner", "--rudder", "0"])).is_err());
         assert!(parse(os(&["--vessel", "mariner", "--bogus"])).is_err());
-        assert!(crate::experiment::common::vessel_kind("ferry").is_err());
+        assert!(parse(os(&["--vessel", "ferry"])).is_err());
     }
 }

@@ -16,9 +16,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::ffi::OsString;
 use std::path::PathBuf;
 
-use crate::experiment::common::{TrainSpec, load_agent, load_env, run_training, vessel_kind};
-use crate::experiment::config::GuideConfig;
-use crate::experiment::resolve;
+use crate::config::GuideConfig;
+use crate::plan::{TrainSpec, load_agent, load_env};
+use crate::run_store::RunDir;
+use crate::training::run_training;
+use crate::vessels;
+use crate::workspace::{DEFAULT_AGENT, resolve};
 
 const USAGE: &str = "usage: helmsman train --env FILE --out DIR [--vessel NAME] [--agent FILE] \
 [--episodes N] [--seed S] [--guided] [--random-current MAX_M_S] [--checkpoint-every N] [--device cpu|cuda]";
@@ -28,18 +31,18 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     use lexopt::prelude::*;
     let mut p = lexopt::Parser::from_args(args);
     let (mut env_file, mut out, mut vessel) = (None, None, None);
-    let mut agent_file = PathBuf::from("configs/agents/ddpg-thesis.toml");
+    let mut agent_file = PathBuf::from(DEFAULT_AGENT);
     let (mut episodes, mut seed, mut every) = (300u64, 1u64, 10u64);
     let (mut guided, mut random_current, mut device) = (false, None::<f64>, None::<String>);
     while let Some(arg) = p.next()? {
         match arg {
             Long("env") => env_file = Some(PathBuf::from(p.value()?)),
             Long("out") => out = Some(PathBuf::from(p.value()?)),
-            Long("vessel") => vessel = Some(p.value()?.string()?),
+            Long("vessel") => vessel = Some(vessels::parse(&p.value()?.string()?)?),
             Long("agent") => agent_file = PathBuf::from(p.value()?),
-            Long("episodes") => episodes = p.value()?.parse()?,
-            Long("seed") => seed = p.value()?.parse()?,
-            Long("checkpoint-every") => every = p.value()?.parse()?,
+            Long("episodes") => episodes = super::count(&mut p, "--episodes")?,
+            Long("seed") => seed = super::count(&mut p, "--seed")?,
+            Long("checkpoint-every") => every = super::count(&mut p, "--checkpoint-every")?,
             Long("guided") => guided = true,
             Long("random-current") => {
                 random_current = Some(super::number(&mut p, "--random-current")?)
@@ -60,7 +63,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     }
     let mut env = load_env(&resolve(&env_file))?;
     if let Some(v) = vessel {
-        env.vessel = vessel_kind(&v)?;
+        env.vessel = v;
     }
     if let Some(max) = random_current {
         if max < 0.0 {
@@ -83,7 +86,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let spec = TrainSpec {
         name: format!("{}-s{seed}", env.vessel.name()),
-        dir: out.clone(),
+        dir: RunDir::new(&out),
         env,
         agent,
         episodes,
@@ -97,7 +100,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         ProgressStyle::with_template(
             "{prefix} [{bar:30}] {pos}/{len} episodes {elapsed_precise} eta {eta_precise} {msg}",
         )
-        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .context("progress bar template")?
         .progress_chars("=> "),
     );
     bar.set_prefix(spec.name.clone());

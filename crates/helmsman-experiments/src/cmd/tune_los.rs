@@ -16,44 +16,36 @@
 //! and `DIR/tune-los.md` (per vessel and current: the grid, the chosen tuning and the
 //! shipped `configs/los.toml` tuning).
 
-use anyhow::{Context, Result, anyhow, bail};
-use helmsman_env::{PathFollowingEnv, VesselKind, vessel_model};
-use helmsman_frames::deg;
-use helmsman_los::{LosAutopilot, LosConfig, LosVesselConfig};
-use helmsman_vessel::Current;
+use anyhow::{Context, Result, bail};
+use helmsman_env::VesselKind;
+use helmsman_los::{LosConfig, LosVesselConfig};
 use std::ffi::OsString;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::experiment::common::{
-    LOS_CONFIG, LosPolicy, VALIDATION_EPISODES, benchmark_path, eval_env, run_eval, scenario,
-    validate_policy, vessel_kind, vessel_title,
+use crate::baselines::tuning::{
+    DEFAULT_LAMBDAS, DEFAULT_LOOKAHEADS, Grid, GridPoint, best_by_validation, sweep,
 };
-use crate::experiment::config::{ExperimentConfig, TrainCurrent};
-use crate::experiment::resolve;
-use crate::experiment::tables::{current_for, training_env};
-use crate::meta::git_revision;
+use crate::baselines::{los_config, vessel_tuning};
+use crate::config::{ExperimentConfig, TrainCurrent};
+use crate::evaluation::{VALIDATION_EPISODES, conditions};
+use crate::plan::current_for;
+use crate::report::provenance::git_revision;
+use crate::report::write_text;
+use crate::vessels;
+use crate::workspace::{LOS_CONFIG, resolve};
 
 const USAGE: &str = "usage: helmsman tune-los [--config FILE] [--vessel NAME]... \
 [--lambda L1,L2,...] [--lookahead-lpp D1,D2,...] --out DIR";
 
-/// Default grid of the closed-loop heading pole λ, rad/s.
-pub const DEFAULT_LAMBDAS: [f64; 5] = [0.05, 0.1, 0.15, 0.2, 0.3];
-/// Default grid of the lookahead distance Δ in ship lengths L_pp.
-pub const DEFAULT_LOOKAHEADS: [f64; 6] = [1.5, 2.0, 2.5, 3.0, 4.0, 6.0];
-
-/// One grid point's scores.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GridPoint {
-    /// Heading pole λ, rad/s.
-    pub lambda: f64,
-    /// Lookahead Δ / L_pp.
-    pub lookahead_lpp: f64,
-    /// Mean return over the validation episodes of the training environment.
-    pub validation: f64,
-    /// Cumulative Gaussian reward on the benchmark path in each evaluation condition
-    /// (reference only).
-    pub benchmark: Vec<f64>,
+/// Parsed arguments.
+#[derive(Debug)]
+struct Args {
+    config: PathBuf,
+    vessels: Vec<VesselKind>,
+    lambdas: Vec<f64>,
+    lookaheads: Vec<f64>,
+    out: PathBuf,
 }
 
 /// Parses a comma-separated list of positive finite numbers.
@@ -77,72 +69,37 @@ fn parse_list(name: &str, s: &str) -> Result<Vec<f64>> {
     Ok(v)
 }
 
-/// Scores every grid point for one vessel and training current. `base` supplies the
-/// feed-forward, integral and identification settings; λ and Δ are replaced.
-pub fn sweep(
-    cfg: &ExperimentConfig,
-    vessel: VesselKind,
-    current: TrainCurrent,
-    conditions: &[Current],
-    base: &LosVesselConfig,
-    lambdas: &[f64],
-    lookaheads: &[f64],
-) -> Result<Vec<GridPoint>> {
-    let variant = cfg
-        .train
-        .variants
-        .first()
-        .ok_or_else(|| anyhow!("the experiment has no observation variant"))?;
-    let env_cfg = training_env(cfg, vessel, variant, current)?;
-    let mut validation = PathFollowingEnv::new(env_cfg.clone()).map_err(|e| anyhow!("{e}"))?;
-    let path = benchmark_path(cfg, vessel);
-    let mut bench = eval_env(&env_cfg, &path)?;
-    let model = vessel_model(vessel);
-    let mut out = Vec::with_capacity(lambdas.len() * lookaheads.len());
-    for &lambda in lambdas {
-        for &lookahead_lpp in lookaheads {
-            let tuning = LosVesselConfig {
-                lambda,
-                lookahead_lpp,
-                ..*base
-            };
-            let los = LosAutopilot::from_config(model.as_ref(), &tuning).map_err(|e| {
-                anyhow!(
-                    "LOS for {} (λ {lambda}, Δ {lookahead_lpp}): {e}",
-                    vessel.name()
-                )
-            })?;
-            let score = validate_policy(&mut LosPolicy::new(los), &mut validation)
-                .map_err(|e| anyhow!("validation: {e}"))?;
-            let mut benchmark = Vec::with_capacity(conditions.len());
-            for &c in conditions {
-                let res = run_eval(
-                    &mut bench,
-                    &mut LosPolicy::new(los),
-                    &scenario(cfg, c, false),
-                )?;
-                benchmark.push(res.metrics.cumulative_gaussian_reward);
+/// Parses the arguments; `Ok(None)` when help was asked for.
+fn parse(args: Vec<OsString>) -> Result<Option<Args>> {
+    use lexopt::prelude::*;
+    let mut p = lexopt::Parser::from_args(args);
+    let mut config = PathBuf::from("configs/experiments/straight-line.toml");
+    let (mut vessels, mut out) = (Vec::new(), None::<PathBuf>);
+    let mut lambdas = DEFAULT_LAMBDAS.to_vec();
+    let mut lookaheads = DEFAULT_LOOKAHEADS.to_vec();
+    while let Some(arg) = p.next()? {
+        match arg {
+            Long("config") => config = PathBuf::from(p.value()?),
+            Long("vessel") => vessels.push(vessels::parse(&p.value()?.string()?)?),
+            Long("lambda") => lambdas = parse_list("--lambda", &p.value()?.string()?)?,
+            Long("lookahead-lpp") => {
+                lookaheads = parse_list("--lookahead-lpp", &p.value()?.string()?)?;
             }
-            out.push(GridPoint {
-                lambda,
-                lookahead_lpp,
-                validation: score,
-                benchmark,
-            });
+            Long("out") => out = Some(PathBuf::from(p.value()?)),
+            Short('h') | Long("help") => return Ok(None),
+            other => return Err(other.unexpected().into()),
         }
     }
-    Ok(out)
-}
-
-/// The grid point with the best validation return (the first of equals).
-#[must_use]
-pub fn best_by_validation(points: &[GridPoint]) -> Option<&GridPoint> {
-    points
-        .iter()
-        .fold(None, |best: Option<&GridPoint>, p| match best {
-            Some(b) if b.validation >= p.validation => Some(b),
-            _ => Some(p),
-        })
+    let Some(out) = out else {
+        bail!("--out is required\n{USAGE}")
+    };
+    Ok(Some(Args {
+        config,
+        vessels,
+        lambdas,
+        lookaheads,
+        out,
+    }))
 }
 
 /// Benchmark scores joined by `/`, rounded.
@@ -153,40 +110,148 @@ fn scores(v: &[f64]) -> String {
         .join(" / ")
 }
 
-/// Runs `helmsman tune-los`.
-pub fn run(args: Vec<OsString>) -> Result<()> {
-    use lexopt::prelude::*;
-    let mut p = lexopt::Parser::from_args(args);
-    let mut config = PathBuf::from("configs/experiments/straight-line.toml");
-    let (mut vessels, mut out) = (Vec::<String>::new(), None::<PathBuf>);
-    let mut lambdas = DEFAULT_LAMBDAS.to_vec();
-    let mut lookaheads = DEFAULT_LOOKAHEADS.to_vec();
-    while let Some(arg) = p.next()? {
-        match arg {
-            Long("config") => config = PathBuf::from(p.value()?),
-            Long("vessel") => vessels.push(p.value()?.string()?),
-            Long("lambda") => lambdas = parse_list("--lambda", &p.value()?.string()?)?,
-            Long("lookahead-lpp") => {
-                lookaheads = parse_list("--lookahead-lpp", &p.value()?.string()?)?;
+/// The sweep of one vessel and training current with the shipped tuning's scores.
+struct Sweep {
+    vessel: VesselKind,
+    current: TrainCurrent,
+    /// Evaluation condition speeds the training current serves, m/s.
+    speeds: Vec<f64>,
+    points: Vec<GridPoint>,
+    shipped: GridPoint,
+}
+
+/// Runs one sweep; `None` when the training current serves no evaluation condition.
+fn run_sweep(
+    cfg: &ExperimentConfig,
+    vessel: VesselKind,
+    tc: TrainCurrent,
+    base: &LosVesselConfig,
+    grid: Grid<'_>,
+) -> Result<Option<Sweep>> {
+    let conds: Vec<_> = conditions(cfg)
+        .into_iter()
+        .filter(|c| current_for(cfg, c.current.speed) == tc)
+        .collect();
+    if conds.is_empty() {
+        return Ok(None);
+    }
+    let currents: Vec<_> = conds.iter().map(|c| c.current).collect();
+    eprintln!(
+        "tune-los: {} with {} current, {} grid points",
+        vessel.name(),
+        tc.name(),
+        grid.lambdas.len() * grid.lookaheads.len()
+    );
+    let points = sweep(cfg, vessel, tc, &currents, base, grid)?;
+    // The shipped tuning: taken from the grid when it lies on it, else run once more.
+    let on_grid = points
+        .iter()
+        .find(|q| q.lambda == base.lambda && q.lookahead_lpp == base.lookahead_lpp)
+        .cloned();
+    let shipped = match on_grid {
+        Some(q) => q,
+        None => {
+            let one = Grid {
+                lambdas: &[base.lambda],
+                lookaheads: &[base.lookahead_lpp],
+            };
+            sweep(cfg, vessel, tc, &currents, base, one)?.remove(0)
+        }
+    };
+    Ok(Some(Sweep {
+        vessel,
+        current: tc,
+        speeds: conds.iter().map(|c| c.current.speed).collect(),
+        points,
+        shipped,
+    }))
+}
+
+impl Sweep {
+    /// The CSV rows: every grid point, then the shipped tuning.
+    fn csv(&self, csv: &mut String) {
+        let rows = self
+            .points
+            .iter()
+            .map(|q| (q, false))
+            .chain([(&self.shipped, true)]);
+        for (q, is_shipped) in rows {
+            for (speed, b) in self.speeds.iter().zip(&q.benchmark) {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{},{},{speed},{b},{is_shipped}",
+                    self.vessel.name(),
+                    self.current.name(),
+                    q.lambda,
+                    q.lookahead_lpp,
+                    q.validation,
+                );
             }
-            Long("out") => out = Some(PathBuf::from(p.value()?)),
-            Short('h') | Long("help") => {
-                println!("{USAGE}");
-                return Ok(());
-            }
-            other => return Err(other.unexpected().into()),
         }
     }
-    let Some(out) = out else {
-        bail!("--out is required\n{USAGE}")
-    };
-    let config = resolve(&config);
-    let cfg = ExperimentConfig::from_file(&config)?;
-    if vessels.is_empty() {
-        vessels.clone_from(&cfg.vessels);
+
+    /// The Markdown section: the grid table and the chosen and shipped tunings.
+    fn markdown(&self, grid: Grid<'_>, md: &mut String) -> Result<String> {
+        let best = best_by_validation(&self.points).context("empty grid")?;
+        let speeds: Vec<String> = self.speeds.iter().map(|s| format!("{s} m/s")).collect();
+        let _ = writeln!(
+            md,
+            "\n## {} — training current: {}; benchmark at {}\n",
+            vessels::title(self.vessel),
+            self.current.name(),
+            speeds.join(", ")
+        );
+        let _ = write!(md, "| λ \\ Δ |");
+        for d in grid.lookaheads {
+            let _ = write!(md, " {d} |");
+        }
+        let _ = writeln!(md, "\n|---|{}", "---:|".repeat(grid.lookaheads.len()));
+        for (i, l) in grid.lambdas.iter().enumerate() {
+            let _ = write!(md, "| {l} |");
+            for q in &self.points[i * grid.lookaheads.len()..(i + 1) * grid.lookaheads.len()] {
+                let v = format!("{:.0}", q.validation);
+                let v = if std::ptr::eq(q, best) {
+                    format!("**{v}**")
+                } else {
+                    v
+                };
+                let _ = write!(md, " {v} / {} |", scores(&q.benchmark));
+            }
+            md.push('\n');
+        }
+        let s = &self.shipped;
+        let summary = format!(
+            "chosen by validation: λ = {}, Δ = {} L_pp (validation {:.0}, benchmark {}); \
+             shipped (`configs/los.toml`): λ = {}, Δ = {} L_pp (validation {:.0}, benchmark {})",
+            best.lambda,
+            best.lookahead_lpp,
+            best.validation,
+            scores(&best.benchmark),
+            s.lambda,
+            s.lookahead_lpp,
+            s.validation,
+            scores(&s.benchmark)
+        );
+        let _ = writeln!(md, "\n{}{}.", summary[..1].to_uppercase(), &summary[1..]);
+        Ok(summary)
     }
-    let shipped = LosConfig::load(&resolve(Path::new(LOS_CONFIG))).map_err(|e| anyhow!("{e}"))?;
-    std::fs::create_dir_all(&out)?;
+}
+
+/// Runs `helmsman tune-los`.
+///
+/// # Errors
+/// Bad arguments, an unreadable config, or a failing sweep.
+pub fn run(args: Vec<OsString>) -> Result<()> {
+    let Some(mut a) = parse(args)? else {
+        println!("{USAGE}");
+        return Ok(());
+    };
+    let config = resolve(&a.config);
+    let cfg = ExperimentConfig::from_file(&config)?;
+    if a.vessels.is_empty() {
+        a.vessels.clone_from(&cfg.vessels);
+    }
+    let shipped: LosConfig = los_config(Path::new(LOS_CONFIG))?;
     let note = format!(
         "tune-los: config {}; {VALIDATION_EPISODES} validation episodes; git {}",
         config.display(),
@@ -202,130 +267,34 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
          learned agents) / cumulative Gaussian reward on the benchmark path in each evaluation condition the training current serves (reference \
          only, not used to choose). Bold: best validation return. λ in rad/s, Δ in L_pp.\n"
     );
-    for vname in &vessels {
-        let vessel = vessel_kind(vname)?;
-        let base = *shipped.vessel(vessel.name()).map_err(|e| anyhow!("{e}"))?;
+    let grid = Grid {
+        lambdas: &a.lambdas,
+        lookaheads: &a.lookaheads,
+    };
+    for &vessel in &a.vessels {
+        let base = vessel_tuning(&shipped, vessel);
         for &tc in &cfg.train.currents {
-            // The evaluation conditions this training current serves.
-            let conds: Vec<(f64, Current)> = cfg
-                .evaluate
-                .currents
-                .iter()
-                .filter(|c| current_for(&cfg, c.speed) == tc)
-                .map(|c| {
-                    (
-                        c.speed,
-                        Current {
-                            speed: c.speed,
-                            direction: deg(c.direction_deg),
-                        },
-                    )
-                })
-                .collect();
-            if conds.is_empty() {
+            let Some(s) = run_sweep(&cfg, vessel, tc, &base, grid)? else {
                 continue;
-            }
-            let currents: Vec<Current> = conds.iter().map(|c| c.1).collect();
-            eprintln!(
-                "tune-los: {} with {} current, {} grid points",
-                vessel.name(),
-                tc.name(),
-                lambdas.len() * lookaheads.len()
-            );
-            let points = sweep(&cfg, vessel, tc, &currents, &base, &lambdas, &lookaheads)?;
-            // The shipped tuning: taken from the grid when it lies on it, else run once more.
-            let shipped_point = match points
-                .iter()
-                .find(|q| q.lambda == base.lambda && q.lookahead_lpp == base.lookahead_lpp)
-            {
-                Some(q) => q.clone(),
-                None => sweep(
-                    &cfg,
-                    vessel,
-                    tc,
-                    &currents,
-                    &base,
-                    &[base.lambda],
-                    &[base.lookahead_lpp],
-                )?
-                .remove(0),
             };
-            for q in points.iter().chain(std::iter::once(&shipped_point)) {
-                let is_shipped = std::ptr::eq(q, &shipped_point);
-                for ((speed, _), b) in conds.iter().zip(&q.benchmark) {
-                    let _ = writeln!(
-                        csv,
-                        "{},{},{},{},{},{},{},{}",
-                        vessel.name(),
-                        tc.name(),
-                        q.lambda,
-                        q.lookahead_lpp,
-                        q.validation,
-                        speed,
-                        b,
-                        is_shipped
-                    );
-                }
-            }
-            let best = best_by_validation(&points).ok_or_else(|| anyhow!("empty grid"))?;
-            let speeds = conds
-                .iter()
-                .map(|(s, _)| format!("{s} m/s"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            let _ = writeln!(
-                md,
-                "\n## {} — training current: {}; benchmark at {speeds}\n",
-                vessel_title(vessel),
-                tc.name(),
-            );
-            let _ = write!(md, "| λ \\ Δ |");
-            for d in &lookaheads {
-                let _ = write!(md, " {d} |");
-            }
-            let _ = write!(md, "\n|---|");
-            for _ in &lookaheads {
-                let _ = write!(md, "---:|");
-            }
-            md.push('\n');
-            for (i, l) in lambdas.iter().enumerate() {
-                let _ = write!(md, "| {l} |");
-                for j in 0..lookaheads.len() {
-                    let q = &points[i * lookaheads.len() + j];
-                    let v = if std::ptr::eq(q, best) {
-                        format!("**{:.0}**", q.validation)
-                    } else {
-                        format!("{:.0}", q.validation)
-                    };
-                    let _ = write!(md, " {v} / {} |", scores(&q.benchmark));
-                }
-                md.push('\n');
-            }
-            let summary = format!(
-                "chosen by validation: λ = {}, Δ = {} L_pp (validation {:.0}, benchmark {}); \
-                 shipped (`configs/los.toml`): λ = {}, Δ = {} L_pp (validation {:.0}, benchmark {})",
-                best.lambda,
-                best.lookahead_lpp,
-                best.validation,
-                scores(&best.benchmark),
-                shipped_point.lambda,
-                shipped_point.lookahead_lpp,
-                shipped_point.validation,
-                scores(&shipped_point.benchmark)
-            );
-            let _ = writeln!(md, "\n{}{}.", summary[..1].to_uppercase(), &summary[1..]);
+            s.csv(&mut csv);
+            let summary = s.markdown(grid, &mut md)?;
             eprintln!("tune-los: {} {}: {summary}", vessel.name(), tc.name());
         }
     }
-    std::fs::write(out.join("tune-los.csv"), csv)?;
-    std::fs::write(out.join("tune-los.md"), md)?;
-    eprintln!("tune-los: wrote {}", out.join("tune-los.md").display());
+    write_text(&a.out.join("tune-los.csv"), &csv)?;
+    write_text(&a.out.join("tune-los.md"), &md)?;
+    eprintln!("tune-los: wrote {}", a.out.join("tune-los.md").display());
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::baselines::{LosPolicy, los_autopilot};
+    use crate::evaluation::{benchmark_path, eval_env, run_eval, scenario};
+    use crate::plan::training_env;
+    use helmsman_vessel::Current;
 
     #[test]
     fn lists_are_parsed_and_bad_values_refused() {
@@ -346,17 +315,20 @@ mod tests {
         )))
         .expect("shipped config parses");
         cfg.make_quick();
-        let shipped = LosConfig::load(&resolve(Path::new(LOS_CONFIG))).expect("los.toml");
-        let base = *shipped.vessel("mariner").expect("mariner");
+        let shipped = los_config(Path::new(LOS_CONFIG)).expect("los.toml");
+        let base = vessel_tuning(&shipped, VesselKind::Mariner);
         let still = Current::default();
+        let grid = Grid {
+            lambdas: &[base.lambda, 0.05],
+            lookaheads: &[base.lookahead_lpp],
+        };
         let pts = sweep(
             &cfg,
             VesselKind::Mariner,
             TrainCurrent::None,
             &[still],
             &base,
-            &[base.lambda, 0.05],
-            &[base.lookahead_lpp],
+            grid,
         )
         .expect("sweep runs");
         assert_eq!(pts.len(), 2);
@@ -369,9 +341,7 @@ mod tests {
         )
         .expect("env");
         let mut env = eval_env(&env_cfg, &benchmark_path(&cfg, VesselKind::Mariner)).expect("env");
-        let mut los = LosPolicy::new(
-            crate::experiment::common::los_autopilot(VesselKind::Mariner).expect("los"),
-        );
+        let mut los = LosPolicy::new(los_autopilot(VesselKind::Mariner).expect("los"));
         let direct = run_eval(&mut env, &mut los, &scenario(&cfg, still, false)).expect("eval");
         assert_eq!(
             pts[0].benchmark,
@@ -384,18 +354,5 @@ mod tests {
             assert!((0.0..=301.0).contains(&p.benchmark[0]), "{p:?}");
         }
         assert_ne!(pts[0].validation, pts[1].validation);
-    }
-
-    #[test]
-    fn best_is_the_highest_validation_return_first_of_equals() {
-        let g = |l, v| GridPoint {
-            lambda: l,
-            lookahead_lpp: 1.0,
-            validation: v,
-            benchmark: vec![-v],
-        };
-        let pts = [g(0.1, 3.0), g(0.2, 7.0), g(0.3, 7.0), g(0.4, -1.0)];
-        assert_eq!(best_by_validation(&pts).unwrap().lambda, 0.2);
-        assert!(best_by_validation(&[]).is_none());
     }
 }

@@ -1,39 +1,19 @@
-//! `helmsman experiment NAME [--quick] [--retrain] [--config FILE]`: the thesis
-//! experiments. Each reads `configs/experiments/NAME.toml` (or `--config`), trains what
-//! is not trained yet (finished trainings are reused, interrupted ones resume from their
-//! last checkpoint), evaluates, and writes tables and figures under `results/NAME/`.
+//! The thesis experiments, one short driver each: plan the jobs ([`crate::plan`]),
+//! train them ([`crate::training::train_all`]), evaluate ([`crate::evaluation`]) and
+//! report ([`crate::report`]), in that order.
+//!
+//! `straight-line` and `curved` are [`benchmark`]; `training`, `rudder-penalty` and
+//! `convergence` compare arms ([`arms`]).
 
-pub mod common;
-pub mod compare;
-pub mod config;
-pub mod tables;
+pub mod arms;
+pub mod benchmark;
 
-use anyhow::{Result, bail};
-use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
-pub use config::ExperimentConfig;
-
-/// The experiments, in the order of the thesis.
-pub const EXPERIMENTS: [(&str, &str); 5] = [
-    (
-        "straight-line",
-        "Table 4, Figs. 28–33: LOS vs DRL on the straight-line path",
-    ),
-    (
-        "curved",
-        "Table 5, Figs. 34–40: transfer to the curved path",
-    ),
-    ("training", "Fig. 24: normal versus LOS-guided training"),
-    (
-        "rudder-penalty",
-        "Figs. 25–26: rudder with and without the rudder-rate penalty",
-    ),
-    (
-        "convergence",
-        "Fig. 27: boundary vs Gaussian reward, SSEC, extended observation",
-    ),
-];
+use crate::config::ExperimentConfig;
+use crate::plan::ExperimentKind;
+use crate::report::Provenance;
+use crate::workspace::resolve;
 
 /// Command-line options common to all experiments.
 #[derive(Debug, Clone, Default)]
@@ -46,105 +26,90 @@ pub struct Options {
     pub config: Option<PathBuf>,
 }
 
-/// Resolves a workspace-relative path: as given if it exists from the current folder,
-/// else relative to the workspace root (found from the current folder upwards, or from
-/// where this crate was built).
-#[must_use]
-pub fn resolve(p: &Path) -> PathBuf {
-    if p.is_absolute() || p.exists() {
-        return p.to_path_buf();
-    }
-    let from_cwd = std::env::current_dir().ok().and_then(|cwd| {
-        cwd.ancestors()
-            .find(|a| a.join("configs").is_dir() && a.join("Cargo.toml").is_file())
-            .map(|a| a.join(p))
-    });
-    from_cwd.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p))
+/// One experiment ready to run: its config (with `--quick` applied) and names.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// Which experiment.
+    pub kind: ExperimentKind,
+    /// Name of this invocation (`straight-line`, `straight-line-quick`).
+    pub name: String,
+    /// The config.
+    pub cfg: ExperimentConfig,
+    /// The config file it came from (as given).
+    pub config_path: PathBuf,
+    /// The options.
+    pub opts: Options,
 }
 
-const USAGE: &str = "usage: helmsman experiment NAME [--quick] [--retrain] [--config FILE]";
+impl Prepared {
+    /// Reads the experiment's config (`opts.config`, else the shipped one) and applies
+    /// `--quick`: the small budget, and `-quick` folders for the output and the transfer
+    /// source.
+    ///
+    /// # Errors
+    /// An unreadable or invalid config.
+    pub fn new(kind: ExperimentKind, opts: Options) -> crate::Result<Self> {
+        let config_path = opts.config.clone().unwrap_or_else(|| kind.config_file());
+        let mut cfg = ExperimentConfig::from_file(&resolve(&config_path))?;
+        let mut name = kind.name().to_owned();
+        if opts.quick {
+            cfg.make_quick();
+            name.push_str("-quick");
+            let quick = |p: PathBuf| PathBuf::from(format!("{}-quick", p.display()));
+            cfg.output = cfg.output.take().map(quick);
+            cfg.train.transfer_from = cfg.train.transfer_from.take().map(quick);
+        }
+        Ok(Self {
+            kind,
+            name,
+            cfg,
+            config_path,
+            opts,
+        })
+    }
 
-/// Entry point of `helmsman experiment`.
-pub fn run(args: Vec<OsString>) -> Result<()> {
-    let mut parser = lexopt::Parser::from_args(args);
-    let mut name: Option<String> = None;
-    let mut opts = Options::default();
-    while let Some(arg) = parser.next()? {
-        use lexopt::prelude::*;
-        match arg {
-            Long("quick") => opts.quick = true,
-            Long("retrain") => opts.retrain = true,
-            Long("config") => opts.config = Some(PathBuf::from(parser.value()?)),
-            Short('h') | Long("help") => {
-                println!("{USAGE}\n\nexperiments:");
-                for (n, d) in EXPERIMENTS {
-                    println!("  {n:<16} {d}");
-                }
-                return Ok(());
-            }
-            Value(v) if name.is_none() => name = Some(v.string()?),
-            other => return Err(other.unexpected().into()),
-        }
-    }
-    let Some(name) = name else {
-        bail!(
-            "{USAGE}\nexperiments: {}",
-            EXPERIMENTS.map(|e| e.0).join(", ")
-        );
-    };
-    if !EXPERIMENTS.iter().any(|e| e.0 == name) {
-        bail!(
-            "unknown experiment `{name}`; known: {}",
-            EXPERIMENTS.map(|e| e.0).join(", ")
-        );
-    }
-    let config_path = opts
-        .config
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("configs/experiments/{name}.toml")));
-    let mut cfg = ExperimentConfig::from_file(&resolve(&config_path))?;
-    let mut name_out = name.clone();
-    if opts.quick {
-        cfg.make_quick();
-        name_out.push_str("-quick");
-        if cfg.output.is_some() {
-            cfg.output = cfg
+    /// The output folder: `output` of the config, else `results/<name>`.
+    #[must_use]
+    pub fn out_dir(&self) -> PathBuf {
+        resolve(
+            &self
+                .cfg
                 .output
-                .map(|o| PathBuf::from(format!("{}-quick", o.display())));
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("results").join(&self.name)),
+        )
+    }
+
+    /// The provenance stamp of its result files.
+    #[must_use]
+    pub fn provenance(&self) -> Provenance {
+        Provenance::new(
+            &self.name,
+            &self.config_path,
+            &self.cfg.seeds,
+            self.opts.quick,
+        )
+    }
+}
+
+/// Runs a prepared experiment.
+///
+/// # Errors
+/// Whatever step failed, with its causes.
+pub fn run(exp: &Prepared) -> anyhow::Result<()> {
+    match exp.kind {
+        ExperimentKind::StraightLine | ExperimentKind::Curved => benchmark::run(exp),
+        ExperimentKind::Training => arms::run_training(exp),
+        ExperimentKind::RudderPenalty => {
+            arms::run_evaluated(exp, crate::report::comparison::EvalFigure::Rudder)
         }
-        if let Some(t) = cfg.train.transfer_from.take() {
-            cfg.train.transfer_from = Some(PathBuf::from(format!("{}-quick", t.display())));
+        ExperimentKind::Convergence => {
+            arms::run_evaluated(exp, crate::report::comparison::EvalFigure::CrossTrack)
         }
     }
-    let started = std::time::Instant::now();
-    match name.as_str() {
-        "straight-line" | "curved" => tables::run(&name_out, &cfg, &opts, &config_path)?,
-        "training" => compare::run(
-            &name_out,
-            compare::Kind::Training,
-            &cfg,
-            &opts,
-            &config_path,
-        )?,
-        "rudder-penalty" => compare::run(
-            &name_out,
-            compare::Kind::RudderPenalty,
-            &cfg,
-            &opts,
-            &config_path,
-        )?,
-        "convergence" => compare::run(
-            &name_out,
-            compare::Kind::Convergence,
-            &cfg,
-            &opts,
-            &config_path,
-        )?,
-        other => bail!("unknown experiment `{other}`"),
-    }
-    eprintln!(
-        "{name}: finished in {:.1} min",
-        started.elapsed().as_secs_f64() / 60.0
-    );
-    Ok(())
+}
+
+/// Creates a folder.
+pub(crate) fn create_dir(p: &Path) -> crate::Result<()> {
+    std::fs::create_dir_all(p).map_err(crate::error::write_err(p))
 }

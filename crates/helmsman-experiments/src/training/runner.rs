@@ -1,20 +1,18 @@
 //! Runs independent jobs (trainings) in parallel with one progress bar each.
 //!
-//! A job whose output folder holds a `done` marker for at least its current length is
+//! A job whose run folder holds a `done` marker for at least its current length is
 //! skipped unless `retrain` is set, so an interrupted experiment picks up where it
 //! stopped: finished trainings are reused and an unfinished one resumes from its last
 //! checkpoint (the job itself handles that). The marker records the length the job ran
 //! to; a job whose length was raised since (a larger episode budget) runs again and
 //! continues from where it finished.
 
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result, anyhow};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::collections::VecDeque;
-use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// Name of the marker file written when a job has finished.
-pub const DONE_MARKER: &str = "done";
+use crate::run_store::RunDir;
 
 /// The work of a job: it reports progress on the bar it is given.
 pub type JobFn<'a> = Box<dyn FnOnce(&ProgressBar) -> Result<()> + Send + 'a>;
@@ -23,30 +21,12 @@ pub type JobFn<'a> = Box<dyn FnOnce(&ProgressBar) -> Result<()> + Send + 'a>;
 pub struct Job<'a> {
     /// Short name shown beside the progress bar.
     pub name: String,
-    /// Output folder; holds the `done` marker when finished.
-    pub dir: PathBuf,
+    /// Run folder; holds the `done` marker when finished.
+    pub dir: RunDir,
     /// Number of progress units (e.g. episodes).
     pub len: u64,
     /// The work. It reports progress on the bar it is given.
     pub run: JobFn<'a>,
-}
-
-/// The length a finished job in `dir` ran to: `Some(None)` for a marker that records
-/// no length, `None` when the job has not finished.
-fn finished_len(dir: &Path) -> Option<Option<u64>> {
-    let text = std::fs::read_to_string(dir.join(DONE_MARKER)).ok()?;
-    Some(
-        text.lines()
-            .find_map(|l| l.strip_prefix("len = "))
-            .and_then(|v| v.trim().parse().ok()),
-    )
-}
-
-/// Whether the job in `dir` has finished before with at least `len` progress units. A
-/// marker without a recorded length counts as finished for any length.
-#[must_use]
-pub fn is_done(dir: &Path, len: u64) -> bool {
-    finished_len(dir).is_some_and(|done| done.is_none_or(|d| d >= len))
 }
 
 /// Runs `jobs` on `workers` threads. Returns the names of the jobs that ran (not
@@ -56,28 +36,25 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec
     let style = ProgressStyle::with_template(
         "{prefix:>28} [{bar:30}] {pos}/{len} episodes  {elapsed_precise} eta {eta_precise}  {msg}",
     )
-    .map_err(|e| anyhow!("progress template: {e}"))?
+    .context("progress bar template")?
     .progress_chars("=> ");
     let mut queue = VecDeque::new();
     for job in jobs {
-        if !retrain && is_done(&job.dir, job.len) {
-            eprintln!(
-                "reusing finished training {} ({})",
-                job.name,
-                job.dir.display()
-            );
+        let dir = job.dir.path();
+        if !retrain && job.dir.is_done(job.len) {
+            eprintln!("reusing finished training {} ({})", job.name, dir.display());
             continue;
         }
-        if let (false, Some(Some(done))) = (retrain, finished_len(&job.dir)) {
+        if let (false, Some(Some(done))) = (retrain, job.dir.done_len()) {
             eprintln!(
                 "extending finished training {} from {done} to {} ({})",
                 job.name,
                 job.len,
-                job.dir.display()
+                dir.display()
             );
         }
-        if retrain && job.dir.exists() {
-            std::fs::remove_dir_all(&job.dir)?;
+        if retrain && dir.exists() {
+            std::fs::remove_dir_all(dir)?;
         }
         queue.push_back(job);
     }
@@ -94,15 +71,12 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec
                     bar.set_style(style.clone());
                     bar.set_prefix(job.name.clone());
                     let name = job.name.clone();
-                    let dir = job.dir.clone();
-                    let marker = format!("finished\nlen = {}\n", job.len);
-                    let res = std::fs::create_dir_all(&dir)
+                    let (dir, len) = (job.dir.clone(), job.len);
+                    let res = dir
+                        .create()
                         .map_err(anyhow::Error::from)
                         .and_then(|()| (job.run)(&bar))
-                        .and_then(|()| {
-                            std::fs::write(dir.join(DONE_MARKER), marker.as_bytes())?;
-                            Ok(())
-                        });
+                        .and_then(|()| Ok(dir.mark_done(len)?));
                     match res {
                         Ok(()) => {
                             bar.finish_with_message("done");
@@ -144,7 +118,7 @@ mod tests {
         let count = AtomicUsize::new(0);
         let mk = |name: &str, fail: bool| Job {
             name: name.into(),
-            dir: root.join(name),
+            dir: RunDir::new(root.join(name)),
             len: 3,
             run: Box::new({
                 let count = &count;
@@ -157,9 +131,9 @@ mod tests {
         };
         let ran = run_jobs(vec![mk("a", false), mk("b", false)], 2, false).expect("run");
         assert_eq!(ran.len(), 2);
-        assert!(is_done(&root.join("a"), 3));
+        assert!(RunDir::new(root.join("a")).is_done(3));
         assert!(
-            !is_done(&root.join("a"), 4),
+            !RunDir::new(root.join("a")).is_done(4),
             "a longer budget is not finished"
         );
         // Second time: both reused, nothing runs.
@@ -169,15 +143,16 @@ mod tests {
         // A failing job is reported and leaves no marker.
         let err = run_jobs(vec![mk("c", true)], 1, false).expect_err("fails");
         assert!(err.to_string().contains("c: boom"));
-        assert!(!is_done(&root.join("c"), 1));
+        assert!(!RunDir::new(root.join("c")).is_done(1));
         // A raised length runs the job again; a marker without a length is finished.
         let mut longer = mk("a", false);
         longer.len = 5;
         let ran = run_jobs(vec![longer], 1, false).expect("run");
         assert_eq!(ran, vec!["a".to_owned()]);
-        assert!(is_done(&root.join("a"), 5));
-        std::fs::write(root.join("b").join(DONE_MARKER), b"finished\n").expect("legacy");
-        assert!(is_done(&root.join("b"), 1_000));
+        assert!(RunDir::new(root.join("a")).is_done(5));
+        let b = RunDir::new(root.join("b"));
+        std::fs::write(b.file(crate::run_store::DONE_MARKER), b"finished\n").expect("legacy");
+        assert!(b.is_done(1_000));
         let _ = std::fs::remove_dir_all(&root);
     }
 }

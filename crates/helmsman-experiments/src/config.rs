@@ -4,13 +4,12 @@
 //! given in degrees in these files (they are a user-facing edge) and converted to radians
 //! on load.
 
-use anyhow::{Context, Result, bail};
+use helmsman_env::VesselKind;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// A vessel, as named in the files.
-pub type VesselName = String;
+use crate::error::{Error, Result, read_err};
+use crate::workspace::LOS_CONFIG;
 
 /// An evaluation condition: a constant current.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,7 +26,7 @@ pub struct EvalCurrent {
 #[serde(default, deny_unknown_fields)]
 pub struct GuideConfig {
     /// Vessels trained with guidance (default `["tanker"]`, as in the thesis).
-    pub vessels: Vec<VesselName>,
+    pub vessels: Vec<VesselKind>,
     /// Initial probability p that an episode step uses the blended action (default 0.5).
     pub probability: f64,
     /// Blending weight ω of the guide's action (default 0.5).
@@ -46,12 +45,12 @@ pub struct GuideConfig {
 impl Default for GuideConfig {
     fn default() -> Self {
         Self {
-            vessels: vec!["tanker".into()],
+            vessels: vec![VesselKind::Tanker],
             probability: 0.5,
             weight: 0.5,
             decay_fraction: 0.5,
             noise: false,
-            los: PathBuf::from(super::common::LOS_CONFIG),
+            los: PathBuf::from(LOS_CONFIG),
         }
     }
 }
@@ -103,7 +102,7 @@ pub struct TrainConfig {
     pub transfer_from: Option<PathBuf>,
     /// Vessels also trained from scratch, for the transfer-versus-scratch curve
     /// (default none).
-    pub scratch_baseline: Vec<VesselName>,
+    pub scratch_baseline: Vec<VesselKind>,
     /// Training episodes per run (default 300).
     pub episodes: usize,
     /// Steps per episode, each of dt = 1 s (default 1000).
@@ -112,7 +111,8 @@ pub struct TrainConfig {
     /// `checkpoint_every` for that vessel's runs, e.g. `[train.by_vessel.tanker]` with
     /// `steps_per_episode = 3000` for a vessel that needs longer to reach the path
     /// (default none). `--quick` ignores it.
-    pub by_vessel: BTreeMap<VesselName, VesselBudget>,
+    #[serde(with = "crate::vessels::by_name")]
+    pub by_vessel: Vec<(VesselKind, VesselBudget)>,
     /// Agent config file, relative to the workspace (default `configs/agents/ddpg-thesis.toml`).
     pub agent: PathBuf,
     /// Checkpoint every this many episodes (default 10).
@@ -148,11 +148,15 @@ pub struct Budget {
 }
 
 impl TrainConfig {
-    /// The budget of a vessel (by its experiment-file name): its `by_vessel` entries,
-    /// else the experiment-wide values.
+    /// The budget of a vessel: its `by_vessel` entries, else the experiment-wide values.
     #[must_use]
-    pub fn budget_for(&self, vessel: &str) -> Budget {
-        let o = self.by_vessel.get(vessel).cloned().unwrap_or_default();
+    pub fn budget_for(&self, vessel: VesselKind) -> Budget {
+        let o = self
+            .by_vessel
+            .iter()
+            .find(|(k, _)| *k == vessel)
+            .map(|(_, b)| b.clone())
+            .unwrap_or_default();
         Budget {
             episodes: o.episodes.unwrap_or(self.episodes),
             steps_per_episode: o.steps_per_episode.unwrap_or(self.steps_per_episode),
@@ -171,12 +175,14 @@ impl TrainConfig {
         if !self.by_vessel.is_empty() {
             let each: Vec<String> = self
                 .by_vessel
-                .keys()
-                .map(|v| {
+                .iter()
+                .map(|&(v, _)| {
                     let b = self.budget_for(v);
                     format!(
-                        "{v}: {} episodes × {} steps",
-                        b.episodes, b.steps_per_episode
+                        "{}: {} episodes × {} steps",
+                        v.name(),
+                        b.episodes,
+                        b.steps_per_episode
                     )
                 })
                 .collect();
@@ -205,11 +211,42 @@ impl Default for TrainConfig {
             scratch_baseline: Vec::new(),
             episodes: 300,
             steps_per_episode: 1000,
-            by_vessel: BTreeMap::new(),
+            by_vessel: Vec::new(),
             agent: PathBuf::from("configs/agents/ddpg-thesis.toml"),
             checkpoint_every: 10,
             random_current_max_speed: 1.0,
             guide: GuideConfig::default(),
+        }
+    }
+}
+
+/// The benchmark path of an experiment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BenchmarkPath {
+    /// The thesis's Table 2 waypoints (straight legs).
+    #[default]
+    Table2,
+    /// The thesis's Table 3 cubic spline (curved).
+    Table3,
+}
+
+impl BenchmarkPath {
+    /// Name in the files (`table2`, `table3`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Table2 => "table2",
+            Self::Table3 => "table3",
+        }
+    }
+
+    /// Title in tables and figures (`Table 2`, `Table 3`).
+    #[must_use]
+    pub fn title(self) -> &'static str {
+        match self {
+            Self::Table2 => "Table 2",
+            Self::Table3 => "Table 3",
         }
     }
 }
@@ -219,7 +256,7 @@ impl Default for TrainConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct EvalConfig {
     /// Benchmark path: `"table2"` (straight, default) or `"table3"` (curved).
-    pub path: String,
+    pub path: BenchmarkPath,
     /// Scale of the benchmark path (and of a built-in training path) for the tanker
     /// (default 1; the thesis uses 2 on the curved path).
     pub tanker_path_scale: f64,
@@ -257,7 +294,7 @@ pub struct ReferenceLos {
 impl Default for EvalConfig {
     fn default() -> Self {
         Self {
-            path: "table2".into(),
+            path: BenchmarkPath::Table2,
             tanker_path_scale: 1.0,
             currents: vec![
                 EvalCurrent {
@@ -287,7 +324,7 @@ pub struct QuickConfig {
     /// Steps per episode (default 200).
     pub steps_per_episode: usize,
     /// Vessels (default: only the Mariner).
-    pub vessels: Vec<VesselName>,
+    pub vessels: Vec<VesselKind>,
     /// Evaluation time limit, s (default 300).
     pub time_limit: f64,
 }
@@ -297,7 +334,7 @@ impl Default for QuickConfig {
         Self {
             episodes: 2,
             steps_per_episode: 200,
-            vessels: vec!["mariner".into()],
+            vessels: vec![VesselKind::Mariner],
             time_limit: 300.0,
         }
     }
@@ -333,7 +370,7 @@ pub struct ExperimentConfig {
     /// Output folder, relative to the workspace (default `results/<experiment name>`).
     pub output: Option<PathBuf>,
     /// Vessels (default all three: mariner, container, tanker).
-    pub vessels: Vec<VesselName>,
+    pub vessels: Vec<VesselKind>,
     /// Training seeds (default `[1]`); tables report the mean over seeds.
     pub seeds: Vec<u64>,
     /// Trainings run at once (default 2, one per core).
@@ -354,7 +391,7 @@ impl Default for ExperimentConfig {
     fn default() -> Self {
         Self {
             output: None,
-            vessels: vec!["mariner".into(), "container".into(), "tanker".into()],
+            vessels: crate::vessels::ALL.to_vec(),
             seeds: vec![1],
             parallel: 2,
             threads_per_training: 1,
@@ -368,13 +405,19 @@ impl Default for ExperimentConfig {
 
 impl ExperimentConfig {
     /// Reads and validates a config file.
+    ///
+    /// # Errors
+    /// An unreadable file, invalid TOML, or a value out of range ([`Self::validate`]).
     pub fn from_file(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("could not read experiment config {}", path.display()))?;
-        let c: Self =
-            toml::from_str(&text).with_context(|| format!("invalid TOML in {}", path.display()))?;
-        c.validate()
-            .with_context(|| format!("invalid experiment config {}", path.display()))?;
+        let text = std::fs::read_to_string(path).map_err(read_err(path))?;
+        let c: Self = toml::from_str(&text).map_err(|source| Error::Toml {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        c.validate().map_err(|e| Error::InvalidConfig {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        })?;
         Ok(c)
     }
 
@@ -384,96 +427,165 @@ impl ExperimentConfig {
         self.train.steps_per_episode = self.quick.steps_per_episode;
         self.train.by_vessel.clear();
         self.train.checkpoint_every = 1;
-        self.vessels = self.quick.vessels.clone();
+        self.vessels.clone_from(&self.quick.vessels);
         self.evaluate.time_limit = self.quick.time_limit;
         self.seeds.truncate(1);
     }
 
     /// Checks values that serde cannot.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] naming the first key out of its range.
     pub fn validate(&self) -> Result<()> {
-        for v in self
-            .vessels
-            .iter()
-            .chain(&self.quick.vessels)
-            .chain(&self.train.guide.vessels)
-        {
-            check_vessel_name(v, "")?;
-        }
-        if self.vessels.is_empty() || self.seeds.is_empty() {
-            bail!("vessels and seeds must not be empty");
-        }
-        if self.train.episodes == 0 || self.train.steps_per_episode == 0 {
-            bail!("train.episodes and train.steps_per_episode must be ≥ 1");
-        }
-        for (v, b) in &self.train.by_vessel {
-            check_vessel_name(v, "train.by_vessel: ")?;
-            for (key, n) in [
-                ("episodes", b.episodes),
-                ("steps_per_episode", b.steps_per_episode),
-                ("checkpoint_every", b.checkpoint_every),
-            ] {
-                if n == Some(0) {
-                    bail!("train.by_vessel.{v}.{key} must be ≥ 1");
-                }
-            }
-        }
-        if self.train.checkpoint_every == 0 {
-            bail!("train.checkpoint_every must be ≥ 1");
-        }
+        check(
+            !self.vessels.is_empty(),
+            "vessels",
+            "[]",
+            "at least one vessel",
+        )?;
+        check(!self.seeds.is_empty(), "seeds", "[]", "at least one seed")?;
+        self.train.validate()?;
+        self.evaluate.validate()?;
         for a in &self.arms {
             if let Some(c) = a.rudder_rate_weight {
-                if !(c.is_finite() && c >= 0.0) {
-                    bail!("arms.{}: rudder_rate_weight must be ≥ 0", a.name);
-                }
-            }
-        }
-        let g = &self.train.guide;
-        if !(0.0..=1.0).contains(&g.probability) || !(0.0..=1.0).contains(&g.weight) {
-            bail!("train.guide.probability and weight must lie in [0, 1]");
-        }
-        if !(self.evaluate.time_limit.is_finite() && self.evaluate.time_limit > 0.0) {
-            bail!("evaluate.time_limit must be > 0");
-        }
-        if !matches!(self.evaluate.path.as_str(), "table2" | "table3") {
-            bail!("evaluate.path must be \"table2\" or \"table3\"");
-        }
-        if !(self.evaluate.tanker_path_scale.is_finite() && self.evaluate.tanker_path_scale > 0.0) {
-            bail!("evaluate.tanker_path_scale must be > 0");
-        }
-        if let Some(r) = self.evaluate.acceptance_radius_lpp {
-            if !(r.is_finite() && r > 0.0) {
-                bail!("evaluate.acceptance_radius_lpp must be > 0");
-            }
-            if self.evaluate.path != "table2" {
-                bail!("evaluate.acceptance_radius_lpp applies to the straight (table2) path only");
-            }
-        }
-        if self.train.variants.is_empty() || self.train.currents.is_empty() {
-            bail!("train.variants and train.currents must not be empty");
-        }
-        for r in &self.evaluate.reference_los {
-            if r.name.trim().is_empty() || r.name == "LOS" {
-                bail!("evaluate.reference_los: each needs a name other than \"LOS\"");
-            }
-        }
-        if self.evaluate.currents.is_empty() {
-            bail!("evaluate.currents must list at least one condition");
-        }
-        for c in &self.evaluate.currents {
-            if !(c.speed.is_finite() && c.speed >= 0.0 && c.direction_deg.is_finite()) {
-                bail!("evaluate.currents: speed must be ≥ 0 and direction finite");
+                check(
+                    c.is_finite() && c >= 0.0,
+                    &format!("arms.{}.rudder_rate_weight", a.name),
+                    c,
+                    "≥ 0",
+                )?;
             }
         }
         Ok(())
     }
 }
 
-/// An error for a vessel name the experiments do not know, prefixed by `what`.
-fn check_vessel_name(v: &str, what: &str) -> Result<()> {
-    if matches!(v, "mariner" | "tanker" | "container") {
+impl TrainConfig {
+    fn validate(&self) -> Result<()> {
+        for (key, n) in [
+            ("train.episodes", self.episodes),
+            ("train.steps_per_episode", self.steps_per_episode),
+            ("train.checkpoint_every", self.checkpoint_every),
+        ] {
+            check(n >= 1, key, n, "≥ 1")?;
+        }
+        for (v, b) in &self.by_vessel {
+            for (key, n) in [
+                ("episodes", b.episodes),
+                ("steps_per_episode", b.steps_per_episode),
+                ("checkpoint_every", b.checkpoint_every),
+            ] {
+                if let Some(n) = n {
+                    check(
+                        n >= 1,
+                        &format!("train.by_vessel.{}.{key}", v.name()),
+                        n,
+                        "≥ 1",
+                    )?;
+                }
+            }
+        }
+        let g = &self.guide;
+        for (key, x) in [
+            ("train.guide.probability", g.probability),
+            ("train.guide.weight", g.weight),
+        ] {
+            check((0.0..=1.0).contains(&x), key, x, "[0, 1]")?;
+        }
+        check(
+            !self.variants.is_empty(),
+            "train.variants",
+            "[]",
+            "at least one variant",
+        )?;
+        check(
+            !self.currents.is_empty(),
+            "train.currents",
+            "[]",
+            "at least one current",
+        )?;
+        Ok(())
+    }
+}
+
+impl EvalConfig {
+    fn validate(&self) -> Result<()> {
+        let limit = self.time_limit;
+        check(
+            limit.is_finite() && limit > 0.0,
+            "evaluate.time_limit",
+            limit,
+            "> 0 s",
+        )?;
+        let scale = self.tanker_path_scale;
+        check(
+            scale.is_finite() && scale > 0.0,
+            "evaluate.tanker_path_scale",
+            scale,
+            "> 0",
+        )?;
+        if let Some(r) = self.acceptance_radius_lpp {
+            check(
+                r.is_finite() && r > 0.0,
+                "evaluate.acceptance_radius_lpp",
+                r,
+                "> 0",
+            )?;
+            check(
+                self.path == BenchmarkPath::Table2,
+                "evaluate.acceptance_radius_lpp",
+                r,
+                "the straight (table2) path only",
+            )?;
+        }
+        for r in &self.reference_los {
+            check(
+                !(r.name.trim().is_empty() || r.name == "LOS"),
+                "evaluate.reference_los.name",
+                format!("{:?}", r.name),
+                "a name other than \"LOS\"",
+            )?;
+        }
+        check(
+            !self.currents.is_empty(),
+            "evaluate.currents",
+            "[]",
+            "at least one condition",
+        )?;
+        for c in &self.currents {
+            check(
+                c.speed.is_finite() && c.speed >= 0.0,
+                "evaluate.currents.speed",
+                c.speed,
+                "≥ 0 m/s",
+            )?;
+            let d = c.direction_deg;
+            check(
+                d.is_finite(),
+                "evaluate.currents.direction_deg",
+                d,
+                "finite",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// [`Error::OutOfRange`] for `field` unless `ok`.
+fn check(
+    ok: bool,
+    field: &str,
+    value: impl std::fmt::Display,
+    allowed: &'static str,
+) -> Result<()> {
+    if ok {
         Ok(())
     } else {
-        bail!("{what}unknown vessel `{v}` (expected mariner, tanker or container)")
+        Err(Error::OutOfRange {
+            field: field.to_owned(),
+            value: value.to_string(),
+            allowed,
+        })
     }
 }
 
@@ -482,7 +594,7 @@ mod tests {
     use super::*;
 
     fn shipped(name: &str) -> ExperimentConfig {
-        ExperimentConfig::from_file(&crate::experiment::resolve(Path::new(&format!(
+        ExperimentConfig::from_file(&crate::workspace::resolve(Path::new(&format!(
             "configs/experiments/{name}.toml"
         ))))
         .expect("shipped config parses")
@@ -493,7 +605,7 @@ mod tests {
         let mut cfg = shipped("straight-line");
         assert_eq!(cfg.evaluate.reference_los.len(), 1);
         for r in &cfg.evaluate.reference_los {
-            assert!(crate::experiment::resolve(&r.file).is_file(), "{r:?}");
+            assert!(crate::workspace::resolve(&r.file).is_file(), "{r:?}");
         }
         cfg.evaluate.reference_los[0].name = "LOS".into();
         assert!(cfg.validate().is_err());
@@ -511,10 +623,10 @@ mod tests {
         let text = "[train]\nepisodes = 60\nsteps_per_episode = 1000\n\n[train.by_vessel.tanker]\nepisodes = 30\nsteps_per_episode = 3000\n";
         let mut cfg: ExperimentConfig = toml::from_str(text).expect("parses");
         cfg.validate().expect("valid");
-        let tanker = cfg.train.budget_for("tanker");
+        let tanker = cfg.train.budget_for(VesselKind::Tanker);
         assert_eq!((tanker.episodes, tanker.steps_per_episode), (30, 3000));
         assert_eq!(tanker.checkpoint_every, cfg.train.checkpoint_every);
-        let mariner = cfg.train.budget_for("mariner");
+        let mariner = cfg.train.budget_for(VesselKind::Mariner);
         assert_eq!((mariner.episodes, mariner.steps_per_episode), (60, 1000));
         assert_eq!(
             cfg.train.budget_text(),
@@ -523,21 +635,16 @@ mod tests {
         let mut quick = cfg.clone();
         quick.make_quick();
         assert_eq!(
-            quick.train.budget_for("tanker").steps_per_episode,
+            quick.train.budget_for(VesselKind::Tanker).steps_per_episode,
             quick.quick.steps_per_episode
         );
-        cfg.train
-            .by_vessel
-            .get_mut("tanker")
-            .expect("entry")
-            .checkpoint_every = Some(0);
+        cfg.train.by_vessel[0].1.checkpoint_every = Some(0);
         let e = cfg.validate().expect_err("zero").to_string();
         assert!(e.contains("tanker.checkpoint_every"), "{e}");
-        cfg.train.by_vessel.clear();
-        cfg.train
-            .by_vessel
-            .insert("trawler".into(), VesselBudget::default());
-        let e = cfg.validate().expect_err("unknown vessel").to_string();
+        let trawler = "[train.by_vessel.trawler]\nepisodes = 3\n";
+        let e = toml::from_str::<ExperimentConfig>(trawler)
+            .expect_err("unknown vessel")
+            .to_string();
         assert!(e.contains("trawler"), "{e}");
         let typo = "[train.by_vessel.tanker]\nsteps = 3000\n";
         assert!(toml::from_str::<ExperimentConfig>(typo).is_err());
@@ -553,25 +660,23 @@ mod tests {
             "convergence",
         ] {
             let cfg = shipped(name);
-            let b = cfg.train.budget_for("tanker");
-            if cfg.vessels.iter().any(|v| v == "tanker") {
+            let b = cfg.train.budget_for(VesselKind::Tanker);
+            if cfg.vessels.contains(&VesselKind::Tanker) {
                 assert_eq!(b.steps_per_episode, 3000, "{name}");
             }
             assert_eq!(
-                cfg.train.budget_for("mariner").steps_per_episode,
+                cfg.train.budget_for(VesselKind::Mariner).steps_per_episode,
                 1000,
                 "{name}"
             );
-            crate::experiment::common::load_agent(&crate::experiment::resolve(&cfg.train.agent))
+            crate::plan::load_agent(&crate::workspace::resolve(&cfg.train.agent))
                 .unwrap_or_else(|e| panic!("{name}: agent file: {e}"));
         }
         // The curved runs continue the straight-line ones, so they learn with the same agent.
         let straight = shipped("straight-line");
         assert_eq!(shipped("curved").train.agent, straight.train.agent);
-        let agent = crate::experiment::common::load_agent(&crate::experiment::resolve(
-            &straight.train.agent,
-        ))
-        .expect("agent");
+        let agent = crate::plan::load_agent(&crate::workspace::resolve(&straight.train.agent))
+            .expect("agent");
         assert!(agent.bc_demonstrations_only && agent.bc_floor == 0.04 && agent.td3.is_some());
     }
 }

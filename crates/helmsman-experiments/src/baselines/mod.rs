@@ -1,0 +1,144 @@
+//! The classical baselines: the LOS autopilot adapted to the environment's [`Policy`]
+//! trait, and its tunings (`configs/los.toml` and files in its layout). [`tuning`] holds
+//! the grid search of `helmsman tune-los`.
+//!
+//! ```no_run
+//! use helmsman_experiments::baselines::{LosPolicy, los_autopilot};
+//! let policy = LosPolicy::new(los_autopilot(helmsman_env::VesselKind::Mariner)?);
+//! # Ok::<(), helmsman_experiments::Error>(())
+//! ```
+
+pub mod tuning;
+
+use helmsman_env::{Policy, StepInfo, VesselKind, vessel_model};
+use helmsman_frames::wrap_to_pi;
+use helmsman_los::{LosAutopilot, LosConfig, LosInput, LosVesselConfig, PathErrors};
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::workspace::{LOS_CONFIG, resolve};
+
+/// The LOS autopilot acting through the environment's side information: it reads the
+/// true path-frame errors (never the SSEC-shifted observation) and returns the rudder
+/// command normalised by the vessel's rudder limit.
+#[derive(Debug, Clone)]
+pub struct LosPolicy {
+    los: LosAutopilot,
+}
+
+impl LosPolicy {
+    /// Wraps an autopilot.
+    #[must_use]
+    pub fn new(los: LosAutopilot) -> Self {
+        Self { los }
+    }
+}
+
+impl Policy<StepInfo> for LosPolicy {
+    fn act(&mut self, _observation: &[f64], info: &StepInfo) -> Vec<f64> {
+        let input = LosInput {
+            psi: info.pose.psi,
+            r: info.velocity.r,
+            beta: wrap_to_pi(info.course - info.pose.psi),
+            path: PathErrors::from(&info.path),
+        };
+        // A failure (non-finite state) yields NaN, which the environment rejects loudly.
+        let rudder = self.los.rudder(&input).unwrap_or(f64::NAN);
+        vec![rudder / info.rudder_limit]
+    }
+}
+
+/// Every vessel's LOS tuning in the file `file` (layout of `configs/los.toml`).
+///
+/// # Errors
+/// [`Error::Los`] for an unreadable or invalid file.
+pub fn los_config(file: &Path) -> Result<LosConfig> {
+    LosConfig::load(&resolve(file)).map_err(|source| Error::Los {
+        vessel: "fleet",
+        file: file.to_path_buf(),
+        source,
+    })
+}
+
+/// The LOS tuning of a vessel in the file `file`.
+///
+/// # Errors
+/// [`Error::Los`] for an unreadable or invalid file.
+pub fn los_tuning(file: &Path, kind: VesselKind) -> Result<LosVesselConfig> {
+    Ok(vessel_tuning(&los_config(file)?, kind))
+}
+
+/// A vessel's table of a LOS config.
+#[must_use]
+pub fn vessel_tuning(cfg: &LosConfig, kind: VesselKind) -> LosVesselConfig {
+    match kind {
+        VesselKind::Mariner => cfg.mariner,
+        VesselKind::Tanker => cfg.tanker,
+        VesselKind::Container => cfg.container,
+    }
+}
+
+/// The LOS autopilot of a vessel with the tuning `tuning` (its Nomoto model identified
+/// on the vessel when the tuning does not give one); `file` names the tuning's source in
+/// errors.
+///
+/// # Errors
+/// [`Error::Los`] when the autopilot cannot be built.
+pub fn autopilot(kind: VesselKind, tuning: &LosVesselConfig, file: &Path) -> Result<LosAutopilot> {
+    LosAutopilot::from_config(vessel_model(kind).as_ref(), tuning).map_err(|source| Error::Los {
+        vessel: kind.name(),
+        file: file.to_path_buf(),
+        source,
+    })
+}
+
+/// The LOS autopilot of a vessel, tuned by `configs/los.toml`.
+///
+/// # Errors
+/// [`Error::Los`].
+pub fn los_autopilot(kind: VesselKind) -> Result<LosAutopilot> {
+    los_autopilot_from(Path::new(LOS_CONFIG), kind)
+}
+
+/// The LOS autopilot of a vessel, tuned by the file `file` (layout of `configs/los.toml`).
+///
+/// # Errors
+/// [`Error::Los`].
+pub fn los_autopilot_from(file: &Path, kind: VesselKind) -> Result<LosAutopilot> {
+    autopilot(kind, &los_tuning(file, kind)?, file)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use helmsman_env::{Env, EnvConfig, PathFollowingEnv};
+
+    #[test]
+    fn los_policy_steers_towards_the_path() {
+        let mut env = PathFollowingEnv::new(EnvConfig::default()).expect("env");
+        let (obs, info) = env
+            .reset_with(
+                0,
+                &helmsman_env::EpisodeOptions {
+                    start: Some(helmsman_vessel::Pose {
+                        north: 0.0,
+                        east: 200.0,
+                        psi: 0.0,
+                    }),
+                    ..Default::default()
+                },
+            )
+            .expect("reset");
+        // 200 m to starboard of a northbound line, heading along it: within two
+        // minutes the LOS autopilot must have reduced the cross-track error.
+        let mut los = LosPolicy::new(los_autopilot(VesselKind::Mariner).expect("los"));
+        assert!(obs.len() == 6 && (info.path.eps[1] - 200.0).abs() < 1e-9);
+        let mut info = info;
+        for _ in 0..120 {
+            let a = los.act(&[], &info);
+            assert!(a.len() == 1 && a[0].abs() <= 1.0);
+            info = env.step(&a).expect("step").info;
+        }
+        assert!(info.path.eps[1] < 150.0, "y_e = {}", info.path.eps[1]);
+    }
+}

@@ -1,0 +1,184 @@
+//! The error type of the library part of the crate. The binary turns it into an
+//! `anyhow::Error` at its edge and prints the whole chain of causes.
+
+use std::path::PathBuf;
+
+/// Why a run store operation, a config or an experiment step failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file or folder could not be read.
+    #[error("could not read {}", path.display())]
+    Read {
+        /// The file or folder.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file or folder could not be written or created.
+    #[error("could not write {}", path.display())]
+    Write {
+        /// The file or folder.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A TOML file did not parse.
+    #[error("invalid TOML in {}", path.display())]
+    Toml {
+        /// The file.
+        path: PathBuf,
+        /// The parser's error.
+        #[source]
+        source: toml::de::Error,
+    },
+    /// A value could not be written as TOML.
+    #[error("could not write the {what} as TOML")]
+    TomlWrite {
+        /// What was being written.
+        what: &'static str,
+        /// The serialiser's error.
+        #[source]
+        source: toml::ser::Error,
+    },
+    /// An environment config could not be read, built or written.
+    #[error("environment config {}", path.display())]
+    Env {
+        /// The config file (or run folder) concerned.
+        path: PathBuf,
+        /// The environment's error.
+        #[source]
+        source: helmsman_env::EnvError,
+    },
+    /// The learner refused a file or a configuration.
+    #[error("{what} {}", path.display())]
+    Agent {
+        /// What was being done (`cannot load the trained policy in`, ...).
+        what: &'static str,
+        /// The checkpoint or run folder.
+        path: PathBuf,
+        /// The learner's error.
+        #[source]
+        source: helmsman_ddpg::DdpgError,
+    },
+    /// A LOS tuning could not be read or an autopilot not be built.
+    #[error("LOS tuning of the {vessel} in {}", file.display())]
+    Los {
+        /// Vessel name.
+        vessel: &'static str,
+        /// The tuning file.
+        file: PathBuf,
+        /// The LOS crate's error.
+        #[source]
+        source: helmsman_los::LosError,
+    },
+    /// A figure could not be drawn.
+    #[error("figure {}", path.display())]
+    Plot {
+        /// The SVG file.
+        path: PathBuf,
+        /// The plotting error.
+        #[source]
+        source: helmsman_plot::PlotError,
+    },
+    /// A vessel name that is none of the three models.
+    #[error("unknown vessel `{name}` (expected mariner, tanker or container)")]
+    UnknownVessel {
+        /// The name given.
+        name: String,
+    },
+    /// A run folder that is not a finished training run.
+    #[error("{} is not a finished training run", run.display())]
+    NotFinished {
+        /// The run folder.
+        run: PathBuf,
+    },
+    /// An agent folder without a saved agent.
+    #[error("{} holds no saved agent", dir.display())]
+    NoAgent {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// Runs that may not be reused, continued or resumed (see [`crate::run_store`]).
+    #[error(
+        "these runs were trained with another agent configuration, environment, LOS \
+         guide or transfer source than the experiment now asks for, or lack the record \
+         of one (runs from before the records were kept):\n{}\npass --retrain to train every run again, delete just these run folders, or choose another output folder",
+        refusals.iter().map(|r| format!("  {} ({})", r.run.display(), r.reason)).collect::<Vec<_>>().join("\n")
+    )]
+    Refused {
+        /// Each refused run with its reason.
+        refusals: Vec<Refusal>,
+    },
+    /// A value of an experiment config outside its allowed range.
+    #[error("{field}: {value} is outside the allowed range ({allowed})")]
+    OutOfRange {
+        /// The config key, e.g. `train.checkpoint_every`.
+        field: String,
+        /// The value given, as written.
+        value: String,
+        /// The allowed range in words.
+        allowed: &'static str,
+    },
+    /// The source run of a transfer has not finished.
+    #[error(
+        "transfer source {} has no finished training; run its experiment first \
+         (e.g. `cargo xtask experiment straight-line`, with the same --quick setting)",
+        run.display()
+    )]
+    TransferSource {
+        /// The source run folder.
+        run: PathBuf,
+        /// Why it cannot be used.
+        #[source]
+        source: Box<Error>,
+    },
+    /// An experiment config with a value out of range.
+    #[error("invalid experiment config {}", path.display())]
+    InvalidConfig {
+        /// The config file.
+        path: PathBuf,
+        /// What is wrong.
+        #[source]
+        source: Box<Error>,
+    },
+    /// A validation or evaluation episode failed.
+    #[error("{what} episode failed")]
+    Episode {
+        /// `validation` or `evaluation`.
+        what: &'static str,
+        /// The environment's error.
+        #[source]
+        source: helmsman_env::EnvError,
+    },
+}
+
+/// A run that may not be reused, and why (see [`crate::run_store`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Refusal {
+    /// The run folder.
+    pub run: PathBuf,
+    /// What differs, or which record is missing.
+    pub reason: String,
+}
+
+/// Results of the library part of the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// A closure turning an I/O error on `path` into [`Error::Read`].
+pub(crate) fn read_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// A closure turning an I/O error on `path` into [`Error::Write`].
+pub(crate) fn write_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    }
+}

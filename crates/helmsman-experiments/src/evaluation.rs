@@ -1,0 +1,247 @@
+//! Evaluation: the fixed validation episodes that select agents and tunings, the
+//! benchmark path of each vessel, evaluation runs, and the typed grid of their metrics
+//! (one cell per controller row and vessel × condition column, one entry per seed).
+//!
+//! ```
+//! use helmsman_experiments::evaluation::MetricsGrid;
+//! let grid = MetricsGrid::new(vec!["LOS".into()], 2);
+//! assert_eq!(grid.mean(0, 1, &|m| Some(m.duration)), None); // nothing evaluated yet
+//! ```
+
+use helmsman_env::{
+    CurrentConfig, Env, EnvConfig, EvalMetrics, EvalResult, EvalScenario, PathConfig,
+    PathFollowingEnv, Policy, SsecConfig, StepInfo, VesselKind, evaluate, vessel_model,
+};
+use helmsman_frames::deg;
+use helmsman_vessel::Current;
+use std::path::PathBuf;
+
+use crate::config::{BenchmarkPath, ExperimentConfig};
+use crate::error::{Error, Result};
+
+/// Number of fixed validation episodes run with the greedy policy at every checkpoint.
+pub const VALIDATION_EPISODES: u64 = 10;
+/// Seeds of the validation episodes start here (training episodes use other seeds).
+const VALIDATION_SEED: u64 = 0x5EED_0000_0000;
+/// Cross-track error (m) beyond which an evaluation run counts as diverged.
+pub const EVAL_MAX_CROSS_TRACK: f64 = 10_000.0;
+
+/// Mean return of `policy` over the fixed validation episodes of `env` (its random
+/// spawns and currents drawn from fixed seeds).
+///
+/// # Errors
+/// [`Error::Episode`] when an episode fails.
+pub fn validate_policy(
+    policy: &mut dyn Policy<StepInfo>,
+    env: &mut PathFollowingEnv,
+) -> Result<f64> {
+    let fail = |source| Error::Episode {
+        what: "validation",
+        source,
+    };
+    let mut total = 0.0;
+    for k in 0..VALIDATION_EPISODES {
+        policy.reset();
+        let (mut obs, mut info) = env.reset(VALIDATION_SEED + k).map_err(fail)?;
+        loop {
+            let a = policy.act(&obs, &info);
+            let s = env.step(&a).map_err(fail)?;
+            total += s.reward;
+            if s.terminated || s.truncated {
+                break;
+            }
+            obs = s.observation;
+            info = s.info;
+        }
+    }
+    Ok(total / VALIDATION_EPISODES as f64)
+}
+
+/// The benchmark path of a vessel: Table 2 or the Table 3 spline (`evaluate.path`), the
+/// tanker's scaled by `evaluate.tanker_path_scale`, with the circle of acceptance of
+/// `evaluate.acceptance_radius_lpp` ship lengths on the straight path.
+#[must_use]
+pub fn benchmark_path(cfg: &ExperimentConfig, vessel: VesselKind) -> PathConfig {
+    let scale = if vessel == VesselKind::Tanker {
+        cfg.evaluate.tanker_path_scale
+    } else {
+        1.0
+    };
+    match cfg.evaluate.path {
+        BenchmarkPath::Table3 => PathConfig::table3(scale),
+        BenchmarkPath::Table2 => PathConfig {
+            acceptance_radius: cfg
+                .evaluate
+                .acceptance_radius_lpp
+                .map(|k| k * vessel_model(vessel).length()),
+            ..PathConfig::table2(scale)
+        },
+    }
+}
+
+/// An evaluation environment: the training config of a controller with the benchmark
+/// path put in place of the training path.
+///
+/// # Errors
+/// [`Error::Env`] for an environment that cannot be built.
+pub fn eval_env(base: &EnvConfig, path: &PathConfig) -> Result<PathFollowingEnv> {
+    let mut cfg = base.clone();
+    cfg.path = path.clone();
+    cfg.current = CurrentConfig::default();
+    // The training threshold (three spawn radii) would end a benchmark run while a slow
+    // vessel is still turning towards a path that starts 1 km away (the tanker on the ×2
+    // spline); an evaluation only ends early for a vessel that is truly lost.
+    cfg.termination.max_cross_track = cfg.termination.max_cross_track.max(EVAL_MAX_CROSS_TRACK);
+    PathFollowingEnv::new(cfg).map_err(|source| Error::Env {
+        path: PathBuf::from("(evaluation environment)"),
+        source,
+    })
+}
+
+/// An evaluation scenario of the experiment settings.
+#[must_use]
+pub fn scenario(cfg: &ExperimentConfig, current: Current, ssec: bool) -> EvalScenario {
+    EvalScenario {
+        current,
+        time_limit: cfg.evaluate.time_limit,
+        ssec: ssec.then(|| SsecConfig {
+            k_i: cfg.evaluate.ssec_gain,
+            limit: cfg.evaluate.ssec_limit,
+            ..SsecConfig::default()
+        }),
+        ..EvalScenario::default()
+    }
+}
+
+/// Runs one evaluation.
+///
+/// # Errors
+/// [`Error::Episode`].
+pub fn run_eval(
+    env: &mut PathFollowingEnv,
+    policy: &mut dyn Policy<StepInfo>,
+    sc: &EvalScenario,
+) -> Result<EvalResult> {
+    evaluate(env, policy, sc).map_err(|source| Error::Episode {
+        what: "evaluation",
+        source,
+    })
+}
+
+/// An evaluation condition: a constant current and its column label.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Condition {
+    /// Column label, e.g. `0 m/s`, `0.9 m/s`.
+    pub label: String,
+    /// The current.
+    pub current: Current,
+}
+
+impl Condition {
+    /// The label as a folder or file name part: `0ms`, `0p9ms`.
+    #[must_use]
+    pub fn slug(&self) -> String {
+        self.label.replace([' ', '/'], "").replace('.', "p")
+    }
+}
+
+/// The evaluation conditions of an experiment (`evaluate.currents`).
+#[must_use]
+pub fn conditions(cfg: &ExperimentConfig) -> Vec<Condition> {
+    cfg.evaluate
+        .currents
+        .iter()
+        .map(|c| Condition {
+            label: if c.speed == 0.0 {
+                "0 m/s".to_owned()
+            } else {
+                format!("{} m/s", c.speed)
+            },
+            current: Current {
+                speed: c.speed,
+                direction: deg(c.direction_deg),
+            },
+        })
+        .collect()
+}
+
+/// One evaluation run of a controller, placed in the grid.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Row (controller) of the grid.
+    pub row: usize,
+    /// Column (vessel × condition) of the grid.
+    pub col: usize,
+    /// Trajectory file, relative to the experiment's `eval/` folder.
+    pub file: PathBuf,
+    /// Extra provenance lines (`# ...\n`) of the trajectory file.
+    pub note: String,
+    /// Whether the run is drawn in the figures (the first seed's).
+    pub shown: bool,
+    /// The run.
+    pub result: EvalResult,
+}
+
+/// Metrics of every evaluation run: `cells[row][col]` holds one entry per seed.
+#[derive(Debug, Clone)]
+pub struct MetricsGrid {
+    /// Row labels (controllers).
+    pub rows: Vec<String>,
+    cells: Vec<Vec<Vec<EvalMetrics>>>,
+}
+
+impl MetricsGrid {
+    /// An empty grid of `rows` × `columns`.
+    #[must_use]
+    pub fn new(rows: Vec<String>, columns: usize) -> Self {
+        let cells = vec![vec![Vec::new(); columns]; rows.len()];
+        Self { rows, cells }
+    }
+
+    /// A grid of the outcomes' metrics.
+    #[must_use]
+    pub fn from_outcomes(rows: Vec<String>, columns: usize, outcomes: &[Outcome]) -> Self {
+        let mut g = Self::new(rows, columns);
+        for o in outcomes {
+            g.push(o.row, o.col, o.result.metrics.clone());
+        }
+        g
+    }
+
+    /// Adds one run's metrics to a cell (out-of-range cells are ignored).
+    pub fn push(&mut self, row: usize, col: usize, m: EvalMetrics) {
+        if let Some(cell) = self.cells.get_mut(row).and_then(|r| r.get_mut(col)) {
+            cell.push(m);
+        }
+    }
+
+    /// Number of columns.
+    #[must_use]
+    pub fn columns(&self) -> usize {
+        self.cells.first().map_or(0, Vec::len)
+    }
+
+    /// Mean of `f` over the seeds of a cell; `None` for an empty cell or when `f` is
+    /// `None` for any seed.
+    #[must_use]
+    pub fn mean(
+        &self,
+        row: usize,
+        col: usize,
+        f: &dyn Fn(&EvalMetrics) -> Option<f64>,
+    ) -> Option<f64> {
+        let ms = self.cells.get(row)?.get(col)?;
+        let v: Vec<f64> = ms.iter().filter_map(f).collect();
+        (!v.is_empty() && v.len() == ms.len()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    }
+
+    /// One row's means, column by column.
+    #[must_use]
+    pub fn row_means(
+        &self,
+        row: usize,
+        f: &dyn Fn(&EvalMetrics) -> Option<f64>,
+    ) -> Vec<Option<f64>> {
+        (0..self.columns()).map(|c| self.mean(row, c, f)).collect()
+    }
+}

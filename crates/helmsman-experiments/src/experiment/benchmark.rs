@@ -1,0 +1,248 @@
+//! The path-following benchmarks of the thesis: Table 4 (`straight-line`) and Table 5
+//! (`curved`), with their figures.
+//!
+//! For every vessel, observation variant, training current and seed a DDPG agent is
+//! trained (optionally transferred from another experiment's runs, optionally guided by
+//! LOS). Every controller — LOS, each reference LOS tuning, each DRL variant, each DRL
+//! variant with SSEC — is then evaluated on the benchmark path in each evaluation
+//! condition. Policies trained without current are used in conditions without current,
+//! policies trained with random currents in conditions with a current (as in the thesis);
+//! where only one kind was trained it is used everywhere.
+
+use anyhow::{Context, Result};
+use helmsman_env::{Env, EnvConfig, EvalResult, PathFollowingEnv, VesselKind};
+use helmsman_los::LosAutopilot;
+use std::path::{Path, PathBuf};
+
+use super::Prepared;
+use crate::baselines::{LosPolicy, los_autopilot, los_autopilot_from};
+use crate::config::ExperimentConfig;
+use crate::evaluation::{
+    Condition, MetricsGrid, Outcome, benchmark_path, conditions, eval_env, run_eval, scenario,
+};
+use crate::plan::{Job, benchmark_jobs, current_for};
+use crate::report::benchmark::BenchmarkReport;
+use crate::report::{Provenance, figures, write_trajectory};
+use crate::training::{load_policy, train_all};
+use crate::vessels;
+
+/// Runs the experiment: trains what is missing, evaluates, writes tables and figures.
+///
+/// # Errors
+/// A refused reuse, a failed training or evaluation, or an unwritable result.
+pub fn run(exp: &Prepared) -> Result<()> {
+    let (cfg, name, out) = (&exp.cfg, exp.name.as_str(), exp.out_dir());
+    super::create_dir(&out)?;
+    let prov = exp.provenance();
+    let jobs = benchmark_jobs(cfg, &out)?;
+    let started = std::time::Instant::now();
+    eprintln!(
+        "{name}: {} training run(s) of {}, {} at a time; results in {}",
+        jobs.len(),
+        cfg.train.budget_text(),
+        cfg.parallel,
+        out.display()
+    );
+    train_all(jobs.iter().map(|j| &j.spec), cfg.parallel, exp.opts.retrain)?;
+    let train_secs = started.elapsed().as_secs_f64();
+    let conds = conditions(cfg);
+    let rows = row_names(cfg);
+    let mut grid = MetricsGrid::new(rows, cfg.vessels.len() * conds.len());
+    for (vi, &vessel) in cfg.vessels.iter().enumerate() {
+        let outcomes = evaluate_vessel(cfg, &jobs, vessel, vi, &conds)?;
+        write_vessel(exp, &prov, vessel, &conds, &outcomes, &grid.rows, &out)?;
+        for o in &outcomes {
+            grid.push(o.row, o.col, o.result.metrics.clone());
+        }
+    }
+    let report = BenchmarkReport {
+        name,
+        cfg,
+        prov: &prov,
+        jobs: &jobs,
+        conditions: conds.iter().map(|c| c.label.clone()).collect(),
+        grid: &grid,
+        train_secs,
+    };
+    report.write(&out)?;
+    eprintln!("{name}: wrote {}", out.join("table.md").display());
+    Ok(())
+}
+
+/// The controllers (rows): LOS, the reference tunings, DRL per variant, DRL + SSEC per
+/// variant.
+fn row_names(cfg: &ExperimentConfig) -> Vec<String> {
+    let mut rows = vec!["LOS".to_owned()];
+    rows.extend(cfg.evaluate.reference_los.iter().map(|r| r.name.clone()));
+    rows.extend(cfg.train.variants.iter().map(|v| format!("DRL {}", v.name)));
+    rows.extend(
+        cfg.train
+            .variants
+            .iter()
+            .map(|v| format!("DRL {} + SSEC", v.name)),
+    );
+    rows
+}
+
+/// The LOS rows of one condition: the baseline, then each reference tuning.
+fn evaluate_los(
+    cfg: &ExperimentConfig,
+    env: &mut PathFollowingEnv,
+    aps: &[LosAutopilot],
+    c: &Condition,
+    col: usize,
+) -> Result<Vec<Outcome>> {
+    let mut out = Vec::with_capacity(aps.len());
+    for (k, ap) in aps.iter().enumerate() {
+        let result = run_eval(
+            env,
+            &mut LosPolicy::new(*ap),
+            &scenario(cfg, c.current, false),
+        )?;
+        let (file, note) = match k.checked_sub(1) {
+            None => ("los.csv".to_owned(), String::new()),
+            Some(r) => {
+                let rf = &cfg.evaluate.reference_los[r];
+                (
+                    format!("los-ref{k}.csv"),
+                    format!("# {}: {}\n", rf.name, rf.file.display()),
+                )
+            }
+        };
+        out.push(Outcome {
+            row: k,
+            col,
+            file: PathBuf::from(file),
+            note,
+            shown: true,
+            result,
+        });
+    }
+    Ok(out)
+}
+
+/// The DRL rows of one condition: every variant's runs for the training current that
+/// serves it, without and with SSEC.
+fn evaluate_drl(
+    cfg: &ExperimentConfig,
+    jobs: &[Job],
+    vessel: VesselKind,
+    c: &Condition,
+    col: usize,
+) -> Result<Vec<Outcome>> {
+    let path = benchmark_path(cfg, vessel);
+    let tc = current_for(cfg, c.current.speed);
+    let nvar = cfg.train.variants.len();
+    let first_drl_row = 1 + cfg.evaluate.reference_los.len();
+    let mut out = Vec::new();
+    for ssec in [false, true] {
+        for (ui, v) in cfg.train.variants.iter().enumerate() {
+            let row = first_drl_row + ui + if ssec { nvar } else { 0 };
+            let runs = jobs.iter().filter(|j| {
+                j.vessel == vessel && j.setup == ui && j.current == Some(tc) && !j.scratch
+            });
+            for j in runs {
+                let mut env = eval_env(&j.spec.env, &path)?;
+                let mut pol = load_policy(&j.spec.dir, env.observation_space().dim())?;
+                let result = run_eval(&mut env, &mut pol, &scenario(cfg, c.current, ssec))?;
+                let file = format!(
+                    "drl-{}{}-s{}.csv",
+                    v.name,
+                    if ssec { "-ssec" } else { "" },
+                    j.seed
+                );
+                let shown = j.seed == cfg.seeds[0];
+                out.push(Outcome {
+                    row,
+                    col,
+                    file: PathBuf::from(file),
+                    note: String::new(),
+                    shown,
+                    result,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Every controller on one vessel's benchmark path in every condition.
+fn evaluate_vessel(
+    cfg: &ExperimentConfig,
+    jobs: &[Job],
+    vessel: VesselKind,
+    vi: usize,
+    conds: &[Condition],
+) -> Result<Vec<Outcome>> {
+    // Identified once per vessel (a 5000 s step-response simulation), used in every condition.
+    let mut aps = vec![los_autopilot(vessel)?];
+    for r in &cfg.evaluate.reference_los {
+        aps.push(los_autopilot_from(&r.file, vessel)?);
+    }
+    // LOS on the first variant's environment (its observation does not matter).
+    let base: &EnvConfig = &jobs
+        .iter()
+        .find(|j| j.vessel == vessel && !j.scratch)
+        .with_context(|| format!("no run for {}", vessel.name()))?
+        .spec
+        .env;
+    let mut out = Vec::new();
+    for (ci, c) in conds.iter().enumerate() {
+        let col = vi * conds.len() + ci;
+        let mut env = eval_env(base, &benchmark_path(cfg, vessel))?;
+        out.extend(evaluate_los(cfg, &mut env, &aps, c, col)?);
+        out.extend(evaluate_drl(cfg, jobs, vessel, c, col)?);
+    }
+    Ok(out)
+}
+
+/// One vessel's trajectory files and one figure per condition.
+fn write_vessel(
+    exp: &Prepared,
+    prov: &Provenance,
+    vessel: VesselKind,
+    conds: &[Condition],
+    outcomes: &[Outcome],
+    rows: &[String],
+    out: &Path,
+) -> Result<()> {
+    let cfg = &exp.cfg;
+    let poly = figures::path_polyline(&benchmark_path(cfg, vessel))?;
+    for (ci, c) in conds.iter().enumerate() {
+        let cond_dir = format!("{}-{}", vessel.name(), c.slug());
+        let here: Vec<&Outcome> = outcomes
+            .iter()
+            .filter(|o| o.col % conds.len() == ci)
+            .collect();
+        for o in &here {
+            let note = format!("{}{}", prov.csv_comment(), o.note);
+            write_trajectory(
+                &out.join("eval").join(&cond_dir).join(&o.file),
+                &o.result,
+                &note,
+            )?;
+        }
+        let plotted: Vec<(String, EvalResult)> = here
+            .iter()
+            .filter(|o| o.shown)
+            .map(|o| (rows[o.row].clone(), o.result.clone()))
+            .collect();
+        let title = format!(
+            "{} on the {} path, current {} towards {:.0}° ({})",
+            vessels::title(vessel),
+            cfg.evaluate.path.title(),
+            c.label,
+            c.current.direction.to_degrees(),
+            exp.name
+        );
+        let fig = figures::comparison_figure(
+            &title,
+            &poly,
+            &plotted,
+            vessels::rudder_display_sign(vessel),
+        );
+        super::create_dir(&out.join("plots"))?;
+        figures::write_svg(&fig, &out.join("plots").join(format!("{cond_dir}.svg")))?;
+    }
+    Ok(())
+}

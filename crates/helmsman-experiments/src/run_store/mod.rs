@@ -1,0 +1,393 @@
+//! The run store: one folder per training run, the record files in it and the rules by
+//! which a run is reused, continued or resumed.
+//!
+//! A run folder holds `env.toml` (the environment, written before the first episode),
+//! `guide-los.toml` (a guided run's LOS tuning), `transfer-source.toml` (a transferred
+//! run's source agent), `training.csv`, `validation.csv`, `best-score.toml`, the agent
+//! folders `checkpoint/`, `best/` and `final/`, and the `done` marker with the episode
+//! budget the run reached. [`RunDir`] owns the names and formats of these files; nothing
+//! else in the crate builds their paths.
+//!
+//! ```
+//! use helmsman_experiments::run_store::RunDir;
+//! let run = RunDir::new(std::env::temp_dir().join("helmsman-doc-never-trained"));
+//! assert!(!run.is_finished() && !run.has_checkpoint() && !run.is_done(1));
+//! ```
+
+use helmsman_ddpg::checkpoint::SIDECAR_FILE;
+use helmsman_env::{EnvConfig, VesselKind};
+use helmsman_los::LosVesselConfig;
+use helmsman_rl::EpisodeMetrics;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result, read_err, write_err};
+
+mod reuse;
+pub use crate::error::Refusal;
+pub use reuse::{Expected, check_reusable, learner_config_difference};
+
+/// Folder (inside a run folder) holding the resumable training checkpoint.
+pub const CHECKPOINT_DIR: &str = "checkpoint";
+/// Folder (inside a run folder) holding the final trained agent.
+pub const FINAL_DIR: &str = "final";
+/// Folder (inside a run folder) holding the agent that scored best on the validation
+/// episodes at a checkpoint; evaluations use it when present.
+pub const BEST_DIR: &str = "best";
+/// Validation score of the agent in [`BEST_DIR`] (TOML: `episode`, `score`).
+pub const BEST_SCORE_FILE: &str = "best-score.toml";
+/// Greedy validation return at every checkpoint of a run (CSV: `episode,score,los_score`).
+pub const VALIDATION_FILE: &str = "validation.csv";
+/// Per-episode training metrics of a run.
+pub const METRICS_FILE: &str = "training.csv";
+/// The LOS tuning a guided run was trained with (TOML of one vessel's table of
+/// `configs/los.toml`), written before its first episode.
+pub const GUIDE_LOS_FILE: &str = "guide-los.toml";
+/// The environment a run was trained in (an env TOML), written before its first episode.
+pub const ENV_FILE: &str = "env.toml";
+/// File in a transferred run's folder naming the agent it started from.
+pub const TRANSFER_SOURCE_FILE: &str = "transfer-source.toml";
+/// Marker written when a run has finished, with the episode budget it reached.
+pub const DONE_MARKER: &str = "done";
+
+/// The best validation score so far, as recorded in [`BEST_SCORE_FILE`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BestScore {
+    /// Episode count at the checkpoint.
+    pub episode: u64,
+    /// Mean greedy validation return.
+    pub score: f64,
+}
+
+/// One training run's folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunDir {
+    root: PathBuf,
+}
+
+impl RunDir {
+    /// The run in folder `root` (nothing is read or created).
+    #[must_use]
+    pub fn new(root: impl Into<PathBuf>) -> Self {
+        Self { root: root.into() }
+    }
+
+    /// The run folder.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.root
+    }
+
+    /// A file or folder inside the run folder.
+    #[must_use]
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.root.join(name)
+    }
+
+    /// The resumable checkpoint folder.
+    #[must_use]
+    pub fn checkpoint_dir(&self) -> PathBuf {
+        self.file(CHECKPOINT_DIR)
+    }
+
+    /// Whether a resumable checkpoint exists.
+    #[must_use]
+    pub fn has_checkpoint(&self) -> bool {
+        self.checkpoint_dir().join(SIDECAR_FILE).is_file()
+    }
+
+    /// Whether the final agent has been written.
+    #[must_use]
+    pub fn is_finished(&self) -> bool {
+        self.file(FINAL_DIR).join(SIDECAR_FILE).is_file()
+    }
+
+    /// Creates the run folder.
+    ///
+    /// # Errors
+    /// [`Error::Write`].
+    pub fn create(&self) -> Result<()> {
+        std::fs::create_dir_all(&self.root).map_err(write_err(&self.root))
+    }
+
+    /// Writes `text` to the record file `name` atomically (temporary file, fsync, rename),
+    /// so that a kill leaves the old record or the new one, never an empty one.
+    ///
+    /// # Errors
+    /// [`Error::Write`].
+    pub fn write_record(&self, name: &str, text: &str) -> Result<()> {
+        let path = self.file(name);
+        helmsman_ddpg::checkpoint::write_atomic(&path, text.as_bytes()).map_err(|e| Error::Agent {
+            what: "could not write",
+            path,
+            source: e,
+        })
+    }
+
+    /// The text of record `name`, or `None` when the run has no such record.
+    fn read_record(&self, name: &str) -> Result<Option<String>> {
+        let path = self.file(name);
+        if !path.is_file() {
+            return Ok(None);
+        }
+        std::fs::read_to_string(&path)
+            .map(Some)
+            .map_err(read_err(&path))
+    }
+
+    /// Record `name` parsed as TOML, or `None` when absent.
+    fn read_toml<T: serde::de::DeserializeOwned>(&self, name: &str) -> Result<Option<T>> {
+        let Some(text) = self.read_record(name)? else {
+            return Ok(None);
+        };
+        toml::from_str(&text)
+            .map(Some)
+            .map_err(|source| Error::Toml {
+                path: self.file(name),
+                source,
+            })
+    }
+
+    /// The environment the run recorded when it started, or `None`.
+    ///
+    /// # Errors
+    /// An unreadable or invalid record.
+    pub fn recorded_env(&self) -> Result<Option<EnvConfig>> {
+        let path = self.file(ENV_FILE);
+        if !path.is_file() {
+            return Ok(None);
+        }
+        EnvConfig::from_file(&path)
+            .map(Some)
+            .map_err(|source| Error::Env { path, source })
+    }
+
+    /// Records the environment (before the first episode).
+    ///
+    /// # Errors
+    /// The environment cannot be written, or the file not.
+    pub fn write_env(&self, env: &EnvConfig) -> Result<()> {
+        let text = env.to_toml_string().map_err(|source| Error::Env {
+            path: self.file(ENV_FILE),
+            source,
+        })?;
+        self.write_record(ENV_FILE, &text)
+    }
+
+    /// The environment of a finished training run: its recorded `env.toml`, once
+    /// `final/` has been written (a run still training, or interrupted, has none).
+    ///
+    /// # Errors
+    /// [`Error::NotFinished`], or an unreadable record.
+    pub fn finished_env(&self) -> Result<EnvConfig> {
+        let not_finished = || Error::NotFinished {
+            run: self.root.clone(),
+        };
+        if !self.is_finished() {
+            return Err(not_finished());
+        }
+        self.recorded_env()?.ok_or_else(not_finished)
+    }
+
+    /// The guide tuning the run records, or `None`.
+    ///
+    /// # Errors
+    /// An unreadable or invalid record.
+    pub fn recorded_guide(&self) -> Result<Option<LosVesselConfig>> {
+        self.read_toml(GUIDE_LOS_FILE)
+    }
+
+    /// Records the guide's tuning, read from `file`.
+    ///
+    /// # Errors
+    /// The tuning cannot be written as TOML, or the file not.
+    pub fn write_guide(
+        &self,
+        file: &Path,
+        kind: VesselKind,
+        tuning: &LosVesselConfig,
+    ) -> Result<()> {
+        let body = toml::to_string(tuning).map_err(|source| Error::TomlWrite {
+            what: "guide tuning",
+            source,
+        })?;
+        let text = format!(
+            "# LOS tuning of the guide ({}, {})\n{body}",
+            file.display(),
+            kind.name()
+        );
+        self.write_record(GUIDE_LOS_FILE, &text)
+    }
+
+    /// The agent folder the run hands on: `best/` (the best validation return) when
+    /// saved, else `final/`.
+    #[must_use]
+    pub fn selected_agent_dir(&self) -> PathBuf {
+        let best = self.file(BEST_DIR);
+        if best.join(SIDECAR_FILE).is_file() {
+            best
+        } else {
+            self.file(FINAL_DIR)
+        }
+    }
+
+    /// The identity of the agent the run hands on: the name of its tensor file, which
+    /// carries a hash of the parameters (`tensors-<hash>.bin`).
+    ///
+    /// # Errors
+    /// An unreadable folder, or [`Error::NoAgent`].
+    pub fn agent_identity(&self) -> Result<String> {
+        let dir = self.selected_agent_dir();
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .map_err(read_err(&dir))?
+            .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+            .filter(|n| n.starts_with("tensors-"))
+            .collect();
+        names.sort();
+        names.pop().ok_or(Error::NoAgent { dir })
+    }
+
+    /// Records the agent of `source` this run starts from (transfer learning).
+    ///
+    /// # Errors
+    /// The source has no agent, or the file cannot be written.
+    pub fn write_transfer_source(&self, source: &RunDir) -> Result<()> {
+        let mut rec = toml::Table::new();
+        rec.insert("run".into(), source.root.display().to_string().into());
+        rec.insert("agent".into(), source.agent_identity()?.into());
+        let text = toml::to_string(&rec).map_err(|source| Error::TomlWrite {
+            what: "transfer source",
+            source,
+        })?;
+        self.write_record(TRANSFER_SOURCE_FILE, &text)
+    }
+
+    /// Per-episode returns of `training.csv`.
+    ///
+    /// # Errors
+    /// [`Error::Read`] when the run has no training log.
+    pub fn returns(&self) -> Result<Vec<f64>> {
+        let p = self.file(METRICS_FILE);
+        let text = std::fs::read_to_string(&p).map_err(read_err(&p))?;
+        Ok(text
+            .lines()
+            .skip(1)
+            .filter_map(|l| l.split(',').nth(2).and_then(|r| r.parse().ok()))
+            .collect())
+    }
+
+    /// Keeps the metrics rows of episodes before `episodes` (those after the last
+    /// checkpoint are run again on resume), rewritten atomically, and returns the file
+    /// opened for appending.
+    ///
+    /// # Errors
+    /// The file cannot be written or opened.
+    pub fn open_metrics(&self, episodes: u64) -> Result<std::fs::File> {
+        let path = self.file(METRICS_FILE);
+        let old = std::fs::read_to_string(&path).unwrap_or_default();
+        let mut text = String::from(EpisodeMetrics::CSV_HEADER);
+        text.push('\n');
+        for l in rows_before(&old, episodes) {
+            text.push_str(l);
+            text.push('\n');
+        }
+        self.write_record(METRICS_FILE, &text)?;
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(write_err(&path))
+    }
+
+    /// Appends `episode,score,los_score` to the validation log (`los_score`: LOS on the
+    /// same episodes, for reference), replacing rows of the same or later episodes (a
+    /// resumed run validates those checkpoints again).
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn append_validation(&self, episode: u64, score: f64, los: f64) -> Result<()> {
+        let old = std::fs::read_to_string(self.file(VALIDATION_FILE)).unwrap_or_default();
+        let mut text = String::from("episode,score,los_score\n");
+        for l in rows_before(&old, episode) {
+            text.push_str(l);
+            text.push('\n');
+        }
+        let _ = writeln!(text, "{episode},{score},{los}");
+        self.write_record(VALIDATION_FILE, &text)
+    }
+
+    /// LOS's validation return recorded beside the agent's (the same at every checkpoint).
+    #[must_use]
+    pub fn validation_los_score(&self) -> Option<f64> {
+        std::fs::read_to_string(self.file(VALIDATION_FILE))
+            .ok()?
+            .lines()
+            .nth(1)
+            .and_then(|l| l.split(',').nth(2))
+            .and_then(|v| v.trim().parse().ok())
+    }
+
+    /// The best validation score recorded so far, or `None`.
+    #[must_use]
+    pub fn best_score(&self) -> Option<BestScore> {
+        let text = std::fs::read_to_string(self.file(BEST_SCORE_FILE)).ok()?;
+        let field = |k: &str| text.lines().find_map(|l| l.strip_prefix(k)).map(str::trim);
+        Some(BestScore {
+            episode: field("episode = ")?.parse().ok()?,
+            score: field("score = ")?.parse().ok()?,
+        })
+    }
+
+    /// Records the best validation score (`validation_episodes`: how many episodes it
+    /// is the mean of).
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn write_best_score(&self, best: BestScore, validation_episodes: u64) -> Result<()> {
+        let text = format!(
+            "# Best greedy validation return so far ({validation_episodes} fixed episodes).\nepisode = {}\nscore = {}\n",
+            best.episode, best.score
+        );
+        self.write_record(BEST_SCORE_FILE, &text)
+    }
+
+    /// The budget a finished run reached: `Some(None)` for a marker that records none,
+    /// `None` when the run has not finished.
+    #[must_use]
+    pub fn done_len(&self) -> Option<Option<u64>> {
+        let text = std::fs::read_to_string(self.file(DONE_MARKER)).ok()?;
+        Some(
+            text.lines()
+                .find_map(|l| l.strip_prefix("len = "))
+                .and_then(|v| v.trim().parse().ok()),
+        )
+    }
+
+    /// Whether the run has finished with a budget of at least `len` episodes. A marker
+    /// without a recorded budget counts as finished for any budget.
+    #[must_use]
+    pub fn is_done(&self, len: u64) -> bool {
+        self.done_len()
+            .is_some_and(|done| done.is_none_or(|d| d >= len))
+    }
+
+    /// Writes the `done` marker for a budget of `len` episodes.
+    ///
+    /// # Errors
+    /// The marker cannot be written.
+    pub fn mark_done(&self, len: u64) -> Result<()> {
+        self.write_record(DONE_MARKER, &format!("finished\nlen = {len}\n"))
+    }
+}
+
+/// The CSV rows (header skipped) whose first field is an episode before `episode`.
+fn rows_before(text: &str, episode: u64) -> impl Iterator<Item = &str> {
+    text.lines().skip(1).filter(move |l| {
+        l.split(',')
+            .next()
+            .and_then(|e| e.parse::<u64>().ok())
+            .is_some_and(|e| e < episode)
+    })
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,212 @@
+//! The reuse rules of the run store: a run is reused, continued or resumed only when
+//! its records agree with what it is asked to be.
+
+use helmsman_ddpg::DdpgConfig;
+use helmsman_env::EnvConfig;
+use helmsman_los::LosVesselConfig;
+use std::collections::BTreeMap;
+
+use super::{ENV_FILE, GUIDE_LOS_FILE, RunDir, TRANSFER_SOURCE_FILE};
+use crate::error::{Error, Refusal, Result};
+
+/// What a run is asked to be: the settings its records must agree with to be reused.
+#[derive(Debug, Clone, Copy)]
+pub struct Expected<'a> {
+    /// The agent configuration.
+    pub agent: &'a DdpgConfig,
+    /// The training environment.
+    pub env: &'a EnvConfig,
+    /// The guide's LOS tuning, for a guided run.
+    pub guide: Option<&'a LosVesselConfig>,
+    /// The finished run it starts from, for a transferred run.
+    pub transfer_from: Option<&'a RunDir>,
+}
+
+impl RunDir {
+    /// Why the run may not be reused, continued or resumed as `expected`: another
+    /// agent configuration, environment, transfer source or guide than its records say,
+    /// or a missing record. `None` when it may be, and for a run without a checkpoint
+    /// (nothing to reuse).
+    ///
+    /// # Errors
+    /// An unreadable checkpoint or record.
+    pub fn reuse_refusal(&self, expected: &Expected<'_>) -> Result<Option<String>> {
+        if !self.has_checkpoint() {
+            return Ok(None);
+        }
+        let ckpt = self.checkpoint_dir();
+        let saved =
+            helmsman_ddpg::checkpoint::saved_config(&ckpt).map_err(|source| Error::Agent {
+                what: "cannot read the checkpoint",
+                path: ckpt,
+                source,
+            })?;
+        if let Some(diff) = learner_config_difference(&saved, expected.agent) {
+            return Ok(Some(diff));
+        }
+        if let Some(diff) = self.env_difference(expected.env)? {
+            return Ok(Some(diff));
+        }
+        if let Some(source) = expected.transfer_from {
+            if let Some(diff) = self.transfer_difference(source)? {
+                return Ok(Some(diff));
+            }
+        }
+        match expected.guide {
+            Some(g) => self.guide_difference(g),
+            None => Ok(None),
+        }
+    }
+
+    /// How the recorded environment differs from `env` (at most three settings named),
+    /// or that none is recorded; `None` when they agree.
+    fn env_difference(&self, env: &EnvConfig) -> Result<Option<String>> {
+        let Some(saved) = self.recorded_env()? else {
+            return Ok(Some(format!("no record of its environment ({ENV_FILE})")));
+        };
+        if saved == *env {
+            return Ok(None);
+        }
+        let (was, now) = (flat_settings(&saved)?, flat_settings(env)?);
+        let changed: Vec<String> = now
+            .iter()
+            .filter(|(k, v)| was.get(*k) != Some(*v))
+            .take(3)
+            .map(|(k, v)| {
+                let old = was
+                    .get(k)
+                    .map_or_else(|| "absent".to_string(), ToString::to_string);
+                format!("{k}: trained with {old}, requested {v}")
+            })
+            .collect();
+        Ok(Some(if changed.is_empty() {
+            "trained in another environment".to_string()
+        } else {
+            format!("environment {}", changed.join("; "))
+        }))
+    }
+
+    /// Why a transferred run cannot be reused: its source agent has been trained again
+    /// since, or the run has no record of it.
+    fn transfer_difference(&self, source: &RunDir) -> Result<Option<String>> {
+        let Some(rec) = self.read_toml::<toml::Table>(TRANSFER_SOURCE_FILE)? else {
+            return Ok(Some(format!(
+                "no record of the agent it was transferred from ({TRANSFER_SOURCE_FILE})"
+            )));
+        };
+        let was = rec.get("agent").and_then(|v| v.as_str()).unwrap_or("");
+        let now = source.agent_identity()?;
+        Ok((was != now).then(|| {
+            format!(
+                "transferred from an agent of {} that has since been trained again ({was}, now {now})",
+                source.root.display()
+            )
+        }))
+    }
+
+    /// Why a guided run cannot continue with the guide tuning `requested`.
+    fn guide_difference(&self, requested: &LosVesselConfig) -> Result<Option<String>> {
+        let Some(saved) = self.recorded_guide()? else {
+            return Ok(Some(format!(
+                "no record of its LOS guide ({GUIDE_LOS_FILE})"
+            )));
+        };
+        Ok((saved != *requested).then(|| {
+            format!(
+                "guided by LOS λ = {}, Δ = {} L_pp, requested λ = {}, Δ = {} L_pp",
+                saved.lambda, saved.lookahead_lpp, requested.lambda, requested.lookahead_lpp
+            )
+        }))
+    }
+}
+
+/// Refuses to reuse, continue or resume runs whose records disagree with what they are
+/// asked to be (unless `retrain`, which starts them again): without this check a changed
+/// agent, environment, guide or transfer source would silently keep the old agents.
+///
+/// # Errors
+/// [`Error::Refused`] listing every such run, or an unreadable checkpoint or record.
+pub fn check_reusable<'a>(
+    runs: impl IntoIterator<Item = (&'a RunDir, Expected<'a>)>,
+    retrain: bool,
+) -> Result<()> {
+    if retrain {
+        return Ok(());
+    }
+    let mut refusals = Vec::new();
+    for (run, expected) in runs {
+        if let Some(reason) = run.reuse_refusal(&expected)? {
+            refusals.push(Refusal {
+                run: run.root.clone(),
+                reason,
+            });
+        }
+    }
+    if refusals.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Refused { refusals })
+    }
+}
+
+/// Every setting of an environment config as `table.key` → value.
+fn flat_settings(env: &EnvConfig) -> Result<BTreeMap<String, toml::Value>> {
+    fn walk(prefix: &str, t: &toml::Table, out: &mut BTreeMap<String, toml::Value>) {
+        for (k, v) in t {
+            let key = format!("{prefix}{k}");
+            match v {
+                toml::Value::Table(sub) => walk(&format!("{key}."), sub, out),
+                other => {
+                    out.insert(key, other.clone());
+                }
+            }
+        }
+    }
+    let table = toml::Table::try_from(env).map_err(|source| Error::TomlWrite {
+        what: "environment",
+        source,
+    })?;
+    let mut out = BTreeMap::new();
+    walk("", &table, &mut out);
+    Ok(out)
+}
+
+/// The first setting in which two agent configurations differ, ignoring what a resume may
+/// change (libtorch threads and device) and the guide schedule (which follows the episode
+/// budget, and a continued run keeps its own); `None` when they agree.
+#[must_use]
+pub fn learner_config_difference(saved: &DdpgConfig, requested: &DdpgConfig) -> Option<String> {
+    let norm = |c: &DdpgConfig| {
+        let mut c = c.clone();
+        c.threads = 1;
+        c.device = helmsman_ddpg::DeviceRequest::Cpu;
+        c.guide = None;
+        toml::to_string(&c).unwrap_or_default()
+    };
+    // "table.key = value" lines, so that a difference names its table
+    let flat = |text: String| -> Vec<String> {
+        let mut table = String::new();
+        let mut out = Vec::new();
+        for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+            if let Some(t) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+                table = format!("{t}.");
+            } else {
+                out.push(format!("{table}{line}"));
+            }
+        }
+        out
+    };
+    let (a, b) = (flat(norm(saved)), flat(norm(requested)));
+    if a == b {
+        return None;
+    }
+    let i = (0..a.len().max(b.len()))
+        .find(|&i| a.get(i) != b.get(i))
+        .unwrap_or(0);
+    let show = |v: &[String]| v.get(i).map_or("(nothing)".to_string(), Clone::clone);
+    Some(format!(
+        "checkpoint `{}`, requested `{}`",
+        show(&a),
+        show(&b)
+    ))
+}

@@ -1,0 +1,302 @@
+//! Tests of the run store: records, reuse rules, markers.
+
+use super::*;
+use crate::baselines::los_tuning;
+use crate::workspace::LOS_CONFIG;
+use helmsman_ddpg::{DdpgAgent, DdpgConfig};
+use std::path::Path;
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("helmsman-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn validation_log_keeps_earlier_rows_and_replaces_rerun_ones() {
+    let run = RunDir::new(temp("val"));
+    run.create().expect("dir");
+    run.append_validation(10, 1.5, 9.0).expect("write");
+    run.append_validation(20, -2.0, 9.0).expect("write");
+    run.append_validation(30, 7.0, 9.0).expect("write");
+    // resumed from episode 20: its checkpoint is validated again
+    run.append_validation(20, 4.0, 9.0).expect("write");
+    let text = std::fs::read_to_string(run.file(VALIDATION_FILE)).expect("read");
+    assert_eq!(text, "episode,score,los_score\n10,1.5,9\n20,4,9\n");
+    assert_eq!(run.validation_los_score(), Some(9.0));
+    let _ = std::fs::remove_dir_all(run.path());
+}
+
+/// The records a test run is asked to agree with.
+struct Ask {
+    agent: DdpgConfig,
+    env: EnvConfig,
+    guide: Option<LosVesselConfig>,
+    transfer: Option<RunDir>,
+}
+
+impl Ask {
+    fn expected(&self) -> Expected<'_> {
+        Expected {
+            agent: &self.agent,
+            env: &self.env,
+            guide: self.guide.as_ref(),
+            transfer_from: self.transfer.as_ref(),
+        }
+    }
+}
+
+/// The message of a refused reuse.
+fn refused(run: &RunDir, ask: &Ask) -> String {
+    check_reusable([(run, ask.expected())], false)
+        .expect_err("the run must not be reused")
+        .to_string()
+}
+
+fn reusable(run: &RunDir, ask: &Ask) {
+    check_reusable([(run, ask.expected())], false).expect("the run is reused");
+}
+
+#[test]
+fn runs_of_another_agent_configuration_or_environment_are_not_reused() {
+    let dir = temp("reuse");
+    let space = helmsman_env::BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let plain = DdpgConfig {
+        actor_hidden: [4, 3],
+        critic_hidden: [4, 3],
+        replay_capacity: 64,
+        ..DdpgConfig::default()
+    };
+    let run = RunDir::new(dir.join("run"));
+    DdpgAgent::new(plain.clone(), 2, &space)
+        .expect("agent")
+        .save_checkpoint(&run.checkpoint_dir(), false, None)
+        .expect("save");
+    let ask = |agent: DdpgConfig| Ask {
+        agent,
+        env: EnvConfig::default(),
+        guide: None,
+        transfer: None,
+    };
+    // A checkpoint without the environment record it should have been written with
+    // (runs from before the record was kept) is not reused; a fresh run is.
+    let e = refused(&run, &ask(plain.clone()));
+    assert!(e.contains("no record of its environment"), "{e}");
+    reusable(&RunDir::new(dir.join("never-trained")), &ask(plain.clone()));
+    run.write_env(&EnvConfig::default()).expect("env record");
+    reusable(&run, &ask(plain.clone()));
+    let td3 = ask(DdpgConfig {
+        td3: Some(helmsman_ddpg::Td3Config::default()),
+        ..plain.clone()
+    });
+    let e = refused(&run, &td3);
+    assert!(
+        e.contains("--retrain") && e.contains("run") && e.contains("td3."),
+        "{e}"
+    );
+    check_reusable([(&run, td3.expected())], true).expect("retrain starts afresh");
+    // A run records its environment when it starts; another one is not reused.
+    let mut longer = ask(plain.clone());
+    longer.env.max_steps = 3000;
+    let e = refused(&run, &longer);
+    assert!(
+        e.contains("max_steps: trained with 1000, requested 3000"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn guided_and_transferred_runs_are_held_to_their_records() {
+    let dir = temp("reuse-guide");
+    let space = helmsman_env::BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let plain = DdpgConfig {
+        actor_hidden: [4, 3],
+        critic_hidden: [4, 3],
+        replay_capacity: 64,
+        ..DdpgConfig::default()
+    };
+    let run = RunDir::new(dir.join("run"));
+    DdpgAgent::new(plain.clone(), 2, &space)
+        .expect("agent")
+        .save_checkpoint(&run.checkpoint_dir(), false, None)
+        .expect("save");
+    run.write_env(&EnvConfig::default()).expect("env record");
+    // A guided run is held to the guide it recorded, and one without a record (from
+    // before the record was kept) is not reused.
+    let shipped = los_tuning(Path::new(LOS_CONFIG), VesselKind::Mariner).expect("shipped");
+    let tuned_file = Path::new("configs/los-tuned-straight.toml");
+    let tuned = los_tuning(tuned_file, VesselKind::Mariner).expect("tuned file");
+    let guided = |g: LosVesselConfig| Ask {
+        agent: plain.clone(),
+        env: EnvConfig::default(),
+        guide: Some(g),
+        transfer: None,
+    };
+    let e = refused(&run, &guided(shipped));
+    assert!(e.contains("no record of its LOS guide"), "{e}");
+    run.write_guide(Path::new(LOS_CONFIG), VesselKind::Mariner, &shipped)
+        .expect("record");
+    reusable(&run, &guided(shipped));
+    let e = refused(&run, &guided(tuned));
+    assert!(
+        e.contains("guided by LOS λ = 0.2") && e.contains("λ = 0.15"),
+        "{e}"
+    );
+    run.write_guide(tuned_file, VesselKind::Mariner, &tuned)
+        .expect("record");
+    assert_eq!(run.recorded_guide().expect("read"), Some(tuned));
+    reusable(&run, &guided(tuned));
+    assert!(check_reusable([(&run, guided(shipped).expected())], false).is_err());
+
+    // A transferred run records the agent it started from; once that source is
+    // trained again, the run is not reused.
+    let src = RunDir::new(dir.join("source"));
+    let save_source = |seed: u64| {
+        DdpgAgent::new(
+            DdpgConfig {
+                seed,
+                ..plain.clone()
+            },
+            2,
+            &space,
+        )
+        .expect("agent")
+        .save_checkpoint(&src.file(BEST_DIR), false, None)
+        .expect("save source");
+    };
+    save_source(1);
+    let transferred = Ask {
+        agent: plain.clone(),
+        env: EnvConfig::default(),
+        guide: None,
+        transfer: Some(src.clone()),
+    };
+    let e = refused(&run, &transferred);
+    assert!(
+        e.contains("no record of the agent it was transferred from"),
+        "{e}"
+    );
+    run.write_transfer_source(&src).expect("record");
+    reusable(&run, &transferred);
+    save_source(2);
+    let e = refused(&run, &transferred);
+    assert!(e.contains("has since been trained again"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn resume_refuses_another_learner_but_not_another_thread_count() {
+    let base = DdpgConfig::default();
+    let same = DdpgConfig {
+        threads: 2,
+        device: helmsman_ddpg::DeviceRequest::Cuda,
+        ..base.clone()
+    };
+    assert_eq!(learner_config_difference(&base, &same), None);
+    let lr = DdpgConfig {
+        actor_lr: 3e-4,
+        ..base.clone()
+    };
+    let d = learner_config_difference(&base, &lr).expect("differs");
+    assert!(
+        d.contains("actor_lr = 0.0001") && d.contains("actor_lr = 0.0003"),
+        "{d}"
+    );
+    let td3 = DdpgConfig {
+        td3: Some(helmsman_ddpg::Td3Config::default()),
+        ..base.clone()
+    };
+    let d = learner_config_difference(&base, &td3).expect("differs");
+    assert!(d.contains("requested `td3."), "{d}");
+}
+
+#[test]
+fn a_run_counts_as_finished_only_once_its_final_agent_is_written() {
+    let run = RunDir::new(temp("finished"));
+    std::fs::create_dir_all(run.file(FINAL_DIR)).expect("dir");
+    assert!(run.finished_env().is_err(), "nothing recorded");
+    // Recorded at the start of training: still running or interrupted.
+    let env = EnvConfig {
+        max_steps: 321,
+        ..EnvConfig::default()
+    };
+    run.write_env(&env).expect("w");
+    let e = run.finished_env().expect_err("not finished").to_string();
+    assert!(e.contains("not a finished training run"), "{e}");
+    std::fs::write(run.file(FINAL_DIR).join(SIDECAR_FILE), "").expect("w");
+    assert_eq!(run.finished_env().expect("finished").max_steps, 321);
+    let _ = std::fs::remove_dir_all(run.path());
+}
+
+#[test]
+fn best_agent_is_preferred_and_its_score_read_back() {
+    let run = RunDir::new(temp("best"));
+    std::fs::create_dir_all(run.file(BEST_DIR)).expect("dir");
+    // Without a sidecar in best/, the final agent is the selected one.
+    assert_eq!(run.selected_agent_dir(), run.file(FINAL_DIR));
+    std::fs::write(run.file(BEST_DIR).join(SIDECAR_FILE), "").expect("w");
+    assert_eq!(run.selected_agent_dir(), run.file(BEST_DIR));
+    assert_eq!(run.best_score(), None);
+    std::fs::write(
+        run.file(BEST_SCORE_FILE),
+        "# c\nepisode = 30\nscore = -12.5\n",
+    )
+    .expect("w");
+    let best = BestScore {
+        episode: 30,
+        score: -12.5,
+    };
+    assert_eq!(run.best_score(), Some(best));
+    run.write_best_score(
+        BestScore {
+            episode: 40,
+            score: 3.25,
+        },
+        10,
+    )
+    .expect("w");
+    assert_eq!(
+        run.best_score(),
+        Some(BestScore {
+            episode: 40,
+            score: 3.25
+        })
+    );
+    let _ = std::fs::remove_dir_all(run.path());
+}
+
+#[test]
+fn metrics_rows_after_the_checkpoint_are_dropped() {
+    let run = RunDir::new(temp("metrics"));
+    run.create().expect("dir");
+    let p = run.file(METRICS_FILE);
+    std::fs::write(
+        &p,
+        format!("{}\n0,1,5\n1,2,6\n2,3,7\n", EpisodeMetrics::CSV_HEADER),
+    )
+    .expect("write");
+    drop(run.open_metrics(2).expect("open"));
+    let text = std::fs::read_to_string(&p).expect("read");
+    assert_eq!(text.lines().count(), 3);
+    assert!(!text.contains("2,3,7"));
+    assert_eq!(run.returns().expect("returns"), vec![5.0, 6.0]);
+    let _ = std::fs::remove_dir_all(run.path());
+}
+
+#[test]
+fn done_marker_records_the_budget() {
+    let run = RunDir::new(temp("done"));
+    run.create().expect("dir");
+    assert!(!run.is_done(1) && run.done_len().is_none());
+    run.mark_done(5).expect("mark");
+    assert!(run.is_done(5) && run.is_done(3) && !run.is_done(6));
+    assert_eq!(run.done_len(), Some(Some(5)));
+    let _ = std::fs::remove_dir_all(run.path());
+}

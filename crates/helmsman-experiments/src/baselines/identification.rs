@@ -1,10 +1,21 @@
 //! Where a vessel model meets the LOS baseline: the rudder-step identification of its
-//! Nomoto model and the cascade built for it (`helmsman-los` knows no vessel model).
+//! Nomoto model, and the LOS cascade built for it (`helmsman-los` knows no vessel model).
 
-use anyhow::{Context, Result};
 use helmsman_los::nomoto::{NomotoFit, StepResponse};
-use helmsman_los::{IdentificationConfig, LosAutopilot, LosVesselConfig, VesselParams};
-use helmsman_vessel::{Current, Integrator, Stepper, VesselModel};
+use helmsman_los::{IdentificationConfig, LosAutopilot, LosError, LosVesselConfig, VesselParams};
+use helmsman_vessel::{Current, Integrator, Stepper, VesselError, VesselModel};
+
+/// Why an identification or the cascade built on it failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum IdentifyError {
+    /// The identification settings or the fit were rejected.
+    #[error("identification settings or fit")]
+    Los(#[from] LosError),
+    /// The rudder-step simulation failed.
+    #[error("the rudder-step simulation failed")]
+    Simulation(#[from] VesselError),
+}
 
 /// A simulated step response together with its Nomoto fit.
 #[derive(Debug, Clone, PartialEq)]
@@ -16,12 +27,15 @@ pub struct Identification {
 }
 
 /// Simulates a rudder step of `settings.rudder` from the vessel's cruise state (RK4 at
-/// `settings.dt` for `settings.duration` s, the yaw rate recorded every step) and fits
-/// a first-order Nomoto model over the whole window.
+/// `settings.dt` for `settings.duration` s, the yaw rate recorded every step) and fits a
+/// first-order Nomoto model over the whole window.
+///
+/// # Errors
+/// [`IdentifyError`] for invalid settings, a failed simulation step or a failed fit.
 pub fn identify(
     model: &dyn VesselModel,
     settings: &IdentificationConfig,
-) -> Result<Identification> {
+) -> Result<Identification, IdentifyError> {
     settings.validate()?;
     let mut x = model.cruise_state();
     let mut ui = model.cruise_input();
@@ -42,13 +56,19 @@ pub fn identify(
         yaw_rate,
         rudder: settings.rudder,
     };
-    let fit = response.fit().context("fitting the Nomoto model")?;
+    let fit = response.fit()?;
     Ok(Identification { response, fit })
 }
 
-/// The LOS cascade of `config` for `model`: its Nomoto model from `config.nomoto` or,
-/// when absent, identified with `config.identification`; its length and rudder limits.
-pub fn los_autopilot(model: &dyn VesselModel, config: &LosVesselConfig) -> Result<LosAutopilot> {
+/// The LOS cascade of `config` for `model`: its Nomoto model from `config.nomoto` or, when
+/// absent, identified with `config.identification`; the vessel's length and rudder limits.
+///
+/// # Errors
+/// As [`identify`], or [`IdentifyError::Los`] when the cascade rejects the tuning.
+pub fn los_autopilot(
+    model: &dyn VesselModel,
+    config: &LosVesselConfig,
+) -> Result<LosAutopilot, IdentifyError> {
     let nomoto = match config.nomoto {
         Some(m) => m,
         None => identify(model, &config.identification)?.fit.model,

@@ -1,7 +1,5 @@
 //! A tiny first-order steering model for tests that need a vessel with scripted failures.
 
-#![allow(dead_code)]
-
 use helmsman_vessel::{
     Current, InputLayout, StateLayout, VesselError, VesselModel, derivatives_in_current,
 };

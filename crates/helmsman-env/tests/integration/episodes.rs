@@ -1,8 +1,6 @@
 //! Episode mechanics: rewards, determinism, bad input, termination, SSEC, configs.
 
-mod common;
-
-use common::{Failure, ToyVessel};
+use crate::common::{Failure, ToyVessel};
 use helmsman_env::{
     CurrentMode, Env, EnvConfig, EnvError, EpisodeOptions, EvalScenario, PathFollowingEnv, Policy,
     RewardConfig, SsecConfig, StepInfo, TerminationReason, VesselKind, evaluate,

@@ -37,7 +37,7 @@ fn case(name: &str) -> SplinePath {
 
 #[test]
 fn matches_scipy_not_a_knot() {
-    let data = include_str!("data/spline_reference.csv");
+    let data = include_str!("../data/spline_reference.csv");
     let mut rows = 0;
     let mut seen = std::collections::BTreeSet::new();
     for line in data.lines().filter(|l| !l.starts_with('#')).skip(1) {

@@ -1,0 +1,6 @@
+//! The integration tests of `helmsman-env`, one binary: `common` holds the
+//! scripted test vessel, the others one topic each.
+
+mod common;
+mod episodes;
+mod observations;

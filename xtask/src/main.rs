@@ -119,6 +119,17 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
         return Ok(code);
     }
 
+    step("cargo doc --workspace --no-deps (RUSTDOCFLAGS=-D warnings)");
+    let mut c = cargo(root, &lt);
+    c.args(["doc", "--workspace", "--no-deps"])
+        .env("RUSTDOCFLAGS", "-D warnings");
+    let code = status(c)?;
+    if code != ExitCode::SUCCESS {
+        eprintln!("xtask: the docs have warnings (broken intra-doc links fail)");
+        return Ok(code);
+    }
+
+    // Every crate's lib.rs includes its README as a doctest, so this also runs them.
     step("cargo test --workspace");
     let mut c = cargo(root, &lt);
     c.args(["test", "--workspace"]).args(rest);

@@ -122,3 +122,8 @@ pub enum DdpgError {
     #[error("invalid transfer: {0}")]
     Transfer(String),
 }
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -250,3 +250,8 @@ mod tests {
         assert!(pid.step(&input(f64::NAN), 0.1).is_err());
     }
 }
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -586,3 +586,8 @@ mod tests {
         assert!((sx - sy).abs() < 1e-9 * sx);
     }
 }
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

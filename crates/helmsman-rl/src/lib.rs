@@ -98,3 +98,8 @@ pub enum RlError {
     #[error("I/O error: {0}")]
     Io(String),
 }
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -65,3 +65,8 @@ pub use guidance::{
     PathErrors, YawRateFeedforward,
 };
 pub use nomoto::{NomotoFit, NomotoModel, StepResponse};
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -83,6 +83,18 @@ pub enum Error {
         #[source]
         source: helmsman_plot::PlotError,
     },
+    /// Another process holds the run folder's lock.
+    #[error(
+        "{} is being written by another process{}; wait for it to finish, or choose another output folder",
+        run.display(),
+        pid.map_or_else(String::new, |p| format!(" (PID {p})"))
+    )]
+    Locked {
+        /// The run folder.
+        run: PathBuf,
+        /// The holder's process id, when it could be read.
+        pid: Option<u32>,
+    },
     /// A vessel name that is none of the three models.
     #[error("unknown vessel `{name}` (expected mariner, tanker or container)")]
     UnknownVessel {

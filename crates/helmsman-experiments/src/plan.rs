@@ -260,19 +260,8 @@ pub fn benchmark_jobs(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Job>> {
                             seed,
                         );
                         if !scratch {
-                            if let Some(from) = &cfg.train.transfer_from {
-                                let src = RunDir::new(resolve(from).join("runs").join(run_name(
-                                    vessel,
-                                    &variant.name,
-                                    current,
-                                    seed,
-                                    false,
-                                )));
-                                let old_dim = source_obs_dim(&src)?;
-                                let mapping =
-                                    TransferMapping::append(old_dim, env.observation.dim());
-                                spec.init_from = Some((src, mapping));
-                            }
+                            spec.init_from =
+                                transfer_source(cfg, vessel, &variant.name, current, seed, &env)?;
                         }
                         spec.guide = cfg
                             .train
@@ -294,6 +283,25 @@ pub fn benchmark_jobs(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Job>> {
         }
     }
     Ok(jobs)
+}
+
+/// The finished run a transferred run starts from (`train.transfer_from`), with the
+/// mapping of its observation onto the new one; `None` without transfer.
+fn transfer_source(
+    cfg: &ExperimentConfig,
+    vessel: VesselKind,
+    variant: &str,
+    current: TrainCurrent,
+    seed: u64,
+    env: &EnvConfig,
+) -> Result<Option<(RunDir, TransferMapping)>> {
+    let Some(from) = &cfg.train.transfer_from else {
+        return Ok(None);
+    };
+    let name = run_name(vessel, variant, current, seed, false);
+    let src = RunDir::new(resolve(from).join("runs").join(name));
+    let mapping = TransferMapping::append(source_obs_dim(&src)?, env.observation.dim());
+    Ok(Some((src, mapping)))
 }
 
 /// Observation width of a finished source run (for transfer), from its recorded env.

@@ -49,6 +49,15 @@ pub const ENV_FILE: &str = "env.toml";
 pub const TRANSFER_SOURCE_FILE: &str = "transfer-source.toml";
 /// Marker written when a run has finished, with the episode budget it reached.
 pub const DONE_MARKER: &str = "done";
+/// The lock file of a run folder: held exclusively by the one process training the
+/// run, and holding that process's id.
+pub const LOCK_FILE: &str = "lock";
+
+/// The exclusive lock on a run folder; released when dropped (or when the process ends).
+#[derive(Debug)]
+pub struct RunLock {
+    _file: std::fs::File,
+}
 
 /// The best validation score so far, as recorded in [`BEST_SCORE_FILE`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -108,6 +117,43 @@ impl RunDir {
     /// [`Error::Write`].
     pub fn create(&self) -> Result<()> {
         std::fs::create_dir_all(&self.root).map_err(write_err(&self.root))
+    }
+
+    /// Takes the run folder's exclusive lock (creating the folder), so that one process
+    /// at a time writes the run. A second writer fails at once.
+    ///
+    /// # Errors
+    /// [`Error::Locked`] naming the holder's process id, or [`Error::Write`].
+    pub fn lock(&self) -> Result<RunLock> {
+        use std::io::{Seek, Write};
+        self.create()?;
+        let path = self.file(LOCK_FILE);
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(write_err(&path))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                let pid = std::fs::read_to_string(&path)
+                    .ok()
+                    .and_then(|t| t.trim().parse().ok());
+                return Err(Error::Locked {
+                    run: self.root.clone(),
+                    pid,
+                });
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(write_err(&path)(e)),
+        }
+        file.set_len(0)
+            .and_then(|()| file.rewind())
+            .and_then(|()| writeln!(file, "{}", std::process::id()))
+            .and_then(|()| file.flush())
+            .map_err(write_err(&path))?;
+        Ok(RunLock { _file: file })
     }
 
     /// Writes `text` to the record file `name` atomically (temporary file, fsync, rename),

@@ -47,10 +47,10 @@ impl RunDir {
         if let Some(diff) = self.env_difference(expected.env)? {
             return Ok(Some(diff));
         }
-        if let Some(source) = expected.transfer_from {
-            if let Some(diff) = self.transfer_difference(source)? {
-                return Ok(Some(diff));
-            }
+        if let Some(source) = expected.transfer_from
+            && let Some(diff) = self.transfer_difference(source)?
+        {
+            return Ok(Some(diff));
         }
         match expected.guide {
             Some(g) => self.guide_difference(g),

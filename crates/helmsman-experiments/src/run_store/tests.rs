@@ -300,3 +300,20 @@ fn done_marker_records_the_budget() {
     assert_eq!(run.done_len(), Some(Some(5)));
     let _ = std::fs::remove_dir_all(run.path());
 }
+
+#[test]
+fn a_second_writer_is_refused_at_once_and_named_the_holder() {
+    let run = RunDir::new(temp("lock"));
+    let held = run.lock().expect("first writer");
+    let e = run.lock().expect_err("second writer").to_string();
+    assert!(
+        e.contains(&format!("PID {}", std::process::id())) && e.contains("another process"),
+        "{e}"
+    );
+    drop(held);
+    drop(
+        run.lock()
+            .expect("free again once the first writer is gone"),
+    );
+    let _ = std::fs::remove_dir_all(run.path());
+}

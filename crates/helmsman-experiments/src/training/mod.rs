@@ -209,7 +209,7 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
             .sum::<f64>()
             / k as f64;
         self.bar.set_position(m.episode + 1);
-        if self.bar.is_hidden() && (m.episode + 1) % 10 == 0 {
+        if self.bar.is_hidden() && (m.episode + 1).is_multiple_of(10) {
             // No terminal (a log file, CI): a line every ten episodes instead of a bar.
             eprintln!(
                 "{}: episode {} of {}, mean return of the last {k}: {mean:.0}",
@@ -330,16 +330,16 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingE
     let kind = spec.env.vessel;
     let los_file = guide_file(spec.guide.as_ref());
     let tuning = los_tuning(&los_file, kind)?;
+    // One writer per run folder, held until the run returns.
+    let _lock = run.lock()?;
     // The records are verified before any of them is rewritten: a refused resume
     // changes nothing.
     let guide = spec.guide.as_ref().map(|_| &tuning);
-    if run.has_checkpoint() {
-        if let Some(diff) = run.reuse_refusal(&expected(spec, guide))? {
-            return Err(TrainingError::Refused {
-                run: run.path().to_path_buf(),
-                diff,
-            });
-        }
+    if let Some(diff) = run.reuse_refusal(&expected(spec, guide))? {
+        return Err(TrainingError::Refused {
+            run: run.path().to_path_buf(),
+            diff,
+        });
     }
     // The environment is recorded before the first episode, so that an interrupted run
     // is held to it as strictly as a finished one (see `check_reusable`).

@@ -9,7 +9,10 @@
 //! Writes `DIR/training.csv` (one row per episode), `DIR/checkpoint/` (resumable; an
 //! interrupted run continues from it when started again with the same arguments),
 //! `DIR/final/` (the trained agent, loadable by `helmsman evaluate --policy DIR`) and
-//! `DIR/env.toml`.
+//! `DIR/env.toml`. The run store's rules apply (`docs/architecture.md`): a folder whose
+//! records disagree with the arguments (another vessel, environment, agent or guide) is
+//! refused before anything in it is rewritten, and a folder another process is training
+//! into is refused at once.
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};

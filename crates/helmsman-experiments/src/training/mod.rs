@@ -128,7 +128,8 @@ pub fn train_all<'a>(
             name: s.name.clone(),
             dir: s.dir.clone(),
             len: s.episodes,
-            run: Box::new(move |bar| Ok(run_training(s, bar)?)),
+            // The runner holds the run folder's lock around the job.
+            run: Box::new(move |bar| Ok(train_locked(s, bar)?)),
         })
         .collect();
     runner::run_jobs(jobs, parallel, retrain)?;
@@ -316,12 +317,19 @@ fn start_agent(
     Ok((agent, TrainerState::default()))
 }
 
-/// Runs (or resumes) one training; writes the run's records, `checkpoint/`, `best/`,
-/// `final/` and `training.csv`.
+/// Runs (or resumes) one training under the run folder's lock; writes the run's records,
+/// `checkpoint/`, `best/`, `final/` and `training.csv`.
 ///
 /// # Errors
-/// A record that cannot be written, a refused resume, or a failing trainer.
+/// Another process holds the lock, a record cannot be written, a refused resume, or a
+/// failing trainer.
 pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError> {
+    let _lock = spec.dir.lock()?;
+    train_locked(spec, bar)
+}
+
+/// [`run_training`] for a caller that holds the run folder's lock.
+fn train_locked(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError> {
     let run = &spec.dir;
     let mut env = new_env(spec)?;
     let agent_cfg = agent_config(spec);
@@ -330,8 +338,6 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingE
     let kind = spec.env.vessel;
     let los_file = guide_file(spec.guide.as_ref());
     let tuning = los_tuning(&los_file, kind)?;
-    // One writer per run folder, held until the run returns.
-    let _lock = run.lock()?;
     // The records are verified before any of them is rewritten: a refused resume
     // changes nothing.
     let guide = spec.guide.as_ref().map(|_| &tuning);

@@ -5,7 +5,8 @@
 //! stopped: finished trainings are reused and an unfinished one resumes from its last
 //! checkpoint (the job itself handles that). The marker records the length the job ran
 //! to; a job whose length was raised since (a larger episode budget) runs again and
-//! continues from where it finished.
+//! continues from where it finished. Each job holds its run folder's lock
+//! ([`RunDir::lock`]) while it runs, so a second process fails at once.
 
 use anyhow::{Context, Result, anyhow};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
@@ -72,11 +73,14 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec
                     bar.set_prefix(job.name.clone());
                     let name = job.name.clone();
                     let (dir, len) = (job.dir.clone(), job.len);
-                    let res = dir
-                        .create()
-                        .map_err(anyhow::Error::from)
-                        .and_then(|()| (job.run)(&bar))
-                        .and_then(|()| Ok(dir.mark_done(len)?));
+                    // The run folder's lock is held from before the job until its
+                    // `done` marker is written.
+                    let res = dir.lock().map_err(anyhow::Error::from).and_then(|lock| {
+                        (job.run)(&bar)?;
+                        dir.mark_done(len)?;
+                        drop(lock);
+                        Ok(())
+                    });
                     match res {
                         Ok(()) => {
                             bar.finish_with_message("done");
@@ -150,6 +154,13 @@ mod tests {
         let ran = run_jobs(vec![longer], 1, false).expect("run");
         assert_eq!(ran, vec!["a".to_owned()]);
         assert!(RunDir::new(root.join("a")).is_done(5));
+        // A run folder locked by another writer: the job fails at once and runs nothing.
+        let held = RunDir::new(root.join("d")).lock().expect("lock");
+        let before = count.load(Ordering::SeqCst);
+        let err = run_jobs(vec![mk("d", false)], 1, false).expect_err("locked");
+        assert!(err.to_string().contains("another process"), "{err:#}");
+        assert_eq!(count.load(Ordering::SeqCst), before);
+        drop(held);
         let b = RunDir::new(root.join("b"));
         std::fs::write(b.file(crate::run_store::DONE_MARKER), b"finished\n").expect("legacy");
         assert!(b.is_done(1_000));

@@ -245,3 +245,61 @@ impl MetricsGrid {
         (0..self.columns()).map(|c| self.mean(row, c, f)).collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Metrics of a real (10 s, rudder amidships) run with two fields set.
+    fn metrics(reward: f64, settle: Option<f64>) -> EvalMetrics {
+        struct Amidships;
+        impl Policy<StepInfo> for Amidships {
+            fn act(&mut self, _: &[f64], _: &StepInfo) -> Vec<f64> {
+                vec![0.0]
+            }
+        }
+        let mut env = eval_env(&EnvConfig::default(), &PathConfig::table2(1.0)).expect("env");
+        let sc = EvalScenario {
+            time_limit: 10.0,
+            ..EvalScenario::default()
+        };
+        let mut m = run_eval(&mut env, &mut Amidships, &sc)
+            .expect("run")
+            .metrics;
+        m.cumulative_gaussian_reward = reward;
+        m.settle_time = settle;
+        m
+    }
+
+    #[test]
+    fn grid_means_over_seeds_and_leaves_unreached_cells_empty() {
+        let mut g = MetricsGrid::new(vec!["LOS".into(), "DRL".into()], 2);
+        g.push(0, 1, metrics(10.0, Some(100.0)));
+        g.push(0, 1, metrics(20.0, None));
+        g.push(1, 0, metrics(-4.0, Some(50.0)));
+        g.push(5, 0, metrics(1.0, None)); // outside the grid: ignored
+        let reward = |m: &EvalMetrics| Some(m.cumulative_gaussian_reward);
+        assert_eq!(g.columns(), 2);
+        assert_eq!(g.mean(0, 1, &reward), Some(15.0));
+        assert_eq!(g.row_means(1, &reward), vec![Some(-4.0), None]);
+        // A metric one seed never reached makes the cell's mean undefined.
+        assert_eq!(g.mean(0, 1, &|m| m.settle_time), None);
+        assert_eq!(g.mean(1, 0, &|m| m.settle_time), Some(50.0));
+    }
+
+    #[test]
+    fn conditions_are_labelled_and_slugged_as_the_result_folders() {
+        let cfg = ExperimentConfig::default();
+        let c = conditions(&cfg);
+        assert_eq!(c.len(), 2);
+        assert_eq!(
+            (c[0].label.as_str(), c[0].slug()),
+            ("0 m/s", "0ms".to_owned())
+        );
+        assert_eq!(
+            (c[1].label.as_str(), c[1].slug()),
+            ("0.9 m/s", "0p9ms".to_owned())
+        );
+        assert!((c[1].current.direction - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
+    }
+}

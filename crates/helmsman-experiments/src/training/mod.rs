@@ -128,7 +128,8 @@ pub fn train_all<'a>(
             name: s.name.clone(),
             dir: s.dir.clone(),
             len: s.episodes,
-            run: Box::new(move |bar| Ok(run_training(s, bar)?)),
+            // The runner holds the run folder's lock around the job.
+            run: Box::new(move |bar| Ok(train_locked(s, bar)?)),
         })
         .collect();
     runner::run_jobs(jobs, parallel, retrain)?;
@@ -209,7 +210,7 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
             .sum::<f64>()
             / k as f64;
         self.bar.set_position(m.episode + 1);
-        if self.bar.is_hidden() && (m.episode + 1) % 10 == 0 {
+        if self.bar.is_hidden() && (m.episode + 1).is_multiple_of(10) {
             // No terminal (a log file, CI): a line every ten episodes instead of a bar.
             eprintln!(
                 "{}: episode {} of {}, mean return of the last {k}: {mean:.0}",
@@ -316,12 +317,19 @@ fn start_agent(
     Ok((agent, TrainerState::default()))
 }
 
-/// Runs (or resumes) one training; writes the run's records, `checkpoint/`, `best/`,
-/// `final/` and `training.csv`.
+/// Runs (or resumes) one training under the run folder's lock; writes the run's records,
+/// `checkpoint/`, `best/`, `final/` and `training.csv`.
 ///
 /// # Errors
-/// A record that cannot be written, a refused resume, or a failing trainer.
+/// Another process holds the lock, a record cannot be written, a refused resume, or a
+/// failing trainer.
 pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError> {
+    let _lock = spec.dir.lock()?;
+    train_locked(spec, bar)
+}
+
+/// [`run_training`] for a caller that holds the run folder's lock.
+fn train_locked(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError> {
     let run = &spec.dir;
     let mut env = new_env(spec)?;
     let agent_cfg = agent_config(spec);
@@ -333,13 +341,11 @@ pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingE
     // The records are verified before any of them is rewritten: a refused resume
     // changes nothing.
     let guide = spec.guide.as_ref().map(|_| &tuning);
-    if run.has_checkpoint() {
-        if let Some(diff) = run.reuse_refusal(&expected(spec, guide))? {
-            return Err(TrainingError::Refused {
-                run: run.path().to_path_buf(),
-                diff,
-            });
-        }
+    if let Some(diff) = run.reuse_refusal(&expected(spec, guide))? {
+        return Err(TrainingError::Refused {
+            run: run.path().to_path_buf(),
+            diff,
+        });
     }
     // The environment is recorded before the first episode, so that an interrupted run
     // is held to it as strictly as a finished one (see `check_reusable`).

@@ -6,13 +6,14 @@ layer), batch 64, torch.optim.Adam, soft target updates with tau, 2 CPU threads
 Sampling a minibatch from a preallocated replay of 10 000 transitions is included,
 as in the Rust `update` benchmark.
 
-    PYTHONPATH=/work/main/target/libtorch python3 benches/ddpg_update_torch.py
+    python3 benches/ddpg_update_torch.py        # from crates/helmsman-ddpg
 
-If the wheel's CUDA libraries are absent, build stand-ins first (the CPU path never
-calls them) and put them on the library path:
+The PyTorch wheel that xtask provisions (<checkout>/target/libtorch, or $LIBTORCH) is
+put on the import path by this script. If the wheel's CUDA libraries are absent, build
+stand-ins first (the CPU path never calls them) and put them on the library path:
 
-    bash benches/torch_cpu_stubs.sh /tmp/torchstubs
-    LD_LIBRARY_PATH=/tmp/torchstubs:$LD_LIBRARY_PATH PYTHONPATH=... python3 ...
+    bash benches/torch_cpu_stubs.sh
+    LD_LIBRARY_PATH=../../target/torchstubs:$LD_LIBRARY_PATH python3 benches/ddpg_update_torch.py
 """
 
 import copy
@@ -20,6 +21,9 @@ import os
 import statistics
 import sys
 import time
+
+_ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", ".."))
+sys.path.insert(0, os.environ.get("LIBTORCH", os.path.join(_ROOT, "target", "libtorch")))
 
 # Lazy binding, so that unused CUDA entry points need not resolve.
 sys.setdlopenflags(os.RTLD_LAZY | os.RTLD_GLOBAL)

@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Builds empty stand-ins for the CUDA-only shared libraries that the provisioned PyTorch
 # wheel links (cuDNN, cuBLAS, NCCL, ...), so that `import torch` works on a machine
-# without them. The CPU code path never calls into these libraries.
-#   bash benches/torch_cpu_stubs.sh /tmp/torchstubs
-#   LD_LIBRARY_PATH=/tmp/torchstubs:$LD_LIBRARY_PATH PYTHONPATH=/work/main/target/libtorch \
+# without them. The CPU code path never calls into these libraries. From the crate folder:
+#   bash benches/torch_cpu_stubs.sh            # stubs into <checkout>/target/torchstubs
+#   LD_LIBRARY_PATH=../../target/torchstubs:$LD_LIBRARY_PATH PYTHONPATH=../../target/libtorch \
 #       python3 benches/ddpg_update_torch.py
+# The wheel is found in $LIBTORCH (default <checkout>/target/libtorch, where xtask puts it),
+# or TORCH_LIB names its torch/lib folder directly.
 set -euo pipefail
-out=${1:-/tmp/torchstubs}
-lib=${TORCH_LIB:-/work/main/target/libtorch/torch/lib}
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)
+out=${1:-$root/target/torchstubs}
+lib=${TORCH_LIB:-${LIBTORCH:-$root/target/libtorch}/torch/lib}
 mkdir -p "$out"
 nm -D --undefined-only "$lib"/*.so 2>/dev/null | awk '{print $NF}' | sort -u > "$out/undefined.txt"
 stub() { # soname, version node (empty: unversioned), name pattern for unversioned symbols

@@ -5,12 +5,23 @@
 //! (`configs/agents/td3-bc.toml`: twin critics, target smoothing, policy delay 2,
 //! behaviour cloning under an active guide, pre-activation penalty).
 //! Also prints the FLOP count of one update. Reference: `benches/ddpg_update_torch.py`.
+//!
+//! `population/P=<P> threads=<T>`: one [`Population::update`] of `P` members of the
+//! experiments' agent (`configs/agents/td3-bc-demos.toml` under an always-on guide, each
+//! member with its own seed and filled replay buffer) at `T` libtorch threads, for
+//! P = 1, 4, 12, 24 and T = 1, 2; P = 1 is the single agent's `DdpgAgent::update`, the
+//! path a training takes today. After criterion's report the bench prints one line per
+//! population case, `population P=<P> threads=<T> agent_updates_per_s=<X>`, X being
+//! P divided by the median time of one update over criterion's measurement samples.
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use criterion::Criterion;
 use helmsman_ddpg::net::forward_flops;
-use helmsman_ddpg::{DdpgAgent, DdpgConfig};
+use helmsman_ddpg::{DdpgAgent, DdpgConfig, Population};
 use helmsman_env::BoxSpace;
 use helmsman_rl::{Agent, Transition};
 use rand::{Rng, SeedableRng};
@@ -23,39 +34,61 @@ fn threads() -> usize {
         .unwrap_or(2)
 }
 
+fn space() -> BoxSpace {
+    BoxSpace {
+        low: vec![-0.6],
+        high: vec![0.6],
+    }
+}
+
+/// 10 000 random transitions (a tenth of them demonstrations) from generator `seed`,
+/// handed to `push`.
+fn fill(seed: u64, mut push: impl FnMut(Transition<'_>)) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    for _ in 0..10_000 {
+        let o: Vec<f64> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let n: Vec<f64> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let u = [rng.random_range(-0.6..0.6)];
+        push(Transition {
+            obs: &o,
+            action: &u,
+            reward: rng.random_range(-1.0..0.0),
+            next_obs: &n,
+            terminated: false,
+            truncated: false,
+            demonstration: rng.random_range(0.0..1.0) < 0.1,
+        });
+    }
+}
+
 fn agent(base: DdpgConfig) -> DdpgAgent {
     let config = DdpgConfig {
         replay_capacity: 100_000,
         threads: threads(),
         ..base
     };
-    let mut agent = DdpgAgent::new(
-        config,
-        8,
-        &BoxSpace {
-            low: vec![-0.6],
-            high: vec![0.6],
-        },
-    )
-    .expect("agent");
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    for _ in 0..10_000 {
-        let o: Vec<f64> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let n: Vec<f64> = (0..8).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let u = [rng.random_range(-0.6..0.6)];
-        agent
-            .observe(Transition {
-                obs: &o,
-                action: &u,
-                reward: rng.random_range(-1.0..0.0),
-                next_obs: &n,
-                terminated: false,
-                truncated: false,
-                demonstration: false,
-            })
-            .expect("observe");
-    }
+    let mut agent = DdpgAgent::new(config, 8, &space()).expect("agent");
+    fill(1, |t| agent.observe(t).expect("observe"));
     agent
+}
+
+/// A guide whose probability stays 1, so that the cloning term is always computed.
+fn always_guided() -> helmsman_rl::GuideConfig {
+    helmsman_rl::GuideConfig {
+        omega: 1.0,
+        probability: helmsman_rl::Schedule::Constant { value: 1.0 },
+        unit: helmsman_rl::ScheduleUnit::Episode,
+        noise: false,
+    }
+}
+
+fn agent_config(file: &str) -> DdpgConfig {
+    let path = format!("{}/../../configs/agents/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).expect("agent config");
+    DdpgConfig {
+        guide: Some(always_guided()),
+        ..DdpgConfig::from_toml_str(&text).expect("agent config parses")
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -73,29 +106,97 @@ fn bench(c: &mut Criterion) {
     g.bench_function("update_on (fixed batch)", |b| {
         b.iter(|| a.update_on(&batch).expect("update"))
     });
-    let td3_bc = DdpgConfig::from_toml_str(
-        &std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../configs/agents/td3-bc.toml"
-        ))
-        .expect("configs/agents/td3-bc.toml"),
-    )
-    .expect("td3-bc config");
-    let mut t = agent(DdpgConfig {
-        // a guide whose probability stays 1, so that the cloning term is always computed
-        guide: Some(helmsman_rl::GuideConfig {
-            omega: 1.0,
-            probability: helmsman_rl::Schedule::Constant { value: 1.0 },
-            unit: helmsman_rl::ScheduleUnit::Episode,
-            noise: false,
-        }),
-        ..td3_bc
-    });
+    let mut t = agent(agent_config("td3-bc.toml"));
     g.bench_function("td3-bc update_on (fixed batch)", |b| {
         b.iter(|| t.update_on(&batch).expect("update"))
     });
     g.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// `(members, threads, seconds per update of each measurement sample)` of every
+/// population case run.
+static SAMPLES: Mutex<Vec<(usize, usize, Vec<f64>)>> = Mutex::new(Vec::new());
+
+/// Times `iters` calls of `f` at `threads` libtorch threads and records the sample.
+fn timed(p: usize, threads: usize, iters: u64, f: &mut dyn FnMut()) -> Duration {
+    tch::set_num_threads(threads as i32);
+    let start = Instant::now();
+    for _ in 0..iters {
+        f();
+    }
+    let d = start.elapsed();
+    let mut all = SAMPLES.lock().expect("samples");
+    match all.iter_mut().find(|(q, t, _)| *q == p && *t == threads) {
+        Some((_, _, v)) => v.push(d.as_secs_f64() / iters as f64),
+        None => all.push((p, threads, vec![d.as_secs_f64() / iters as f64])),
+    }
+    d
+}
+
+fn population(c: &mut Criterion) {
+    let config = DdpgConfig {
+        replay_capacity: 100_000,
+        ..agent_config("td3-bc-demos.toml")
+    };
+    let mut g = c.benchmark_group("population");
+    for p in [1usize, 4, 12, 24] {
+        for threads in [1usize, 2] {
+            let id = format!("P={p} threads={threads}");
+            let config = DdpgConfig {
+                threads,
+                ..config.clone()
+            };
+            if p == 1 {
+                let mut a = DdpgAgent::new(config, 8, &space()).expect("agent");
+                fill(1, |t| a.observe(t).expect("observe"));
+                g.bench_function(&id, |b| {
+                    b.iter_custom(|n| {
+                        timed(p, threads, n, &mut || drop(a.update().expect("update")))
+                    })
+                });
+                continue;
+            }
+            let configs = (0..p as u64)
+                .map(|s| DdpgConfig {
+                    seed: s,
+                    ..config.clone()
+                })
+                .collect();
+            let mut pop = Population::new(configs, 8, &[space()]).expect("population");
+            for i in 0..p {
+                fill(i as u64 + 1, |t| pop.observe(i, t).expect("observe"));
+            }
+            g.bench_function(&id, |b| {
+                b.iter_custom(|n| timed(p, threads, n, &mut || drop(pop.update().expect("update"))))
+            });
+        }
+    }
+    g.finish();
+}
+
+/// The rate lines, from the last `sample_size` samples of each case (its measurement;
+/// the earlier ones are the warm-up's).
+fn report(sample_size: usize) {
+    let all = SAMPLES.lock().expect("samples");
+    for (p, threads, v) in all.iter() {
+        let mut m: Vec<f64> = v[v.len().saturating_sub(sample_size)..].to_vec();
+        m.sort_by(f64::total_cmp);
+        let median = m[m.len() / 2];
+        println!(
+            "population P={p} threads={threads} agent_updates_per_s={:.1}",
+            *p as f64 / median
+        );
+    }
+}
+
+const SAMPLE_SIZE: usize = 20;
+
+fn main() {
+    let mut c = Criterion::default()
+        .sample_size(SAMPLE_SIZE)
+        .configure_from_args();
+    bench(&mut c);
+    population(&mut c);
+    c.final_summary();
+    report(SAMPLE_SIZE);
+}

@@ -3,6 +3,8 @@
 
 use tch::Tensor;
 
+use crate::rows::Rows;
+
 /// Adam moments and step count for one flat parameter vector.
 #[derive(Debug)]
 pub struct Adam {
@@ -64,6 +66,60 @@ impl Adam {
     }
 }
 
+/// Adam hyper-parameters for stacked parameters `[R, N]`: learning rate and weight decay
+/// may differ per row, the moment rates and ε are shared.
+#[derive(Debug)]
+pub struct RowAdamParams<'a> {
+    /// α of every row.
+    pub lr: &'a Rows,
+    /// λ of every row.
+    pub weight_decay: &'a Rows,
+    /// β₁.
+    pub beta1: f64,
+    /// β₂.
+    pub beta2: f64,
+    /// ε.
+    pub eps: f64,
+}
+
+impl Adam {
+    /// One step of [`Adam::step`] on stacked parameters `[R, N]`, row `r` with the
+    /// learning rate and weight decay of row `r`. With uniform rows this is exactly
+    /// [`Adam::step`].
+    pub fn step_rows(&mut self, params: &mut Tensor, grad: &Tensor, p: &RowAdamParams<'_>) {
+        if let (Rows::Uniform(lr), Rows::Uniform(wd)) = (p.lr, p.weight_decay) {
+            let q = AdamParams {
+                lr: *lr,
+                beta1: p.beta1,
+                beta2: p.beta2,
+                eps: p.eps,
+                weight_decay: *wd,
+            };
+            self.step(params, grad, &q);
+            return;
+        }
+        tch::no_grad(|| {
+            let g = if p.weight_decay.is_zero() {
+                grad.shallow_clone()
+            } else {
+                grad + p.weight_decay.mul(&*params)
+            };
+            self.step += 1;
+            let t = self.step as f64;
+            let bc1 = 1.0 - p.beta1.powf(t);
+            let bc2 = 1.0 - p.beta2.powf(t);
+            let _ = self.m.lerp_(&g, 1.0 - p.beta1);
+            let _ = self.v.g_mul_scalar_(p.beta2);
+            let _ = self.v.addcmul_(&(&g * (1.0 - p.beta2)), &g);
+            let mut denom = self.v.sqrt();
+            let _ = denom.g_div_scalar_(bc2.sqrt());
+            let _ = denom.g_add_scalar_(p.eps);
+            let step = p.lr.map(|lr| -lr / bc1, params.device());
+            let _ = params.addcdiv_(&step.mul(&self.m), &denom);
+        });
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,5 +160,58 @@ mod tests {
             );
         }
         assert_eq!(adam.step, 3);
+    }
+
+    /// Rows with their own learning rate and weight decay step as separate Adams would.
+    #[test]
+    fn rows_step_as_separate_optimisers() {
+        let dev = tch::Device::Cpu;
+        let (lr, wd) = (
+            Rows::new(vec![0.1, 0.02], dev),
+            Rows::new(vec![0.0, 0.5], dev),
+        );
+        let mut theta = Tensor::from_slice(&[1.0f32, -2.0, 0.5, 3.0]).view([2, 2]);
+        let mut adam = Adam::new(&theta);
+        let mut rows = [
+            (Tensor::from_slice(&[1.0f32, -2.0]), 0.1, 0.0),
+            (Tensor::from_slice(&[0.5f32, 3.0]), 0.02, 0.5),
+        ]
+        .map(|(t, lr, wd)| {
+            let a = Adam::new(&t);
+            (t, a, lr, wd)
+        });
+        let grads = [[0.3f32, -0.1, 0.0, 1.0], [0.2, 0.4, -1.0, 0.1]];
+        for g in grads {
+            let gt = Tensor::from_slice(&g).view([2, 2]);
+            let p = RowAdamParams {
+                lr: &lr,
+                weight_decay: &wd,
+                beta1: 0.9,
+                beta2: 0.999,
+                eps: 1e-8,
+            };
+            adam.step_rows(&mut theta, &gt, &p);
+            for (r, (t, a, lr, wd)) in rows.iter_mut().enumerate() {
+                let q = AdamParams {
+                    lr: *lr,
+                    beta1: 0.9,
+                    beta2: 0.999,
+                    eps: 1e-8,
+                    weight_decay: *wd,
+                };
+                a.step(t, &gt.get(r as i64), &q);
+            }
+        }
+        let got = Vec::<f32>::try_from(&theta.view([-1])).unwrap();
+        for (r, (t, _, _, _)) in rows.iter().enumerate() {
+            let want = Vec::<f32>::try_from(&*t).unwrap();
+            for k in 0..2 {
+                assert!(
+                    (got[2 * r + k] - want[k]).abs() < 1e-6,
+                    "{got:?} vs {want:?}"
+                );
+            }
+        }
+        assert!(matches!(Rows::new(vec![3.0, 3.0], dev), Rows::Uniform(3.0)));
     }
 }

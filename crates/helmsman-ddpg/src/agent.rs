@@ -251,36 +251,14 @@ impl DdpgAgent {
     }
 
     fn check_obs(&self, obs: &[f64]) -> Result<(), DdpgError> {
-        if obs.len() != self.obs_dim {
-            return Err(RlError::Dimension {
-                what: "observation",
-                got: obs.len(),
-                expected: self.obs_dim,
-            }
-            .into());
-        }
-        if let Some((index, &value)) = obs.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(RlError::NonFinite {
-                what: "observation",
-                index,
-                value,
-            }
-            .into());
-        }
-        Ok(())
+        check_obs(obs, self.obs_dim)
     }
 
     fn to_norm(&self, u: &[f64]) -> Vec<f64> {
-        u.iter()
-            .zip(self.action_low.iter().zip(&self.action_high))
-            .map(|(u, (l, h))| (u - 0.5 * (l + h)) / (0.5 * (h - l)))
-            .collect()
+        to_norm(u, &self.action_low, &self.action_high)
     }
     fn denorm(&self, a: &[f64]) -> Vec<f64> {
-        a.iter()
-            .zip(self.action_low.iter().zip(&self.action_high))
-            .map(|(a, (l, h))| (0.5 * (l + h) + 0.5 * (h - l) * a).clamp(*l, *h))
-            .collect()
+        denorm(a, &self.action_low, &self.action_high)
     }
 
     /// The normalised deterministic action π(x) ∈ [−1, 1]ᵐ.
@@ -571,7 +549,7 @@ impl DdpgAgent {
 
 /// Clipped Gaussian target-policy noise (TD3) for `n` rows of `ad` actions, drawn from
 /// `rng`; `None` without TD3 or with zero noise.
-fn target_noise(
+pub(crate) fn target_noise(
     td3: Option<&Td3Config>,
     rng: &mut ChaCha8Rng,
     n: usize,
@@ -593,6 +571,43 @@ fn target_noise(
             .to_device(device)
             .view([n as i64, ad as i64]),
     )
+}
+
+/// Checks an observation's length and finiteness.
+pub(crate) fn check_obs(obs: &[f64], obs_dim: usize) -> Result<(), DdpgError> {
+    if obs.len() != obs_dim {
+        return Err(RlError::Dimension {
+            what: "observation",
+            got: obs.len(),
+            expected: obs_dim,
+        }
+        .into());
+    }
+    if let Some((index, &value)) = obs.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(RlError::NonFinite {
+            what: "observation",
+            index,
+            value,
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// Physical actions to normalised ones: `(u − mid)/half_width` per component.
+pub(crate) fn to_norm(u: &[f64], low: &[f64], high: &[f64]) -> Vec<f64> {
+    u.iter()
+        .zip(low.iter().zip(high))
+        .map(|(u, (l, h))| (u - 0.5 * (l + h)) / (0.5 * (h - l)))
+        .collect()
+}
+
+/// Normalised actions to physical ones, clipped to the bounds.
+pub(crate) fn denorm(a: &[f64], low: &[f64], high: &[f64]) -> Vec<f64> {
+    a.iter()
+        .zip(low.iter().zip(high))
+        .map(|(a, (l, h))| (0.5 * (l + h) + 0.5 * (h - l) * a).clamp(*l, *h))
+        .collect()
 }
 
 pub(crate) fn to_vec(t: &Tensor) -> Vec<f32> {

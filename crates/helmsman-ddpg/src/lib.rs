@@ -58,17 +58,22 @@ pub mod agent;
 pub mod checkpoint;
 pub mod config;
 pub mod net;
+pub mod population;
+pub mod rows;
+pub mod stacked;
 pub mod transfer;
 
 pub use agent::{BorrowedPolicy, DdpgAgent, GreedyPolicy, resolve_device};
 pub use checkpoint::{CHECKPOINT_SCHEMA_VERSION, LoadOptions};
 pub use config::{DdpgConfig, DeviceRequest, Td3Config};
+pub use population::Population;
 pub use transfer::TransferMapping;
 
 use std::path::PathBuf;
 
 /// Errors of the DDPG learner.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum DdpgError {
     /// Invalid configuration or construction arguments.
     #[error("invalid DDPG configuration: {0}")]
@@ -121,4 +126,49 @@ pub enum DdpgError {
     /// A transfer mapping does not fit.
     #[error("invalid transfer: {0}")]
     Transfer(String),
+    /// Agents that cannot train as one population: they differ in something the stacked
+    /// networks share.
+    #[error(
+        "population member {member} has {field} = {found}, member 0 has {expected}; the members of a population must share it"
+    )]
+    PopulationMismatch {
+        /// The member that differs from member 0.
+        member: usize,
+        /// What differs (a configuration key, a dimension, a counter).
+        field: &'static str,
+        /// Member 0's value.
+        expected: String,
+        /// The member's value.
+        found: String,
+    },
+    /// A per-member argument of a population has the wrong number of entries.
+    #[error("{what} has {got} entries for a population of {expected}")]
+    PopulationSize {
+        /// Which argument.
+        what: &'static str,
+        /// Entries given.
+        got: usize,
+        /// Members in the population (at least 1).
+        expected: usize,
+    },
+    /// An error of one member of a population.
+    #[error("population member {member}: {source}")]
+    Member {
+        /// The member's index.
+        member: usize,
+        /// What went wrong.
+        #[source]
+        source: Box<DdpgError>,
+    },
+}
+
+impl DdpgError {
+    /// This error, attributed to population member `member`.
+    #[must_use]
+    pub fn in_member(self, member: usize) -> Self {
+        Self::Member {
+            member,
+            source: Box::new(self),
+        }
+    }
 }

@@ -7,7 +7,9 @@
 //!   probability schedule;
 //! - [`agent::Agent`]: what a learner offers the loop (act, explore, observe, update);
 //! - [`trainer::train`]: the episode loop over any [`helmsman_env::Env`], with per-episode
-//!   [`trainer::EpisodeMetrics`] (CSV-friendly), progress and checkpoint hooks.
+//!   [`trainer::EpisodeMetrics`] (CSV-friendly), progress and checkpoint hooks;
+//! - [`population::train_population`]: the same loop over `P` environments side by side
+//!   for a [`population::PopulationAgent`] (one update of every member per step).
 //!
 //! The learner sees observation and action vectors only.
 //!
@@ -46,6 +48,7 @@
 pub mod agent;
 pub mod explore;
 pub mod noise;
+pub mod population;
 pub mod replay;
 pub mod rng;
 pub mod trainer;
@@ -55,6 +58,7 @@ pub use explore::{
     ActionSource, Exploration, ExplorationState, GuideConfig, Schedule, ScheduleUnit,
 };
 pub use noise::{Noise, NoiseConfig, NoiseState};
+pub use population::{MemberError, MemberRun, PopulationAgent, PopulationHooks, train_population};
 pub use replay::{Batch, ReplayBuffer, StoredTransition, Transition};
 pub use rng::RngState;
 pub use trainer::{

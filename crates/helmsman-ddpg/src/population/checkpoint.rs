@@ -1,0 +1,180 @@
+//! Population checkpoints: every member as a single-agent checkpoint, one generation at a
+//! time.
+//!
+//! A population checkpoint is a directory holding
+//!
+//! - `population.toml` — format name, schema version, member count, update count and the
+//!   generation folder the members are in;
+//! - `gen-<g>/member-<i>/` — member `i` as an ordinary single-agent checkpoint
+//!   ([`crate::DdpgAgent::save_checkpoint`], with its trainer counters), which
+//!   [`crate::DdpgAgent::load_checkpoint`] reads unchanged.
+//!
+//! A save writes a new generation and then renames the sidecar over the old one, so an
+//! interrupted save leaves the previous generation loadable; other generations are removed
+//! after the sidecar is written. Loading stacks the members again
+//! ([`Population::from_agents`]): training continues bitwise as if never stopped (CPU, same
+//! thread count, replay buffers included).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use helmsman_rl::TrainerState;
+use serde::{Deserialize, Serialize};
+
+use super::Population;
+use crate::checkpoint::{LoadOptions, write_atomic};
+use crate::{DdpgAgent, DdpgError};
+
+/// The population sidecar's file name inside a checkpoint directory.
+pub const POPULATION_SIDECAR_FILE: &str = "population.toml";
+const FORMAT: &str = "helmsman-ddpg-population";
+const SCHEMA: u32 = 1;
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Sidecar {
+    format: String,
+    schema_version: u32,
+    members: usize,
+    updates: u64,
+    generation: u64,
+}
+
+fn gen_dir(dir: &Path, generation: u64) -> PathBuf {
+    dir.join(format!("gen-{generation}"))
+}
+
+fn member_dir(gdir: &Path, i: usize) -> PathBuf {
+    gdir.join(format!("member-{i:03}"))
+}
+
+fn read_sidecar(dir: &Path) -> Result<Sidecar, DdpgError> {
+    let path = dir.join(POPULATION_SIDECAR_FILE);
+    let text = fs::read_to_string(&path).map_err(|e| DdpgError::Io {
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
+        file: path.clone(),
+        reason: e.to_string(),
+    })?;
+    if sc.format != FORMAT || sc.schema_version != SCHEMA {
+        return Err(DdpgError::CheckpointMismatch {
+            what: "population checkpoint format and schema".into(),
+            expected: format!("{FORMAT} {SCHEMA}"),
+            found: format!("{} {}", sc.format, sc.schema_version),
+        });
+    }
+    Ok(sc)
+}
+
+impl Population {
+    /// Saves the whole population into `dir` (created if missing): every member with its
+    /// replay buffer if `include_replay` (needed for an exact resume) and, if given, its
+    /// trainer counters (`trainers[i]` for member `i`).
+    ///
+    /// # Errors
+    /// [`DdpgError::PopulationSize`] for a wrong number of trainer states,
+    /// [`DdpgError::Io`] if a file cannot be written (the previous checkpoint in `dir`
+    /// then stays loadable).
+    pub fn save_checkpoint(
+        &self,
+        dir: &Path,
+        include_replay: bool,
+        trainers: Option<&[TrainerState]>,
+    ) -> Result<(), DdpgError> {
+        if let Some(t) = trainers {
+            if t.len() != self.len() {
+                return Err(DdpgError::PopulationSize {
+                    what: "trainer states",
+                    got: t.len(),
+                    expected: self.len(),
+                });
+            }
+        }
+        let generation = read_sidecar(dir).map_or(0, |s| s.generation + 1);
+        let gdir = gen_dir(dir, generation);
+        for i in 0..self.len() {
+            self.member_agent(i)?
+                .save_checkpoint(
+                    &member_dir(&gdir, i),
+                    include_replay,
+                    trainers.map(|t| &t[i]),
+                )
+                .map_err(|e| e.in_member(i))?;
+        }
+        let sc = Sidecar {
+            format: FORMAT.into(),
+            schema_version: SCHEMA,
+            members: self.len(),
+            updates: self.updates,
+            generation,
+        };
+        let path = dir.join(POPULATION_SIDECAR_FILE);
+        let text = toml::to_string(&sc).map_err(|e| DdpgError::Io {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        write_atomic(&path, text.as_bytes())?;
+        if let Ok(rd) = fs::read_dir(dir) {
+            let keep = format!("gen-{generation}");
+            for e in rd.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                if name.starts_with("gen-") && name != keep {
+                    let _ = fs::remove_dir_all(e.path());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Loads a population saved by [`Population::save_checkpoint`]; returns it with the
+    /// members' trainer counters (`None` where a member saved none). `options` apply to
+    /// every member.
+    ///
+    /// # Errors
+    /// As [`DdpgAgent::load_checkpoint`] (attributed to the member),
+    /// [`DdpgError::CheckpointMismatch`] for another format or a member count or update
+    /// count that disagrees with the sidecar.
+    pub fn load_checkpoint(
+        dir: &Path,
+        options: &LoadOptions,
+    ) -> Result<(Self, Vec<Option<TrainerState>>), DdpgError> {
+        let sc = read_sidecar(dir)?;
+        let gdir = gen_dir(dir, sc.generation);
+        let mut agents = Vec::with_capacity(sc.members);
+        let mut trainers = Vec::with_capacity(sc.members);
+        for i in 0..sc.members {
+            let (a, t) = DdpgAgent::load_checkpoint(&member_dir(&gdir, i), options)
+                .map_err(|e| e.in_member(i))?;
+            agents.push(a);
+            trainers.push(t);
+        }
+        let pop = Self::from_agents(agents)?;
+        if pop.updates != sc.updates {
+            return Err(DdpgError::CheckpointMismatch {
+                what: "population update count".into(),
+                expected: sc.updates.to_string(),
+                found: pop.updates.to_string(),
+            });
+        }
+        Ok((pop, trainers))
+    }
+
+    /// The directory of member `i`'s single-agent checkpoint inside the population
+    /// checkpoint `dir` (for reading one member without the others).
+    ///
+    /// # Errors
+    /// As reading the sidecar; an index past the member count.
+    pub fn member_checkpoint_dir(dir: &Path, i: usize) -> Result<PathBuf, DdpgError> {
+        let sc = read_sidecar(dir)?;
+        if i >= sc.members {
+            return Err(DdpgError::PopulationSize {
+                what: "member index",
+                got: i + 1,
+                expected: sc.members,
+            });
+        }
+        Ok(member_dir(&gen_dir(dir, sc.generation), i))
+    }
+}

@@ -1,0 +1,271 @@
+//! Stacking agents into a population and exporting members as agents.
+
+use tch::{Device, Tensor};
+
+use super::{Hyper, Member, Population};
+use crate::DdpgError;
+use crate::adam::Adam;
+use crate::agent::{DdpgAgent, TwinCritic, to_vec};
+use crate::net::param_tensor;
+use crate::rows::Rows;
+
+/// The first thing that member `a` (index `i`) does not share with member 0, if any.
+fn mismatch(first: &DdpgAgent, a: &DdpgAgent, i: usize) -> Option<DdpgError> {
+    let (c0, c) = (&first.config, &a.config);
+    let delay = |c: &crate::DdpgConfig| c.td3.as_ref().map(|t| t.policy_delay);
+    let checks: [(&'static str, String, String); 15] = [
+        ("obs_dim", first.obs_dim.to_string(), a.obs_dim.to_string()),
+        (
+            "action_dim",
+            first.action_dim().to_string(),
+            a.action_dim().to_string(),
+        ),
+        (
+            "actor_hidden",
+            format!("{:?}", c0.actor_hidden),
+            format!("{:?}", c.actor_hidden),
+        ),
+        (
+            "critic_hidden",
+            format!("{:?}", c0.critic_hidden),
+            format!("{:?}", c.critic_hidden),
+        ),
+        (
+            "td3.policy_delay (none: TD3 off)",
+            format!("{:?}", delay(c0)),
+            format!("{:?}", delay(c)),
+        ),
+        (
+            "batch_size",
+            c0.batch_size.to_string(),
+            c.batch_size.to_string(),
+        ),
+        (
+            "adam_beta1",
+            c0.adam_beta1.to_string(),
+            c.adam_beta1.to_string(),
+        ),
+        (
+            "adam_beta2",
+            c0.adam_beta2.to_string(),
+            c.adam_beta2.to_string(),
+        ),
+        ("adam_eps", c0.adam_eps.to_string(), c.adam_eps.to_string()),
+        (
+            "bc_q_filter",
+            c0.bc_q_filter.to_string(),
+            c.bc_q_filter.to_string(),
+        ),
+        (
+            "bc_demonstrations_only",
+            c0.bc_demonstrations_only.to_string(),
+            c.bc_demonstrations_only.to_string(),
+        ),
+        (
+            "device",
+            format!("{:?}", first.device),
+            format!("{:?}", a.device),
+        ),
+        ("threads", c0.threads.to_string(), c.threads.to_string()),
+        ("updates", first.updates.to_string(), a.updates.to_string()),
+        (
+            "actor Adam steps",
+            first.actor_adam.step.to_string(),
+            a.actor_adam.step.to_string(),
+        ),
+    ];
+    let critic_steps = |a: &DdpgAgent| {
+        format!(
+            "{} {:?}",
+            a.critic_adam.step,
+            a.twin.as_ref().map(|t| t.adam.step)
+        )
+    };
+    checks
+        .into_iter()
+        .chain(std::iter::once((
+            "critic Adam steps",
+            critic_steps(first),
+            critic_steps(a),
+        )))
+        .find(|(_, e, f)| e != f)
+        .map(|(field, expected, found)| DdpgError::PopulationMismatch {
+            member: i,
+            field,
+            expected,
+            found,
+        })
+}
+
+/// Rows of one tensor per agent, stacked along a new first dimension.
+fn stack(rows: &[&Tensor]) -> Tensor {
+    tch::no_grad(|| Tensor::stack(&rows.iter().map(|t| t.detach()).collect::<Vec<_>>(), 0))
+}
+
+impl Hyper {
+    fn of(agents: &[DdpgAgent], critics: usize, device: Device) -> Self {
+        let rows = |f: &dyn Fn(&crate::DdpgConfig) -> f64| {
+            Rows::new(agents.iter().map(|a| f(&a.config)).collect(), device)
+        };
+        let critic_lr = rows(&|c| c.critic_lr);
+        let critic_wd = rows(&|c| c.critic_weight_decay);
+        let tau = rows(&|c| c.tau);
+        Self {
+            actor_lr: rows(&|c| c.actor_lr),
+            critic_lr: critic_lr.repeat(critics, device),
+            critic_wd: critic_wd.repeat(critics, device),
+            actor_wd: Rows::Uniform(0.0),
+            tau_critic: tau.repeat(critics, device),
+            tau,
+            gamma: rows(&|c| c.gamma),
+            preactivation_l2: rows(&|c| c.actor_preactivation_l2),
+        }
+    }
+}
+
+impl Population {
+    /// Stacks agents into a population; every member continues exactly where its agent
+    /// stands (networks, targets, Adam moments and steps, replay buffer, exploration and
+    /// target-noise generators). Agents loaded from checkpoints of the same run can be
+    /// stacked again after a restart.
+    ///
+    /// # Errors
+    /// [`DdpgError::PopulationSize`] for no agents, [`DdpgError::PopulationMismatch`]
+    /// naming the first thing a member does not share with member 0 (network shapes,
+    /// observation width, TD3 and its delay, batch size, Adam's β and ε, the cloning
+    /// filters, device, threads, update and Adam step counts).
+    pub fn from_agents(agents: Vec<DdpgAgent>) -> Result<Self, DdpgError> {
+        let Some(first) = agents.first() else {
+            return Err(DdpgError::PopulationSize {
+                what: "agents",
+                got: 0,
+                expected: 1,
+            });
+        };
+        if let Some(e) = agents
+            .iter()
+            .enumerate()
+            .skip(1)
+            .find_map(|(i, a)| mismatch(first, a, i))
+        {
+            return Err(e);
+        }
+        let critics = if first.twin.is_some() { 2 } else { 1 };
+        let device = first.device;
+        let hyper = Hyper::of(&agents, critics, device);
+        let twins = |f: fn(&TwinCritic) -> &Tensor| -> Vec<&Tensor> {
+            agents
+                .iter()
+                .filter_map(|a| a.twin.as_ref().map(f))
+                .collect()
+        };
+        let critic_rows = |f: fn(&DdpgAgent) -> &Tensor, g: fn(&TwinCritic) -> &Tensor| {
+            let mut rows: Vec<&Tensor> = agents.iter().map(f).collect();
+            rows.extend(twins(g));
+            stack(&rows)
+        };
+        let actor = stack(&agents.iter().map(|a| &a.actor).collect::<Vec<_>>());
+        let actor_target = stack(&agents.iter().map(|a| &a.actor_target).collect::<Vec<_>>());
+        let actor_m = stack(&agents.iter().map(|a| &a.actor_adam.m).collect::<Vec<_>>());
+        let actor_v = stack(&agents.iter().map(|a| &a.actor_adam.v).collect::<Vec<_>>());
+        let critic = critic_rows(|a| &a.critic, |t| &t.critic);
+        let critic_target = critic_rows(|a| &a.critic_target, |t| &t.target);
+        let critic_m = critic_rows(|a| &a.critic_adam.m, |t| &t.adam.m);
+        let critic_v = critic_rows(|a| &a.critic_adam.v, |t| &t.adam.v);
+        let (actor_step, critic_step, updates) =
+            (first.actor_adam.step, first.critic_adam.step, first.updates);
+        let (obs_dim, action_dim) = (first.obs_dim, first.action_dim());
+        let (actor_layout, critic_layout) =
+            (first.actor_layout.clone(), first.critic_layout.clone());
+        let members = agents
+            .into_iter()
+            .map(|a| Member {
+                action_low: a.action_low,
+                action_high: a.action_high,
+                replay: a.replay,
+                exploration: a.exploration,
+                target_rng: a.target_rng,
+                last_actor_loss: a.last_actor_loss,
+                device_note: a.device_note,
+                config: a.config,
+            })
+            .collect();
+        Ok(Self {
+            members,
+            obs_dim,
+            action_dim,
+            device,
+            actor_layout,
+            critic_layout,
+            critics,
+            actor: actor.set_requires_grad(true),
+            critic: critic.set_requires_grad(true),
+            actor_target,
+            critic_target,
+            actor_adam: Adam {
+                m: actor_m,
+                v: actor_v,
+                step: actor_step,
+            },
+            critic_adam: Adam {
+                m: critic_m,
+                v: critic_v,
+                step: critic_step,
+            },
+            hyper,
+            updates,
+            batches: Vec::new(),
+        })
+    }
+
+    /// Member `i` as a single [`DdpgAgent`]: its configuration, networks, targets, Adam
+    /// moments and steps, replay buffer, exploration and target-noise generators and
+    /// counters, copied. The agent saves the checkpoints that the single-agent loading
+    /// code reads ([`DdpgAgent::save_checkpoint`]), acts as the member does and, trained
+    /// on, makes the updates the member would make.
+    ///
+    /// # Errors
+    /// An index past the end; what [`DdpgAgent::new`] refuses in the member's
+    /// configuration (it was accepted once, so only a changed libtorch would).
+    pub fn member_agent(&self, i: usize) -> Result<DdpgAgent, DdpgError> {
+        let m = self.member(i)?;
+        let space = helmsman_env::BoxSpace {
+            low: m.action_low.clone(),
+            high: m.action_high.clone(),
+        };
+        let mut a = DdpgAgent::new(m.config.clone(), self.obs_dim, &space)?;
+        let dev = a.device;
+        let row = |t: &Tensor, r: usize| to_vec(&t.get(r as i64));
+        let flat = |t: &Tensor, r: usize| Tensor::from_slice(&row(t, r)).to_device(dev);
+        a.actor = param_tensor(&row(&self.actor, i), dev);
+        a.actor_target = flat(&self.actor_target, i);
+        a.critic = param_tensor(&row(&self.critic, i), dev);
+        a.critic_target = flat(&self.critic_target, i);
+        a.actor_adam = Adam {
+            m: flat(&self.actor_adam.m, i),
+            v: flat(&self.actor_adam.v, i),
+            step: self.actor_adam.step,
+        };
+        a.critic_adam = Adam {
+            m: flat(&self.critic_adam.m, i),
+            v: flat(&self.critic_adam.v, i),
+            step: self.critic_adam.step,
+        };
+        let twin_row = self.len() + i;
+        if let Some(tw) = a.twin.as_mut() {
+            tw.critic = param_tensor(&row(&self.critic, twin_row), dev);
+            tw.target = flat(&self.critic_target, twin_row);
+            tw.adam = Adam {
+                m: flat(&self.critic_adam.m, twin_row),
+                v: flat(&self.critic_adam.v, twin_row),
+                step: self.critic_adam.step,
+            };
+        }
+        a.replay = m.replay.clone();
+        a.exploration = m.exploration.clone();
+        a.target_rng = m.target_rng.clone();
+        a.last_actor_loss = m.last_actor_loss;
+        a.updates = self.updates;
+        Ok(a)
+    }
+}

@@ -1,0 +1,427 @@
+//! A population's members against single agents, against each other, and across a
+//! checkpoint.
+
+use helmsman_ddpg::{DdpgAgent, DdpgConfig, DdpgError, LoadOptions, Population, Td3Config};
+use helmsman_env::BoxSpace;
+use helmsman_rl::{Batch, GuideConfig, Schedule, ScheduleUnit, Transition, UpdateStats};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const OBS: usize = 3;
+
+fn space() -> BoxSpace {
+    BoxSpace {
+        low: vec![-0.6],
+        high: vec![0.6],
+    }
+}
+
+fn small(seed: u64) -> DdpgConfig {
+    DdpgConfig {
+        actor_hidden: [16, 12],
+        critic_hidden: [14, 10],
+        replay_capacity: 200,
+        batch_size: 8,
+        min_replay: 8,
+        gamma: 0.9,
+        actor_lr: 1e-3,
+        critic_lr: 3e-3,
+        tau: 0.05,
+        seed,
+        ..DdpgConfig::default()
+    }
+}
+
+/// TD3 with behaviour cloning of demonstrations under an always-on guide, the
+/// pre-activation penalty and critic weight decay: every term of the update.
+fn td3_bc(seed: u64, demos_only: bool) -> DdpgConfig {
+    DdpgConfig {
+        td3: Some(Td3Config::default()),
+        guide: Some(GuideConfig {
+            omega: 1.0,
+            probability: Schedule::Constant { value: 1.0 },
+            unit: ScheduleUnit::Episode,
+            noise: false,
+        }),
+        bc_weight: 2.5,
+        bc_floor: 0.1,
+        bc_demonstrations_only: demos_only,
+        actor_preactivation_l2: 0.01,
+        critic_weight_decay: 1e-3,
+        ..small(seed)
+    }
+}
+
+/// A random minibatch of `n` rows (normalised actions), some terminated, some
+/// demonstrations.
+fn batch(rng: &mut ChaCha8Rng, n: usize) -> Batch {
+    let mut u = |k: usize, lo: f32, hi: f32| -> Vec<f32> {
+        (0..k).map(|_| rng.random_range(lo..hi)).collect()
+    };
+    let obs = u(n * OBS, -1.0, 1.0);
+    let actions = u(n, -1.0, 1.0);
+    let rewards = u(n, -1.0, 0.0);
+    let next_obs = u(n * OBS, -1.0, 1.0);
+    let flags = u(2 * n, 0.0, 1.0);
+    Batch {
+        size: n,
+        obs_dim: OBS,
+        action_dim: 1,
+        obs,
+        actions,
+        rewards,
+        next_obs,
+        terminated: flags[..n].iter().map(|&f| f32::from(f < 0.2)).collect(),
+        truncated: vec![0.0; n],
+        demonstration: flags[n..].iter().map(|&f| f32::from(f < 0.5)).collect(),
+        slots: Vec::new(),
+    }
+}
+
+/// `|a − b| ≤ tol · max|b|` elementwise (relative to the tensor's scale).
+fn assert_close(what: &str, a: &[f32], b: &[f32], tol: f64) {
+    assert_eq!(a.len(), b.len(), "{what}: lengths");
+    let scale = b
+        .iter()
+        .fold(0.0f64, |m, &x| m.max(f64::from(x).abs()))
+        .max(1e-30);
+    let worst = a
+        .iter()
+        .zip(b)
+        .map(|(&x, &y)| (f64::from(x) - f64::from(y)).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst <= tol * scale,
+        "{what}: max difference {worst} against scale {scale}"
+    );
+}
+
+fn assert_stats_close(what: &str, a: &UpdateStats, b: &UpdateStats) {
+    for (k, x, y) in [
+        ("critic loss", a.critic_loss, b.critic_loss),
+        ("actor loss", a.actor_loss, b.actor_loss),
+        ("mean Q", a.mean_q, b.mean_q),
+    ] {
+        assert!(
+            (x - y).abs() <= 1e-5 * y.abs().max(1e-3),
+            "{what} {k}: {x} vs {y}"
+        );
+    }
+}
+
+/// Members 0..P of a population and single agents with the same configurations, on the
+/// same minibatches, over 20 updates: losses and every parameter vector to 1e-5.
+fn follows_single_agents(configs: Vec<DdpgConfig>) {
+    let mut pop = Population::new(configs.clone(), OBS, &[space()]).unwrap();
+    let mut agents: Vec<DdpgAgent> = configs
+        .into_iter()
+        .map(|c| DdpgAgent::new(c, OBS, &space()).unwrap())
+        .collect();
+    for (i, a) in agents.iter().enumerate() {
+        assert_eq!(
+            pop.parameters(i).unwrap(),
+            a.parameters(),
+            "initialisation of {i}"
+        );
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    for k in 0..20 {
+        let batches: Vec<Batch> = (0..agents.len()).map(|_| batch(&mut rng, 8)).collect();
+        let stats = pop.update_on(&batches).unwrap();
+        for (i, a) in agents.iter_mut().enumerate() {
+            let want = a.update_on(&batches[i]).unwrap();
+            assert_stats_close(&format!("update {k} member {i}"), &stats[i], &want);
+        }
+    }
+    for (i, a) in agents.iter().enumerate() {
+        let got = pop.parameters(i).unwrap();
+        let names = ["actor", "critic", "actor target", "critic target"];
+        for ((n, g), w) in names.iter().zip(&got).zip(a.parameters().iter()) {
+            assert_close(&format!("member {i} {n}"), g, w, 1e-5);
+        }
+        match (pop.twin_parameters(i).unwrap(), a.twin_parameters()) {
+            (Some(g), Some(w)) => {
+                assert_close(&format!("member {i} critic 2"), &g[0], &w[0], 1e-5);
+                assert_close(&format!("member {i} critic 2 target"), &g[1], &w[1], 1e-5);
+            }
+            (None, None) => {}
+            _ => panic!("member {i}: twin critics present in one only"),
+        }
+    }
+}
+
+#[test]
+fn ddpg_members_follow_single_agents() {
+    // member 1 differs in every per-member scalar of the update
+    let odd = DdpgConfig {
+        actor_lr: 2e-3,
+        critic_lr: 1e-3,
+        tau: 0.1,
+        gamma: 0.8,
+        critic_weight_decay: 0.01,
+        ..small(7)
+    };
+    follows_single_agents(vec![small(1), odd, small(3)]);
+}
+
+#[test]
+fn td3_bc_members_follow_single_agents() {
+    let odd = DdpgConfig {
+        bc_weight: 0.5,
+        tau: 0.02,
+        td3: Some(Td3Config {
+            target_noise: 0.0,
+            ..Td3Config::default()
+        }),
+        ..td3_bc(8, false)
+    };
+    follows_single_agents(vec![td3_bc(1, false), odd]);
+}
+
+#[test]
+fn td3_bc_demonstrations_only_members_follow_single_agents() {
+    let no_guide = DdpgConfig {
+        guide: None,
+        ..td3_bc(5, true)
+    };
+    follows_single_agents(vec![td3_bc(2, true), no_guide, td3_bc(3, true)]);
+}
+
+#[test]
+fn q_filtered_members_follow_single_agents() {
+    let q = |seed| DdpgConfig {
+        bc_q_filter: true,
+        ..td3_bc(seed, false)
+    };
+    follows_single_agents(vec![q(4), q(6)]);
+}
+
+fn run(
+    pop: &mut Population,
+    batches: &mut dyn FnMut(usize) -> Vec<Batch>,
+    n: usize,
+) -> Vec<Vec<UpdateStats>> {
+    (0..n)
+        .map(|k| pop.update_on(&batches(k)).unwrap())
+        .collect()
+}
+
+#[test]
+fn members_with_one_seed_and_data_stay_bitwise_identical() {
+    let configs = vec![td3_bc(5, true), td3_bc(5, true), td3_bc(9, true)];
+    let mut pop = Population::new(configs, OBS, &[space()]).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let stats = run(
+        &mut pop,
+        &mut |_| {
+            let shared = batch(&mut rng, 8);
+            vec![shared.clone(), shared, batch(&mut rng, 8)]
+        },
+        20,
+    );
+    assert_eq!(pop.parameters(0).unwrap(), pop.parameters(1).unwrap());
+    assert_eq!(
+        pop.twin_parameters(0).unwrap(),
+        pop.twin_parameters(1).unwrap()
+    );
+    assert_ne!(pop.parameters(0).unwrap(), pop.parameters(2).unwrap());
+    for s in &stats {
+        assert_eq!(s[0], s[1]);
+    }
+}
+
+#[test]
+fn another_members_data_leaves_a_member_bitwise_unchanged() {
+    let configs = || vec![td3_bc(1, true), td3_bc(2, true), td3_bc(3, true)];
+    let (mut a, mut b) = (
+        Population::new(configs(), OBS, &[space()]).unwrap(),
+        Population::new(configs(), OBS, &[space()]).unwrap(),
+    );
+    let (mut ra, mut rb) = (ChaCha8Rng::seed_from_u64(11), ChaCha8Rng::seed_from_u64(11));
+    let mut other = ChaCha8Rng::seed_from_u64(99);
+    let sa = run(
+        &mut a,
+        &mut |_| (0..3).map(|_| batch(&mut ra, 8)).collect(),
+        20,
+    );
+    // the same batches for members 0 and 2, other data for member 1
+    let sb = run(
+        &mut b,
+        &mut |_| {
+            let mut v: Vec<Batch> = (0..3).map(|_| batch(&mut rb, 8)).collect();
+            v[1] = batch(&mut other, 8);
+            v
+        },
+        20,
+    );
+    for i in [0, 2] {
+        assert_eq!(
+            a.parameters(i).unwrap(),
+            b.parameters(i).unwrap(),
+            "member {i}"
+        );
+        assert_eq!(a.twin_parameters(i).unwrap(), b.twin_parameters(i).unwrap());
+        for (x, y) in sa.iter().zip(&sb) {
+            assert_eq!(x[i], y[i]);
+        }
+    }
+    assert_ne!(a.parameters(1).unwrap(), b.parameters(1).unwrap());
+}
+
+/// A population whose members have each stored `steps` random transitions.
+fn filled(configs: Vec<DdpgConfig>, steps: usize) -> Population {
+    let mut pop = Population::new(configs, OBS, &[space()]).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for i in 0..pop.len() {
+        for _ in 0..steps {
+            let x: Vec<f64> = (0..OBS).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let x2: Vec<f64> = (0..OBS).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let (a, _) = pop.explore(i, &x, Some(&[0.1])).unwrap();
+            pop.observe(
+                i,
+                Transition {
+                    obs: &x,
+                    action: &a,
+                    reward: -x[0] * x[0],
+                    next_obs: &x2,
+                    terminated: rng.random_range(0.0..1.0) < 0.1,
+                    truncated: false,
+                    demonstration: rng.random_range(0.0..1.0) < 0.5,
+                },
+            )
+            .unwrap();
+        }
+    }
+    pop
+}
+
+#[test]
+fn resumed_population_continues_bitwise() {
+    let configs = vec![td3_bc(1, true), td3_bc(2, true), small(3)];
+    // `small` has no TD3: it cannot share the stacked twin critics
+    let err = Population::new(configs.clone(), OBS, &[space()]).unwrap_err();
+    assert!(
+        matches!(err, DdpgError::PopulationMismatch { member: 2, field, .. } if field.starts_with("td3")),
+        "{err}"
+    );
+    let configs = vec![
+        td3_bc(1, true),
+        td3_bc(2, true),
+        DdpgConfig {
+            bc_weight: 1.0,
+            ..td3_bc(3, true)
+        },
+    ];
+    let dir = std::env::temp_dir().join(format!("helmsman-pop-resume-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut straight = filled(configs, 40);
+    for _ in 0..5 {
+        straight.update().unwrap();
+    }
+    straight.save_checkpoint(&dir, true, None).unwrap();
+    // saved twice: the second generation replaces the first
+    straight.save_checkpoint(&dir, true, None).unwrap();
+    let gens = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with("gen-")
+        })
+        .count();
+    assert_eq!(gens, 1);
+    let (mut resumed, trainers) =
+        Population::load_checkpoint(&dir, &LoadOptions::default()).unwrap();
+    assert_eq!(trainers, vec![None; 3]);
+    for _ in 0..7 {
+        let a = straight.update().unwrap();
+        let b = resumed.update().unwrap();
+        assert_eq!(a, b);
+    }
+    for i in 0..3 {
+        assert_eq!(
+            straight.parameters(i).unwrap(),
+            resumed.parameters(i).unwrap()
+        );
+        assert_eq!(
+            straight.twin_parameters(i).unwrap(),
+            resumed.twin_parameters(i).unwrap()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn exported_member_acts_as_the_member_and_loads_as_an_agent() {
+    let mut pop = filled(vec![td3_bc(1, true), td3_bc(2, true)], 30);
+    for _ in 0..4 {
+        pop.update().unwrap();
+    }
+    let dir = std::env::temp_dir().join(format!("helmsman-pop-export-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    pop.member_agent(1)
+        .unwrap()
+        .save_checkpoint(&dir, true, None)
+        .unwrap();
+    let (loaded, _) = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap();
+    assert_eq!(loaded.updates(), 4);
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    for _ in 0..20 {
+        let x: Vec<f64> = (0..OBS).map(|_| rng.random_range(-2.0..2.0)).collect();
+        assert_eq!(loaded.act(&x).unwrap(), pop.act(1, &x).unwrap());
+    }
+    assert_eq!(loaded.parameters(), pop.parameters(1).unwrap());
+    assert_ne!(
+        pop.act(0, &[0.3, 0.2, 0.1]).unwrap(),
+        pop.act(1, &[0.3, 0.2, 0.1]).unwrap()
+    );
+    // the exported agent, trained on, makes the member's next update
+    let mut agent = pop.member_agent(0).unwrap();
+    let want = pop.update().unwrap()[0];
+    let got = helmsman_rl::Agent::update(&mut agent).unwrap();
+    assert_stats_close("next update", &got, &want);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_arguments_are_named() {
+    let wide = DdpgConfig {
+        actor_hidden: [20, 12],
+        ..small(2)
+    };
+    let err = Population::new(vec![small(1), wide], OBS, &[space()]).unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            DdpgError::PopulationMismatch {
+                member: 1,
+                field: "actor_hidden",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(matches!(
+        Population::new(Vec::new(), OBS, &[space()]),
+        Err(DdpgError::PopulationSize { got: 0, .. })
+    ));
+    let mut pop = Population::new(vec![small(1), small(2)], OBS, &[space()]).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    assert!(matches!(
+        pop.update_on(&[batch(&mut rng, 8)]),
+        Err(DdpgError::PopulationSize {
+            what: "batches",
+            got: 1,
+            expected: 2
+        })
+    ));
+    assert!(matches!(
+        pop.update(),
+        Err(DdpgError::Member { member: 0, .. })
+    ));
+    let err = pop.act(1, &[0.0, f64::NAN, 0.0]).unwrap_err();
+    assert!(matches!(err, DdpgError::Member { member: 1, .. }), "{err}");
+    assert!(pop.act(2, &[0.0; OBS]).is_err());
+}

@@ -11,6 +11,7 @@
 //! cargo xtask nomoto ARGS..              Nomoto identification from a step response
 //! cargo xtask helmsman ARGS..            any other subcommand of the `helmsman` binary
 //! cargo xtask bench [ARGS..]             criterion benchmarks (`cargo bench` with libtorch set)
+//! cargo xtask bench population           population update rates, one line per case
 //! cargo xtask provision                  provision libtorch only, and print where it is
 //! cargo xtask env                        print shell `export` lines for using cargo directly
 //! ```
@@ -33,6 +34,7 @@ commands:
   train ARGS | evaluate ARGS  other `helmsman` subcommands
   helmsman ARGS             pass ARGS straight to the `helmsman` binary (release mode)
   bench [ARGS]              criterion benchmarks (ARGS go to `cargo bench`)
+  bench population          population update rates (P = 1, 4, 12, 24 at 1 and 2 threads), briefly
   provision                 install libtorch if needed and report where it is
   env                       print `export` lines so plain `cargo test` finds libtorch
 
@@ -75,6 +77,9 @@ fn run() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         "test" => test(&root, &rest),
+        "bench" if rest.first().is_some_and(|a| a == "population") => {
+            bench_population(&root, &rest[1..])
+        }
         "bench" => {
             let lt = libtorch::ensure(&root)?;
             let mut c = cargo(&root, &lt);
@@ -89,6 +94,29 @@ fn run() -> Result<ExitCode> {
         "helmsman" => helmsman(&root, &rest),
         other => bail!("unknown command `{other}`\n\n{USAGE}"),
     }
+}
+
+/// `cargo xtask bench population [ARGS]`: the population cases of the DDPG update bench,
+/// briefly (1 s warm-up, 3 s measurement each, unless ARGS say otherwise); the bench
+/// prints `population P=<P> threads=<T> agent_updates_per_s=<X>` lines last.
+fn bench_population(root: &Path, rest: &[String]) -> Result<ExitCode> {
+    let lt = libtorch::ensure(root)?;
+    let mut c = cargo(root, &lt);
+    c.args([
+        "bench",
+        "-p",
+        "helmsman-ddpg",
+        "--bench",
+        "update",
+        "--",
+        "population/",
+        "--warm-up-time",
+        "1",
+        "--measurement-time",
+        "3",
+    ])
+    .args(rest);
+    status(c)
 }
 
 /// `cargo xtask test`: the whole suite, cheapest checks first.

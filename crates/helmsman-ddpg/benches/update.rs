@@ -151,7 +151,9 @@ fn population(c: &mut Criterion) {
                 fill(1, |t| a.observe(t).expect("observe"));
                 g.bench_function(&id, |b| {
                     b.iter_custom(|n| {
-                        timed(p, threads, n, &mut || drop(a.update().expect("update")))
+                        timed(p, threads, n, &mut || {
+                            a.update().expect("update");
+                        })
                     })
                 });
                 continue;

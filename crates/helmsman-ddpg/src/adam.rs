@@ -204,7 +204,7 @@ mod tests {
         }
         let got = Vec::<f32>::try_from(&theta.view([-1])).unwrap();
         for (r, (t, _, _, _)) in rows.iter().enumerate() {
-            let want = Vec::<f32>::try_from(&*t).unwrap();
+            let want = Vec::<f32>::try_from(t).unwrap();
             for k in 0..2 {
                 assert!(
                     (got[2 * r + k] - want[k]).abs() < 1e-6,

@@ -81,7 +81,6 @@ impl Rows {
     }
 
     /// `t · v`, row by row.
-    #[must_use]
     pub fn mul(&self, t: &Tensor) -> Tensor {
         match self {
             Self::Uniform(v) => t * *v,

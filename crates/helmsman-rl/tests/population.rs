@@ -210,11 +210,12 @@ fn members_wait_for_each_other_at_episode_ends() {
     let (mut agents, mut envs) = two_members();
     let mut hooks = Checkpoints::default();
     let m = run_two(&mut agents, &mut envs, Default::default(), &mut hooks);
-    for e in 0..4 {
-        assert_eq!((m[0][e].length, m[0][e].terminated), (3, true));
-        assert_eq!((m[1][e].length, m[1][e].truncated), (10, true));
+    assert_eq!((m[0].len(), m[1].len()), (4, 4));
+    for (a, b) in m[0].iter().zip(&m[1]) {
+        assert_eq!((a.length, a.terminated), (3, true));
+        assert_eq!((b.length, b.truncated), (10, true));
         // both learn on each of the 10 steps of an episode, waiting or not
-        assert_eq!(m[0][e].updates, m[1][e].updates);
+        assert_eq!(a.updates, b.updates);
     }
     // warm-up: member 0 has 3 and member 1 10 steps after the first episode; member 0
     // reaches its 5th step in the second episode's second step, so episode 0 has no

@@ -270,7 +270,7 @@ impl Population {
                         .gt_tensor(&q_pi)
                         .to_kind(Kind::Float)
                 });
-                sq = sq * keep;
+                sq *= keep;
             }
             let (term, coef) = if self.members[0].config.bc_demonstrations_only {
                 let per = (sq * &s.demo).sum_dim_intlist(ROW_DIMS, false, Kind::Float);

@@ -82,40 +82,47 @@ pub struct RowAdamParams<'a> {
     pub eps: f64,
 }
 
+/// Elements of one chunk of [`Adam::step_rows`]: small enough that a chunk's parameters,
+/// gradient, moments and temporaries stay in a core's cache between the operator calls.
+const CHUNK: i64 = 1 << 15;
+
 impl Adam {
     /// One step of [`Adam::step`] on stacked parameters `[R, N]`, row `r` with the
-    /// learning rate and weight decay of row `r`. With uniform rows this is exactly
-    /// [`Adam::step`].
+    /// learning rate and weight decay of row `r`. The same element-wise arithmetic as
+    /// [`Adam::step`] (bitwise equal to it for uniform rows), applied to blocks of columns
+    /// in turn so that each block's several passes run in cache instead of streaming the
+    /// whole population's state through memory once per pass.
     pub fn step_rows(&mut self, params: &mut Tensor, grad: &Tensor, p: &RowAdamParams<'_>) {
-        if let (Rows::Uniform(lr), Rows::Uniform(wd)) = (p.lr, p.weight_decay) {
-            let q = AdamParams {
-                lr: *lr,
-                beta1: p.beta1,
-                beta2: p.beta2,
-                eps: p.eps,
-                weight_decay: *wd,
-            };
-            self.step(params, grad, &q);
-            return;
-        }
         tch::no_grad(|| {
-            let g = if p.weight_decay.is_zero() {
-                grad.shallow_clone()
-            } else {
-                grad + p.weight_decay.mul(&*params)
-            };
             self.step += 1;
             let t = self.step as f64;
             let bc1 = 1.0 - p.beta1.powf(t);
             let bc2 = 1.0 - p.beta2.powf(t);
-            let _ = self.m.lerp_(&g, 1.0 - p.beta1);
-            let _ = self.v.g_mul_scalar_(p.beta2);
-            let _ = self.v.addcmul_(&(&g * (1.0 - p.beta2)), &g);
-            let mut denom = self.v.sqrt();
-            let _ = denom.g_div_scalar_(bc2.sqrt());
-            let _ = denom.g_add_scalar_(p.eps);
             let step = p.lr.map(|lr| -lr / bc1, params.device());
-            let _ = params.addcdiv_(&step.mul(&self.m), &denom);
+            let size = params.size();
+            let (rows, n) = (size[0], size[1]);
+            let cols = (CHUNK / rows.max(1)).max(1);
+            let mut start = 0;
+            while start < n {
+                let len = cols.min(n - start);
+                let chunk = |t: &Tensor| t.narrow(1, start, len);
+                let mut pc = chunk(params);
+                let g = chunk(grad);
+                let g = if p.weight_decay.is_zero() {
+                    g
+                } else {
+                    &g + p.weight_decay.mul(&pc)
+                };
+                let (mut m, mut v) = (chunk(&self.m), chunk(&self.v));
+                let _ = m.lerp_(&g, 1.0 - p.beta1);
+                let _ = v.g_mul_scalar_(p.beta2);
+                let _ = v.addcmul_(&(&g * (1.0 - p.beta2)), &g);
+                let mut denom = v.sqrt();
+                let _ = denom.g_div_scalar_(bc2.sqrt());
+                let _ = denom.g_add_scalar_(p.eps);
+                let _ = pc.addcdiv_(&step.mul(&m), &denom);
+                start += len;
+            }
         });
     }
 }

@@ -9,10 +9,10 @@
 
 use tch::Tensor;
 
-use crate::net::{Layout, NetKind};
+use crate::net::Layout;
 
 /// Views `[R, shape...]` of the blocks of stacked parameters `[R, N]`.
-fn views(layout: &Layout, params: &Tensor) -> Vec<Tensor> {
+pub fn views(layout: &Layout, params: &Tensor) -> Vec<Tensor> {
     let rows = params.size()[0];
     layout
         .blocks
@@ -33,24 +33,47 @@ fn affine(x: &Tensor, w: &Tensor, b: &Tensor) -> Tensor {
     b.unsqueeze(1).baddbmm(x, &w.transpose(1, 2), 1.0, 1.0)
 }
 
-/// The actors' outputs before the tanh, `[R, n, action_dim]`.
-pub fn actor_preactivation(layout: &Layout, params: &Tensor, x: &Tensor) -> Tensor {
-    debug_assert_eq!(layout.kind, NetKind::Actor);
-    let v = views(layout, params);
+/// Gradient-recording leaves, one per block of stacked parameters `[R, N]`, sharing their
+/// storage: an in-place update of the parameters (Adam, without gradients) is seen by the
+/// leaves. Differentiating with respect to the blocks rather than the flat tensor spares
+/// the backward pass one zero-filled `[R, N]` gradient per block.
+pub fn leaves(layout: &Layout, params: &Tensor) -> Vec<Tensor> {
+    views(layout, params)
+        .into_iter()
+        .map(|v| v.detach().set_requires_grad(true))
+        .collect()
+}
+
+/// The gradient `[R, N]` of `loss` with respect to the stacked parameters whose
+/// [`leaves`] are `blocks`, in the flat layout.
+pub fn flat_grad(loss: &Tensor, blocks: &[Tensor]) -> Tensor {
+    let g = Tensor::run_backward(&[loss], blocks, false, false);
+    let rows = blocks.first().map_or(0, |b| b.size()[0]);
+    let flat: Vec<Tensor> = g.iter().map(|g| g.reshape([rows, -1])).collect();
+    Tensor::cat(&flat, 1)
+}
+
+/// Rows `start .. start + len` of every block.
+pub fn narrow_rows(blocks: &[Tensor], start: i64, len: i64) -> Vec<Tensor> {
+    blocks.iter().map(|b| b.narrow(0, start, len)).collect()
+}
+
+/// The actors' outputs before the tanh, `[R, n, action_dim]`, from the blocks ([`views`]
+/// or [`leaves`]) of their parameters.
+pub fn actor_preactivation(v: &[Tensor], x: &Tensor) -> Tensor {
     let h1 = affine(x, &v[0], &v[1]).relu();
     let h2 = affine(&h1, &v[2], &v[3]).relu();
     affine(&h2, &v[4], &v[5])
 }
 
 /// The actors' normalised actions `[R, n, action_dim]` in [−1, 1].
-pub fn actor(layout: &Layout, params: &Tensor, x: &Tensor) -> Tensor {
-    actor_preactivation(layout, params, x).tanh()
+pub fn actor(v: &[Tensor], x: &Tensor) -> Tensor {
+    actor_preactivation(v, x).tanh()
 }
 
-/// The critics' values `[R, n, 1]` of `x` `[R, n, obs_dim]` and `u` `[R, n, action_dim]`.
-pub fn critic(layout: &Layout, params: &Tensor, x: &Tensor, u: &Tensor) -> Tensor {
-    debug_assert_eq!(layout.kind, NetKind::Critic);
-    let v = views(layout, params);
+/// The critics' values `[R, n, 1]` of `x` `[R, n, obs_dim]` and `u` `[R, n, action_dim]`,
+/// from the blocks of their parameters.
+pub fn critic(v: &[Tensor], x: &Tensor, u: &Tensor) -> Tensor {
     let h1 = affine(x, &v[0], &v[1]).relu();
     let h2 = (affine(&h1, &v[2], &v[4]) + u.bmm(&v[3].transpose(1, 2))).relu();
     affine(&h2, &v[5], &v[6])

@@ -120,10 +120,14 @@ pub struct Population {
     pub(crate) critic_layout: Layout,
     /// Critics per member: 1, or 2 with TD3.
     pub(crate) critics: usize,
-    /// `[P, N_actor]`.
+    /// `[P, N_actor]` (no gradient; [`Population::actor_leaves`] record it).
     pub(crate) actor: Tensor,
     /// `[C·P, N_critic]`, row `c·P + i` is critic `c` of member `i`.
     pub(crate) critic: Tensor,
+    /// The blocks of `actor` as gradient-recording leaves ([`crate::stacked::leaves`]).
+    pub(crate) actor_leaves: Vec<Tensor>,
+    /// The blocks of `critic` likewise.
+    pub(crate) critic_leaves: Vec<Tensor>,
     pub(crate) actor_target: Tensor,
     pub(crate) critic_target: Tensor,
     pub(crate) actor_adam: Adam,

@@ -129,14 +129,14 @@ impl Population {
     /// `y = r + γ·(1 − terminated)·min_c Q'_c(x', clip(π'(x') + ε))`, `[P, n, 1]`.
     fn targets(&self, s: &Stacked, eps: Option<&Tensor>) -> Tensor {
         tch::no_grad(|| {
-            let mut u2 = stacked::actor(&self.actor_layout, &self.actor_target, &s.x2);
+            let actor = stacked::views(&self.actor_layout, &self.actor_target);
+            let mut u2 = stacked::actor(&actor, &s.x2);
             if let Some(e) = eps {
                 u2 = (u2 + e).clamp(-1.0, 1.0);
             }
             let c = self.critics as i64;
             let q2 = stacked::critic(
-                &self.critic_layout,
-                &self.critic_target,
+                &stacked::views(&self.critic_layout, &self.critic_target),
                 &repeat_rows(&s.x2, c),
                 &repeat_rows(&u2, c),
             );
@@ -183,8 +183,7 @@ impl Population {
         let y = self.targets(&s, eps.as_ref());
         let (p, c) = (self.len() as i64, self.critics as i64);
         let q = stacked::critic(
-            &self.critic_layout,
-            &self.critic,
+            &self.critic_leaves,
             &repeat_rows(&s.x, c),
             &repeat_rows(&s.u, c),
         );
@@ -214,11 +213,11 @@ impl Population {
             }
             .in_member(i));
         }
-        let gc = Tensor::run_backward(&[&losses.sum(Kind::Float)], &[&self.critic], false, false);
+        let gc = stacked::flat_grad(&losses.sum(Kind::Float), &self.critic_leaves);
         let (b1, b2, e) = self.adam_shared();
         self.critic_adam.step_rows(
             &mut self.critic,
-            &gc[0],
+            &gc,
             &RowAdamParams {
                 lr: &self.hyper.critic_lr,
                 weight_decay: &self.hyper.critic_wd,
@@ -254,10 +253,10 @@ impl Population {
     fn actor_step(&mut self, s: &Stacked) -> Result<(), DdpgError> {
         let (p, ad) = (self.len() as i64, self.action_dim);
         let dev = self.device;
-        let z = stacked::actor_preactivation(&self.actor_layout, &self.actor, &s.x);
+        let z = stacked::actor_preactivation(&self.actor_leaves, &s.x);
         let pi = z.tanh();
-        let critic1 = self.critic.narrow(0, 0, p);
-        let q_pi = stacked::critic(&self.critic_layout, &critic1, &s.x, &pi);
+        let critic1 = stacked::narrow_rows(&self.critic_leaves, 0, p);
+        let q_pi = stacked::critic(&critic1, &s.x, &pi);
         // [P]: the actor loss of every member
         let mut loss = q_pi.mean_dim(ROW_DIMS, false, Kind::Float).neg();
         let coef = self.bc_coefficients();
@@ -266,7 +265,7 @@ impl Population {
             let mut sq = (&pi - &s.u).square();
             if self.members[0].config.bc_q_filter {
                 let keep = tch::no_grad(|| {
-                    stacked::critic(&self.critic_layout, &critic1, &s.x, &s.u)
+                    stacked::critic(&critic1, &s.x, &s.u)
                         .gt_tensor(&q_pi)
                         .to_kind(Kind::Float)
                 });
@@ -299,11 +298,11 @@ impl Population {
             }
             .in_member(i));
         }
-        let ga = Tensor::run_backward(&[&loss.sum(Kind::Float)], &[&self.actor], false, false);
+        let ga = stacked::flat_grad(&loss.sum(Kind::Float), &self.actor_leaves);
         let (b1, b2, e) = self.adam_shared();
         self.actor_adam.step_rows(
             &mut self.actor,
-            &ga[0],
+            &ga,
             &RowAdamParams {
                 lr: &self.hyper.actor_lr,
                 weight_decay: &self.hyper.actor_wd,

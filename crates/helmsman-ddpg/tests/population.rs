@@ -425,3 +425,143 @@ fn bad_arguments_are_named() {
     assert!(matches!(err, DdpgError::Member { member: 1, .. }), "{err}");
     assert!(pop.act(2, &[0.0; OBS]).is_err());
 }
+
+/// x' = x + 0.5·u on three observation components; reward −x₀².
+struct Integrator {
+    x: f64,
+    space_x: BoxSpace,
+    space_u: BoxSpace,
+}
+impl helmsman_env::Env for Integrator {
+    type Info = ();
+    fn observation_space(&self) -> &BoxSpace {
+        &self.space_x
+    }
+    fn action_space(&self) -> &BoxSpace {
+        &self.space_u
+    }
+    fn reset(&mut self, seed: u64) -> Result<(Vec<f64>, ()), helmsman_env::EnvError> {
+        self.x = (seed % 7) as f64 / 7.0 - 0.5;
+        Ok((vec![self.x, 0.0, 1.0], ()))
+    }
+    fn step(&mut self, u: &[f64]) -> Result<helmsman_env::Step<()>, helmsman_env::EnvError> {
+        self.x += 0.5 * u[0];
+        Ok(helmsman_env::Step {
+            observation: vec![self.x, u[0], 1.0],
+            reward: -self.x * self.x,
+            terminated: self.x.abs() > 3.0,
+            truncated: false,
+            info: (),
+        })
+    }
+}
+
+fn integrator() -> Integrator {
+    Integrator {
+        x: 0.0,
+        space_x: BoxSpace {
+            low: vec![-5.0; OBS],
+            high: vec![5.0; OBS],
+        },
+        space_u: space(),
+    }
+}
+
+/// Saves the population at every checkpoint into `dir`.
+struct Save(std::path::PathBuf);
+impl helmsman_rl::PopulationHooks<Population> for Save {
+    fn on_checkpoint(
+        &mut self,
+        p: &Population,
+        s: &[helmsman_rl::TrainerState],
+    ) -> Result<(), String> {
+        p.save_checkpoint(&self.0, true, Some(s))
+            .map_err(|e| e.to_string())
+    }
+}
+
+fn train_runs(
+    pop: &mut Population,
+    envs: &mut [Integrator],
+    states: &[helmsman_rl::TrainerState],
+    hooks: &mut Save,
+) -> Vec<Vec<helmsman_rl::EpisodeMetrics>> {
+    let mut runs: Vec<_> = envs
+        .iter_mut()
+        .zip(states)
+        .enumerate()
+        .map(|(i, (env, s))| helmsman_rl::MemberRun {
+            env,
+            guide: None,
+            config: helmsman_rl::TrainerConfig {
+                episodes: 4,
+                max_steps_per_episode: 10 + 5 * i as u64,
+                warmup_steps: 12,
+                updates_per_step: 1,
+                seed: i as u64,
+                checkpoint_every: 2,
+            },
+            state: *s,
+        })
+        .collect();
+    helmsman_rl::train_population(&mut runs, pop, hooks).unwrap()
+}
+
+#[test]
+fn population_training_resumes_from_its_checkpoint_bitwise() {
+    let base = std::env::temp_dir().join(format!("helmsman-pop-train-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let configs = vec![td3_bc(1, false), td3_bc(2, false)];
+    let mut pop = Population::new(configs, OBS, &[space()]).unwrap();
+    let mut envs = [integrator(), integrator()];
+    let straight = train_runs(
+        &mut pop,
+        &mut envs,
+        &[Default::default(); 2],
+        &mut Save(base.join("a")),
+    );
+    assert!(straight[1][3].updates > 0);
+    // the checkpoint after episode 2 is gone (overwritten by episode 4's): make it again
+    let mut first =
+        Population::new(vec![td3_bc(1, false), td3_bc(2, false)], OBS, &[space()]).unwrap();
+    let mut envs = [integrator(), integrator()];
+    let mut runs_half = |pop: &mut Population| {
+        let mut runs: Vec<_> = envs
+            .iter_mut()
+            .enumerate()
+            .map(|(i, env)| helmsman_rl::MemberRun {
+                env,
+                guide: None,
+                config: helmsman_rl::TrainerConfig {
+                    episodes: 2,
+                    max_steps_per_episode: 10 + 5 * i as u64,
+                    warmup_steps: 12,
+                    updates_per_step: 1,
+                    seed: i as u64,
+                    checkpoint_every: 2,
+                },
+                state: Default::default(),
+            })
+            .collect();
+        helmsman_rl::train_population(&mut runs, pop, &mut Save(base.join("b"))).unwrap()
+    };
+    let half = runs_half(&mut first);
+    drop(first); // "killed" after the checkpoint
+    let (mut resumed, states) =
+        Population::load_checkpoint(&base.join("b"), &LoadOptions::default()).unwrap();
+    let states: Vec<_> = states.into_iter().map(Option::unwrap).collect();
+    assert_eq!(states[0].episode, 2);
+    let mut envs = [integrator(), integrator()];
+    let rest = train_runs(&mut resumed, &mut envs, &states, &mut Save(base.join("c")));
+    for i in 0..2 {
+        let rows = |m: &[helmsman_rl::EpisodeMetrics]| -> Vec<String> {
+            m.iter()
+                .map(helmsman_rl::EpisodeMetrics::to_csv_row)
+                .collect()
+        };
+        assert_eq!(rows(&half[i]), rows(&straight[i][..2]));
+        assert_eq!(rows(&rest[i]), rows(&straight[i][2..]));
+        assert_eq!(resumed.parameters(i).unwrap(), pop.parameters(i).unwrap());
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}

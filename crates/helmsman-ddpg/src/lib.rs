@@ -151,6 +151,26 @@ pub enum DdpgError {
         /// Members in the population (at least 1).
         expected: usize,
     },
+    /// A population member's minibatch does not fit the population.
+    #[error(
+        "minibatch of population member {member}: {rows} rows of widths ({obs_dim}, {action_dim}) with consistent lengths needed, got {got_rows} rows of ({got_obs_dim}, {got_action_dim}) or inconsistent lengths"
+    )]
+    BatchShape {
+        /// The member.
+        member: usize,
+        /// Rows every member's minibatch must have (member 0's; at least 1).
+        rows: usize,
+        /// The population's observation width.
+        obs_dim: usize,
+        /// The population's action width.
+        action_dim: usize,
+        /// The member's rows.
+        got_rows: usize,
+        /// The member's observation width.
+        got_obs_dim: usize,
+        /// The member's action width.
+        got_action_dim: usize,
+    },
     /// An error of one member of a population.
     #[error("population member {member}: {source}")]
     Member {

@@ -417,6 +417,17 @@ fn bad_arguments_are_named() {
             expected: 2
         })
     ));
+    let mut narrow = batch(&mut rng, 8);
+    narrow.obs_dim = 2;
+    assert!(matches!(
+        pop.update_on(&[batch(&mut rng, 8), narrow]),
+        Err(DdpgError::BatchShape {
+            member: 1,
+            rows: 8,
+            got_obs_dim: 2,
+            ..
+        })
+    ));
     assert!(matches!(
         pop.update(),
         Err(DdpgError::Member { member: 0, .. })

@@ -132,10 +132,10 @@ struct Episode<I> {
 
 fn check_configs<E: Env>(runs: &[MemberRun<'_, E>], members: usize) -> Result<(), TrainError> {
     if runs.len() != members || runs.is_empty() {
-        return Err(TrainError::Config(format!(
-            "{} member runs for a learner of {members} members (at least one needed)",
-            runs.len()
-        )));
+        return Err(TrainError::MemberCount {
+            runs: runs.len(),
+            members,
+        });
     }
     let c0 = &runs[0].config;
     for (i, r) in runs.iter().enumerate().skip(1) {
@@ -154,9 +154,12 @@ fn check_configs<E: Env>(runs: &[MemberRun<'_, E>], members: usize) -> Result<()
             ("episode reached", runs[0].state.episode, r.state.episode),
         ] {
             if a != b {
-                return Err(TrainError::Config(format!(
-                    "member {i} has {key} = {b}, member 0 has {a}; population members must share it"
-                )));
+                return Err(TrainError::MemberMismatch {
+                    member: i,
+                    field: key,
+                    expected: a,
+                    found: b,
+                });
             }
         }
     }
@@ -331,8 +334,9 @@ fn learn<E: Env, A: PopulationAgent>(
 /// updates made while its episode lasted (waiting included).
 ///
 /// # Errors
-/// [`TrainError::Config`] when the runs do not match the learner or differ in `episodes`,
-/// `updates_per_step`, `checkpoint_every` or the episode reached; otherwise as
+/// [`TrainError::MemberCount`] when the runs do not match the learner,
+/// [`TrainError::MemberMismatch`] when they differ in `episodes`, `updates_per_step`,
+/// `checkpoint_every` or the episode reached; otherwise as
 /// [`crate::train`], a learner's error wrapped in [`MemberError`] naming the member (for
 /// an update, member 0 stands for the population).
 pub fn train_population<E, A, H>(

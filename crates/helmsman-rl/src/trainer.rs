@@ -148,6 +148,7 @@ impl<I, F: FnMut(&[f64], &I) -> Vec<f64>> Policy<I> for FnPolicy<F> {
 
 /// Why training stopped early.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum TrainError {
     /// The environment failed.
     #[error("environment error in episode {episode}, step {step}: {source}")]
@@ -180,6 +181,30 @@ pub enum TrainError {
     /// The configuration is invalid.
     #[error("invalid trainer configuration: {0}")]
     Config(String),
+    /// A population training got another number of member runs than its learner has
+    /// members (or none).
+    #[error("{runs} member runs for a learner of {members} members (at least one of each needed)")]
+    MemberCount {
+        /// Member runs given.
+        runs: usize,
+        /// Members of the learner.
+        members: usize,
+    },
+    /// A member of a population training differs from member 0 in a setting all share.
+    #[error(
+        "population member {member} has {field} = {found}, member 0 has {expected}; the members must share it"
+    )]
+    MemberMismatch {
+        /// The member.
+        member: usize,
+        /// The setting (`episodes`, `updates_per_step`, `checkpoint_every`, the episode
+        /// reached).
+        field: &'static str,
+        /// Member 0's value.
+        expected: u64,
+        /// The member's value.
+        found: u64,
+    },
 }
 
 /// The reset seed of episode `episode` under `config.seed`.

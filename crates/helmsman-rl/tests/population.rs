@@ -270,9 +270,26 @@ fn members_must_share_the_budget() {
     ];
     let err = train_population(&mut runs, &mut agents, &mut NoHooks).unwrap_err();
     assert!(
-        matches!(&err, TrainError::Config(m) if m.contains("episodes")),
+        matches!(
+            &err,
+            TrainError::MemberMismatch {
+                member: 1,
+                field: "episodes",
+                expected: 4,
+                found: 5
+            }
+        ),
         "{err}"
     );
     let err = train_population(&mut runs[..1], &mut agents, &mut NoHooks).unwrap_err();
-    assert!(matches!(err, TrainError::Config(_)), "{err}");
+    assert!(
+        matches!(
+            err,
+            TrainError::MemberCount {
+                runs: 1,
+                members: 2
+            }
+        ),
+        "{err}"
+    );
 }

@@ -64,10 +64,15 @@ impl Population {
                 && b.terminated.len() == n
                 && (b.demonstration.is_empty() || b.demonstration.len() == n);
             if !ok {
-                return Err(DdpgError::Config(format!(
-                    "batch of member {i}: {} rows with widths ({}, {}) do not fit the population ({} rows of ({}, {})) or have inconsistent lengths",
-                    b.size, b.obs_dim, b.action_dim, n, self.obs_dim, self.action_dim
-                )));
+                return Err(DdpgError::BatchShape {
+                    member: i,
+                    rows: n.max(1),
+                    obs_dim: self.obs_dim,
+                    action_dim: self.action_dim,
+                    got_rows: b.size,
+                    got_obs_dim: b.obs_dim,
+                    got_action_dim: b.action_dim,
+                });
             }
         }
         Ok(())
@@ -173,7 +178,7 @@ impl Population {
     ///
     /// # Errors
     /// [`DdpgError::PopulationSize`] for a wrong number of batches,
-    /// [`DdpgError::Config`] for batches that do not fit, and [`DdpgError::Member`] with
+    /// [`DdpgError::BatchShape`] for batches that do not fit, and [`DdpgError::Member`] with
     /// [`DdpgError::Diverged`] for the first member whose loss is not finite (parameters
     /// are then unchanged if a critic loss was the non-finite one).
     pub fn update_on(&mut self, batches: &[Batch]) -> Result<Vec<UpdateStats>, DdpgError> {

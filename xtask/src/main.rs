@@ -5,7 +5,7 @@
 //! invocations that build `tch`.
 //!
 //! ```text
-//! cargo xtask test                       fmt --check, clippy -D warnings, all tests
+//! cargo xtask test                       fmt --check, clippy -D warnings, all tests, Python tests
 //! cargo xtask experiment NAME [ARGS..]   run an experiment (release build)
 //! cargo xtask maneuver ARGS..            standard vessel maneuvers (step, zigzag, turning-circle)
 //! cargo xtask nomoto ARGS..              Nomoto identification from a step response
@@ -16,6 +16,7 @@
 //! ```
 
 mod libtorch;
+mod python;
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -25,7 +26,8 @@ const USAGE: &str = "\
 usage: cargo xtask <command> [args...]
 
 commands:
-  test                      cargo fmt --check, clippy (-D warnings), then every test of every crate
+  test                      cargo fmt --check, clippy (-D warnings), every test of every crate,
+                            then the Python bindings' pytest suite (wheel built into target/py-venv)
   experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
                             convergence) in release mode; ARGS go to `helmsman experiment`
   maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)
@@ -122,7 +124,12 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
     step("cargo test --workspace");
     let mut c = cargo(root, &lt);
     c.args(["test", "--workspace"]).args(rest);
-    status(c)
+    let code = status(c)?;
+    if code != ExitCode::SUCCESS {
+        return Ok(code);
+    }
+
+    python::test(root)
 }
 
 /// Runs the `helmsman` binary in release mode with libtorch provisioned.

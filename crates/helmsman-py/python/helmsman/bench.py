@@ -1,0 +1,97 @@
+"""``python -m helmsman.bench``: environment steps per second of Helmsman's single and
+vector environments against a pure-numpy Mariner environment doing the same work per
+step (ten RK4 substeps of the MSS Mariner, straight-line cross-track error, Gaussian
+reward; ``helmsman/numpy_mariner.py``).
+
+Every case runs on one thread (one core) of the calling process with the straight-line
+Mariner (``make_env()``'s defaults) and random actions in [-1, 1]; Helmsman's episodes
+reset as they end (the vector environment autoresets). Prints a Markdown table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import numpy as np
+
+from . import PathFollowingEnv, PathFollowingVectorEnv
+from .numpy_mariner import NumpyMarinerEnv
+
+
+def _rate(step, batch: int, seconds: float) -> float:
+    """Env-steps per second of ``step()`` (each call advancing ``batch`` envs)."""
+    step()  # warm-up
+    calls, start = 0, time.perf_counter()
+    while True:
+        for _ in range(10):
+            step()
+        calls += 10
+        elapsed = time.perf_counter() - start
+        if elapsed >= seconds:
+            return calls * batch / elapsed
+
+
+def single_env(seconds: float) -> float:
+    env = PathFollowingEnv()
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (4096, 1))
+    k = [0]
+
+    def step():
+        k[0] = (k[0] + 1) % len(actions)
+        _, _, terminated, truncated, _ = env.step(actions[k[0]])
+        if terminated or truncated:
+            env.reset()
+
+    return _rate(step, 1, seconds)
+
+
+def vector_env(n: int, seconds: float) -> float:
+    envs = PathFollowingVectorEnv(n)
+    envs.reset(seed=0)
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (16, n, 1))
+    k = [0]
+
+    def step():
+        k[0] = (k[0] + 1) % len(actions)
+        envs.step(actions[k[0]])
+
+    return _rate(step, n, seconds)
+
+
+def numpy_env(n: int, seconds: float) -> float:
+    env = NumpyMarinerEnv(n)
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (16, n))
+    k = [0]
+
+    def step():
+        k[0] = (k[0] + 1) % len(actions)
+        env.step(actions[k[0]])
+
+    return _rate(step, n, seconds)
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(prog="python -m helmsman.bench", description=__doc__.splitlines()[0])
+    p.add_argument("--seconds", type=float, default=2.0, help="measuring time per case, s (default 2)")
+    p.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024],
+                   help="vector sizes N (default 1 64 1024)")
+    args = p.parse_args(argv)
+    base = numpy_env(1, args.seconds)
+    rows = [("numpy Mariner env (N = 1)", base),
+            ("helmsman.PathFollowingEnv", single_env(args.seconds))]
+    for n in args.sizes:
+        rows.append((f"numpy Mariner env, batched (N = {n})", numpy_env(n, args.seconds)))
+        rows.append((f"helmsman.PathFollowingVectorEnv (N = {n})", vector_env(n, args.seconds)))
+    print(f"# {platform.python_implementation()} {platform.python_version()}, "
+          f"numpy {np.__version__}, one thread, {args.seconds:g} s per case")
+    print("| case | env-steps/s | × numpy env (N = 1) |")
+    print("|---|---:|---:|")
+    for name, rate in rows:
+        print(f"| {name} | {rate:,.0f} | {rate / base:,.1f} |")
+
+
+if __name__ == "__main__":
+    main()

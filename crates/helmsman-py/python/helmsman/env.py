@@ -1,0 +1,146 @@
+"""The Gymnasium environment :class:`PathFollowingEnv` on the Rust core."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import _core, _seeding
+from ._core import ActionError, ConfigError
+
+OPTION_KEYS = ("start", "velocity", "current", "max_steps")
+
+
+def core_env_args(vessel, path, observation, current, current_speed, current_direction):
+    """Normalises the keyword form's ``current`` (a mode name or a (speed, direction)
+    pair, m/s and rad) to (mode, speed, direction)."""
+    if isinstance(current, str):
+        return vessel, path, observation, current, float(current_speed), float(current_direction)
+    try:
+        speed, direction = current
+    except (TypeError, ValueError):
+        raise ConfigError(
+            f"current = {current!r} is not allowed; expected \"none\", \"random\", "
+            "\"fixed\" or a (speed m/s, direction rad) pair"
+        ) from None
+    return vessel, path, observation, "fixed", float(speed), float(direction)
+
+
+def read_config(config: str | os.PathLike) -> str:
+    """The text of a TOML configuration file (errors become :class:`ConfigError`)."""
+    try:
+        with open(config, encoding="utf-8") as f:
+            return f.read()
+    except OSError as e:
+        raise ConfigError(f"config = {os.fspath(config)!r}: {e.strerror}") from e
+
+
+def build_core(vessel, path, observation, current, current_speed, current_direction,
+               config, max_steps):
+    """The Rust environment of the keyword form or of a TOML file."""
+    if config is not None:
+        text = read_config(config)
+        core = _core.Env.from_toml(text)
+        if max_steps is not None:
+            raise ConfigError("max_steps: set it in the TOML file when config is given")
+        return core
+    args = core_env_args(vessel, path, observation, current, current_speed, current_direction)
+    return _core.Env.from_keywords(*args, max_steps=max_steps)
+
+
+def episode_options(options: dict[str, Any] | None) -> dict[str, Any]:
+    """Checks ``reset(options=...)``: ``start`` = (north m, east m, ψ rad), ``velocity`` =
+    (u, v, r), ``current`` = (speed m/s, direction rad), ``max_steps``."""
+    if not options:
+        return {}
+    unknown = sorted(set(options) - set(OPTION_KEYS))
+    if unknown:
+        raise ConfigError(f"options {unknown} are not allowed; expected keys among {list(OPTION_KEYS)}")
+    out: dict[str, Any] = {}
+    for key, n in (("start", 3), ("velocity", 3), ("current", 2)):
+        if options.get(key) is not None:
+            values = tuple(float(v) for v in options[key])
+            if len(values) != n:
+                raise ConfigError(f"options[{key!r}] has {len(values)} values, expected {n}")
+            out[key] = values
+    if options.get("max_steps") is not None:
+        out["max_steps"] = int(options["max_steps"])
+    return out
+
+
+def box(low: np.ndarray, high: np.ndarray) -> spaces.Box:
+    return spaces.Box(low=low, high=high, dtype=np.float64)
+
+
+ACTION_SPACE = spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float64)
+
+
+def as_action(action: Any) -> np.ndarray:
+    """An action as a float64 array (errors become :class:`ActionError`)."""
+    try:
+        return np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ActionError(f"action {action!r} is not a float array: {e}") from e
+
+
+class PathFollowingEnv(gym.Env):
+    """Path following with an MSS vessel, stepped by Helmsman's Rust core.
+
+    Built from the keyword form (``vessel`` = "mariner" | "tanker" | "container",
+    ``path`` = "straight" | "curved", ``observation`` = "minimal" | "extended",
+    ``current`` = "none" | "random" | (speed m/s, direction rad)), which takes the shipped
+    ``configs/envs/<path>-<observation>.toml``, or from ``config``, the path of such a
+    TOML file. The action is the normalised rudder command a ∈ [-1, 1] (shape (1,));
+    observations are float64 in SI units and radians; ``info`` carries the physical state
+    (see ``helmsman._core`` docs: ``state``, ``north``, ``east``, ``psi``, ``u``, ``v``,
+    ``r``, ``y_e``, ``rudder_angle``, ... and ``episode_seed``).
+
+    ``reset(seed=s)`` gives exactly the Rust episode of seed ``s``; ``seed`` given here
+    is used by the first ``reset()`` without a seed.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, vessel: str = "mariner", path: str = "straight",
+                 observation: str = "minimal", current: Any = "none", *,
+                 config: str | os.PathLike | None = None, seed: int | None = None,
+                 max_steps: int | None = None, current_speed: float = 0.0,
+                 current_direction: float = 0.0, render_mode: str | None = None):
+        if render_mode is not None:
+            raise ConfigError(f"render_mode = {render_mode!r} is not allowed; expected None")
+        self.render_mode = None
+        self._core = build_core(vessel, path, observation, current, current_speed,
+                                current_direction, config, max_steps)
+        self.observation_space = box(self._core.observation_low(), self._core.observation_high())
+        self.action_space = ACTION_SPACE
+        self.observation_names = self._core.observation_names()
+        self.state_names = self._core.state_names()
+        self._initial_seed = seed
+
+    @property
+    def config_toml(self) -> str:
+        """The full configuration of the environment, as TOML."""
+        return self._core.config_toml()
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is None and self._initial_seed is not None:
+            seed, self._initial_seed = self._initial_seed, None
+        super().reset(seed=seed)
+        episode_seed = seed if seed is not None else _seeding.draw(self.np_random)
+        return self._core.reset(episode_seed, **episode_options(options))
+
+    def step(self, action):
+        return self._core.step(as_action(action))
+
+
+def make_env(vessel: str = "mariner", path: str = "straight", observation: str = "minimal",
+             current: Any = "none", **kwargs: Any) -> PathFollowingEnv:
+    """``helmsman.make_env(vessel="mariner", path="straight", observation="extended",
+    current="random", seed=0)``, or ``make_env(config="configs/envs/straight-minimal.toml")``:
+    a :class:`PathFollowingEnv` (unwrapped; ``gymnasium.make("helmsman/PathFollowing-v0",
+    ...)`` gives the same environment with Gymnasium's checking wrappers)."""
+    return PathFollowingEnv(vessel, path, observation, current, **kwargs)

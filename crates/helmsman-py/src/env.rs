@@ -1,0 +1,214 @@
+//! `helmsman._core.Env`: one [`PathFollowingEnv`] behind the Python `gymnasium.Env`
+//! subclass `helmsman.PathFollowingEnv`.
+
+use helmsman_env::{Env as _, EnvConfig, EpisodeOptions, PathFollowingEnv};
+use helmsman_vessel::{BodyVelocity, Current, Pose};
+use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::error::{BindError, BindResult};
+use crate::info::info_dict;
+use crate::spec;
+
+/// Builds the configuration of the keyword form (see `helmsman.make_env`).
+pub fn config_from_keywords(
+    vessel: &str,
+    path: &str,
+    observation: &str,
+    current: &str,
+    current_speed: f64,
+    current_direction: f64,
+    max_steps: Option<usize>,
+) -> BindResult<EnvConfig> {
+    let choice = spec::current_choice(current, current_speed, current_direction)?;
+    let mut config = spec::keyword_config(vessel, path, observation, choice)?;
+    if let Some(n) = max_steps {
+        config.max_steps = n;
+    }
+    config.validate()?;
+    Ok(config)
+}
+
+/// Parses a TOML document into a validated configuration.
+pub fn config_from_toml(text: &str) -> BindResult<EnvConfig> {
+    Ok(EnvConfig::from_toml_str(text)?)
+}
+
+/// Checks that an action array holds exactly `expected` components in shape `(expected,)`
+/// and returns them.
+pub fn action_values(
+    action: &PyReadonlyArrayDyn<'_, f64>,
+    expected: usize,
+) -> BindResult<Vec<f64>> {
+    let shape = action.shape();
+    if shape != [expected] {
+        return Err(BindError::Shape {
+            what: "action",
+            got: shape.to_vec(),
+            expected: format!("({expected},)"),
+        });
+    }
+    Ok(action.as_array().iter().copied().collect())
+}
+
+/// One path-following environment of the Rust core (used through
+/// `helmsman.PathFollowingEnv`).
+#[pyclass(module = "helmsman._core", name = "Env")]
+pub struct PyEnv {
+    env: PathFollowingEnv,
+    seed: u64,
+}
+
+impl PyEnv {
+    fn build(config: EnvConfig) -> BindResult<Self> {
+        Ok(Self {
+            env: PathFollowingEnv::new(config)?,
+            seed: 0,
+        })
+    }
+}
+
+#[pymethods]
+impl PyEnv {
+    /// An environment from the keyword form (see `helmsman.make_env`).
+    #[staticmethod]
+    #[pyo3(signature = (vessel, path, observation, current, current_speed = 0.0, current_direction = 0.0, max_steps = None))]
+    fn from_keywords(
+        vessel: &str,
+        path: &str,
+        observation: &str,
+        current: &str,
+        current_speed: f64,
+        current_direction: f64,
+        max_steps: Option<usize>,
+    ) -> PyResult<Self> {
+        let c = config_from_keywords(
+            vessel,
+            path,
+            observation,
+            current,
+            current_speed,
+            current_direction,
+            max_steps,
+        )?;
+        Ok(Self::build(c)?)
+    }
+
+    /// An environment from a TOML document (the format of `configs/envs/`).
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        Ok(Self::build(config_from_toml(text)?)?)
+    }
+
+    /// The configuration as TOML.
+    fn config_toml(&self) -> PyResult<String> {
+        Ok(self
+            .env
+            .config()
+            .to_toml_string()
+            .map_err(BindError::from)?)
+    }
+
+    /// Lower bounds of the observation space.
+    fn observation_low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.env.observation_space().low)
+    }
+
+    /// Upper bounds of the observation space.
+    fn observation_high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.env.observation_space().high)
+    }
+
+    /// Names of the observation components, in order.
+    fn observation_names(&self) -> Vec<&'static str> {
+        self.env.config().observation.layout.names().to_vec()
+    }
+
+    /// Names of the raw state components (MSS order).
+    fn state_names(&self) -> Vec<&'static str> {
+        self.env.vessel().state_names().to_vec()
+    }
+
+    /// The vessel's name.
+    #[getter]
+    fn vessel(&self) -> &'static str {
+        self.env.vessel().name()
+    }
+
+    /// Control interval dt, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.env.config().dt
+    }
+
+    /// Steps per episode before truncation.
+    #[getter]
+    fn max_steps(&self) -> usize {
+        self.env.config().max_steps
+    }
+
+    /// Rudder limit, rad (|action| = 1 ↦ this angle).
+    #[getter]
+    fn rudder_limit(&self) -> f64 {
+        self.env.vessel().rudder_limit()
+    }
+
+    /// +1 if a positive action turns the vessel to starboard, −1 if to port.
+    #[getter]
+    fn rudder_sign(&self) -> f64 {
+        self.env.rudder_sign()
+    }
+
+    /// Starts an episode from `seed` (`start` = (north, east, ψ), `velocity` = (u, v, r),
+    /// `current` = (speed, direction) override the random draws; `max_steps` the budget).
+    #[pyo3(signature = (seed, start = None, velocity = None, current = None, max_steps = None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: u64,
+        start: Option<(f64, f64, f64)>,
+        velocity: Option<(f64, f64, f64)>,
+        current: Option<(f64, f64)>,
+        max_steps: Option<usize>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>)> {
+        let options = EpisodeOptions {
+            start: start.map(|(north, east, psi)| Pose { north, east, psi }),
+            velocity: velocity.map(|(u, v, r)| BodyVelocity { u, v, r }),
+            current: current.map(|(speed, direction)| Current { speed, direction }),
+            max_steps,
+            ssec: None,
+        };
+        let (obs, info) = self
+            .env
+            .reset_with(seed, &options)
+            .map_err(BindError::from)?;
+        self.seed = seed;
+        Ok((PyArray1::from_vec(py, obs), info_dict(py, &info, seed)?))
+    }
+
+    /// Applies `action` (float64 array of shape (1,)) for one control interval; returns
+    /// (obs, reward, terminated, truncated, info).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
+        let a = action_values(&action, 1)?;
+        let s = self.env.step(&a).map_err(BindError::from)?;
+        Ok((
+            PyArray1::from_vec(py, s.observation),
+            s.reward,
+            s.terminated,
+            s.truncated,
+            info_dict(py, &s.info, self.seed)?,
+        ))
+    }
+}

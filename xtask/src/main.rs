@@ -6,6 +6,7 @@
 //!
 //! ```text
 //! cargo xtask test                       fmt --check, clippy -D warnings, all tests, Python tests
+//! cargo xtask test-python                the Python bindings' tests only (wheel in target/py-venv)
 //! cargo xtask experiment NAME [ARGS..]   run an experiment (release build)
 //! cargo xtask maneuver ARGS..            standard vessel maneuvers (step, zigzag, turning-circle)
 //! cargo xtask nomoto ARGS..              Nomoto identification from a step response
@@ -28,6 +29,7 @@ usage: cargo xtask <command> [args...]
 commands:
   test                      cargo fmt --check, clippy (-D warnings), every test of every crate,
                             then the Python bindings' pytest suite (wheel built into target/py-venv)
+  test-python               only that last stage: build the `helmsman` wheel, run its pytest suite
   experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
                             convergence) in release mode; ARGS go to `helmsman experiment`
   maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)
@@ -77,6 +79,7 @@ fn run() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         "test" => test(&root, &rest),
+        "test-python" => python::test(&root),
         "bench" => {
             let lt = libtorch::ensure(&root)?;
             let mut c = cargo(&root, &lt);

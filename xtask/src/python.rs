@@ -4,8 +4,9 @@
 //!
 //! The venv (`target/py-venv`) is created once with `python3 -m venv` (or
 //! `$HELMSMAN_PYTHON`) and receives the pinned test requirements from PyPI; later runs
-//! reuse it while the pins are unchanged. The wheel is rebuilt every run (cargo reuses
-//! what did not change).
+//! reuse it while the pins are unchanged. The wheel is rebuilt every run in the dev
+//! profile (dependencies at opt-level 3), which reuses most of what the workspace's
+//! test build compiled; cargo rebuilds only what changed.
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -63,7 +64,7 @@ fn venv(root: &Path) -> Result<PathBuf> {
     Ok(python)
 }
 
-/// Builds the wheel into `target/py-wheels` and installs it into the venv.
+/// Builds the wheel (dev profile) into `target/py-wheels` and installs it into the venv.
 fn install_wheel(root: &Path, python: &Path) -> Result<bool> {
     let out = root.join("target").join("py-wheels");
     if out.exists() {
@@ -72,7 +73,7 @@ fn install_wheel(root: &Path, python: &Path) -> Result<bool> {
     let maturin = python.with_file_name("maturin");
     let mut c = Command::new(maturin);
     c.current_dir(root)
-        .args(["build", "--release", "--quiet", "--manifest-path"])
+        .args(["build", "--quiet", "--manifest-path"])
         .arg(root.join("crates").join("helmsman-py").join("Cargo.toml"))
         .arg("--interpreter")
         .arg(python)

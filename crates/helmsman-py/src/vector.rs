@@ -231,7 +231,11 @@ impl PyVecEnv {
         seeds: PyReadonlyArray1<'py, u64>,
     ) -> PyResult<StepArrays<'py>> {
         let a = action_batch(&actions, self.core.envs.len())?;
-        let b = self.core.step(&a, autoreset.as_array(), seeds.as_array())?;
+        let autoreset = autoreset.as_array().to_owned();
+        let seeds = seeds.as_array().to_owned();
+        // The sub-environments step without the interpreter lock.
+        let core = &mut self.core;
+        let b = py.detach(move || core.step(&a, autoreset.view(), seeds.view()))?;
         Ok((
             b.obs.into_pyarray(py),
             b.reward.into_pyarray(py),

@@ -124,3 +124,8 @@ def test_vector_env_rejects_bad_seed_lists_and_masks():
     envs.reset(seed=0)
     with pytest.raises(helmsman.ConfigError, match="reset_mask"):
         envs.reset(options={"reset_mask": np.array([1, 0])})
+
+
+def test_vector_step_before_reset_raises_episode_error():
+    with pytest.raises(helmsman.EpisodeError, match="sub-environment 0"):
+        helmsman.make_vec_env(2).step(np.zeros((2, 1)))

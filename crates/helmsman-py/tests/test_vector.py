@@ -139,3 +139,25 @@ def test_vector_rows_equal_single_envs_on_the_same_seeds(vessel):
         for i, e in enumerate(single):
             o, r, *_ = e.step(a[i])
             assert np.array_equal(obs[i], o) and rew[i] == r
+
+
+def test_gymnasium_episode_statistics_see_whole_episodes(write_toml):
+    # RecordEpisodeStatistics reads metadata["autoreset_mode"]; with NEXT_STEP honoured
+    # every recorded episode of a 4-step budget is 4 steps long, and its return is the
+    # sum of that episode's rewards.
+    config = write_toml("max_steps = 4\n")
+    envs = gym.wrappers.vector.RecordEpisodeStatistics(
+        helmsman.PathFollowingVectorEnv(3, config=config))
+    envs.reset(seed=0)
+    returns = np.zeros(3)
+    recorded = []
+    for _ in range(14):
+        _, rew, term, trunc, infos = envs.step(np.zeros((3, 1)))
+        returns += rew
+        if "episode" in infos:
+            done = infos["_episode"]
+            assert infos["episode"]["l"][done].tolist() == [4] * int(done.sum())
+            np.testing.assert_allclose(infos["episode"]["r"][done], returns[done], rtol=1e-12)
+            recorded.append(int(done.sum()))
+        returns[term | trunc] = 0.0
+    assert sum(recorded) == 9  # episodes ending at steps 4, 9, 14 (a reset step between)

@@ -61,16 +61,17 @@ def vector_env(n: int, seconds: float) -> float:
     return _rate(step, n, seconds)
 
 
-def numpy_env(n: int, seconds: float) -> float:
+def numpy_env(n: int | None, seconds: float) -> float:
+    """``n = None``: one vessel in a 1-D state (the single-environment case)."""
     env = NumpyMarinerEnv(n)
-    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (16, n))
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (16, n or 1))
     k = [0]
 
     def step():
         k[0] = (k[0] + 1) % len(actions)
         env.step(actions[k[0]])
 
-    return _rate(step, n, seconds)
+    return _rate(step, n or 1, seconds)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -79,15 +80,15 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024],
                    help="vector sizes N (default 1 64 1024)")
     args = p.parse_args(argv)
-    base = numpy_env(1, args.seconds)
-    rows = [("numpy Mariner env (N = 1)", base),
+    base = numpy_env(None, args.seconds)
+    rows = [("numpy Mariner env (one vessel)", base),
             ("helmsman.PathFollowingEnv", single_env(args.seconds))]
     for n in args.sizes:
         rows.append((f"numpy Mariner env, batched (N = {n})", numpy_env(n, args.seconds)))
         rows.append((f"helmsman.PathFollowingVectorEnv (N = {n})", vector_env(n, args.seconds)))
     print(f"# {platform.python_implementation()} {platform.python_version()}, "
           f"numpy {np.__version__}, one thread, {args.seconds:g} s per case")
-    print("| case | env-steps/s | × numpy env (N = 1) |")
+    print("| case | env-steps/s | × numpy env (one vessel) |")
     print("|---|---:|---:|")
     for name, rate in rows:
         print(f"| {name} | {rate:,.0f} | {rate / base:,.1f} |")

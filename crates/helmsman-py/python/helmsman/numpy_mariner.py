@@ -15,6 +15,8 @@ U0 = 7.7175 m/s), input ``delta_c`` in rad; SI units, radians.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 LENGTH = 160.93
@@ -23,59 +25,73 @@ RUDDER_LIMIT = np.deg2rad(40.0)
 RUDDER_RATE_LIMIT = np.deg2rad(5.0)
 
 # Nondimensional hydrodynamic derivatives of mariner.m (Chislett & Strøm-Tejsen 1965).
-_M, _IZ, _XG = 798e-5, 39.2e-5, -0.023
-_X = dict(udot=-42e-5, u=-184e-5, uu=-110e-5, uuu=-215e-5, vv=-899e-5, rr=18e-5,
-          dd=-95e-5, udd=-190e-5, rv=798e-5, vd=93e-5, uvd=93e-5)
-_Y = dict(vdot=-748e-5, rdot=-9.354e-5, v=-1160e-5, r=-499e-5, vvv=-8078e-5,
-          vvr=15356e-5, vu=-1160e-5, ru=-499e-5, d=278e-5, ddd=-90e-5, ud=556e-5,
-          uud=278e-5, vdd=-4e-5, vvd=1190e-5, o=-4e-5, ou=-8e-5, ouu=-4e-5)
-_N = dict(vdot=4.646e-5, rdot=-43.8e-5, v=-264e-5, r=-166e-5, vvv=1636e-5,
-          vvr=-5483e-5, vu=-264e-5, ru=-166e-5, d=-139e-5, ddd=45e-5, ud=-278e-5,
-          uud=-139e-5, vdd=13e-5, vvd=-489e-5, o=3e-5, ou=6e-5, ouu=3e-5)
-_M11 = _M - _X["udot"]
-_M22 = _M - _Y["vdot"]
-_M23 = _M * _XG - _Y["rdot"]
-_M32 = _M * _XG - _N["vdot"]
-_M33 = _IZ - _N["rdot"]
-_DET = _M22 * _M33 - _M23 * _M32
+M, IZ, XG = 798e-5, 39.2e-5, -0.023
+X_UDOT, X_U, X_UU, X_UUU, X_VV, X_RR = -42e-5, -184e-5, -110e-5, -215e-5, -899e-5, 18e-5
+X_DD, X_UDD, X_RV, X_VD, X_UVD = -95e-5, -190e-5, 798e-5, 93e-5, 93e-5
+Y_VDOT, Y_RDOT, Y_V, Y_R, Y_VVV, Y_VVR = -748e-5, -9.354e-5, -1160e-5, -499e-5, -8078e-5, 15356e-5
+Y_VU, Y_RU, Y_D, Y_DDD, Y_UD, Y_UUD = -1160e-5, -499e-5, 278e-5, -90e-5, 556e-5, 278e-5
+Y_VDD, Y_VVD, Y_0, Y_0U, Y_0UU = -4e-5, 1190e-5, -4e-5, -8e-5, -4e-5
+N_VDOT, N_RDOT, N_V, N_R, N_VVV, N_VVR = 4.646e-5, -43.8e-5, -264e-5, -166e-5, 1636e-5, -5483e-5
+N_VU, N_RU, N_D, N_DDD, N_UD, N_UUD = -264e-5, -166e-5, -139e-5, 45e-5, -278e-5, -139e-5
+N_VDD, N_VVD, N_0, N_0U, N_0UU = 13e-5, -489e-5, 3e-5, 6e-5, 3e-5
+M11 = M - X_UDOT
+M22 = M - Y_VDOT
+M23 = M * XG - Y_RDOT
+M32 = M * XG - N_VDOT
+M33 = IZ - N_RDOT
+DET = M22 * M33 - M23 * M32
 
 
-def _lateral(c: dict, u, v, r, d):
-    return (c["v"] * v + c["r"] * r + c["vvv"] * v**3 + c["vvr"] * v**2 * r
-            + c["vu"] * v * u + c["ru"] * r * u + c["d"] * d + c["ddd"] * d**3
-            + c["ud"] * u * d + c["uud"] * u**2 * d + c["vdd"] * v * d**2
-            + c["vvd"] * v**2 * d + (c["o"] + c["ou"] * u + c["ouu"] * u**2))
+def _clip_scalar(a: float, lo: float, hi: float) -> float:
+    return min(max(a, lo), hi)
 
 
-def derivatives(x: np.ndarray, delta_c: np.ndarray) -> np.ndarray:
-    """ẋ of the Mariner in still water for states ``x`` of shape (..., 7) and rudder
-    commands ``delta_c`` of shape (...) in rad (positive: turn to starboard)."""
-    x = np.asarray(x, dtype=np.float64)
-    speed = np.sqrt((U0 + x[..., 0]) ** 2 + x[..., 1] ** 2)
-    u = x[..., 0] / speed
-    v = x[..., 1] / speed
-    r = x[..., 2] * LENGTH / speed
-    psi, d = x[..., 5], x[..., 6]
+def _clip_array(a, lo: float, hi: float):
+    return np.minimum(np.maximum(a, lo), hi)
+
+
+def _rates(xu, xv, xr, psi, d, delta_c, sqrt, sin, cos, clip):
+    """mariner.m's ẋ from the state components (Python floats with ``math`` functions,
+    or arrays with numpy's)."""
+    speed = sqrt((U0 + xu) ** 2 + xv**2)
+    u = xu / speed
+    v = xv / speed
+    r = xr * LENGTH / speed
     # MSS negates the command so that a positive command turns to starboard.
-    cmd = np.clip(-np.asarray(delta_c, dtype=np.float64), -RUDDER_LIMIT, RUDDER_LIMIT)
-    d_dot = np.clip(cmd - d, -RUDDER_RATE_LIMIT, RUDDER_RATE_LIMIT)
-    X = _X
-    fx = (X["u"] * u + X["uu"] * u**2 + X["uuu"] * u**3 + X["vv"] * v**2 + X["rr"] * r**2
-          + X["rv"] * r * v + X["dd"] * d**2 + X["udd"] * u * d**2 + X["vd"] * v * d
-          + X["uvd"] * u * v * d)
-    fy = _lateral(_Y, u, v, r, d)
-    fn = _lateral(_N, u, v, r, d)
-    uu = speed**2
-    out = np.empty_like(x)
-    out[..., 0] = fx * (uu / LENGTH) / _M11
-    out[..., 1] = -(-_M33 * fy + _M23 * fn) * (uu / LENGTH) / _DET
-    out[..., 2] = (-_M32 * fy + _M22 * fn) * (uu / LENGTH**2) / _DET
-    c, s = np.cos(psi), np.sin(psi)
-    out[..., 3] = (c * (U0 / speed + u) - s * v) * speed
-    out[..., 4] = (s * (U0 / speed + u) + c * v) * speed
-    out[..., 5] = r * (speed / LENGTH)
-    out[..., 6] = d_dot
-    return out
+    cmd = clip(-delta_c, -RUDDER_LIMIT, RUDDER_LIMIT)
+    d_dot = clip(cmd - d, -RUDDER_RATE_LIMIT, RUDDER_RATE_LIMIT)
+    uu, vv, dd = u * u, v * v, d * d
+    fx = (X_U * u + X_UU * uu + X_UUU * uu * u + X_VV * vv + X_RR * r * r + X_RV * r * v
+          + X_DD * dd + X_UDD * u * dd + X_VD * v * d + X_UVD * u * v * d)
+    fy = (Y_V * v + Y_R * r + Y_VVV * vv * v + Y_VVR * vv * r + Y_VU * v * u + Y_RU * r * u
+          + Y_D * d + Y_DDD * dd * d + Y_UD * u * d + Y_UUD * uu * d + Y_VDD * v * dd
+          + Y_VVD * vv * d + (Y_0 + Y_0U * u + Y_0UU * uu))
+    fn = (N_V * v + N_R * r + N_VVV * vv * v + N_VVR * vv * r + N_VU * v * u + N_RU * r * u
+          + N_D * d + N_DDD * dd * d + N_UD * u * d + N_UUD * uu * d + N_VDD * v * dd
+          + N_VVD * vv * d + (N_0 + N_0U * u + N_0UU * uu))
+    s2 = speed * speed
+    c, s = cos(psi), sin(psi)
+    return (fx * (s2 / LENGTH) / M11,
+            -(-M33 * fy + M23 * fn) * (s2 / LENGTH) / DET,
+            (-M32 * fy + M22 * fn) * (s2 / LENGTH**2) / DET,
+            (c * (U0 / speed + u) - s * v) * speed,
+            (s * (U0 / speed + u) + c * v) * speed,
+            r * (speed / LENGTH),
+            d_dot)
+
+
+def derivatives(x: np.ndarray, delta_c) -> np.ndarray:
+    """ẋ of the Mariner in still water for states ``x`` of shape (..., 7) and rudder
+    commands ``delta_c`` of shape (...) in rad (positive: turn to starboard). One vessel
+    (shape (7,)) is computed on Python floats, a batch on numpy arrays."""
+    x = np.asarray(x, dtype=np.float64)
+    if x.ndim == 1:
+        xu, xv, xr, _, _, psi, d = x.tolist()
+        return np.array(_rates(xu, xv, xr, psi, d, float(delta_c),
+                               math.sqrt, math.sin, math.cos, _clip_scalar))
+    rates = _rates(x[..., 0], x[..., 1], x[..., 2], x[..., 5], x[..., 6],
+                   np.asarray(delta_c, dtype=np.float64), np.sqrt, np.sin, np.cos, _clip_array)
+    return np.stack(rates, axis=-1)
 
 
 def rk4(x: np.ndarray, delta_c: np.ndarray, h: float) -> np.ndarray:
@@ -88,32 +104,35 @@ def rk4(x: np.ndarray, delta_c: np.ndarray, h: float) -> np.ndarray:
 
 
 class NumpyMarinerEnv:
-    """``num_envs`` Mariners following the line east = 0 due north, in one array.
+    """``num_envs`` Mariners following the line east = 0 due north, in one array
+    (``num_envs=None``: one Mariner in a state of shape (7,), actions of shape (1,)).
 
     ``step(actions)`` takes actions in [-1, 1] (rudder command a · 40°) of shape
     (num_envs,) and returns ``(obs, reward)``: obs ``[y_e, ẏ_e, ψ̃, r, u, v]`` per vessel
     and the Gaussian reward exp(-y_e² / 2σ²) (0 unless |ψ̃| < π/2). No termination: a timing baseline.
     """
 
-    def __init__(self, num_envs: int = 1, dt: float = 1.0, substeps: int = 10,
+    def __init__(self, num_envs: int | None = None, dt: float = 1.0, substeps: int = 10,
                  sigma: float = 10.0, seed: int = 0):
         self.num_envs = num_envs
         self.h = dt / substeps
         self.substeps = substeps
         self.sigma = sigma
         rng = np.random.default_rng(seed)
-        self.x = np.zeros((num_envs, 7))
-        self.x[:, 4] = rng.uniform(-1000.0, 1000.0, num_envs)
-        self.x[:, 5] = rng.uniform(-np.pi, np.pi, num_envs)
+        self.x = np.zeros((7,) if num_envs is None else (num_envs, 7))
+        self.x[..., 4] = rng.uniform(-1000.0, 1000.0, num_envs)
+        self.x[..., 5] = rng.uniform(-np.pi, np.pi, num_envs)
 
     def step(self, actions: np.ndarray):
         delta_c = np.clip(actions, -1.0, 1.0) * RUDDER_LIMIT
+        if self.num_envs is None:
+            delta_c = delta_c[0]
         x = self.x
         for _ in range(self.substeps):
             x = rk4(x, delta_c, self.h)
         self.x = x
-        u, v, r, psi = U0 + x[:, 0], x[:, 1], x[:, 2], x[:, 5]
-        y_e = x[:, 4]
+        u, v, r, psi = U0 + x[..., 0], x[..., 1], x[..., 2], x[..., 5]
+        y_e = x[..., 4]
         y_e_dot = u * np.sin(psi) + v * np.cos(psi)
         psi_tilde = (psi + np.pi) % (2.0 * np.pi) - np.pi
         obs = np.stack([y_e, y_e_dot, psi_tilde, r, u, v], axis=-1)

@@ -3,9 +3,11 @@ vector environments against a pure-numpy Mariner environment doing the same work
 step (ten RK4 substeps of the MSS Mariner, straight-line cross-track error, Gaussian
 reward; ``helmsman/numpy_mariner.py``).
 
-Every case runs on one thread (one core) of the calling process with the straight-line
-Mariner (``make_env()``'s defaults) and random actions in [-1, 1]; Helmsman's episodes
-reset as they end (the vector environment autoresets). Prints a Markdown table.
+Every case runs on one thread of the calling process with the straight-line Mariner
+(``make_env()``'s defaults) and random actions in [-1, 1]; Helmsman's episodes reset as
+they end (the vector environment autoresets). Rates are env-steps per second of CPU time
+of the process (per core, so that other load on the machine does not count) and per
+second of wall-clock time. Prints a Markdown table.
 """
 
 from __future__ import annotations
@@ -20,17 +22,18 @@ from . import PathFollowingEnv, PathFollowingVectorEnv
 from .numpy_mariner import NumpyMarinerEnv
 
 
-def _rate(step, batch: int, seconds: float) -> float:
-    """Env-steps per second of ``step()`` (each call advancing ``batch`` envs)."""
+def _rate(step, batch: int, seconds: float) -> tuple[float, float]:
+    """Env-steps per CPU second and per wall-clock second of ``step()`` (each call
+    advancing ``batch`` envs), run for at least ``seconds`` of CPU time."""
     step()  # warm-up
-    calls, start = 0, time.perf_counter()
+    calls, cpu0, wall0 = 0, time.process_time(), time.perf_counter()
     while True:
         for _ in range(10):
             step()
         calls += 10
-        elapsed = time.perf_counter() - start
-        if elapsed >= seconds:
-            return calls * batch / elapsed
+        cpu = time.process_time() - cpu0
+        if cpu >= seconds:
+            return calls * batch / cpu, calls * batch / (time.perf_counter() - wall0)
 
 
 def single_env(seconds: float) -> float:
@@ -84,14 +87,15 @@ def main(argv: list[str] | None = None) -> None:
     rows = [("numpy Mariner env (one vessel)", base),
             ("helmsman.PathFollowingEnv", single_env(args.seconds))]
     for n in args.sizes:
-        rows.append((f"numpy Mariner env, batched (N = {n})", numpy_env(n, args.seconds)))
+        if n > 1:
+            rows.append((f"numpy Mariner env, batched (N = {n})", numpy_env(n, args.seconds)))
         rows.append((f"helmsman.PathFollowingVectorEnv (N = {n})", vector_env(n, args.seconds)))
     print(f"# {platform.python_implementation()} {platform.python_version()}, "
-          f"numpy {np.__version__}, one thread, {args.seconds:g} s per case")
-    print("| case | env-steps/s | × numpy env (one vessel) |")
-    print("|---|---:|---:|")
-    for name, rate in rows:
-        print(f"| {name} | {rate:,.0f} | {rate / base:,.1f} |")
+          f"numpy {np.__version__}, one thread, {args.seconds:g} CPU s per case")
+    print("| case | env-steps per CPU s | × numpy env (one vessel) | env-steps per wall s |")
+    print("|---|---:|---:|---:|")
+    for name, (cpu, wall) in rows:
+        print(f"| {name} | {cpu:,.0f} | {cpu / base[0]:,.1f} | {wall:,.0f} |")
 
 
 if __name__ == "__main__":

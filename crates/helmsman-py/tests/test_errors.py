@@ -87,6 +87,9 @@ def test_bad_reset_options_raise():
         env.reset(seed=0, options={"start": (0.0, 1.0)})
     with pytest.raises(helmsman.ConfigError, match="invalid current"):
         env.reset(seed=0, options={"current": (-0.5, 0.0)})
+    for bad in (0, -3, 2.5):
+        with pytest.raises(helmsman.ConfigError, match="max_steps"):
+            env.reset(seed=0, options={"max_steps": bad})
 
 
 def test_render_mode_other_than_none_is_refused():

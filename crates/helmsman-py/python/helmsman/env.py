@@ -68,7 +68,10 @@ def episode_options(options: dict[str, Any] | None) -> dict[str, Any]:
                 raise ConfigError(f"options[{key!r}] has {len(values)} values, expected {n}")
             out[key] = values
     if options.get("max_steps") is not None:
-        out["max_steps"] = int(options["max_steps"])
+        n = options["max_steps"]
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ConfigError(f"options['max_steps'] = {n!r} is out of range; expected an integer ≥ 1")
+        out["max_steps"] = int(n)
     return out
 
 

@@ -5,7 +5,8 @@
 //! invocations that build `tch`.
 //!
 //! ```text
-//! cargo xtask test                       fmt --check, clippy -D warnings, all tests
+//! cargo xtask test                       fmt --check, clippy -D warnings, all tests, Python tests
+//! cargo xtask test-python                the Python bindings' tests only (wheel in target/py-venv)
 //! cargo xtask experiment NAME [ARGS..]   run an experiment (release build)
 //! cargo xtask maneuver ARGS..            standard vessel maneuvers (step, zigzag, turning-circle)
 //! cargo xtask nomoto ARGS..              Nomoto identification from a step response
@@ -17,6 +18,7 @@
 //! ```
 
 mod libtorch;
+mod python;
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -26,7 +28,9 @@ const USAGE: &str = "\
 usage: cargo xtask <command> [args...]
 
 commands:
-  test                      cargo fmt --check, clippy (-D warnings), then every test of every crate
+  test                      cargo fmt --check, clippy (-D warnings), every test of every crate,
+                            then the Python bindings' pytest suite (wheel built into target/py-venv)
+  test-python               only that last stage: build the `helmsman` wheel, run its pytest suite
   experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
                             convergence) in release mode; ARGS go to `helmsman experiment`
   maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)
@@ -80,6 +84,7 @@ fn run() -> Result<ExitCode> {
         "bench" if rest.first().is_some_and(|a| a == "population") => {
             bench_population(&root, &rest[1..])
         }
+        "test-python" => python::test(&root),
         "bench" => {
             let lt = libtorch::ensure(&root)?;
             let mut c = cargo(&root, &lt);
@@ -161,7 +166,12 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
     step("cargo test --workspace");
     let mut c = cargo(root, &lt);
     c.args(["test", "--workspace"]).args(rest);
-    status(c)
+    let code = status(c)?;
+    if code != ExitCode::SUCCESS {
+        return Ok(code);
+    }
+
+    python::test(root)
 }
 
 /// Runs the `helmsman` binary in release mode with libtorch provisioned.

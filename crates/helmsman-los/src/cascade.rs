@@ -8,6 +8,7 @@ use crate::guidance::{
     PathErrors,
 };
 use crate::nomoto::NomotoModel;
+use crate::reference::{HeadingReference, ReferenceState};
 
 /// Inputs of the LOS autopilot: the vessel's heading, yaw rate and sideslip, and the
 /// path-frame errors at its projection on the path.
@@ -51,6 +52,8 @@ pub struct CascadeState {
     pub guidance: GuidanceState,
     /// The autopilot's state (heading integral, last command).
     pub autopilot: AutopilotState,
+    /// The heading reference's (ψ_r, r_r), `None` before the first step or without one.
+    pub reference: ReferenceState,
 }
 
 /// A guidance law ([`Guidance`]: LOS, ILOS or ALOS) cascaded with the heading
@@ -65,8 +68,10 @@ pub struct CascadeState {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LosAutopilot {
     guidance: Guidance,
+    reference: Option<HeadingReference>,
     autopilot: HeadingAutopilot,
     state: AutopilotState,
+    reference_state: ReferenceState,
 }
 
 impl LosAutopilot {
@@ -75,9 +80,24 @@ impl LosAutopilot {
     pub fn new(guidance: impl Into<Guidance>, autopilot: HeadingAutopilot) -> Self {
         Self {
             guidance: guidance.into(),
+            reference: None,
             autopilot,
             state: AutopilotState::default(),
+            reference_state: None,
         }
+    }
+
+    /// Puts a heading reference between the guidance and the autopilot.
+    #[must_use]
+    pub fn with_reference(mut self, reference: HeadingReference) -> Self {
+        self.reference = Some(reference);
+        self
+    }
+
+    /// The heading reference, if any.
+    #[must_use]
+    pub fn reference(&self) -> Option<&HeadingReference> {
+        self.reference.as_ref()
     }
 
     /// Builds the cascade of a per-vessel configuration for a vessel with Nomoto model
@@ -91,19 +111,34 @@ impl LosAutopilot {
     ) -> Result<Self, LosError> {
         config.validate()?;
         positive("vessel length", vessel.length, "finite and > 0 m")?;
-        let autopilot = HeadingAutopilot::new(nomoto, config.lambda, vessel.rudder_limit)?
+        let lambda = config.effective_lambda(nomoto, vessel.rudder_limit);
+        let autopilot = HeadingAutopilot::new(nomoto, lambda, vessel.rudder_limit)?
             .with_rate_limit(vessel.rudder_rate_limit)?
             .with_integral(config.integral);
         let d = config.lookahead_lpp * vessel.length;
         let ff = config.feedforward;
         let guidance = match config.guidance {
             GuidanceKind::Los => Guidance::from(LosGuidance::new(d, ff)?),
-            GuidanceKind::Ilos => IlosGuidance::new(d, config.kappa, ff)?.into(),
+            GuidanceKind::Ilos => IlosGuidance::new(d, config.kappa, ff)?
+                .with_sideslip(config.compensate_sideslip)
+                .into(),
             GuidanceKind::Alos => {
-                AlosGuidance::new(d, config.adaptation_gain, config.crab_limit, ff)?.into()
+                AlosGuidance::new(d, config.adaptation_gain, config.crab_limit, ff)?
+                    .with_sideslip(config.compensate_sideslip)
+                    .into()
             }
         };
-        Ok(Self::new(guidance, autopilot))
+        let mut out = Self::new(guidance, autopilot);
+        if config.reference {
+            out = out.with_reference(HeadingReference::for_actuator(
+                nomoto,
+                vessel.rudder_limit,
+                lambda,
+                config.reference_rate_share,
+                config.reference_accel_share,
+            )?);
+        }
+        Ok(out)
     }
 
     /// The guidance law.
@@ -122,10 +157,12 @@ impl LosAutopilot {
     /// current states; clamped to the angle limit only.
     pub fn command(&self, input: &LosInput) -> Result<LosOutput, LosError> {
         let setpoint = self.guidance.setpoint(&input.path, input.beta)?;
+        let mut st = self.reference_state;
+        let heading = self.heading(&mut st, &setpoint, input, 1.0)?;
         let u = self.autopilot.command_with_integral_unsaturated(
             input.psi,
             input.r,
-            &setpoint.heading(),
+            &heading,
             self.state.integral,
         )?;
         let lim = self.autopilot.rudder_limit();
@@ -143,10 +180,28 @@ impl LosAutopilot {
         // Check everything before any state moves.
         self.command(input)?;
         let setpoint = self.guidance.step(&input.path, input.beta, dt)?;
-        let rudder =
-            self.autopilot
-                .step(&mut self.state, input.psi, input.r, &setpoint.heading(), dt)?;
+        let mut st = self.reference_state;
+        let heading = self.heading(&mut st, &setpoint, input, dt)?;
+        self.reference_state = st;
+        let rudder = self
+            .autopilot
+            .step(&mut self.state, input.psi, input.r, &heading, dt)?;
         Ok(LosOutput { rudder, setpoint })
+    }
+
+    /// The autopilot's setpoint: the guidance's, or the reference's for it (advancing
+    /// `st` by `dt`).
+    fn heading(
+        &self,
+        st: &mut ReferenceState,
+        setpoint: &LosSetpoint,
+        input: &LosInput,
+        dt: f64,
+    ) -> Result<crate::HeadingSetpoint, LosError> {
+        match &self.reference {
+            None => Ok(setpoint.heading()),
+            Some(r) => r.step(st, setpoint.psi_d, setpoint.r_d, input.psi, input.r, dt),
+        }
     }
 
     /// Clears every state (start of an episode); the rate limit's reference becomes a
@@ -158,6 +213,7 @@ impl LosAutopilot {
     /// Clears every state, taking `rudder` (rad) as the previous command.
     pub fn reset_at(&mut self, rudder: f64) {
         self.guidance.reset();
+        self.reference_state = None;
         self.state = AutopilotState {
             integral: 0.0,
             last_command: rudder,
@@ -171,12 +227,23 @@ impl LosAutopilot {
         self.state.integral
     }
 
+    /// Whether the cascade keeps no state that [`LosAutopilot::step`] would advance
+    /// (plain LOS, PD, no heading reference): then [`LosAutopilot::command`] alone is the
+    /// whole law, apart from the rate limit that `step` also respects.
+    #[must_use]
+    pub fn is_memoryless(&self) -> bool {
+        self.guidance.kind() == GuidanceKind::Los
+            && !self.autopilot.has_integral()
+            && self.reference.is_none()
+    }
+
     /// Every state of the cascade.
     #[must_use]
     pub fn state(&self) -> CascadeState {
         CascadeState {
             guidance: self.guidance.state(),
             autopilot: self.state,
+            reference: self.reference_state,
         }
     }
 

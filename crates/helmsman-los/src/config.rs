@@ -98,6 +98,12 @@ pub struct LosVesselConfig {
     /// limits. Default: false.
     #[serde(default)]
     pub integral: bool,
+    /// Actuator-aware pole placement: when set, the heading error ψ̃_lin (rad, > 0) up
+    /// to which the PD law must keep the rudder unsaturated, which caps the pole at
+    /// λ ≤ √(|K| δ_max / (T ψ̃_lin)) (the PD's command for ψ̃ at rest is
+    /// (T/|K|) λ² ψ̃). Default: none (λ as given).
+    #[serde(default)]
+    pub linear_heading_error: Option<f64>,
     /// Guidance law. Thesis: `los`.
     #[serde(default)]
     pub guidance: GuidanceKind,
@@ -112,9 +118,23 @@ pub struct LosVesselConfig {
     /// Container 7.5e-6.
     #[serde(default = "default_adaptation_gain")]
     pub adaptation_gain: f64,
+    /// ILOS and ALOS also subtract the measured sideslip β (plain LOS always does).
+    /// Default: false (MSS's laws).
+    #[serde(default)]
+    pub compensate_sideslip: bool,
     /// ALOS projection bound β̂_max, rad, in (0, π/2]. Default π/6 (30°).
     #[serde(default = "default_crab_limit")]
     pub crab_limit: f64,
+    /// A heading reference between guidance and autopilot whose yaw rate and
+    /// acceleration the rudder can give ([`crate::reference`]). Default: false.
+    #[serde(default)]
+    pub reference: bool,
+    /// Its yaw-rate limit as a share of |K| δ_max, in (0, 1]. Default 0.5.
+    #[serde(default = "default_rate_share")]
+    pub reference_rate_share: f64,
+    /// Its yaw-acceleration limit as a share of |K| δ_max / T, in (0, 1]. Default 0.25.
+    #[serde(default = "default_accel_share")]
+    pub reference_accel_share: f64,
     /// Nomoto model to use instead of identifying one (K in 1/s, T in s). Default: none
     /// (identify from a step response).
     #[serde(default)]
@@ -134,6 +154,14 @@ fn default_adaptation_gain() -> f64 {
 
 fn default_crab_limit() -> f64 {
     std::f64::consts::FRAC_PI_6
+}
+
+fn default_rate_share() -> f64 {
+    0.5
+}
+
+fn default_accel_share() -> f64 {
+    0.25
 }
 
 impl LosVesselConfig {
@@ -176,10 +204,15 @@ impl LosVesselConfig {
             lookahead_lpp,
             feedforward: YawRateFeedforward::PathRate,
             integral: false,
+            linear_heading_error: None,
             guidance: GuidanceKind::Los,
             kappa: default_kappa(),
             adaptation_gain: default_adaptation_gain(),
             crab_limit: default_crab_limit(),
+            compensate_sideslip: false,
+            reference: false,
+            reference_rate_share: default_rate_share(),
+            reference_accel_share: default_accel_share(),
             nomoto: None,
             identification: IdentificationConfig::default(),
         }
@@ -194,6 +227,18 @@ impl LosVesselConfig {
             other => Err(LosError::UnknownVessel {
                 name: other.to_string(),
             }),
+        }
+    }
+
+    /// The pole λ the autopilot uses with Nomoto model `nomoto` and rudder limit
+    /// `rudder_limit` (rad): `lambda`, capped by `linear_heading_error` when set.
+    #[must_use]
+    pub fn effective_lambda(&self, nomoto: NomotoModel, rudder_limit: f64) -> f64 {
+        match self.linear_heading_error {
+            None => self.lambda,
+            Some(e) => self
+                .lambda
+                .min((nomoto.k.abs() * rudder_limit / (nomoto.t * e)).sqrt()),
         }
     }
 
@@ -217,6 +262,21 @@ impl LosVesselConfig {
                 allowed: "in (0, π/2] rad",
             });
         }
+        for (name, v) in [
+            ("reference_rate_share", self.reference_rate_share),
+            ("reference_accel_share", self.reference_accel_share),
+        ] {
+            if !(v > 0.0 && v <= 1.0) {
+                return Err(LosError::OutOfRange {
+                    name,
+                    value: v,
+                    allowed: "in (0, 1]",
+                });
+            }
+        }
+        if let Some(e) = self.linear_heading_error {
+            positive("linear_heading_error", e, "finite and > 0 rad")?;
+        }
         if let Some(m) = &self.nomoto {
             m.validate()?;
         }
@@ -232,10 +292,15 @@ struct PartialVessel {
     lookahead_lpp: Option<f64>,
     feedforward: Option<YawRateFeedforward>,
     integral: Option<bool>,
+    linear_heading_error: Option<f64>,
     guidance: Option<GuidanceKind>,
     kappa: Option<f64>,
     adaptation_gain: Option<f64>,
     crab_limit: Option<f64>,
+    compensate_sideslip: Option<bool>,
+    reference: Option<bool>,
+    reference_rate_share: Option<f64>,
+    reference_accel_share: Option<f64>,
     nomoto: Option<NomotoModel>,
     identification: Option<IdentificationConfig>,
 }
@@ -247,10 +312,17 @@ impl PartialVessel {
             lookahead_lpp: self.lookahead_lpp.unwrap_or(d.lookahead_lpp),
             feedforward: self.feedforward.unwrap_or(d.feedforward),
             integral: self.integral.unwrap_or(d.integral),
+            linear_heading_error: self.linear_heading_error.or(d.linear_heading_error),
             guidance: self.guidance.unwrap_or(d.guidance),
             kappa: self.kappa.unwrap_or(d.kappa),
             adaptation_gain: self.adaptation_gain.unwrap_or(d.adaptation_gain),
             crab_limit: self.crab_limit.unwrap_or(d.crab_limit),
+            compensate_sideslip: self.compensate_sideslip.unwrap_or(d.compensate_sideslip),
+            reference: self.reference.unwrap_or(d.reference),
+            reference_rate_share: self.reference_rate_share.unwrap_or(d.reference_rate_share),
+            reference_accel_share: self
+                .reference_accel_share
+                .unwrap_or(d.reference_accel_share),
             nomoto: self.nomoto.or(d.nomoto),
             identification: self.identification.unwrap_or(d.identification),
         }
@@ -359,6 +431,24 @@ mod tests {
         assert_eq!(c.container.guidance, GuidanceKind::Alos);
         assert_eq!(c.container.adaptation_gain, 2e-4);
         assert_eq!(c.container.kappa, 2.0);
+        assert!(LosConfig::from_toml_str("[tanker]\nlinear_heading_error = 0.0\n").is_err());
+    }
+
+    /// λ ≤ √(|K| δ_max / (T ψ̃_lin)): K = −0.07 1/s, T = 100 s, δ_max = 0.175 rad,
+    /// ψ̃_lin = 0.35 rad give √(3.5e-4) ≈ 0.0187 rad/s.
+    #[test]
+    fn linear_range_caps_the_pole() {
+        let m = NomotoModel::new(-0.07, 100.0).unwrap();
+        let mut c = LosVesselConfig::tanker();
+        assert_eq!(c.effective_lambda(m, 0.175), 0.1);
+        c.linear_heading_error = Some(0.35);
+        let l = c.effective_lambda(m, 0.175);
+        assert!((l - 3.5e-4f64.sqrt()).abs() < 1e-15, "{l}");
+        // At that λ the PD commands exactly δ_max for ψ̃_lin at rest.
+        assert!((100.0 / 0.07 * l * l * 0.35 - 0.175).abs() < 1e-12);
+        // A loose range does not raise λ.
+        c.linear_heading_error = Some(1e-6);
+        assert_eq!(c.effective_lambda(m, 0.175), 0.1);
     }
 
     #[test]

@@ -19,7 +19,8 @@
 //! as MSS orders it. ILOS's integral and ALOS's crab-angle estimate are carried across
 //! segment switches (as in MSS), cleared by [`Guidance::reset`] and reported by
 //! [`Guidance::state`]. Neither uses the measured sideslip: the integral / the
-//! estimate take its place.
+//! estimate take its place (`with_sideslip(true)`, config key `compensate_sideslip`,
+//! subtracts it as well, leaving the state only the rest of the drift).
 //!
 //! # Yaw-rate feed-forward
 //!
@@ -173,12 +174,13 @@ impl Guidance {
     }
 
     /// Desired course, heading and yaw rate for path errors `path` and measured sideslip
-    /// `beta` (rad; used by LOS only), from the current state (not advanced).
+    /// `beta` (rad; used by LOS, and by ILOS/ALOS with sideslip compensation on), from
+    /// the current state (not advanced).
     pub fn setpoint(&self, path: &PathErrors, beta: f64) -> Result<LosSetpoint, LosError> {
         match self {
             Self::Los(g) => g.setpoint(path, beta),
-            Self::Ilos(g) => g.setpoint(path),
-            Self::Alos(g) => g.setpoint(path),
+            Self::Ilos(g) => g.setpoint(path, beta),
+            Self::Alos(g) => g.setpoint(path, beta),
         }
     }
 
@@ -190,8 +192,8 @@ impl Guidance {
                 crate::error::positive("control interval", dt, "> 0 s")?;
                 g.setpoint(path, beta)
             }
-            Self::Ilos(g) => g.step(path, dt),
-            Self::Alos(g) => g.step(path, dt),
+            Self::Ilos(g) => g.step(path, beta, dt),
+            Self::Alos(g) => g.step(path, beta, dt),
         }
     }
 

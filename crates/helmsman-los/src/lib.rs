@@ -55,6 +55,7 @@ pub mod config;
 mod error;
 pub mod guidance;
 pub mod nomoto;
+pub mod reference;
 
 pub use autopilot::{AutopilotState, HeadingAutopilot, HeadingSetpoint};
 pub use cascade::{CascadeState, LosAutopilot, LosInput, LosOutput, VesselParams};
@@ -65,3 +66,4 @@ pub use guidance::{
     PathErrors, YawRateFeedforward,
 };
 pub use nomoto::{NomotoFit, NomotoModel, StepResponse};
+pub use reference::HeadingReference;

@@ -20,6 +20,7 @@ pub struct AlosGuidance {
     gain: f64,
     crab_limit: f64,
     feedforward: YawRateFeedforward,
+    sideslip: bool,
     beta_hat: f64,
 }
 
@@ -48,8 +49,17 @@ impl AlosGuidance {
             gain,
             crab_limit,
             feedforward,
+            sideslip: false,
             beta_hat: 0.0,
         })
+    }
+
+    /// Also subtracts the measured sideslip β from ψ_d (as plain LOS does), so that the
+    /// state has only the rest of the drift to take up. MSS's law (the default) does not.
+    #[must_use]
+    pub fn with_sideslip(mut self, on: bool) -> Self {
+        self.sideslip = on;
+        self
     }
 
     /// Lookahead distance Δ, m.
@@ -97,8 +107,12 @@ impl AlosGuidance {
 
     /// Desired course χ_d = γ_p − atan(y_e/Δ), heading ψ_d = χ_d − β̂ and yaw rate from
     /// the current estimate.
-    pub fn setpoint(&self, path: &PathErrors) -> Result<LosSetpoint, LosError> {
+    ///
+    /// `beta` (rad) is the measured sideslip, used only with [`AlosGuidance::with_sideslip`].
+    pub fn setpoint(&self, path: &PathErrors, beta: f64) -> Result<LosSetpoint, LosError> {
         path.check()?;
+        finite("sideslip", beta)?;
+        let beta = if self.sideslip { beta } else { 0.0 };
         let d = self.lookahead;
         let chi = path.gamma_p - (path.y_e / d).atan();
         let r_d = match self.feedforward {
@@ -113,16 +127,16 @@ impl AlosGuidance {
         };
         Ok(LosSetpoint {
             chi_d: wrap_to_pi(chi),
-            psi_d: wrap_to_pi(chi - self.beta_hat),
+            psi_d: wrap_to_pi(chi - self.beta_hat - beta),
             r_d,
         })
     }
 
     /// The setpoint from the current estimate, then β̂ advanced by one Euler step of
     /// `dt` seconds (> 0) with this y_e and projected onto [−β̂_max, β̂_max].
-    pub fn step(&mut self, path: &PathErrors, dt: f64) -> Result<LosSetpoint, LosError> {
+    pub fn step(&mut self, path: &PathErrors, beta: f64, dt: f64) -> Result<LosSetpoint, LosError> {
         positive("control interval", dt, "> 0 s")?;
-        let sp = self.setpoint(path)?;
+        let sp = self.setpoint(path, beta)?;
         let next = self.beta_hat + dt * self.raw_rate(path.y_e);
         self.beta_hat = next.clamp(-self.crab_limit, self.crab_limit);
         Ok(sp)
@@ -142,12 +156,12 @@ mod tests {
             gamma_p: -1.0,
             ..Default::default()
         };
-        let s = g.step(&p(400.0), 1.0).unwrap();
+        let s = g.step(&p(400.0), 0.0, 1.0).unwrap();
         let chi = -1.0 - (4.0f64 / 3.0).atan();
         assert!((s.chi_d - chi).abs() < 1e-15 && (s.psi_d - chi).abs() < 1e-15);
         // β̂ = 1e-4 · 300 · 400 / 500 = 0.024 rad.
         assert!((g.crab_estimate() - 0.024).abs() < 1e-15);
-        let s = g.step(&p(-400.0), 1.0).unwrap();
+        let s = g.step(&p(-400.0), 0.0, 1.0).unwrap();
         let chi = -1.0 + (4.0f64 / 3.0).atan();
         assert!((s.chi_d - chi).abs() < 1e-15);
         assert!((s.psi_d - (chi - 0.024)).abs() < 1e-15);
@@ -164,14 +178,14 @@ mod tests {
             ..Default::default()
         };
         // Rate 1e-3·100·100/√(2·100²) = 0.0707 rad/s: the bound after one step.
-        g.step(&p(100.0), 1.0).unwrap();
+        g.step(&p(100.0), 0.0, 1.0).unwrap();
         assert_eq!(g.crab_estimate(), 0.05);
         // At the bound and pushing outwards: no β̂ term in the feed-forward.
-        let r_d = g.setpoint(&p(100.0)).unwrap().r_d;
+        let r_d = g.setpoint(&p(100.0), 0.0).unwrap().r_d;
         assert_eq!(r_d, 0.0);
-        g.step(&p(100.0), 1.0).unwrap();
+        g.step(&p(100.0), 0.0, 1.0).unwrap();
         assert_eq!(g.crab_estimate(), 0.05);
-        g.step(&p(-10.0), 1.0).unwrap();
+        g.step(&p(-10.0), 0.0, 1.0).unwrap();
         let expect = 0.05 - 1e-3 * 100.0 * 10.0 / (100.0f64 * 100.0 + 100.0).sqrt();
         assert!((g.crab_estimate() - expect).abs() < 1e-15);
         g.reset();
@@ -191,6 +205,6 @@ mod tests {
             })
         ));
         let mut g = AlosGuidance::new(100.0, 1e-4, 0.3, ff).unwrap();
-        assert!(g.step(&PathErrors::default(), f64::NAN).is_err());
+        assert!(g.step(&PathErrors::default(), 0.0, f64::NAN).is_err());
     }
 }

@@ -19,6 +19,7 @@ pub struct IlosGuidance {
     lookahead: f64,
     kappa: f64,
     feedforward: YawRateFeedforward,
+    sideslip: bool,
     y_int: f64,
 }
 
@@ -36,8 +37,17 @@ impl IlosGuidance {
             lookahead,
             kappa,
             feedforward,
+            sideslip: false,
             y_int: 0.0,
         })
+    }
+
+    /// Also subtracts the measured sideslip β from ψ_d (as plain LOS does), so that the
+    /// state has only the rest of the drift to take up. MSS's law (the default) does not.
+    #[must_use]
+    pub fn with_sideslip(mut self, on: bool) -> Self {
+        self.sideslip = on;
+        self
     }
 
     /// Lookahead distance Δ, m.
@@ -70,12 +80,15 @@ impl IlosGuidance {
         d * y_e / (d * d + e * e)
     }
 
-    /// Desired heading (and χ_d = ψ_d) and yaw rate from the current integral state.
-    pub fn setpoint(&self, path: &PathErrors) -> Result<LosSetpoint, LosError> {
+    /// Desired heading (and χ_d = ψ_d) and yaw rate from the current integral state;
+    /// `beta` (rad) is the measured sideslip, used only with [`IlosGuidance::with_sideslip`].
+    pub fn setpoint(&self, path: &PathErrors, beta: f64) -> Result<LosSetpoint, LosError> {
         path.check()?;
+        finite("sideslip", beta)?;
+        let beta = if self.sideslip { beta } else { 0.0 };
         let d = self.lookahead;
         let e = path.y_e + self.kappa * self.y_int;
-        let psi_d = wrap_to_pi(path.gamma_p - (e / d).atan());
+        let psi_d = wrap_to_pi(path.gamma_p - (e / d).atan() - beta);
         let r_d = match self.feedforward {
             YawRateFeedforward::None => 0.0,
             YawRateFeedforward::PathRate => path.gamma_p_dot,
@@ -94,9 +107,9 @@ impl IlosGuidance {
 
     /// The setpoint from the current state, then y_int advanced by one Euler step of
     /// `dt` seconds (> 0) with this y_e.
-    pub fn step(&mut self, path: &PathErrors, dt: f64) -> Result<LosSetpoint, LosError> {
+    pub fn step(&mut self, path: &PathErrors, beta: f64, dt: f64) -> Result<LosSetpoint, LosError> {
         positive("control interval", dt, "> 0 s")?;
-        let sp = self.setpoint(path)?;
+        let sp = self.setpoint(path, beta)?;
         self.y_int += dt * self.integral_rate(path.y_e);
         Ok(sp)
     }
@@ -116,18 +129,23 @@ mod tests {
             gamma_p_dot: 0.001,
             ..Default::default()
         };
-        let s = g.step(&p(50.0), 2.0).unwrap();
+        let s = g.step(&p(50.0), 0.0, 2.0).unwrap();
         assert!((s.psi_d - (0.3 - 0.5f64.atan())).abs() < 1e-15);
         assert_eq!(s.r_d, 0.001);
         // y_int = 2·100·50 / (100² + 50²) = 0.8 m.
         assert!((g.integral() - 0.8).abs() < 1e-15);
-        let s = g.step(&p(40.0), 2.0).unwrap();
+        let s = g.step(&p(40.0), 0.0, 2.0).unwrap();
         // y_e + κ y_int = 40.4 m.
         assert!((s.psi_d - (0.3 - 0.404f64.atan())).abs() < 1e-15);
         let expect = 0.8 + 2.0 * 100.0 * 40.0 / (100.0f64.powi(2) + 40.4f64.powi(2));
         assert!((g.integral() - expect).abs() < 1e-14);
         g.reset();
         assert_eq!(g.integral(), 0.0);
+        // With sideslip compensation the measured β is subtracted as well.
+        let s = g.with_sideslip(true).setpoint(&p(50.0), 0.1).unwrap();
+        assert!((s.psi_d - (0.3 - 0.5f64.atan() - 0.1)).abs() < 1e-15);
+        let s = g.setpoint(&p(50.0), 0.1).unwrap();
+        assert!((s.psi_d - (0.3 - 0.5f64.atan())).abs() < 1e-15);
     }
 
     /// `Full` feeds forward dψ_d/dt, checked against a finite difference of the law.
@@ -141,7 +159,7 @@ mod tests {
             gamma_p: 0.0,
             gamma_p_dot: 0.002,
         };
-        let r_d = g.setpoint(&p).unwrap().r_d;
+        let r_d = g.setpoint(&p, 0.0).unwrap().r_d;
         let h = 1e-5;
         let psi_at = |dt: f64| {
             let mut q = g;
@@ -151,7 +169,7 @@ mod tests {
                 gamma_p: p.gamma_p + dt * p.gamma_p_dot,
                 ..p
             };
-            q.setpoint(&pp).unwrap().psi_d
+            q.setpoint(&pp, 0.0).unwrap().psi_d
         };
         let num = (psi_at(h) - psi_at(-h)) / (2.0 * h);
         assert!((num - r_d).abs() < 1e-9, "{num} vs {r_d}");
@@ -162,12 +180,12 @@ mod tests {
         assert!(IlosGuidance::new(100.0, 0.0, YawRateFeedforward::None).is_err());
         assert!(IlosGuidance::new(-1.0, 0.1, YawRateFeedforward::None).is_err());
         let mut g = IlosGuidance::new(100.0, 0.1, YawRateFeedforward::None).unwrap();
-        assert!(g.step(&PathErrors::default(), 0.0).is_err());
+        assert!(g.step(&PathErrors::default(), 0.0, 0.0).is_err());
         let bad = PathErrors {
             y_e: f64::NAN,
             ..Default::default()
         };
-        assert!(g.step(&bad, 1.0).is_err());
+        assert!(g.step(&bad, 0.0, 1.0).is_err());
         assert_eq!(g.integral(), 0.0);
     }
 }

@@ -33,6 +33,7 @@ fn run(
         duration,
         current: Current::from_degrees(0.9, 90.0),
         measured_sideslip: sideslip,
+        memoryless_command: false,
     };
     simulate(model, &x, &mut tracker, &mut ap, &opts).unwrap()
 }

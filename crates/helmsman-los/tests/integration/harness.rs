@@ -86,6 +86,10 @@ pub struct ClosedLoopOptions {
     /// Whether the cascade gets the measured sideslip β (else β = 0: LOS without
     /// sideslip compensation). Default true.
     pub measured_sideslip: bool,
+    /// Whether a memoryless cascade ([`LosAutopilot::is_memoryless`]) is called
+    /// through [`LosAutopilot::command`] (as the experiments' LOS policy calls it:
+    /// no rate limit on the command) instead of [`LosAutopilot::step`]. Default false.
+    pub memoryless_command: bool,
 }
 
 impl Default for ClosedLoopOptions {
@@ -96,6 +100,7 @@ impl Default for ClosedLoopOptions {
             duration: 1500.0,
             current: Current::NONE,
             measured_sideslip: true,
+            memoryless_command: false,
         }
     }
 }
@@ -157,7 +162,11 @@ pub fn simulate(
             },
             path: PathErrors::from(&frame),
         };
-        let cmd = autopilot.step(&input, options.dt)?;
+        let cmd = if options.memoryless_command && autopilot.is_memoryless() {
+            autopilot.command(&input)?
+        } else {
+            autopilot.step(&input, options.dt)?
+        };
         out.push(ClosedLoopSample {
             t: i as f64 * options.dt,
             north: pose.north,

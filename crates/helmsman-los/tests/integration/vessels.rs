@@ -3,7 +3,9 @@
 use crate::harness::{
     ClosedLoopOptions, Identification, autopilot, convergence, identify, simulate,
 };
-use helmsman_los::{HeadingAutopilot, HeadingSetpoint, IdentificationConfig, LosVesselConfig};
+use helmsman_los::{
+    GuidanceKind, HeadingAutopilot, HeadingSetpoint, IdentificationConfig, LosVesselConfig,
+};
 use helmsman_path::{PathTracker, WaypointPath};
 use helmsman_vessel::{Container, Mariner, Tanker, VesselModel};
 use std::sync::OnceLock;
@@ -150,9 +152,22 @@ fn from_config_identifies_with_its_settings() {
 
 /// On the thesis's curved path (Table 3 spline, projection tracking), starting on the
 /// path with its heading, the Mariner and the Container ship stay within 15 m of it
-/// after the first 600 s, thanks to the r_d = γ̇_p feed-forward.
+/// after the first 600 s under LOS, thanks to the r_d = γ̇_p feed-forward; so do ILOS
+/// and ALOS within 20 m with the measured sideslip subtracted, within 60 m without.
 #[test]
 fn follows_the_curved_benchmark_path() {
+    follow_table3(GuidanceKind::Los, false, 15.0);
+    for kind in [GuidanceKind::Ilos, GuidanceKind::Alos] {
+        // MSS's laws leave the sideslip of the turns to their state; subtracting the
+        // measured β as LOS does leaves it only the rest.
+        follow_table3(kind, false, 60.0);
+        follow_table3(kind, true, 20.0);
+    }
+}
+
+/// As above for one guidance law (ILOS and ALOS in the path-tangential frame of the
+/// projection, with the same r_d = γ̇_p feed-forward).
+fn follow_table3(kind: GuidanceKind, compensate_sideslip: bool, bound: f64) {
     use helmsman_path::{Path, ProjectionOptions, SplinePath};
     for m in [
         Box::new(Mariner::new()) as Box<dyn VesselModel>,
@@ -162,6 +177,8 @@ fn follows_the_curved_benchmark_path() {
         let start = path.eval(path.range().0);
         let mut cfg = LosVesselConfig::for_vessel(m.name()).unwrap();
         cfg.nomoto = Some(identified(m.name()).fit.model);
+        cfg.guidance = kind;
+        cfg.compensate_sideslip = compensate_sideslip;
         let mut ap = autopilot(m.as_ref(), &cfg).unwrap();
         let mut x = m.cruise_state();
         let nu = m.velocity(&x);
@@ -185,6 +202,11 @@ fn follows_the_curved_benchmark_path() {
             .filter(|s| s.t > 600.0)
             .map(|s| s.y_e.abs())
             .fold(0.0, f64::max);
-        assert!(worst < 15.0, "{}: max |y_e| {worst} m", m.name());
+        let mean = run.iter().map(|s| s.y_e.abs()).sum::<f64>() / run.len() as f64;
+        eprintln!(
+            "Table 3, {} {kind:?}, compensate_sideslip = {compensate_sideslip}: mean |y_e| {mean:.1} m, max after 600 s {worst:.1} m",
+            m.name()
+        );
+        assert!(worst < bound, "{} {kind:?}: max |y_e| {worst} m", m.name());
     }
 }

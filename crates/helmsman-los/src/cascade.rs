@@ -154,7 +154,8 @@ impl LosAutopilot {
     }
 
     /// Rudder command and setpoint for the current input, from (not advancing) the
-    /// current states; clamped to the angle limit only.
+    /// current states; clamped to the angle limit only. With a heading reference the
+    /// reference's current output is used, its acceleration taken over a 1 s interval.
     pub fn command(&self, input: &LosInput) -> Result<LosOutput, LosError> {
         let setpoint = self.guidance.setpoint(&input.path, input.beta)?;
         let mut st = self.reference_state;

@@ -8,7 +8,7 @@
 //! integral = false         # PID instead of PD (not in the thesis)
 //! guidance = "los"         # "los" | "ilos" | "alos"
 //! kappa = 2.0              # ILOS integral gain κ, m/s
-//! adaptation_gain = 1.2e-5 # ALOS gain γ, rad/(m s)
+//! adaptation_gain = 1e-5   # ALOS gain γ, rad/(m s)
 //! crab_limit = 0.5236      # ALOS projection bound |β̂| ≤ this, rad (30°)
 //! # nomoto = { k = 0.0846, t = 19.0 }   # skip identification (1/s, s)
 //! [mariner.identification]
@@ -112,10 +112,11 @@ pub struct LosVesselConfig {
     /// critically at cruise speed U ≈ 8 m/s.
     #[serde(default = "default_kappa")]
     pub kappa: f64,
-    /// ALOS adaptation gain γ, rad/(m·s) (> 0; MSS's `gamma_h`). Default per vessel
-    /// U/(4Δ²) at its default lookahead, which damps the linearised loop
-    /// `ÿ_e + (U/Δ) ẏ_e + Uγ y_e = 0` critically: Mariner 1.2e-5, Tanker 6e-7,
-    /// Container 7.5e-6.
+    /// ALOS adaptation gain γ, rad/(m·s) (> 0; MSS's `gamma_h`). Default 1e-5, near
+    /// U/(4Δ²), which damps the linearised loop `ÿ_e + (U/Δ) ẏ_e + Uγ y_e = 0`
+    /// critically, for the Mariner (1.2e-5) and the Container ship (7.5e-6) at their
+    /// default lookahead; the tanker's (6e-7) would be 16 times smaller. One default
+    /// for all vessels, so that a record written without the key reads back equal.
     #[serde(default = "default_adaptation_gain")]
     pub adaptation_gain: f64,
     /// ILOS and ALOS also subtract the measured sideslip β (plain LOS always does).
@@ -169,30 +170,21 @@ impl LosVesselConfig {
     /// λ = 0.2 rad/s, Δ = 2.5 L_pp (see the crate README for the tuning study).
     #[must_use]
     pub fn mariner() -> Self {
-        Self {
-            adaptation_gain: 1.2e-5,
-            ..Self::with(0.2, 2.5)
-        }
+        Self::with(0.2, 2.5)
     }
 
     /// Default tuning for the Tanker (L_pp = 304.8 m, T ≈ 100 s, rudder ±10°):
     /// λ = 0.1 rad/s, Δ = 6 L_pp.
     #[must_use]
     pub fn tanker() -> Self {
-        Self {
-            adaptation_gain: 6e-7,
-            ..Self::with(0.1, 6.0)
-        }
+        Self::with(0.1, 6.0)
     }
 
     /// Default tuning for the Container ship (L_pp = 175 m, T ≈ 30 s, rudder ±10°):
     /// λ = 0.1 rad/s, Δ = 3 L_pp (the thesis's lookahead).
     #[must_use]
     pub fn container() -> Self {
-        Self {
-            adaptation_gain: 7.5e-6,
-            ..Self::with(0.1, 3.0)
-        }
+        Self::with(0.1, 3.0)
     }
 
     /// The thesis structure with pole `lambda` and lookahead `lookahead_lpp`·L_pp:
@@ -449,6 +441,25 @@ mod tests {
         // A loose range does not raise λ.
         c.linear_heading_error = Some(1e-6);
         assert_eq!(c.effective_lambda(m, 0.175), 0.1);
+    }
+
+    /// A one-vessel table written before the newer keys existed (as a run folder's guide
+    /// record) reads back equal to that vessel's defaults.
+    #[test]
+    fn old_vessel_tables_read_back_equal() {
+        for (name, text) in [
+            ("mariner", "lambda = 0.2\nlookahead_lpp = 2.5\n"),
+            (
+                "tanker",
+                "lambda = 0.1\nlookahead_lpp = 6.0\nfeedforward = \"path-rate\"\nintegral = false\n",
+            ),
+            ("container", "lambda = 0.1\nlookahead_lpp = 3.0\n"),
+        ] {
+            let c: LosVesselConfig = toml::from_str(text).unwrap();
+            assert_eq!(c, LosVesselConfig::for_vessel(name).unwrap(), "{name}");
+            let back: LosVesselConfig = toml::from_str(&toml::to_string(&c).unwrap()).unwrap();
+            assert_eq!(back, c);
+        }
     }
 
     #[test]

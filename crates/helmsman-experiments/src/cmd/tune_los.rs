@@ -19,7 +19,7 @@
 use anyhow::{Context, Result, anyhow, bail};
 use helmsman_env::{PathFollowingEnv, VesselKind, vessel_model};
 use helmsman_frames::deg;
-use helmsman_los::{LosAutopilot, LosConfig, LosVesselConfig};
+use helmsman_los::{LosConfig, LosVesselConfig};
 use helmsman_vessel::Current;
 use std::ffi::OsString;
 use std::fmt::Write as _;

@@ -52,9 +52,15 @@ fn ilos_and_alos_remove_the_current_offset() {
     for (m, ..) in vessels() {
         let base = LosVesselConfig::for_vessel(m.name()).unwrap();
         let duration = if m.name() == "tanker" { 8000.0 } else { 4000.0 };
+        // Gains that damp the linearised cross-track loop critically at cruise speed
+        // (docs/guidance.md): κ = U/4, γ = U/(4Δ²).
+        let u = m.speed(&m.cruise_state());
+        let lookahead = base.lookahead_lpp * m.length();
         for kind in [GuidanceKind::Ilos, GuidanceKind::Alos] {
             let cfg = LosVesselConfig {
                 guidance: kind,
+                kappa: u / 4.0,
+                adaptation_gain: u / (4.0 * lookahead * lookahead),
                 ..base
             };
             let r = run(m.as_ref(), &cfg, true, duration);

@@ -8,7 +8,7 @@
 //! integral = false         # PID instead of PD (not in the thesis)
 //! guidance = "los"         # "los" | "ilos" | "alos"
 //! kappa = 2.0              # ILOS integral gain κ, m/s
-//! adaptation_gain = 1.2e-5 # ALOS gain γ, rad/(m s)
+//! adaptation_gain = 1e-5   # ALOS gain γ, rad/(m s)
 //! crab_limit = 0.5236      # ALOS projection bound |β̂| ≤ this, rad (30°)
 //! # nomoto = { k = 0.0846, t = 19.0 }   # skip identification (1/s, s)
 //! [mariner.identification]
@@ -98,6 +98,12 @@ pub struct LosVesselConfig {
     /// limits. Default: false.
     #[serde(default)]
     pub integral: bool,
+    /// Actuator-aware pole placement: when set, the heading error ψ̃_lin (rad, > 0) up
+    /// to which the PD law must keep the rudder unsaturated, which caps the pole at
+    /// λ ≤ √(|K| δ_max / (T ψ̃_lin)) (the PD's command for ψ̃ at rest is
+    /// (T/|K|) λ² ψ̃). Default: none (λ as given).
+    #[serde(default)]
+    pub linear_heading_error: Option<f64>,
     /// Guidance law. Thesis: `los`.
     #[serde(default)]
     pub guidance: GuidanceKind,
@@ -106,15 +112,30 @@ pub struct LosVesselConfig {
     /// critically at cruise speed U ≈ 8 m/s.
     #[serde(default = "default_kappa")]
     pub kappa: f64,
-    /// ALOS adaptation gain γ, rad/(m·s) (> 0; MSS's `gamma_h`). Default per vessel
-    /// U/(4Δ²) at its default lookahead, which damps the linearised loop
-    /// `ÿ_e + (U/Δ) ẏ_e + Uγ y_e = 0` critically: Mariner 1.2e-5, Tanker 6e-7,
-    /// Container 7.5e-6.
+    /// ALOS adaptation gain γ, rad/(m·s) (> 0; MSS's `gamma_h`). Default 1e-5, near
+    /// U/(4Δ²), which damps the linearised loop `ÿ_e + (U/Δ) ẏ_e + Uγ y_e = 0`
+    /// critically, for the Mariner (1.2e-5) and the Container ship (7.5e-6) at their
+    /// default lookahead; the tanker's (6e-7) would be 16 times smaller. One default
+    /// for all vessels, so that a record written without the key reads back equal.
     #[serde(default = "default_adaptation_gain")]
     pub adaptation_gain: f64,
+    /// ILOS and ALOS also subtract the measured sideslip β (plain LOS always does).
+    /// Default: false (MSS's laws).
+    #[serde(default)]
+    pub compensate_sideslip: bool,
     /// ALOS projection bound β̂_max, rad, in (0, π/2]. Default π/6 (30°).
     #[serde(default = "default_crab_limit")]
     pub crab_limit: f64,
+    /// A heading reference between guidance and autopilot whose yaw rate and
+    /// acceleration the rudder can give ([`crate::reference`]). Default: false.
+    #[serde(default)]
+    pub reference: bool,
+    /// Its yaw-rate limit as a share of |K| δ_max, in (0, 1]. Default 0.5.
+    #[serde(default = "default_rate_share")]
+    pub reference_rate_share: f64,
+    /// Its yaw-acceleration limit as a share of |K| δ_max / T, in (0, 1]. Default 0.25.
+    #[serde(default = "default_accel_share")]
+    pub reference_accel_share: f64,
     /// Nomoto model to use instead of identifying one (K in 1/s, T in s). Default: none
     /// (identify from a step response).
     #[serde(default)]
@@ -136,35 +157,34 @@ fn default_crab_limit() -> f64 {
     std::f64::consts::FRAC_PI_6
 }
 
+fn default_rate_share() -> f64 {
+    0.5
+}
+
+fn default_accel_share() -> f64 {
+    0.25
+}
+
 impl LosVesselConfig {
     /// Default tuning for the Mariner (L_pp = 160.93 m, T ≈ 19 s, rudder ±40°):
     /// λ = 0.2 rad/s, Δ = 2.5 L_pp (see the crate README for the tuning study).
     #[must_use]
     pub fn mariner() -> Self {
-        Self {
-            adaptation_gain: 1.2e-5,
-            ..Self::with(0.2, 2.5)
-        }
+        Self::with(0.2, 2.5)
     }
 
     /// Default tuning for the Tanker (L_pp = 304.8 m, T ≈ 100 s, rudder ±10°):
     /// λ = 0.1 rad/s, Δ = 6 L_pp.
     #[must_use]
     pub fn tanker() -> Self {
-        Self {
-            adaptation_gain: 6e-7,
-            ..Self::with(0.1, 6.0)
-        }
+        Self::with(0.1, 6.0)
     }
 
     /// Default tuning for the Container ship (L_pp = 175 m, T ≈ 30 s, rudder ±10°):
     /// λ = 0.1 rad/s, Δ = 3 L_pp (the thesis's lookahead).
     #[must_use]
     pub fn container() -> Self {
-        Self {
-            adaptation_gain: 7.5e-6,
-            ..Self::with(0.1, 3.0)
-        }
+        Self::with(0.1, 3.0)
     }
 
     /// The thesis structure with pole `lambda` and lookahead `lookahead_lpp`·L_pp:
@@ -176,10 +196,15 @@ impl LosVesselConfig {
             lookahead_lpp,
             feedforward: YawRateFeedforward::PathRate,
             integral: false,
+            linear_heading_error: None,
             guidance: GuidanceKind::Los,
             kappa: default_kappa(),
             adaptation_gain: default_adaptation_gain(),
             crab_limit: default_crab_limit(),
+            compensate_sideslip: false,
+            reference: false,
+            reference_rate_share: default_rate_share(),
+            reference_accel_share: default_accel_share(),
             nomoto: None,
             identification: IdentificationConfig::default(),
         }
@@ -194,6 +219,18 @@ impl LosVesselConfig {
             other => Err(LosError::UnknownVessel {
                 name: other.to_string(),
             }),
+        }
+    }
+
+    /// The pole λ the autopilot uses with Nomoto model `nomoto` and rudder limit
+    /// `rudder_limit` (rad): `lambda`, capped by `linear_heading_error` when set.
+    #[must_use]
+    pub fn effective_lambda(&self, nomoto: NomotoModel, rudder_limit: f64) -> f64 {
+        match self.linear_heading_error {
+            None => self.lambda,
+            Some(e) => self
+                .lambda
+                .min((nomoto.k.abs() * rudder_limit / (nomoto.t * e)).sqrt()),
         }
     }
 
@@ -217,6 +254,21 @@ impl LosVesselConfig {
                 allowed: "in (0, π/2] rad",
             });
         }
+        for (name, v) in [
+            ("reference_rate_share", self.reference_rate_share),
+            ("reference_accel_share", self.reference_accel_share),
+        ] {
+            if !(v > 0.0 && v <= 1.0) {
+                return Err(LosError::OutOfRange {
+                    name,
+                    value: v,
+                    allowed: "in (0, 1]",
+                });
+            }
+        }
+        if let Some(e) = self.linear_heading_error {
+            positive("linear_heading_error", e, "finite and > 0 rad")?;
+        }
         if let Some(m) = &self.nomoto {
             m.validate()?;
         }
@@ -232,10 +284,15 @@ struct PartialVessel {
     lookahead_lpp: Option<f64>,
     feedforward: Option<YawRateFeedforward>,
     integral: Option<bool>,
+    linear_heading_error: Option<f64>,
     guidance: Option<GuidanceKind>,
     kappa: Option<f64>,
     adaptation_gain: Option<f64>,
     crab_limit: Option<f64>,
+    compensate_sideslip: Option<bool>,
+    reference: Option<bool>,
+    reference_rate_share: Option<f64>,
+    reference_accel_share: Option<f64>,
     nomoto: Option<NomotoModel>,
     identification: Option<IdentificationConfig>,
 }
@@ -247,10 +304,17 @@ impl PartialVessel {
             lookahead_lpp: self.lookahead_lpp.unwrap_or(d.lookahead_lpp),
             feedforward: self.feedforward.unwrap_or(d.feedforward),
             integral: self.integral.unwrap_or(d.integral),
+            linear_heading_error: self.linear_heading_error.or(d.linear_heading_error),
             guidance: self.guidance.unwrap_or(d.guidance),
             kappa: self.kappa.unwrap_or(d.kappa),
             adaptation_gain: self.adaptation_gain.unwrap_or(d.adaptation_gain),
             crab_limit: self.crab_limit.unwrap_or(d.crab_limit),
+            compensate_sideslip: self.compensate_sideslip.unwrap_or(d.compensate_sideslip),
+            reference: self.reference.unwrap_or(d.reference),
+            reference_rate_share: self.reference_rate_share.unwrap_or(d.reference_rate_share),
+            reference_accel_share: self
+                .reference_accel_share
+                .unwrap_or(d.reference_accel_share),
             nomoto: self.nomoto.or(d.nomoto),
             identification: self.identification.unwrap_or(d.identification),
         }
@@ -359,6 +423,43 @@ mod tests {
         assert_eq!(c.container.guidance, GuidanceKind::Alos);
         assert_eq!(c.container.adaptation_gain, 2e-4);
         assert_eq!(c.container.kappa, 2.0);
+        assert!(LosConfig::from_toml_str("[tanker]\nlinear_heading_error = 0.0\n").is_err());
+    }
+
+    /// λ ≤ √(|K| δ_max / (T ψ̃_lin)): K = −0.07 1/s, T = 100 s, δ_max = 0.175 rad,
+    /// ψ̃_lin = 0.35 rad give √(3.5e-4) ≈ 0.0187 rad/s.
+    #[test]
+    fn linear_range_caps_the_pole() {
+        let m = NomotoModel::new(-0.07, 100.0).unwrap();
+        let mut c = LosVesselConfig::tanker();
+        assert_eq!(c.effective_lambda(m, 0.175), 0.1);
+        c.linear_heading_error = Some(0.35);
+        let l = c.effective_lambda(m, 0.175);
+        assert!((l - 3.5e-4f64.sqrt()).abs() < 1e-15, "{l}");
+        // At that λ the PD commands exactly δ_max for ψ̃_lin at rest.
+        assert!((100.0 / 0.07 * l * l * 0.35 - 0.175).abs() < 1e-12);
+        // A loose range does not raise λ.
+        c.linear_heading_error = Some(1e-6);
+        assert_eq!(c.effective_lambda(m, 0.175), 0.1);
+    }
+
+    /// A one-vessel table written before the newer keys existed (as a run folder's guide
+    /// record) reads back equal to that vessel's defaults.
+    #[test]
+    fn old_vessel_tables_read_back_equal() {
+        for (name, text) in [
+            ("mariner", "lambda = 0.2\nlookahead_lpp = 2.5\n"),
+            (
+                "tanker",
+                "lambda = 0.1\nlookahead_lpp = 6.0\nfeedforward = \"path-rate\"\nintegral = false\n",
+            ),
+            ("container", "lambda = 0.1\nlookahead_lpp = 3.0\n"),
+        ] {
+            let c: LosVesselConfig = toml::from_str(text).unwrap();
+            assert_eq!(c, LosVesselConfig::for_vessel(name).unwrap(), "{name}");
+            let back: LosVesselConfig = toml::from_str(&toml::to_string(&c).unwrap()).unwrap();
+            assert_eq!(back, c);
+        }
     }
 
     #[test]

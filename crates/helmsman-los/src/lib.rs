@@ -55,6 +55,7 @@ pub mod config;
 mod error;
 pub mod guidance;
 pub mod nomoto;
+pub mod reference;
 
 pub use autopilot::{AutopilotState, HeadingAutopilot, HeadingSetpoint};
 pub use cascade::{CascadeState, LosAutopilot, LosInput, LosOutput, VesselParams};
@@ -65,6 +66,7 @@ pub use guidance::{
     PathErrors, YawRateFeedforward,
 };
 pub use nomoto::{NomotoFit, NomotoModel, StepResponse};
+pub use reference::HeadingReference;
 
 /// The README's examples, compiled and run as doctests.
 #[cfg(doctest)]

@@ -540,3 +540,62 @@ fn benchmark_paths_and_thread_safety() {
     assert_eq!(env.geometry().end(), [0.0, -24000.0]);
     assert_eq!(env.geometry().waypoints()[0], [0.0, 1200.0]);
 }
+
+/// Classic RK4 written out here, independently of `helmsman_vessel::Stepper`.
+fn rk4_by_hand(
+    m: &dyn helmsman_vessel::VesselModel,
+    x: &mut [f64],
+    ui: &[f64],
+    c: &helmsman_vessel::Current,
+    h: f64,
+) {
+    let n = x.len();
+    let d = |s: &[f64]| {
+        let mut k = vec![0.0; n];
+        m.derivatives(s, ui, c, &mut k).unwrap();
+        k
+    };
+    let k1 = d(x);
+    let s: Vec<f64> = (0..n).map(|i| x[i] + 0.5 * h * k1[i]).collect();
+    let k2 = d(&s);
+    let s: Vec<f64> = (0..n).map(|i| x[i] + 0.5 * h * k2[i]).collect();
+    let k3 = d(&s);
+    let s: Vec<f64> = (0..n).map(|i| x[i] + h * k3[i]).collect();
+    let k4 = d(&s);
+    for i in 0..n {
+        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+}
+
+#[test]
+fn each_step_is_classic_rk4_on_the_model_bit_for_bit() {
+    // dt / integration_step substeps of RK4 with the command held, in a current.
+    for vessel in [
+        VesselKind::Mariner,
+        VesselKind::Tanker,
+        VesselKind::Container,
+    ] {
+        let mut cfg = EnvConfig {
+            vessel,
+            ..mariner()
+        };
+        cfg.current.mode = CurrentMode::Fixed;
+        cfg.current.speed = 0.7;
+        cfg.current.direction = 2.0;
+        let mut env = PathFollowingEnv::new(cfg.clone()).unwrap();
+        let (_, info) = env.reset(3).unwrap();
+        let mut x = info.state.clone();
+        let h = cfg.dt / cfg.substeps() as f64;
+        for k in 0..30 {
+            let a = 0.8 * (f64::from(k) * 0.3).sin();
+            let s = env.step(&[a]).unwrap();
+            let m = env.vessel();
+            let mut ui = m.cruise_input();
+            m.set_rudder_command(&mut ui, env.rudder_command(a));
+            for _ in 0..cfg.substeps() {
+                rk4_by_hand(m, &mut x, &ui, &s.info.current, h);
+            }
+            assert_eq!(s.info.state, x, "{vessel:?} step {k}");
+        }
+    }
+}

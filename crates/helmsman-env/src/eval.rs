@@ -4,7 +4,8 @@
 use helmsman_vessel::{Current, Pose};
 use serde::{Deserialize, Serialize};
 
-use crate::env::{EpisodeOptions, PathFollowingEnv, StepInfo, TerminationReason};
+use crate::env::PathFollowingEnv;
+use crate::info::{EpisodeOptions, StepInfo, TerminationReason};
 use crate::reward::gaussian_reward;
 use crate::ssec::SsecConfig;
 use crate::{ConfigError, Env, EnvConfig, EnvError, Policy};

@@ -105,6 +105,7 @@ pub mod config;
 mod env;
 mod error;
 mod eval;
+mod info;
 pub mod observation;
 pub mod reward;
 pub mod ssec;
@@ -114,12 +115,13 @@ pub use config::{
     BuiltinPath, CurrentConfig, CurrentMode, EnvConfig, PathConfig, PathShape, SpawnConfig,
     TerminationConfig, VesselKind,
 };
-pub use env::{EpisodeOptions, PathFollowingEnv, StepInfo, TerminationReason, vessel_model};
+pub use env::{PathFollowingEnv, vessel_model};
 pub use error::{ConfigError, EnvError};
 pub use eval::{
     EvalMetrics, EvalResult, EvalScenario, SATURATION_LEVEL, StartPose, TrajectorySample, evaluate,
     evaluate_config,
 };
+pub use info::{EpisodeOptions, StepInfo, TerminationReason};
 pub use observation::{Kinematics, ObservationConfig, ObservationLayout, ObservationScales};
 pub use reward::{RewardConfig, RewardKind};
 pub use ssec::{Ssec, SsecConfig};

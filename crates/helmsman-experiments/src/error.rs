@@ -50,7 +50,7 @@ pub enum Error {
         path: PathBuf,
         /// The environment's error.
         #[source]
-        source: helmsman_env::EnvError,
+        source: Box<helmsman_env::EnvError>,
     },
     /// The learner refused a file or a configuration.
     #[error("{what} {}", path.display())]
@@ -72,7 +72,7 @@ pub enum Error {
         file: PathBuf,
         /// The LOS crate's error.
         #[source]
-        source: helmsman_los::LosError,
+        source: Box<helmsman_los::LosError>,
     },
     /// The LOS cascade of a vessel could not be built (identification or tuning).
     #[error("LOS autopilot of the {vessel} from {}", file.display())]
@@ -83,7 +83,7 @@ pub enum Error {
         file: PathBuf,
         /// Why the cascade could not be built.
         #[source]
-        source: crate::baselines::identification::IdentifyError,
+        source: Box<crate::baselines::identification::IdentifyError>,
     },
     /// A figure could not be drawn.
     #[error("figure {}", path.display())]
@@ -174,7 +174,7 @@ pub enum Error {
         what: &'static str,
         /// The environment's error.
         #[source]
-        source: helmsman_env::EnvError,
+        source: Box<helmsman_env::EnvError>,
     },
 }
 

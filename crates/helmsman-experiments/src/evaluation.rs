@@ -37,7 +37,7 @@ pub fn validate_policy(
 ) -> Result<f64> {
     let fail = |source| Error::Episode {
         what: "validation",
-        source,
+        source: Box::new(source),
     };
     let mut total = 0.0;
     for k in 0..VALIDATION_EPISODES {
@@ -94,7 +94,7 @@ pub fn eval_env(base: &EnvConfig, path: &PathConfig) -> Result<PathFollowingEnv>
     cfg.termination.max_cross_track = cfg.termination.max_cross_track.max(EVAL_MAX_CROSS_TRACK);
     PathFollowingEnv::new(cfg).map_err(|source| Error::Env {
         path: PathBuf::from("(evaluation environment)"),
-        source,
+        source: Box::new(source),
     })
 }
 
@@ -124,7 +124,7 @@ pub fn run_eval(
 ) -> Result<EvalResult> {
     evaluate(env, policy, sc).map_err(|source| Error::Episode {
         what: "evaluation",
-        source,
+        source: Box::new(source),
     })
 }
 

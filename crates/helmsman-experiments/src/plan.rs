@@ -126,7 +126,7 @@ pub struct Job {
 pub fn load_env(path: &Path) -> Result<EnvConfig> {
     EnvConfig::from_file(path).map_err(|source| Error::Env {
         path: path.to_path_buf(),
-        source,
+        source: Box::new(source),
     })
 }
 

@@ -57,7 +57,7 @@ pub fn los_config(file: &Path) -> Result<LosConfig> {
     LosConfig::load(&resolve(file)).map_err(|source| Error::Los {
         vessel: "fleet",
         file: file.to_path_buf(),
-        source,
+        source: Box::new(source),
     })
 }
 
@@ -90,7 +90,7 @@ pub fn autopilot(kind: VesselKind, tuning: &LosVesselConfig, file: &Path) -> Res
         Error::Baseline {
             vessel: kind.name(),
             file: file.to_path_buf(),
-            source,
+            source: Box::new(source),
         }
     })
 }

@@ -66,7 +66,7 @@ pub fn sweep(
     let env_cfg = training_env(cfg, vessel, variant, current)?;
     let mut validation = PathFollowingEnv::new(env_cfg.clone()).map_err(|source| Error::Env {
         path: variant.env.clone(),
-        source,
+        source: Box::new(source),
     })?;
     let mut bench = eval_env(&env_cfg, &benchmark_path(cfg, vessel))?;
     let mut out = Vec::with_capacity(grid.lambdas.len() * grid.lookaheads.len());

@@ -29,7 +29,7 @@ pub fn path_polyline(path: &PathConfig) -> Result<(Vec<f64>, Vec<f64>)> {
     })
     .map_err(|source| Error::Env {
         path: "(benchmark path)".into(),
-        source,
+        source: Box::new(source),
     })?;
     let p = env.geometry().path();
     let (lo, hi) = p.range();

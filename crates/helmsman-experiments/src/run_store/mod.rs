@@ -205,7 +205,10 @@ impl RunDir {
         }
         EnvConfig::from_file(&path)
             .map(Some)
-            .map_err(|source| Error::Env { path, source })
+            .map_err(|source| Error::Env {
+                path,
+                source: Box::new(source),
+            })
     }
 
     /// Records the environment (before the first episode).
@@ -215,7 +218,7 @@ impl RunDir {
     pub fn write_env(&self, env: &EnvConfig) -> Result<()> {
         let text = env.to_toml_string().map_err(|source| Error::Env {
             path: self.file(ENV_FILE),
-            source,
+            source: Box::new(source),
         })?;
         self.write_record(ENV_FILE, &text)
     }

@@ -64,7 +64,7 @@ pub enum TrainingError {
         run: PathBuf,
         /// The trainer's error.
         #[source]
-        source: helmsman_rl::TrainError,
+        source: Box<helmsman_rl::TrainError>,
     },
 }
 
@@ -260,7 +260,7 @@ fn agent_config(spec: &TrainSpec) -> DdpgConfig {
 fn new_env(spec: &TrainSpec) -> Result<PathFollowingEnv> {
     PathFollowingEnv::new(spec.env.clone()).map_err(|source| Error::Env {
         path: spec.dir.path().to_path_buf(),
-        source,
+        source: Box::new(source),
     })
 }
 
@@ -388,7 +388,7 @@ fn train_locked(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError
     )
     .map_err(|source| TrainingError::Trainer {
         run: run.path().to_path_buf(),
-        source,
+        source: Box::new(source),
     })?;
     let dir = run.file(FINAL_DIR);
     agent

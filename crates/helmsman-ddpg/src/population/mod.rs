@@ -22,7 +22,7 @@
 //!
 //! Member `i` follows the update a single [`DdpgAgent`] with member `i`'s configuration
 //! makes on the same minibatches, up to the summation order inside the matrix products
-//! (`tests/population.rs` checks 1e-5 relative over 20 updates); members never mix, so a
+//! (`tests/integration/population.rs` checks 1e-5 relative over 20 updates); members never mix, so a
 //! member's result does not depend on the others' data. [`Population::member_agent`]
 //! exports a member as a [`DdpgAgent`] (for `best/`, `final/`, evaluation, transfer) and
 //! [`Population::from_agents`] stacks agents, so a single-agent checkpoint can join a

@@ -106,7 +106,9 @@ fn env_error(e: &EnvError, msg: String) -> PyErr {
             ActionError::new_err(msg)
         }
         EnvError::NotRunning => EpisodeError::new_err(msg),
-        EnvError::Config(_) => ConfigError::new_err(msg),
+        EnvError::Config(_) | EnvError::Parse { .. } | EnvError::File { .. } => {
+            ConfigError::new_err(msg)
+        }
         _ => HelmsmanError::new_err(msg),
     }
 }
@@ -122,7 +124,13 @@ impl From<BindError> for PyErr {
             BindError::Env(inner) | BindError::SubEnv { source: inner, .. } => {
                 env_error(inner, msg)
             }
-            BindError::Los(LosError::InvalidParameter(_) | LosError::Config(_)) => {
+            BindError::Los(
+                LosError::OutOfRange { .. }
+                | LosError::UnknownVessel { .. }
+                | LosError::InvalidVesselConfig { .. }
+                | LosError::ConfigRead { .. }
+                | LosError::ConfigParse(_),
+            ) => {
                 ConfigError::new_err(msg)
             }
             BindError::Vessel(VesselError::Dimension { .. } | VesselError::NonFinite { .. }) => {

@@ -1,13 +1,16 @@
-//! `helmsman.LosAutopilot`: the classical baseline (LOS guidance with sideslip
-//! compensation cascaded with the pole-placed PD heading autopilot), built for a vessel
-//! model exactly as the experiments build it.
-//!
-//! The guidance law is chosen by name (`guidance = "los"`); further laws are added as
-//! variants of [`Guidance`] and names in [`GUIDANCE`].
+//! `helmsman.LosAutopilot`: the classical baselines (LOS with sideslip compensation,
+//! integral LOS or adaptive LOS guidance, cascaded with the pole-placed heading
+//! autopilot), built for a vessel model as the experiments build them: the Nomoto model
+//! from the tuning, or identified from a rudder step on the model.
 
 use helmsman_env::vessel_model;
 use helmsman_frames::wrap_to_pi;
-use helmsman_los::{LosAutopilot, LosConfig, LosInput, LosVesselConfig, PathErrors};
+use helmsman_los::{
+    GuidanceKind, LosAutopilot, LosConfig, LosInput, LosVesselConfig, NomotoModel, PathErrors,
+    StepResponse, VesselParams,
+};
+use helmsman_vessel::VesselModel;
+use helmsman_vessel::maneuver::{ManeuverOptions, rudder_step};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -16,48 +19,58 @@ use crate::error::{BindError, BindResult};
 use crate::spec::vessel_kind;
 
 /// Allowed guidance names.
-pub const GUIDANCE: &str = "\"los\"";
+pub const GUIDANCE: &str = "\"los\", \"ilos\" or \"alos\"";
 
-/// A guidance law with its heading autopilot.
-#[derive(Debug, Clone, Copy)]
-enum Guidance {
-    /// Lookahead LOS (thesis eqs. 3.8–3.10).
-    Los(LosAutopilot),
+/// The guidance law named `name`.
+fn guidance_kind(name: &str) -> BindResult<GuidanceKind> {
+    match name {
+        "los" => Ok(GuidanceKind::Los),
+        "ilos" => Ok(GuidanceKind::Ilos),
+        "alos" => Ok(GuidanceKind::Alos),
+        _ => Err(BindError::Choice {
+            field: "guidance",
+            value: name.to_owned(),
+            allowed: GUIDANCE,
+        }),
+    }
 }
 
-impl Guidance {
-    fn build(name: &str, vessel: &str, config: &LosVesselConfig) -> BindResult<Self> {
-        let model = vessel_model(vessel_kind(vessel)?);
-        match name {
-            "los" => Ok(Self::Los(LosAutopilot::from_config(
-                model.as_ref(),
-                config,
-            )?)),
-            _ => Err(BindError::Choice {
-                field: "guidance",
-                value: name.to_owned(),
-                allowed: GUIDANCE,
-            }),
-        }
+/// The Nomoto model of `config`, or the fit of a rudder step of `config.identification`
+/// from the model's cruise state (RK4, the yaw rate sampled every step).
+fn nomoto_model(model: &dyn VesselModel, config: &LosVesselConfig) -> BindResult<NomotoModel> {
+    if let Some(m) = config.nomoto {
+        return Ok(m);
     }
+    let id = &config.identification;
+    id.validate()?;
+    let opts = ManeuverOptions {
+        duration: id.duration,
+        dt: id.dt,
+        sample: id.dt,
+        ..ManeuverOptions::default()
+    };
+    let run = rudder_step(model, id.rudder, &opts)?;
+    let response = StepResponse {
+        time: run.records.iter().map(|r| r.t).collect(),
+        yaw_rate: run.records.iter().map(|r| model.velocity(&r.x).r).collect(),
+        rudder: id.rudder,
+    };
+    Ok(response.fit()?.model)
+}
 
-    fn rudder(&mut self, input: &LosInput, dt: f64) -> BindResult<f64> {
-        match self {
-            Self::Los(a) => Ok(a.step(input, dt)?.rudder),
-        }
-    }
-
-    fn reset(&mut self) {
-        match self {
-            Self::Los(a) => a.reset(),
-        }
-    }
-
-    fn autopilot(&self) -> &LosAutopilot {
-        match self {
-            Self::Los(a) => a,
-        }
-    }
+/// The cascade of `config` with guidance law `name` for `vessel`.
+fn build(name: &str, vessel: &str, config: &LosVesselConfig) -> BindResult<LosAutopilot> {
+    let mut config = *config;
+    config.guidance = guidance_kind(name)?;
+    config.validate()?;
+    let model = vessel_model(vessel_kind(vessel)?);
+    let params = VesselParams {
+        length: model.length(),
+        rudder_limit: model.rudder_limit(),
+        rudder_rate_limit: model.rudder_rate_limit(),
+    };
+    let nomoto = nomoto_model(model.as_ref(), &config)?;
+    Ok(LosAutopilot::from_config(&config, nomoto, &params)?)
 }
 
 fn vessel_config(
@@ -96,7 +109,7 @@ fn get(info: &Bound<'_, PyDict>, key: &'static str) -> PyResult<f64> {
 /// The LOS autopilot of a vessel (used as `helmsman.LosAutopilot`).
 #[pyclass(module = "helmsman._core", name = "LosAutopilot")]
 pub struct PyLos {
-    guidance: Guidance,
+    autopilot: LosAutopilot,
 }
 
 #[pymethods]
@@ -116,7 +129,7 @@ impl PyLos {
     ) -> PyResult<Self> {
         let c = vessel_config(vessel, config, lambda_, lookahead_lpp)?;
         Ok(Self {
-            guidance: Guidance::build(guidance, vessel, &c)?,
+            autopilot: build(guidance, vessel, &c)?,
         })
     }
 
@@ -147,7 +160,8 @@ impl PyLos {
                 gamma_p_dot,
             },
         };
-        Ok(self.guidance.rudder(&input, dt)?)
+        let out = self.autopilot.step(&input, dt).map_err(BindError::from)?;
+        Ok(out.rudder)
     }
 
     /// The environment action (shape (1,)) for a step's `info` dict: δ_c / rudder limit.
@@ -178,31 +192,31 @@ impl PyLos {
 
     /// Clears the integrator (start of an episode).
     fn reset(&mut self) {
-        self.guidance.reset();
+        self.autopilot.reset();
     }
 
     /// Proportional gain K_p of the heading autopilot.
     #[getter]
     fn kp(&self) -> f64 {
-        self.guidance.autopilot().autopilot().kp()
+        self.autopilot.autopilot().kp()
     }
 
     /// Derivative gain K_d, s.
     #[getter]
     fn kd(&self) -> f64 {
-        self.guidance.autopilot().autopilot().kd()
+        self.autopilot.autopilot().kd()
     }
 
     /// Lookahead distance Δ, m.
     #[getter]
     fn lookahead(&self) -> f64 {
-        self.guidance.autopilot().guidance().lookahead()
+        self.autopilot.guidance().lookahead()
     }
 
     /// Nomoto gain K (1/s) and time constant T (s).
     #[getter]
     fn nomoto(&self) -> (f64, f64) {
-        let m = self.guidance.autopilot().autopilot().nomoto();
+        let m = self.autopilot.autopilot().nomoto();
         (m.k, m.t)
     }
 }

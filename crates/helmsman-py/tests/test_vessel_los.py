@@ -108,3 +108,16 @@ def test_los_rejects_unknown_guidance_and_bad_tuning():
         helmsman.LosAutopilot("ferry")
     with pytest.raises(helmsman.ConfigError):
         helmsman.LosAutopilot("mariner", lambda_=-1.0)
+
+
+@pytest.mark.parametrize("law", ["ilos", "alos"])
+def test_ilos_and_alos_act_on_a_persistent_offset_and_reset(law):
+    # Held 50 m to starboard of the path, heading along it: the integral (ILOS) or the
+    # crab-angle estimate (ALOS) grows, so the command moves; reset() starts again.
+    ap = helmsman.LosAutopilot("mariner", guidance=law)
+    first = ap.command(0.0, 0.0, 0.0, 50.0, dt=1.0)
+    for _ in range(300):
+        last = ap.command(0.0, 0.0, 0.0, 50.0, dt=1.0)
+    assert last != pytest.approx(first, abs=1e-6)
+    ap.reset()
+    assert ap.command(0.0, 0.0, 0.0, 50.0, dt=1.0) == first

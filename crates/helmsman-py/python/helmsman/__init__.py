@@ -6,7 +6,8 @@
   stepping N environments in Rust per call (autoreset ``NEXT_STEP``).
 - :class:`Mariner`, :class:`Tanker`, :class:`Container`: the MSS models
   (``derivatives(x, ui)``, ``rk4(x, ui, h, steps)``), in MSS order and units.
-- :class:`LosAutopilot`: the LOS guidance + PD heading autopilot baseline.
+- :class:`LosAutopilot`: the classical baselines, LOS, ILOS or ALOS guidance with the
+  pole-placed heading autopilot.
 
 Errors of the Rust core are raised as :class:`ConfigError`, :class:`ActionError`
 (both ``ValueError``), :class:`EpisodeError` or :class:`HelmsmanError` (``RuntimeError``)

@@ -279,6 +279,12 @@ pub struct EvalConfig {
     /// file in the layout of `configs/los.toml`. Default: none.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub reference_los: Vec<ReferenceLos>,
+    /// Seeded starts per vessel × current cell of the multi-start suite (`suite.csv`,
+    /// `verdicts.csv`), at least 1 (default 100).
+    pub suite_starts: usize,
+    /// Start `k` of the suite is the training spawn of seed `suite_seed + k` (default
+    /// 20 000 000; training and validation use other seeds).
+    pub suite_seed: u64,
 }
 
 /// A further LOS baseline of the result tables (`[[evaluate.reference_los]]`).
@@ -311,6 +317,8 @@ impl Default for EvalConfig {
             ssec_limit: 150.0,
             acceptance_radius_lpp: None,
             reference_los: Vec::new(),
+            suite_starts: 100,
+            suite_seed: 20_000_000,
         }
     }
 }
@@ -327,6 +335,8 @@ pub struct QuickConfig {
     pub vessels: Vec<VesselKind>,
     /// Evaluation time limit, s (default 300).
     pub time_limit: f64,
+    /// Starts per cell of the multi-start suite (default 3).
+    pub suite_starts: usize,
 }
 
 impl Default for QuickConfig {
@@ -336,6 +346,7 @@ impl Default for QuickConfig {
             steps_per_episode: 200,
             vessels: vec![VesselKind::Mariner],
             time_limit: 300.0,
+            suite_starts: 3,
         }
     }
 }
@@ -429,6 +440,7 @@ impl ExperimentConfig {
         self.train.checkpoint_every = 1;
         self.vessels.clone_from(&self.quick.vessels);
         self.evaluate.time_limit = self.quick.time_limit;
+        self.evaluate.suite_starts = self.quick.suite_starts;
         self.seeds.truncate(1);
     }
 
@@ -444,6 +456,12 @@ impl ExperimentConfig {
             "at least one vessel",
         )?;
         check(!self.seeds.is_empty(), "seeds", "[]", "at least one seed")?;
+        check(
+            self.quick.suite_starts >= 1,
+            "quick.suite_starts",
+            self.quick.suite_starts,
+            "≥ 1",
+        )?;
         self.train.validate()?;
         self.evaluate.validate()?;
         for a in &self.arms {
@@ -546,6 +564,12 @@ impl EvalConfig {
                 "a name other than \"LOS\"",
             )?;
         }
+        check(
+            self.suite_starts >= 1,
+            "evaluate.suite_starts",
+            self.suite_starts,
+            "≥ 1",
+        )?;
         check(
             !self.currents.is_empty(),
             "evaluate.currents",

@@ -10,7 +10,8 @@
 //! - [`config`]: the experiment TOML; [`plan`]: the experiment kinds and typed jobs;
 //! - [`run_store`]: a run folder's records and the reuse rules ([`run_store::RunDir`]);
 //! - [`baselines`]: LOS as a [`helmsman_env::Policy`], its tunings and tuning grid;
-//! - [`evaluation`]: validation episodes, benchmark runs, the metrics grid;
+//! - [`evaluation`]: validation episodes, benchmark runs, the metrics grid, the
+//!   multi-start suite and its verdicts;
 //! - [`training`]: one run, and [`training::train_all`] for every experiment;
 //! - [`report`]: tables, provenance, trajectories, figures;
 //! - on top: [`experiment`] (one driver per experiment) and [`cmd`] (one module per

@@ -8,6 +8,10 @@
 //! condition. Policies trained without current are used in conditions without current,
 //! policies trained with random currents in conditions with a current (as in the thesis);
 //! where only one kind was trained it is used everywhere.
+//!
+//! Every controller then also runs the multi-start suite
+//! ([`crate::evaluation::suite`]): `evaluate.suite_starts` seeded starts per vessel ×
+//! condition, the same for every controller, written to `suite.csv` and `verdicts.csv`.
 
 use anyhow::{Context, Result};
 use helmsman_env::{Env, EnvConfig, EvalResult, PathFollowingEnv, VesselKind};
@@ -17,6 +21,7 @@ use std::path::{Path, PathBuf};
 use super::Prepared;
 use crate::baselines::{LosPolicy, los_autopilot, los_autopilot_from};
 use crate::config::ExperimentConfig;
+use crate::evaluation::suite::{SuiteGrid, draw_starts, run_starts};
 use crate::evaluation::{
     Condition, MetricsGrid, Outcome, benchmark_path, conditions, eval_env, run_eval, scenario,
 };
@@ -47,14 +52,18 @@ pub fn run(exp: &Prepared) -> Result<()> {
     let train_secs = started.elapsed().as_secs_f64();
     let conds = conditions(cfg);
     let rows = row_names(cfg);
-    let mut grid = MetricsGrid::new(rows, cfg.vessels.len() * conds.len());
+    let mut grid = MetricsGrid::new(rows.clone(), cfg.vessels.len() * conds.len());
+    let mut suite = SuiteGrid::new(rows, cell_names(cfg, &conds));
     for (vi, &vessel) in cfg.vessels.iter().enumerate() {
-        let outcomes = evaluate_vessel(cfg, &jobs, vessel, vi, &conds)?;
+        let aps = vessel_autopilots(cfg, vessel)?;
+        let outcomes = evaluate_vessel(cfg, &jobs, vessel, vi, &conds, &aps)?;
         write_vessel(exp, &prov, vessel, &conds, &outcomes, &grid.rows, &out)?;
         for o in &outcomes {
             grid.push(o.row, o.col, o.result.metrics.clone());
         }
+        suite_vessel(cfg, &jobs, vessel, vi, &conds, &aps, &mut suite)?;
     }
+    crate::report::suite::write(&out, &prov, &suite)?;
     let report = BenchmarkReport {
         name,
         cfg,
@@ -121,8 +130,48 @@ fn evaluate_los(
     Ok(out)
 }
 
-/// The DRL rows of one condition: every variant's runs for the training current that
-/// serves it, without and with SSEC.
+/// One DRL evaluation of a condition: its row, whether with SSEC, the variant's name
+/// and the training run.
+struct DrlRun<'a> {
+    row: usize,
+    ssec: bool,
+    variant: &'a str,
+    job: &'a Job,
+}
+
+/// The DRL runs of one condition: every variant's runs for the training current that
+/// serves it, without and with SSEC, in row order (seeds in job order within a row).
+fn drl_runs<'a>(
+    cfg: &'a ExperimentConfig,
+    jobs: &'a [Job],
+    vessel: VesselKind,
+    c: &Condition,
+) -> Vec<DrlRun<'a>> {
+    let tc = current_for(cfg, c.current.speed);
+    let nvar = cfg.train.variants.len();
+    let first_drl_row = 1 + cfg.evaluate.reference_los.len();
+    let mut out = Vec::new();
+    for ssec in [false, true] {
+        for (ui, v) in cfg.train.variants.iter().enumerate() {
+            let row = first_drl_row + ui + if ssec { nvar } else { 0 };
+            out.extend(
+                jobs.iter()
+                    .filter(|j| {
+                        j.vessel == vessel && j.setup == ui && j.current == Some(tc) && !j.scratch
+                    })
+                    .map(|job| DrlRun {
+                        row,
+                        ssec,
+                        variant: &v.name,
+                        job,
+                    }),
+            );
+        }
+    }
+    out
+}
+
+/// The DRL rows of one condition (see [`drl_runs`]).
 fn evaluate_drl(
     cfg: &ExperimentConfig,
     jobs: &[Job],
@@ -131,39 +180,88 @@ fn evaluate_drl(
     col: usize,
 ) -> Result<Vec<Outcome>> {
     let path = benchmark_path(cfg, vessel);
-    let tc = current_for(cfg, c.current.speed);
-    let nvar = cfg.train.variants.len();
-    let first_drl_row = 1 + cfg.evaluate.reference_los.len();
     let mut out = Vec::new();
-    for ssec in [false, true] {
-        for (ui, v) in cfg.train.variants.iter().enumerate() {
-            let row = first_drl_row + ui + if ssec { nvar } else { 0 };
-            let runs = jobs.iter().filter(|j| {
-                j.vessel == vessel && j.setup == ui && j.current == Some(tc) && !j.scratch
-            });
-            for j in runs {
-                let mut env = eval_env(&j.spec.env, &path)?;
-                let mut pol = load_policy(&j.spec.dir, env.observation_space().dim())?;
-                let result = run_eval(&mut env, &mut pol, &scenario(cfg, c.current, ssec))?;
-                let file = format!(
-                    "drl-{}{}-s{}.csv",
-                    v.name,
-                    if ssec { "-ssec" } else { "" },
-                    j.seed
-                );
-                let shown = j.seed == cfg.seeds[0];
-                out.push(Outcome {
-                    row,
-                    col,
-                    file: PathBuf::from(file),
-                    note: String::new(),
-                    shown,
-                    result,
-                });
-            }
-        }
+    for d in drl_runs(cfg, jobs, vessel, c) {
+        let j = d.job;
+        let mut env = eval_env(&j.spec.env, &path)?;
+        let mut pol = load_policy(&j.spec.dir, env.observation_space().dim())?;
+        let result = run_eval(&mut env, &mut pol, &scenario(cfg, c.current, d.ssec))?;
+        let ssec = if d.ssec { "-ssec" } else { "" };
+        let file = format!("drl-{}{ssec}-s{}.csv", d.variant, j.seed);
+        out.push(Outcome {
+            row: d.row,
+            col,
+            file: PathBuf::from(file),
+            note: String::new(),
+            shown: j.seed == cfg.seeds[0],
+            result,
+        });
     }
     Ok(out)
+}
+
+/// The suite's cell names, as the table columns: `Mariner 0 m/s`.
+fn cell_names(cfg: &ExperimentConfig, conds: &[Condition]) -> Vec<String> {
+    cfg.vessels
+        .iter()
+        .flat_map(|&v| {
+            conds
+                .iter()
+                .map(move |c| format!("{} {}", vessels::title(v), c.label))
+        })
+        .collect()
+}
+
+/// The LOS autopilots of a vessel: the baseline, then each reference tuning. Identified
+/// once per vessel (a 5000 s step-response simulation), used in every condition.
+fn vessel_autopilots(cfg: &ExperimentConfig, vessel: VesselKind) -> Result<Vec<LosAutopilot>> {
+    let mut aps = vec![los_autopilot(vessel)?];
+    for r in &cfg.evaluate.reference_los {
+        aps.push(los_autopilot_from(&r.file, vessel)?);
+    }
+    Ok(aps)
+}
+
+/// The environment LOS runs on: the first variant's (its observation does not matter).
+fn base_env(jobs: &[Job], vessel: VesselKind) -> Result<&EnvConfig> {
+    Ok(&jobs
+        .iter()
+        .find(|j| j.vessel == vessel && !j.scratch)
+        .with_context(|| format!("no run for {}", vessel.name()))?
+        .spec
+        .env)
+}
+
+/// Every controller of one vessel from the suite's starts in every condition, into
+/// `suite`.
+fn suite_vessel(
+    cfg: &ExperimentConfig,
+    jobs: &[Job],
+    vessel: VesselKind,
+    vi: usize,
+    conds: &[Condition],
+    aps: &[LosAutopilot],
+    suite: &mut SuiteGrid,
+) -> Result<()> {
+    let (path, base) = (benchmark_path(cfg, vessel), base_env(jobs, vessel)?);
+    let e = &cfg.evaluate;
+    let starts = draw_starts(base, &path, e.suite_starts, e.suite_seed)?;
+    for (ci, c) in conds.iter().enumerate() {
+        let col = vi * conds.len() + ci;
+        let mut env = eval_env(base, &path)?;
+        let sc = scenario(cfg, c.current, false);
+        for (row, ap) in aps.iter().enumerate() {
+            let runs = run_starts(&mut env, &mut LosPolicy::new(*ap), &sc, &starts)?;
+            suite.push(row, col, runs);
+        }
+        for d in drl_runs(cfg, jobs, vessel, c) {
+            let mut env = eval_env(&d.job.spec.env, &path)?;
+            let mut pol = load_policy(&d.job.spec.dir, env.observation_space().dim())?;
+            let sc = scenario(cfg, c.current, d.ssec);
+            suite.push(d.row, col, run_starts(&mut env, &mut pol, &sc, &starts)?);
+        }
+    }
+    Ok(())
 }
 
 /// Every controller on one vessel's benchmark path in every condition.
@@ -173,24 +271,14 @@ fn evaluate_vessel(
     vessel: VesselKind,
     vi: usize,
     conds: &[Condition],
+    aps: &[LosAutopilot],
 ) -> Result<Vec<Outcome>> {
-    // Identified once per vessel (a 5000 s step-response simulation), used in every condition.
-    let mut aps = vec![los_autopilot(vessel)?];
-    for r in &cfg.evaluate.reference_los {
-        aps.push(los_autopilot_from(&r.file, vessel)?);
-    }
-    // LOS on the first variant's environment (its observation does not matter).
-    let base: &EnvConfig = &jobs
-        .iter()
-        .find(|j| j.vessel == vessel && !j.scratch)
-        .with_context(|| format!("no run for {}", vessel.name()))?
-        .spec
-        .env;
+    let base = base_env(jobs, vessel)?;
     let mut out = Vec::new();
     for (ci, c) in conds.iter().enumerate() {
         let col = vi * conds.len() + ci;
         let mut env = eval_env(base, &benchmark_path(cfg, vessel))?;
-        out.extend(evaluate_los(cfg, &mut env, &aps, c, col)?);
+        out.extend(evaluate_los(cfg, &mut env, aps, c, col)?);
         out.extend(evaluate_drl(cfg, jobs, vessel, c, col)?);
     }
     Ok(out)

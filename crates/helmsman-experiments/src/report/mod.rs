@@ -6,6 +6,7 @@ pub mod benchmark;
 pub mod comparison;
 pub mod figures;
 pub mod provenance;
+pub mod suite;
 pub mod table;
 
 pub use provenance::Provenance;

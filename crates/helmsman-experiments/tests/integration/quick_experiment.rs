@@ -1,7 +1,8 @@
 //! The straight-line experiment end to end in its `--quick` form (2 training episodes of
 //! 200 steps per run, Mariner only, 300 s evaluations): trains, evaluates LOS and DRL,
 //! writes the tables and figures (with the reference LOS rows); a second invocation
-//! reuses the finished trainings.
+//! reuses the finished trainings. The multi-start suite writes `suite.csv` and
+//! `verdicts.csv` beside `table.csv`.
 
 use helmsman_experiments::config::ReferenceLos;
 use helmsman_experiments::experiment::{self, Options, Prepared};
@@ -73,6 +74,7 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
             .all(|v| v.is_finite() && (0.0..=301.0).contains(v)),
         "{los:?}"
     );
+    check_suite_files(&out);
     for f in [
         "plots/mariner-0ms.svg",
         "plots/mariner-0p9ms.svg",
@@ -101,4 +103,79 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
         .expect("done marker");
     assert_eq!(before, after, "a finished training was run again");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The data lines of a CSV file after its provenance comments.
+fn csv_lines(path: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(str::to_owned)
+        .collect()
+}
+
+/// `suite.csv` has the header and a row per controller and cell over the quick
+/// suite's 3 starts; `verdicts.csv` has a verdict for every cell.
+fn check_suite_files(out: &std::path::Path) {
+    let suite = csv_lines(&out.join("suite.csv"));
+    assert_eq!(
+        suite[0],
+        "controller,cell,n,mean,ci95_low,ci95_high,mean_abs_ye_m,rudder_travel_deg,hard_over_percent,settled_share"
+    );
+    let cells = ["Mariner 0 m/s", "Mariner 0.9 m/s"];
+    for controller in ["LOS", "LOS again", "DRL minimal", "DRL extended + SSEC"] {
+        for cell in cells {
+            let prefix = format!("{controller},{cell},");
+            let row = suite
+                .iter()
+                .find(|l| l.starts_with(&prefix))
+                .unwrap_or_else(|| panic!("no {prefix} row in suite.csv:\n{suite:?}"));
+            let v: Vec<f64> = row[prefix.len()..]
+                .split(',')
+                .map(|x| x.parse().expect("number"))
+                .collect();
+            assert_eq!(v.len(), 8, "{row}");
+            assert_eq!(v[0], 3.0, "quick suite: 3 starts, one seed: {row}");
+            assert!(
+                v[2] <= v[1] && v[1] <= v[3],
+                "interval around the mean: {row}"
+            );
+            assert!((0.0..=1.0).contains(&v[7]), "settled share: {row}");
+        }
+    }
+    // The shipped tuning again: the same starts give the same numbers as LOS.
+    let tail = |name: &str| {
+        suite
+            .iter()
+            .find(|l| l.starts_with(&format!("{name},Mariner 0 m/s,")))
+            .map(|l| l.splitn(3, ',').nth(2).expect("values").to_owned())
+    };
+    assert_eq!(tail("LOS"), tail("LOS again"));
+    let verdicts = csv_lines(&out.join("verdicts.csv"));
+    assert_eq!(
+        verdicts[0],
+        "cell,best_baseline,best_learned,diff_mean,diff_ci95_low,diff_ci95_high,verdict"
+    );
+    assert_eq!(verdicts.len(), 1 + cells.len(), "{verdicts:?}");
+    for (line, cell) in verdicts[1..].iter().zip(cells) {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 7, "{line}");
+        assert_eq!(f[0], cell);
+        assert!(f[1].starts_with("LOS") && f[2].starts_with("DRL"), "{line}");
+        let (m, lo, hi): (f64, f64, f64) = (
+            f[3].parse().expect("mean"),
+            f[4].parse().expect("low"),
+            f[5].parse().expect("high"),
+        );
+        assert!(lo <= m && m <= hi, "{line}");
+        let expect = if lo > 0.0 {
+            "win"
+        } else if hi < 0.0 {
+            "loss"
+        } else {
+            "tie"
+        };
+        assert_eq!(f[6], expect, "{line}");
+    }
 }

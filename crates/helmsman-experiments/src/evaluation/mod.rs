@@ -1,6 +1,8 @@
 //! Evaluation: the fixed validation episodes that select agents and tunings, the
 //! benchmark path of each vessel, evaluation runs, and the typed grid of their metrics
 //! (one cell per controller row and vessel × condition column, one entry per seed).
+//! [`suite`] runs every controller from many seeded starts and [`verdict`] holds its
+//! statistics (paired 95 % intervals, win / tie / loss).
 //!
 //! ```
 //! use helmsman_experiments::evaluation::MetricsGrid;
@@ -18,6 +20,9 @@ use std::path::PathBuf;
 
 use crate::config::{BenchmarkPath, ExperimentConfig};
 use crate::error::{Error, Result};
+
+pub mod suite;
+pub mod verdict;
 
 /// Number of fixed validation episodes run with the greedy policy at every checkpoint.
 pub const VALIDATION_EPISODES: u64 = 10;

@@ -1,0 +1,106 @@
+//! The multi-start suite's files: `suite.csv` (one row per controller and cell) and
+//! `verdicts.csv` (one row per cell), each under the provenance comment lines (`# ...`)
+//! that `table.csv` carries too.
+//!
+//! ```
+//! use helmsman_experiments::evaluation::suite::SuiteGrid;
+//! use helmsman_experiments::report::suite::{suite_csv, verdicts_csv};
+//! let grid = SuiteGrid::new(vec!["LOS".into()], vec!["Mariner 0 m/s".into()]);
+//! assert_eq!(suite_csv(&grid, ""), format!("{}\n", helmsman_experiments::report::suite::SUITE_HEADER));
+//! assert!(verdicts_csv(&grid, "# x\n").starts_with("# x\ncell,"));
+//! ```
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::{Provenance, write_text};
+use crate::error::Result;
+use crate::evaluation::suite::{SuiteGrid, verdicts};
+
+/// Header of `suite.csv`.
+pub const SUITE_HEADER: &str = "controller,cell,n,mean,ci95_low,ci95_high,mean_abs_ye_m,rudder_travel_deg,hard_over_percent,settled_share";
+/// Header of `verdicts.csv`.
+pub const VERDICTS_HEADER: &str =
+    "cell,best_baseline,best_learned,diff_mean,diff_ci95_low,diff_ci95_high,verdict";
+
+/// A CSV field, quoted when it holds a comma or a quote.
+fn field(s: &str) -> String {
+    if s.contains([',', '"']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_owned()
+    }
+}
+
+/// `suite.csv` of a grid under the comment lines `comment`: a row per controller and
+/// non-empty cell.
+#[must_use]
+pub fn suite_csv(grid: &SuiteGrid, comment: &str) -> String {
+    let mut s = format!("{comment}{SUITE_HEADER}\n");
+    for (r, name) in grid.rows.iter().enumerate() {
+        for (c, cell) in grid.columns.iter().enumerate() {
+            let Some(m) = grid.summary(r, c) else {
+                continue;
+            };
+            let iv = m.reward;
+            let _ = writeln!(
+                s,
+                "{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+                field(name),
+                field(cell),
+                iv.n,
+                iv.mean,
+                iv.low,
+                iv.high,
+                m.mean_abs_ye,
+                m.rudder_travel_deg,
+                m.hard_over_percent,
+                m.settled_share
+            );
+        }
+    }
+    s
+}
+
+/// `verdicts.csv` of a grid under the comment lines `comment`: a row per cell with a
+/// baseline and a learned controller.
+#[must_use]
+pub fn verdicts_csv(grid: &SuiteGrid, comment: &str) -> String {
+    let mut s = format!("{comment}{VERDICTS_HEADER}\n");
+    for v in verdicts(grid) {
+        let _ = writeln!(
+            s,
+            "{},{},{},{:.3},{:.3},{:.3},{}",
+            field(&v.cell),
+            field(&v.best_baseline),
+            field(&v.best_learned),
+            v.diff.mean,
+            v.diff.low,
+            v.diff.high,
+            v.verdict
+        );
+    }
+    s
+}
+
+/// Writes `suite.csv` and `verdicts.csv` into `out`.
+///
+/// # Errors
+/// [`crate::Error::Write`].
+pub fn write(out: &Path, prov: &Provenance, grid: &SuiteGrid) -> Result<()> {
+    let comment = prov.csv_comment();
+    write_text(&out.join("suite.csv"), &suite_csv(grid, &comment))?;
+    write_text(&out.join("verdicts.csv"), &verdicts_csv(grid, &comment))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fields_with_commas_are_quoted() {
+        assert_eq!(field("LOS (tuned, straight)"), "\"LOS (tuned, straight)\"");
+        assert_eq!(field("say \"x\", y"), "\"say \"\"x\"\", y\"");
+        assert_eq!(field("Mariner 0.9 m/s"), "Mariner 0.9 m/s");
+    }
+}

@@ -643,6 +643,28 @@ mod tests {
     }
 
     #[test]
+    fn the_suite_has_at_least_one_start_and_quick_uses_its_own_count() {
+        let mut cfg = shipped("straight-line");
+        assert_eq!(
+            (cfg.evaluate.suite_starts, cfg.quick.suite_starts),
+            (100, 3)
+        );
+        assert_eq!(cfg.evaluate.suite_seed, EvalConfig::default().suite_seed);
+        let mut quick = cfg.clone();
+        quick.make_quick();
+        assert_eq!(quick.evaluate.suite_starts, 3);
+        cfg.evaluate.suite_starts = 0;
+        let e = cfg.validate().expect_err("no starts").to_string();
+        assert!(e.contains("evaluate.suite_starts"), "{e}");
+        let e = toml::from_str::<ExperimentConfig>("[quick]\nsuite_starts = 0\n")
+            .expect("parses")
+            .validate()
+            .expect_err("no quick starts")
+            .to_string();
+        assert!(e.contains("quick.suite_starts"), "{e}");
+    }
+
+    #[test]
     fn a_vessel_can_have_its_own_budget() {
         let text = "[train]\nepisodes = 60\nsteps_per_episode = 1000\n\n[train.by_vessel.tanker]\nepisodes = 30\nsteps_per_episode = 3000\n";
         let mut cfg: ExperimentConfig = toml::from_str(text).expect("parses");

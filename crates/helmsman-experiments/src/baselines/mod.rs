@@ -13,7 +13,7 @@ pub mod tuning;
 
 use helmsman_env::{Policy, StepInfo, VesselKind, vessel_model};
 use helmsman_frames::wrap_to_pi;
-use helmsman_los::{LosAutopilot, LosConfig, LosInput, LosVesselConfig, PathErrors};
+use helmsman_los::{GuidanceKind, LosAutopilot, LosConfig, LosInput, LosVesselConfig, PathErrors};
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -22,16 +22,41 @@ use crate::workspace::{LOS_CONFIG, resolve};
 /// The LOS autopilot acting through the environment's side information: it reads the
 /// true path-frame errors (never the SSEC-shifted observation) and returns the rudder
 /// command normalised by the vessel's rudder limit.
+///
+/// Built with [`LosPolicy::new`] it is the memoryless law of the thesis (no state, no
+/// rate limit). [`LosPolicy::for_env`] advances the cascade once per control interval
+/// where it has states (ILOS integral, ALOS crab estimate, autopilot integrator), as
+/// [`LosAutopilot::step`] does, and clears them at every episode start.
 #[derive(Debug, Clone)]
 pub struct LosPolicy {
     los: LosAutopilot,
+    /// Control interval when the cascade is stepped, s.
+    dt: Option<f64>,
 }
 
 impl LosPolicy {
-    /// Wraps an autopilot.
+    /// Wraps an autopilot, used without state ([`LosAutopilot::rudder`]).
     #[must_use]
     pub fn new(los: LosAutopilot) -> Self {
-        Self { los }
+        Self { los, dt: None }
+    }
+
+    /// Wraps an autopilot for an environment of control interval `dt` (s): stepped every
+    /// interval when it has states (ILOS, ALOS or an integrating autopilot), else as
+    /// [`LosPolicy::new`], so plain LOS keeps the thesis's memoryless law.
+    #[must_use]
+    pub fn for_env(los: LosAutopilot, dt: f64) -> Self {
+        let stateful = los.guidance().kind() != GuidanceKind::Los || los.autopilot().has_integral();
+        Self {
+            los,
+            dt: stateful.then_some(dt),
+        }
+    }
+
+    /// The wrapped autopilot, with its current states.
+    #[must_use]
+    pub fn autopilot(&self) -> &LosAutopilot {
+        &self.los
     }
 }
 
@@ -43,9 +68,16 @@ impl Policy<StepInfo> for LosPolicy {
             beta: wrap_to_pi(info.course - info.pose.psi),
             path: PathErrors::from(&info.path),
         };
+        let rudder = match self.dt {
+            Some(dt) => self.los.step(&input, dt).map(|o| o.rudder),
+            None => self.los.rudder(&input),
+        };
         // A failure (non-finite state) yields NaN, which the environment rejects loudly.
-        let rudder = self.los.rudder(&input).unwrap_or(f64::NAN);
-        vec![rudder / info.rudder_limit]
+        vec![rudder.unwrap_or(f64::NAN) / info.rudder_limit]
+    }
+
+    fn reset(&mut self) {
+        self.los.reset();
     }
 }
 
@@ -143,5 +175,37 @@ mod tests {
             info = env.step(&a).expect("step").info;
         }
         assert!(info.path.eps[1] < 150.0, "y_e = {}", info.path.eps[1]);
+    }
+
+    #[test]
+    fn ilos_policy_integrates_once_per_step_and_restarts_clean() {
+        // 200 m to starboard: ILOS's integral y_int must move from 0 while the vessel
+        // runs, and `reset` (every evaluation's start) must clear it. Plain LOS stays
+        // memoryless under `for_env`.
+        let mut tuning = los_tuning(Path::new(LOS_CONFIG), VesselKind::Mariner).expect("tuning");
+        let plain = autopilot(VesselKind::Mariner, &tuning, Path::new("test")).expect("los");
+        assert!(LosPolicy::for_env(plain, 1.0).dt.is_none());
+        tuning.guidance = GuidanceKind::Ilos;
+        let ap = autopilot(VesselKind::Mariner, &tuning, Path::new("test")).expect("ilos");
+        let mut pol = LosPolicy::for_env(ap, 1.0);
+        let mut env = PathFollowingEnv::new(EnvConfig::default()).expect("env");
+        let start = helmsman_vessel::Pose {
+            north: 0.0,
+            east: 200.0,
+            psi: 0.0,
+        };
+        let opts = helmsman_env::EpisodeOptions {
+            start: Some(start),
+            ..Default::default()
+        };
+        let (_, mut info) = env.reset_with(0, &opts).expect("reset");
+        for _ in 0..30 {
+            let a = pol.act(&[], &info);
+            info = env.step(&a).expect("step").info;
+        }
+        let y_int = pol.autopilot().guidance().state().integral;
+        assert!(y_int.abs() > 1.0, "y_int = {y_int}");
+        pol.reset();
+        assert_eq!(pol.autopilot().guidance().state().integral, 0.0);
     }
 }

@@ -102,10 +102,11 @@ fn evaluate_los(
     col: usize,
 ) -> Result<Vec<Outcome>> {
     let mut out = Vec::with_capacity(aps.len());
+    let dt = env.config().dt;
     for (k, ap) in aps.iter().enumerate() {
         let result = run_eval(
             env,
-            &mut LosPolicy::new(*ap),
+            &mut LosPolicy::for_env(*ap, dt),
             &scenario(cfg, c.current, false),
         )?;
         let (file, note) = match k.checked_sub(1) {
@@ -249,9 +250,9 @@ fn suite_vessel(
     for (ci, c) in conds.iter().enumerate() {
         let col = vi * conds.len() + ci;
         let mut env = eval_env(base, &path)?;
-        let sc = scenario(cfg, c.current, false);
+        let (sc, dt) = (scenario(cfg, c.current, false), env.config().dt);
         for (row, ap) in aps.iter().enumerate() {
-            let runs = run_starts(&mut env, &mut LosPolicy::new(*ap), &sc, &starts)?;
+            let runs = run_starts(&mut env, &mut LosPolicy::for_env(*ap, dt), &sc, &starts)?;
             suite.push(row, col, runs);
         }
         for d in drl_runs(cfg, jobs, vessel, c) {

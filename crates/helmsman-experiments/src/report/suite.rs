@@ -32,6 +32,12 @@ fn field(s: &str) -> String {
     }
 }
 
+/// A number with 3 decimals; one that rounds to zero is written `0.000`, never `-0.000`.
+fn num(x: f64) -> String {
+    let s = format!("{x:.3}");
+    if s == "-0.000" { "0.000".to_owned() } else { s }
+}
+
 /// `suite.csv` of a grid under the comment lines `comment`: a row per controller and
 /// non-empty cell.
 #[must_use]
@@ -43,19 +49,23 @@ pub fn suite_csv(grid: &SuiteGrid, comment: &str) -> String {
                 continue;
             };
             let iv = m.reward;
-            let _ = writeln!(
-                s,
-                "{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
-                field(name),
-                field(cell),
-                iv.n,
+            let values = [
                 iv.mean,
                 iv.low,
                 iv.high,
                 m.mean_abs_ye,
                 m.rudder_travel_deg,
                 m.hard_over_percent,
-                m.settled_share
+                m.settled_share,
+            ]
+            .map(num);
+            let _ = writeln!(
+                s,
+                "{},{},{},{}",
+                field(name),
+                field(cell),
+                iv.n,
+                values.join(",")
             );
         }
     }
@@ -70,13 +80,13 @@ pub fn verdicts_csv(grid: &SuiteGrid, comment: &str) -> String {
     for v in verdicts(grid) {
         let _ = writeln!(
             s,
-            "{},{},{},{:.3},{:.3},{:.3},{}",
+            "{},{},{},{},{},{},{}",
             field(&v.cell),
             field(&v.best_baseline),
             field(&v.best_learned),
-            v.diff.mean,
-            v.diff.low,
-            v.diff.high,
+            num(v.diff.mean),
+            num(v.diff.low),
+            num(v.diff.high),
             v.verdict
         );
     }
@@ -96,6 +106,14 @@ pub fn write(out: &Path, prov: &Provenance, grid: &SuiteGrid) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_have_three_decimals_and_no_negative_zero() {
+        assert_eq!(num(-0.0), "0.000");
+        assert_eq!(num(-0.0004), "0.000");
+        assert_eq!(num(-0.0006), "-0.001");
+        assert_eq!(num(1234.5678), "1234.568");
+    }
 
     #[test]
     fn fields_with_commas_are_quoted() {

@@ -130,9 +130,7 @@ impl From<BindError> for PyErr {
                 | LosError::InvalidVesselConfig { .. }
                 | LosError::ConfigRead { .. }
                 | LosError::ConfigParse(_),
-            ) => {
-                ConfigError::new_err(msg)
-            }
+            ) => ConfigError::new_err(msg),
             BindError::Vessel(VesselError::Dimension { .. } | VesselError::NonFinite { .. }) => {
                 ActionError::new_err(msg)
             }

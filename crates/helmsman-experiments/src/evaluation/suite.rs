@@ -42,7 +42,7 @@ pub fn draw_starts(
                 .reset(seed.wrapping_add(k))
                 .map_err(|source| Error::Episode {
                     what: "suite start",
-                    source,
+                    source: Box::new(source),
                 })?;
             Ok(StartPose {
                 north: info.pose.north,

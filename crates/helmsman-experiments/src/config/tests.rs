@@ -1,0 +1,110 @@
+use super::*;
+
+fn shipped(name: &str) -> ExperimentConfig {
+    ExperimentConfig::from_file(&crate::workspace::resolve(Path::new(&format!(
+        "configs/experiments/{name}.toml"
+    ))))
+    .expect("shipped config parses")
+}
+
+#[test]
+fn reference_los_rows_need_their_own_name_and_an_existing_tuning() {
+    let mut cfg = shipped("straight-line");
+    assert_eq!(cfg.evaluate.reference_los.len(), 1);
+    for r in &cfg.evaluate.reference_los {
+        assert!(crate::workspace::resolve(&r.file).is_file(), "{r:?}");
+    }
+    cfg.evaluate.reference_los[0].name = "LOS".into();
+    assert!(cfg.validate().is_err());
+    cfg.evaluate.reference_los[0].name = " ".into();
+    assert!(cfg.validate().is_err());
+    let text = "[evaluate]\nreference_los = [{ name = \"x\", file = \"a.toml\", k = 1 }]\n";
+    assert!(
+        toml::from_str::<ExperimentConfig>(text).is_err(),
+        "unknown key accepted"
+    );
+}
+
+#[test]
+fn the_suite_has_at_least_one_start_and_quick_uses_its_own_count() {
+    let mut cfg = shipped("straight-line");
+    assert_eq!(
+        (cfg.evaluate.suite_starts, cfg.quick.suite_starts),
+        (100, 3)
+    );
+    assert_eq!(cfg.evaluate.suite_seed, EvalConfig::default().suite_seed);
+    let mut quick = cfg.clone();
+    quick.make_quick();
+    assert_eq!(quick.evaluate.suite_starts, 3);
+    cfg.evaluate.suite_starts = 0;
+    let e = cfg.validate().expect_err("no starts").to_string();
+    assert!(e.contains("evaluate.suite_starts"), "{e}");
+    let e = toml::from_str::<ExperimentConfig>("[quick]\nsuite_starts = 0\n")
+        .expect("parses")
+        .validate()
+        .expect_err("no quick starts")
+        .to_string();
+    assert!(e.contains("quick.suite_starts"), "{e}");
+}
+
+#[test]
+fn a_vessel_can_have_its_own_budget() {
+    let text = "[train]\nepisodes = 60\nsteps_per_episode = 1000\n\n[train.by_vessel.tanker]\nepisodes = 30\nsteps_per_episode = 3000\n";
+    let mut cfg: ExperimentConfig = toml::from_str(text).expect("parses");
+    cfg.validate().expect("valid");
+    let tanker = cfg.train.budget_for(VesselKind::Tanker);
+    assert_eq!((tanker.episodes, tanker.steps_per_episode), (30, 3000));
+    assert_eq!(tanker.checkpoint_every, cfg.train.checkpoint_every);
+    let mariner = cfg.train.budget_for(VesselKind::Mariner);
+    assert_eq!((mariner.episodes, mariner.steps_per_episode), (60, 1000));
+    assert_eq!(
+        cfg.train.budget_text(),
+        "60 episodes × 1000 steps (tanker: 30 episodes × 3000 steps)"
+    );
+    let mut quick = cfg.clone();
+    quick.make_quick();
+    assert_eq!(
+        quick.train.budget_for(VesselKind::Tanker).steps_per_episode,
+        quick.quick.steps_per_episode
+    );
+    cfg.train.by_vessel[0].1.checkpoint_every = Some(0);
+    let e = cfg.validate().expect_err("zero").to_string();
+    assert!(e.contains("tanker.checkpoint_every"), "{e}");
+    let trawler = "[train.by_vessel.trawler]\nepisodes = 3\n";
+    let e = toml::from_str::<ExperimentConfig>(trawler)
+        .expect_err("unknown vessel")
+        .to_string();
+    assert!(e.contains("trawler"), "{e}");
+    let typo = "[train.by_vessel.tanker]\nsteps = 3000\n";
+    assert!(toml::from_str::<ExperimentConfig>(typo).is_err());
+}
+
+#[test]
+fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
+    for name in [
+        "straight-line",
+        "curved",
+        "training",
+        "rudder-penalty",
+        "convergence",
+    ] {
+        let cfg = shipped(name);
+        let b = cfg.train.budget_for(VesselKind::Tanker);
+        if cfg.vessels.contains(&VesselKind::Tanker) {
+            assert_eq!(b.steps_per_episode, 3000, "{name}");
+        }
+        assert_eq!(
+            cfg.train.budget_for(VesselKind::Mariner).steps_per_episode,
+            1000,
+            "{name}"
+        );
+        crate::plan::load_agent(&crate::workspace::resolve(&cfg.train.agent))
+            .unwrap_or_else(|e| panic!("{name}: agent file: {e}"));
+    }
+    // The curved runs continue the straight-line ones, so they learn with the same agent.
+    let straight = shipped("straight-line");
+    assert_eq!(shipped("curved").train.agent, straight.train.agent);
+    let agent =
+        crate::plan::load_agent(&crate::workspace::resolve(&straight.train.agent)).expect("agent");
+    assert!(agent.bc_demonstrations_only && agent.bc_floor == 0.04 && agent.td3.is_some());
+}

@@ -49,7 +49,7 @@ pub fn resolve_device(request: DeviceRequest) -> (Device, Option<String>) {
 ///
 /// Internally the actor outputs and the critic consumes actions normalised to [−1, 1]
 /// (`u_norm = (u − mid)/half_width` per component); [`DdpgAgent::act`] and the
-/// [`Agent`] methods speak physical units. Stored actions are clipped to the bounds.
+/// [`Agent`](helmsman_rl::Agent) methods speak physical units. Stored actions are clipped to the bounds.
 #[derive(Debug)]
 pub struct DdpgAgent {
     pub(crate) config: DdpgConfig,

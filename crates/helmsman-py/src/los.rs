@@ -160,8 +160,14 @@ impl PyLos {
                 gamma_p_dot,
             },
         };
-        let out = self.autopilot.step(&input, dt).map_err(BindError::from)?;
-        Ok(out.rudder)
+        // Memoryless plain LOS is the thesis's law as the experiments apply it; a cascade
+        // with states (ILOS, ALOS, integral action, heading reference) is stepped.
+        let rudder = if self.autopilot.is_memoryless() {
+            self.autopilot.rudder(&input)
+        } else {
+            self.autopilot.step(&input, dt).map(|o| o.rudder)
+        };
+        Ok(rudder.map_err(BindError::from)?)
     }
 
     /// The environment action (shape (1,)) for a step's `info` dict: δ_c / rudder limit.

@@ -32,7 +32,7 @@ def test_bad_vessel_lists_the_allowed_values():
 
 
 @pytest.mark.parametrize("text,needle", [
-    ("dt = -1.0\n", "dt = -1 must be finite and > 0"),
+    ("dt = -1.0\n", "dt = -1 is outside its allowed range: finite and > 0"),
     ("no_such_key = 1\n", "no_such_key"),
     ("[reward]\nsigma = 0.0\n", "sigma"),
     ("[spawn]\nalong_track = [0.5, 1.5]\n", "spawn.along_track"),
@@ -40,7 +40,8 @@ def test_bad_vessel_lists_the_allowed_values():
     ("dt = \n", "TOML parse error"),
 ])
 def test_bad_config_files_raise_config_error_with_the_rust_message(write_toml, text, needle):
-    with pytest.raises(helmsman.ConfigError, match="invalid configuration") as e:
+    with pytest.raises(helmsman.ConfigError,
+                       match="invalid (configuration|environment TOML)") as e:
         helmsman.make_env(config=write_toml(text))
     assert needle in str(e.value)
 
@@ -81,11 +82,11 @@ def test_bad_reset_options_raise():
     env = helmsman.make_env()
     with pytest.raises(helmsman.ConfigError, match="spawn"):
         env.reset(seed=0, options={"spawn": 1})
-    with pytest.raises(helmsman.ConfigError, match="non-finite start pose"):
+    with pytest.raises(helmsman.ConfigError, match=r"options\.start\.east = NaN"):
         env.reset(seed=0, options={"start": (0.0, float("nan"), 0.0)})
     with pytest.raises(helmsman.ConfigError, match="expected 3"):
         env.reset(seed=0, options={"start": (0.0, 1.0)})
-    with pytest.raises(helmsman.ConfigError, match="invalid current"):
+    with pytest.raises(helmsman.ConfigError, match=r"options\.current\.speed = -0\.5"):
         env.reset(seed=0, options={"current": (-0.5, 0.0)})
     for bad in (0, -3, 2.5):
         with pytest.raises(helmsman.ConfigError, match="max_steps"):

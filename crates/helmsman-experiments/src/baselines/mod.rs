@@ -42,11 +42,12 @@ impl LosPolicy {
     }
 
     /// Wraps an autopilot for an environment of control interval `dt` (s): stepped every
-    /// interval when it has states (ILOS, ALOS or an integrating autopilot), else as
+    /// interval when it has states (ILOS, ALOS, an integrating autopilot or a heading
+    /// reference), else as
     /// [`LosPolicy::new`], so plain LOS keeps the thesis's memoryless law.
     #[must_use]
     pub fn for_env(los: LosAutopilot, dt: f64) -> Self {
-        let stateful = los.guidance().kind() != GuidanceKind::Los || los.autopilot().has_integral();
+        let stateful = !los.is_memoryless();
         Self {
             los,
             dt: stateful.then_some(dt),

@@ -60,22 +60,40 @@ impl Schedule {
     }
 
     fn validate_probability(&self) -> Result<(), RlError> {
-        let in01 = |v: f64| v.is_finite() && (0.0..=1.0).contains(&v);
-        let ok = match *self {
-            Self::Constant { value } => in01(value),
-            Self::Linear { start, end, .. } => in01(start) && in01(end),
+        let in01 = |field: &'static str, value: f64| {
+            if value.is_finite() && (0.0..=1.0).contains(&value) {
+                Ok(())
+            } else {
+                Err(RlError::OutOfRange {
+                    field,
+                    value,
+                    allowed: "[0, 1]",
+                })
+            }
+        };
+        match *self {
+            Self::Constant { value } => in01("guide probability value", value),
+            Self::Linear { start, end, .. } => {
+                in01("guide probability start", start)?;
+                in01("guide probability end", end)
+            }
             Self::Exponential {
                 start,
                 end,
                 half_life,
-            } => in01(start) && in01(end) && half_life.is_finite() && half_life > 0.0,
-        };
-        if ok {
-            Ok(())
-        } else {
-            Err(RlError::InvalidConfig(format!(
-                "guide probability schedule must stay in [0, 1] (half_life > 0): {self:?}"
-            )))
+            } => {
+                in01("guide probability start", start)?;
+                in01("guide probability end", end)?;
+                if half_life.is_finite() && half_life > 0.0 {
+                    Ok(())
+                } else {
+                    Err(RlError::OutOfRange {
+                        field: "guide probability half_life",
+                        value: half_life,
+                        allowed: "finite and > 0 steps",
+                    })
+                }
+            }
         }
     }
 }
@@ -116,13 +134,14 @@ impl GuideConfig {
     /// Checks ω and the schedule.
     ///
     /// # Errors
-    /// [`RlError::InvalidConfig`].
+    /// [`RlError::OutOfRange`] or [`RlError::Invalid`].
     pub fn validate(&self) -> Result<(), RlError> {
         if !(self.omega.is_finite() && (0.0..=1.0).contains(&self.omega)) {
-            return Err(RlError::InvalidConfig(format!(
-                "guide omega must be in [0, 1], got {}",
-                self.omega
-            )));
+            return Err(RlError::OutOfRange {
+                field: "guide omega",
+                value: self.omega,
+                allowed: "[0, 1]",
+            });
         }
         self.probability.validate_probability()
     }
@@ -190,7 +209,7 @@ impl Exploration {
     /// Creates the exploration for `dim` action components.
     ///
     /// # Errors
-    /// [`RlError::InvalidConfig`] for invalid noise or guide parameters.
+    /// [`RlError::OutOfRange`] or [`RlError::Invalid`] for invalid noise or guide parameters.
     pub fn new(
         noise: NoiseConfig,
         guide: Option<GuideConfig>,
@@ -212,7 +231,7 @@ impl Exploration {
     /// Restores from [`Exploration::state`].
     ///
     /// # Errors
-    /// [`RlError::InvalidConfig`] for an invalid state.
+    /// [`RlError::OutOfRange`] or [`RlError::Invalid`] for an invalid state.
     pub fn from_state(s: &ExplorationState) -> Result<Self, RlError> {
         if let Some(g) = &s.guide {
             g.validate()?;

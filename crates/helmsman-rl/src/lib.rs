@@ -67,7 +67,8 @@ pub use trainer::{
 };
 
 /// Errors of the RL building blocks.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RlError {
     /// A vector had the wrong length.
     #[error("{what} has {got} components, expected {expected}")]
@@ -92,15 +93,67 @@ pub enum RlError {
     /// Sampling from an empty buffer.
     #[error("cannot sample from an empty replay buffer")]
     EmptyBuffer,
-    /// Invalid configuration.
-    #[error("invalid configuration: {0}")]
-    InvalidConfig(String),
+    /// A configuration value is outside its allowed range.
+    #[error("invalid configuration: {field} = {value} is out of range (allowed: {allowed})")]
+    OutOfRange {
+        /// The parameter.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+    /// A configuration is invalid for a reason other than one value's range.
+    #[error("invalid configuration: {field}: {reason}")]
+    Invalid {
+        /// The parameter.
+        field: &'static str,
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// A serialised state is malformed or corrupt.
-    #[error("bad serialised data: {0}")]
-    Format(String),
+    #[error("bad serialised data: {what}: {reason}")]
+    Format {
+        /// What was being read.
+        what: &'static str,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A replay buffer file's header does not describe a consistent ring.
+    #[error(
+        "bad serialised data: replay buffer: inconsistent header (capacity {capacity}, len {len}, next {next})"
+    )]
+    ReplayHeader {
+        /// Stored capacity.
+        capacity: usize,
+        /// Stored number of transitions.
+        len: usize,
+        /// Stored ring position.
+        next: usize,
+    },
+    /// A replay buffer file holds an undefined flag byte.
+    #[error("bad serialised data: replay buffer: bad flag byte {byte} at slot {slot}")]
+    ReplayFlag {
+        /// The slot.
+        slot: usize,
+        /// The byte found (at most 7 is defined).
+        byte: u8,
+    },
+    /// A serialised RNG state is malformed.
+    #[error("bad serialised data: bad RNG state {state:?}: {reason}")]
+    RngState {
+        /// The text given.
+        state: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// Reading or writing failed.
-    #[error("I/O error: {0}")]
-    Io(String),
+    #[error("I/O error: {source}")]
+    Io {
+        /// The OS error.
+        #[from]
+        source: std::io::Error,
+    },
 }
 
 /// The README's examples, compiled and run as doctests.

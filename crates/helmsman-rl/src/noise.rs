@@ -51,9 +51,15 @@ impl NoiseConfig {
     /// Checks that the parameters are finite and in range.
     ///
     /// # Errors
-    /// [`RlError::InvalidConfig`] naming the bad parameter.
+    /// [`RlError::OutOfRange`] or [`RlError::Invalid`] naming the bad parameter.
     pub fn validate(&self) -> Result<(), RlError> {
-        let bad = |m: String| Err(RlError::InvalidConfig(m));
+        let bad = |field: &'static str, value: f64, allowed: &'static str| {
+            Err(RlError::OutOfRange {
+                field,
+                value,
+                allowed,
+            })
+        };
         match *self {
             Self::OrnsteinUhlenbeck {
                 theta,
@@ -62,16 +68,16 @@ impl NoiseConfig {
                 dt,
             } => {
                 if !(theta.is_finite() && theta > 0.0) {
-                    return bad(format!("OU theta must be positive, got {theta}"));
+                    return bad("OU theta", theta, "finite and > 0");
                 }
                 if !(sigma.is_finite() && sigma >= 0.0) {
-                    return bad(format!("OU sigma must be non-negative, got {sigma}"));
+                    return bad("OU sigma", sigma, "finite and >= 0");
                 }
                 if !mu.is_finite() {
-                    return bad(format!("OU mu must be finite, got {mu}"));
+                    return bad("OU mu", mu, "finite");
                 }
                 if !(dt.is_finite() && dt > 0.0) {
-                    return bad(format!("OU dt must be positive, got {dt}"));
+                    return bad("OU dt", dt, "finite and > 0 s");
                 }
                 Ok(())
             }
@@ -79,7 +85,7 @@ impl NoiseConfig {
                 if sigma.is_finite() && sigma >= 0.0 {
                     Ok(())
                 } else {
-                    bad(format!("Gaussian sigma must be non-negative, got {sigma}"))
+                    bad("Gaussian sigma", sigma, "finite and >= 0")
                 }
             }
             Self::None => Ok(()),
@@ -112,13 +118,15 @@ impl Noise {
     /// Creates the process for `dim` components, seeded from `seed`.
     ///
     /// # Errors
-    /// [`RlError::InvalidConfig`] for invalid parameters or `dim == 0`.
+    /// [`RlError::OutOfRange`] or [`RlError::Invalid`] for invalid parameters or `dim == 0`.
     pub fn new(config: NoiseConfig, dim: usize, seed: u64) -> Result<Self, RlError> {
         config.validate()?;
         if dim == 0 {
-            return Err(RlError::InvalidConfig(
-                "noise dimension must be positive".into(),
-            ));
+            return Err(RlError::OutOfRange {
+                field: "noise dimension",
+                value: 0.0,
+                allowed: ">= 1",
+            });
         }
         let mut n = Self {
             config,
@@ -132,13 +140,14 @@ impl Noise {
     /// Restores a process from [`Noise::state`].
     ///
     /// # Errors
-    /// [`RlError::InvalidConfig`] for an invalid configuration or empty value.
+    /// [`RlError::OutOfRange`] or [`RlError::Invalid`] for an invalid configuration or empty value.
     pub fn from_state(state: &NoiseState) -> Result<Self, RlError> {
         state.config.validate()?;
         if state.value.is_empty() || state.value.iter().any(|v| !v.is_finite()) {
-            return Err(RlError::InvalidConfig(
-                "noise state must be non-empty and finite".into(),
-            ));
+            return Err(RlError::Invalid {
+                field: "noise state value",
+                reason: "must be non-empty and finite",
+            });
         }
         Ok(Self {
             config: state.config.clone(),

@@ -122,7 +122,7 @@ impl ReplayBuffer {
     /// Allocates a buffer for `capacity` transitions of the given widths; `seed` seeds the sampler.
     ///
     /// # Errors
-    /// [`RlError::InvalidConfig`] if `capacity`, `obs_dim` or `action_dim` is zero or the
+    /// [`RlError::OutOfRange`] or [`RlError::Invalid`] if `capacity`, `obs_dim` or `action_dim` is zero or the
     /// storage size overflows.
     pub fn new(
         capacity: usize,
@@ -130,17 +130,27 @@ impl ReplayBuffer {
         action_dim: usize,
         seed: u64,
     ) -> Result<Self, RlError> {
-        if capacity == 0 || obs_dim == 0 || action_dim == 0 {
-            return Err(RlError::InvalidConfig(format!(
-                "replay buffer needs positive capacity and widths, got capacity {capacity}, obs {obs_dim}, action {action_dim}"
-            )));
+        for (field, v) in [
+            ("replay buffer capacity", capacity),
+            ("replay buffer obs_dim", obs_dim),
+            ("replay buffer action_dim", action_dim),
+        ] {
+            if v == 0 {
+                return Err(RlError::OutOfRange {
+                    field,
+                    value: 0.0,
+                    allowed: ">= 1",
+                });
+            }
         }
-        let n_obs = capacity
-            .checked_mul(obs_dim)
-            .ok_or_else(|| RlError::InvalidConfig("replay buffer size overflows".into()))?;
-        let n_act = capacity
-            .checked_mul(action_dim)
-            .ok_or_else(|| RlError::InvalidConfig("replay buffer size overflows".into()))?;
+        let n_obs = capacity.checked_mul(obs_dim).ok_or(RlError::Invalid {
+            field: "replay buffer capacity",
+            reason: "capacity times obs_dim overflows usize",
+        })?;
+        let n_act = capacity.checked_mul(action_dim).ok_or(RlError::Invalid {
+            field: "replay buffer capacity",
+            reason: "capacity times action_dim overflows usize",
+        })?;
         Ok(Self {
             capacity,
             obs_dim,
@@ -253,7 +263,7 @@ impl ReplayBuffer {
     /// Draws `batch_size` slots uniformly (with replacement) from `0..len`.
     ///
     /// # Errors
-    /// [`RlError::EmptyBuffer`] if nothing is stored, [`RlError::InvalidConfig`] for a zero batch size.
+    /// [`RlError::EmptyBuffer`] if nothing is stored, [`RlError::OutOfRange`] or [`RlError::Invalid`] for a zero batch size.
     pub fn sample(&mut self, batch_size: usize) -> Result<Batch, RlError> {
         let mut batch = Batch::default();
         self.sample_into(batch_size, &mut batch)?;
@@ -269,7 +279,11 @@ impl ReplayBuffer {
             return Err(RlError::EmptyBuffer);
         }
         if batch_size == 0 {
-            return Err(RlError::InvalidConfig("batch size must be positive".into()));
+            return Err(RlError::OutOfRange {
+                field: "batch size",
+                value: 0.0,
+                allowed: ">= 1",
+            });
         }
         let (od, ad) = (self.obs_dim, self.action_dim);
         batch.size = batch_size;
@@ -369,8 +383,8 @@ impl ReplayBuffer {
         let mut magic = [0u8; 8];
         r.take(&mut magic)?;
         if &magic != MAGIC {
-            return Err(RlError::Format(
-                "replay buffer: bad magic (not a replay buffer file or wrong version)".into(),
+            return Err(format_err(
+                "bad magic (not a replay buffer file or wrong version)",
             ));
         }
         let mut h = [0u64; 6];
@@ -378,10 +392,8 @@ impl ReplayBuffer {
             *v = r.u64()?;
         }
         let [capacity, obs_dim, action_dim, len, next, pushed] = h;
-        let to_usize = |v: u64| {
-            usize::try_from(v)
-                .map_err(|_| RlError::Format("replay buffer: header value too large".into()))
-        };
+        let to_usize =
+            |v: u64| usize::try_from(v).map_err(|_| format_err("header value too large"));
         let (capacity, obs_dim, action_dim, len, next) = (
             to_usize(capacity)?,
             to_usize(obs_dim)?,
@@ -390,18 +402,20 @@ impl ReplayBuffer {
             to_usize(next)?,
         );
         if len > capacity || next >= capacity.max(1) || (len < capacity && next != len) {
-            return Err(RlError::Format(format!(
-                "replay buffer: inconsistent header (capacity {capacity}, len {len}, next {next})"
-            )));
+            return Err(RlError::ReplayHeader {
+                capacity,
+                len,
+                next,
+            });
         }
         let rng_len = to_usize(r.u64()?)?;
         if rng_len > 1024 {
-            return Err(RlError::Format("replay buffer: RNG state too long".into()));
+            return Err(format_err("RNG state too long"));
         }
         let mut rng_bytes = vec![0u8; rng_len];
         r.take(&mut rng_bytes)?;
-        let rng_text = String::from_utf8(rng_bytes)
-            .map_err(|_| RlError::Format("replay buffer: RNG state not UTF-8".into()))?;
+        let rng_text =
+            String::from_utf8(rng_bytes).map_err(|_| format_err("RNG state not UTF-8"))?;
         let rng = RngState::try_from(rng_text)?.to_rng();
         let mut buf = Self::new(capacity, obs_dim, action_dim, 0)?;
         r.f32s(&mut buf.obs[..len * obs_dim])?;
@@ -412,9 +426,7 @@ impl ReplayBuffer {
         r.take(&mut flags)?;
         for (i, f) in flags.iter().enumerate() {
             if *f > 7 {
-                return Err(RlError::Format(format!(
-                    "replay buffer: bad flag byte at slot {i}"
-                )));
+                return Err(RlError::ReplayFlag { slot: i, byte: *f });
             }
             buf.terminated[i] = f & 1 != 0;
             buf.truncated[i] = f & 2 != 0;
@@ -424,11 +436,9 @@ impl ReplayBuffer {
         let mut sum = [0u8; 8];
         r.inner
             .read_exact(&mut sum)
-            .map_err(|_| RlError::Format("replay buffer: file truncated (no checksum)".into()))?;
+            .map_err(|_| format_err("file truncated (no checksum)"))?;
         if u64::from_le_bytes(sum) != expected {
-            return Err(RlError::Format(
-                "replay buffer: checksum mismatch (file corrupt)".into(),
-            ));
+            return Err(format_err("checksum mismatch (file corrupt)"));
         }
         buf.len = len;
         buf.next = next;
@@ -450,8 +460,15 @@ fn check_dim(what: &'static str, got: usize, expected: usize) -> Result<(), RlEr
     }
 }
 
-fn io(e: std::io::Error) -> RlError {
-    RlError::Io(e.to_string())
+fn io(source: std::io::Error) -> RlError {
+    RlError::Io { source }
+}
+
+fn format_err(reason: &'static str) -> RlError {
+    RlError::Format {
+        what: "replay buffer",
+        reason,
+    }
 }
 
 /// FNV-1a 64-bit offset basis.
@@ -499,7 +516,7 @@ impl<R: Read> HashReader<R> {
     fn take(&mut self, b: &mut [u8]) -> Result<(), RlError> {
         self.inner
             .read_exact(b)
-            .map_err(|_| RlError::Format("replay buffer: file truncated".into()))?;
+            .map_err(|_| format_err("file truncated"))?;
         self.hash = fnv1a(self.hash, b);
         Ok(())
     }

@@ -54,7 +54,10 @@ impl From<RngState> for String {
 impl TryFrom<String> for RngState {
     type Error = RlError;
     fn try_from(s: String) -> Result<Self, RlError> {
-        let bad = |why: &str| RlError::Format(format!("bad RNG state {s:?}: {why}"));
+        let bad = |reason: &'static str| RlError::RngState {
+            state: s.clone(),
+            reason,
+        };
         let parts: Vec<&str> = s.split(':').collect();
         if parts.len() != 4 || parts[0] != "chacha8" {
             return Err(bad("expected chacha8:<seed>:<stream>:<word_pos>"));
@@ -67,8 +70,12 @@ impl TryFrom<String> for RngState {
             *b = u8::from_str_radix(&parts[1][2 * i..2 * i + 2], 16)
                 .map_err(|_| bad("seed must be 64 hex digits"))?;
         }
-        let stream = parts[2].parse().map_err(|_| bad("stream"))?;
-        let word_pos = parts[3].parse().map_err(|_| bad("word position"))?;
+        let stream = parts[2]
+            .parse()
+            .map_err(|_| bad("stream is not an unsigned integer"))?;
+        let word_pos = parts[3]
+            .parse()
+            .map_err(|_| bad("word position is not an unsigned integer"))?;
         Ok(Self {
             seed,
             stream,

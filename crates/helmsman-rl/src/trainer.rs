@@ -179,8 +179,17 @@ pub enum TrainError {
         message: String,
     },
     /// The configuration is invalid.
-    #[error("invalid trainer configuration: {0}")]
-    Config(String),
+    #[error(
+        "invalid trainer configuration: {field} = {value} is out of range (allowed: {allowed})"
+    )]
+    Config {
+        /// The parameter.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
     /// A population training got another number of member runs than its learner has
     /// members (or none).
     #[error("{runs} member runs for a learner of {members} members (at least one of each needed)")]

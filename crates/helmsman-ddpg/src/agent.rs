@@ -81,8 +81,9 @@ impl DdpgAgent {
     /// Sets libtorch's process-wide intra-op thread count to `config.threads`.
     ///
     /// # Errors
-    /// [`DdpgError::Config`] for an invalid configuration, zero `obs_dim`, or action bounds
-    /// that are not finite with `low < high`.
+    /// The configuration's errors (see [`DdpgConfig::validate`]);
+    /// [`DdpgError::OutOfRange`] for zero `obs_dim`; [`DdpgError::ActionBoundsLength`] or
+    /// [`DdpgError::ActionBound`] for action bounds that are not finite with `low < high`.
     pub fn new(
         config: DdpgConfig,
         obs_dim: usize,
@@ -90,23 +91,26 @@ impl DdpgAgent {
     ) -> Result<Self, DdpgError> {
         config.validate()?;
         if obs_dim == 0 {
-            return Err(DdpgError::Config(
-                "observation dimension must be positive".into(),
-            ));
+            return Err(DdpgError::OutOfRange {
+                field: "observation dimension",
+                value: 0.0,
+                allowed: ">= 1",
+            });
         }
         let (low, high) = (action_space.low.clone(), action_space.high.clone());
         if low.is_empty() || low.len() != high.len() {
-            return Err(DdpgError::Config(format!(
-                "action space bounds have lengths {} and {}",
-                low.len(),
-                high.len()
-            )));
+            return Err(DdpgError::ActionBoundsLength {
+                low: low.len(),
+                high: high.len(),
+            });
         }
         for (i, (l, h)) in low.iter().zip(&high).enumerate() {
             if !(l.is_finite() && h.is_finite() && l < h) {
-                return Err(DdpgError::Config(format!(
-                    "action bound {i} must be finite with low < high, got [{l}, {h}]"
-                )));
+                return Err(DdpgError::ActionBound {
+                    index: i,
+                    low: *l,
+                    high: *h,
+                });
             }
         }
         let action_dim = low.len();
@@ -377,14 +381,13 @@ impl DdpgAgent {
         if ok {
             Ok(())
         } else {
-            Err(DdpgError::Config(format!(
-                "batch of {} rows with widths ({}, {}) does not fit the agent ({}, {}) or has inconsistent lengths",
-                batch.size,
-                batch.obs_dim,
-                batch.action_dim,
-                self.obs_dim,
-                self.action_dim()
-            )))
+            Err(DdpgError::BatchMismatch {
+                rows: batch.size,
+                obs_dim: batch.obs_dim,
+                action_dim: batch.action_dim,
+                agent_obs_dim: self.obs_dim,
+                agent_action_dim: self.action_dim(),
+            })
         }
     }
 

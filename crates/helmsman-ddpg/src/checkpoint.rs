@@ -110,9 +110,9 @@ struct Sidecar {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DdpgError + '_ {
-    move |e| DdpgError::Io {
+    move |source| DdpgError::Io {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        source,
     }
 }
 
@@ -291,9 +291,9 @@ impl DdpgAgent {
             target_noise_rng: self.twin.as_ref().map(|_| RngState::of(&self.target_rng)),
             last_actor_loss: self.twin.as_ref().map(|_| self.last_actor_loss),
         };
-        let text = toml::to_string(&sidecar).map_err(|e| DdpgError::Io {
+        let text = toml::to_string(&sidecar).map_err(|e| DdpgError::Serialize {
             path: dir.join(SIDECAR_FILE),
-            message: e.to_string(),
+            source: Box::new(e),
         })?;
         let header = format!(
             "# Helmsman DDPG checkpoint sidecar (schema {CHECKPOINT_SCHEMA_VERSION}); data in {tensor_file}{}.\n",

@@ -44,16 +44,29 @@ impl Default for Td3Config {
 
 impl Td3Config {
     fn validate(&self) -> Result<(), DdpgError> {
-        let bad =
-            |k: &str, v: String| Err(DdpgError::Config(format!("td3.{k} = {v} is out of range")));
+        let bad = |field, value, allowed| {
+            Err(DdpgError::OutOfRange {
+                field,
+                value,
+                allowed,
+            })
+        };
         if !(self.target_noise.is_finite() && self.target_noise >= 0.0) {
-            return bad("target_noise", self.target_noise.to_string());
+            return bad("td3.target_noise", self.target_noise, "finite and >= 0");
         }
         if !(self.target_noise_clip.is_finite() && self.target_noise_clip >= 0.0) {
-            return bad("target_noise_clip", self.target_noise_clip.to_string());
+            return bad(
+                "td3.target_noise_clip",
+                self.target_noise_clip,
+                "finite and >= 0",
+            );
         }
         if self.policy_delay == 0 || self.policy_delay > 1000 {
-            return bad("policy_delay", self.policy_delay.to_string());
+            return bad(
+                "td3.policy_delay",
+                self.policy_delay as f64,
+                "1 to 1000 updates",
+            );
         }
         Ok(())
     }
@@ -173,13 +186,23 @@ impl Default for DdpgConfig {
     }
 }
 
+fn out_of_range(field: &'static str, value: f64, allowed: &'static str) -> Result<(), DdpgError> {
+    Err(DdpgError::OutOfRange {
+        field,
+        value,
+        allowed,
+    })
+}
+
 impl DdpgConfig {
     /// Parses a TOML document (unknown keys are errors).
     ///
     /// # Errors
-    /// [`DdpgError::Config`] with the parser's message, or from [`DdpgConfig::validate`].
+    /// [`DdpgError::Parse`] with the parser's error, or from [`DdpgConfig::validate`].
     pub fn from_toml_str(text: &str) -> Result<Self, DdpgError> {
-        let c: Self = toml::from_str(text).map_err(|e| DdpgError::Config(e.to_string()))?;
+        let c: Self = toml::from_str(text).map_err(|e| DdpgError::Parse {
+            source: Box::new(e),
+        })?;
         c.validate()?;
         Ok(c)
     }
@@ -187,16 +210,36 @@ impl DdpgConfig {
     /// Checks every value.
     ///
     /// # Errors
-    /// [`DdpgError::Config`] naming the first bad key.
+    /// [`DdpgError::OutOfRange`] naming the first bad key, its value and the allowed
+    /// range; [`DdpgError::Section`] for invalid noise or guide parameters.
     pub fn validate(&self) -> Result<(), DdpgError> {
-        let bad = |k: &str, v: String| Err(DdpgError::Config(format!("{k} = {v} is out of range")));
+        self.validate_optimiser()?;
+        self.validate_learning()?;
+        if let Some(t) = &self.td3 {
+            t.validate()?;
+        }
+        self.validate_sizes()?;
+        self.noise.validate().map_err(|source| DdpgError::Section {
+            section: "noise",
+            source,
+        })?;
+        if let Some(g) = &self.guide {
+            g.validate().map_err(|source| DdpgError::Section {
+                section: "guide",
+                source,
+            })?;
+        }
+        Ok(())
+    }
+
+    fn validate_optimiser(&self) -> Result<(), DdpgError> {
         for (k, v) in [
             ("actor_lr", self.actor_lr),
             ("critic_lr", self.critic_lr),
             ("adam_eps", self.adam_eps),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return bad(k, v.to_string());
+                return out_of_range(k, v, "finite and > 0");
             }
         }
         for (k, v) in [
@@ -204,66 +247,59 @@ impl DdpgConfig {
             ("adam_beta2", self.adam_beta2),
         ] {
             if !(v.is_finite() && (0.0..1.0).contains(&v)) {
-                return bad(k, v.to_string());
+                return out_of_range(k, v, "[0, 1)");
             }
         }
         if !(self.critic_weight_decay.is_finite() && self.critic_weight_decay >= 0.0) {
-            return bad("critic_weight_decay", self.critic_weight_decay.to_string());
+            return out_of_range(
+                "critic_weight_decay",
+                self.critic_weight_decay,
+                "finite and >= 0",
+            );
         }
+        Ok(())
+    }
+
+    fn validate_learning(&self) -> Result<(), DdpgError> {
         if !(self.gamma.is_finite() && (0.0..=1.0).contains(&self.gamma)) {
-            return bad("gamma", self.gamma.to_string());
+            return out_of_range("gamma", self.gamma, "[0, 1]");
         }
         if !(self.tau.is_finite() && self.tau > 0.0 && self.tau <= 1.0) {
-            return bad("tau", self.tau.to_string());
+            return out_of_range("tau", self.tau, "(0, 1]");
         }
-        if !(self.final_layer_init.is_finite() && self.final_layer_init >= 0.0) {
-            return bad("final_layer_init", self.final_layer_init.to_string());
-        }
-        if !(self.actor_preactivation_l2.is_finite() && self.actor_preactivation_l2 >= 0.0) {
-            return bad(
-                "actor_preactivation_l2",
-                self.actor_preactivation_l2.to_string(),
-            );
-        }
-        if !(self.bc_weight.is_finite() && self.bc_weight >= 0.0) {
-            return bad("bc_weight", self.bc_weight.to_string());
+        for (k, v) in [
+            ("final_layer_init", self.final_layer_init),
+            ("actor_preactivation_l2", self.actor_preactivation_l2),
+            ("bc_weight", self.bc_weight),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return out_of_range(k, v, "finite and >= 0");
+            }
         }
         if !(self.bc_floor.is_finite() && (0.0..=1.0).contains(&self.bc_floor)) {
-            return bad("bc_floor", self.bc_floor.to_string());
+            return out_of_range("bc_floor", self.bc_floor, "[0, 1]");
         }
-        if let Some(t) = &self.td3 {
-            t.validate()?;
-        }
+        Ok(())
+    }
+
+    fn validate_sizes(&self) -> Result<(), DdpgError> {
         if self.actor_hidden.contains(&0) || self.critic_hidden.contains(&0) {
-            return bad("hidden layer width", "0".into());
+            return out_of_range("hidden layer width", 0.0, ">= 1");
         }
         if self.batch_size == 0 {
-            return bad("batch_size", "0".into());
+            return out_of_range("batch_size", 0.0, ">= 1");
         }
         if self.replay_capacity < self.batch_size {
-            return bad(
-                "replay_capacity",
-                format!(
-                    "{} (< batch_size {})",
-                    self.replay_capacity, self.batch_size
-                ),
-            );
+            return Err(DdpgError::ReplayCapacity {
+                capacity: self.replay_capacity,
+                batch_size: self.batch_size,
+            });
         }
         if self.threads == 0 || self.threads > 1024 {
-            return bad("threads", self.threads.to_string());
+            return out_of_range("threads", self.threads as f64, "1 to 1024");
         }
         if self.seed > i64::MAX as u64 {
-            return bad(
-                "seed",
-                format!("{} (TOML integers are signed 64-bit)", self.seed),
-            );
-        }
-        self.noise
-            .validate()
-            .map_err(|e| DdpgError::Config(format!("noise: {e}")))?;
-        if let Some(g) = &self.guide {
-            g.validate()
-                .map_err(|e| DdpgError::Config(format!("guide: {e}")))?;
+            return Err(DdpgError::Seed { seed: self.seed });
         }
         Ok(())
     }

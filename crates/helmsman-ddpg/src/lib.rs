@@ -75,9 +75,89 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum DdpgError {
-    /// Invalid configuration or construction arguments.
-    #[error("invalid DDPG configuration: {0}")]
-    Config(String),
+    /// A configuration value or construction argument is outside its allowed range.
+    #[error("invalid DDPG configuration: {field} = {value} is out of range (allowed: {allowed})")]
+    OutOfRange {
+        /// The key or argument.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+    /// The replay buffer cannot hold one minibatch.
+    #[error(
+        "invalid DDPG configuration: replay_capacity = {capacity} is out of range (allowed: >= batch_size = {batch_size})"
+    )]
+    ReplayCapacity {
+        /// The replay capacity given (transitions).
+        capacity: usize,
+        /// The minibatch size given (transitions).
+        batch_size: usize,
+    },
+    /// The seed does not fit a TOML integer.
+    #[error(
+        "invalid DDPG configuration: seed = {seed} is out of range (allowed: 0 to 2^63 - 1, TOML integers are signed 64-bit)"
+    )]
+    Seed {
+        /// The seed given.
+        seed: u64,
+    },
+    /// A configuration document is not valid TOML or has unknown or mistyped keys.
+    #[error("invalid DDPG configuration: {source}")]
+    Parse {
+        /// The parser's error (it names the key and position), boxed to keep
+        /// [`DdpgError`] small.
+        #[source]
+        source: Box<toml::de::Error>,
+    },
+    /// A section of the configuration (noise, guide) is invalid.
+    #[error("invalid DDPG configuration: {section}: {source}")]
+    Section {
+        /// The section.
+        section: &'static str,
+        /// Its error.
+        #[source]
+        source: helmsman_rl::RlError,
+    },
+    /// The action space's bounds have different lengths or none.
+    #[error(
+        "invalid DDPG configuration: action space bounds have lengths {low} and {high} (equal and at least 1 needed)"
+    )]
+    ActionBoundsLength {
+        /// Lower bounds given.
+        low: usize,
+        /// Upper bounds given.
+        high: usize,
+    },
+    /// One action bound is not finite or not increasing.
+    #[error(
+        "invalid DDPG configuration: action bound {index} must be finite with low < high, got [{low}, {high}]"
+    )]
+    ActionBound {
+        /// The action component.
+        index: usize,
+        /// Its lower bound.
+        low: f64,
+        /// Its upper bound.
+        high: f64,
+    },
+    /// A minibatch does not fit the agent or has inconsistent lengths.
+    #[error(
+        "invalid DDPG configuration: batch of {rows} rows with widths ({obs_dim}, {action_dim}) does not fit the agent ({agent_obs_dim}, {agent_action_dim}) or has inconsistent lengths"
+    )]
+    BatchMismatch {
+        /// Rows of the batch.
+        rows: usize,
+        /// The batch's observation width.
+        obs_dim: usize,
+        /// The batch's action width.
+        action_dim: usize,
+        /// The agent's observation width.
+        agent_obs_dim: usize,
+        /// The agent's action width.
+        agent_action_dim: usize,
+    },
     /// From the replay buffer, noise or exploration (dimensions, non-finite values).
     #[error(transparent)]
     Rl(#[from] helmsman_rl::RlError),
@@ -98,12 +178,22 @@ pub enum DdpgError {
         value: f64,
     },
     /// Reading or writing a file failed.
-    #[error("I/O error on {}: {message}", path.display())]
+    #[error("I/O error on {}: {source}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The OS message.
-        message: String,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A checkpoint sidecar could not be serialised.
+    #[error("cannot serialise {}: {source}", path.display())]
+    Serialize {
+        /// The file it was meant for.
+        path: PathBuf,
+        /// The serialiser's error, boxed to keep [`DdpgError`] small.
+        #[source]
+        source: Box<toml::ser::Error>,
     },
     /// A checkpoint file is malformed, truncated or fails its checksum.
     #[error("corrupt checkpoint file {}: {reason}", file.display())]
@@ -123,9 +213,48 @@ pub enum DdpgError {
         /// What the checkpoint holds.
         found: String,
     },
-    /// A transfer mapping does not fit.
-    #[error("invalid transfer: {0}")]
-    Transfer(String),
+    /// A transfer mapping has another number of entries than the new observation.
+    #[error("invalid transfer: mapping has {entries} entries for {inputs} new inputs")]
+    TransferInputs {
+        /// Entries of the mapping.
+        entries: usize,
+        /// Inputs of the new observation.
+        inputs: usize,
+    },
+    /// A transfer mapping names an input the checkpoint does not have.
+    #[error(
+        "invalid transfer: new input {input} maps to old input {old}, but the checkpoint has {old_inputs} inputs"
+    )]
+    TransferSource {
+        /// The new input.
+        input: usize,
+        /// The old input it names.
+        old: usize,
+        /// Inputs of the checkpoint.
+        old_inputs: usize,
+    },
+    /// The new action space has another dimension than the checkpoint's.
+    #[error("invalid transfer: action dimension {dim} differs from the checkpoint's {saved}")]
+    TransferActions {
+        /// The new action dimension.
+        dim: usize,
+        /// The checkpoint's.
+        saved: usize,
+    },
+    /// The new hidden layer widths differ from the checkpoint's.
+    #[error(
+        "invalid transfer: hidden widths actor {actor:?} / critic {critic:?} differ from the checkpoint's {saved_actor:?} / {saved_critic:?}"
+    )]
+    TransferHidden {
+        /// The new actor widths.
+        actor: [usize; 2],
+        /// The new critic widths.
+        critic: [usize; 2],
+        /// The checkpoint's actor widths.
+        saved_actor: [usize; 2],
+        /// The checkpoint's critic widths.
+        saved_critic: [usize; 2],
+    },
     /// Agents that cannot train as one population: they differ in something the stacked
     /// networks share.
     #[error(

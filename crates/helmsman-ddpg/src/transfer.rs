@@ -82,9 +82,10 @@ impl DdpgAgent {
     /// inputs as `mapping` says (see the [module docs](crate::transfer)).
     ///
     /// # Errors
-    /// [`DdpgError::Transfer`] if the mapping's length is not `obs_dim`, names an old input
-    /// that does not exist, or the hidden widths or action dimension differ from the
-    /// checkpoint's; checkpoint errors as in [`DdpgAgent::load_checkpoint`].
+    /// [`DdpgError::TransferInputs`] if the mapping's length is not `obs_dim`,
+    /// [`DdpgError::TransferSource`] if it names an old input that does not exist,
+    /// [`DdpgError::TransferActions`] or [`DdpgError::TransferHidden`] if the action
+    /// dimension or hidden widths differ from the checkpoint's; checkpoint errors as in [`DdpgAgent::load_checkpoint`].
     pub fn from_checkpoint_transfer(
         dir: &Path,
         config: DdpgConfig,
@@ -94,10 +95,10 @@ impl DdpgAgent {
     ) -> Result<Self, DdpgError> {
         let saved = read_nets(dir)?;
         if mapping.inputs.len() != obs_dim {
-            return Err(DdpgError::Transfer(format!(
-                "mapping has {} entries for {obs_dim} new inputs",
-                mapping.inputs.len()
-            )));
+            return Err(DdpgError::TransferInputs {
+                entries: mapping.inputs.len(),
+                inputs: obs_dim,
+            });
         }
         if let Some((i, j)) = mapping
             .inputs
@@ -105,28 +106,27 @@ impl DdpgAgent {
             .enumerate()
             .find_map(|(i, m)| m.filter(|&j| j >= saved.obs_dim).map(|j| (i, j)))
         {
-            return Err(DdpgError::Transfer(format!(
-                "new input {i} maps to old input {j}, but the checkpoint has {} inputs",
-                saved.obs_dim
-            )));
+            return Err(DdpgError::TransferSource {
+                input: i,
+                old: j,
+                old_inputs: saved.obs_dim,
+            });
         }
         if action_space.dim() != saved.action_low.len() {
-            return Err(DdpgError::Transfer(format!(
-                "action dimension {} differs from the checkpoint's {}",
-                action_space.dim(),
-                saved.action_low.len()
-            )));
+            return Err(DdpgError::TransferActions {
+                dim: action_space.dim(),
+                saved: saved.action_low.len(),
+            });
         }
         if config.actor_hidden != saved.config.actor_hidden
             || config.critic_hidden != saved.config.critic_hidden
         {
-            return Err(DdpgError::Transfer(format!(
-                "hidden widths actor {:?} / critic {:?} differ from the checkpoint's {:?} / {:?}",
-                config.actor_hidden,
-                config.critic_hidden,
-                saved.config.actor_hidden,
-                saved.config.critic_hidden
-            )));
+            return Err(DdpgError::TransferHidden {
+                actor: config.actor_hidden,
+                critic: config.critic_hidden,
+                saved_actor: saved.config.actor_hidden,
+                saved_critic: saved.config.critic_hidden,
+            });
         }
         let ad = action_space.dim();
         let old_a = Layout::new(

@@ -373,8 +373,10 @@ impl ReplayBuffer {
     /// Reads a buffer written by [`ReplayBuffer::write_to`].
     ///
     /// # Errors
-    /// [`RlError::Format`] naming the problem (bad magic, inconsistent header, checksum
-    /// mismatch, truncated data), [`RlError::Io`] for read failures.
+    /// [`RlError::Format`] naming the problem (bad magic, checksum mismatch, truncated or
+    /// unreadable data), [`RlError::ReplayHeader`] for an inconsistent header,
+    /// [`RlError::ReplayFlag`] for an undefined flag byte, [`RlError::RngState`] for a
+    /// malformed sampler state.
     pub fn read_from<R: Read>(r: R) -> Result<Self, RlError> {
         let mut r = HashReader {
             inner: r,

@@ -50,9 +50,9 @@ fn member_dir(gdir: &Path, i: usize) -> PathBuf {
 
 fn read_sidecar(dir: &Path) -> Result<Sidecar, DdpgError> {
     let path = dir.join(POPULATION_SIDECAR_FILE);
-    let text = fs::read_to_string(&path).map_err(|e| DdpgError::Io {
+    let text = fs::read_to_string(&path).map_err(|source| DdpgError::Io {
         path: path.clone(),
-        message: e.to_string(),
+        source,
     })?;
     let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
         file: path.clone(),
@@ -111,9 +111,9 @@ impl Population {
             generation,
         };
         let path = dir.join(POPULATION_SIDECAR_FILE);
-        let text = toml::to_string(&sc).map_err(|e| DdpgError::Io {
+        let text = toml::to_string(&sc).map_err(|e| DdpgError::Serialize {
             path: path.clone(),
-            message: e.to_string(),
+            source: Box::new(e),
         })?;
         write_atomic(&path, text.as_bytes())?;
         if let Ok(rd) = fs::read_dir(dir) {

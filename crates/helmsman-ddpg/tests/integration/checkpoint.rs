@@ -316,10 +316,15 @@ fn corrupt_and_mismatched_checkpoints_give_clear_errors() {
     let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
     assert!(matches!(err, DdpgError::CheckpointCorrupt { .. }), "{err}");
     std::fs::remove_file(&side).unwrap();
-    assert!(matches!(
-        DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()),
-        Err(DdpgError::Io { .. })
-    ));
+    let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(&err, DdpgError::Io { path, .. } if path == &side),
+        "{err}"
+    );
+    let source = std::error::Error::source(&err)
+        .and_then(|s| s.downcast_ref::<std::io::Error>())
+        .expect("the OS error kept as the source");
+    assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -1,7 +1,7 @@
 //! The DDPG update's arithmetic against independent f64 reference computations.
 
 use helmsman_ddpg::net::{Layout, soft_update};
-use helmsman_ddpg::{DdpgAgent, DdpgConfig, DeviceRequest, Td3Config};
+use helmsman_ddpg::{DdpgAgent, DdpgConfig, DdpgError, DeviceRequest, Td3Config};
 use helmsman_env::BoxSpace;
 use helmsman_rl::{Agent, Batch, GuideConfig, NoiseConfig, Schedule, ScheduleUnit, Transition};
 use tch::Tensor;
@@ -271,6 +271,14 @@ fn bad_inputs_give_errors() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("gama"), "{err}");
+    assert!(matches!(
+        DdpgConfig::from_toml_str("gamma = 2.0"),
+        Err(DdpgError::OutOfRange {
+            field: "gamma",
+            allowed: "[0, 1]",
+            ..
+        })
+    ));
 }
 
 #[test]

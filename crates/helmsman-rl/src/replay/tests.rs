@@ -197,4 +197,55 @@ fn serialisation_round_trips_and_detects_corruption() {
     assert!(err.to_string().contains("truncated"), "{err}");
     let err = ReplayBuffer::read_from(&b"NOTRPLY0xxxxxxxx"[..]).unwrap_err();
     assert!(err.to_string().contains("magic"), "{err}");
+    assert!(
+        matches!(
+            err,
+            RlError::Format {
+                what: "replay buffer",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+}
+
+/// A writer that always fails, to see the OS error kept as the source.
+struct FailingWriter;
+impl std::io::Write for FailingWriter {
+    fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+        Err(std::io::Error::new(
+            std::io::ErrorKind::PermissionDenied,
+            "nope",
+        ))
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn write_failure_keeps_the_io_error_as_source() {
+    let b = ReplayBuffer::new(2, 1, 1, 0).unwrap();
+    let err = b.write_to(FailingWriter).unwrap_err();
+    let source = std::error::Error::source(&err)
+        .and_then(|s| s.downcast_ref::<std::io::Error>())
+        .expect("an io::Error source");
+    assert_eq!(source.kind(), std::io::ErrorKind::PermissionDenied);
+}
+
+#[test]
+fn zero_sizes_name_the_field_and_range() {
+    let err = ReplayBuffer::new(4, 0, 1, 0).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            RlError::OutOfRange {
+                field: "replay buffer obs_dim",
+                allowed: ">= 1",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("obs_dim = 0"), "{err}");
 }

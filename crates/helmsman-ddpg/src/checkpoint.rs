@@ -325,9 +325,10 @@ impl DdpgAgent {
     /// the saved trainer counters. Without a saved replay buffer the buffer starts empty.
     ///
     /// # Errors
-    /// [`DdpgError::Io`] for missing files, [`DdpgError::CheckpointCorrupt`] for damaged
-    /// ones, [`DdpgError::CheckpointMismatch`] naming the field that differs (format,
-    /// schema version, tensor names or lengths, dimensions, expected bounds).
+    /// [`DdpgError::Io`] for missing files; [`DdpgError::CheckpointCorrupt`],
+    /// [`DdpgError::CorruptSidecar`] or [`DdpgError::CorruptState`] for damaged ones;
+    /// [`DdpgError::CheckpointMismatch`] naming the field that differs (format, schema
+    /// version, tensor names or lengths, dimensions, expected bounds).
     pub fn load_checkpoint(
         dir: &Path,
         options: &LoadOptions,
@@ -439,9 +440,10 @@ impl DdpgAgent {
         }
         agent.updates = sc.updates;
         agent.exploration =
-            Exploration::from_state(&sc.exploration).map_err(|e| DdpgError::CheckpointCorrupt {
+            Exploration::from_state(&sc.exploration).map_err(|e| DdpgError::CorruptState {
                 file: side_path.clone(),
-                reason: format!("exploration state: {e}"),
+                what: "exploration state",
+                source: Box::new(e),
             })?;
         if sc.exploration.noise.value.len() != sc.action_dim {
             return Err(mismatch(
@@ -459,12 +461,12 @@ impl DdpgAgent {
                     reason: "checksum does not match the sidecar".into(),
                 });
             }
-            let buf = ReplayBuffer::read_from(bytes.as_slice()).map_err(|e| {
-                DdpgError::CheckpointCorrupt {
+            let buf =
+                ReplayBuffer::read_from(bytes.as_slice()).map_err(|e| DdpgError::CorruptState {
                     file: path.clone(),
-                    reason: e.to_string(),
-                }
-            })?;
+                    what: "replay buffer",
+                    source: Box::new(e),
+                })?;
             if buf.obs_dim() != sc.obs_dim || buf.action_dim() != sc.action_dim {
                 return Err(mismatch(
                     "replay buffer widths",
@@ -488,7 +490,7 @@ impl DdpgAgent {
 /// The agent configuration a checkpoint was saved with, read from its sidecar alone.
 ///
 /// # Errors
-/// [`DdpgError::Io`] without a sidecar, [`DdpgError::CheckpointCorrupt`] for one that
+/// [`DdpgError::Io`] without a sidecar, [`DdpgError::CorruptSidecar`] for one that
 /// does not parse, [`DdpgError::CheckpointMismatch`] for another format or schema.
 pub fn saved_config(dir: &Path) -> Result<DdpgConfig, DdpgError> {
     Ok(read_sidecar(dir)?.0.config)
@@ -499,9 +501,9 @@ pub fn saved_config(dir: &Path) -> Result<DdpgConfig, DdpgError> {
 fn read_sidecar(dir: &Path) -> Result<(Sidecar, PathBuf), DdpgError> {
     let side_path = dir.join(SIDECAR_FILE);
     let text = fs::read_to_string(&side_path).map_err(io_err(&side_path))?;
-    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
+    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CorruptSidecar {
         file: side_path.clone(),
-        reason: e.to_string(),
+        source: Box::new(e),
     })?;
     if sc.format != FORMAT {
         return Err(mismatch("format", FORMAT, &sc.format));

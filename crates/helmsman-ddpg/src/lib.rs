@@ -203,6 +203,26 @@ pub enum DdpgError {
         /// What is wrong.
         reason: String,
     },
+    /// A checkpoint's TOML sidecar cannot be parsed.
+    #[error("corrupt checkpoint file {}: {source}", file.display())]
+    CorruptSidecar {
+        /// The sidecar file.
+        file: PathBuf,
+        /// The parser's error, boxed to keep [`DdpgError`] small.
+        #[source]
+        source: Box<toml::de::Error>,
+    },
+    /// A state stored in a checkpoint (exploration, replay buffer) cannot be restored.
+    #[error("corrupt checkpoint file {} ({what}): {source}", file.display())]
+    CorruptState {
+        /// The file holding it.
+        file: PathBuf,
+        /// Which state.
+        what: &'static str,
+        /// Why it cannot be restored, boxed to keep [`DdpgError`] small.
+        #[source]
+        source: Box<helmsman_rl::RlError>,
+    },
     /// A checkpoint does not match what is expected of it.
     #[error("checkpoint mismatch in {what}: expected {expected}, found {found}")]
     CheckpointMismatch {

@@ -54,9 +54,9 @@ fn read_sidecar(dir: &Path) -> Result<Sidecar, DdpgError> {
         path: path.clone(),
         source,
     })?;
-    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CheckpointCorrupt {
+    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CorruptSidecar {
         file: path.clone(),
-        reason: e.to_string(),
+        source: Box::new(e),
     })?;
     if sc.format != FORMAT || sc.schema_version != SCHEMA {
         return Err(DdpgError::CheckpointMismatch {

@@ -314,7 +314,10 @@ fn corrupt_and_mismatched_checkpoints_give_clear_errors() {
     assert!(err.to_string().contains("length of tensor actor"), "{err}");
     std::fs::write(&side, &text[..text.len() / 2]).unwrap();
     let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
-    assert!(matches!(err, DdpgError::CheckpointCorrupt { .. }), "{err}");
+    assert!(
+        matches!(&err, DdpgError::CorruptSidecar { file, .. } if file == &side),
+        "{err}"
+    );
     std::fs::remove_file(&side).unwrap();
     let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
     assert!(

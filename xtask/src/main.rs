@@ -5,7 +5,7 @@
 //! invocations that build `tch`.
 //!
 //! ```text
-//! cargo xtask test                       fmt --check, clippy -D warnings, all tests, Python tests
+//! cargo xtask test                       fmt --check, clippy -D warnings, docs -D warnings, all tests, Python tests
 //! cargo xtask test-python                the Python bindings' tests only (wheel in target/py-venv)
 //! cargo xtask experiment NAME [ARGS..]   run an experiment (release build)
 //! cargo xtask maneuver ARGS..            standard vessel maneuvers (step, zigzag, turning-circle)
@@ -28,8 +28,8 @@ const USAGE: &str = "\
 usage: cargo xtask <command> [args...]
 
 commands:
-  test                      cargo fmt --check, clippy (-D warnings), every test of every crate,
-                            then the Python bindings' pytest suite (wheel built into target/py-venv)
+  test                      cargo fmt --check, clippy (-D warnings), docs (-D warnings), every test
+                            of every crate (READMEs as doctests), then the Python bindings' pytest suite (wheel built into target/py-venv)
   test-python               only that last stage: build the `helmsman` wheel, run its pytest suite
   experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
                             convergence) in release mode; ARGS go to `helmsman experiment`

@@ -13,7 +13,7 @@ pub mod tuning;
 
 use helmsman_env::{Policy, StepInfo, VesselKind, vessel_model};
 use helmsman_frames::wrap_to_pi;
-use helmsman_los::{GuidanceKind, LosAutopilot, LosConfig, LosInput, LosVesselConfig, PathErrors};
+use helmsman_los::{LosAutopilot, LosConfig, LosInput, LosVesselConfig, PathErrors};
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -186,7 +186,7 @@ mod tests {
         let mut tuning = los_tuning(Path::new(LOS_CONFIG), VesselKind::Mariner).expect("tuning");
         let plain = autopilot(VesselKind::Mariner, &tuning, Path::new("test")).expect("los");
         assert!(LosPolicy::for_env(plain, 1.0).dt.is_none());
-        tuning.guidance = GuidanceKind::Ilos;
+        tuning.guidance = helmsman_los::GuidanceKind::Ilos;
         let ap = autopilot(VesselKind::Mariner, &tuning, Path::new("test")).expect("ilos");
         let mut pol = LosPolicy::for_env(ap, 1.0);
         let mut env = PathFollowingEnv::new(EnvConfig::default()).expect("env");

@@ -43,27 +43,72 @@ impl Adam {
     }
 
     /// One step `θ ← θ − α·m̂/(sqrt(v̂) + ε)` with `m̂ = m/(1 − β₁ᵗ)`, `v̂ = v/(1 − β₂ᵗ)`,
-    /// applied in place without recording gradients.
+    /// applied in place without recording gradients. Computed as
+    /// `θ ← θ + m / ((sqrt(v) + ε·sqrt(1 − β₂ᵗ)) / s)`, `s = −α·sqrt(1 − β₂ᵗ)/(1 − β₁ᵗ)`, the
+    /// same quantity in fewer passes over the parameters (see [`moments_step`]).
     pub fn step(&mut self, params: &mut Tensor, grad: &Tensor, p: &AdamParams) {
         tch::no_grad(|| {
-            let g = if p.weight_decay > 0.0 {
-                grad + &*params * p.weight_decay
-            } else {
-                grad.shallow_clone()
-            };
             self.step += 1;
-            let t = self.step as f64;
-            let bc1 = 1.0 - p.beta1.powf(t);
-            let bc2 = 1.0 - p.beta2.powf(t);
-            let _ = self.m.lerp_(&g, 1.0 - p.beta1);
-            let _ = self.v.g_mul_scalar_(p.beta2);
-            let _ = self.v.addcmul_(&(&g * (1.0 - p.beta2)), &g);
-            let mut denom = self.v.sqrt();
-            let _ = denom.g_div_scalar_(bc2.sqrt());
-            let _ = denom.g_add_scalar_(p.eps);
-            let _ = params.addcdiv_(&(&self.m * (-p.lr / bc1)), &denom);
+            let c = Coefficients::new(p.beta1, p.beta2, p.eps, self.step);
+            let wd = Rows::Uniform(p.weight_decay);
+            let step = Rows::Uniform(c.step_factor(p.lr));
+            moments_step(params, grad, (&mut self.m, &mut self.v), &c, (&wd, &step));
         });
     }
+}
+
+/// The scalars of one Adam step `t`.
+#[derive(Debug, Clone, Copy)]
+struct Coefficients {
+    beta1: f64,
+    beta2: f64,
+    /// ε·sqrt(1 − β₂ᵗ).
+    eps: f64,
+    /// sqrt(1 − β₂ᵗ)/(1 − β₁ᵗ).
+    correction: f64,
+}
+
+impl Coefficients {
+    fn new(beta1: f64, beta2: f64, eps: f64, t: u64) -> Self {
+        let t = t as f64;
+        let bc1 = 1.0 - beta1.powf(t);
+        let bc2 = (1.0 - beta2.powf(t)).sqrt();
+        Self {
+            beta1,
+            beta2,
+            eps: eps * bc2,
+            correction: bc2 / bc1,
+        }
+    }
+
+    /// `−α·sqrt(1 − β₂ᵗ)/(1 − β₁ᵗ)` of learning rate `lr`.
+    fn step_factor(&self, lr: f64) -> f64 {
+        -lr * self.correction
+    }
+}
+
+/// The element-wise arithmetic of one Adam step on `theta` (in place) with gradient `g`
+/// and moments `(m, v)` of the same shape: `g ← g + λθ`, `m ← m + (1 − β₁)(g − m)`,
+/// `v ← v + (1 − β₂)(g² − v)`, `θ ← θ + m / ((sqrt(v) + ε') / s)`, with `λ` (`wd`) and
+/// `s` (`step`) per row. Seven passes over the elements (nine with weight decay).
+fn moments_step(
+    theta: &mut Tensor,
+    g: &Tensor,
+    (m, v): (&mut Tensor, &mut Tensor),
+    c: &Coefficients,
+    (wd, step): (&Rows, &Rows),
+) {
+    let g = if wd.is_zero() {
+        g.shallow_clone()
+    } else {
+        g + wd.mul(theta)
+    };
+    let _ = m.lerp_(&g, 1.0 - c.beta1);
+    let _ = v.lerp_(&g.square(), 1.0 - c.beta2);
+    let mut denom = v.sqrt();
+    let _ = denom.g_add_scalar_(c.eps);
+    let denom = step.divide(&denom);
+    let _ = theta.addcdiv_(m, &denom);
 }
 
 /// Adam hyper-parameters for stacked parameters `[R, N]`: learning rate and weight decay
@@ -82,46 +127,58 @@ pub struct RowAdamParams<'a> {
     pub eps: f64,
 }
 
-/// Elements of one chunk of [`Adam::step_rows`]: small enough that a chunk's parameters,
-/// gradient, moments and temporaries stay in a core's cache between the operator calls.
-const CHUNK: i64 = 1 << 15;
+/// Elements of one chunk of [`Adam::step_blocks`]: small enough that a chunk's
+/// parameters, gradient, moments and temporaries stay in the cores' caches between the
+/// passes, large enough (twice libtorch's grain of 32 768 elements) that two threads
+/// share each pass.
+const CHUNK: i64 = 1 << 16;
 
 impl Adam {
-    /// One step of [`Adam::step`] on stacked parameters `[R, N]`, row `r` with the
-    /// learning rate and weight decay of row `r`. The same element-wise arithmetic as
-    /// [`Adam::step`] (bitwise equal to it for uniform rows), applied to blocks of columns
-    /// in turn so that each block's several passes run in cache instead of streaming the
-    /// whole population's state through memory once per pass.
-    pub fn step_rows(&mut self, params: &mut Tensor, grad: &Tensor, p: &RowAdamParams<'_>) {
+    /// One step of [`Adam::step`] on stacked parameters `[R, N]` (rows laid out by
+    /// `layout`), row `r` with the learning rate and weight decay of row `r`, from the
+    /// gradient of every block (`[R, shape...]`, as [`crate::stacked::leaves`] receive
+    /// them, in any strides). The same element-wise arithmetic as [`Adam::step`], applied
+    /// to chunks of each block in turn so that each chunk's passes run in cache instead of
+    /// streaming the whole population's state through memory once per pass; no flat
+    /// gradient is assembled.
+    pub fn step_blocks(
+        &mut self,
+        params: &mut Tensor,
+        layout: &crate::net::Layout,
+        grads: &[Tensor],
+        p: &RowAdamParams<'_>,
+    ) {
         tch::no_grad(|| {
             self.step += 1;
-            let t = self.step as f64;
-            let bc1 = 1.0 - p.beta1.powf(t);
-            let bc2 = 1.0 - p.beta2.powf(t);
-            let step = p.lr.map(|lr| -lr / bc1, params.device());
-            let size = params.size();
-            let (rows, n) = (size[0], size[1]);
-            let cols = (CHUNK / rows.max(1)).max(1);
-            let mut start = 0;
-            while start < n {
-                let len = cols.min(n - start);
-                let chunk = |t: &Tensor| t.narrow(1, start, len);
-                let mut pc = chunk(params);
-                let g = chunk(grad);
-                let g = if p.weight_decay.is_zero() {
-                    g
-                } else {
-                    &g + p.weight_decay.mul(&pc)
-                };
-                let (mut m, mut v) = (chunk(&self.m), chunk(&self.v));
-                let _ = m.lerp_(&g, 1.0 - p.beta1);
-                let _ = v.g_mul_scalar_(p.beta2);
-                let _ = v.addcmul_(&(&g * (1.0 - p.beta2)), &g);
-                let mut denom = v.sqrt();
-                let _ = denom.g_div_scalar_(bc2.sqrt());
-                let _ = denom.g_add_scalar_(p.eps);
-                let _ = pc.addcdiv_(&step.mul(&m), &denom);
-                start += len;
+            let c = Coefficients::new(p.beta1, p.beta2, p.eps, self.step);
+            let step = p.lr.map(|lr| c.step_factor(lr), params.device());
+            let views = |t: &Tensor| crate::stacked::views(layout, t);
+            let (pv, mv, vv) = (views(params), views(&self.m), views(&self.v));
+            for (((theta, g), m), v) in pv.iter().zip(grads).zip(&mv).zip(&vv) {
+                let size = theta.size();
+                let per_row: i64 = size.iter().skip(2).product::<i64>() * size[0];
+                let len = (CHUNK / per_row.max(1)).max(1);
+                let n = size.get(1).copied().unwrap_or(1);
+                let mut start = 0;
+                while start < n {
+                    let k = len.min(n - start);
+                    let part = |t: &Tensor| {
+                        if t.dim() < 2 {
+                            t.shallow_clone()
+                        } else {
+                            t.narrow(1, start, k)
+                        }
+                    };
+                    let (mut tc, mut mc, mut vc) = (part(theta), part(m), part(v));
+                    moments_step(
+                        &mut tc,
+                        &part(g),
+                        (&mut mc, &mut vc),
+                        &c,
+                        (p.weight_decay, &step),
+                    );
+                    start += k;
+                }
             }
         });
     }
@@ -169,27 +226,41 @@ mod tests {
         assert_eq!(adam.step, 3);
     }
 
-    /// Rows with their own learning rate and weight decay step as separate Adams would.
+    /// Rows with their own learning rate and weight decay, stepped block by block from
+    /// per-block gradients, step as separate Adams on the flat vectors would.
     #[test]
     fn rows_step_as_separate_optimisers() {
+        use crate::net::{Layout, NetKind};
         let dev = tch::Device::Cpu;
+        let layout = Layout::new(NetKind::Actor, 3, 1, [5, 4], 3e-3);
+        let n = layout.numel() as i64;
         let (lr, wd) = (
             Rows::new(vec![0.1, 0.02], dev),
             Rows::new(vec![0.0, 0.5], dev),
         );
-        let mut theta = Tensor::from_slice(&[1.0f32, -2.0, 0.5, 3.0]).view([2, 2]);
+        let mut theta = Tensor::randn([2, n], (tch::Kind::Float, dev));
         let mut adam = Adam::new(&theta);
-        let mut rows = [
-            (Tensor::from_slice(&[1.0f32, -2.0]), 0.1, 0.0),
-            (Tensor::from_slice(&[0.5f32, 3.0]), 0.02, 0.5),
-        ]
-        .map(|(t, lr, wd)| {
-            let a = Adam::new(&t);
-            (t, a, lr, wd)
-        });
-        let grads = [[0.3f32, -0.1, 0.0, 1.0], [0.2, 0.4, -1.0, 0.1]];
-        for g in grads {
-            let gt = Tensor::from_slice(&g).view([2, 2]);
+        let mut rows: Vec<(Tensor, Adam, f64, f64)> = [(0, 0.1, 0.0), (1, 0.02, 0.5)]
+            .into_iter()
+            .map(|(r, lr, wd)| {
+                let t = theta.get(r).copy();
+                let a = Adam::new(&t);
+                (t, a, lr, wd)
+            })
+            .collect();
+        for _ in 0..3 {
+            let flat = Tensor::randn([2, n], (tch::Kind::Float, dev));
+            // per-block gradients, the weights' in transposed strides as backward gives them
+            let grads: Vec<Tensor> = crate::stacked::views(&layout, &flat)
+                .into_iter()
+                .map(|g| {
+                    if g.dim() == 3 {
+                        g.transpose(1, 2).contiguous().transpose(1, 2)
+                    } else {
+                        g
+                    }
+                })
+                .collect();
             let p = RowAdamParams {
                 lr: &lr,
                 weight_decay: &wd,
@@ -197,7 +268,7 @@ mod tests {
                 beta2: 0.999,
                 eps: 1e-8,
             };
-            adam.step_rows(&mut theta, &gt, &p);
+            adam.step_blocks(&mut theta, &layout, &grads, &p);
             for (r, (t, a, lr, wd)) in rows.iter_mut().enumerate() {
                 let q = AdamParams {
                     lr: *lr,
@@ -206,18 +277,18 @@ mod tests {
                     eps: 1e-8,
                     weight_decay: *wd,
                 };
-                a.step(t, &gt.get(r as i64), &q);
+                a.step(t, &flat.get(r as i64), &q);
             }
         }
-        let got = Vec::<f32>::try_from(&theta.view([-1])).unwrap();
         for (r, (t, _, _, _)) in rows.iter().enumerate() {
-            let want = Vec::<f32>::try_from(t).unwrap();
-            for k in 0..2 {
-                assert!(
-                    (got[2 * r + k] - want[k]).abs() < 1e-6,
-                    "{got:?} vs {want:?}"
-                );
-            }
+            let got = Vec::<f32>::try_from(&theta.get(r as i64)).unwrap();
+            let want = Vec::<f32>::try_from(&*t).unwrap();
+            let worst = got
+                .iter()
+                .zip(&want)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst < 1e-6, "row {r}: {worst}");
         }
         assert!(matches!(Rows::new(vec![3.0, 3.0], dev), Rows::Uniform(3.0)));
     }

@@ -88,6 +88,14 @@ impl Rows {
         }
     }
 
+    /// `t / v`, row by row.
+    pub fn divide(&self, t: &Tensor) -> Tensor {
+        match self {
+            Self::Uniform(v) => t / *v,
+            Self::PerRow { tensor, .. } => t / along_rows(tensor, t),
+        }
+    }
+
     /// In place: `target ← target + v·(source − target)` row by row (`lerp`).
     pub fn lerp_(&self, target: &mut Tensor, source: &Tensor) {
         let _ = match self {

@@ -44,13 +44,10 @@ pub fn leaves(layout: &Layout, params: &Tensor) -> Vec<Tensor> {
         .collect()
 }
 
-/// The gradient `[R, N]` of `loss` with respect to the stacked parameters whose
-/// [`leaves`] are `blocks`, in the flat layout.
-pub fn flat_grad(loss: &Tensor, blocks: &[Tensor]) -> Tensor {
-    let g = Tensor::run_backward(&[loss], blocks, false, false);
-    let rows = blocks.first().map_or(0, |b| b.size()[0]);
-    let flat: Vec<Tensor> = g.iter().map(|g| g.reshape([rows, -1])).collect();
-    Tensor::cat(&flat, 1)
+/// The gradient of `loss` with respect to each of the [`leaves`] `blocks`, block by
+/// block (`[R, shape...]`, in whatever strides the backward pass produced them).
+pub fn block_grads(loss: &Tensor, blocks: &[Tensor]) -> Vec<Tensor> {
+    Tensor::run_backward(&[loss], blocks, false, false)
 }
 
 /// Rows `start .. start + len` of every block.

@@ -374,6 +374,11 @@ pub struct Arm {
     pub with_ssec: bool,
 }
 
+/// Largest `population_size`.
+const MAX_POPULATION: usize = 256;
+/// Largest `parallel` and `threads_per_training`.
+const MAX_PARALLEL: usize = 64;
+
 /// One experiment (one file in `configs/experiments/`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -384,10 +389,14 @@ pub struct ExperimentConfig {
     pub vessels: Vec<VesselKind>,
     /// Training seeds (default `[1]`); tables report the mean over seeds.
     pub seeds: Vec<u64>,
-    /// Trainings run at once (default 2, one per core).
+    /// Trainings run at once (default 2, one per core); a population counts as one.
     pub parallel: usize,
-    /// Intra-op threads of each training (default 1).
+    /// Intra-op threads of each training or population (default 1).
     pub threads_per_training: usize,
+    /// Most runs trained together as one population (one stacked learner, see
+    /// `helmsman_ddpg::Population`) when their budget, observation and agent agree but
+    /// for the seed (default 1: every run trains alone; at most 256).
+    pub population_size: usize,
     /// Training settings.
     pub train: TrainConfig,
     /// Evaluation settings.
@@ -406,6 +415,7 @@ impl Default for ExperimentConfig {
             seeds: vec![1],
             parallel: 2,
             threads_per_training: 1,
+            population_size: 1,
             train: TrainConfig::default(),
             evaluate: EvalConfig::default(),
             quick: QuickConfig::default(),
@@ -432,6 +442,15 @@ impl ExperimentConfig {
         Ok(c)
     }
 
+    /// How the experiment's trainings are scheduled.
+    #[must_use]
+    pub fn schedule(&self) -> crate::training::Schedule {
+        crate::training::Schedule {
+            parallel: self.parallel,
+            population: self.population_size,
+        }
+    }
+
     /// Applies the `--quick` overrides.
     pub fn make_quick(&mut self) {
         self.train.episodes = self.quick.episodes;
@@ -456,6 +475,24 @@ impl ExperimentConfig {
             "at least one vessel",
         )?;
         check(!self.seeds.is_empty(), "seeds", "[]", "at least one seed")?;
+        check(
+            (1..=MAX_POPULATION).contains(&self.population_size),
+            "population_size",
+            self.population_size,
+            "1 ..= 256",
+        )?;
+        check(
+            (1..=MAX_PARALLEL).contains(&self.parallel),
+            "parallel",
+            self.parallel,
+            "1 ..= 64",
+        )?;
+        check(
+            (1..=MAX_PARALLEL).contains(&self.threads_per_training),
+            "threads_per_training",
+            self.threads_per_training,
+            "1 ..= 64",
+        )?;
         check(
             self.quick.suite_starts >= 1,
             "quick.suite_starts",

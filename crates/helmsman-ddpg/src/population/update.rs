@@ -218,10 +218,11 @@ impl Population {
             }
             .in_member(i));
         }
-        let gc = stacked::flat_grad(&losses.sum(Kind::Float), &self.critic_leaves);
+        let gc = stacked::block_grads(&losses.sum(Kind::Float), &self.critic_leaves);
         let (b1, b2, e) = self.adam_shared();
-        self.critic_adam.step_rows(
+        self.critic_adam.step_blocks(
             &mut self.critic,
+            &self.critic_layout,
             &gc,
             &RowAdamParams {
                 lr: &self.hyper.critic_lr,
@@ -303,10 +304,11 @@ impl Population {
             }
             .in_member(i));
         }
-        let ga = stacked::flat_grad(&loss.sum(Kind::Float), &self.actor_leaves);
+        let ga = stacked::block_grads(&loss.sum(Kind::Float), &self.actor_leaves);
         let (b1, b2, e) = self.adam_shared();
-        self.actor_adam.step_rows(
+        self.actor_adam.step_blocks(
             &mut self.actor,
+            &self.actor_layout,
             &ga,
             &RowAdamParams {
                 lr: &self.hyper.actor_lr,

@@ -31,7 +31,11 @@ fn train_arms(exp: &Prepared) -> Result<(Vec<Job>, String)> {
         out.display()
     );
     let started = std::time::Instant::now();
-    train_all(jobs.iter().map(|j| &j.spec), cfg.parallel, exp.opts.retrain)?;
+    train_all(
+        jobs.iter().map(|j| &j.spec),
+        cfg.schedule(),
+        exp.opts.retrain,
+    )?;
     let mut md = format!("# {name}\n\n{}\n", exp.provenance().markdown());
     let _ = write!(
         md,

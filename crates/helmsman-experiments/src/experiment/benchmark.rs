@@ -48,7 +48,11 @@ pub fn run(exp: &Prepared) -> Result<()> {
         cfg.parallel,
         out.display()
     );
-    train_all(jobs.iter().map(|j| &j.spec), cfg.parallel, exp.opts.retrain)?;
+    train_all(
+        jobs.iter().map(|j| &j.spec),
+        cfg.schedule(),
+        exp.opts.retrain,
+    )?;
     let train_secs = started.elapsed().as_secs_f64();
     let conds = conditions(cfg);
     let rows = row_names(cfg);

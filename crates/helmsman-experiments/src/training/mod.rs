@@ -1,29 +1,24 @@
-//! Training: one run (with checkpoints, resume, validation and best-agent selection)
-//! and [`train_all`], which every experiment uses to check the reuse rules of the run
-//! store and train what is not trained yet, in parallel.
+//! Training: one run (with checkpoints, resume, validation and best-agent selection),
+//! populations of runs trained in one stacked learner ([`population`]), and
+//! [`train_all`], which every experiment uses to check the reuse rules of the run store
+//! and train what is not trained yet.
 
+mod population;
+mod records;
 pub mod runner;
+mod setup;
 
-use helmsman_ddpg::{DdpgAgent, DdpgConfig, GreedyPolicy, LoadOptions};
-use helmsman_env::{Env, PathFollowingEnv, Policy, StepInfo};
-use helmsman_los::LosVesselConfig;
-use helmsman_rl::{
-    EpisodeMetrics, GuideConfig as RlGuide, Schedule, ScheduleUnit, TrainHooks, TrainerConfig,
-    TrainerState, train,
-};
+use helmsman_ddpg::{DdpgAgent, GreedyPolicy, LoadOptions};
+use helmsman_env::{Policy, StepInfo};
+use helmsman_rl::{EpisodeMetrics, TrainHooks, TrainerState, train};
 use indicatif::ProgressBar;
-use std::io::Write as _;
 use std::path::PathBuf;
 
-use crate::baselines::{LosPolicy, autopilot, los_tuning};
-use crate::config::GuideConfig;
 use crate::error::{Error, Result};
-use crate::evaluation::{VALIDATION_EPISODES, validate_policy};
 use crate::plan::TrainSpec;
-use crate::run_store::{
-    BEST_DIR, BestScore, Expected, FINAL_DIR, RunDir, check_reusable, learner_config_difference,
-};
-use crate::workspace::LOS_CONFIG;
+use crate::run_store::{RunDir, check_reusable};
+use records::Records;
+use setup::{Prepared, expected, guide_tunings, prepare, save_final};
 
 /// Why a training run failed.
 #[derive(Debug, thiserror::Error)]
@@ -66,21 +61,15 @@ pub enum TrainingError {
         #[source]
         source: Box<helmsman_rl::TrainError>,
     },
-}
-
-/// The LOS tuning file of a run's guide, or of the baseline for an unguided run.
-fn guide_file(guide: Option<&GuideConfig>) -> PathBuf {
-    guide.map_or_else(|| PathBuf::from(LOS_CONFIG), |g| g.los.clone())
-}
-
-/// The records a spec's run must agree with, given its guide tuning.
-fn expected<'a>(spec: &'a TrainSpec, guide: Option<&'a LosVesselConfig>) -> Expected<'a> {
-    Expected {
-        agent: &spec.agent,
-        env: &spec.env,
-        guide,
-        transfer_from: spec.init_from.as_ref().map(|(d, _)| d),
-    }
+    /// The trainer loop of a population stopped.
+    #[error("training the population of {runs}")]
+    Population {
+        /// The members' run names.
+        runs: String,
+        /// The trainer's error (naming the member).
+        #[source]
+        source: Box<helmsman_rl::TrainError>,
+    },
 }
 
 /// Checks the reuse rules of every spec's run (see [`crate::run_store`]).
@@ -92,15 +81,7 @@ pub fn check_specs<'a>(
     retrain: bool,
 ) -> Result<()> {
     let specs: Vec<&TrainSpec> = specs.into_iter().collect();
-    let guides = specs
-        .iter()
-        .map(|s| {
-            s.guide
-                .as_ref()
-                .map(|g| los_tuning(&g.los, s.env.vessel))
-                .transpose()
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let guides = guide_tunings(&specs)?;
     check_reusable(
         specs
             .iter()
@@ -110,105 +91,115 @@ pub fn check_specs<'a>(
     )
 }
 
+/// How [`train_all`] schedules the runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Schedule {
+    /// Jobs (single runs or populations) trained at once.
+    pub parallel: usize,
+    /// Most runs in one population; 1 trains every run alone.
+    pub population: usize,
+}
+
+/// The specs in groups of at most `max` that may share a population
+/// ([`population::population_key`]), in the order of their first member.
+fn groups(specs: Vec<&TrainSpec>, max: usize) -> Result<Vec<Vec<&TrainSpec>>> {
+    let mut keyed: Vec<(String, Vec<&TrainSpec>)> = Vec::new();
+    for s in specs {
+        let key = population::population_key(s)?;
+        match keyed
+            .iter_mut()
+            .find(|(k, g)| *k == key && g.len() < max.max(1))
+        {
+            Some((_, g)) => g.push(s),
+            None => keyed.push((key, vec![s])),
+        }
+    }
+    Ok(keyed.into_iter().map(|(_, g)| g).collect())
+}
+
+/// The progress-bar label of a group.
+fn label(group: &[&TrainSpec]) -> String {
+    match group {
+        [one] => one.name.clone(),
+        [first, rest @ ..] => format!("{} +{} (population)", first.name, rest.len()),
+        [] => String::new(),
+    }
+}
+
 /// Checks the reuse rules of every run, then trains (or resumes, or continues) those
-/// that have not reached their budget, `parallel` at a time; finished ones are reused.
+/// that have not reached their budget, finished ones reused. Runs that fit together
+/// train as populations of up to `schedule.population` members, `schedule.parallel`
+/// jobs at a time.
 ///
 /// # Errors
 /// A refused reuse (before anything trains), or the failures of the runs that failed.
 pub fn train_all<'a>(
     specs: impl IntoIterator<Item = &'a TrainSpec>,
-    parallel: usize,
+    schedule: Schedule,
     retrain: bool,
 ) -> anyhow::Result<()> {
     let specs: Vec<&TrainSpec> = specs.into_iter().collect();
     check_specs(specs.iter().copied(), retrain)?;
-    let jobs = specs
+    let todo = runner::pending(specs, retrain, |s| &s.name, |s| &s.dir, |s| s.episodes)?;
+    let jobs = groups(todo, schedule.population)?
         .into_iter()
-        .map(|s| runner::Job {
-            name: s.name.clone(),
-            dir: s.dir.clone(),
-            len: s.episodes,
-            // The runner holds the run folder's lock around the job.
-            run: Box::new(move |bar| Ok(train_locked(s, bar)?)),
+        .map(|g| runner::Job {
+            name: label(&g),
+            dirs: g.iter().map(|s| s.dir.clone()).collect(),
+            len: g[0].episodes,
+            // The runner holds the run folders' locks around the job.
+            run: Box::new(move |bar| Ok(train_locked(&g, bar)?)),
         })
         .collect();
-    runner::run_jobs(jobs, parallel, retrain)?;
+    runner::run_jobs(jobs, schedule.parallel)?;
     Ok(())
 }
 
-struct Hooks<'a> {
-    bar: &'a ProgressBar,
-    metrics: std::fs::File,
-    run: RunDir,
-    last_returns: Vec<f64>,
-    validation: PathFollowingEnv,
-    best: Option<f64>,
-    los_score: f64,
+/// Prints a line of progress output above the bars, or on stderr without a terminal.
+fn say(bar: &ProgressBar, line: String) {
+    if bar.is_hidden() {
+        eprintln!("{line}");
+    } else {
+        bar.println(line);
+    }
 }
 
-impl Hooks<'_> {
-    /// Saves `agent` as the best one when `score` beats the best so far.
-    fn keep_best(&mut self, agent: &DdpgAgent, state: &TrainerState, score: f64) -> Result<()> {
-        if self.best.is_some_and(|b| score <= b) {
+/// Trains one run alone, or several as populations, for a caller holding the locks.
+fn train_locked(group: &[&TrainSpec], bar: &ProgressBar) -> Result<(), TrainingError> {
+    let say = |l: String| say(bar, l);
+    let runs = group
+        .iter()
+        .map(|s| prepare(s, &say))
+        .collect::<Result<Vec<_>, _>>()?;
+    if runs.len() == 1 {
+        let Some((run, agent)) = runs.into_iter().next() else {
             return Ok(());
-        }
-        let dir = self.run.file(BEST_DIR);
-        agent
-            .save_checkpoint(&dir, false, Some(state))
-            .map_err(|source| Error::Agent {
-                what: "could not save the best agent in",
-                path: dir,
-                source,
-            })?;
-        let best = BestScore {
-            episode: state.episode,
-            score,
         };
-        self.run.write_best_score(best, VALIDATION_EPISODES)?;
-        self.best = Some(score);
-        Ok(())
+        return train_one(run, agent, bar);
     }
+    population::train_group(runs, bar)
+}
 
-    fn checkpoint(&mut self, agent: &DdpgAgent, state: &TrainerState) -> Result<()> {
-        let score = validate_policy(&mut agent.as_policy(), &mut self.validation)?;
-        self.run
-            .append_validation(state.episode, score, self.los_score)?;
-        if self.bar.is_hidden() {
-            eprintln!(
-                "{}: validation return {score:.0} after episode {} (best so far {:.0}; LOS {:.0})",
-                self.bar.prefix(),
-                state.episode,
-                self.best.map_or(score, |b| b.max(score)),
-                self.los_score
-            );
-        }
-        self.keep_best(agent, state, score)?;
-        self.bar.set_message(format!(
-            "validation {score:.0} (best {:.0})",
-            self.best.unwrap_or(score)
-        ));
-        // The resumable checkpoint is written last, so a resume never loses a best agent.
-        let dir = self.run.checkpoint_dir();
-        agent
-            .save_checkpoint(&dir, true, Some(state))
-            .map_err(|source| Error::Agent {
-                what: "could not save the checkpoint",
-                path: dir,
-                source,
-            })
-    }
+/// Runs (or resumes) one training under the run folder's lock; writes the run's records,
+/// `checkpoint/`, `best/`, `final/` and `training.csv`.
+///
+/// # Errors
+/// Another process holds the lock, a record cannot be written, a refused resume, or a
+/// failing trainer.
+pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError> {
+    let _lock = spec.dir.lock()?;
+    train_locked(&[spec], bar)
+}
+
+/// The progress output and records of a run trained alone.
+struct Hooks<'a> {
+    bar: &'a ProgressBar,
+    records: Records,
 }
 
 impl TrainHooks<DdpgAgent> for Hooks<'_> {
     fn on_episode(&mut self, m: &EpisodeMetrics) {
-        let _ = writeln!(self.metrics, "{}", m.to_csv_row());
-        let _ = self.metrics.flush();
-        self.last_returns.push(m.episode_return);
-        let k = self.last_returns.len().min(10);
-        let mean: f64 = self.last_returns[self.last_returns.len() - k..]
-            .iter()
-            .sum::<f64>()
-            / k as f64;
+        let (mean, k) = self.records.episode(m);
         self.bar.set_position(m.episode + 1);
         if self.bar.is_hidden() && (m.episode + 1).is_multiple_of(10) {
             // No terminal (a log file, CI): a line every ten episodes instead of a bar.
@@ -227,177 +218,51 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
 
     fn on_checkpoint(&mut self, agent: &DdpgAgent, state: &TrainerState) -> Result<(), String> {
         // The trainer's hook interface carries a message; keep the whole chain in it.
-        self.checkpoint(agent, state)
-            .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
+        let score = self
+            .records
+            .checkpoint(agent, state)
+            .map_err(|e| format!("{:#}", anyhow::Error::from(e)))?;
+        let best = self.records.best().unwrap_or(score);
+        if self.bar.is_hidden() {
+            eprintln!(
+                "{}: validation return {score:.0} after episode {} (best so far {best:.0}; LOS {:.0})",
+                self.bar.prefix(),
+                state.episode,
+                self.records.los_score()
+            );
+        }
+        self.bar
+            .set_message(format!("validation {score:.0} (best {best:.0})"));
+        Ok(())
     }
 }
 
-/// The agent configuration of a run: the spec's, with its guide's schedule.
-fn agent_config(spec: &TrainSpec) -> DdpgConfig {
-    let mut cfg = spec.agent.clone();
-    if let Some(g) = &spec.guide {
-        let ramp = (g.decay_fraction * spec.episodes as f64).round() as u64;
-        cfg.guide = Some(RlGuide {
-            omega: g.weight,
-            probability: if ramp == 0 {
-                Schedule::Constant {
-                    value: g.probability,
-                }
-            } else {
-                Schedule::Linear {
-                    start: g.probability,
-                    end: 0.0,
-                    steps: ramp,
-                }
-            },
-            unit: ScheduleUnit::Episode,
-            noise: g.noise,
-        });
-    }
-    cfg
-}
-
-fn new_env(spec: &TrainSpec) -> Result<PathFollowingEnv> {
-    PathFollowingEnv::new(spec.env.clone()).map_err(|source| Error::Env {
-        path: spec.dir.path().to_path_buf(),
-        source: Box::new(source),
-    })
-}
-
-/// The agent and trainer state a run starts from: its checkpoint (resume), a finished
-/// run's agent (transfer, recorded in the run folder), or a fresh agent.
-fn start_agent(
-    spec: &TrainSpec,
-    cfg: &DdpgConfig,
-    env: &PathFollowingEnv,
+/// One run trained alone, the single-agent path.
+fn train_one(
+    run: Prepared<'_>,
+    mut agent: DdpgAgent,
     bar: &ProgressBar,
-) -> Result<(DdpgAgent, TrainerState), TrainingError> {
-    let obs_dim = env.observation_space().dim();
-    let action_space = env.action_space().clone();
-    let run = &spec.dir;
-    let agent_err = |what, path: PathBuf| move |source| Error::Agent { what, path, source };
-    if run.has_checkpoint() {
-        let ckpt = run.checkpoint_dir();
-        let opts = LoadOptions {
-            threads: Some(cfg.threads),
-            expect_obs_dim: Some(obs_dim),
-            expect_action_space: Some(action_space),
-            ..LoadOptions::default()
-        };
-        let (a, s) = DdpgAgent::load_checkpoint(&ckpt, &opts)
-            .map_err(agent_err("cannot resume", ckpt.clone()))?;
-        if let Some(diff) = learner_config_difference(a.config(), cfg) {
-            return Err(TrainingError::AnotherAgent { run: ckpt, diff });
-        }
-        bar.println(format!(
-            "{}: resuming from episode {}",
-            spec.name,
-            s.map_or(0, |s| s.episode)
-        ));
-        return Ok((a, s.unwrap_or_default()));
-    }
-    let agent = match &spec.init_from {
-        Some((from, mapping)) => {
-            let a = DdpgAgent::from_checkpoint_transfer(
-                &from.selected_agent_dir(),
-                cfg.clone(),
-                obs_dim,
-                &action_space,
-                mapping,
-            )
-            .map_err(agent_err("cannot transfer from", from.path().to_path_buf()))?;
-            run.write_transfer_source(from)?;
-            a
-        }
-        None => DdpgAgent::new(cfg.clone(), obs_dim, &action_space).map_err(agent_err(
-            "cannot create the agent of",
-            run.path().to_path_buf(),
-        ))?,
-    };
-    Ok((agent, TrainerState::default()))
-}
-
-/// Runs (or resumes) one training under the run folder's lock; writes the run's records,
-/// `checkpoint/`, `best/`, `final/` and `training.csv`.
-///
-/// # Errors
-/// Another process holds the lock, a record cannot be written, a refused resume, or a
-/// failing trainer.
-pub fn run_training(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError> {
-    let _lock = spec.dir.lock()?;
-    train_locked(spec, bar)
-}
-
-/// [`run_training`] for a caller that holds the run folder's lock.
-fn train_locked(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError> {
-    let run = &spec.dir;
-    let mut env = new_env(spec)?;
-    let agent_cfg = agent_config(spec);
-    // The guide's tuning (the baseline's when not guided): the LOS reference of the
-    // validation log, and the guide of a guided run, recorded in the run folder.
-    let kind = spec.env.vessel;
-    let los_file = guide_file(spec.guide.as_ref());
-    let tuning = los_tuning(&los_file, kind)?;
-    // The records are verified before any of them is rewritten: a refused resume
-    // changes nothing.
-    let guide = spec.guide.as_ref().map(|_| &tuning);
-    if let Some(diff) = run.reuse_refusal(&expected(spec, guide))? {
-        return Err(TrainingError::Refused {
-            run: run.path().to_path_buf(),
-            diff,
-        });
-    }
-    // The environment is recorded before the first episode, so that an interrupted run
-    // is held to it as strictly as a finished one (see `check_reusable`).
-    run.create()?;
-    run.write_env(&spec.env)?;
-    let (mut agent, mut state) = start_agent(spec, &agent_cfg, &env, bar)?;
-    if let Some(note) = agent.device_note() {
-        bar.println(format!("{}: {note}", spec.name));
-    }
+) -> Result<(), TrainingError> {
+    let Prepared {
+        spec,
+        mut env,
+        mut state,
+        records,
+        mut guide,
+        trainer,
+    } = run;
     bar.set_position(state.episode);
-    let metrics = run.open_metrics(state.episode)?;
-    if spec.guide.is_some() {
-        run.write_guide(&los_file, kind, &tuning)?;
-    }
-    let los_ap = autopilot(kind, &tuning, &los_file)?;
-    let mut validation = new_env(spec)?;
-    let los_score = validate_policy(&mut LosPolicy::new(los_ap), &mut validation)?;
-    let mut hooks = Hooks {
-        bar,
-        metrics,
-        run: run.clone(),
-        last_returns: Vec::new(),
-        validation,
-        best: run.best_score().map(|b| b.score),
-        los_score,
-    };
-    let trainer = TrainerConfig {
-        episodes: spec.episodes,
-        max_steps_per_episode: spec.env.max_steps as u64,
-        warmup_steps: agent_cfg.min_replay.max(agent_cfg.batch_size) as u64,
-        updates_per_step: 1,
-        seed: spec.seed,
-        checkpoint_every: spec.checkpoint_every,
-    };
-    let mut los = spec.guide.as_ref().map(|_| LosPolicy::new(los_ap));
+    let mut hooks = Hooks { bar, records };
     let guide: Option<&mut dyn Policy<StepInfo>> =
-        los.as_mut().map(|l| l as &mut dyn Policy<StepInfo>);
+        guide.as_mut().map(|l| l as &mut dyn Policy<StepInfo>);
     train(
         &mut env, &mut agent, guide, &trainer, &mut state, &mut hooks,
     )
     .map_err(|source| TrainingError::Trainer {
-        run: run.path().to_path_buf(),
+        run: spec.dir.path().to_path_buf(),
         source: Box::new(source),
     })?;
-    let dir = run.file(FINAL_DIR);
-    agent
-        .save_checkpoint(&dir, false, Some(&state))
-        .map_err(|source| Error::Agent {
-            what: "could not save the final agent in",
-            path: dir,
-            source,
-        })?;
+    save_final(spec, &agent, &state)?;
     Ok(())
 }
 

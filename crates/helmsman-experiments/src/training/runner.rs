@@ -1,65 +1,104 @@
-//! Runs independent jobs (trainings) in parallel with one progress bar each.
+//! Runs independent jobs (trainings, alone or as populations) in parallel with one
+//! progress bar each.
 //!
-//! A job whose run folder holds a `done` marker for at least its current length is
-//! skipped unless `retrain` is set, so an interrupted experiment picks up where it
-//! stopped: finished trainings are reused and an unfinished one resumes from its last
-//! checkpoint (the job itself handles that). The marker records the length the job ran
-//! to; a job whose length was raised since (a larger episode budget) runs again and
-//! continues from where it finished. Each job holds its run folder's lock
-//! ([`RunDir::lock`]) while it runs, so a second process fails at once.
+//! [`pending`] sets aside the runs whose folder holds a `done` marker for at least their
+//! current length (unless `retrain` is set), so an interrupted experiment picks up where
+//! it stopped: finished trainings are reused and an unfinished one resumes from its last
+//! checkpoint (the job itself handles that). The marker records the length the run
+//! reached; a run whose length was raised since (a larger episode budget) runs again and
+//! continues from where it finished. Each job holds the locks of its run folders
+//! ([`RunDir::lock`]) while it runs, so a second process fails at once, and writes their
+//! `done` markers when it succeeds.
 
 use anyhow::{Context, Result, anyhow};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::collections::VecDeque;
 use std::sync::Mutex;
 
-use crate::run_store::RunDir;
+use crate::run_store::{RunDir, RunLock};
 
 /// The work of a job: it reports progress on the bar it is given.
 pub type JobFn<'a> = Box<dyn FnOnce(&ProgressBar) -> Result<()> + Send + 'a>;
 
-/// A unit of work with its own output folder.
+/// A unit of work writing one or more run folders.
 pub struct Job<'a> {
     /// Short name shown beside the progress bar.
     pub name: String,
-    /// Run folder; holds the `done` marker when finished.
-    pub dir: RunDir,
+    /// Run folders; each holds the `done` marker when the job has finished.
+    pub dirs: Vec<RunDir>,
     /// Number of progress units (e.g. episodes).
     pub len: u64,
     /// The work. It reports progress on the bar it is given.
     pub run: JobFn<'a>,
 }
 
-/// Runs `jobs` on `workers` threads. Returns the names of the jobs that ran (not
-/// skipped). All jobs run even if some fail; the first failures are reported together.
-pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec<String>> {
+/// The items whose run folder (`dir(item)`) has not finished a budget of `len(item)`
+/// episodes, in order; with `retrain` all of them, their folders removed first. Prints
+/// which runs are reused and which are extended.
+///
+/// # Errors
+/// A folder that cannot be removed.
+pub fn pending<T>(
+    items: Vec<T>,
+    retrain: bool,
+    name: impl Fn(&T) -> &str,
+    dir: impl Fn(&T) -> &RunDir,
+    len: impl Fn(&T) -> u64,
+) -> Result<Vec<T>> {
+    let mut out = Vec::new();
+    for item in items {
+        let (d, n) = (dir(&item), len(&item));
+        let path = d.path();
+        if retrain {
+            if path.exists() {
+                std::fs::remove_dir_all(path)
+                    .with_context(|| format!("cannot remove {}", path.display()))?;
+            }
+        } else if d.is_done(n) {
+            eprintln!(
+                "reusing finished training {} ({})",
+                name(&item),
+                path.display()
+            );
+            continue;
+        } else if let Some(Some(done)) = d.done_len() {
+            eprintln!(
+                "extending finished training {} from {done} to {n} ({})",
+                name(&item),
+                path.display()
+            );
+        }
+        out.push(item);
+    }
+    Ok(out)
+}
+
+/// Locks every folder, runs the job and marks every folder done.
+fn run_one(job: Job<'_>, bar: &ProgressBar) -> Result<()> {
+    let locks = job
+        .dirs
+        .iter()
+        .map(RunDir::lock)
+        .collect::<std::result::Result<Vec<RunLock>, _>>()?;
+    (job.run)(bar)?;
+    for d in &job.dirs {
+        d.mark_done(job.len)?;
+    }
+    drop(locks);
+    Ok(())
+}
+
+/// Runs `jobs` on `workers` threads (see [`pending`] for the jobs to give it). Returns
+/// the names of the jobs that succeeded. All jobs run even if some fail; the failures are
+/// reported together.
+pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize) -> Result<Vec<String>> {
     let multi = MultiProgress::new();
     let style = ProgressStyle::with_template(
         "{prefix:>28} [{bar:30}] {pos}/{len} episodes  {elapsed_precise} eta {eta_precise}  {msg}",
     )
     .context("progress bar template")?
     .progress_chars("=> ");
-    let mut queue = VecDeque::new();
-    for job in jobs {
-        let dir = job.dir.path();
-        if !retrain && job.dir.is_done(job.len) {
-            eprintln!("reusing finished training {} ({})", job.name, dir.display());
-            continue;
-        }
-        if let (false, Some(Some(done))) = (retrain, job.dir.done_len()) {
-            eprintln!(
-                "extending finished training {} from {done} to {} ({})",
-                job.name,
-                job.len,
-                dir.display()
-            );
-        }
-        if retrain && dir.exists() {
-            std::fs::remove_dir_all(dir)?;
-        }
-        queue.push_back(job);
-    }
-    let queue = Mutex::new(queue);
+    let queue = Mutex::new(jobs.into_iter().collect::<VecDeque<_>>());
     let errors = Mutex::new(Vec::new());
     let ran = Mutex::new(Vec::new());
     std::thread::scope(|s| {
@@ -72,16 +111,7 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec
                     bar.set_style(style.clone());
                     bar.set_prefix(job.name.clone());
                     let name = job.name.clone();
-                    let (dir, len) = (job.dir.clone(), job.len);
-                    // The run folder's lock is held from before the job until its
-                    // `done` marker is written.
-                    let res = dir.lock().map_err(anyhow::Error::from).and_then(|lock| {
-                        (job.run)(&bar)?;
-                        dir.mark_done(len)?;
-                        drop(lock);
-                        Ok(())
-                    });
-                    match res {
+                    match run_one(job, &bar) {
                         Ok(()) => {
                             bar.finish_with_message("done");
                             if let Ok(mut r) = ran.lock() {
@@ -115,25 +145,40 @@ mod tests {
     use super::*;
     use std::sync::atomic::{AtomicUsize, Ordering};
 
+    /// The jobs of `names` that are pending, one folder each.
+    fn jobs<'a>(
+        root: &std::path::Path,
+        names: &[(&str, u64, bool)],
+        count: &'a AtomicUsize,
+        retrain: bool,
+    ) -> Vec<Job<'a>> {
+        let items: Vec<(String, RunDir, u64, bool)> = names
+            .iter()
+            .map(|&(n, len, fail)| (n.to_owned(), RunDir::new(root.join(n)), len, fail))
+            .collect();
+        pending(items, retrain, |i| &i.0, |i| &i.1, |i| i.2)
+            .expect("pending")
+            .into_iter()
+            .map(|(name, dir, len, fail)| Job {
+                name,
+                dirs: vec![dir],
+                len,
+                run: Box::new(move |bar: &ProgressBar| {
+                    count.fetch_add(1, Ordering::SeqCst);
+                    bar.inc(1);
+                    if fail { Err(anyhow!("boom")) } else { Ok(()) }
+                }),
+            })
+            .collect()
+    }
+
     #[test]
     fn finished_jobs_are_reused_and_failures_reported() {
         let root = std::env::temp_dir().join(format!("helmsman-runner-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         let count = AtomicUsize::new(0);
-        let mk = |name: &str, fail: bool| Job {
-            name: name.into(),
-            dir: RunDir::new(root.join(name)),
-            len: 3,
-            run: Box::new({
-                let count = &count;
-                move |bar: &ProgressBar| {
-                    count.fetch_add(1, Ordering::SeqCst);
-                    bar.inc(1);
-                    if fail { Err(anyhow!("boom")) } else { Ok(()) }
-                }
-            }),
-        };
-        let ran = run_jobs(vec![mk("a", false), mk("b", false)], 2, false).expect("run");
+        let ab = [("a", 3, false), ("b", 3, false)];
+        let ran = run_jobs(jobs(&root, &ab, &count, false), 2).expect("run");
         assert_eq!(ran.len(), 2);
         assert!(RunDir::new(root.join("a")).is_done(3));
         assert!(
@@ -141,29 +186,58 @@ mod tests {
             "a longer budget is not finished"
         );
         // Second time: both reused, nothing runs.
-        let ran = run_jobs(vec![mk("a", false), mk("b", false)], 2, false).expect("run");
-        assert!(ran.is_empty());
+        assert!(jobs(&root, &ab, &count, false).is_empty());
         assert_eq!(count.load(Ordering::SeqCst), 2);
         // A failing job is reported and leaves no marker.
-        let err = run_jobs(vec![mk("c", true)], 1, false).expect_err("fails");
+        let err = run_jobs(jobs(&root, &[("c", 1, true)], &count, false), 1).expect_err("fails");
         assert!(err.to_string().contains("c: boom"));
         assert!(!RunDir::new(root.join("c")).is_done(1));
         // A raised length runs the job again; a marker without a length is finished.
-        let mut longer = mk("a", false);
-        longer.len = 5;
-        let ran = run_jobs(vec![longer], 1, false).expect("run");
+        let ran = run_jobs(jobs(&root, &[("a", 5, false)], &count, false), 1).expect("run");
         assert_eq!(ran, vec!["a".to_owned()]);
         assert!(RunDir::new(root.join("a")).is_done(5));
+        // Retraining removes the folder first and runs even a finished job.
+        std::fs::write(root.join("a").join("stale"), b"x").expect("stale file");
+        let ran = run_jobs(jobs(&root, &[("a", 5, false)], &count, true), 1).expect("run");
+        assert_eq!(ran, vec!["a".to_owned()]);
+        assert!(!root.join("a").join("stale").exists());
         // A run folder locked by another writer: the job fails at once and runs nothing.
         let held = RunDir::new(root.join("d")).lock().expect("lock");
         let before = count.load(Ordering::SeqCst);
-        let err = run_jobs(vec![mk("d", false)], 1, false).expect_err("locked");
+        let err = run_jobs(jobs(&root, &[("d", 1, false)], &count, false), 1).expect_err("locked");
         assert!(err.to_string().contains("another process"), "{err:#}");
         assert_eq!(count.load(Ordering::SeqCst), before);
         drop(held);
         let b = RunDir::new(root.join("b"));
         std::fs::write(b.file(crate::run_store::DONE_MARKER), b"finished\n").expect("legacy");
         assert!(b.is_done(1_000));
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    /// A job of several folders locks and marks every one of them.
+    #[test]
+    fn a_job_of_several_runs_marks_all_and_fails_on_any_lock() {
+        let root = std::env::temp_dir().join(format!("helmsman-runner-pop-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let dirs: Vec<RunDir> = ["x", "y"]
+            .iter()
+            .map(|n| RunDir::new(root.join(n)))
+            .collect();
+        let job = |dirs: Vec<RunDir>| Job {
+            name: "x+y".into(),
+            dirs,
+            len: 2,
+            run: Box::new(|_: &ProgressBar| Ok(())),
+        };
+        let held = dirs[1].lock().expect("lock");
+        assert!(run_jobs(vec![job(dirs.clone())], 1).is_err());
+        assert!(
+            !dirs[0].is_done(2),
+            "nothing is marked when one folder is locked"
+        );
+        drop(held);
+        run_jobs(vec![job(dirs.clone())], 1).expect("run");
+        assert!(dirs.iter().all(|d| d.is_done(2)));
         let _ = std::fs::remove_dir_all(&root);
     }
 }

@@ -1,4 +1,5 @@
 //! The integration tests of `helmsman-experiments`, in one test binary.
 
 mod cli_train;
+mod population_training;
 mod quick_experiment;

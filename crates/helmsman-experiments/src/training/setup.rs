@@ -1,0 +1,228 @@
+//! Everything a run needs before its first step, and what it saves after its last: the
+//! checks of its records, the agent it starts from (checkpoint, transfer source or
+//! fresh), its environment, guide, validation baseline and record files.
+
+use helmsman_ddpg::{DdpgAgent, DdpgConfig, LoadOptions};
+use helmsman_env::{Env, PathFollowingEnv};
+use helmsman_rl::{GuideConfig as RlGuide, Schedule, ScheduleUnit, TrainerConfig, TrainerState};
+use std::path::PathBuf;
+
+use super::TrainingError;
+use super::records::Records;
+use crate::baselines::{LosPolicy, autopilot, los_tuning};
+use crate::config::GuideConfig;
+use crate::error::{Error, Result};
+use crate::evaluation::validate_policy;
+use crate::plan::TrainSpec;
+use crate::run_store::{Expected, FINAL_DIR, learner_config_difference};
+use crate::workspace::LOS_CONFIG;
+
+/// A run ready to train: its environment, agent, counters, records and guide.
+pub(super) struct Prepared<'a> {
+    pub(super) spec: &'a TrainSpec,
+    pub(super) env: PathFollowingEnv,
+    pub(super) state: TrainerState,
+    pub(super) records: Records,
+    /// The LOS guide of a guided run.
+    pub(super) guide: Option<LosPolicy>,
+    pub(super) trainer: TrainerConfig,
+}
+
+/// The LOS tuning file of a run's guide, or of the baseline for an unguided run.
+fn guide_file(guide: Option<&GuideConfig>) -> PathBuf {
+    guide.map_or_else(|| PathBuf::from(LOS_CONFIG), |g| g.los.clone())
+}
+
+/// The records a spec's run must agree with, given its guide tuning.
+pub(super) fn expected<'a>(
+    spec: &'a TrainSpec,
+    guide: Option<&'a helmsman_los::LosVesselConfig>,
+) -> Expected<'a> {
+    Expected {
+        agent: &spec.agent,
+        env: &spec.env,
+        guide,
+        transfer_from: spec.init_from.as_ref().map(|(d, _)| d),
+    }
+}
+
+/// The guide tuning of every spec (`None` for unguided runs), in order.
+///
+/// # Errors
+/// An unreadable LOS tuning file.
+pub(super) fn guide_tunings(
+    specs: &[&TrainSpec],
+) -> Result<Vec<Option<helmsman_los::LosVesselConfig>>> {
+    specs
+        .iter()
+        .map(|s| {
+            s.guide
+                .as_ref()
+                .map(|g| los_tuning(&g.los, s.env.vessel))
+                .transpose()
+        })
+        .collect()
+}
+
+/// The agent configuration of a run: the spec's, with its guide's schedule.
+pub(super) fn agent_config(spec: &TrainSpec) -> DdpgConfig {
+    let mut cfg = spec.agent.clone();
+    if let Some(g) = &spec.guide {
+        let ramp = (g.decay_fraction * spec.episodes as f64).round() as u64;
+        cfg.guide = Some(RlGuide {
+            omega: g.weight,
+            probability: if ramp == 0 {
+                Schedule::Constant {
+                    value: g.probability,
+                }
+            } else {
+                Schedule::Linear {
+                    start: g.probability,
+                    end: 0.0,
+                    steps: ramp,
+                }
+            },
+            unit: ScheduleUnit::Episode,
+            noise: g.noise,
+        });
+    }
+    cfg
+}
+
+/// The run's environment.
+pub(super) fn new_env(spec: &TrainSpec) -> Result<PathFollowingEnv> {
+    PathFollowingEnv::new(spec.env.clone()).map_err(|source| Error::Env {
+        path: spec.dir.path().to_path_buf(),
+        source: Box::new(source),
+    })
+}
+
+/// The agent and trainer state a run starts from: its checkpoint (resume), a finished
+/// run's agent (transfer, recorded in the run folder), or a fresh agent. `say` prints a
+/// line of progress output.
+fn start_agent(
+    spec: &TrainSpec,
+    cfg: &DdpgConfig,
+    env: &PathFollowingEnv,
+    say: &dyn Fn(String),
+) -> Result<(DdpgAgent, TrainerState), TrainingError> {
+    let obs_dim = env.observation_space().dim();
+    let action_space = env.action_space().clone();
+    let run = &spec.dir;
+    let agent_err = |what, path: PathBuf| move |source| Error::Agent { what, path, source };
+    if run.has_checkpoint() {
+        let ckpt = run.checkpoint_dir();
+        let opts = LoadOptions {
+            threads: Some(cfg.threads),
+            expect_obs_dim: Some(obs_dim),
+            expect_action_space: Some(action_space),
+            ..LoadOptions::default()
+        };
+        let (a, s) = DdpgAgent::load_checkpoint(&ckpt, &opts)
+            .map_err(agent_err("cannot resume", ckpt.clone()))?;
+        if let Some(diff) = learner_config_difference(a.config(), cfg) {
+            return Err(TrainingError::AnotherAgent { run: ckpt, diff });
+        }
+        say(format!(
+            "{}: resuming from episode {}",
+            spec.name,
+            s.map_or(0, |s| s.episode)
+        ));
+        return Ok((a, s.unwrap_or_default()));
+    }
+    let agent = match &spec.init_from {
+        Some((from, mapping)) => {
+            let a = DdpgAgent::from_checkpoint_transfer(
+                &from.selected_agent_dir(),
+                cfg.clone(),
+                obs_dim,
+                &action_space,
+                mapping,
+            )
+            .map_err(agent_err("cannot transfer from", from.path().to_path_buf()))?;
+            run.write_transfer_source(from)?;
+            a
+        }
+        None => DdpgAgent::new(cfg.clone(), obs_dim, &action_space).map_err(agent_err(
+            "cannot create the agent of",
+            run.path().to_path_buf(),
+        ))?,
+    };
+    Ok((agent, TrainerState::default()))
+}
+
+/// Checks a run's records against its spec (a refused resume changes nothing), then
+/// writes the records a run keeps from its first episode on and builds what it trains
+/// with. The caller holds the run folder's lock.
+///
+/// # Errors
+/// A refused resume, an unreadable LOS tuning, a record that cannot be written, or an
+/// agent that cannot be loaded or created.
+pub(super) fn prepare<'a>(
+    spec: &'a TrainSpec,
+    say: &dyn Fn(String),
+) -> Result<(Prepared<'a>, DdpgAgent), TrainingError> {
+    let run = &spec.dir;
+    let env = new_env(spec)?;
+    let agent_cfg = agent_config(spec);
+    // The guide's tuning (the baseline's when not guided): the LOS reference of the
+    // validation log, and the guide of a guided run, recorded in the run folder.
+    let kind = spec.env.vessel;
+    let los_file = guide_file(spec.guide.as_ref());
+    let tuning = los_tuning(&los_file, kind)?;
+    let guide = spec.guide.as_ref().map(|_| &tuning);
+    if let Some(diff) = run.reuse_refusal(&expected(spec, guide))? {
+        return Err(TrainingError::Refused {
+            run: run.path().to_path_buf(),
+            diff,
+        });
+    }
+    // The environment is recorded before the first episode, so that an interrupted run
+    // is held to it as strictly as a finished one (see `check_reusable`).
+    run.create()?;
+    run.write_env(&spec.env)?;
+    let (agent, state) = start_agent(spec, &agent_cfg, &env, say)?;
+    if let Some(note) = agent.device_note() {
+        say(format!("{}: {note}", spec.name));
+    }
+    let metrics = run.open_metrics(state.episode)?;
+    if spec.guide.is_some() {
+        run.write_guide(&los_file, kind, &tuning)?;
+    }
+    let los_ap = autopilot(kind, &tuning, &los_file)?;
+    let mut validation = new_env(spec)?;
+    let los_score = validate_policy(&mut LosPolicy::new(los_ap), &mut validation)?;
+    let records = Records::new(run.clone(), metrics, validation, los_score);
+    let trainer = TrainerConfig {
+        episodes: spec.episodes,
+        max_steps_per_episode: spec.env.max_steps as u64,
+        warmup_steps: agent_cfg.min_replay.max(agent_cfg.batch_size) as u64,
+        updates_per_step: 1,
+        seed: spec.seed,
+        checkpoint_every: spec.checkpoint_every,
+    };
+    let prepared = Prepared {
+        spec,
+        env,
+        state,
+        records,
+        guide: spec.guide.as_ref().map(|_| LosPolicy::new(los_ap)),
+        trainer,
+    };
+    Ok((prepared, agent))
+}
+
+/// Saves a finished run's agent in `final/`.
+///
+/// # Errors
+/// [`Error::Agent`] when it cannot be written.
+pub(super) fn save_final(spec: &TrainSpec, agent: &DdpgAgent, state: &TrainerState) -> Result<()> {
+    let dir = spec.dir.file(FINAL_DIR);
+    agent
+        .save_checkpoint(&dir, false, Some(state))
+        .map_err(|source| Error::Agent {
+            what: "could not save the final agent in",
+            path: dir,
+            source,
+        })
+}

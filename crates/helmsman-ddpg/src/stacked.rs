@@ -28,9 +28,18 @@ pub fn views(layout: &Layout, params: &Tensor) -> Vec<Tensor> {
         .collect()
 }
 
-/// `x·Wᵀ + b` per row: `x` `[R, n, in]`, `w` `[R, out, in]`, `b` `[R, out]`.
-fn affine(x: &Tensor, w: &Tensor, b: &Tensor) -> Tensor {
-    b.unsqueeze(1).baddbmm(x, &w.transpose(1, 2), 1.0, 1.0)
+/// `W·h + b` per row on transposed activations: `h` `[R, in, n]` (one column per
+/// sample), `w` `[R, out, in]`, `b` `[R, out]`; the result is `[R, out, n]`. Keeping the
+/// activations transposed makes the weight gradients of the backward pass
+/// (`∂L/∂yᵀ · hᵀ`, `[R, out, in]`) contiguous in the parameters' own layout, so that Adam
+/// streams them instead of striding through them.
+fn affine_t(h: &Tensor, w: &Tensor, b: &Tensor) -> Tensor {
+    b.unsqueeze(2).baddbmm(w, h, 1.0, 1.0)
+}
+
+/// `[R, n, width]` ↔ `[R, width, n]` (a view).
+fn flip(t: &Tensor) -> Tensor {
+    t.transpose(1, 2)
 }
 
 /// Gradient-recording leaves, one per block of stacked parameters `[R, N]`, sharing their
@@ -58,9 +67,9 @@ pub fn narrow_rows(blocks: &[Tensor], start: i64, len: i64) -> Vec<Tensor> {
 /// The actors' outputs before the tanh, `[R, n, action_dim]`, from the blocks ([`views`]
 /// or [`leaves`]) of their parameters.
 pub fn actor_preactivation(v: &[Tensor], x: &Tensor) -> Tensor {
-    let h1 = affine(x, &v[0], &v[1]).relu();
-    let h2 = affine(&h1, &v[2], &v[3]).relu();
-    affine(&h2, &v[4], &v[5])
+    let h1 = affine_t(&flip(x), &v[0], &v[1]).relu();
+    let h2 = affine_t(&h1, &v[2], &v[3]).relu();
+    flip(&affine_t(&h2, &v[4], &v[5]))
 }
 
 /// The actors' normalised actions `[R, n, action_dim]` in [−1, 1].
@@ -71,9 +80,9 @@ pub fn actor(v: &[Tensor], x: &Tensor) -> Tensor {
 /// The critics' values `[R, n, 1]` of `x` `[R, n, obs_dim]` and `u` `[R, n, action_dim]`,
 /// from the blocks of their parameters.
 pub fn critic(v: &[Tensor], x: &Tensor, u: &Tensor) -> Tensor {
-    let h1 = affine(x, &v[0], &v[1]).relu();
-    let h2 = (affine(&h1, &v[2], &v[4]) + u.bmm(&v[3].transpose(1, 2))).relu();
-    affine(&h2, &v[5], &v[6])
+    let h1 = affine_t(&flip(x), &v[0], &v[1]).relu();
+    let h2 = (affine_t(&h1, &v[2], &v[4]) + v[3].bmm(&flip(u))).relu();
+    flip(&affine_t(&h2, &v[5], &v[6]))
 }
 
 /// `t` (`[R, ...]`) repeated `times` times along the rows, block after block: row

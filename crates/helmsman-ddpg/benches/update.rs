@@ -12,7 +12,9 @@
 //! P = 1, 4, 12, 24 and T = 1, 2; P = 1 is the single agent's `DdpgAgent::update`, the
 //! path a training takes today. After criterion's report the bench prints one line per
 //! population case, `population P=<P> threads=<T> agent_updates_per_s=<X>`, X being
-//! P divided by the median time of one update over criterion's measurement samples.
+//! P divided by the median time of one update over criterion's measurement samples, and
+//! then the rate of two single agents updating side by side on one thread each (the
+//! machine's throughput without populations).
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
@@ -191,6 +193,52 @@ fn report(sample_size: usize) {
     }
 }
 
+/// Agent-updates per second of two single agents (one libtorch thread each) updating at
+/// the same time on two threads: the machine's throughput without populations, which
+/// `P=1 threads=1` alone overstates when the two compete for caches and memory. The
+/// median over 7 samples of 40 updates each.
+fn side_by_side() -> f64 {
+    let config = DdpgConfig {
+        replay_capacity: 100_000,
+        threads: 1,
+        ..agent_config("td3-bc-demos.toml")
+    };
+    tch::set_num_threads(1);
+    let mut agents: Vec<DdpgAgent> = (0..2u64)
+        .map(|s| {
+            let mut a = DdpgAgent::new(
+                DdpgConfig {
+                    seed: s,
+                    ..config.clone()
+                },
+                8,
+                &space(),
+            )
+            .expect("agent");
+            fill(s + 1, |t| a.observe(t).expect("observe"));
+            a
+        })
+        .collect();
+    let mut rates: Vec<f64> = (0..8)
+        .map(|_| {
+            let start = Instant::now();
+            std::thread::scope(|s| {
+                for a in &mut agents {
+                    s.spawn(move || {
+                        for _ in 0..40 {
+                            a.update().expect("update");
+                        }
+                    });
+                }
+            });
+            80.0 / start.elapsed().as_secs_f64()
+        })
+        .skip(1) // warm-up
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    rates[rates.len() / 2]
+}
+
 const SAMPLE_SIZE: usize = 20;
 
 fn main() {
@@ -200,5 +248,7 @@ fn main() {
     bench(&mut c);
     population(&mut c);
     c.final_summary();
+    let pair = side_by_side();
     report(SAMPLE_SIZE);
+    println!("two single agents side by side, threads=1 each: agent_updates_per_s={pair:.1}");
 }

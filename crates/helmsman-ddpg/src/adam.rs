@@ -282,7 +282,7 @@ mod tests {
         }
         for (r, (t, _, _, _)) in rows.iter().enumerate() {
             let got = Vec::<f32>::try_from(&theta.get(r as i64)).unwrap();
-            let want = Vec::<f32>::try_from(&*t).unwrap();
+            let want = Vec::<f32>::try_from(t).unwrap();
             let worst = got
                 .iter()
                 .zip(&want)

@@ -387,7 +387,9 @@ pub struct ExperimentConfig {
     pub output: Option<PathBuf>,
     /// Vessels (default all three: mariner, container, tanker).
     pub vessels: Vec<VesselKind>,
-    /// Training seeds (default `[1]`); tables report the mean over seeds.
+    /// Training seeds (default `[1]`); tables report the mean over seeds and, with more
+    /// than one, their sample standard deviation (`mean ± sd` in `table.md`, `<metric>_sd`
+    /// rows in `table.csv`).
     pub seeds: Vec<u64>,
     /// Trainings run at once (default 2, one per core); a population counts as one.
     pub parallel: usize,

@@ -240,6 +240,37 @@ impl MetricsGrid {
         (!v.is_empty() && v.len() == ms.len()).then(|| v.iter().sum::<f64>() / v.len() as f64)
     }
 
+    /// Sample standard deviation of `f` over the seeds of a cell; `None` for fewer than
+    /// two seeds or when `f` is `None` for any seed.
+    #[must_use]
+    pub fn spread(
+        &self,
+        row: usize,
+        col: usize,
+        f: &dyn Fn(&EvalMetrics) -> Option<f64>,
+    ) -> Option<f64> {
+        let ms = self.cells.get(row)?.get(col)?;
+        let v: Vec<f64> = ms.iter().filter_map(f).collect();
+        if v.len() < 2 || v.len() != ms.len() {
+            return None;
+        }
+        let n = v.len() as f64;
+        let mean = v.iter().sum::<f64>() / n;
+        Some((v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt())
+    }
+
+    /// One row's spreads ([`Self::spread`]), column by column.
+    #[must_use]
+    pub fn row_spreads(
+        &self,
+        row: usize,
+        f: &dyn Fn(&EvalMetrics) -> Option<f64>,
+    ) -> Vec<Option<f64>> {
+        (0..self.columns())
+            .map(|c| self.spread(row, c, f))
+            .collect()
+    }
+
     /// One row's means, column by column.
     #[must_use]
     pub fn row_means(
@@ -274,6 +305,20 @@ mod tests {
         m.cumulative_gaussian_reward = reward;
         m.settle_time = settle;
         m
+    }
+
+    #[test]
+    fn grid_spread_is_the_sample_standard_deviation_over_seeds() {
+        let mut g = MetricsGrid::new(vec!["a".into()], 1);
+        let f = |m: &EvalMetrics| Some(m.cumulative_gaussian_reward);
+        g.push(0, 0, metrics(1.0, None));
+        assert_eq!(g.spread(0, 0, &f), None, "one seed has no spread");
+        g.push(0, 0, metrics(3.0, None));
+        g.push(0, 0, metrics(8.0, None));
+        // mean 4; squared deviations 9 + 1 + 16 = 26; / (3 − 1) = 13
+        let sd = g.spread(0, 0, &f).expect("three seeds");
+        assert!((sd - 13f64.sqrt()).abs() < 1e-12, "{sd}");
+        assert_eq!(g.row_spreads(0, &f).len(), 1);
     }
 
     #[test]

@@ -134,6 +134,7 @@ impl BenchmarkReport<'_> {
                 .iter()
                 .map(|(n, v)| ((*n).to_owned(), v.iter().map(|x| Some(*x)).collect()))
                 .collect(),
+            spread: Vec::new(),
             decimals: 0,
             mark_best: true,
             lower_is_better: false,
@@ -171,10 +172,18 @@ impl BenchmarkReport<'_> {
         Ok(md)
     }
 
-    /// `table.csv`: every metric's table under one header, keyed by a `metric` column.
+    /// `table.csv`: every metric's table under one header, keyed by a `metric` column;
+    /// with several seeds, each metric's spread over them follows as `<metric>_sd`.
     fn csv(&self, tables: &[(&str, Table)]) -> String {
         let mut csv = self.prov.csv_comment();
-        for (k, (metric, t)) in tables.iter().enumerate() {
+        let mut all: Vec<(String, Table)> = Vec::new();
+        for (metric, t) in tables {
+            all.push(((*metric).to_owned(), t.clone()));
+            if t.has_spread() {
+                all.push((format!("{metric}_sd"), t.spread_table()));
+            }
+        }
+        for (k, (metric, t)) in all.iter().enumerate() {
             for (i, line) in t.csv().lines().enumerate() {
                 match (i, k) {
                     (0, 0) => csv.push_str("metric,"),

@@ -90,6 +90,7 @@ pub fn training_outputs(
         groups: Vec::new(),
         columns: columns.clone(),
         rows,
+        spread: Vec::new(),
         decimals: 0,
         mark_best: true,
         lower_is_better: lower,

@@ -83,6 +83,9 @@ pub fn metric_table(
             .enumerate()
             .map(|(i, n)| (n.clone(), grid.row_means(i, &metric.value)))
             .collect(),
+        spread: (0..grid.rows.len())
+            .map(|i| grid.row_spreads(i, &metric.value))
+            .collect(),
         decimals: metric.decimals,
         mark_best: true,
         lower_is_better: metric.lower_is_better,

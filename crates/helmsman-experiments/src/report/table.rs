@@ -14,6 +14,10 @@ pub struct Table {
     pub columns: Vec<String>,
     /// Rows: label and one value per column (`None`: not run).
     pub rows: Vec<(String, Vec<Option<f64>>)>,
+    /// Spread of each value over training seeds (sample standard deviation), in the
+    /// shape of `rows`; empty, or `None` in a cell, where there is none. Markdown shows
+    /// it as `value ± spread`.
+    pub spread: Vec<Vec<Option<f64>>>,
     /// Decimal places in the Markdown rendering.
     pub decimals: usize,
     /// Mark the best value of each column in bold (larger is better unless `lower_is_better`).
@@ -32,6 +36,38 @@ impl Table {
             vals.fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.min(v))))
         } else {
             vals.fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.max(v))))
+        }
+    }
+
+    fn spread_at(&self, row: usize, col: usize) -> Option<f64> {
+        self.spread
+            .get(row)
+            .and_then(|r| r.get(col).copied().flatten())
+            .filter(|x| x.is_finite())
+    }
+
+    /// Whether any cell has a spread.
+    #[must_use]
+    pub fn has_spread(&self) -> bool {
+        self.spread.iter().flatten().any(Option::is_some)
+    }
+
+    /// The table of the spreads (same labels, the spreads as values, nothing marked).
+    #[must_use]
+    pub fn spread_table(&self) -> Self {
+        Self {
+            rows: self
+                .rows
+                .iter()
+                .enumerate()
+                .map(|(r, (label, vals))| {
+                    let v = (0..vals.len()).map(|c| self.spread_at(r, c)).collect();
+                    (label.clone(), v)
+                })
+                .collect(),
+            spread: Vec::new(),
+            mark_best: false,
+            ..self.clone()
         }
     }
 
@@ -61,7 +97,7 @@ impl Table {
         let _ = writeln!(s, "| | {} |", header.join(" | "));
         let _ = writeln!(s, "|---|{}", "---:|".repeat(header.len()));
         let best: Vec<Option<f64>> = (0..header.len()).map(|c| self.best_in_column(c)).collect();
-        for (label, vals) in &self.rows {
+        for (r, (label, vals)) in self.rows.iter().enumerate() {
             let cells: Vec<String> = vals
                 .iter()
                 .enumerate()
@@ -69,11 +105,13 @@ impl Table {
                     None => "–".to_owned(),
                     Some(x) if !x.is_finite() => format!("{x}"),
                     Some(x) => {
-                        let t = fixed(*x, self.decimals);
+                        let mut t = fixed(*x, self.decimals);
                         if self.mark_best && best[c] == Some(*x) && self.rows.len() > 1 {
-                            format!("**{t}**")
-                        } else {
-                            t
+                            t = format!("**{t}**");
+                        }
+                        match self.spread_at(r, c) {
+                            Some(sd) => format!("{t} ± {}", fixed(sd, self.decimals)),
+                            None => t,
                         }
                     }
                 })
@@ -131,10 +169,24 @@ mod tests {
                 ("LOS".into(), vec![Some(1885.0), Some(1137.0)]),
                 ("DRL, minimal".into(), vec![Some(2174.4), None]),
             ],
+            spread: Vec::new(),
             decimals: 0,
             mark_best: true,
             lower_is_better: false,
         }
+    }
+
+    #[test]
+    fn markdown_shows_the_spread_over_seeds() {
+        let mut t = sample();
+        t.spread = vec![vec![None, None], vec![Some(12.34), None]];
+        let md = t.markdown();
+        assert!(md.contains("| DRL, minimal | **2174** ± 12 | – |"), "{md}");
+        assert!(md.contains("| LOS | 1885 | **1137** |"), "{md}");
+        assert!(t.has_spread());
+        let s = t.spread_table();
+        assert_eq!(s.rows[1].1, vec![Some(12.34), None]);
+        assert!(!s.has_spread() && !s.mark_best);
     }
 
     #[test]

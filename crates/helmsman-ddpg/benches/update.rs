@@ -239,6 +239,29 @@ fn side_by_side() -> f64 {
     rates[rates.len() / 2]
 }
 
+/// GFLOP/s of libtorch's `bmm` on twelve `[64, 400] × [400, 300]` products (the stacked
+/// second layer of a 12-member population) at `threads` threads: the matmul rate the
+/// population update is measured against. Median of 7 samples of 50 products.
+fn bmm_rate(threads: i32) -> f64 {
+    use tch::{Device, Kind, Tensor};
+    tch::set_num_threads(threads);
+    let a = Tensor::randn([12, 64, 400], (Kind::Float, Device::Cpu));
+    let b = Tensor::randn([12, 400, 300], (Kind::Float, Device::Cpu));
+    let flop = 2.0 * 12.0 * 64.0 * 400.0 * 300.0 * 50.0;
+    let mut rates: Vec<f64> = (0..8)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..50 {
+                drop(a.bmm(&b));
+            }
+            flop / start.elapsed().as_secs_f64() / 1e9
+        })
+        .skip(1)
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    rates[rates.len() / 2]
+}
+
 const SAMPLE_SIZE: usize = 20;
 
 fn main() {
@@ -251,4 +274,10 @@ fn main() {
     let pair = side_by_side();
     report(SAMPLE_SIZE);
     println!("two single agents side by side, threads=1 each: agent_updates_per_s={pair:.1}");
+    for t in [1, 2] {
+        println!(
+            "bmm 12x[64x400]x[400x300] threads={t}: gflops={:.1}",
+            bmm_rate(t)
+        );
+    }
 }

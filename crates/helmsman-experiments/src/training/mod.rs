@@ -101,20 +101,36 @@ pub struct Schedule {
 }
 
 /// The specs in groups of at most `max` that may share a population
-/// ([`population::population_key`]), in the order of their first member.
+/// ([`population::population_key`]), in the order of their first member: the runs of
+/// one key split into as few groups as `max` allows, of sizes differing by at most one
+/// (6 runs at `max` = 4 make 3 + 3, not 4 + 2).
 fn groups(specs: Vec<&TrainSpec>, max: usize) -> Result<Vec<Vec<&TrainSpec>>> {
     let mut keyed: Vec<(String, Vec<&TrainSpec>)> = Vec::new();
     for s in specs {
         let key = population::population_key(s)?;
-        match keyed
-            .iter_mut()
-            .find(|(k, g)| *k == key && g.len() < max.max(1))
-        {
+        match keyed.iter_mut().find(|(k, _)| *k == key) {
             Some((_, g)) => g.push(s),
             None => keyed.push((key, vec![s])),
         }
     }
-    Ok(keyed.into_iter().map(|(_, g)| g).collect())
+    Ok(keyed
+        .into_iter()
+        .flat_map(|(_, g)| balanced(g, max.max(1)))
+        .collect())
+}
+
+/// `items` in order, cut into `ceil(n / max)` parts whose sizes differ by at most one.
+fn balanced<T>(items: Vec<T>, max: usize) -> Vec<Vec<T>> {
+    let n = items.len();
+    let parts = n.div_ceil(max).max(1);
+    let mut out: Vec<Vec<T>> = Vec::with_capacity(parts);
+    let mut it = items.into_iter();
+    for k in 0..parts {
+        let size = n / parts + usize::from(k < n % parts);
+        out.push(it.by_ref().take(size).collect());
+    }
+    out.retain(|p| !p.is_empty());
+    out
 }
 
 /// The progress-bar label of a group.
@@ -285,4 +301,27 @@ pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<GreedyPolicy> {
             }
         })?;
     Ok(agent.into_policy())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::balanced;
+
+    #[test]
+    fn groups_are_balanced_and_keep_the_order() {
+        let sizes = |n: usize, max| -> Vec<usize> {
+            balanced((0..n).collect(), max)
+                .iter()
+                .map(Vec::len)
+                .collect()
+        };
+        assert_eq!(sizes(12, 4), [4, 4, 4]);
+        assert_eq!(sizes(6, 4), [3, 3]);
+        assert_eq!(sizes(7, 4), [4, 3]);
+        assert_eq!(sizes(3, 8), [3]);
+        assert_eq!(sizes(5, 1), [1, 1, 1, 1, 1]);
+        assert!(sizes(0, 4).is_empty());
+        let flat: Vec<usize> = balanced((0..7).collect(), 3).concat();
+        assert_eq!(flat, (0..7).collect::<Vec<_>>());
+    }
 }

@@ -453,6 +453,20 @@ impl ExperimentConfig {
         }
     }
 
+    /// How the trainings run, for progress output: "2 at a time" or "1 at a time, runs
+    /// differing only in their seed as populations of up to 4".
+    #[must_use]
+    pub fn schedule_text(&self) -> String {
+        let mut t = format!("{} at a time", self.parallel);
+        if self.population_size > 1 {
+            t.push_str(&format!(
+                ", runs differing only in their seed as populations of up to {}",
+                self.population_size
+            ));
+        }
+        t
+    }
+
     /// Applies the `--quick` overrides.
     pub fn make_quick(&mut self) {
         self.train.episodes = self.quick.episodes;

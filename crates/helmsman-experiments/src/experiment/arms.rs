@@ -24,10 +24,10 @@ fn train_arms(exp: &Prepared) -> Result<(Vec<Job>, String)> {
     super::create_dir(&out.join("plots"))?;
     let jobs = arm_jobs(cfg, &out)?;
     eprintln!(
-        "{name}: {} training run(s) of {}, {} at a time; results in {}",
+        "{name}: {} training run(s) of {}, {}; results in {}",
         jobs.len(),
         cfg.train.budget_text(),
-        cfg.parallel,
+        cfg.schedule_text(),
         out.display()
     );
     let started = std::time::Instant::now();

@@ -42,10 +42,10 @@ pub fn run(exp: &Prepared) -> Result<()> {
     let jobs = benchmark_jobs(cfg, &out)?;
     let started = std::time::Instant::now();
     eprintln!(
-        "{name}: {} training run(s) of {}, {} at a time; results in {}",
+        "{name}: {} training run(s) of {}, {}; results in {}",
         jobs.len(),
         cfg.train.budget_text(),
-        cfg.parallel,
+        cfg.schedule_text(),
         out.display()
     );
     train_all(

@@ -37,6 +37,7 @@
 mod common;
 mod container;
 pub mod current;
+mod divergence;
 mod equilibrium;
 #[cfg(feature = "nalgebra")]
 pub mod interop;
@@ -48,6 +49,7 @@ mod tanker;
 
 pub use container::Container;
 pub use current::{Current, derivatives_in_current};
+pub use divergence::{CAPSIZE_ROLL, Divergence, MAX_PLAUSIBLE_SPEED};
 pub use layout::{InputLayout, RollIndices, StateLayout};
 pub use mariner::Mariner;
 pub use stepper::{Integrator, Stepper};
@@ -135,6 +137,10 @@ pub enum VesselError {
         /// u̇ at `hi`, m/s².
         udot_hi: f64,
     },
+    /// A maneuver's vessel state diverged (a capsize, or a step the integrator cannot
+    /// take); the error keeps the time, the roll and the trajectory up to it.
+    #[error("{0}")]
+    Diverged(Box<Divergence>),
     /// A rudder command does not change the vessel's heading, so the turning sense of
     /// a maneuver cannot be found.
     #[error("{model}: a rudder command of {command} rad does not change the heading")]

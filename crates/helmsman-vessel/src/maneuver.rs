@@ -187,6 +187,15 @@ fn steps_in(span: f64, dt: f64) -> usize {
     }
 }
 
+/// Largest RK4 step of a maneuver, s (`maneuver zigzag --vessel container --dt 1`
+/// still agrees with `--dt 0.1` to a tenth of a degree of overshoot).
+const MAX_DT_RK4: f64 = 1.0;
+/// Largest Euler step, s (the container ship's roll diverges with Euler at 1 s, not at
+/// 0.5 s).
+const MAX_DT_EULER: f64 = 0.5;
+/// Most output rows of a maneuver.
+const MAX_ROWS: f64 = 1.0e6;
+
 fn validate(opts: &ManeuverOptions) -> Result<(usize, usize), VesselError> {
     let bad = |name, value, allowed| {
         Err(VesselError::OutOfRange {
@@ -195,8 +204,18 @@ fn validate(opts: &ManeuverOptions) -> Result<(usize, usize), VesselError> {
             allowed,
         })
     };
-    if !(opts.dt.is_finite() && opts.dt > 0.0) {
-        return bad("maneuver dt", opts.dt, "finite and > 0 s");
+    let (max_dt, allowed) = match opts.integrator {
+        Integrator::Rk4 => (
+            MAX_DT_RK4,
+            "in (0, 1] s with rk4 (larger steps are unstable)",
+        ),
+        Integrator::Euler => (
+            MAX_DT_EULER,
+            "in (0, 0.5] s with euler (larger steps are unstable for the container ship's roll)",
+        ),
+    };
+    if !(opts.dt.is_finite() && opts.dt > 0.0 && opts.dt <= max_dt) {
+        return bad("maneuver dt", opts.dt, allowed);
     }
     if !(opts.duration.is_finite() && opts.duration >= 0.0) {
         return bad("maneuver duration", opts.duration, "finite and >= 0 s");
@@ -209,6 +228,13 @@ fn validate(opts: &ManeuverOptions) -> Result<(usize, usize), VesselError> {
             "maneuver duration / dt",
             opts.duration / opts.dt,
             "<= 1e8 steps",
+        );
+    }
+    if opts.duration / opts.sample > MAX_ROWS {
+        return bad(
+            "maneuver duration / sample",
+            opts.duration / opts.sample,
+            "<= 1e6 output rows",
         );
     }
     let stride = steps_in(opts.sample, opts.dt);
@@ -263,9 +289,15 @@ fn simulate<M: VesselModel + ?Sized>(
         let t = k as f64 * opts.dt;
         let cmd = pilot.command(t, &x);
         model.set_rudder_command(&mut ui, cmd);
-        stepper.step(model, &mut x, &ui, &opts.current)?;
+        if let Err(cause) = stepper.step(model, &mut x, &ui, &opts.current) {
+            // The stepper leaves the state of time t as it was.
+            return Err(diverged(model, t, &x, cmd, cause, records));
+        }
         #[allow(clippy::cast_precision_loss)]
         let t1 = (k + 1) as f64 * opts.dt;
+        if let Err(cause) = plausible(model, &x) {
+            return Err(diverged(model, t1, &x, cmd, cause, records));
+        }
         pilot.observe(t1, &x);
         if (k + 1) % stride == 0 {
             let next = pilot.command(t1, &x);
@@ -282,6 +314,60 @@ fn simulate<M: VesselModel + ?Sized>(
         state_names: model.state_names(),
         records,
     })
+}
+
+/// A state rolled beyond [`crate::CAPSIZE_ROLL`] has capsized; one whose speed over
+/// ground no vessel reaches has diverged.
+fn plausible<M: VesselModel + ?Sized>(model: &M, x: &[f64]) -> Result<(), VesselError> {
+    let roll = model.state_layout().roll.map(|r| x[r.phi]);
+    if let Some(phi) = roll.filter(|phi| phi.abs() > crate::CAPSIZE_ROLL) {
+        return Err(VesselError::OutOfRange {
+            name: "roll angle φ",
+            value: phi,
+            allowed: "within ±π/2 rad (beyond it the vessel lies on its side: capsized)",
+        });
+    }
+    let speed = model.speed(x);
+    if speed <= crate::MAX_PLAUSIBLE_SPEED {
+        Ok(())
+    } else {
+        Err(VesselError::OutOfRange {
+            name: "speed over ground U",
+            value: speed,
+            allowed: "<= 100 m/s for any modelled vessel",
+        })
+    }
+}
+
+/// The divergence of a maneuver at time `t`, whose last finite state `x` ends the
+/// trajectory so far.
+fn diverged<M: VesselModel + ?Sized>(
+    model: &M,
+    t: f64,
+    x: &[f64],
+    cmd: f64,
+    cause: VesselError,
+    mut records: Vec<Record>,
+) -> VesselError {
+    if records.last().is_none_or(|r| r.t < t) {
+        records.push(Record {
+            t,
+            x: x.to_vec(),
+            speed: model.speed(x),
+            rudder_command: cmd,
+        });
+    }
+    VesselError::Diverged(Box::new(crate::Divergence {
+        model: model.name(),
+        time: t,
+        roll: model.state_layout().roll.map(|r| x[r.phi]),
+        cause,
+        trajectory: Trajectory {
+            model: model.name(),
+            state_names: model.state_names(),
+            records,
+        },
+    }))
 }
 
 /// Holds a constant rudder command.

@@ -260,3 +260,58 @@ fn samples_and_csv() {
     assert!(turning_circle(&t, 0.0, &opts(10.0)).is_err());
     assert!(zigzag(&t, 0.1, -0.1, &opts(10.0)).is_err());
 }
+
+#[test]
+fn a_capsize_stops_the_maneuver_with_the_trajectory_up_to_it() {
+    use helmsman_vessel::{CAPSIZE_ROLL, VesselError};
+    // At 160 rpm the container ship's roll grows past 90° in a 10° turn (MSS model).
+    let ship = Container::with_cruise(160.0).unwrap();
+    let err = turning_circle(&ship, 10f64.to_radians(), &opts(600.0)).unwrap_err();
+    let VesselError::Diverged(d) = &err else {
+        panic!("{err}")
+    };
+    assert!(d.capsized(), "{err}");
+    assert!(d.time > 0.0 && d.time < 600.0, "{err}");
+    let phi = |x: &[f64]| x[7];
+    let rows = &d.trajectory.records;
+    let last = rows.last().unwrap();
+    assert_eq!(last.t, d.time);
+    assert!(phi(&last.x).abs() > CAPSIZE_ROLL && last.x.iter().all(|v| v.is_finite()));
+    assert!(
+        rows[..rows.len() - 1]
+            .iter()
+            .all(|r| phi(&r.x).abs() <= CAPSIZE_ROLL),
+        "stopped at the first state past the limit"
+    );
+    let text = err.to_string();
+    assert!(
+        text.starts_with("container: the vessel state diverged at t = ")
+            && text.contains("(capsized: roll φ = "),
+        "{text}"
+    );
+    // At the nominal 80 rpm the same turn stays upright.
+    assert!(turning_circle(&Container::new(), 10f64.to_radians(), &opts(600.0)).is_ok());
+}
+
+#[test]
+fn steps_beyond_the_integrators_stability_are_refused() {
+    let ship = Container::new();
+    for (integrator, dt, ok) in [
+        (Integrator::Rk4, 1.0, true),
+        (Integrator::Rk4, 1000.0, false),
+        (Integrator::Euler, 0.5, true),
+        (Integrator::Euler, 1.0, false),
+    ] {
+        let o = ManeuverOptions {
+            dt,
+            sample: dt,
+            integrator,
+            ..opts(100.0)
+        };
+        let r = rudder_step(&ship, 0.1, &o);
+        assert_eq!(r.is_ok(), ok, "{integrator} dt {dt}: {r:?}");
+        if let Err(e) = r {
+            assert!(e.to_string().starts_with("maneuver dt = "), "{e}");
+        }
+    }
+}

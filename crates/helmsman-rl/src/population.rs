@@ -117,6 +117,11 @@ pub trait PopulationHooks<A> {
     fn on_checkpoint(&mut self, _agent: &A, _states: &[TrainerState]) -> Result<(), String> {
         Ok(())
     }
+    /// After every episode of all members (and its checkpoint) but the last: `true` ends
+    /// the loop with [`TrainError::Stopped`] at that episode boundary.
+    fn stop_requested(&mut self) -> bool {
+        false
+    }
 }
 
 impl<A> PopulationHooks<A> for crate::trainer::NoHooks {}
@@ -387,6 +392,9 @@ where
                     episode: episode - 1,
                     message,
                 })?;
+        }
+        if episode < runs[0].config.episodes && hooks.stop_requested() {
+            return Err(TrainError::Stopped { episode });
         }
     }
     Ok(all)

@@ -131,6 +131,12 @@ pub trait TrainHooks<A> {
     fn on_checkpoint(&mut self, _agent: &A, _state: &TrainerState) -> Result<(), String> {
         Ok(())
     }
+    /// After every episode (and its checkpoint, when one was due) but the last: `true`
+    /// ends the loop with [`TrainError::Stopped`], at an episode boundary, so the agent
+    /// and the counters can be saved and resumed exactly (e.g. on Ctrl-C).
+    fn stop_requested(&mut self) -> bool {
+        false
+    }
 }
 
 /// Hooks that do nothing.
@@ -177,6 +183,13 @@ pub enum TrainError {
         episode: u64,
         /// The message.
         message: String,
+    },
+    /// The hooks asked the loop to stop ([`TrainHooks::stop_requested`]); the counters
+    /// hold the `episode` episodes completed.
+    #[error("training stopped on request after {episode} episodes")]
+    Stopped {
+        /// Episodes completed.
+        episode: u64,
     },
     /// The configuration is invalid.
     #[error(
@@ -232,7 +245,8 @@ pub fn episode_seed(seed: u64, episode: u64) -> u64 {
 /// terminates or truncates it, or at `max_steps_per_episode` (a truncation).
 ///
 /// # Errors
-/// [`TrainError`] naming where it failed; `state` then holds the completed episodes.
+/// [`TrainError`] naming where it failed, or [`TrainError::Stopped`] when the hooks
+/// asked to stop; `state` then holds the completed episodes.
 pub fn train<E, A, H>(
     env: &mut E,
     agent: &mut A,
@@ -348,6 +362,11 @@ where
                 .map_err(|message| TrainError::Hook { episode, message })?;
         }
         all.push(m);
+        if state.episode < config.episodes && hooks.stop_requested() {
+            return Err(TrainError::Stopped {
+                episode: state.episode,
+            });
+        }
     }
     Ok(all)
 }

@@ -286,3 +286,88 @@ fn guide_actions_reach_the_agent_and_resume_continues_at_episode() {
         "guided steps are demonstrations"
     );
 }
+
+/// Asks to stop once `after` episodes are done.
+struct StopAfter {
+    after: u64,
+    seen: u64,
+    asked: u64,
+}
+impl TrainHooks<Recorder> for StopAfter {
+    fn on_episode(&mut self, _m: &EpisodeMetrics) {
+        self.seen += 1;
+    }
+    fn stop_requested(&mut self) -> bool {
+        self.asked += 1;
+        self.seen >= self.after
+    }
+}
+
+#[test]
+fn a_stop_request_ends_the_loop_at_an_episode_boundary_and_it_resumes_exactly() {
+    let cfg = TrainerConfig {
+        episodes: 5,
+        max_steps_per_episode: 0,
+        warmup_steps: 4,
+        updates_per_step: 1,
+        seed: 3,
+        checkpoint_every: 0,
+    };
+    let agent = || Recorder {
+        push: 1.5,
+        ..Default::default()
+    };
+    let (mut env, mut whole) = (Walk::new(10), agent());
+    let mut s_whole = TrainerState::default();
+    let all = train(
+        &mut env,
+        &mut whole,
+        None,
+        &cfg,
+        &mut s_whole,
+        &mut Count::default(),
+    )
+    .unwrap();
+    let (mut env, mut parts) = (Walk::new(10), agent());
+    let mut state = TrainerState::default();
+    let mut stop = StopAfter {
+        after: 2,
+        seen: 0,
+        asked: 0,
+    };
+    let err = train(&mut env, &mut parts, None, &cfg, &mut state, &mut stop).unwrap_err();
+    assert!(
+        matches!(err, helmsman_rl::TrainError::Stopped { episode: 2 }),
+        "{err}"
+    );
+    assert_eq!(state.episode, 2);
+    assert_eq!(stop.asked, 2, "asked after each episode");
+    let rest = train(
+        &mut env,
+        &mut parts,
+        None,
+        &cfg,
+        &mut state,
+        &mut Count::default(),
+    )
+    .unwrap();
+    assert_eq!(rest.len(), 3);
+    assert_eq!(state, s_whole);
+    // Debug text: a NaN loss of an episode without updates compares equal too.
+    assert_eq!(format!("{:?}", &rest[..]), format!("{:?}", &all[2..]));
+    // Not asked after the last episode: a finished run is never reported as stopped.
+    let mut done = TrainerState::default();
+    let mut late = StopAfter {
+        after: 5,
+        seen: 0,
+        asked: 0,
+    };
+    let (mut env, mut a) = (Walk::new(10), agent());
+    assert_eq!(
+        train(&mut env, &mut a, None, &cfg, &mut done, &mut late)
+            .unwrap()
+            .len(),
+        5
+    );
+    assert_eq!(late.asked, 4);
+}

@@ -77,9 +77,12 @@ impl Td3Config {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DdpgConfig {
-    /// Actor hidden layer widths (default [400, 300]).
+    /// Actor hidden layer widths, exactly two, each 1 to 4096 (default [400, 300]).
+    #[serde(deserialize_with = "helmsman_env::exact::array")]
     pub actor_hidden: [usize; 2],
-    /// Critic hidden layer widths; the action enters at the second (default [400, 300]).
+    /// Critic hidden layer widths, exactly two, each 1 to 4096; the action enters at the
+    /// second (default [400, 300]).
+    #[serde(deserialize_with = "helmsman_env::exact::array")]
     pub critic_hidden: [usize; 2],
     /// Actor Adam learning rate (default 1e-4).
     pub actor_lr: f64,
@@ -98,12 +101,13 @@ pub struct DdpgConfig {
     pub gamma: f64,
     /// Soft target update rate τ (default 1e-3).
     pub tau: f64,
-    /// Minibatch size (default 64).
+    /// Minibatch size, 1 to 65 536 (default 64).
     pub batch_size: usize,
-    /// Replay capacity in transitions (default 1 000 000).
+    /// Replay capacity in transitions, `batch_size` to 10 000 000 (default 1 000 000;
+    /// the buffer is allocated whole when the agent is built).
     pub replay_capacity: usize,
     /// Updates start once the buffer holds this many transitions, and never before it
-    /// holds `batch_size` (default 64).
+    /// holds `batch_size`; at most `replay_capacity` (default 64).
     pub min_replay: usize,
     /// Half-width of the uniform initialisation of the output layers (default 3e-3).
     pub final_layer_init: f64,
@@ -185,6 +189,13 @@ impl Default for DdpgConfig {
         }
     }
 }
+
+/// Largest hidden layer width.
+const MAX_WIDTH: usize = 4096;
+/// Largest minibatch.
+const MAX_BATCH: usize = 65_536;
+/// Largest replay capacity, transitions.
+const MAX_REPLAY: usize = 10_000_000;
 
 fn out_of_range(field: &'static str, value: f64, allowed: &'static str) -> Result<(), DdpgError> {
     Err(DdpgError::OutOfRange {
@@ -283,17 +294,36 @@ impl DdpgConfig {
     }
 
     fn validate_sizes(&self) -> Result<(), DdpgError> {
-        if self.actor_hidden.contains(&0) || self.critic_hidden.contains(&0) {
-            return out_of_range("hidden layer width", 0.0, ">= 1");
+        for (k, widths) in [
+            ("actor_hidden", self.actor_hidden),
+            ("critic_hidden", self.critic_hidden),
+        ] {
+            if let Some(&w) = widths.iter().find(|&&w| w == 0 || w > MAX_WIDTH) {
+                return out_of_range(k, w as f64, "widths 1 to 4096");
+            }
         }
-        if self.batch_size == 0 {
-            return out_of_range("batch_size", 0.0, ">= 1");
+        if self.batch_size == 0 || self.batch_size > MAX_BATCH {
+            return out_of_range("batch_size", self.batch_size as f64, "1 to 65536");
         }
         if self.replay_capacity < self.batch_size {
             return Err(DdpgError::ReplayCapacity {
                 capacity: self.replay_capacity,
                 batch_size: self.batch_size,
             });
+        }
+        if self.replay_capacity > MAX_REPLAY {
+            return out_of_range(
+                "replay_capacity",
+                self.replay_capacity as f64,
+                "batch_size to 10 000 000 transitions",
+            );
+        }
+        if self.min_replay > self.replay_capacity {
+            return out_of_range(
+                "min_replay",
+                self.min_replay as f64,
+                "at most replay_capacity (else no update ever starts)",
+            );
         }
         if self.threads == 0 || self.threads > 1024 {
             return out_of_range("threads", self.threads as f64, "1 to 1024");

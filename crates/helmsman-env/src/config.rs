@@ -68,6 +68,7 @@ pub struct PathConfig {
     pub builtin: Option<BuiltinPath>,
     /// Waypoints `[north, east]` in m (used when `builtin` is absent). Default: a single
     /// 30 km line from (0, 0) due north.
+    #[serde(deserialize_with = "crate::exact::arrays")]
     pub waypoints: Vec<[f64; 2]>,
     /// Curved paths only: the path parameter ω at each waypoint. Default absent: Table 3's
     /// ω for `builtin = "table3"`, cumulative chord length (m) otherwise.
@@ -150,10 +151,12 @@ impl PathConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SpawnConfig {
-    /// Largest cross-track offset, m (default 1000).
+    /// Largest cross-track offset, m (default 1000); below
+    /// `termination.max_cross_track`, or every episode would end at its first step.
     pub max_distance: f64,
     /// Range of the start point as a fraction of the path parameter range, within [0, 1]
     /// (default [0, 0.2]: the first 6 km of the default 30 km line).
+    #[serde(deserialize_with = "crate::exact::array")]
     pub along_track: [f64; 2],
     /// Half-width of the uniform heading offset from the path direction, rad (default π:
     /// any heading).
@@ -191,13 +194,15 @@ pub enum CurrentMode {
 pub struct CurrentConfig {
     /// `"none"` (default), `"fixed"` or `"random"`.
     pub mode: CurrentMode,
-    /// Fixed mode: speed V_c in m/s (default 0).
+    /// Fixed mode: speed V_c in m/s, at most 10 (default 0).
     pub speed: f64,
     /// Fixed mode: direction β_c in rad (default 0).
     pub direction: f64,
-    /// Random mode: speed range in m/s (default [0, 1]).
+    /// Random mode: speed range in m/s, within [0, 10] (default [0, 1]).
+    #[serde(deserialize_with = "crate::exact::array")]
     pub speed_range: [f64; 2],
     /// Random mode: direction range in rad (default [−π, π]).
+    #[serde(deserialize_with = "crate::exact::array")]
     pub direction_range: [f64; 2],
 }
 
@@ -243,10 +248,10 @@ pub struct EnvConfig {
     pub vessel: VesselKind,
     /// Control (and observation) interval dt in s (default 1).
     pub dt: f64,
-    /// Largest RK4 integration step inside one dt, s (default 0.1; dt is split into
-    /// ⌈dt / integration_step⌉ equal substeps).
+    /// Largest RK4 integration step inside one dt, s, at most 1 (default 0.1; dt is
+    /// split into ⌈dt / integration_step⌉ equal substeps).
     pub integration_step: f64,
-    /// Steps per episode before truncation (default 1000).
+    /// Steps per episode before truncation, 1 to 1 000 000 (default 1000).
     pub max_steps: usize,
     /// Path.
     pub path: PathConfig,
@@ -278,6 +283,14 @@ impl Default for EnvConfig {
         }
     }
 }
+
+/// Largest `integration_step`, s.
+const MAX_INTEGRATION_STEP: f64 = 1.0;
+/// Largest `max_steps`.
+const MAX_STEPS: usize = 1_000_000;
+/// Largest current speed, m/s (currents beyond 10 m/s are outside anything the models
+/// were identified for).
+const MAX_CURRENT: f64 = 10.0;
 
 /// `r` must be finite and ordered, and lie within `[lo, hi]` (`bounds` in words).
 fn interval(
@@ -363,6 +376,12 @@ impl EnvConfig {
     fn check(&self) -> Result<(), ConfigError> {
         ConfigError::positive("dt", self.dt)?;
         ConfigError::positive("integration_step", self.integration_step)?;
+        ConfigError::check(
+            "integration_step",
+            self.integration_step,
+            self.integration_step <= MAX_INTEGRATION_STEP,
+            "<= 1 s (beyond it RK4 leaves the vessel models' stability region)",
+        )?;
         let ratio = self.dt / self.integration_step;
         ConfigError::check(
             "dt / integration_step",
@@ -370,11 +389,11 @@ impl EnvConfig {
             ratio <= 1.0e4,
             "<= 10000 substeps",
         )?;
-        if self.max_steps == 0 {
+        if self.max_steps == 0 || self.max_steps > MAX_STEPS {
             return Err(ConfigError::Count {
                 field: "max_steps",
-                value: 0,
-                allowed: ">= 1",
+                value: self.max_steps,
+                allowed: "1 to 1 000 000 steps",
             });
         }
         ConfigError::positive("path.scale", self.path.scale)?;
@@ -404,6 +423,13 @@ impl EnvConfig {
 
     fn check_spawn_current(&self) -> Result<(), ConfigError> {
         ConfigError::non_negative("spawn.max_distance", self.spawn.max_distance)?;
+        if self.spawn.max_distance >= self.termination.max_cross_track {
+            return Err(ConfigError::Conflict {
+                field: "spawn.max_distance",
+                reason: "must be below termination.max_cross_track, or every episode would \
+                         end at its first step",
+            });
+        }
         interval(
             "spawn.along_track",
             self.spawn.along_track,
@@ -412,7 +438,12 @@ impl EnvConfig {
         )?;
         ConfigError::non_negative("spawn.heading_spread", self.spawn.heading_spread)?;
         let c = &self.current;
-        ConfigError::non_negative("current.speed", c.speed)?;
+        ConfigError::check(
+            "current.speed",
+            c.speed,
+            (0.0..=MAX_CURRENT).contains(&c.speed),
+            "0 to 10 m/s",
+        )?;
         ConfigError::check(
             "current.direction",
             c.direction,
@@ -422,8 +453,8 @@ impl EnvConfig {
         interval(
             "current.speed_range",
             c.speed_range,
-            (0.0, f64::INFINITY),
-            "lo >= 0 m/s",
+            (0.0, MAX_CURRENT),
+            "within [0, 10] m/s",
         )?;
         interval(
             "current.direction_range",
@@ -504,6 +535,35 @@ mod tests {
         assert!(EnvConfig::from_toml_str("[reward]\nsigma = 0.0").is_err());
         assert!(EnvConfig::from_toml_str("[path]\nwaypoints = [[0.0, 0.0]]").is_err());
         assert!(EnvConfig::from_toml_str("[current]\nspeed_range = [1.0, 0.5]").is_err());
+        // Arrays of another length are refused, not cut short.
+        for (text, key) in [
+            ("[current]\nspeed_range = [0.0, 1.0, 2.0]", "speed_range"),
+            ("[spawn]\nalong_track = [0.1]", "along_track"),
+            (
+                "[path]\nwaypoints = [[0.0, 0.0, 1.0], [100.0, 0.0]]",
+                "waypoints",
+            ),
+        ] {
+            let e = EnvConfig::from_toml_str(text).unwrap_err().to_string();
+            assert!(
+                e.contains(key) && e.contains("invalid length"),
+                "{text}: {e}"
+            );
+        }
+        // Bounds named with their range.
+        for (text, field) in [
+            ("[spawn]\nmax_distance = 1e9", "spawn.max_distance"),
+            ("integration_step = 5.0\ndt = 5.0", "integration_step"),
+            ("max_steps = 2000000", "max_steps"),
+            ("[current]\nspeed = 50.0", "current.speed"),
+            (
+                "[current]\nspeed_range = [0.0, 1e300]",
+                "current.speed_range",
+            ),
+        ] {
+            let e = EnvConfig::from_toml_str(text).unwrap_err().to_string();
+            assert!(e.contains(field), "{text}: {e}");
+        }
         assert!(EnvConfig::from_toml_str("[path]\nacceptance_radius = -5.0").is_err());
         assert!(EnvConfig::from_toml_str("[path]\nacceptance_radius = nan").is_err());
         let curved = "[path]\nshape = \"curved\"\nbuiltin = \"table3\"\nacceptance_radius = 300.0";

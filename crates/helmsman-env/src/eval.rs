@@ -36,7 +36,8 @@ pub struct EvalScenario {
     /// north, as [`helmsman_vessel::Current`] (default none). The thesis's "0.9 m/s at 45°"
     /// is `{ speed = 0.9, direction = 0.7853981633974483 }` (towards north-east).
     pub current: Current,
-    /// Time limit, s (default 6000); the episode also ends at the end of the path.
+    /// Time limit, s, at most 1 000 000 (default 6000); the episode also ends at the end
+    /// of the path.
     pub time_limit: f64,
     /// Steady-state error compensation (default off).
     pub ssec: Option<SsecConfig>,
@@ -103,6 +104,12 @@ impl EvalScenario {
         let keys = ("scenario.current.speed", "scenario.current.direction");
         check_current(keys, &self.current)?;
         ConfigError::positive("scenario.time_limit", self.time_limit)?;
+        ConfigError::check(
+            "scenario.time_limit",
+            self.time_limit,
+            self.time_limit <= 1.0e6,
+            "at most 1 000 000 s (the trajectory keeps every step)",
+        )?;
         ConfigError::positive("scenario.settle_band", self.settle_band)?;
         ConfigError::positive("scenario.metric_sigma", self.metric_sigma)?;
         if let Some(c) = &self.ssec {

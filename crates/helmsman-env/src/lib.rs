@@ -105,6 +105,7 @@ pub mod config;
 mod env;
 mod error;
 mod eval;
+pub mod exact;
 mod info;
 pub mod observation;
 pub mod reward;

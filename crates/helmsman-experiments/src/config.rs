@@ -117,7 +117,8 @@ pub struct TrainConfig {
     pub agent: PathBuf,
     /// Checkpoint every this many episodes (default 10).
     pub checkpoint_every: usize,
-    /// Largest random current speed of `current = "random"` trainings, m/s (default 1.0).
+    /// Largest random current speed of `current = "random"` trainings, 0 to 10 m/s
+    /// (default 1.0).
     pub random_current_max_speed: f64,
     /// Guided training.
     pub guide: GuideConfig,
@@ -503,6 +504,13 @@ impl TrainConfig {
                 }
             }
         }
+        let v = self.random_current_max_speed;
+        check(
+            v.is_finite() && (0.0..=10.0).contains(&v),
+            "train.random_current_max_speed",
+            v,
+            "0 to 10 m/s",
+        )?;
         let g = &self.guide;
         for (key, x) in [
             ("train.guide.probability", g.probability),

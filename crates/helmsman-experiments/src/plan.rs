@@ -168,6 +168,11 @@ pub fn training_env(
             ..CurrentConfig::default()
         },
     };
+    // The overrides are checked as the file was: before any run trains.
+    env.validate().map_err(|source| Error::Env {
+        path: resolve(&variant.env),
+        source: Box::new(source),
+    })?;
     Ok(env)
 }
 

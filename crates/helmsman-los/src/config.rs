@@ -47,9 +47,40 @@ impl Default for IdentificationConfig {
     }
 }
 
+/// Largest closed-loop heading pole λ, rad/s (gains grow as λ²: beyond it the PD
+/// autopilot is a bang-bang rudder and its numbers mean nothing).
+pub const MAX_LAMBDA: f64 = 10.0;
+/// Largest lookahead distance, in ship lengths.
+pub const MAX_LOOKAHEAD_LPP: f64 = 100.0;
+/// Largest identification step, s (the vessel models' stable RK4 step).
+const MAX_IDENT_DT: f64 = 1.0;
+/// Most samples of an identification window (`duration / dt`).
+const MAX_IDENT_SAMPLES: f64 = 1.0e6;
+
 impl IdentificationConfig {
-    /// Checks that all values are finite, `rudder ≠ 0`, `0 < dt < duration`.
+    /// Checks that all values are finite, `rudder ≠ 0`, `0 < dt ≤ 1 s`,
+    /// `duration > 2 dt` and at most 1 000 000 samples (`duration / dt`).
     pub fn validate(&self) -> Result<(), LosError> {
+        self.validate_values()?;
+        let samples = self.duration / self.dt;
+        if self.dt > MAX_IDENT_DT {
+            return Err(LosError::OutOfRange {
+                name: "identification.dt",
+                value: self.dt,
+                allowed: "in (0, 1] s (the vessel models' stable RK4 step)",
+            });
+        }
+        if samples > MAX_IDENT_SAMPLES {
+            return Err(LosError::OutOfRange {
+                name: "identification.duration / identification.dt",
+                value: samples,
+                allowed: "at most 1 000 000 samples",
+            });
+        }
+        Ok(())
+    }
+
+    fn validate_values(&self) -> Result<(), LosError> {
         let ok = self.rudder.is_finite()
             && self.rudder != 0.0
             && self.dt.is_finite()
@@ -86,9 +117,11 @@ impl IdentificationConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LosVesselConfig {
-    /// Closed-loop heading pole −λ of the PD autopilot, rad/s (K_p = λ², K_d = 2λ).
+    /// Closed-loop heading pole −λ of the PD autopilot, rad/s, in (0, 10] (K_p = λ²,
+    /// K_d = 2λ).
     pub lambda: f64,
-    /// Lookahead distance as a multiple of L_pp (Δ = lookahead_lpp·L_pp). Thesis: 3.
+    /// Lookahead distance as a multiple of L_pp (Δ = lookahead_lpp·L_pp), in (0, 100].
+    /// Thesis: 3.
     pub lookahead_lpp: f64,
     /// Desired yaw rate fed forward. Thesis: `path-rate` (r_d = γ̇_p).
     #[serde(default)]
@@ -238,8 +271,23 @@ impl LosVesselConfig {
     /// identification.
     pub fn validate(&self) -> Result<(), LosError> {
         use crate::error::positive;
-        positive("lambda", self.lambda, "finite and > 0 rad/s")?;
-        positive("lookahead_lpp", self.lookahead_lpp, "finite and > 0")?;
+        for (name, v, max, allowed) in [
+            ("lambda", self.lambda, MAX_LAMBDA, "in (0, 10] rad/s"),
+            (
+                "lookahead_lpp",
+                self.lookahead_lpp,
+                MAX_LOOKAHEAD_LPP,
+                "in (0, 100]",
+            ),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= max) {
+                return Err(LosError::OutOfRange {
+                    name,
+                    value: v,
+                    allowed,
+                });
+            }
+        }
         positive("kappa", self.kappa, "finite and > 0")?;
         positive(
             "adaptation_gain",
@@ -491,5 +539,41 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/los.toml");
         let c = LosConfig::load(&path).unwrap();
         assert_eq!(c, LosConfig::default());
+    }
+
+    #[test]
+    fn gains_and_identification_windows_are_bounded() {
+        let name = |text: &str| match LosConfig::from_toml_str(text) {
+            Err(LosError::InvalidVesselConfig { vessel, source }) => match *source {
+                LosError::OutOfRange { name, .. } => (vessel, name),
+                other => panic!("{text}: {other:?}"),
+            },
+            other => panic!("{text}: {other:?}"),
+        };
+        assert_eq!(name("[tanker]\nlambda = 1e300\n"), ("tanker", "lambda"));
+        assert_eq!(
+            name("[mariner]\nlookahead_lpp = 1e9\n"),
+            ("mariner", "lookahead_lpp")
+        );
+        let window = |duration: f64, dt: f64| {
+            IdentificationConfig {
+                duration,
+                dt,
+                ..IdentificationConfig::default()
+            }
+            .validate()
+        };
+        assert!(window(5000.0, 0.1).is_ok());
+        assert!(window(100_000.0, 0.1).is_ok(), "exactly 1e6 samples");
+        for (d, dt, field) in [
+            (1e9, 0.1, "identification.duration / identification.dt"),
+            (5000.0, 1e-6, "identification.duration / identification.dt"),
+            (5000.0, 10.0, "identification.dt"),
+        ] {
+            match window(d, dt) {
+                Err(LosError::OutOfRange { name, .. }) => assert_eq!(name, field),
+                other => panic!("{d} / {dt}: {other:?}"),
+            }
+        }
     }
 }

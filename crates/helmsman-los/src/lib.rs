@@ -59,7 +59,7 @@ pub mod reference;
 
 pub use autopilot::{AutopilotState, HeadingAutopilot, HeadingSetpoint};
 pub use cascade::{CascadeState, LosAutopilot, LosInput, LosOutput, VesselParams};
-pub use config::{IdentificationConfig, LosConfig, LosVesselConfig};
+pub use config::{IdentificationConfig, LosConfig, LosVesselConfig, MAX_LAMBDA, MAX_LOOKAHEAD_LPP};
 pub use error::LosError;
 pub use guidance::{
     AlosGuidance, Guidance, GuidanceKind, GuidanceState, IlosGuidance, LosGuidance, LosSetpoint,

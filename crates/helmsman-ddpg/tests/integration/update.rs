@@ -282,6 +282,49 @@ fn bad_inputs_give_errors() {
 }
 
 #[test]
+fn sizes_are_bounded_and_arrays_of_another_length_refused_before_any_allocation() {
+    for (text, field) in [
+        ("replay_capacity = 1000000000000", "replay_capacity"),
+        ("actor_hidden = [1000000000, 32]", "actor_hidden"),
+        ("critic_hidden = [32, 0]", "critic_hidden"),
+        ("batch_size = 1000000", "batch_size"),
+        ("replay_capacity = 1000\nmin_replay = 2000", "min_replay"),
+    ] {
+        let err = DdpgConfig::from_toml_str(text).unwrap_err();
+        assert!(
+            matches!(&err, DdpgError::OutOfRange { field: f, .. } if *f == field),
+            "{text}: {err}"
+        );
+    }
+    let err = DdpgConfig::from_toml_str("replay_capacity = 1e12")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("replay_capacity"), "{err}");
+    for text in ["actor_hidden = [32, 32, 32]", "critic_hidden = [32]"] {
+        let err = DdpgConfig::from_toml_str(text).unwrap_err().to_string();
+        assert!(err.contains("invalid length"), "{text}: {err}");
+    }
+    let ok = DdpgConfig::from_toml_str("actor_hidden = [32, 16]").unwrap();
+    assert_eq!(ok.actor_hidden, [32, 16]);
+    // A checked configuration is what DdpgAgent::new builds from: the same bound holds.
+    let space = BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let huge = DdpgConfig {
+        replay_capacity: 1 << 40,
+        ..small(0)
+    };
+    assert!(matches!(
+        DdpgAgent::new(huge, 2, &space),
+        Err(DdpgError::OutOfRange {
+            field: "replay_capacity",
+            ..
+        })
+    ));
+}
+
+#[test]
 fn cuda_request_falls_back_with_a_note_when_unavailable() {
     let space = BoxSpace {
         low: vec![-1.0],

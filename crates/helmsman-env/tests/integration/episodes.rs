@@ -301,6 +301,7 @@ fn diverging_vessels_end_the_episode_cleanly() {
     // Far beyond the spawn radius: heading east away from the line.
     let mut cfg = mariner();
     cfg.termination.max_cross_track = 50.0;
+    cfg.spawn.max_distance = 40.0; // spawns stay below the termination distance
     let mut env = toy_env(Failure::None, f64::INFINITY, cfg);
     let east = EpisodeOptions {
         start: Some(Pose {
@@ -487,6 +488,13 @@ fn scenario_toml_round_trips() {
     assert_eq!(s.ssec.unwrap().k_i, 0.02);
     assert_eq!(s.ssec.unwrap().limit, SsecConfig::default().limit);
     assert!(EvalScenario::from_toml_str("time_limit = -1.0").is_err());
+    let e = EvalScenario::from_toml_str("time_limit = 1e9")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("scenario.time_limit") && e.contains("1 000 000 s"),
+        "{e}"
+    );
     assert!(EvalScenario::from_toml_str("bogus = 1").is_err());
 }
 

@@ -18,7 +18,7 @@
 
 use anyhow::{Context, Result, bail};
 use helmsman_env::VesselKind;
-use helmsman_los::{LosConfig, LosVesselConfig};
+use helmsman_los::{LosConfig, LosVesselConfig, MAX_LAMBDA, MAX_LOOKAHEAD_LPP};
 use std::ffi::OsString;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -48,8 +48,9 @@ struct Args {
     out: PathBuf,
 }
 
-/// Parses a comma-separated list of positive finite numbers.
-fn parse_list(name: &str, s: &str) -> Result<Vec<f64>> {
+/// Parses a comma-separated list of numbers in `(0, max]`; `unit` names their unit in
+/// the error.
+fn parse_list(name: &str, s: &str, max: f64, unit: &str) -> Result<Vec<f64>> {
     let v = s
         .split(',')
         .map(|t| {
@@ -57,8 +58,8 @@ fn parse_list(name: &str, s: &str) -> Result<Vec<f64>> {
             let x: f64 = t
                 .parse()
                 .with_context(|| format!("{name}: `{t}` is not a number"))?;
-            if !(x.is_finite() && x > 0.0) {
-                bail!("{name}: `{t}` must be positive and finite");
+            if !(x.is_finite() && x > 0.0 && x <= max) {
+                bail!("{name}: `{t}` is outside the allowed range (0, {max}] {unit}");
             }
             Ok(x)
         })
@@ -81,9 +82,12 @@ fn parse(args: Vec<OsString>) -> Result<Option<Args>> {
         match arg {
             Long("config") => config = PathBuf::from(p.value()?),
             Long("vessel") => vessels.push(vessels::parse(&p.value()?.string()?)?),
-            Long("lambda") => lambdas = parse_list("--lambda", &p.value()?.string()?)?,
+            Long("lambda") => {
+                lambdas = parse_list("--lambda", &p.value()?.string()?, MAX_LAMBDA, "rad/s")?;
+            }
             Long("lookahead-lpp") => {
-                lookaheads = parse_list("--lookahead-lpp", &p.value()?.string()?)?;
+                let v = p.value()?.string()?;
+                lookaheads = parse_list("--lookahead-lpp", &v, MAX_LOOKAHEAD_LPP, "L_pp")?;
             }
             Long("out") => out = Some(PathBuf::from(p.value()?)),
             Short('h') | Long("help") => return Ok(None),
@@ -93,6 +97,7 @@ fn parse(args: Vec<OsString>) -> Result<Option<Args>> {
     let Some(out) = out else {
         bail!("--out is required\n{USAGE}")
     };
+    super::output_folder(&out)?;
     Ok(Some(Args {
         config,
         vessels,
@@ -298,14 +303,14 @@ mod tests {
 
     #[test]
     fn lists_are_parsed_and_bad_values_refused() {
-        assert_eq!(
-            parse_list("--x", "0.1, 2,3.5").unwrap(),
-            vec![0.1, 2.0, 3.5]
-        );
-        assert!(parse_list("--x", "0.1,-2").is_err());
-        assert!(parse_list("--x", "0.1,nan").is_err());
-        assert!(parse_list("--x", "a").is_err());
-        assert!(parse_list("--x", "").is_err());
+        let list = |s: &str| parse_list("--x", s, 10.0, "rad/s");
+        assert_eq!(list("0.1, 2,3.5").unwrap(), vec![0.1, 2.0, 3.5]);
+        assert!(list("0.1,-2").is_err());
+        assert!(list("0.1,nan").is_err());
+        assert!(list("a").is_err());
+        assert!(list("").is_err());
+        let e = list("0.1,1e300").unwrap_err().to_string();
+        assert_eq!(e, "--x: `1e300` is outside the allowed range (0, 10] rad/s");
     }
 
     #[test]

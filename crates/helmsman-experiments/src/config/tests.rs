@@ -108,3 +108,17 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
         crate::plan::load_agent(&crate::workspace::resolve(&straight.train.agent)).expect("agent");
     assert!(agent.bc_demonstrations_only && agent.bc_floor == 0.04 && agent.td3.is_some());
 }
+
+#[test]
+fn a_negative_random_current_is_refused_when_the_config_is_read() {
+    for v in ["-1.0", "1e300", "nan"] {
+        let e = toml::from_str::<ExperimentConfig>(&format!(
+            "[train]\nrandom_current_max_speed = {v}\n"
+        ))
+        .expect("parses")
+        .validate()
+        .expect_err(v)
+        .to_string();
+        assert!(e.contains("train.random_current_max_speed"), "{v}: {e}");
+    }
+}

@@ -203,6 +203,21 @@ pub enum DdpgError {
         /// What is wrong.
         reason: String,
     },
+    /// A checkpoint folder holds data files but has lost its sidecar (not an interrupted
+    /// first save): loading it, or starting it again from scratch, would be silently
+    /// wrong.
+    #[error(
+        "checkpoint {} is missing although the folder holds {}: it was deleted or lost; \
+         restore it, or delete the folder to start this agent again",
+        sidecar.display(),
+        data.display()
+    )]
+    MissingSidecar {
+        /// The sidecar that should be there.
+        sidecar: PathBuf,
+        /// A data file (or generation folder) found without it.
+        data: PathBuf,
+    },
     /// A checkpoint's TOML sidecar cannot be parsed.
     #[error("corrupt checkpoint file {}: {source}", file.display())]
     CorruptSidecar {

@@ -11,9 +11,11 @@
 //!
 //! A save writes a new generation and then renames the sidecar over the old one, so an
 //! interrupted save leaves the previous generation loadable; other generations are removed
-//! after the sidecar is written. Loading stacks the members again
-//! ([`Population::from_agents`]): training continues bitwise as if never stopped (CPU, same
-//! thread count, replay buffers included).
+//! after the sidecar is written. As a member's sidecar, `population.toml` carries a digest
+//! of itself (schema 2; schema 1, without it, still loads), and a folder with generations
+//! but no `population.toml` is an error ([`Population::presence`]), not an empty one.
+//! Loading stacks the members again ([`Population::from_agents`]): training continues
+//! bitwise as if never stopped (CPU, same thread count, replay buffers included).
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -22,13 +24,15 @@ use helmsman_rl::TrainerState;
 use serde::{Deserialize, Serialize};
 
 use super::Population;
-use crate::checkpoint::{LoadOptions, write_atomic};
+use crate::checkpoint::{LoadOptions, Presence, integrity, remove_stale_temp_files, write_atomic};
 use crate::{DdpgAgent, DdpgError};
 
 /// The population sidecar's file name inside a checkpoint directory.
 pub const POPULATION_SIDECAR_FILE: &str = "population.toml";
 const FORMAT: &str = "helmsman-ddpg-population";
-const SCHEMA: u32 = 1;
+const SCHEMA: u32 = 2;
+/// The layout before the digest: still loaded, without the digest check.
+const LEGACY_SCHEMA: u32 = 1;
 
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -54,16 +58,21 @@ fn read_sidecar(dir: &Path) -> Result<Sidecar, DdpgError> {
         path: path.clone(),
         source,
     })?;
-    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CorruptSidecar {
+    let (digest, rest) = integrity::split_digest(&text);
+    let sc: Sidecar = toml::from_str(&rest).map_err(|e| DdpgError::CorruptSidecar {
         file: path.clone(),
         source: Box::new(e),
     })?;
-    if sc.format != FORMAT || sc.schema_version != SCHEMA {
+    let legacy = sc.schema_version == LEGACY_SCHEMA;
+    if sc.format != FORMAT || !(sc.schema_version == SCHEMA || legacy) {
         return Err(DdpgError::CheckpointMismatch {
             what: "population checkpoint format and schema".into(),
             expected: format!("{FORMAT} {SCHEMA}"),
             found: format!("{} {}", sc.format, sc.schema_version),
         });
+    }
+    if !legacy {
+        integrity::verify_digest(&path, digest.as_deref(), &rest)?;
     }
     Ok(sc)
 }
@@ -76,7 +85,8 @@ impl Population {
     /// # Errors
     /// [`DdpgError::PopulationSize`] for a wrong number of trainer states,
     /// [`DdpgError::Io`] if a file cannot be written (the previous checkpoint in `dir`
-    /// then stays loadable).
+    /// then stays loadable), the errors of [`Population::presence`] and of reading the
+    /// previous sidecar (a damaged one is not silently overwritten).
     pub fn save_checkpoint(
         &self,
         dir: &Path,
@@ -92,7 +102,16 @@ impl Population {
                 });
             }
         }
-        let generation = read_sidecar(dir).map_or(0, |s| s.generation + 1);
+        let generation = match Self::presence(dir)? {
+            Presence::Saved => read_sidecar(dir)?.generation + 1,
+            Presence::Absent => 0,
+        };
+        std::fs::create_dir_all(dir).map_err(|source| DdpgError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        remove_stale_temp_files(dir, false);
+        integrity::begin_save(dir, POPULATION_SIDECAR_FILE)?;
         let gdir = gen_dir(dir, generation);
         for i in 0..self.len() {
             self.member_agent(i)?
@@ -115,7 +134,8 @@ impl Population {
             path: path.clone(),
             source: Box::new(e),
         })?;
-        write_atomic(&path, text.as_bytes())?;
+        write_atomic(&path, integrity::with_digest(&text).as_bytes())?;
+        integrity::end_save(dir);
         if let Ok(rd) = fs::read_dir(dir) {
             let keep = format!("gen-{generation}");
             for e in rd.flatten() {
@@ -140,6 +160,7 @@ impl Population {
         dir: &Path,
         options: &LoadOptions,
     ) -> Result<(Self, Vec<Option<TrainerState>>), DdpgError> {
+        remove_stale_temp_files(dir, false);
         let sc = read_sidecar(dir)?;
         let gdir = gen_dir(dir, sc.generation);
         let mut agents = Vec::with_capacity(sc.members);
@@ -159,6 +180,16 @@ impl Population {
             });
         }
         Ok((pop, trainers))
+    }
+
+    /// Whether `dir` holds a population checkpoint (see
+    /// [`crate::checkpoint::presence`]).
+    ///
+    /// # Errors
+    /// [`DdpgError::MissingSidecar`] for generation folders whose `population.toml` was
+    /// lost; [`DdpgError::Io`] for an unreadable folder.
+    pub fn presence(dir: &Path) -> Result<Presence, DdpgError> {
+        integrity::presence(dir, POPULATION_SIDECAR_FILE, |n| n.starts_with("gen-"))
     }
 
     /// The directory of member `i`'s single-agent checkpoint inside the population

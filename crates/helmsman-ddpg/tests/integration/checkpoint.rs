@@ -297,21 +297,15 @@ fn corrupt_and_mismatched_checkpoints_give_clear_errors() {
     let text = std::fs::read_to_string(&side).unwrap();
     std::fs::write(
         &side,
-        text.replace("schema_version = 1", "schema_version = 7"),
+        text.replace("schema_version = 2", "schema_version = 7"),
     )
     .unwrap();
     let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
     assert_eq!(
         err.to_string(),
-        "checkpoint mismatch in schema_version: expected 1, found 7"
+        "checkpoint mismatch in schema_version: expected 2, found 7"
     );
-    std::fs::write(
-        &side,
-        text.replace("actor_hidden = [16, 12]", "actor_hidden = [16, 13]"),
-    )
-    .unwrap();
-    let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
-    assert!(err.to_string().contains("length of tensor actor"), "{err}");
+    sidecar_edits_fail_the_digest(&dir, &text);
     std::fs::write(&side, &text[..text.len() / 2]).unwrap();
     let err = DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
     assert!(
@@ -328,6 +322,88 @@ fn corrupt_and_mismatched_checkpoints_give_clear_errors() {
         .and_then(|s| s.downcast_ref::<std::io::Error>())
         .expect("the OS error kept as the source");
     assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Edited counters, an edited network shape and a removed digest line are refused,
+/// naming the sidecar; a schema-1 sidecar (before the digest) still loads. Leaves the
+/// sidecar as `text`.
+fn sidecar_edits_fail_the_digest(dir: &std::path::Path, text: &str) {
+    let side = dir.join("checkpoint.toml");
+    assert!(text.contains("\ndigest = \"fnv1a64:"), "{text}");
+    let digest_line = text
+        .lines()
+        .find(|l| l.starts_with("digest = "))
+        .expect("digest line");
+    for edited in [
+        text.replace("updates = 0", "updates = 40"),
+        text.replace("actor_hidden = [16, 12]", "actor_hidden = [16, 13]"),
+        text.replace(&format!("{digest_line}\n"), ""),
+    ] {
+        assert_ne!(edited, text);
+        std::fs::write(&side, &edited).unwrap();
+        let err = DdpgAgent::load_checkpoint(dir, &LoadOptions::default()).unwrap_err();
+        assert!(
+            matches!(&err, DdpgError::CheckpointCorrupt { file, .. } if *file == side),
+            "{err}"
+        );
+        assert!(err.to_string().contains("digest"), "{err}");
+        let err = helmsman_ddpg::checkpoint::saved_config(dir).unwrap_err();
+        assert!(err.to_string().contains("digest"), "{err}");
+    }
+    let legacy = text
+        .replace(&format!("{digest_line}\n"), "")
+        .replace("schema_version = 2", "schema_version = 1");
+    std::fs::write(&side, legacy).unwrap();
+    DdpgAgent::load_checkpoint(dir, &LoadOptions::default()).expect("schema 1 loads");
+    std::fs::write(&side, text).unwrap();
+}
+
+#[test]
+fn a_lost_sidecar_is_an_error_and_stale_temporary_files_are_removed() {
+    use helmsman_ddpg::checkpoint::{Presence, presence};
+    let dir = scratch("presence");
+    let space = BoxSpace {
+        low: vec![-2.0],
+        high: vec![2.0],
+    };
+    assert_eq!(presence(&dir).unwrap(), Presence::Absent);
+    let agent = DdpgAgent::new(config(), 2, &space).unwrap();
+    // A temporary file of a writer that died (no process has a pid above 2^22).
+    std::fs::create_dir_all(&dir).unwrap();
+    let stale = dir.join(".tensors-0123.bin.tmp-4999999");
+    std::fs::write(&stale, vec![0u8; 1024]).unwrap();
+    agent.save_checkpoint(&dir, true, None).unwrap();
+    assert_eq!(presence(&dir).unwrap(), Presence::Saved);
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    if std::path::Path::new("/proc/self").exists() {
+        assert!(
+            !stale.exists(),
+            "the dead writer's file was kept: {names:?}"
+        );
+    }
+    assert!(
+        !names.iter().any(|n| n.starts_with('.')),
+        "no marker or temporary file after a save: {names:?}"
+    );
+    std::fs::write(&stale, b"x").unwrap();
+    DdpgAgent::load_checkpoint(&dir, &LoadOptions::default()).unwrap();
+    if std::path::Path::new("/proc/self").exists() {
+        assert!(!stale.exists(), "a load removes it too");
+    }
+    // The sidecar is lost: not an empty folder but an error naming it.
+    let side = dir.join("checkpoint.toml");
+    std::fs::remove_file(&side).unwrap();
+    let err = presence(&dir).unwrap_err();
+    assert!(
+        matches!(&err, DdpgError::MissingSidecar { sidecar, .. } if *sidecar == side),
+        "{err}"
+    );
+    assert!(err.to_string().contains("tensors-"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

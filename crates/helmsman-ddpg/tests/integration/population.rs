@@ -576,3 +576,36 @@ fn population_training_resumes_from_its_checkpoint_bitwise() {
     }
     let _ = std::fs::remove_dir_all(&base);
 }
+
+#[test]
+fn an_edited_or_lost_population_sidecar_is_refused() {
+    use helmsman_ddpg::checkpoint::Presence;
+    use helmsman_ddpg::population::POPULATION_SIDECAR_FILE;
+    let dir = std::env::temp_dir().join(format!("helmsman-pop-sidecar-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(Population::presence(&dir).unwrap(), Presence::Absent);
+    let pop = filled(vec![small(1), small(2)], 20);
+    pop.save_checkpoint(&dir, true, None).unwrap();
+    assert_eq!(Population::presence(&dir).unwrap(), Presence::Saved);
+    let side = dir.join(POPULATION_SIDECAR_FILE);
+    let text = std::fs::read_to_string(&side).unwrap();
+    // One member fewer would silently drop member 1.
+    std::fs::write(&side, text.replace("members = 2", "members = 1")).unwrap();
+    let err = Population::load_checkpoint(&dir, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(&err, DdpgError::CheckpointCorrupt { file, .. } if *file == side),
+        "{err}"
+    );
+    assert!(err.to_string().contains("digest mismatch"), "{err}");
+    std::fs::write(&side, &text).unwrap();
+    Population::load_checkpoint(&dir, &LoadOptions::default()).expect("restored");
+    std::fs::remove_file(&side).unwrap();
+    let err = Population::presence(&dir).unwrap_err();
+    assert!(
+        matches!(&err, DdpgError::MissingSidecar { sidecar, .. } if *sidecar == side),
+        "{err}"
+    );
+    // A save does not silently start over at generation 0 beside the old one.
+    assert!(pop.save_checkpoint(&dir, true, None).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}

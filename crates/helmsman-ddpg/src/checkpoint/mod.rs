@@ -2,7 +2,8 @@
 //!
 //! A checkpoint is a directory holding
 //!
-//! - `checkpoint.toml` — the sidecar: format name, [`CHECKPOINT_SCHEMA_VERSION`], the full
+//! - `checkpoint.toml` — the sidecar: a digest of the rest of it, format name,
+//!   [`CHECKPOINT_SCHEMA_VERSION`], the full
 //!   [`DdpgConfig`], dimensions and action bounds, update counters, Adam step counts,
 //!   exploration state (noise value and generator, guide schedule counters), the optional
 //!   [`TrainerState`], and the names and checksums of the data files;
@@ -13,7 +14,13 @@
 //!
 //! Every file is written to a temporary name, synced and renamed; the sidecar is renamed
 //! last and data files carry their content hash in their name, so an interrupted save
-//! leaves the previous checkpoint loadable. Data files no longer referenced are removed.
+//! leaves the previous checkpoint loadable. Data files no longer referenced are removed,
+//! and so are the temporary files of writers that are no longer alive.
+//!
+//! The sidecar's first key is a digest of the rest of it (see [`integrity`]), so an
+//! edited or damaged sidecar is refused on load; a folder whose sidecar was lost is told
+//! apart from an interrupted first save by [`presence`]. Sidecars of schema 1 (written
+//! before the digest) still load, without that check.
 //!
 //! Saving with the replay buffer and loading gives an agent whose further training is
 //! bitwise identical to never having stopped (CPU, same thread count).
@@ -35,8 +42,14 @@ use crate::agent::{DdpgAgent, to_vec};
 use crate::config::{DdpgConfig, DeviceRequest};
 use crate::net::param_tensor;
 
-/// Version of the checkpoint layout; loading any other version is refused.
-pub const CHECKPOINT_SCHEMA_VERSION: u32 = 1;
+pub mod integrity;
+pub use integrity::{FIRST_SAVE_MARKER, Presence, remove_stale_temp_files};
+
+/// Version of the checkpoint layout written; loading another version is refused, except
+/// [`LEGACY_SCHEMA_VERSION`].
+pub const CHECKPOINT_SCHEMA_VERSION: u32 = 2;
+/// The layout before the sidecar digest: still loaded, without the digest check.
+pub const LEGACY_SCHEMA_VERSION: u32 = 1;
 /// The sidecar's file name inside a checkpoint directory.
 pub const SIDECAR_FILE: &str = "checkpoint.toml";
 const FORMAT: &str = "helmsman-ddpg-checkpoint";
@@ -116,22 +129,29 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DdpgError + '_ {
     }
 }
 
-/// Writes `bytes` to `path` atomically: temporary file, fsync, rename.
+/// Writes `bytes` to `path` atomically: temporary file (`.<name>.tmp-<pid>`), fsync,
+/// rename; the temporary file is removed when any of these fails.
 ///
 /// # Errors
-/// [`DdpgError::Io`].
+/// [`DdpgError::Io`] naming `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DdpgError> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    {
-        let mut f = fs::File::create(&tmp).map_err(io_err(&tmp))?;
-        f.write_all(bytes).map_err(io_err(&tmp))?;
-        f.sync_all().map_err(io_err(&tmp))?;
+    let written = fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    if let Err(source) = written.and_then(|()| fs::rename(&tmp, path)) {
+        // A full disk must not stay full of temporary files.
+        let _ = fs::remove_file(&tmp);
+        return Err(DdpgError::Io {
+            path: path.to_path_buf(),
+            source,
+        });
     }
-    fs::rename(&tmp, path).map_err(io_err(path))?;
     if let Some(dir) = path.parent() {
         if let Ok(d) = fs::File::open(dir) {
             let _ = d.sync_all();
@@ -228,6 +248,8 @@ impl DdpgAgent {
         trainer: Option<&TrainerState>,
     ) -> Result<(), DdpgError> {
         fs::create_dir_all(dir).map_err(io_err(dir))?;
+        remove_stale_temp_files(dir, false);
+        integrity::begin_save(dir, SIDECAR_FILE)?;
         let mut entries: Vec<(&str, Vec<f32>)> = TENSOR_NAMES
             .iter()
             .zip([
@@ -302,16 +324,14 @@ impl DdpgAgent {
                 .map(|r| format!(" and {}", r.file))
                 .unwrap_or_default()
         );
-        write_atomic(
-            &dir.join(SIDECAR_FILE),
-            format!("{header}{text}").as_bytes(),
-        )?;
+        let signed = integrity::with_digest(&format!("{header}{text}"));
+        write_atomic(&dir.join(SIDECAR_FILE), signed.as_bytes())?;
+        integrity::end_save(dir);
         // Remove data files of earlier saves.
         if let Ok(rd) = fs::read_dir(dir) {
             for e in rd.flatten() {
                 let name = e.file_name().to_string_lossy().into_owned();
-                let ours = (name.starts_with("tensors-") || name.starts_with("replay-"))
-                    && name.ends_with(".bin");
+                let ours = is_data_file(&name);
                 let keep = name == tensor_file || replay.as_ref().is_some_and(|r| r.file == name);
                 if ours && !keep {
                     let _ = fs::remove_file(e.path());
@@ -325,7 +345,8 @@ impl DdpgAgent {
     /// the saved trainer counters. Without a saved replay buffer the buffer starts empty.
     ///
     /// # Errors
-    /// [`DdpgError::Io`] for missing files; [`DdpgError::CheckpointCorrupt`],
+    /// [`DdpgError::Io`] for missing files; [`DdpgError::CheckpointCorrupt`] (a damaged
+    /// data file, or a sidecar that fails its digest),
     /// [`DdpgError::CorruptSidecar`] or [`DdpgError::CorruptState`] for damaged ones;
     /// [`DdpgError::CheckpointMismatch`] naming the field that differs (format, schema
     /// version, tensor names or lengths, dimensions, expected bounds).
@@ -333,6 +354,7 @@ impl DdpgAgent {
         dir: &Path,
         options: &LoadOptions,
     ) -> Result<(Self, Option<TrainerState>), DdpgError> {
+        remove_stale_temp_files(dir, false);
         let (sc, side_path) = read_sidecar(dir)?;
         if let Some(o) = options.expect_obs_dim {
             if o != sc.obs_dim {
@@ -491,29 +513,57 @@ impl DdpgAgent {
 ///
 /// # Errors
 /// [`DdpgError::Io`] without a sidecar, [`DdpgError::CorruptSidecar`] for one that
-/// does not parse, [`DdpgError::CheckpointMismatch`] for another format or schema.
+/// does not parse, [`DdpgError::CheckpointCorrupt`] for one that fails its digest,
+/// [`DdpgError::CheckpointMismatch`] for another format or schema.
 pub fn saved_config(dir: &Path) -> Result<DdpgConfig, DdpgError> {
     Ok(read_sidecar(dir)?.0.config)
 }
 
-/// Reads and parses the sidecar of `dir` and checks its format and schema version;
-/// returns it with its path.
+/// The trainer counters saved in the checkpoint of `dir` (`None` when it saved none),
+/// read from its sidecar alone (digest checked).
+///
+/// # Errors
+/// As [`saved_config`].
+pub fn saved_trainer(dir: &Path) -> Result<Option<TrainerState>, DdpgError> {
+    Ok(read_sidecar(dir)?.0.trainer)
+}
+
+/// Whether `dir` holds a checkpoint: [`Presence::Absent`] for no folder, an empty one or
+/// the files of an interrupted first save; [`Presence::Saved`] when it has a sidecar.
+///
+/// # Errors
+/// [`DdpgError::MissingSidecar`] for data files whose sidecar was lost (never a silent
+/// fresh start), [`DdpgError::Io`] for an unreadable folder.
+pub fn presence(dir: &Path) -> Result<Presence, DdpgError> {
+    integrity::presence(dir, SIDECAR_FILE, is_data_file)
+}
+
+/// Whether `name` is a data file of a checkpoint (`tensors-*.bin`, `replay-*.bin`).
+fn is_data_file(name: &str) -> bool {
+    (name.starts_with("tensors-") || name.starts_with("replay-")) && name.ends_with(".bin")
+}
+
+/// Reads and parses the sidecar of `dir` and checks its format, schema version and
+/// digest; returns it with its path.
 fn read_sidecar(dir: &Path) -> Result<(Sidecar, PathBuf), DdpgError> {
     let side_path = dir.join(SIDECAR_FILE);
     let text = fs::read_to_string(&side_path).map_err(io_err(&side_path))?;
-    let sc: Sidecar = toml::from_str(&text).map_err(|e| DdpgError::CorruptSidecar {
+    let (digest, rest) = integrity::split_digest(&text);
+    let sc: Sidecar = toml::from_str(&rest).map_err(|e| DdpgError::CorruptSidecar {
         file: side_path.clone(),
         source: Box::new(e),
     })?;
     if sc.format != FORMAT {
         return Err(mismatch("format", FORMAT, &sc.format));
     }
-    if sc.schema_version != CHECKPOINT_SCHEMA_VERSION {
-        return Err(mismatch(
-            "schema_version",
-            CHECKPOINT_SCHEMA_VERSION,
-            sc.schema_version,
-        ));
+    match sc.schema_version {
+        CHECKPOINT_SCHEMA_VERSION => {
+            integrity::verify_digest(&side_path, digest.as_deref(), &rest)?;
+        }
+        LEGACY_SCHEMA_VERSION => {}
+        other => {
+            return Err(mismatch("schema_version", CHECKPOINT_SCHEMA_VERSION, other));
+        }
     }
     Ok((sc, side_path))
 }

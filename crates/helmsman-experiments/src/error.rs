@@ -34,6 +34,15 @@ pub enum Error {
         #[source]
         source: toml::de::Error,
     },
+    /// A record of a run folder that disagrees with the others or holds an impossible
+    /// value.
+    #[error("{}: {reason}", path.display())]
+    Record {
+        /// The record file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// A value could not be written as TOML.
     #[error("could not write the {what} as TOML")]
     TomlWrite {
@@ -105,6 +114,12 @@ pub enum Error {
         run: PathBuf,
         /// The holder's process id, when it could be read.
         pid: Option<u32>,
+    },
+    /// The signal handler of the graceful stop could not be installed.
+    #[error("cannot install the Ctrl-C / SIGTERM handler: {reason}")]
+    Signal {
+        /// The handler crate's error, as text (it is not `Clone`).
+        reason: String,
     },
     /// A vessel name that is none of the three models.
     #[error("unknown vessel `{name}` (expected mariner, tanker or container)")]

@@ -6,7 +6,7 @@
 //! ```
 //!
 //! - leaves: [`workspace`] (shipped paths, `resolve`), [`vessels`] (names, titles),
-//!   [`error`];
+//!   [`error`], [`interrupt`] (the graceful stop on Ctrl-C and SIGTERM);
 //! - [`config`]: the experiment TOML; [`plan`]: the experiment kinds and typed jobs;
 //! - [`run_store`]: a run folder's records and the reuse rules ([`run_store::RunDir`]);
 //! - [`baselines`]: LOS as a [`helmsman_env::Policy`], its tunings and tuning grid;
@@ -30,6 +30,7 @@ pub mod config;
 pub mod error;
 pub mod evaluation;
 pub mod experiment;
+pub mod interrupt;
 pub mod plan;
 pub mod plot;
 pub mod report;

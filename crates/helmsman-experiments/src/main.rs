@@ -43,7 +43,11 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("helmsman: error: {e:#}");
-            ExitCode::FAILURE
+            if helmsman_experiments::interrupt::requested() {
+                ExitCode::from(helmsman_experiments::interrupt::EXIT_STATUS)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

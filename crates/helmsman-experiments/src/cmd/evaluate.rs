@@ -114,6 +114,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let Some(out) = out else {
         bail!("--out is required\n{USAGE}")
     };
+    super::output_folder(&out)?;
     let bench = match path.as_str() {
         "table2" => PathConfig {
             acceptance_radius: radius,

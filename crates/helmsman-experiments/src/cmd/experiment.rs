@@ -2,6 +2,8 @@
 //! experiments. Each reads `configs/experiments/NAME.toml` (or `--config`), trains what
 //! is not trained yet (finished trainings are reused, interrupted ones resume from their
 //! last checkpoint), evaluates, and writes tables and figures under `results/NAME/`.
+//! Ctrl-C (or SIGTERM) lets every running training finish its episode and write its
+//! checkpoint, starts no other, and exits with status 130; a second one exits at once.
 
 use anyhow::{Result, bail};
 use std::ffi::OsString;
@@ -48,6 +50,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         bail!("unknown experiment `{name}`; known: {}", known());
     };
     let exp = Prepared::new(kind, opts)?;
+    crate::interrupt::install()?;
     let started = std::time::Instant::now();
     crate::experiment::run(&exp)?;
     eprintln!(

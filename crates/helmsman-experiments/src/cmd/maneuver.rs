@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use helmsman_env::VesselKind;
 use helmsman_vessel::maneuver::{self, ManeuverOptions, Trajectory};
-use helmsman_vessel::{Container, Current, Integrator, Mariner, Tanker, VesselModel};
+use helmsman_vessel::{Container, Current, Integrator, Mariner, Tanker, VesselError, VesselModel};
 
 use crate::plot::{Figure, Panel, Series};
 
@@ -40,7 +40,12 @@ options:
   --depth M              tanker only: water depth, m (>= 18.5; default 200)
   --shaft-rpm RPM        tanker/container: shaft speed of the cruise state and of the
                          shaft command, rpm (default 80)
-  --out FILE.csv         output CSV (required)";
+  --out FILE.csv         output CSV (required; the plot goes beside it as FILE.svg, so
+                         the CSV may not end in .svg)
+
+If the vessel state diverges (the container ship capsizes at high shaft speeds with a
+large rudder), the rows up to the last finite state are written and the command fails,
+naming the time and the roll angle.";
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Kind {
@@ -128,6 +133,17 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
     a.vessel = vessel.context("missing --vessel mariner|tanker|container")?;
     a.rudder_deg = rudder_deg.context("missing --rudder DEG")?;
     a.out = out.context("missing --out FILE.csv")?;
+    if a.out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+    {
+        bail!(
+            "--out {}: the CSV cannot have the plot's extension .svg (the plot is written \
+             beside the CSV, as FILE.svg); name the CSV e.g. {}",
+            a.out.display(),
+            a.out.with_extension("csv").display()
+        );
+    }
     if a.heading_deg.is_some() && a.kind != Kind::ZigZag {
         bail!("--heading is only used by zigzag");
     }
@@ -166,6 +182,10 @@ fn build_model(a: &Args) -> anyhow::Result<Box<dyn VesselModel>> {
 }
 
 /// Runs the subcommand with its arguments (after the subcommand name).
+///
+/// When the vessel state diverges (e.g. the container ship capsizes), the trajectory up
+/// to the last finite state is written as usual and the command then fails, naming the
+/// time and the roll angle.
 pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
     let parsed = parse(args)
         .context("invalid arguments (run `helmsman maneuver --help` for the options)")?;
@@ -192,10 +212,38 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
         initial_state: None,
         input: None,
     };
+    let svg = a.out.with_extension("svg");
+    match simulate(m, &a, &opts) {
+        Ok((trajectory, summary)) => {
+            write_outputs(m, &trajectory, &summary, &a.out, &svg)?;
+            println!("{summary}");
+            println!("wrote {} and {}", a.out.display(), svg.display());
+            Ok(())
+        }
+        Err(VesselError::Diverged(d)) => {
+            write_outputs(m, &d.trajectory, &d.to_string(), &a.out, &svg)?;
+            let note = format!(
+                "the trajectory up to t = {:.1} s is in {} and {}",
+                d.time,
+                a.out.display(),
+                svg.display()
+            );
+            Err(anyhow::Error::new(VesselError::Diverged(d)).context(note))
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// Runs the maneuver; returns its trajectory and a one-line summary.
+fn simulate(
+    m: &dyn VesselModel,
+    a: &Args,
+    opts: &ManeuverOptions,
+) -> Result<(Trajectory, String), VesselError> {
     let rudder = a.rudder_deg.to_radians();
-    let (trajectory, summary) = match a.kind {
+    Ok(match a.kind {
         Kind::Step => {
-            let tr = maneuver::rudder_step(m, rudder, &opts)?;
+            let tr = maneuver::rudder_step(m, rudder, opts)?;
             let s = tr.records.last().map_or_else(String::new, |r| {
                 let nu = m.velocity(&r.x);
                 format!(
@@ -211,7 +259,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
         }
         Kind::ZigZag => {
             let h = a.heading_deg.unwrap_or(a.rudder_deg.abs());
-            let z = maneuver::zigzag(m, rudder, h.to_radians(), &opts)?;
+            let z = maneuver::zigzag(m, rudder, h.to_radians(), opts)?;
             let ov: Vec<String> = z
                 .overshoots
                 .iter()
@@ -228,7 +276,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
             (z.trajectory, s)
         }
         Kind::TurningCircle => {
-            let tc = maneuver::turning_circle(m, rudder, &opts)?;
+            let tc = maneuver::turning_circle(m, rudder, opts)?;
             let f = |v: Option<f64>| v.map_or("not reached".to_owned(), |d| format!("{d:.1} m"));
             let s = format!(
                 "turning circle {:+} deg: advance {}, transfer {}, tactical diameter {}, \
@@ -241,20 +289,25 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
             );
             (tc.trajectory, s)
         }
-    };
-    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+    })
+}
+
+/// Writes the trajectory CSV to `out` and its plot to `svg`.
+fn write_outputs(
+    m: &dyn VesselModel,
+    trajectory: &Trajectory,
+    caption: &str,
+    out: &std::path::Path,
+    svg: &std::path::Path,
+) -> anyhow::Result<()> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let file =
-        std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let file = std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?;
     trajectory
         .write_csv(std::io::BufWriter::new(file))
-        .with_context(|| format!("writing {}", a.out.display()))?;
-    let svg = a.out.with_extension("svg");
-    plot(m, &trajectory, &summary, &svg)?;
-    println!("{summary}");
-    println!("wrote {} and {}", a.out.display(), svg.display());
-    Ok(())
+        .with_context(|| format!("writing {}", out.display()))?;
+    plot(m, trajectory, caption, svg)
 }
 
 fn plot(
@@ -366,6 +419,60 @@ mod tests {
         assert!(lines[1].starts_with("0,8.37667"));
         let svg = std::fs::read_to_string(out.with_extension("svg")).unwrap();
         assert!(svg.contains("<svg") && svg.contains("Trajectory"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn the_csv_may_not_take_the_plots_name_and_unstable_steps_are_refused() {
+        let e = parse(args("step --vessel mariner --rudder 5 --out run.SVG"))
+            .expect_err("svg")
+            .to_string();
+        assert!(e.contains("--out run.SVG") && e.contains("run.csv"), "{e}");
+        let dir = std::env::temp_dir().join(format!("helmsman-maneuver-dt-{}", std::process::id()));
+        let out = dir.join("step.csv");
+        for bad in [
+            "--dt 1000",
+            "--dt 2",
+            "--duration 1e9",
+            "--duration 1e7 --sample 1",
+        ] {
+            let cmd = format!(
+                "step --vessel mariner --rudder 5 {bad} --out {}",
+                out.display()
+            );
+            let e = format!("{:#}", run(args(&cmd)).expect_err(bad));
+            assert!(e.contains("maneuver"), "{bad}: {e}");
+            assert!(!out.exists(), "{bad}: wrote a CSV");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_capsize_names_time_and_roll_and_keeps_the_trajectory_so_far() {
+        let dir = std::env::temp_dir().join(format!("helmsman-capsize-{}", std::process::id()));
+        let out = dir.join("capsize.csv");
+        let cmd = format!(
+            "turning-circle --vessel container --rudder 10 --shaft-rpm 160 --duration 1500 --out {}",
+            out.display()
+        );
+        let e = format!("{:#}", run(args(&cmd)).expect_err("capsizes"));
+        assert!(
+            e.contains("diverged at t = ") && e.contains("capsized: roll"),
+            "{e}"
+        );
+        assert!(e.contains(&out.display().to_string()), "{e}");
+        let text = std::fs::read_to_string(&out).expect("trajectory so far");
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+            .collect();
+        let last = rows.last().expect("rows");
+        assert!(rows.len() > 2 && last[0] < 1500.0, "{} rows", rows.len());
+        assert!(last.iter().all(|v| v.is_finite()));
+        // Column 8 is phi (t,u,v,r,x,y,psi,p,phi,...): the last row is the capsized state.
+        assert!(last[8].abs() > helmsman_vessel::CAPSIZE_ROLL, "{last:?}");
+        assert!(out.with_extension("svg").is_file());
         std::fs::remove_dir_all(&dir).ok();
     }
 }

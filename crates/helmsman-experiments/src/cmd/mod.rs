@@ -77,3 +77,15 @@ pub(crate) fn count(parser: &mut lexopt::Parser, name: &str) -> anyhow::Result<u
     s.parse()
         .with_context(|| format!("{name}: `{s}` is not a whole number ≥ 0"))
 }
+
+/// Refuses an `--out` folder that is an existing file, before any work is done (the OS
+/// error alone would say only "File exists").
+pub(crate) fn output_folder(path: &std::path::Path) -> anyhow::Result<()> {
+    if path.exists() && !path.is_dir() {
+        bail!(
+            "--out {}: an existing file, not a folder; give a folder to write into",
+            path.display()
+        );
+    }
+    Ok(())
+}

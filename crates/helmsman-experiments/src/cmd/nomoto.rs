@@ -62,6 +62,7 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
     let Some(vessel) = vessel else {
         bail!("--vessel is required\n\n{USAGE}");
     };
+    super::output_folder(&out)?;
     settings.validate().context(
         "invalid identification settings (run `helmsman nomoto --help` for the options)",
     )?;
@@ -106,15 +107,15 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let csv_path = args.out.join(format!("nomoto_{}.csv", ship.name()));
-    let file = std::fs::File::create(&csv_path)
-        .with_context(|| format!("creating {}", csv_path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
-    writeln!(w, "t,r,r_fit")?;
-    for ((t, r), f) in time.iter().zip(r).zip(&r_fit) {
-        writeln!(w, "{t},{r:e},{f:e}")?;
-    }
-    w.flush()
-        .with_context(|| format!("writing {}", csv_path.display()))?;
+    let write_csv = || -> std::io::Result<()> {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&csv_path)?);
+        writeln!(w, "t,r,r_fit")?;
+        for ((t, r), f) in time.iter().zip(r).zip(&r_fit) {
+            writeln!(w, "{t},{r:e},{f:e}")?;
+        }
+        w.flush()
+    };
+    write_csv().with_context(|| format!("writing {}", csv_path.display()))?;
 
     let svg_path = csv_path.with_extension("svg");
     let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
@@ -173,5 +174,12 @@ mod tests {
         assert!(parse(os(&["--vessel", "mariner", "--rudder", "0"])).is_err());
         assert!(parse(os(&["--vessel", "mariner", "--bogus"])).is_err());
         assert!(parse(os(&["--vessel", "ferry"])).is_err());
+        // Windows too long or steps too fine to allocate, and unstable steps.
+        for bad in [["--duration", "1e9"], ["--dt", "1e-6"], ["--dt", "5"]] {
+            let mut v = vec!["--vessel", "mariner"];
+            v.extend(bad);
+            let e = format!("{:#}", parse(os(&v)).expect_err(bad[1]));
+            assert!(e.contains("identification."), "{bad:?}: {e}");
+        }
     }
 }

@@ -12,7 +12,9 @@
 //! `DIR/env.toml`. The run store's rules apply (`docs/architecture.md`): a folder whose
 //! records disagree with the arguments (another vessel, environment, agent or guide) is
 //! refused before anything in it is rewritten, and a folder another process is training
-//! into is refused at once.
+//! into is refused at once. Ctrl-C (or SIGTERM) finishes the current episode, writes
+//! the checkpoint and exits with status 130; the same command then resumes, bitwise as
+//! if never stopped; a second Ctrl-C exits at once.
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -61,6 +63,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let (Some(env_file), Some(out)) = (env_file, out) else {
         bail!("--env and --out are required\n{USAGE}");
     };
+    super::output_folder(&out)?;
     if episodes == 0 || every == 0 {
         bail!("--episodes and --checkpoint-every must be ≥ 1");
     }
@@ -69,8 +72,8 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         env.vessel = v;
     }
     if let Some(max) = random_current {
-        if max < 0.0 {
-            bail!("--random-current must be a speed ≥ 0 in m/s");
+        if !(0.0..=10.0).contains(&max) {
+            bail!("--random-current {max}: outside the allowed range 0 to 10 m/s");
         }
         env.current = helmsman_env::CurrentConfig {
             mode: helmsman_env::CurrentMode::Random,
@@ -78,6 +81,8 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             ..helmsman_env::CurrentConfig::default()
         };
     }
+    env.validate()
+        .with_context(|| format!("environment {} with the options given", env_file.display()))?;
     let mut agent = load_agent(&resolve(&agent_file))?;
     agent.seed = seed;
     match device.as_deref() {
@@ -107,6 +112,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         .progress_chars("=> "),
     );
     bar.set_prefix(spec.name.clone());
+    crate::interrupt::install()?;
     run_training(&spec, &bar)?;
     bar.finish_with_message("done");
     eprintln!("trained agent in {}", out.join("final").display());

@@ -99,7 +99,7 @@ pub fn runs_summary<'a>(specs: impl IntoIterator<Item = &'a TrainSpec>) -> Resul
     );
     for s in specs {
         let episodes = s.dir.returns()?.len();
-        let (agent, score) = match s.dir.best_score() {
+        let (agent, score) = match s.dir.best_score()? {
             Some(b) => (
                 format!("best/ (episode {})", b.episode),
                 table::fixed(b.score, 0),

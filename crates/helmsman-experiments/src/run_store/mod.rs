@@ -11,10 +11,10 @@
 //! ```
 //! use helmsman_experiments::run_store::RunDir;
 //! let run = RunDir::new(std::env::temp_dir().join("helmsman-doc-never-trained"));
-//! assert!(!run.is_finished() && !run.has_checkpoint() && !run.is_done(1));
+//! assert!(!run.is_finished() && !run.has_checkpoint().unwrap() && !run.is_done(1));
 //! ```
 
-use helmsman_ddpg::checkpoint::SIDECAR_FILE;
+use helmsman_ddpg::checkpoint::{Presence, SIDECAR_FILE};
 use helmsman_env::{EnvConfig, VesselKind};
 use helmsman_los::LosVesselConfig;
 use helmsman_rl::EpisodeMetrics;
@@ -99,10 +99,14 @@ impl RunDir {
         self.file(CHECKPOINT_DIR)
     }
 
-    /// Whether a resumable checkpoint exists.
-    #[must_use]
-    pub fn has_checkpoint(&self) -> bool {
-        self.checkpoint_dir().join(SIDECAR_FILE).is_file()
+    /// Whether a resumable checkpoint exists: `false` for none, or for the files of a
+    /// first save that was interrupted (the run starts again, as it would have).
+    ///
+    /// # Errors
+    /// [`Error::Agent`] for a checkpoint folder whose sidecar was lost (never a silent
+    /// fresh start), or an unreadable folder.
+    pub fn has_checkpoint(&self) -> Result<bool> {
+        agent_present(&self.checkpoint_dir())
     }
 
     /// Whether the final agent has been written.
@@ -120,7 +124,9 @@ impl RunDir {
     }
 
     /// Takes the run folder's exclusive lock (creating the folder), so that one process
-    /// at a time writes the run. A second writer fails at once.
+    /// at a time writes the run. A second writer fails at once. Holding the lock, it
+    /// removes the temporary files that interrupted writes left in the run folder and
+    /// its agent folders.
     ///
     /// # Errors
     /// [`Error::Locked`] naming the holder's process id, or [`Error::Write`].
@@ -153,6 +159,14 @@ impl RunDir {
             .and_then(|()| writeln!(file, "{}", std::process::id()))
             .and_then(|()| file.flush())
             .map_err(write_err(&path))?;
+        for dir in [
+            self.root.clone(),
+            self.checkpoint_dir(),
+            self.file(BEST_DIR),
+            self.file(FINAL_DIR),
+        ] {
+            helmsman_ddpg::checkpoint::remove_stale_temp_files(&dir, true);
+        }
         Ok(RunLock { _file: file })
     }
 
@@ -270,14 +284,26 @@ impl RunDir {
 
     /// The agent folder the run hands on: `best/` (the best validation return) when
     /// saved, else `final/`.
-    #[must_use]
-    pub fn selected_agent_dir(&self) -> PathBuf {
+    ///
+    /// # Errors
+    /// [`Error::Agent`] for a `best/` whose sidecar was lost, [`Error::Record`] for a
+    /// `best-score.toml` without the agent in `best/`: the final agent is never used in
+    /// place of a best one that went missing.
+    pub fn selected_agent_dir(&self) -> Result<PathBuf> {
         let best = self.file(BEST_DIR);
-        if best.join(SIDECAR_FILE).is_file() {
-            best
-        } else {
-            self.file(FINAL_DIR)
+        if agent_present(&best)? {
+            return Ok(best);
         }
+        if self.file(BEST_SCORE_FILE).is_file() {
+            return Err(Error::Record {
+                path: self.file(BEST_SCORE_FILE),
+                reason: format!(
+                    "it records a best agent, but {} holds none; restore it, or start the run again",
+                    best.display()
+                ),
+            });
+        }
+        Ok(self.file(FINAL_DIR))
     }
 
     /// The identity of the agent the run hands on: the name of its tensor file, which
@@ -286,7 +312,7 @@ impl RunDir {
     /// # Errors
     /// An unreadable folder, or [`Error::NoAgent`].
     pub fn agent_identity(&self) -> Result<String> {
-        let dir = self.selected_agent_dir();
+        let dir = self.selected_agent_dir()?;
         let mut names: Vec<String> = std::fs::read_dir(&dir)
             .map_err(read_err(&dir))?
             .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
@@ -375,15 +401,80 @@ impl RunDir {
             .and_then(|v| v.trim().parse().ok())
     }
 
-    /// The best validation score recorded so far, or `None`.
-    #[must_use]
-    pub fn best_score(&self) -> Option<BestScore> {
-        let text = std::fs::read_to_string(self.file(BEST_SCORE_FILE)).ok()?;
-        let field = |k: &str| text.lines().find_map(|l| l.strip_prefix(k)).map(str::trim);
-        Some(BestScore {
-            episode: field("episode = ")?.parse().ok()?,
-            score: field("score = ")?.parse().ok()?,
-        })
+    /// The best validation score recorded so far, or `None` when none is.
+    ///
+    /// # Errors
+    /// [`Error::Toml`] or [`Error::Record`] for a damaged `best-score.toml` (a score that
+    /// cannot be read is never taken as none, which would let any agent replace the
+    /// best one).
+    pub fn best_score(&self) -> Result<Option<BestScore>> {
+        #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Record {
+            episode: u64,
+            score: f64,
+        }
+        let Some(r) = self.read_toml::<Record>(BEST_SCORE_FILE)? else {
+            return Ok(None);
+        };
+        if !r.score.is_finite() {
+            return Err(Error::Record {
+                path: self.file(BEST_SCORE_FILE),
+                reason: format!("score = {} is not finite", r.score),
+            });
+        }
+        Ok(Some(BestScore {
+            episode: r.episode,
+            score: r.score,
+        }))
+    }
+
+    /// The best validation score a training resumed from the checkpoint of episode
+    /// `checkpoint_episode` compares new agents against, checked against `best/`: the
+    /// episode of `best-score.toml` must be that of the agent in `best/`, unless that
+    /// agent was saved after the checkpoint (a kill between the two writes; those
+    /// episodes run again and rewrite both).
+    ///
+    /// # Errors
+    /// A damaged record ([`RunDir::best_score`]), a lost `best/` sidecar, or
+    /// [`Error::Record`] when the record and `best/` disagree.
+    pub fn best_for_resume(&self, checkpoint_episode: u64) -> Result<Option<f64>> {
+        let score = self.best_score()?;
+        let dir = self.file(BEST_DIR);
+        let mismatch = |reason: String| Error::Record {
+            path: self.file(BEST_SCORE_FILE),
+            reason,
+        };
+        if !agent_present(&dir)? {
+            return match score {
+                Some(b) => Err(mismatch(format!(
+                    "it records the best agent of episode {}, but {} holds none",
+                    b.episode,
+                    dir.display()
+                ))),
+                None => Ok(None),
+            };
+        }
+        let saved = helmsman_ddpg::checkpoint::saved_trainer(&dir)
+            .map_err(|source| Error::Agent {
+                what: "cannot read the best agent in",
+                path: dir.clone(),
+                source,
+            })?
+            .map_or(0, |t| t.episode);
+        let agrees = score.is_some_and(|b| b.episode == saved);
+        if agrees || saved > checkpoint_episode {
+            return Ok(score.map(|b| b.score));
+        }
+        Err(mismatch(format!(
+            "it records {}, but {} holds the agent of episode {saved}; restore the record, \
+             or start the run again",
+            score.map_or_else(
+                || "no best agent".to_owned(),
+                |b| format!("episode {}", b.episode)
+            ),
+            dir.display()
+        )))
     }
 
     /// Records the best validation score (`validation_episodes`: how many episodes it
@@ -426,6 +517,18 @@ impl RunDir {
     pub fn mark_done(&self, len: u64) -> Result<()> {
         self.write_record(DONE_MARKER, &format!("finished\nlen = {len}\n"))
     }
+}
+
+/// Whether the agent folder `dir` holds a saved agent (see
+/// [`helmsman_ddpg::checkpoint::presence`]).
+fn agent_present(dir: &Path) -> Result<bool> {
+    helmsman_ddpg::checkpoint::presence(dir)
+        .map(|p| p == Presence::Saved)
+        .map_err(|source| Error::Agent {
+            what: "cannot use the agent folder",
+            path: dir.to_path_buf(),
+            source,
+        })
 }
 
 /// The CSV rows (header skipped) whose first field is an episode before `episode`.

@@ -31,7 +31,7 @@ impl RunDir {
     /// # Errors
     /// An unreadable checkpoint or record.
     pub fn reuse_refusal(&self, expected: &Expected<'_>) -> Result<Option<String>> {
-        if !self.has_checkpoint() {
+        if !self.has_checkpoint()? {
             return Ok(None);
         }
         let ckpt = self.checkpoint_dir();

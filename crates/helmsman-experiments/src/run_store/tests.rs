@@ -240,10 +240,13 @@ fn best_agent_is_preferred_and_its_score_read_back() {
     let run = RunDir::new(temp("best"));
     std::fs::create_dir_all(run.file(BEST_DIR)).expect("dir");
     // Without a sidecar in best/, the final agent is the selected one.
-    assert_eq!(run.selected_agent_dir(), run.file(FINAL_DIR));
+    assert_eq!(
+        run.selected_agent_dir().expect("final"),
+        run.file(FINAL_DIR)
+    );
     std::fs::write(run.file(BEST_DIR).join(SIDECAR_FILE), "").expect("w");
-    assert_eq!(run.selected_agent_dir(), run.file(BEST_DIR));
-    assert_eq!(run.best_score(), None);
+    assert_eq!(run.selected_agent_dir().expect("best"), run.file(BEST_DIR));
+    assert_eq!(run.best_score().expect("none"), None);
     std::fs::write(
         run.file(BEST_SCORE_FILE),
         "# c\nepisode = 30\nscore = -12.5\n",
@@ -253,7 +256,7 @@ fn best_agent_is_preferred_and_its_score_read_back() {
         episode: 30,
         score: -12.5,
     };
-    assert_eq!(run.best_score(), Some(best));
+    assert_eq!(run.best_score().expect("read"), Some(best));
     run.write_best_score(
         BestScore {
             episode: 40,
@@ -263,12 +266,92 @@ fn best_agent_is_preferred_and_its_score_read_back() {
     )
     .expect("w");
     assert_eq!(
-        run.best_score(),
+        run.best_score().expect("read"),
         Some(BestScore {
             episode: 40,
             score: 3.25
         })
     );
+    // A damaged record is an error, never "no best agent yet".
+    for garbled in [
+        "episode = 40\nscore = \"high\"\n",
+        "episode = 40\nscore = nan\n",
+        "episode = 40\n",
+        "episode = 40\nscore = 3.25\nscore = 4.0\n",
+        "",
+    ] {
+        std::fs::write(run.file(BEST_SCORE_FILE), garbled).expect("w");
+        let e = run.best_score().expect_err(garbled);
+        assert!(
+            format!("{e:#}").contains(BEST_SCORE_FILE),
+            "{garbled:?}: {e:#}"
+        );
+    }
+    // The record without best/'s agent: no silent fallback to final/.
+    std::fs::remove_file(run.file(BEST_DIR).join(SIDECAR_FILE)).expect("rm");
+    let e = run
+        .selected_agent_dir()
+        .expect_err("best/ lost")
+        .to_string();
+    assert!(e.contains(BEST_SCORE_FILE), "{e}");
+    // best/ with its tensors but no sidecar: an error naming the sidecar.
+    std::fs::write(run.file(BEST_DIR).join("tensors-00.bin"), "x").expect("w");
+    std::fs::remove_file(run.file(BEST_SCORE_FILE)).expect("rm");
+    let e = anyhow::Error::from(run.selected_agent_dir().expect_err("sidecar lost"));
+    assert!(
+        format!("{e:#}").contains("best/checkpoint.toml is missing"),
+        "{e:#}"
+    );
+    let _ = std::fs::remove_dir_all(run.path());
+}
+
+#[test]
+fn a_resume_compares_against_the_best_agent_that_best_holds() {
+    let run = RunDir::new(temp("best-resume"));
+    let space = helmsman_env::BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let cfg = DdpgConfig {
+        actor_hidden: [4, 4],
+        critic_hidden: [4, 4],
+        replay_capacity: 64,
+        ..DdpgConfig::default()
+    };
+    assert_eq!(run.best_for_resume(0).expect("nothing yet"), None);
+    let at_20 = helmsman_rl::TrainerState {
+        episode: 20,
+        ..helmsman_rl::TrainerState::default()
+    };
+    DdpgAgent::new(cfg, 2, &space)
+        .expect("agent")
+        .save_checkpoint(&run.file(BEST_DIR), false, Some(&at_20))
+        .expect("save");
+    let record = |episode| {
+        run.write_best_score(
+            BestScore {
+                episode,
+                score: -7.0,
+            },
+            10,
+        )
+        .expect("w");
+    };
+    record(20);
+    assert_eq!(run.best_for_resume(20).expect("agrees"), Some(-7.0));
+    // An older record beside a newer best/: fine only when best/ was saved after the
+    // checkpoint (a kill between the two writes).
+    record(10);
+    assert_eq!(run.best_for_resume(15).expect("kill window"), Some(-7.0));
+    let e = run.best_for_resume(20).expect_err("disagrees").to_string();
+    assert!(e.contains("episode 10") && e.contains("episode 20"), "{e}");
+    std::fs::remove_file(run.file(BEST_SCORE_FILE)).expect("rm");
+    assert_eq!(run.best_for_resume(15).expect("kill window"), None);
+    let e = run
+        .best_for_resume(30)
+        .expect_err("record lost")
+        .to_string();
+    assert!(e.contains("no best agent"), "{e}");
     let _ = std::fs::remove_dir_all(run.path());
 }
 

@@ -21,7 +21,8 @@ use crate::error::{Error, Result};
 use crate::evaluation::{VALIDATION_EPISODES, validate_policy};
 use crate::plan::TrainSpec;
 use crate::run_store::{
-    BEST_DIR, BestScore, Expected, FINAL_DIR, RunDir, check_reusable, learner_config_difference,
+    BEST_DIR, BestScore, Expected, FINAL_DIR, METRICS_FILE, RunDir, check_reusable,
+    learner_config_difference,
 };
 use crate::workspace::LOS_CONFIG;
 
@@ -56,6 +57,19 @@ pub enum TrainingError {
         run: PathBuf,
         /// The difference.
         diff: String,
+    },
+    /// A stop was requested ([`crate::interrupt`]): the resumable checkpoint of the
+    /// episode reached and the records are written.
+    #[error(
+        "training {} interrupted after episode {episode}: its checkpoint is written; run \
+         the same command again to resume",
+        run.display()
+    )]
+    Interrupted {
+        /// The run folder.
+        run: PathBuf,
+        /// Episodes completed (and checkpointed).
+        episode: u64,
     },
     /// The trainer loop stopped.
     #[error("training {}", run.display())]
@@ -144,6 +158,9 @@ struct Hooks<'a> {
     validation: PathFollowingEnv,
     best: Option<f64>,
     los_score: f64,
+    /// A record write that failed (the trainer's episode hook cannot return it): the
+    /// loop is stopped and the training fails with it.
+    failed: Option<Error>,
 }
 
 impl Hooks<'_> {
@@ -201,8 +218,14 @@ impl Hooks<'_> {
 
 impl TrainHooks<DdpgAgent> for Hooks<'_> {
     fn on_episode(&mut self, m: &EpisodeMetrics) {
-        let _ = writeln!(self.metrics, "{}", m.to_csv_row());
-        let _ = self.metrics.flush();
+        let written =
+            writeln!(self.metrics, "{}", m.to_csv_row()).and_then(|()| self.metrics.flush());
+        if self.failed.is_none() {
+            self.failed = written.err().map(|source| Error::Write {
+                path: self.run.file(METRICS_FILE),
+                source,
+            });
+        }
         self.last_returns.push(m.episode_return);
         let k = self.last_returns.len().min(10);
         let mean: f64 = self.last_returns[self.last_returns.len() - k..]
@@ -229,6 +252,28 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
         // The trainer's hook interface carries a message; keep the whole chain in it.
         self.checkpoint(agent, state)
             .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
+    }
+
+    fn stop_requested(&mut self) -> bool {
+        self.failed.is_some() || crate::interrupt::requested()
+    }
+}
+
+/// Saves the resumable checkpoint of a training stopped on request at `state` (no
+/// validation, so the records stay those of an uninterrupted run).
+fn save_interrupted(run: &RunDir, agent: &DdpgAgent, state: &TrainerState) -> TrainingError {
+    let dir = run.checkpoint_dir();
+    match agent.save_checkpoint(&dir, true, Some(state)) {
+        Ok(()) => TrainingError::Interrupted {
+            run: run.path().to_path_buf(),
+            episode: state.episode,
+        },
+        Err(source) => Error::Agent {
+            what: "could not save the checkpoint of the interrupted training in",
+            path: dir,
+            source,
+        }
+        .into(),
     }
 }
 
@@ -276,7 +321,7 @@ fn start_agent(
     let action_space = env.action_space().clone();
     let run = &spec.dir;
     let agent_err = |what, path: PathBuf| move |source| Error::Agent { what, path, source };
-    if run.has_checkpoint() {
+    if run.has_checkpoint()? {
         let ckpt = run.checkpoint_dir();
         let opts = LoadOptions {
             threads: Some(cfg.threads),
@@ -289,17 +334,20 @@ fn start_agent(
         if let Some(diff) = learner_config_difference(a.config(), cfg) {
             return Err(TrainingError::AnotherAgent { run: ckpt, diff });
         }
-        bar.println(format!(
-            "{}: resuming from episode {}",
-            spec.name,
-            s.map_or(0, |s| s.episode)
-        ));
+        runner::note(
+            bar,
+            format!(
+                "{}: resuming from episode {}",
+                spec.name,
+                s.map_or(0, |s| s.episode)
+            ),
+        );
         return Ok((a, s.unwrap_or_default()));
     }
     let agent = match &spec.init_from {
         Some((from, mapping)) => {
             let a = DdpgAgent::from_checkpoint_transfer(
-                &from.selected_agent_dir(),
+                &from.selected_agent_dir()?,
                 cfg.clone(),
                 obs_dim,
                 &action_space,
@@ -352,8 +400,10 @@ fn train_locked(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError
     run.create()?;
     run.write_env(&spec.env)?;
     let (mut agent, mut state) = start_agent(spec, &agent_cfg, &env, bar)?;
+    // Checked before the training log is rewritten: a damaged best record stops here.
+    let best = run.best_for_resume(state.episode)?;
     if let Some(note) = agent.device_note() {
-        bar.println(format!("{}: {note}", spec.name));
+        runner::note(bar, format!("{}: {note}", spec.name));
     }
     bar.set_position(state.episode);
     let metrics = run.open_metrics(state.episode)?;
@@ -369,8 +419,9 @@ fn train_locked(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError
         run: run.clone(),
         last_returns: Vec::new(),
         validation,
-        best: run.best_score().map(|b| b.score),
+        best,
         los_score,
+        failed: None,
     };
     let trainer = TrainerConfig {
         episodes: spec.episodes,
@@ -383,13 +434,24 @@ fn train_locked(spec: &TrainSpec, bar: &ProgressBar) -> Result<(), TrainingError
     let mut los = spec.guide.as_ref().map(|_| LosPolicy::new(los_ap));
     let guide: Option<&mut dyn Policy<StepInfo>> =
         los.as_mut().map(|l| l as &mut dyn Policy<StepInfo>);
-    train(
+    let trained = train(
         &mut env, &mut agent, guide, &trainer, &mut state, &mut hooks,
-    )
-    .map_err(|source| TrainingError::Trainer {
-        run: run.path().to_path_buf(),
-        source: Box::new(source),
-    })?;
+    );
+    if let Some(e) = hooks.failed.take() {
+        return Err(e.into());
+    }
+    match trained {
+        Ok(_) => {}
+        Err(helmsman_rl::TrainError::Stopped { .. }) => {
+            return Err(save_interrupted(run, &agent, &state));
+        }
+        Err(source) => {
+            return Err(TrainingError::Trainer {
+                run: run.path().to_path_buf(),
+                source: Box::new(source),
+            });
+        }
+    }
     let dir = run.file(FINAL_DIR);
     agent
         .save_checkpoint(&dir, false, Some(&state))
@@ -412,7 +474,7 @@ pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<GreedyPolicy> {
         ..LoadOptions::default()
     };
     let (agent, _) =
-        DdpgAgent::load_checkpoint(&run.selected_agent_dir(), &opts).map_err(|source| {
+        DdpgAgent::load_checkpoint(&run.selected_agent_dir()?, &opts).map_err(|source| {
             Error::Agent {
                 what: "cannot load the trained policy in",
                 path: run.path().to_path_buf(),

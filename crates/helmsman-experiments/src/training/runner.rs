@@ -15,6 +15,17 @@ use std::sync::Mutex;
 
 use crate::run_store::RunDir;
 
+/// Prints a note above the progress bar, or as a plain line on stderr when the bar is
+/// hidden (stderr is not a terminal: a log file, CI), where the bar would drop it.
+pub fn note(bar: &ProgressBar, msg: impl Into<String>) {
+    let msg = msg.into();
+    if bar.is_hidden() {
+        eprintln!("{msg}");
+    } else {
+        bar.println(msg);
+    }
+}
+
 /// The work of a job: it reports progress on the bar it is given.
 pub type JobFn<'a> = Box<dyn FnOnce(&ProgressBar) -> Result<()> + Send + 'a>;
 
@@ -65,7 +76,8 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec
     std::thread::scope(|s| {
         for _ in 0..workers.max(1) {
             s.spawn(|| {
-                loop {
+                // After a stop request, no further job starts.
+                while !crate::interrupt::requested() {
                     let job = queue.lock().map(|mut q| q.pop_front()).ok().flatten();
                     let Some(job) = job else { break };
                     let bar = multi.add(ProgressBar::new(job.len));
@@ -99,7 +111,11 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, retrain: bool) -> Result<Vec
             });
         }
     });
-    let errors = errors.into_inner().unwrap_or_default();
+    let mut errors = errors.into_inner().unwrap_or_default();
+    let left = queue.into_inner().map(|q| q.len()).unwrap_or(0);
+    if left > 0 {
+        errors.push(format!("{left} job(s) not started: interrupted"));
+    }
     if !errors.is_empty() {
         return Err(anyhow!(
             "{} job(s) failed:\n  {}",

@@ -1,7 +1,10 @@
-//! `helmsman train` through the built binary: the run store's reuse rules and its lock.
+//! `helmsman train` and `helmsman evaluate` through the built binary: the run store's
+//! reuse rules, its lock and its refusal of damaged records and checkpoint sidecars.
 
 use helmsman_env::EnvConfig;
-use helmsman_experiments::run_store::{ENV_FILE, LOCK_FILE, METRICS_FILE, RunDir};
+use helmsman_experiments::run_store::{
+    BEST_DIR, BEST_SCORE_FILE, ENV_FILE, LOCK_FILE, METRICS_FILE, RunDir,
+};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -70,7 +73,7 @@ fn a_refused_resume_changes_nothing() {
         String::from_utf8_lossy(&first.stderr)
     );
     let run = RunDir::new(&out);
-    assert!(run.is_finished() && run.has_checkpoint());
+    assert!(run.is_finished() && run.has_checkpoint().expect("readable"));
     assert!(run.file(ENV_FILE).is_file() && run.file(METRICS_FILE).is_file());
     let before = snapshot(&out);
     // The same folder, another vessel: the recorded environment disagrees.
@@ -106,5 +109,238 @@ fn a_second_writer_fails_at_once_naming_the_holder() {
         "the refused writer wrote a record"
     );
     drop(held);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn evaluate(run: &Path, out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_helmsman"))
+        .arg("evaluate")
+        .arg("--policy")
+        .arg(run)
+        .args(["--time-limit", "20"])
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("the binary runs")
+}
+
+/// Runs `damage` on the run folder, checks that `command` then fails with a message
+/// containing every one of `expect`, and restores the file `file`.
+fn refused_after(
+    file: &Path,
+    damage: impl FnOnce(&Path),
+    command: impl FnOnce() -> Output,
+    expect: &[&str],
+) {
+    let good = std::fs::read(file).expect("read");
+    damage(file);
+    let out = command();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "accepted a damaged {}: {err}",
+        file.display()
+    );
+    for e in expect {
+        assert!(err.contains(e), "{}: no `{e}` in: {err}", file.display());
+    }
+    std::fs::write(file, good).expect("restore");
+}
+
+#[test]
+fn damaged_sidecars_and_records_are_refused_naming_the_file() {
+    let dir = temp("damaged");
+    let env = short_env(&dir);
+    let out = dir.join("run");
+    let first = train(&env, &out, &[]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let run = RunDir::new(&out);
+    let ckpt = run.checkpoint_dir().join("checkpoint.toml");
+    let best = run.file(BEST_DIR).join("checkpoint.toml");
+    let score = run.file(BEST_SCORE_FILE);
+    let resume = || train(&env, &out, &["--episodes", "2"]);
+    // An edited counter: refused by the sidecar's digest.
+    refused_after(
+        &ckpt,
+        |f| {
+            let t = std::fs::read_to_string(f).expect("read");
+            let edited = t.replacen("episode = 1", "episode = 0", 1);
+            assert_ne!(edited, t);
+            std::fs::write(f, edited).expect("edit");
+        },
+        resume,
+        &["checkpoint/checkpoint.toml", "digest mismatch"],
+    );
+    // A lost sidecar beside its tensors: not a fresh start.
+    refused_after(
+        &ckpt,
+        |f| std::fs::remove_file(f).expect("rm"),
+        resume,
+        &["checkpoint/checkpoint.toml is missing"],
+    );
+    // A garbled best score: not "no best agent yet".
+    refused_after(
+        &score,
+        |f| std::fs::write(f, "episode = 1\nscore = ").expect("w"),
+        resume,
+        &[BEST_SCORE_FILE],
+    );
+    // A lost best/ sidecar: evaluate does not fall back to final/.
+    let eval_out = dir.join("eval");
+    refused_after(
+        &best,
+        |f| std::fs::remove_file(f).expect("rm"),
+        || evaluate(&out, &eval_out),
+        &["best/checkpoint.toml is missing"],
+    );
+    assert!(
+        !eval_out.join("metrics.toml").exists(),
+        "evaluated another agent"
+    );
+    // Restored, everything is accepted again.
+    let ok = evaluate(&out, &eval_out);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let again = resume();
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{err}");
+    // Not a terminal: the note is a plain line on stderr, not dropped with the bar.
+    assert!(err.contains("resuming from episode 1"), "{err}");
+    assert_eq!(run.returns().expect("log").len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A small agent (fast updates) for the signal test.
+fn small_agent(dir: &Path) -> PathBuf {
+    let p = dir.join("agent.toml");
+    std::fs::write(
+        &p,
+        "actor_hidden = [32, 32]\ncritic_hidden = [32, 32]\nreplay_capacity = 20000\nbatch_size = 32\nmin_replay = 100\n",
+    )
+    .expect("agent file");
+    p
+}
+
+/// Data rows of a run's `training.csv` (0 while it does not exist).
+fn logged_episodes(run: &Path) -> usize {
+    std::fs::read_to_string(run.join(METRICS_FILE))
+        .map_or(0, |t| t.lines().count().saturating_sub(1))
+}
+
+#[test]
+fn sigint_checkpoints_at_an_episode_boundary_and_the_resume_is_bitwise_identical() {
+    let dir = temp("sigint");
+    let env = short_env(&dir);
+    let agent = small_agent(&dir);
+    let agent_arg = agent.to_str().expect("utf-8 path");
+    let args = [
+        "--agent",
+        agent_arg,
+        "--episodes",
+        "60",
+        "--checkpoint-every",
+        "5",
+    ];
+    let whole = dir.join("whole");
+    let w = train(&env, &whole, &args);
+    assert!(w.status.success(), "{}", String::from_utf8_lossy(&w.stderr));
+
+    let cut = dir.join("cut");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_helmsman"))
+        .arg("train")
+        .arg("--env")
+        .arg(&env)
+        .args(args)
+        .arg("--out")
+        .arg(&cut)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    // Once two episodes are logged the handler is installed; then interrupt.
+    while logged_episodes(&cut) < 2 && child.try_wait().expect("wait").is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(kill.success());
+    let out = child.wait_with_output().expect("exits");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted after episode"), "{err}");
+    let run = RunDir::new(&cut);
+    assert!(!run.is_finished(), "an interrupted run has no final agent");
+    let k = helmsman_ddpg::checkpoint::saved_trainer(&run.checkpoint_dir())
+        .expect("a resumable checkpoint")
+        .expect("with its counters")
+        .episode;
+    assert!((2..60).contains(&k), "stopped at episode {k}");
+    assert_eq!(
+        logged_episodes(&cut),
+        k as usize,
+        "every finished episode is logged"
+    );
+
+    let again = train(&env, &cut, &args);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{err}");
+    assert!(err.contains(&format!("resuming from episode {k}")), "{err}");
+    for f in [METRICS_FILE, "validation.csv", BEST_SCORE_FILE] {
+        let a = std::fs::read_to_string(whole.join(f)).expect("uninterrupted record");
+        let b = std::fs::read_to_string(cut.join(f)).expect("resumed record");
+        assert_eq!(a, b, "{f} differs after the interrupted run resumed");
+    }
+    let tensors = |d: &Path| {
+        std::fs::read_dir(d)
+            .expect("agent folder")
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with("tensors-"))
+            .collect::<Vec<_>>()
+    };
+    for agent in ["final", BEST_DIR] {
+        let names = tensors(&whole.join(agent));
+        assert_eq!(names.len(), 1);
+        assert_eq!(
+            names,
+            tensors(&cut.join(agent)),
+            "{agent}/ differs (hash of its tensors)"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_options_and_outputs_are_named_once() {
+    let dir = temp("options");
+    let env = short_env(&dir);
+    let nan = train(&env, &dir.join("run"), &["--episodes", "NaN"]);
+    let err = String::from_utf8_lossy(&nan.stderr);
+    assert!(!nan.status.success(), "{err}");
+    assert_eq!(err.matches("--episodes").count(), 1, "{err}");
+    assert!(err.contains("`NaN`"), "{err}");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "not a folder").expect("file");
+    for out in [train(&env, &file, &[]), evaluate(&dir.join("run"), &file)] {
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{err}");
+        assert!(
+            err.contains(&format!("--out {}: an existing file", file.display())),
+            "{err}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(&file).expect("kept"),
+        "not a folder"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

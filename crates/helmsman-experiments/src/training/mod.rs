@@ -52,6 +52,19 @@ pub enum TrainingError {
         /// The difference.
         diff: String,
     },
+    /// A stop was requested ([`crate::interrupt`]): the resumable checkpoint of the
+    /// episode reached and the records are written.
+    #[error(
+        "training {} interrupted after episode {episode}: its checkpoint is written; run \
+         the same command again to resume",
+        run.display()
+    )]
+    Interrupted {
+        /// The run folder (the first member's, for a population).
+        run: PathBuf,
+        /// Episodes completed (and checkpointed).
+        episode: u64,
+    },
     /// The trainer loop stopped.
     #[error("training {}", run.display())]
     Trainer {
@@ -171,18 +184,9 @@ pub fn train_all<'a>(
     Ok(())
 }
 
-/// Prints a line of progress output above the bars, or on stderr without a terminal.
-fn say(bar: &ProgressBar, line: String) {
-    if bar.is_hidden() {
-        eprintln!("{line}");
-    } else {
-        bar.println(line);
-    }
-}
-
 /// Trains one run alone, or several as populations, for a caller holding the locks.
 fn train_locked(group: &[&TrainSpec], bar: &ProgressBar) -> Result<(), TrainingError> {
-    let say = |l: String| say(bar, l);
+    let say = |l: String| runner::note(bar, l);
     let runs = group
         .iter()
         .map(|s| prepare(s, &say))
@@ -251,6 +255,26 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
             .set_message(format!("validation {score:.0} (best {best:.0})"));
         Ok(())
     }
+
+    fn stop_requested(&mut self) -> bool {
+        self.records.failed() || crate::interrupt::requested()
+    }
+}
+
+/// Saves the resumable checkpoint of a run stopped on request at `state` (no
+/// validation, so the records stay those of an uninterrupted run).
+///
+/// # Errors
+/// [`Error::Agent`] when the checkpoint cannot be written.
+fn save_interrupted(run: &RunDir, agent: &DdpgAgent, state: &TrainerState) -> Result<()> {
+    let dir = run.checkpoint_dir();
+    agent
+        .save_checkpoint(&dir, true, Some(state))
+        .map_err(|source| Error::Agent {
+            what: "could not save the checkpoint of the interrupted training in",
+            path: dir,
+            source,
+        })
 }
 
 /// One run trained alone, the single-agent path.
@@ -271,13 +295,26 @@ fn train_one(
     let mut hooks = Hooks { bar, records };
     let guide: Option<&mut dyn Policy<StepInfo>> =
         guide.as_mut().map(|l| l as &mut dyn Policy<StepInfo>);
-    train(
+    let trained = train(
         &mut env, &mut agent, guide, &trainer, &mut state, &mut hooks,
-    )
-    .map_err(|source| TrainingError::Trainer {
-        run: spec.dir.path().to_path_buf(),
-        source: Box::new(source),
-    })?;
+    );
+    hooks.records.take_failure()?;
+    match trained {
+        Ok(_) => {}
+        Err(helmsman_rl::TrainError::Stopped { .. }) => {
+            save_interrupted(&spec.dir, &agent, &state)?;
+            return Err(TrainingError::Interrupted {
+                run: spec.dir.path().to_path_buf(),
+                episode: state.episode,
+            });
+        }
+        Err(source) => {
+            return Err(TrainingError::Trainer {
+                run: spec.dir.path().to_path_buf(),
+                source: Box::new(source),
+            });
+        }
+    }
     save_final(spec, &agent, &state)?;
     Ok(())
 }
@@ -293,7 +330,7 @@ pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<GreedyPolicy> {
         ..LoadOptions::default()
     };
     let (agent, _) =
-        DdpgAgent::load_checkpoint(&run.selected_agent_dir(), &opts).map_err(|source| {
+        DdpgAgent::load_checkpoint(&run.selected_agent_dir()?, &opts).map_err(|source| {
             Error::Agent {
                 what: "cannot load the trained policy in",
                 path: run.path().to_path_buf(),

@@ -122,6 +122,19 @@ impl PopulationHooks<Population> for Hooks<'_> {
         self.checkpoint(pop, states)
             .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
     }
+
+    fn stop_requested(&mut self) -> bool {
+        self.records.iter().any(Records::failed) || crate::interrupt::requested()
+    }
+}
+
+/// Exports member `i` of `pop` as a single agent.
+fn member(pop: &Population, i: usize, spec: &TrainSpec) -> Result<DdpgAgent> {
+    pop.member_agent(i).map_err(|source| Error::Agent {
+        what: "cannot export the population member",
+        path: spec.dir.path().to_path_buf(),
+        source,
+    })
 }
 
 /// The names of some runs, for messages.
@@ -210,19 +223,31 @@ fn train_part(
         })
         .collect();
     let mut hooks = Hooks { bar, records };
-    train_population(&mut members, &mut pop, &mut hooks).map_err(|source| {
-        TrainingError::Population {
-            runs: names,
-            source: Box::new(source),
+    let trained = train_population(&mut members, &mut pop, &mut hooks);
+    for r in &mut hooks.records {
+        r.take_failure()?;
+    }
+    let states: Vec<TrainerState> = members.iter().map(|m| m.state).collect();
+    match trained {
+        Ok(_) => {}
+        Err(helmsman_rl::TrainError::Stopped { .. }) => {
+            for (i, (spec, state)) in specs.iter().zip(&states).enumerate() {
+                super::save_interrupted(&spec.dir, &member(&pop, i, spec)?, state)?;
+            }
+            return Err(TrainingError::Interrupted {
+                run: specs[0].dir.path().to_path_buf(),
+                episode: states[0].episode,
+            });
         }
-    })?;
-    for (i, (spec, member)) in specs.iter().zip(&members).enumerate() {
-        let agent = pop.member_agent(i).map_err(|source| Error::Agent {
-            what: "cannot export the population member",
-            path: spec.dir.path().to_path_buf(),
-            source,
-        })?;
-        save_final(spec, &agent, &member.state)?;
+        Err(source) => {
+            return Err(TrainingError::Population {
+                runs: names,
+                source: Box::new(source),
+            });
+        }
+    }
+    for (i, (spec, state)) in specs.iter().zip(&states).enumerate() {
+        save_final(spec, &member(&pop, i, spec)?, state)?;
     }
     Ok(())
 }

@@ -10,7 +10,7 @@ use std::io::Write as _;
 
 use crate::error::{Error, Result};
 use crate::evaluation::{VALIDATION_EPISODES, validate_policy};
-use crate::run_store::{BEST_DIR, BestScore, RunDir};
+use crate::run_store::{BEST_DIR, BestScore, METRICS_FILE, RunDir};
 
 /// Episodes in the running mean of the returns shown in progress output.
 const RECENT: usize = 10;
@@ -23,20 +23,26 @@ pub(super) struct Records {
     validation: PathFollowingEnv,
     best: Option<f64>,
     los_score: f64,
+    /// A `training.csv` write that failed (the trainer's episode hook cannot return it):
+    /// the hooks ask the loop to stop and the training fails with it.
+    failed: Option<Error>,
 }
 
 impl Records {
     /// The records of run `run`, appending to the already opened `metrics` file;
-    /// `validation` is the environment of the fixed validation episodes and `los_score`
-    /// the LOS baseline's return on them.
+    /// `best` is the best validation score recorded so far
+    /// ([`RunDir::best_for_resume`]), `validation` the environment of the fixed
+    /// validation episodes and `los_score` the LOS baseline's return on them.
     pub(super) fn new(
         run: RunDir,
         metrics: std::fs::File,
+        best: Option<f64>,
         validation: PathFollowingEnv,
         los_score: f64,
     ) -> Self {
         Self {
-            best: run.best_score().map(|b| b.score),
+            failed: None,
+            best,
             metrics,
             run,
             returns: Vec::new(),
@@ -63,10 +69,29 @@ impl Records {
     /// Appends the episode's row to `training.csv`; returns the mean return of the last
     /// (up to) ten episodes of this session and how many that is.
     pub(super) fn episode(&mut self, m: &EpisodeMetrics) -> (f64, usize) {
-        let _ = writeln!(self.metrics, "{}", m.to_csv_row());
-        let _ = self.metrics.flush();
+        let written =
+            writeln!(self.metrics, "{}", m.to_csv_row()).and_then(|()| self.metrics.flush());
+        if self.failed.is_none() {
+            self.failed = written.err().map(|source| Error::Write {
+                path: self.run.file(METRICS_FILE),
+                source,
+            });
+        }
         self.returns.push(m.episode_return);
         self.recent_mean()
+    }
+
+    /// Whether a `training.csv` write has failed.
+    pub(super) fn failed(&self) -> bool {
+        self.failed.is_some()
+    }
+
+    /// The failed `training.csv` write, if any.
+    ///
+    /// # Errors
+    /// That write's error.
+    pub(super) fn take_failure(&mut self) -> Result<()> {
+        self.failed.take().map_or(Ok(()), Err)
     }
 
     /// The mean of the last (up to) ten returns and their number (NaN, 0 before any).

@@ -110,7 +110,7 @@ fn start_agent(
     let action_space = env.action_space().clone();
     let run = &spec.dir;
     let agent_err = |what, path: PathBuf| move |source| Error::Agent { what, path, source };
-    if run.has_checkpoint() {
+    if run.has_checkpoint()? {
         let ckpt = run.checkpoint_dir();
         let opts = LoadOptions {
             threads: Some(cfg.threads),
@@ -133,7 +133,7 @@ fn start_agent(
     let agent = match &spec.init_from {
         Some((from, mapping)) => {
             let a = DdpgAgent::from_checkpoint_transfer(
-                &from.selected_agent_dir(),
+                &from.selected_agent_dir()?,
                 cfg.clone(),
                 obs_dim,
                 &action_space,
@@ -182,6 +182,8 @@ pub(super) fn prepare<'a>(
     run.create()?;
     run.write_env(&spec.env)?;
     let (agent, state) = start_agent(spec, &agent_cfg, &env, say)?;
+    // Checked before the training log is rewritten: a damaged best record stops here.
+    let best = run.best_for_resume(state.episode)?;
     if let Some(note) = agent.device_note() {
         say(format!("{}: {note}", spec.name));
     }
@@ -192,7 +194,7 @@ pub(super) fn prepare<'a>(
     let los_ap = autopilot(kind, &tuning, &los_file)?;
     let mut validation = new_env(spec)?;
     let los_score = validate_policy(&mut LosPolicy::new(los_ap), &mut validation)?;
-    let records = Records::new(run.clone(), metrics, validation, los_score);
+    let records = Records::new(run.clone(), metrics, best, validation, los_score);
     let trainer = TrainerConfig {
         episodes: spec.episodes,
         max_steps_per_episode: spec.env.max_steps as u64,

@@ -13,8 +13,9 @@
 //! path a training takes today. After criterion's report the bench prints one line per
 //! population case, `population P=<P> threads=<T> agent_updates_per_s=<X>`, X being
 //! P divided by the median time of one update over criterion's measurement samples, and
-//! then the rate of two single agents updating side by side on one thread each (the
-//! machine's throughput without populations).
+//! then the rates of two single agents, and of two 4-member populations, updating side
+//! by side on one thread each (as the experiments run two jobs on two cores; the first is
+//! the machine's throughput without populations).
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
@@ -193,45 +194,70 @@ fn report(sample_size: usize) {
     }
 }
 
-/// Agent-updates per second of two single agents (one libtorch thread each) updating at
-/// the same time on two threads: the machine's throughput without populations, which
-/// `P=1 threads=1` alone overstates when the two compete for caches and memory. The
-/// median over 7 samples of 40 updates each.
-fn side_by_side() -> f64 {
+/// Something that makes one update of all its members.
+trait Learner: Send {
+    fn step(&mut self);
+}
+
+impl Learner for DdpgAgent {
+    fn step(&mut self) {
+        self.update().expect("update");
+    }
+}
+
+impl Learner for Population {
+    fn step(&mut self) {
+        drop(self.update().expect("update"));
+    }
+}
+
+/// A learner of `members` members (a single agent for 1) of the experiments' agent at
+/// one libtorch thread, its replay buffers filled from seeds `seed..`.
+fn learner(members: usize, seed: u64) -> Box<dyn Learner> {
     let config = DdpgConfig {
         replay_capacity: 100_000,
         threads: 1,
         ..agent_config("td3-bc-demos.toml")
     };
+    let with_seed = |s: u64| DdpgConfig {
+        seed: s,
+        ..config.clone()
+    };
+    if members == 1 {
+        let mut a = DdpgAgent::new(with_seed(seed), 8, &space()).expect("agent");
+        fill(seed + 1, |t| a.observe(t).expect("observe"));
+        return Box::new(a);
+    }
+    let configs = (0..members as u64).map(|i| with_seed(seed + i)).collect();
+    let mut pop = Population::new(configs, 8, &[space()]).expect("population");
+    for i in 0..members {
+        fill(seed + i as u64 + 1, |t| pop.observe(i, t).expect("observe"));
+    }
+    Box::new(pop)
+}
+
+/// Agent-updates per second of two learners of `members` members each (one libtorch
+/// thread each) updating at the same time on two threads, as the experiments run two
+/// jobs on two cores; for one member, the machine's throughput without populations,
+/// which `P=1 threads=1` alone overstates when the two compete for caches and memory.
+/// The median over 7 samples of 40 updates each (after one of warm-up).
+fn side_by_side(members: usize) -> f64 {
     tch::set_num_threads(1);
-    let mut agents: Vec<DdpgAgent> = (0..2u64)
-        .map(|s| {
-            let mut a = DdpgAgent::new(
-                DdpgConfig {
-                    seed: s,
-                    ..config.clone()
-                },
-                8,
-                &space(),
-            )
-            .expect("agent");
-            fill(s + 1, |t| a.observe(t).expect("observe"));
-            a
-        })
-        .collect();
+    let mut learners: Vec<Box<dyn Learner>> =
+        (0..2u64).map(|k| learner(members, 100 * k)).collect();
     let mut rates: Vec<f64> = (0..8)
         .map(|_| {
             let start = Instant::now();
             std::thread::scope(|s| {
-                for a in &mut agents {
+                for l in &mut learners {
                     s.spawn(move || {
                         for _ in 0..40 {
-                            a.update().expect("update");
+                            l.step();
                         }
                     });
                 }
             });
-            80.0 / start.elapsed().as_secs_f64()
+            (2 * 40 * members) as f64 / start.elapsed().as_secs_f64()
         })
         .skip(1) // warm-up
         .collect();
@@ -271,9 +297,11 @@ fn main() {
     bench(&mut c);
     population(&mut c);
     c.final_summary();
-    let pair = side_by_side();
+    let pairs: Vec<(usize, f64)> = [1, 4].into_iter().map(|p| (p, side_by_side(p))).collect();
     report(SAMPLE_SIZE);
-    println!("two single agents side by side, threads=1 each: agent_updates_per_s={pair:.1}");
+    for (p, rate) in pairs {
+        println!("two learners of P={p} side by side, threads=1 each: agent_updates_per_s={rate:.1}");
+    }
     for t in [1, 2] {
         println!(
             "bmm 12x[64x400]x[400x300] threads={t}: gflops={:.1}",

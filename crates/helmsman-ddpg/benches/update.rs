@@ -300,7 +300,9 @@ fn main() {
     let pairs: Vec<(usize, f64)> = [1, 4].into_iter().map(|p| (p, side_by_side(p))).collect();
     report(SAMPLE_SIZE);
     for (p, rate) in pairs {
-        println!("two learners of P={p} side by side, threads=1 each: agent_updates_per_s={rate:.1}");
+        println!(
+            "two learners of P={p} side by side, threads=1 each: agent_updates_per_s={rate:.1}"
+        );
     }
     for t in [1, 2] {
         println!(

@@ -45,7 +45,8 @@ impl Adam {
     /// One step `θ ← θ − α·m̂/(sqrt(v̂) + ε)` with `m̂ = m/(1 − β₁ᵗ)`, `v̂ = v/(1 − β₂ᵗ)`,
     /// applied in place without recording gradients. Computed as
     /// `θ ← θ + m / ((sqrt(v) + ε·sqrt(1 − β₂ᵗ)) / s)`, `s = −α·sqrt(1 − β₂ᵗ)/(1 − β₁ᵗ)`, the
-    /// same quantity in fewer passes over the parameters (see [`moments_step`]).
+    /// same quantity in fewer passes over the parameters, with `v` kept out of the
+    /// subnormal floats (see [`moments_step`]).
     pub fn step(&mut self, params: &mut Tensor, grad: &Tensor, p: &AdamParams) {
         tch::no_grad(|| {
             self.step += 1;
@@ -56,6 +57,12 @@ impl Adam {
         });
     }
 }
+
+/// The smallest second moment kept: the smallest normal `f32`.
+const V_FLOOR: f64 = f32::MIN_POSITIVE as f64;
+/// 2⁻¹⁰⁰: adding and subtracting it rounds first moments near zero to multiples of
+/// 2⁻¹²³, so none is subnormal.
+const M_FLUSH: f64 = 7.888_609_052_210_118e-31;
 
 /// The scalars of one Adam step `t`.
 #[derive(Debug, Clone, Copy)]
@@ -90,7 +97,8 @@ impl Coefficients {
 /// The element-wise arithmetic of one Adam step on `theta` (in place) with gradient `g`
 /// and moments `(m, v)` of the same shape: `g ← g + λθ`, `m ← m + (1 − β₁)(g − m)`,
 /// `v ← v + (1 − β₂)(g² − v)`, `θ ← θ + m / ((sqrt(v) + ε') / s)`, with `λ` (`wd`) and
-/// `s` (`step`) per row. Seven passes over the elements (nine with weight decay).
+/// `s` (`step`) per row, with `m` rounded to multiples of 2⁻¹²³ near zero and `v` held at
+/// or above the smallest normal float, so neither is ever subnormal. Ten passes over the elements (twelve with weight decay).
 fn moments_step(
     theta: &mut Tensor,
     g: &Tensor,
@@ -104,7 +112,18 @@ fn moments_step(
         g + wd.mul(theta)
     };
     let _ = m.lerp_(&g, 1.0 - c.beta1);
+    // A parameter whose gradient stays zero (a dead ReLU unit's weights) has its moments
+    // decay into the subnormal floats, where m even gets stuck (0.9 of a few subnormal
+    // steps rounds back to itself) and v stays for thousands of steps; arithmetic on
+    // subnormals is many times slower on x86, and libtorch's flush-to-zero switch is not
+    // reachable from `tch`. So m is rounded to the grid of 2⁻¹²³ near zero (adding and
+    // removing 2⁻¹⁰⁰ flushes values below 2⁻¹²⁴ and moves others by at most that; a
+    // decaying m ends a few grid steps above zero, normal) and v is held at the smallest
+    // normal float (its square root, 1e-19, is negligible against ε).
+    let _ = m.g_add_scalar_(M_FLUSH);
+    let _ = m.g_sub_scalar_(M_FLUSH);
     let _ = v.lerp_(&g.square(), 1.0 - c.beta2);
+    let _ = v.clamp_min_(V_FLOOR);
     let mut denom = v.sqrt();
     let _ = denom.g_add_scalar_(c.eps);
     let denom = step.divide(&denom);
@@ -224,6 +243,40 @@ mod tests {
             );
         }
         assert_eq!(adam.step, 3);
+    }
+
+    /// A parameter whose gradient becomes zero keeps a normal (not subnormal) second
+    /// moment however long it stays zero, and stops moving.
+    #[test]
+    fn second_moment_never_goes_subnormal() {
+        let p = AdamParams {
+            lr: 0.01,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+            weight_decay: 0.0,
+        };
+        let mut theta = Tensor::from_slice(&[0.5f32, 0.5]);
+        let mut adam = Adam::new(&theta);
+        adam.step(&mut theta, &Tensor::from_slice(&[1e-12f32, 1.0]), &p);
+        let zero = Tensor::from_slice(&[0.0f32, 0.0]);
+        // without the floor, v = 1e-24·0.001·0.999ⁿ is subnormal from n ≈ 41 000 on
+        for _ in 0..50_000 {
+            adam.step(&mut theta, &zero, &p);
+        }
+        let v = Vec::<f32>::try_from(&adam.v).unwrap();
+        assert!(v.iter().all(|x| x.is_normal()), "{v:?}");
+        assert_eq!(v[0], f32::MIN_POSITIVE);
+        let m = Vec::<f32>::try_from(&adam.m).unwrap();
+        // m ends on the 2⁻¹²³ grid of the flush, a few steps of it above zero, normal
+        assert!(
+            m.iter()
+                .all(|x| (*x == 0.0 || x.is_normal()) && x.abs() < 1e-36),
+            "{m:?}"
+        );
+        let before = Vec::<f32>::try_from(&theta).unwrap();
+        adam.step(&mut theta, &zero, &p);
+        assert_eq!(Vec::<f32>::try_from(&theta).unwrap(), before);
     }
 
     /// Rows with their own learning rate and weight decay, stepped block by block from

@@ -85,6 +85,17 @@ pub enum Error {
         #[source]
         source: Box<crate::baselines::identification::IdentifyError>,
     },
+    /// A tuned LOS file that would not read back as the tuning it was written for.
+    #[error(
+        "the {guidance} tuning written for the {vessel} reads back as another tuning \
+         (its base tuning sets a key that tuned files do not write)"
+    )]
+    TunedFile {
+        /// The law (`LOS`, `ILOS`, `ALOS`).
+        guidance: &'static str,
+        /// Vessel name.
+        vessel: &'static str,
+    },
     /// A figure could not be drawn.
     #[error("figure {}", path.display())]
     Plot {

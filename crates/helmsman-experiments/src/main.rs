@@ -14,7 +14,7 @@ commands:
   experiment NAME [--quick] [--retrain] [--config FILE]  reproduce a thesis experiment
   train --env FILE --out DIR ...             one DDPG training run
   evaluate (--policy DIR | --los --vessel V) ...  one evaluation on a benchmark path
-  tune-los [--config FILE] --out DIR ...     grid search of the LOS tuning on the training episodes
+  tune-los [--config FILE] --out DIR ...     grid search of the LOS, ILOS and ALOS tunings on the training episodes
 
 run `helmsman <command> --help` for the options of a command";
 

@@ -1,0 +1,213 @@
+//! The arguments of `helmsman tune-los` and its help text (the default grids are the
+//! constants of [`crate::baselines::tuning`], printed from them).
+
+use anyhow::{Context, Result, bail};
+use helmsman_env::VesselKind;
+use helmsman_los::GuidanceKind;
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use crate::baselines::tuning::{
+    DEFAULT_ADAPTATION_RATIOS, DEFAULT_KAPPAS, DEFAULT_LAMBDAS, DEFAULT_LOOKAHEADS, Grid, law_name,
+    parse_law,
+};
+use crate::vessels;
+
+/// A list of numbers as the options take them: `0.05,0.1`.
+fn list(v: &[f64]) -> String {
+    v.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+}
+
+/// The help text.
+pub fn help() -> String {
+    format!(
+        "usage: helmsman tune-los [--config FILE] [--vessel NAME]... [--guidance LAWS]
+    [--lambda L1,L2,...] [--lookahead-lpp D1,D2,...] [--kappa K1,K2,...]
+    [--adaptation-ratio R1,R2,...] --out DIR
+
+Grids LOS, ILOS and ALOS on the fixed validation episodes of the experiment's training
+environment (the episodes that select the learned agents; never the benchmark path) and
+writes per law the tuning with the best mean validation return over the training
+currents; the benchmark path is scored for reference only.
+
+  --config FILE             experiment (default configs/experiments/straight-line.toml)
+  --vessel NAME             mariner, container or tanker; repeatable (default: the experiment's)
+  --guidance LAWS           laws to grid, from los,ilos,alos (default all three)
+  --lambda L,...            heading poles λ, rad/s (default {})
+  --lookahead-lpp D,...     lookaheads Δ in ship lengths L_pp (default {})
+  --kappa K,...             ILOS integral gains κ, m/s (default {})
+  --adaptation-ratio R,...  ALOS adaptation gain γ = R·U/(4Δ²), U the cruise speed
+                            (R = 1 damps the linearised loop critically; default {})
+  --out DIR                 writes tune-los.csv, tune-los.md and <law>-tuned.toml there",
+        list(&DEFAULT_LAMBDAS),
+        list(&DEFAULT_LOOKAHEADS),
+        list(&DEFAULT_KAPPAS),
+        list(&DEFAULT_ADAPTATION_RATIOS)
+    )
+}
+
+/// Parsed arguments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Args {
+    /// Experiment config.
+    pub config: PathBuf,
+    /// Vessels (empty: the experiment's).
+    pub vessels: Vec<VesselKind>,
+    /// Laws to grid, in order.
+    pub laws: Vec<GuidanceKind>,
+    /// Heading poles λ, rad/s.
+    pub lambdas: Vec<f64>,
+    /// Lookaheads Δ / L_pp.
+    pub lookaheads: Vec<f64>,
+    /// ILOS κ, m/s.
+    pub kappas: Vec<f64>,
+    /// ALOS ratios R.
+    pub ratios: Vec<f64>,
+    /// Output folder.
+    pub out: PathBuf,
+}
+
+impl Args {
+    /// The grid of one law.
+    pub fn grid(&self, law: GuidanceKind) -> Grid<'_> {
+        Grid {
+            guidance: law,
+            lambdas: &self.lambdas,
+            lookaheads: &self.lookaheads,
+            gains: match law {
+                GuidanceKind::Los => &[],
+                GuidanceKind::Ilos => &self.kappas,
+                GuidanceKind::Alos => &self.ratios,
+            },
+        }
+    }
+}
+
+/// Parses a comma-separated list of positive finite numbers.
+pub fn parse_list(name: &str, s: &str) -> Result<Vec<f64>> {
+    s.split(',')
+        .map(|t| {
+            let t = t.trim();
+            let x: f64 = t
+                .parse()
+                .with_context(|| format!("{name}: `{t}` is not a number"))?;
+            if !(x.is_finite() && x > 0.0) {
+                bail!("{name}: `{t}` must be positive and finite");
+            }
+            Ok(x)
+        })
+        .collect()
+}
+
+/// Parses a comma-separated list of distinct laws.
+pub fn parse_laws(s: &str) -> Result<Vec<GuidanceKind>> {
+    let mut out = Vec::new();
+    for t in s.split(',').map(str::trim) {
+        let Some(k) = parse_law(t) else {
+            bail!("--guidance: `{t}` is none of los, ilos, alos");
+        };
+        if out.contains(&k) {
+            bail!("--guidance: `{}` is listed twice", law_name(k));
+        }
+        out.push(k);
+    }
+    Ok(out)
+}
+
+/// The next option value as a string.
+fn value(p: &mut lexopt::Parser) -> Result<String> {
+    use lexopt::ValueExt as _;
+    Ok(p.value()?.string()?)
+}
+
+/// Parses the arguments; `Ok(None)` when help was asked for.
+pub fn parse(args: Vec<OsString>) -> Result<Option<Args>> {
+    use lexopt::prelude::*;
+    let mut p = lexopt::Parser::from_args(args);
+    let mut a = Args {
+        config: PathBuf::from("configs/experiments/straight-line.toml"),
+        vessels: Vec::new(),
+        laws: vec![GuidanceKind::Los, GuidanceKind::Ilos, GuidanceKind::Alos],
+        lambdas: DEFAULT_LAMBDAS.to_vec(),
+        lookaheads: DEFAULT_LOOKAHEADS.to_vec(),
+        kappas: DEFAULT_KAPPAS.to_vec(),
+        ratios: DEFAULT_ADAPTATION_RATIOS.to_vec(),
+        out: PathBuf::new(),
+    };
+    let mut out = None::<PathBuf>;
+    while let Some(arg) = p.next()? {
+        match arg {
+            Long("config") => a.config = PathBuf::from(value(&mut p)?),
+            Long("vessel") => a.vessels.push(vessels::parse(&value(&mut p)?)?),
+            Long("guidance") => a.laws = parse_laws(&value(&mut p)?)?,
+            Long("lambda") => a.lambdas = parse_list("--lambda", &value(&mut p)?)?,
+            Long("lookahead-lpp") => a.lookaheads = parse_list("--lookahead-lpp", &value(&mut p)?)?,
+            Long("kappa") => a.kappas = parse_list("--kappa", &value(&mut p)?)?,
+            Long("adaptation-ratio") => {
+                a.ratios = parse_list("--adaptation-ratio", &value(&mut p)?)?;
+            }
+            Long("out") => out = Some(PathBuf::from(value(&mut p)?)),
+            Short('h') | Long("help") => return Ok(None),
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    let Some(out) = out else {
+        bail!("--out is required\n\n{}", help())
+    };
+    a.out = out;
+    Ok(Some(a))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(s: &str) -> Result<Option<Args>> {
+        parse(s.split_whitespace().map(OsString::from).collect())
+    }
+
+    #[test]
+    fn lists_are_parsed_and_bad_values_refused() {
+        assert_eq!(
+            parse_list("--x", "0.1, 2,3.5").unwrap(),
+            vec![0.1, 2.0, 3.5]
+        );
+        assert!(parse_list("--x", "0.1,-2").is_err());
+        assert!(parse_list("--x", "0.1,nan").is_err());
+        assert!(parse_list("--x", "a").is_err());
+        assert!(parse_list("--x", "").is_err());
+        assert!(parse_list("--x", "0").is_err());
+    }
+
+    #[test]
+    fn laws_are_parsed_in_order_and_repeats_refused() {
+        assert_eq!(
+            parse_laws("alos, los").unwrap(),
+            vec![GuidanceKind::Alos, GuidanceKind::Los]
+        );
+        let e = parse_laws("ilos,ilos").unwrap_err().to_string();
+        assert!(e.contains("`ilos` is listed twice"), "{e}");
+        assert!(parse_laws("pid").is_err());
+        assert!(parse_laws("").is_err());
+    }
+
+    #[test]
+    fn defaults_and_overrides_reach_the_grids() {
+        let a = args("--out x").unwrap().unwrap();
+        assert_eq!(a.laws.len(), 3);
+        assert_eq!(a.grid(GuidanceKind::Ilos).gains, DEFAULT_KAPPAS);
+        assert_eq!(a.grid(GuidanceKind::Alos).gains, DEFAULT_ADAPTATION_RATIOS);
+        assert!(a.grid(GuidanceKind::Los).gains.is_empty());
+        let a = args("--guidance ilos --kappa 3 --adaptation-ratio 2,8 --lambda 0.1 --out x")
+            .unwrap()
+            .unwrap();
+        assert_eq!(a.laws, vec![GuidanceKind::Ilos]);
+        assert_eq!((a.kappas, a.ratios), (vec![3.0], vec![2.0, 8.0]));
+        assert_eq!(a.lambdas, vec![0.1]);
+        assert_eq!(a.lookaheads, DEFAULT_LOOKAHEADS);
+        assert!(args("--kappa 1").is_err(), "--out is required");
+        assert!(args("--kappa -1 --out x").is_err());
+        assert!(args("--help").unwrap().is_none());
+        assert!(help().contains("(default 0.5,1,2,4)"), "{}", help());
+    }
+}

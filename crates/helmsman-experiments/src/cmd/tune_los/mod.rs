@@ -1,0 +1,261 @@
+//! `helmsman tune-los`: a grid search of the LOS, ILOS and ALOS baselines' tunings on an
+//! experiment's *training* distribution.
+//!
+//! ```text
+//! helmsman tune-los [--config FILE] [--vessel NAME]... [--guidance LAWS]
+//!     [--lambda L1,L2,...] [--lookahead-lpp D1,D2,...] [--kappa K1,K2,...]
+//!     [--adaptation-ratio R1,R2,...] --out DIR
+//! ```
+//!
+//! For every law, vessel and training current of the experiment (default
+//! `configs/experiments/straight-line.toml`) and every point of the law's grid
+//! ([`crate::baselines::tuning::grid`]), the cascade runs the same fixed validation
+//! episodes that select the learned agents (the training environment with its random
+//! spawns and currents, never the benchmark path) and, for reference only, the
+//! benchmark path in the evaluation conditions that the training current serves. Per
+//! law and vessel the point with the best mean validation return over the training
+//! currents is the one a user without access to the test would choose. Writes
+//! `DIR/tune-los.csv` (one row per grid point and benchmark condition),
+//! `DIR/tune-los.md` (the grids, the choices, the shipped `configs/los.toml` tuning and
+//! each law's wall time) and `DIR/<law>-tuned.toml` (the choices, layout of
+//! `configs/los.toml`).
+
+mod args;
+mod report;
+
+use anyhow::Result;
+use helmsman_env::VesselKind;
+use helmsman_los::{GuidanceKind, LosConfig, LosVesselConfig};
+use helmsman_vessel::Current;
+use std::ffi::OsString;
+use std::path::Path;
+use std::time::Instant;
+
+use crate::baselines::tuning::file::{Chosen, tuned_file};
+use crate::baselines::tuning::{
+    GridPoint, Tuning, VesselScale, best_over_currents, identified, law_name, law_title, sweep,
+    vessel_scale,
+};
+use crate::baselines::{los_config, vessel_tuning};
+use crate::config::{ExperimentConfig, TrainCurrent};
+use crate::evaluation::conditions;
+use crate::plan::current_for;
+use crate::report::provenance::git_revision;
+use crate::report::write_text;
+use crate::workspace::{LOS_CONFIG, resolve};
+use args::parse;
+
+/// A training current that serves evaluation conditions, with their currents.
+#[derive(Debug, Clone)]
+struct Served {
+    current: TrainCurrent,
+    conditions: Vec<Current>,
+}
+
+impl Served {
+    /// The condition speeds, m/s.
+    fn speeds(&self) -> Vec<f64> {
+        self.conditions.iter().map(|c| c.speed).collect()
+    }
+}
+
+/// What every law's sweep of a vessel shares.
+#[derive(Debug, Clone)]
+struct VesselSetup {
+    vessel: VesselKind,
+    /// The shipped tuning (`configs/los.toml`).
+    shipped: LosVesselConfig,
+    /// The same with its Nomoto model identified once.
+    base: LosVesselConfig,
+    scale: VesselScale,
+    serves: Vec<Served>,
+    /// The shipped tuning's scores, one per entry of `serves`.
+    shipped_points: Vec<GridPoint>,
+}
+
+/// One law's sweeps of one vessel (one per served training current) and its choice.
+#[derive(Debug, Clone)]
+struct VesselSweeps {
+    sweeps: Vec<Vec<GridPoint>>,
+    chosen: usize,
+}
+
+/// The training currents of `cfg` that serve an evaluation condition.
+fn served(cfg: &ExperimentConfig) -> Vec<Served> {
+    let conds = conditions(cfg);
+    cfg.train
+        .currents
+        .iter()
+        .map(|&tc| Served {
+            current: tc,
+            conditions: conds
+                .iter()
+                .filter(|c| current_for(cfg, c.current.speed) == tc)
+                .map(|c| c.current)
+                .collect(),
+        })
+        .filter(|s| !s.conditions.is_empty())
+        .collect()
+}
+
+/// A vessel's setup: its identified base tuning and the shipped tuning's scores.
+fn setup(cfg: &ExperimentConfig, vessel: VesselKind, shipped: &LosConfig) -> Result<VesselSetup> {
+    let ship = vessel_tuning(shipped, vessel);
+    let base = identified(vessel, &ship)?;
+    let at = Tuning {
+        guidance: GuidanceKind::Los,
+        lambda: ship.lambda,
+        lookahead_lpp: ship.lookahead_lpp,
+        gain: None,
+    };
+    let serves = served(cfg);
+    let mut shipped_points = Vec::with_capacity(serves.len());
+    for s in &serves {
+        let mut p = sweep(cfg, vessel, s.current, &s.conditions, &base, &[at])?;
+        shipped_points.extend(p.pop());
+    }
+    Ok(VesselSetup {
+        vessel,
+        shipped: ship,
+        base,
+        scale: vessel_scale(vessel),
+        serves,
+        shipped_points,
+    })
+}
+
+/// One law's sweeps of one vessel and the point chosen.
+fn sweep_vessel(
+    cfg: &ExperimentConfig,
+    v: &VesselSetup,
+    points: &[Tuning],
+) -> Result<VesselSweeps> {
+    let mut sweeps = Vec::with_capacity(v.serves.len());
+    for s in &v.serves {
+        eprintln!(
+            "tune-los: {} {} with {} current, {} grid points",
+            law_title(points[0].guidance),
+            v.vessel.name(),
+            s.current.name(),
+            points.len()
+        );
+        sweeps.push(sweep(
+            cfg,
+            v.vessel,
+            s.current,
+            &s.conditions,
+            &v.base,
+            points,
+        )?);
+    }
+    let refs: Vec<&[GridPoint]> = sweeps.iter().map(Vec::as_slice).collect();
+    let chosen = best_over_currents(&refs)
+        .ok_or_else(|| anyhow::anyhow!("no grid point of {} scored", v.vessel.name()))?;
+    Ok(VesselSweeps { sweeps, chosen })
+}
+
+impl VesselSweeps {
+    /// The choice, written with the shipped tuning's own Nomoto setting.
+    fn chosen(&self, v: &VesselSetup) -> Chosen {
+        let at = self.sweeps[0][self.chosen].at;
+        let pts = self.sweeps.iter().map(|s| &s[self.chosen]);
+        Chosen {
+            vessel: v.vessel,
+            scale: v.scale,
+            at,
+            config: at.config(&v.shipped, v.scale),
+            validation: v
+                .serves
+                .iter()
+                .zip(pts.clone())
+                .map(|(s, p)| (s.current, p.validation))
+                .collect(),
+            benchmark: v
+                .serves
+                .iter()
+                .zip(pts)
+                .flat_map(|(s, p)| s.speeds().into_iter().zip(p.benchmark.clone()))
+                .collect(),
+        }
+    }
+}
+
+/// What the files say about how they were made.
+struct Note<'a> {
+    /// The experiment's name (its config's file stem).
+    experiment: String,
+    /// The command line, `helmsman tune-los ...`.
+    command: String,
+    git: String,
+    serves: &'a [Served],
+}
+
+/// Runs `helmsman tune-los`.
+///
+/// # Errors
+/// Bad arguments, an unreadable config, or a failing sweep.
+pub fn run(raw: Vec<OsString>) -> Result<()> {
+    let command = std::iter::once("helmsman tune-los".to_owned())
+        .chain(raw.iter().map(|a| a.to_string_lossy().into_owned()))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let Some(mut a) = parse(raw)? else {
+        println!("{}", args::help());
+        return Ok(());
+    };
+    let config = resolve(&a.config);
+    let cfg = ExperimentConfig::from_file(&config)?;
+    if a.vessels.is_empty() {
+        a.vessels.clone_from(&cfg.vessels);
+    }
+    let shipped = los_config(Path::new(LOS_CONFIG))?;
+    let started = Instant::now();
+    let setups = a
+        .vessels
+        .iter()
+        .map(|&v| setup(&cfg, v, &shipped))
+        .collect::<Result<Vec<_>>>()?;
+    let serves = served(&cfg);
+    let note = Note {
+        experiment: a
+            .config
+            .file_stem()
+            .map_or_else(|| "?".to_owned(), |s| s.to_string_lossy().into_owned()),
+        command,
+        git: git_revision(),
+        serves: &serves,
+    };
+    let mut rep = report::Report::new(&note, &setups);
+    for &law in &a.laws {
+        let t0 = Instant::now();
+        let points = a.grid(law).points();
+        anyhow::ensure!(!points.is_empty(), "the {} grid is empty", law_title(law));
+        let results = setups
+            .iter()
+            .map(|v| sweep_vessel(&cfg, v, &points))
+            .collect::<Result<Vec<_>>>()?;
+        let secs = t0.elapsed().as_secs_f64();
+        rep.law(&a, law, &setups, &results, secs);
+        let chosen: Vec<Chosen> = setups
+            .iter()
+            .zip(&results)
+            .map(|(v, r)| r.chosen(v))
+            .collect();
+        let header = report::file_header(&note, &a, law, points.len(), secs);
+        let file = a.out.join(format!("{}-tuned.toml", law_name(law)));
+        write_text(&file, &tuned_file(&header, &shipped, &chosen)?)?;
+        eprintln!(
+            "tune-los: {} took {secs:.0} s; wrote {}",
+            law_title(law),
+            file.display()
+        );
+    }
+    rep.finish(started.elapsed().as_secs_f64());
+    write_text(&a.out.join("tune-los.csv"), &rep.csv)?;
+    write_text(&a.out.join("tune-los.md"), &rep.md)?;
+    eprintln!("tune-los: wrote {}", a.out.join("tune-los.md").display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,6 +1,7 @@
 //! Typed environment configuration (serde + TOML). Every field documents its unit and
 //! default; `configs/envs/*.toml` in the workspace are commented examples.
 
+use helmsman_vessel::RudderActuator;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -241,6 +242,10 @@ impl Default for TerminationConfig {
 pub struct EnvConfig {
     /// `"mariner"` (default), `"tanker"` or `"container"`.
     pub vessel: VesselKind,
+    /// Rudder actuator of the vessel model: `"mss"` (default; MSS's servo, rate-limited)
+    /// or `"unlimited"` (the thesis's appendix rudder δ̇ = δ_c − δ without a rate limit,
+    /// for comparison with its numbers; not MSS).
+    pub rudder_actuator: RudderActuator,
     /// Control (and observation) interval dt in s (default 1).
     pub dt: f64,
     /// Largest RK4 integration step inside one dt, s (default 0.1; dt is split into
@@ -266,6 +271,7 @@ impl Default for EnvConfig {
     fn default() -> Self {
         Self {
             vessel: VesselKind::Mariner,
+            rudder_actuator: RudderActuator::Mss,
             dt: 1.0,
             integration_step: 0.1,
             max_steps: 1000,

@@ -4,7 +4,9 @@
 use std::fmt;
 
 use helmsman_frames::{body_to_ned, wrap_to_pi};
-use helmsman_vessel::{BodyVelocity, Current, Integrator, Pose, Stepper, VesselError, VesselModel};
+use helmsman_vessel::{
+    BodyVelocity, Current, Integrator, Pose, RudderActuator, Stepper, VesselError, VesselModel,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -17,13 +19,22 @@ use crate::tracking::PathGeometry;
 use crate::{BoxSpace, ConfigError, Env, EnvError, Step};
 use helmsman_path::{PathFrame, PathTracker, Tracker};
 
-/// Builds the vessel model of a kind with its default (cruise) parameters.
+/// Builds the vessel model of a kind with its default (cruise) parameters and MSS's
+/// rudder actuator.
 #[must_use]
 pub fn vessel_model(kind: VesselKind) -> Box<dyn VesselModel> {
+    vessel_model_with(kind, RudderActuator::Mss)
+}
+
+/// Builds the vessel model of a kind with its default (cruise) parameters and the
+/// rudder actuator `actuator`.
+#[must_use]
+pub fn vessel_model_with(kind: VesselKind, actuator: RudderActuator) -> Box<dyn VesselModel> {
+    use helmsman_vessel::{Container, Mariner, Tanker};
     match kind {
-        VesselKind::Mariner => Box::new(helmsman_vessel::Mariner::new()),
-        VesselKind::Tanker => Box::new(helmsman_vessel::Tanker::new()),
-        VesselKind::Container => Box::new(helmsman_vessel::Container::new()),
+        VesselKind::Mariner => Box::new(Mariner::new().with_actuator(actuator)),
+        VesselKind::Tanker => Box::new(Tanker::new().with_actuator(actuator)),
+        VesselKind::Container => Box::new(Container::new().with_actuator(actuator)),
     }
 }
 
@@ -159,7 +170,7 @@ impl PathFollowingEnv {
     /// # Errors
     /// As [`PathFollowingEnv::with_model`].
     pub fn new(config: EnvConfig) -> Result<Self, EnvError> {
-        let vessel = vessel_model(config.vessel);
+        let vessel = vessel_model_with(config.vessel, config.rudder_actuator);
         Self::with_model(config, vessel)
     }
 

@@ -115,7 +115,7 @@ pub use config::{
     BuiltinPath, CurrentConfig, CurrentMode, EnvConfig, PathConfig, PathShape, SpawnConfig,
     TerminationConfig, VesselKind,
 };
-pub use env::{PathFollowingEnv, vessel_model};
+pub use env::{PathFollowingEnv, vessel_model, vessel_model_with};
 pub use error::{ConfigError, EnvError};
 pub use eval::{
     EvalMetrics, EvalResult, EvalScenario, SATURATION_LEVEL, StartPose, TrajectorySample, evaluate,

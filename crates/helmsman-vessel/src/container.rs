@@ -4,7 +4,10 @@ use std::f64::consts::PI;
 
 use crate::common::{check_finite, rudder_servo, sign};
 use crate::equilibrium::surge_equilibrium;
-use crate::{Current, InputLayout, StateLayout, VesselError, VesselModel, derivatives_in_current};
+use crate::{
+    Current, InputLayout, RudderActuator, StateLayout, VesselError, VesselModel,
+    derivatives_in_current,
+};
 
 /// Length L = 175 m.
 const L: f64 = 175.0;
@@ -46,6 +49,7 @@ pub struct Container {
     shaft_rpm: f64,
     cruise_u: f64,
     bounds: [(f64, f64); 2],
+    actuator: RudderActuator,
 }
 
 impl Default for Container {
@@ -97,6 +101,7 @@ impl Container {
             shaft_rpm: Self::NOMINAL_RPM,
             cruise_u: 7.0,
             bounds: Self::BOUNDS,
+            actuator: RudderActuator::Mss,
         })
     }
 
@@ -114,6 +119,7 @@ impl Container {
             shaft_rpm: rpm,
             cruise_u: 0.0,
             bounds: Self::BOUNDS,
+            actuator: RudderActuator::Mss,
         };
         let ui = [0.0, rpm];
         let cruise_u = surge_equilibrium("container", 1e-3, 30.0, |u| {
@@ -124,6 +130,18 @@ impl Container {
         })?;
         me.cruise_u = cruise_u;
         Ok(me)
+    }
+
+    /// This model with the rudder actuator `actuator` (default [`RudderActuator::Mss`]).
+    #[must_use]
+    pub fn with_actuator(self, actuator: RudderActuator) -> Self {
+        Self { actuator, ..self }
+    }
+
+    /// The rudder actuator simulated.
+    #[must_use]
+    pub fn actuator(&self) -> RudderActuator {
+        self.actuator
     }
 
     /// Shaft speed of the cruise state, rpm.
@@ -293,7 +311,7 @@ impl Container {
             delta_c,
             delta,
             delta_max * PI / 180.0,
-            ddelta_max * PI / 180.0,
+            self.actuator.rate_limit(ddelta_max * PI / 180.0),
         );
 
         // Shaft velocity saturation and dynamics (back to dimensional rps)
@@ -433,7 +451,8 @@ impl VesselModel for Container {
         Self::RUDDER_LIMIT_DEG * PI / 180.0
     }
     fn rudder_rate_limit(&self) -> f64 {
-        Self::RUDDER_RATE_LIMIT_DEG * PI / 180.0
+        self.actuator
+            .rate_limit(Self::RUDDER_RATE_LIMIT_DEG * PI / 180.0)
     }
 
     fn derivatives(

@@ -34,6 +34,7 @@
 //! assert!((ship.rudder_angle(&x) - 10f64.to_radians()).abs() < 1e-9);
 //! ```
 
+mod actuator;
 mod common;
 mod container;
 pub mod current;
@@ -46,6 +47,7 @@ mod mariner;
 mod stepper;
 mod tanker;
 
+pub use actuator::RudderActuator;
 pub use container::Container;
 pub use current::{Current, derivatives_in_current};
 pub use layout::{InputLayout, RollIndices, StateLayout};

@@ -3,7 +3,10 @@
 use std::f64::consts::PI;
 
 use crate::common::{check_finite, rudder_servo};
-use crate::{Current, InputLayout, StateLayout, VesselError, VesselModel, derivatives_in_current};
+use crate::{
+    Current, InputLayout, RudderActuator, StateLayout, VesselError, VesselModel,
+    derivatives_in_current,
+};
 
 /// Length between perpendiculars L = 160.93 m.
 const L: f64 = 160.93;
@@ -34,6 +37,7 @@ const L: f64 = 160.93;
 pub struct Mariner {
     u0: f64,
     bounds: [(f64, f64); 1],
+    actuator: RudderActuator,
 }
 
 impl Default for Mariner {
@@ -72,6 +76,7 @@ impl Mariner {
         Self {
             u0: Self::NOMINAL_SPEED,
             bounds: [(-lim, lim)],
+            actuator: RudderActuator::Mss,
         }
     }
 
@@ -86,6 +91,18 @@ impl Mariner {
             });
         }
         Ok(Self { u0, ..Self::new() })
+    }
+
+    /// This model with the rudder actuator `actuator` (default [`RudderActuator::Mss`]).
+    #[must_use]
+    pub fn with_actuator(self, actuator: RudderActuator) -> Self {
+        Self { actuator, ..self }
+    }
+
+    /// The rudder actuator simulated.
+    #[must_use]
+    pub fn actuator(&self) -> RudderActuator {
+        self.actuator
     }
 
     /// Nominal speed U₀ in m/s.
@@ -195,7 +212,7 @@ impl Mariner {
             delta_c,
             delta,
             delta_max * PI / 180.0,
-            ddelta_max * PI / 180.0,
+            self.actuator.rate_limit(ddelta_max * PI / 180.0),
         );
 
         // Forces and moments
@@ -280,7 +297,8 @@ impl VesselModel for Mariner {
         Self::RUDDER_LIMIT_DEG * PI / 180.0
     }
     fn rudder_rate_limit(&self) -> f64 {
-        Self::RUDDER_RATE_LIMIT_DEG * PI / 180.0
+        self.actuator
+            .rate_limit(Self::RUDDER_RATE_LIMIT_DEG * PI / 180.0)
     }
 
     fn derivatives(

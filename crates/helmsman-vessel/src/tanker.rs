@@ -2,7 +2,10 @@
 
 use crate::common::{check_finite, rudder_servo, sign};
 use crate::equilibrium::surge_equilibrium;
-use crate::{Current, InputLayout, StateLayout, VesselError, VesselModel, derivatives_in_current};
+use crate::{
+    Current, InputLayout, RudderActuator, StateLayout, VesselError, VesselModel,
+    derivatives_in_current,
+};
 
 /// Length L = 304.8 m.
 const L: f64 = 304.8;
@@ -41,6 +44,7 @@ pub struct Tanker {
     shaft_rpm: f64,
     cruise_u: f64,
     bounds: [(f64, f64); 3],
+    actuator: RudderActuator,
 }
 
 impl Default for Tanker {
@@ -90,6 +94,7 @@ impl Tanker {
             shaft_rpm: Self::NOMINAL_RPM,
             cruise_u: 8.0,
             bounds: Self::BOUNDS,
+            actuator: RudderActuator::Mss,
         })
     }
 
@@ -125,6 +130,7 @@ impl Tanker {
             shaft_rpm: rpm,
             cruise_u: 0.0,
             bounds: Self::BOUNDS,
+            actuator: RudderActuator::Mss,
         };
         let ui = [0.0, rpm, depth];
         let cruise_u = surge_equilibrium("tanker", 1e-3, 30.0, |u| {
@@ -135,6 +141,18 @@ impl Tanker {
         })?;
         me.cruise_u = cruise_u;
         Ok(me)
+    }
+
+    /// This model with the rudder actuator `actuator` (default [`RudderActuator::Mss`]).
+    #[must_use]
+    pub fn with_actuator(self, actuator: RudderActuator) -> Self {
+        Self { actuator, ..self }
+    }
+
+    /// The rudder actuator simulated.
+    #[must_use]
+    pub fn actuator(&self) -> RudderActuator {
+        self.actuator
     }
 
     /// Water depth used by [`VesselModel::cruise_input`], m.
@@ -255,7 +273,12 @@ impl Tanker {
         }
 
         // Rudder saturation and dynamics
-        let delta_dot = rudder_servo(delta_c, delta, deg2rad(delta_max), deg2rad(ddelta_max));
+        let delta_dot = rudder_servo(
+            delta_c,
+            delta,
+            deg2rad(delta_max),
+            self.actuator.rate_limit(deg2rad(ddelta_max)),
+        );
 
         // Shaft saturation and dynamics
         if n_c.abs() >= n_max / 60.0 {
@@ -366,7 +389,8 @@ impl VesselModel for Tanker {
         deg2rad(Self::RUDDER_LIMIT_DEG)
     }
     fn rudder_rate_limit(&self) -> f64 {
-        deg2rad(Self::RUDDER_RATE_LIMIT_DEG)
+        self.actuator
+            .rate_limit(deg2rad(Self::RUDDER_RATE_LIMIT_DEG))
     }
 
     fn derivatives(

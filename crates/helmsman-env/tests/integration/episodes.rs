@@ -599,3 +599,39 @@ fn each_step_is_classic_rk4_on_the_model_bit_for_bit() {
         }
     }
 }
+
+/// `rudder_actuator = "unlimited"` gives the tanker the thesis's rudder: one 1 s step of
+/// full command from amidships reaches δ_max (1 − R¹⁰) ≈ δ_max (1 − e^{−1}) = 6.32°, R
+/// the RK4 factor 1 − h + h²/2 − h³/6 + h⁴/24 of δ̇ = δ_c − δ over a 0.1 s substep;
+/// MSS's servo ramps at 2.33 °/s to 2.33°.
+#[test]
+fn the_rudder_actuator_option_reaches_the_model() {
+    let text = "vessel = \"tanker\"\nrudder_actuator = \"unlimited\"\n";
+    let free = EnvConfig::from_toml_str(text).unwrap();
+    assert_eq!(
+        free.rudder_actuator,
+        helmsman_vessel::RudderActuator::Unlimited
+    );
+    let mss = EnvConfig {
+        vessel: VesselKind::Tanker,
+        ..EnvConfig::default()
+    };
+    assert_eq!(mss.rudder_actuator, helmsman_vessel::RudderActuator::Mss);
+    let lim = 10f64.to_radians();
+    for (cfg, want) in [
+        (mss, 2.33f64.to_radians()),
+        (free, {
+            let h = 0.1f64;
+            let r = 1.0 - h + h * h / 2.0 - h.powi(3) / 6.0 + h.powi(4) / 24.0;
+            lim * (1.0 - r.powi(10))
+        }),
+    ] {
+        let mut env = PathFollowingEnv::new(cfg).unwrap();
+        let (_, info) = env.reset(0).unwrap();
+        assert_eq!(info.rudder_angle, 0.0);
+        let a = info.action_for_rudder(lim);
+        let d = env.step(&[a]).unwrap().info.rudder_angle;
+        assert!((d - want).abs() < 1e-12, "{d} vs {want}");
+    }
+    assert!(EnvConfig::from_toml_str("rudder_actuator = \"fast\"\n").is_err());
+}

@@ -4,10 +4,13 @@
 //! ```text
 //! helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) [--path table2|table3]
 //!     [--scale S] [--acceptance-radius M] [--current-speed M_S --current-dir DEG] [--ssec]
-//!     [--time-limit S] --out DIR
+//!     [--time-limit S] [--actuator mss|unlimited] --out DIR
 //!
 //! `--acceptance-radius` (table2 only) switches to the next leg within M metres of the
-//! active leg's end waypoint.
+//! active leg's end waypoint. `--actuator unlimited` simulates the thesis's appendix
+//! rudder (δ̇ = δ_c − δ, no rate limit) instead of MSS's rate-limited servo (`mss`, the
+//! default for LOS; a policy keeps its run's recorded actuator unless the option is
+//! given).
 //! ```
 //!
 //! `RUN_DIR` is the output folder of `helmsman train` (or an experiment's
@@ -18,6 +21,7 @@ use helmsman_env::{
     Env, EnvConfig, EvalMetrics, EvalScenario, PathConfig, PathFollowingEnv, Policy, StepInfo,
     VesselKind,
 };
+use helmsman_vessel::RudderActuator;
 use std::ffi::OsString;
 use std::path::PathBuf;
 
@@ -31,30 +35,44 @@ use crate::training::load_policy;
 use crate::vessels;
 
 const USAGE: &str = "usage: helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) \
-[--path table2|table3] [--scale S] [--acceptance-radius M] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] --out DIR";
+[--path table2|table3] [--scale S] [--acceptance-radius M] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] [--actuator mss|unlimited] --out DIR";
+
+/// The rudder actuator of a name (`--actuator`).
+fn actuator(name: &str) -> Result<RudderActuator> {
+    [RudderActuator::Mss, RudderActuator::Unlimited]
+        .into_iter()
+        .find(|a| a.name() == name)
+        .with_context(|| format!("--actuator: `{name}` is neither mss nor unlimited"))
+}
 
 /// The controller to evaluate, its environment and its label: a finished run's policy
-/// in the run's recorded environment, or LOS.
+/// in the run's recorded environment, or LOS; `actuator`, when given, replaces the
+/// environment's rudder actuator.
 fn controller(
     policy_dir: Option<PathBuf>,
     los: bool,
     vessel: Option<VesselKind>,
     bench: &PathConfig,
+    actuator: Option<RudderActuator>,
 ) -> Result<(PathFollowingEnv, Box<dyn Policy<StepInfo>>, String)> {
+    let with = |mut base: EnvConfig| {
+        base.rudder_actuator = actuator.unwrap_or(base.rudder_actuator);
+        base
+    };
     Ok(match (policy_dir, los) {
         (Some(dir), false) => {
             let run = RunDir::new(&dir);
-            let base = run.finished_env()?;
+            let base = with(run.finished_env()?);
             let env = eval_env(&base, bench)?;
             let pol = load_policy(&run, env.observation_space().dim())?;
             (env, Box::new(pol), format!("DRL ({})", dir.display()))
         }
         (None, true) => {
             let kind = vessel.context("--los needs --vessel")?;
-            let base = EnvConfig {
+            let base = with(EnvConfig {
                 vessel: kind,
                 ..EnvConfig::default()
-            };
+            });
             (
                 eval_env(&base, bench)?,
                 Box::new(LosPolicy::new(los_autopilot(kind)?)),
@@ -89,6 +107,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         (None::<PathBuf>, false, None::<VesselKind>, None::<PathBuf>);
     let (mut path, mut scale, mut radius) = ("table2".to_owned(), 1.0f64, None::<f64>);
     let (mut speed, mut dir_deg, mut ssec, mut limit) = (0.0f64, 0.0f64, false, 6000.0f64);
+    let mut rudder = None::<RudderActuator>;
     while let Some(arg) = p.next()? {
         match arg {
             Long("policy") => policy_dir = Some(PathBuf::from(p.value()?)),
@@ -103,6 +122,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             Long("current-dir") => dir_deg = super::number(&mut p, "--current-dir")?,
             Long("ssec") => ssec = true,
             Long("time-limit") => limit = super::number(&mut p, "--time-limit")?,
+            Long("actuator") => rudder = Some(actuator(&p.value()?.string()?)?),
             Long("out") => out = Some(PathBuf::from(p.value()?)),
             Short('h') | Long("help") => {
                 println!("{USAGE}");
@@ -132,11 +152,12 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         ssec: ssec.then(helmsman_env::SsecConfig::default),
         ..EvalScenario::default()
     };
-    let (mut env, mut policy, label) = controller(policy_dir, los, vessel, &bench)?;
+    let (mut env, mut policy, label) = controller(policy_dir, los, vessel, &bench, rudder)?;
     let kind = env.config().vessel;
     let res = run_eval(&mut env, policy.as_mut(), &sc)?;
     let note = format!(
-        "# evaluate: {label}; path {path} ×{scale}; current {speed} m/s towards {dir_deg}°; ssec {ssec}; git {}\n",
+        "# evaluate: {label}; path {path} ×{scale}; current {speed} m/s towards {dir_deg}°; ssec {ssec}; rudder actuator {}; git {}\n",
+        env.config().rudder_actuator.name(),
         git_revision()
     );
     write_trajectory(&out.join("trajectory.csv"), &res, &note)?;

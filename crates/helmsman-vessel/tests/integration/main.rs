@@ -1,6 +1,7 @@
 //! The integration tests of `helmsman-vessel`, one binary: one module per
 //! topic (properties, maneuvers, model guards, agreement with MSS).
 
+mod actuator;
 mod invariants;
 mod maneuvers;
 mod models;

@@ -171,6 +171,7 @@ mod tests {
             lambda: 0.15,
             lookahead_lpp: 2.0,
             gain: Some(4.0),
+            compensate_sideslip: false,
         };
         let m = chosen(VesselKind::Mariner, at, &shipped.mariner);
         // γ = 4 · 8 / (4 · 200²) = 2e-4.
@@ -178,6 +179,7 @@ mod tests {
         let ilos = Tuning {
             guidance: GuidanceKind::Ilos,
             gain: Some(0.5),
+            compensate_sideslip: true,
             ..at
         };
         let t = chosen(VesselKind::Tanker, ilos, &shipped.tanker);
@@ -186,6 +188,7 @@ mod tests {
         assert_eq!(back.mariner, m.config);
         assert_eq!(back.tanker, t.config);
         assert_eq!(back.tanker.kappa, 0.5);
+        assert!(back.tanker.compensate_sideslip && !back.mariner.compensate_sideslip);
         assert_eq!(back.container, shipped.container);
         assert!(text.starts_with("# test\n\n[mariner]\n"), "{text}");
         assert!(text.contains("(configs/los.toml: 0.2)"), "{text}");
@@ -210,6 +213,7 @@ mod tests {
             lambda: 0.1,
             lookahead_lpp: 2.5,
             gain: None,
+            compensate_sideslip: false,
         };
         let c = chosen(VesselKind::Container, at, &base);
         let e = tuned_file("", &shipped, &[c]).expect_err("reference is not written");

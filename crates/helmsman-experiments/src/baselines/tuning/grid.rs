@@ -1,8 +1,10 @@
 //! The grids of `helmsman tune-los` and the choice among their points. Nothing here
 //! simulates: [`super::sweep`] scores the points.
 //!
-//! A grid is the product λ × (law gain) × Δ, in that order (Δ varies fastest). Plain
-//! LOS has no gain; ILOS grids its integral gain κ (m/s) and ALOS the ratio R of its
+//! A grid is the product λ × (sideslip compensation) × (law gain) × Δ, in that order (Δ
+//! varies fastest). Plain LOS has neither (it always subtracts the measured sideslip);
+//! ILOS and ALOS grid whether they subtract it as well (`compensate_sideslip`; MSS's
+//! laws do not), ILOS its integral gain κ (m/s) and ALOS the ratio R of its
 //! adaptation gain to the critically damped one, γ = R · U/(4Δ²) (U the vessel's cruise
 //! speed, Δ the lookahead in metres), because the critical γ falls with Δ² and an
 //! absolute grid would be overdamped at one end of the Δ range and oscillatory at the
@@ -11,8 +13,14 @@
 //! ```
 //! use helmsman_experiments::baselines::tuning::Grid;
 //! use helmsman_los::GuidanceKind;
-//! let grid = Grid { guidance: GuidanceKind::Ilos, lambdas: &[0.1], lookaheads: &[2.0, 3.0], gains: &[1.0, 2.0] };
-//! assert_eq!(grid.points().len(), 4);
+//! let grid = Grid {
+//!     guidance: GuidanceKind::Ilos,
+//!     lambdas: &[0.1],
+//!     lookaheads: &[2.0, 3.0],
+//!     gains: &[1.0, 2.0],
+//!     sideslip: &[false, true],
+//! };
+//! assert_eq!(grid.points().len(), 8);
 //! ```
 
 use helmsman_los::{GuidanceKind, LosVesselConfig};
@@ -23,11 +31,15 @@ pub const DEFAULT_LAMBDAS: [f64; 5] = [0.05, 0.1, 0.15, 0.2, 0.3];
 pub const DEFAULT_LOOKAHEADS: [f64; 6] = [1.5, 2.0, 2.5, 3.0, 4.0, 6.0];
 /// Default grid of the ILOS integral gain κ, m/s. The linearised cross-track loop
 /// `ÿ_e + (U/Δ) ẏ_e + (Uκ/Δ²) y_e = 0` has damping ratio ζ = √(U/(4κ)) at every Δ: at
-/// a cruise speed U ≈ 8 m/s these are ζ ≈ 2, 1.4, 1 (the crate default κ = 2) and 0.7.
-pub const DEFAULT_KAPPAS: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
+/// a cruise speed U ≈ 8 m/s these are ζ ≈ 2, 1.4, 1 (the crate default κ = 2), 0.7 and
+/// 0.5.
+pub const DEFAULT_KAPPAS: [f64; 5] = [0.5, 1.0, 2.0, 4.0, 8.0];
 /// Default grid of the ALOS adaptation ratio R (γ = R · U/(4Δ²)). The linearised loop
 /// `ÿ_e + (U/Δ) ẏ_e + Uγ y_e = 0` has ζ = 1/√R: 2, 1, 0.5 and 0.25.
 pub const DEFAULT_ADAPTATION_RATIOS: [f64; 4] = [0.25, 1.0, 4.0, 16.0];
+/// Default grid of ILOS's and ALOS's sideslip compensation: MSS's laws (false) and the
+/// measured sideslip subtracted as plain LOS does (true).
+pub const DEFAULT_SIDESLIP: [bool; 2] = [false, true];
 
 /// The law's name in files and on the command line: `los`, `ilos`, `alos`.
 #[must_use]
@@ -85,11 +97,15 @@ pub struct Tuning {
     pub lookahead_lpp: f64,
     /// The law's gain as gridded: ILOS κ (m/s), ALOS the ratio R; `None` for LOS.
     pub gain: Option<f64>,
+    /// ILOS and ALOS subtract the measured sideslip as well (false for LOS, which always
+    /// does).
+    pub compensate_sideslip: bool,
 }
 
 impl Tuning {
-    /// The vessel's tuning at this point: `base` with the law, λ, Δ and the law's gain
-    /// (ILOS `kappa`, ALOS `adaptation_gain` from R) replaced.
+    /// The vessel's tuning at this point: `base` with the law, λ, Δ, the law's gain
+    /// (ILOS `kappa`, ALOS `adaptation_gain` from R) and, for ILOS and ALOS,
+    /// `compensate_sideslip` replaced.
     #[must_use]
     pub fn config(&self, base: &LosVesselConfig, scale: VesselScale) -> LosVesselConfig {
         let mut c = LosVesselConfig {
@@ -98,6 +114,9 @@ impl Tuning {
             lookahead_lpp: self.lookahead_lpp,
             ..*base
         };
+        if self.guidance != GuidanceKind::Los {
+            c.compensate_sideslip = self.compensate_sideslip;
+        }
         match (self.guidance, self.gain) {
             (GuidanceKind::Ilos, Some(kappa)) => c.kappa = kappa,
             (GuidanceKind::Alos, Some(r)) => {
@@ -120,31 +139,37 @@ pub struct Grid<'a> {
     pub lookaheads: &'a [f64],
     /// The law's gains: ILOS κ (m/s), ALOS R; ignored for LOS.
     pub gains: &'a [f64],
+    /// ILOS's and ALOS's sideslip compensation; ignored for LOS.
+    pub sideslip: &'a [bool],
 }
 
 impl Grid<'_> {
-    /// The gain values of the law: one `None` for LOS, which has no gain.
-    fn gain_values(&self) -> Vec<Option<f64>> {
+    /// The (sideslip, gain) values of the law: one `(false, None)` for LOS, which has
+    /// neither.
+    fn law_values(&self) -> Vec<(bool, Option<f64>)> {
         match self.guidance {
-            GuidanceKind::Los => vec![None],
-            GuidanceKind::Ilos | GuidanceKind::Alos => {
-                self.gains.iter().map(|&g| Some(g)).collect()
-            }
+            GuidanceKind::Los => vec![(false, None)],
+            GuidanceKind::Ilos | GuidanceKind::Alos => self
+                .sideslip
+                .iter()
+                .flat_map(|&b| self.gains.iter().map(move |&g| (b, Some(g))))
+                .collect(),
         }
     }
 
-    /// Every point, λ outermost, then the gain, then Δ.
+    /// Every point, λ outermost, then the sideslip compensation, then the gain, then Δ.
     #[must_use]
     pub fn points(&self) -> Vec<Tuning> {
-        let gains = self.gain_values();
-        let mut out = Vec::with_capacity(self.lambdas.len() * gains.len() * self.lookaheads.len());
+        let law = self.law_values();
+        let mut out = Vec::with_capacity(self.lambdas.len() * law.len() * self.lookaheads.len());
         for &lambda in self.lambdas {
-            for &gain in &gains {
+            for &(compensate_sideslip, gain) in &law {
                 out.extend(self.lookaheads.iter().map(|&lookahead_lpp| Tuning {
                     guidance: self.guidance,
                     lambda,
                     lookahead_lpp,
                     gain,
+                    compensate_sideslip,
                 }));
             }
         }
@@ -200,6 +225,7 @@ mod tests {
                 lambda,
                 lookahead_lpp: 2.0,
                 gain: None,
+                compensate_sideslip: false,
             },
             validation,
             benchmark: vec![-validation],
@@ -207,30 +233,35 @@ mod tests {
     }
 
     #[test]
-    fn points_run_lambda_then_gain_then_lookahead() {
+    fn points_run_lambda_then_sideslip_then_gain_then_lookahead() {
         let grid = Grid {
             guidance: GuidanceKind::Alos,
             lambdas: &[0.1, 0.2],
             lookaheads: &[2.0, 3.0, 4.0],
             gains: &[1.0, 4.0],
+            sideslip: &[false, true],
         };
         let p = grid.points();
-        assert_eq!(p.len(), 12);
-        let at = |i: usize| (p[i].lambda, p[i].gain, p[i].lookahead_lpp);
-        assert_eq!(at(0), (0.1, Some(1.0), 2.0));
-        assert_eq!(at(2), (0.1, Some(1.0), 4.0));
-        assert_eq!(at(3), (0.1, Some(4.0), 2.0));
-        assert_eq!(at(6), (0.2, Some(1.0), 2.0));
-        assert_eq!(at(11), (0.2, Some(4.0), 4.0));
+        assert_eq!(p.len(), 24);
+        let at = |i: usize| {
+            let t = p[i];
+            (t.lambda, t.compensate_sideslip, t.gain, t.lookahead_lpp)
+        };
+        assert_eq!(at(0), (0.1, false, Some(1.0), 2.0));
+        assert_eq!(at(2), (0.1, false, Some(1.0), 4.0));
+        assert_eq!(at(3), (0.1, false, Some(4.0), 2.0));
+        assert_eq!(at(6), (0.1, true, Some(1.0), 2.0));
+        assert_eq!(at(12), (0.2, false, Some(1.0), 2.0));
+        assert_eq!(at(23), (0.2, true, Some(4.0), 4.0));
         assert!(p.iter().all(|t| t.guidance == GuidanceKind::Alos));
-        // Plain LOS ignores the gains: one point per (λ, Δ).
+        // Plain LOS ignores the gains and the sideslip list: one point per (λ, Δ).
         let los = Grid {
             guidance: GuidanceKind::Los,
             ..grid
         };
         let p = los.points();
         assert_eq!(p.len(), 6);
-        assert!(p.iter().all(|t| t.gain.is_none()));
+        assert!(p.iter().all(|t| t.gain.is_none() && !t.compensate_sideslip));
         // An empty gain list leaves an ILOS grid empty.
         let ilos = Grid {
             guidance: GuidanceKind::Ilos,
@@ -263,6 +294,7 @@ mod tests {
             lambda: 0.05,
             lookahead_lpp: 2.5,
             gain: Some(4.0),
+            compensate_sideslip: true,
         };
         let c = t.config(&base, s);
         assert_eq!(
@@ -271,11 +303,13 @@ mod tests {
         );
         assert!((c.adaptation_gain - 5e-5).abs() < 1e-18);
         assert_eq!(c.kappa, base.kappa);
+        assert!(c.compensate_sideslip && !base.compensate_sideslip);
         let back = LosVesselConfig {
             guidance: base.guidance,
             lambda: base.lambda,
             lookahead_lpp: base.lookahead_lpp,
             adaptation_gain: base.adaptation_gain,
+            compensate_sideslip: base.compensate_sideslip,
             ..c
         };
         assert_eq!(back, base);

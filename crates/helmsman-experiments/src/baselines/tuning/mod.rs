@@ -7,9 +7,9 @@ pub mod file;
 pub mod grid;
 
 pub use grid::{
-    DEFAULT_ADAPTATION_RATIOS, DEFAULT_KAPPAS, DEFAULT_LAMBDAS, DEFAULT_LOOKAHEADS, Grid,
-    GridPoint, Tuning, VesselScale, adaptation_gain, best_over_currents, law_name, law_title,
-    parse_law,
+    DEFAULT_ADAPTATION_RATIOS, DEFAULT_KAPPAS, DEFAULT_LAMBDAS, DEFAULT_LOOKAHEADS,
+    DEFAULT_SIDESLIP, Grid, GridPoint, Tuning, VesselScale, adaptation_gain, best_over_currents,
+    law_name, law_title, parse_law,
 };
 
 use helmsman_env::{PathFollowingEnv, VesselKind, vessel_model};

@@ -8,8 +8,8 @@ use std::ffi::OsString;
 use std::path::PathBuf;
 
 use crate::baselines::tuning::{
-    DEFAULT_ADAPTATION_RATIOS, DEFAULT_KAPPAS, DEFAULT_LAMBDAS, DEFAULT_LOOKAHEADS, Grid, law_name,
-    parse_law,
+    DEFAULT_ADAPTATION_RATIOS, DEFAULT_KAPPAS, DEFAULT_LAMBDAS, DEFAULT_LOOKAHEADS,
+    DEFAULT_SIDESLIP, Grid, law_name, parse_law,
 };
 use crate::vessels;
 
@@ -18,12 +18,17 @@ fn list(v: &[f64]) -> String {
     v.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
 }
 
+/// A list of booleans as the option takes them: `false,true`.
+fn bools(v: &[bool]) -> String {
+    v.iter().map(bool::to_string).collect::<Vec<_>>().join(",")
+}
+
 /// The help text.
 pub fn help() -> String {
     format!(
         "usage: helmsman tune-los [--config FILE] [--vessel NAME]... [--guidance LAWS]
     [--lambda L1,L2,...] [--lookahead-lpp D1,D2,...] [--kappa K1,K2,...]
-    [--adaptation-ratio R1,R2,...] --out DIR
+    [--adaptation-ratio R1,R2,...] [--compensate-sideslip B1,B2] --out DIR
 
 Grids LOS, ILOS and ALOS on the fixed validation episodes of the experiment's training
 environment (the episodes that select the learned agents; never the benchmark path) and
@@ -38,11 +43,14 @@ currents; the benchmark path is scored for reference only.
   --kappa K,...             ILOS integral gains κ, m/s (default {})
   --adaptation-ratio R,...  ALOS adaptation gain γ = R·U/(4Δ²), U the cruise speed
                             (R = 1 damps the linearised loop critically; default {})
+  --compensate-sideslip B,...  ILOS and ALOS also subtract the measured sideslip (true)
+                            or not, as MSS's laws (false); default {}
   --out DIR                 writes tune-los.csv, tune-los.md and <law>-tuned.toml there",
         list(&DEFAULT_LAMBDAS),
         list(&DEFAULT_LOOKAHEADS),
         list(&DEFAULT_KAPPAS),
-        list(&DEFAULT_ADAPTATION_RATIOS)
+        list(&DEFAULT_ADAPTATION_RATIOS),
+        bools(&DEFAULT_SIDESLIP)
     )
 }
 
@@ -63,6 +71,8 @@ pub struct Args {
     pub kappas: Vec<f64>,
     /// ALOS ratios R.
     pub ratios: Vec<f64>,
+    /// ILOS's and ALOS's sideslip compensation values.
+    pub sideslip: Vec<bool>,
     /// Output folder.
     pub out: PathBuf,
 }
@@ -79,6 +89,7 @@ impl Args {
                 GuidanceKind::Ilos => &self.kappas,
                 GuidanceKind::Alos => &self.ratios,
             },
+            sideslip: &self.sideslip,
         }
     }
 }
@@ -97,6 +108,23 @@ pub fn parse_list(name: &str, s: &str) -> Result<Vec<f64>> {
             Ok(x)
         })
         .collect()
+}
+
+/// Parses a comma-separated list of distinct booleans (`--compensate-sideslip`).
+pub fn parse_bools(s: &str) -> Result<Vec<bool>> {
+    let mut out = Vec::new();
+    for t in s.split(',').map(str::trim) {
+        let b = match t {
+            "false" => false,
+            "true" => true,
+            _ => bail!("--compensate-sideslip: `{t}` is neither false nor true"),
+        };
+        if out.contains(&b) {
+            bail!("--compensate-sideslip: `{t}` is listed twice");
+        }
+        out.push(b);
+    }
+    Ok(out)
 }
 
 /// Parses a comma-separated list of distinct laws.
@@ -132,6 +160,7 @@ pub fn parse(args: Vec<OsString>) -> Result<Option<Args>> {
         lookaheads: DEFAULT_LOOKAHEADS.to_vec(),
         kappas: DEFAULT_KAPPAS.to_vec(),
         ratios: DEFAULT_ADAPTATION_RATIOS.to_vec(),
+        sideslip: DEFAULT_SIDESLIP.to_vec(),
         out: PathBuf::new(),
     };
     let mut out = None::<PathBuf>;
@@ -146,6 +175,7 @@ pub fn parse(args: Vec<OsString>) -> Result<Option<Args>> {
             Long("adaptation-ratio") => {
                 a.ratios = parse_list("--adaptation-ratio", &value(&mut p)?)?;
             }
+            Long("compensate-sideslip") => a.sideslip = parse_bools(&value(&mut p)?)?,
             Long("out") => out = Some(PathBuf::from(value(&mut p)?)),
             Short('h') | Long("help") => return Ok(None),
             other => return Err(other.unexpected().into()),
@@ -208,6 +238,11 @@ mod tests {
         assert!(args("--kappa 1").is_err(), "--out is required");
         assert!(args("--kappa -1 --out x").is_err());
         assert!(args("--help").unwrap().is_none());
-        assert!(help().contains("(default 0.5,1,2,4)"), "{}", help());
+        assert!(help().contains("(default 0.5,1,2,4,8)"), "{}", help());
+        assert_eq!(a.sideslip, DEFAULT_SIDESLIP);
+        let a = args("--compensate-sideslip true --out x").unwrap().unwrap();
+        assert_eq!(a.grid(GuidanceKind::Alos).sideslip, [true]);
+        assert!(args("--compensate-sideslip yes --out x").is_err());
+        assert!(args("--compensate-sideslip true,true --out x").is_err());
     }
 }

@@ -4,7 +4,7 @@
 //! ```text
 //! helmsman tune-los [--config FILE] [--vessel NAME]... [--guidance LAWS]
 //!     [--lambda L1,L2,...] [--lookahead-lpp D1,D2,...] [--kappa K1,K2,...]
-//!     [--adaptation-ratio R1,R2,...] --out DIR
+//!     [--adaptation-ratio R1,R2,...] [--compensate-sideslip B1,B2] --out DIR
 //! ```
 //!
 //! For every law, vessel and training current of the experiment (default
@@ -107,6 +107,7 @@ fn setup(cfg: &ExperimentConfig, vessel: VesselKind, shipped: &LosConfig) -> Res
         lambda: ship.lambda,
         lookahead_lpp: ship.lookahead_lpp,
         gain: None,
+        compensate_sideslip: false,
     };
     let serves = served(cfg);
     let mut shipped_points = Vec::with_capacity(serves.len());

@@ -13,7 +13,7 @@ use crate::vessels;
 
 /// Header of `tune-los.csv`.
 pub const CSV_HEADER: &str = "vessel,training_current,guidance,lambda,lookahead_lpp,kappa,\
-adaptation_ratio,adaptation_gain,validation_return,benchmark_current_speed,benchmark_return,\
+adaptation_ratio,adaptation_gain,compensate_sideslip,validation_return,benchmark_current_speed,benchmark_return,\
 chosen,shipped";
 
 /// The symbol of a law's gridded gain: κ (ILOS), R (ALOS); none for LOS.
@@ -39,20 +39,42 @@ fn grid_text(a: &Args, law: GuidanceKind) -> String {
         GuidanceKind::Ilos => format!(" × κ ∈ {} m/s", set(g.gains)),
         GuidanceKind::Alos => format!(" × R ∈ {} (γ = R·U/(4Δ²))", set(g.gains)),
     };
+    let sideslip = match law {
+        GuidanceKind::Los => String::new(),
+        GuidanceKind::Ilos | GuidanceKind::Alos => {
+            let b: Vec<String> = g.sideslip.iter().map(bool::to_string).collect();
+            format!(" × compensate_sideslip ∈ {{{}}}", b.join(", "))
+        }
+    };
     format!(
-        "λ ∈ {} rad/s{gain} × Δ ∈ {} L_pp",
+        "λ ∈ {} rad/s{sideslip}{gain} × Δ ∈ {} L_pp",
         set(g.lambdas),
         set(g.lookaheads)
     )
 }
 
-/// A point in words: `λ = 0.15, κ = 1, Δ = 2 L_pp`.
+/// ` (β subtracted)` for an ILOS or ALOS point that subtracts the measured sideslip.
+fn sideslip_note(at: &Tuning) -> &'static str {
+    if at.compensate_sideslip {
+        " (β subtracted)"
+    } else {
+        ""
+    }
+}
+
+/// A point in words: `λ = 0.15, κ = 1, Δ = 2 L_pp`, with ` (β subtracted)` when ILOS or
+/// ALOS subtracts the measured sideslip.
 fn describe(at: &Tuning) -> String {
     let gain = match (gain_symbol(at.guidance), at.gain) {
         (Some(s), Some(g)) => format!(", {s} = {g}"),
         _ => String::new(),
     };
-    format!("λ = {}{gain}, Δ = {} L_pp", at.lambda, at.lookahead_lpp)
+    format!(
+        "λ = {}{gain}, Δ = {} L_pp{}",
+        at.lambda,
+        at.lookahead_lpp,
+        sideslip_note(at)
+    )
 }
 
 /// Scores in words: `607 (no-current), 591 (random-current); benchmark 1497 at 0 m/s`.
@@ -143,12 +165,13 @@ fn csv_rows(csv: &mut String, v: &VesselSetup, s: &Served, p: &GridPoint, flags:
     for (speed, b) in s.speeds().iter().zip(&p.benchmark) {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{kappa},{ratio},{gamma},{},{speed},{b},{},{}",
+            "{},{},{},{},{},{kappa},{ratio},{gamma},{},{},{speed},{b},{},{}",
             v.vessel.name(),
             s.current.name(),
             law_name(p.at.guidance),
             p.at.lambda,
             p.at.lookahead_lpp,
+            p.at.compensate_sideslip,
             p.validation,
             flags.0,
             flags.1
@@ -178,7 +201,8 @@ impl Report {
              evaluation condition the training current serves (reference only, not used to \
              choose). Bold: the point chosen, the best mean validation return over the \
              training currents. λ in rad/s, Δ in L_pp, κ in m/s; ALOS's γ = R·U/(4Δ²) with \
-             U the cruise speed.\n"
+             U the cruise speed; \"(β subtracted)\": ILOS or ALOS also subtracts the \
+             measured sideslip, as plain LOS does (MSS's laws do not).\n"
         );
         let mut summary =
             "\n## Chosen\n\n| law | vessel | tuning | scores |\n|---|---|---|---|\n".to_owned();
@@ -274,9 +298,10 @@ impl Report {
         let _ = writeln!(md, "\n|---|{}", "---:|".repeat(a.lookaheads.len()));
         for (k, chunk) in pts.chunks(a.lookaheads.len()).enumerate() {
             let at = &chunk[0].at;
-            let label = at
-                .gain
-                .map_or_else(|| at.lambda.to_string(), |g| format!("{}, {g}", at.lambda));
+            let label = at.gain.map_or_else(
+                || at.lambda.to_string(),
+                |g| format!("{}, {g}{}", at.lambda, sideslip_note(at)),
+            );
             let _ = write!(md, "| {label} |");
             for (j, p) in chunk.iter().enumerate() {
                 let val = format!("{:.0}", p.validation);
@@ -325,6 +350,7 @@ mod tests {
             lambda: 0.15,
             lookahead_lpp: 2.0,
             gain: Some(1.0),
+            compensate_sideslip: false,
         };
         assert_eq!(describe(&at), "λ = 0.15, κ = 1, Δ = 2 L_pp");
         let los = Tuning {
@@ -333,6 +359,16 @@ mod tests {
             ..at
         };
         assert_eq!(describe(&los), "λ = 0.15, Δ = 2 L_pp");
+        let alos = Tuning {
+            guidance: GuidanceKind::Alos,
+            gain: Some(4.0),
+            compensate_sideslip: true,
+            ..at
+        };
+        assert_eq!(
+            describe(&alos),
+            "λ = 0.15, R = 4, Δ = 2 L_pp (β subtracted)"
+        );
         assert_eq!(set(&[0.05, 1.0]), "{0.05, 1}");
     }
 }

@@ -45,6 +45,7 @@ fn shipped_point_scores_what_the_experiment_reports_for_los() {
         lambdas: &[ship.lambda, 0.05],
         lookaheads: &[ship.lookahead_lpp],
         gains: &[],
+        sideslip: &[],
     };
     let still = Current::default();
     let pts = sweep(
@@ -93,16 +94,17 @@ fn tuned_files_say_what_was_scored() {
     // The Mariner's cruise speed is about 7.7 m/s (15 knots), L_pp 160.93 m.
     assert!((7.0..8.5).contains(&scale.cruise_speed), "{scale:?}");
     let mut scores = Vec::new();
-    for (guidance, gain) in [
-        (GuidanceKind::Los, None),
-        (GuidanceKind::Ilos, Some(4.0)),
-        (GuidanceKind::Alos, Some(16.0)),
+    for (guidance, gain, compensate_sideslip) in [
+        (GuidanceKind::Los, None, false),
+        (GuidanceKind::Ilos, Some(4.0), false),
+        (GuidanceKind::Alos, Some(16.0), true),
     ] {
         let at = Tuning {
             guidance,
             lambda: 0.15,
             lookahead_lpp: 2.0,
             gain,
+            compensate_sideslip,
         };
         let p = sweep(
             &cfg,
@@ -125,6 +127,7 @@ fn tuned_files_say_what_was_scored() {
         let text = tuned_file("# test\n", &shipped, &[chosen]).expect("file");
         let back = LosConfig::from_toml_str(&text).expect("reads back");
         assert_eq!(back.mariner.guidance, guidance);
+        assert_eq!(back.mariner.compensate_sideslip, compensate_sideslip);
         assert_eq!(direct(&cfg, &back.mariner), p.benchmark[0], "{text}");
         scores.push(p.validation);
     }

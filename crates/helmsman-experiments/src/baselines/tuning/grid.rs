@@ -32,10 +32,14 @@ pub const DEFAULT_LOOKAHEADS: [f64; 6] = [1.5, 2.0, 2.5, 3.0, 4.0, 6.0];
 /// Default grid of the ILOS integral gain κ, m/s. The linearised cross-track loop
 /// `ÿ_e + (U/Δ) ẏ_e + (Uκ/Δ²) y_e = 0` has damping ratio ζ = √(U/(4κ)) at every Δ: at
 /// a cruise speed U ≈ 8 m/s these are ζ ≈ 2, 1.4, 1 (the crate default κ = 2), 0.7 and
-/// 0.5.
+/// 0.5. The grid stops at ζ = 2: overdamped, the loop's slow time constant is about
+/// Δ/κ (650 s for the Mariner at Δ = 2 L_pp and κ = 0.5), and smaller gains leave the
+/// integral too slow to act within a 1000 s episode, the law plain LOS in all but name.
 pub const DEFAULT_KAPPAS: [f64; 5] = [0.5, 1.0, 2.0, 4.0, 8.0];
 /// Default grid of the ALOS adaptation ratio R (γ = R · U/(4Δ²)). The linearised loop
-/// `ÿ_e + (U/Δ) ẏ_e + Uγ y_e = 0` has ζ = 1/√R: 2, 1, 0.5 and 0.25.
+/// `ÿ_e + (U/Δ) ẏ_e + Uγ y_e = 0` has ζ = 1/√R: 2, 1, 0.5 and 0.25; it stops at ζ = 2
+/// for ILOS's reason (slow time constant about 4Δ/(R U), 670 s for the Mariner at
+/// Δ = 2 L_pp and R = 0.25).
 pub const DEFAULT_ADAPTATION_RATIOS: [f64; 4] = [0.25, 1.0, 4.0, 16.0];
 /// Default grid of ILOS's and ALOS's sideslip compensation: MSS's laws (false) and the
 /// measured sideslip subtracted as plain LOS does (true).

@@ -9,11 +9,27 @@ fn shipped(name: &str) -> ExperimentConfig {
 
 #[test]
 fn reference_los_rows_need_their_own_name_and_an_existing_tuning() {
-    let mut cfg = shipped("straight-line");
-    assert_eq!(cfg.evaluate.reference_los.len(), 1);
-    for r in &cfg.evaluate.reference_los {
-        assert!(crate::workspace::resolve(&r.file).is_file(), "{r:?}");
+    for name in ["straight-line", "curved"] {
+        let cfg = shipped(name);
+        // The tuned LOS, ILOS and ALOS rows, each of the law its name says, for every
+        // vessel.
+        let laws: Vec<&str> = cfg
+            .evaluate
+            .reference_los
+            .iter()
+            .map(|r| r.name.split(' ').next().unwrap_or(""))
+            .collect();
+        assert_eq!(laws, ["LOS", "ILOS", "ALOS"], "{name}");
+        for (r, law) in cfg.evaluate.reference_los.iter().zip(laws) {
+            let tuned = crate::baselines::los_config(&r.file).expect("tuned file reads");
+            for v in crate::vessels::ALL {
+                let t = crate::baselines::vessel_tuning(&tuned, v);
+                let got = crate::baselines::tuning::law_title(t.guidance);
+                assert_eq!(got, law, "{name}: {r:?}, {v:?}");
+            }
+        }
     }
+    let mut cfg = shipped("straight-line");
     cfg.evaluate.reference_los[0].name = "LOS".into();
     assert!(cfg.validate().is_err());
     cfg.evaluate.reference_los[0].name = " ".into();

@@ -32,6 +32,8 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
         "| DRL minimal |",
         "| DRL extended |",
         "| DRL minimal + SSEC |",
+        "| ILOS (tuned on training episodes) |",
+        "| ALOS (tuned on training episodes) |",
     ] {
         assert!(md.contains(row), "table.md lacks {row}:\n{md}");
     }
@@ -65,9 +67,11 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
             .collect()
     };
     assert_eq!(row("LOS again"), los);
-    let tuned = row("LOS (tuned on training episodes)");
-    assert_eq!(tuned.len(), 2);
-    assert!(tuned.iter().all(|v| v.is_finite()), "{tuned:?}");
+    for law in ["LOS", "ILOS", "ALOS"] {
+        let tuned = row(&format!("{law} (tuned on training episodes)"));
+        assert_eq!(tuned.len(), 2);
+        assert!(tuned.iter().all(|v| v.is_finite()), "{law}: {tuned:?}");
+    }
     // At most one point per simulated second of the 300 s evaluation.
     assert!(
         los.iter()
@@ -124,7 +128,14 @@ fn check_suite_files(out: &std::path::Path) {
         "controller,cell,n,mean,ci95_low,ci95_high,mean_abs_ye_m,rudder_travel_deg,hard_over_percent,settled_share"
     );
     let cells = ["Mariner 0 m/s", "Mariner 0.9 m/s"];
-    for controller in ["LOS", "LOS again", "DRL minimal", "DRL extended + SSEC"] {
+    for controller in [
+        "LOS",
+        "LOS again",
+        "ILOS (tuned on training episodes)",
+        "ALOS (tuned on training episodes)",
+        "DRL minimal",
+        "DRL extended + SSEC",
+    ] {
         for cell in cells {
             let prefix = format!("{controller},{cell},");
             let row = suite
@@ -162,7 +173,29 @@ fn check_suite_files(out: &std::path::Path) {
         let f: Vec<&str> = line.split(',').collect();
         assert_eq!(f.len(), 7, "{line}");
         assert_eq!(f[0], cell);
-        assert!(f[1].starts_with("LOS") && f[2].starts_with("DRL"), "{line}");
+        assert!(
+            !f[1].starts_with("DRL") && f[2].starts_with("DRL"),
+            "{line}"
+        );
+        // The best baseline is the best of every baseline row (LOS, the tuned LOS, ILOS
+        // and ALOS), by the suite mean.
+        let mean_of = |name: &str| -> f64 {
+            let prefix = format!("{name},{cell},");
+            let row = suite.iter().find(|l| l.starts_with(&prefix)).expect("row");
+            row[prefix.len()..]
+                .split(',')
+                .nth(1)
+                .expect("mean")
+                .parse()
+                .expect("number")
+        };
+        let best = suite[1..]
+            .iter()
+            .filter(|l| !l.starts_with("DRL") && l.contains(&format!(",{cell},")))
+            .map(|l| l[..l.find(&format!(",{cell},")).expect("cell")].to_owned())
+            .map(|name| mean_of(&name))
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(mean_of(f[1]), best, "{line}");
         let (m, lo, hi): (f64, f64, f64) = (
             f[3].parse().expect("mean"),
             f[4].parse().expect("low"),

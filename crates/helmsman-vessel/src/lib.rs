@@ -34,6 +34,7 @@
 //! assert!((ship.rudder_angle(&x) - 10f64.to_radians()).abs() < 1e-9);
 //! ```
 
+mod actuator;
 mod common;
 mod container;
 pub mod current;
@@ -47,6 +48,7 @@ mod mariner;
 mod stepper;
 mod tanker;
 
+pub use actuator::RudderActuator;
 pub use container::Container;
 pub use current::{Current, derivatives_in_current};
 pub use divergence::{CAPSIZE_ROLL, Divergence, MAX_PLAUSIBLE_SPEED};

@@ -46,7 +46,7 @@ impl Adam {
     /// applied in place without recording gradients. Computed as
     /// `θ ← θ + m / ((sqrt(v) + ε·sqrt(1 − β₂ᵗ)) / s)`, `s = −α·sqrt(1 − β₂ᵗ)/(1 − β₁ᵗ)`, the
     /// same quantity in fewer passes over the parameters, with `v` kept out of the
-    /// subnormal floats (see [`moments_step`]).
+    /// subnormal floats (see `moments_step`).
     pub fn step(&mut self, params: &mut Tensor, grad: &Tensor, p: &AdamParams) {
         tch::no_grad(|| {
             self.step += 1;
@@ -58,8 +58,11 @@ impl Adam {
     }
 }
 
-/// The smallest second moment kept: the smallest normal `f32`.
-const V_FLOOR: f64 = f32::MIN_POSITIVE as f64;
+/// The floor of the squared gradient the second moment moves towards, 1e-30: far above
+/// the smallest normal `f32` (1.2e-38), so that `v` (which starts at 0 and then stays
+/// above 1e-3·1e-30) is never subnormal, and with `sqrt` 1e-15 negligible against
+/// ε·sqrt(1 − β₂ᵗ) ≥ 3e-10.
+const V_FLOOR: f64 = 1e-30;
 /// 2⁻¹⁰⁰: adding and subtracting it rounds first moments near zero to multiples of
 /// 2⁻¹²³, so none is subnormal.
 const M_FLUSH: f64 = 7.888_609_052_210_118e-31;
@@ -97,8 +100,8 @@ impl Coefficients {
 /// The element-wise arithmetic of one Adam step on `theta` (in place) with gradient `g`
 /// and moments `(m, v)` of the same shape: `g ← g + λθ`, `m ← m + (1 − β₁)(g − m)`,
 /// `v ← v + (1 − β₂)(g² − v)`, `θ ← θ + m / ((sqrt(v) + ε') / s)`, with `λ` (`wd`) and
-/// `s` (`step`) per row, with `m` rounded to multiples of 2⁻¹²³ near zero and `v` held at
-/// or above the smallest normal float, so neither is ever subnormal. Ten passes over the elements (twelve with weight decay).
+/// `s` (`step`) per row, with `m` rounded to multiples of 2⁻¹²³ near zero and `g²`
+/// floored at 1e-30, so that no moment is ever subnormal. Ten passes over the elements (twelve with weight decay).
 fn moments_step(
     theta: &mut Tensor,
     g: &Tensor,
@@ -118,12 +121,14 @@ fn moments_step(
     // subnormals is many times slower on x86, and libtorch's flush-to-zero switch is not
     // reachable from `tch`. So m is rounded to the grid of 2⁻¹²³ near zero (adding and
     // removing 2⁻¹⁰⁰ flushes values below 2⁻¹²⁴ and moves others by at most that; a
-    // decaying m ends a few grid steps above zero, normal) and v is held at the smallest
-    // normal float (its square root, 1e-19, is negligible against ε).
+    // decaying m ends a few grid steps above zero, normal) and v moves towards g² floored
+    // at 1e-30 (so neither g² nor v is subnormal; the square root of the floor, 1e-15, is
+    // negligible against ε).
     let _ = m.g_add_scalar_(M_FLUSH);
     let _ = m.g_sub_scalar_(M_FLUSH);
-    let _ = v.lerp_(&g.square(), 1.0 - c.beta2);
-    let _ = v.clamp_min_(V_FLOOR);
+    let mut g2 = g.square();
+    let _ = g2.clamp_min_(V_FLOOR);
+    let _ = v.lerp_(&g2, 1.0 - c.beta2);
     let mut denom = v.sqrt();
     let _ = denom.g_add_scalar_(c.eps);
     let denom = step.divide(&denom);
@@ -266,7 +271,8 @@ mod tests {
         }
         let v = Vec::<f32>::try_from(&adam.v).unwrap();
         assert!(v.iter().all(|x| x.is_normal()), "{v:?}");
-        assert_eq!(v[0], f32::MIN_POSITIVE);
+        // v settles on the floor, to the rounding of its last steps
+        assert!((v[0] / 1e-30 - 1.0).abs() < 1e-3, "{}", v[0]);
         let m = Vec::<f32>::try_from(&adam.m).unwrap();
         // m ends on the 2⁻¹²³ grid of the flush, a few steps of it above zero, normal
         assert!(

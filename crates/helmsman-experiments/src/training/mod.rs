@@ -1,5 +1,5 @@
 //! Training: one run (with checkpoints, resume, validation and best-agent selection),
-//! populations of runs trained in one stacked learner ([`population`]), and
+//! populations of runs trained in one stacked learner (`population`), and
 //! [`train_all`], which every experiment uses to check the reuse rules of the run store
 //! and train what is not trained yet.
 

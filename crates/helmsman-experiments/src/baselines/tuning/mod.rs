@@ -1,7 +1,7 @@
 //! The grid search of the LOS, ILOS and ALOS tunings on an experiment's *training*
 //! distribution (`helmsman tune-los`): every grid point runs the fixed validation
 //! episodes that select the learned agents and, for reference only, the benchmark path.
-//! [`grid`] holds the grids and the choice, [`file`] the tuned files.
+//! [`grid`] holds the grids and the choice, [`mod@file`] the tuned files.
 
 pub mod file;
 pub mod grid;

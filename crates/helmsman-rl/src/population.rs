@@ -195,20 +195,7 @@ fn begin<E: Env, A: PopulationAgent>(
     Ok(Episode {
         obs,
         info,
-        metrics: EpisodeMetrics {
-            episode,
-            reset_seed,
-            episode_return: 0.0,
-            length: 0,
-            terminated: false,
-            truncated: false,
-            guided_steps: 0,
-            total_steps: 0,
-            updates: 0,
-            mean_critic_loss: f64::NAN,
-            mean_actor_loss: f64::NAN,
-            mean_q: f64::NAN,
-        },
+        metrics: EpisodeMetrics::start(episode, reset_seed),
         sums: UpdateStats::default(),
         done: false,
     })
@@ -372,12 +359,7 @@ where
         }
         for (i, (run, ep)) in runs.iter_mut().zip(eps).enumerate() {
             let mut m = ep.metrics;
-            if m.updates > 0 {
-                let n = m.updates as f64;
-                m.mean_critic_loss = ep.sums.critic_loss / n;
-                m.mean_actor_loss = ep.sums.actor_loss / n;
-                m.mean_q = ep.sums.mean_q / n;
-            }
+            m.set_means(&ep.sums);
             m.total_steps = run.state.total_steps;
             run.state.episode += 1;
             hooks.on_episode(i, &m);

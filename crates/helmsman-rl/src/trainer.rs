@@ -81,6 +81,37 @@ pub struct EpisodeMetrics {
 }
 
 impl EpisodeMetrics {
+    /// The record of episode `episode` (reset with `reset_seed`) before its first step:
+    /// counters zero, loss means NaN until an update is made.
+    #[must_use]
+    pub fn start(episode: u64, reset_seed: u64) -> Self {
+        Self {
+            episode,
+            reset_seed,
+            episode_return: 0.0,
+            length: 0,
+            terminated: false,
+            truncated: false,
+            guided_steps: 0,
+            total_steps: 0,
+            updates: 0,
+            mean_critic_loss: f64::NAN,
+            mean_actor_loss: f64::NAN,
+            mean_q: f64::NAN,
+        }
+    }
+
+    /// Sets the loss means from the sums over the episode's `updates` (left NaN without
+    /// updates).
+    pub fn set_means(&mut self, sums: &UpdateStats) {
+        if self.updates > 0 {
+            let n = self.updates as f64;
+            self.mean_critic_loss = sums.critic_loss / n;
+            self.mean_actor_loss = sums.actor_loss / n;
+            self.mean_q = sums.mean_q / n;
+        }
+    }
+
     /// Column names matching [`EpisodeMetrics::to_csv_row`] and the serde field order.
     pub const CSV_HEADER: &'static str = "episode,reset_seed,episode_return,length,terminated,truncated,guided_steps,total_steps,updates,mean_critic_loss,mean_actor_loss,mean_q";
 
@@ -278,20 +309,7 @@ where
         if let Some(g) = guide.as_deref_mut() {
             g.reset();
         }
-        let mut m = EpisodeMetrics {
-            episode,
-            reset_seed,
-            episode_return: 0.0,
-            length: 0,
-            terminated: false,
-            truncated: false,
-            guided_steps: 0,
-            total_steps: 0,
-            updates: 0,
-            mean_critic_loss: f64::NAN,
-            mean_actor_loss: f64::NAN,
-            mean_q: f64::NAN,
-        };
+        let mut m = EpisodeMetrics::start(episode, reset_seed);
         let mut sums = UpdateStats::default();
         loop {
             let step = m.length + 1;
@@ -347,12 +365,7 @@ where
             obs = out.observation;
             info = out.info;
         }
-        if m.updates > 0 {
-            let n = m.updates as f64;
-            m.mean_critic_loss = sums.critic_loss / n;
-            m.mean_actor_loss = sums.actor_loss / n;
-            m.mean_q = sums.mean_q / n;
-        }
+        m.set_means(&sums);
         m.total_steps = state.total_steps;
         state.episode += 1;
         hooks.on_episode(&m);

@@ -20,6 +20,7 @@ use super::records::Records;
 use super::setup::{Prepared, save_final};
 use crate::error::{Error, Result};
 use crate::plan::TrainSpec;
+use crate::run_store::RunDir;
 
 /// What runs must share to be stacked into one population: the budget (episodes, steps
 /// per episode, checkpoint period), the observation width and the agent configuration
@@ -62,11 +63,7 @@ impl Hooks<'_> {
     fn checkpoint(&mut self, pop: &Population, states: &[TrainerState]) -> Result<()> {
         let mut scores = Vec::with_capacity(states.len());
         for (i, (rec, state)) in self.records.iter_mut().zip(states).enumerate() {
-            let agent = pop.member_agent(i).map_err(|source| Error::Agent {
-                what: "cannot export the population member",
-                path: rec.dir().path().to_path_buf(),
-                source,
-            })?;
+            let agent = member(pop, i, rec.dir())?;
             scores.push(rec.checkpoint(&agent, state)?);
         }
         let n = scores.len() as f64;
@@ -128,11 +125,11 @@ impl PopulationHooks<Population> for Hooks<'_> {
     }
 }
 
-/// Exports member `i` of `pop` as a single agent.
-fn member(pop: &Population, i: usize, spec: &TrainSpec) -> Result<DdpgAgent> {
+/// Exports member `i` of `pop` (the run in `dir`) as a single agent.
+fn member(pop: &Population, i: usize, dir: &RunDir) -> Result<DdpgAgent> {
     pop.member_agent(i).map_err(|source| Error::Agent {
         what: "cannot export the population member",
-        path: spec.dir.path().to_path_buf(),
+        path: dir.path().to_path_buf(),
         source,
     })
 }
@@ -232,7 +229,7 @@ fn train_part(
         Ok(_) => {}
         Err(helmsman_rl::TrainError::Stopped { .. }) => {
             for (i, (spec, state)) in specs.iter().zip(&states).enumerate() {
-                super::save_interrupted(&spec.dir, &member(&pop, i, spec)?, state)?;
+                super::save_interrupted(&spec.dir, &member(&pop, i, &spec.dir)?, state)?;
             }
             return Err(TrainingError::Interrupted {
                 run: specs[0].dir.path().to_path_buf(),
@@ -247,7 +244,7 @@ fn train_part(
         }
     }
     for (i, (spec, state)) in specs.iter().zip(&states).enumerate() {
-        save_final(spec, &member(&pop, i, spec)?, state)?;
+        save_final(spec, &member(&pop, i, &spec.dir)?, state)?;
     }
     Ok(())
 }

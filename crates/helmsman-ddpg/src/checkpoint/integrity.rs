@@ -160,7 +160,11 @@ pub(crate) fn begin_save(dir: &Path, sidecar: &str) -> Result<(), DdpgError> {
 
 /// Removes the first-save marker of `dir` (once its sidecar is written).
 pub(crate) fn end_save(dir: &Path) {
-    let _ = fs::remove_file(dir.join(FIRST_SAVE_MARKER));
+    let marker = dir.join(FIRST_SAVE_MARKER);
+    if marker.exists() {
+        super::crash::point();
+        let _ = fs::remove_file(marker);
+    }
 }
 
 /// The process id in the name of a temporary file of [`super::write_atomic`]

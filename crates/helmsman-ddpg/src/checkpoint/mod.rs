@@ -42,6 +42,7 @@ use crate::agent::{DdpgAgent, to_vec};
 use crate::config::{DdpgConfig, DeviceRequest};
 use crate::net::param_tensor;
 
+pub mod crash;
 pub mod integrity;
 pub use integrity::{FIRST_SAVE_MARKER, Presence, remove_stale_temp_files};
 
@@ -144,7 +145,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DdpgError> {
         f.write_all(bytes)?;
         f.sync_all()
     });
-    if let Err(source) = written.and_then(|()| fs::rename(&tmp, path)) {
+    let renamed = written.and_then(|()| {
+        crash::point();
+        fs::rename(&tmp, path)
+    });
+    if let Err(source) = renamed {
         // A full disk must not stay full of temporary files.
         let _ = fs::remove_file(&tmp);
         return Err(DdpgError::Io {
@@ -152,6 +157,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DdpgError> {
             source,
         });
     }
+    crash::point();
     if let Some(dir) = path.parent() {
         if let Ok(d) = fs::File::open(dir) {
             let _ = d.sync_all();
@@ -327,17 +333,9 @@ impl DdpgAgent {
         let signed = integrity::with_digest(&format!("{header}{text}"));
         write_atomic(&dir.join(SIDECAR_FILE), signed.as_bytes())?;
         integrity::end_save(dir);
-        // Remove data files of earlier saves.
-        if let Ok(rd) = fs::read_dir(dir) {
-            for e in rd.flatten() {
-                let name = e.file_name().to_string_lossy().into_owned();
-                let ours = is_data_file(&name);
-                let keep = name == tensor_file || replay.as_ref().is_some_and(|r| r.file == name);
-                if ours && !keep {
-                    let _ = fs::remove_file(e.path());
-                }
-            }
-        }
+        let mut keep = vec![tensor_file.as_str()];
+        keep.extend(replay.as_ref().map(|r| r.file.as_str()));
+        remove_data_files_except(dir, &keep);
         Ok(())
     }
 
@@ -536,6 +534,39 @@ pub fn saved_trainer(dir: &Path) -> Result<Option<TrainerState>, DdpgError> {
 /// fresh start), [`DdpgError::Io`] for an unreadable folder.
 pub fn presence(dir: &Path) -> Result<Presence, DdpgError> {
     integrity::presence(dir, SIDECAR_FILE, is_data_file)
+}
+
+/// Removes the data files in `dir` that its sidecar does not name: what a save killed
+/// between its first data file and its last removal leaves behind (the new save's files
+/// before its sidecar was renamed, the previous save's after). For a caller that holds
+/// the folder's lock, so that no save is in progress; a folder without a sidecar, or
+/// whose sidecar does not verify, is left as it is (loading it reports why). Returns
+/// the files removed.
+pub fn remove_unreferenced_data_files(dir: &Path) -> Vec<PathBuf> {
+    let Ok((sc, _)) = read_sidecar(dir) else {
+        return Vec::new();
+    };
+    let mut keep = vec![sc.tensors.file.as_str()];
+    keep.extend(sc.replay.as_ref().map(|r| r.file.as_str()));
+    remove_data_files_except(dir, &keep)
+}
+
+/// Removes every data file of `dir` not in `keep`; returns those removed.
+fn remove_data_files_except(dir: &Path, keep: &[&str]) -> Vec<PathBuf> {
+    let Ok(rd) = fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut removed = Vec::new();
+    for e in rd.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if is_data_file(&name) && !keep.contains(&name.as_str()) {
+            crash::point();
+            if fs::remove_file(e.path()).is_ok() {
+                removed.push(e.path());
+            }
+        }
+    }
+    removed
 }
 
 /// Whether `name` is a data file of a checkpoint (`tensors-*.bin`, `replay-*.bin`).

@@ -141,6 +141,7 @@ impl Population {
             for e in rd.flatten() {
                 let name = e.file_name().to_string_lossy().into_owned();
                 if name.starts_with("gen-") && name != keep {
+                    crate::checkpoint::crash::point();
                     let _ = fs::remove_dir_all(e.path());
                 }
             }

@@ -268,6 +268,74 @@ fn another_members_data_leaves_a_member_bitwise_unchanged() {
     assert_ne!(a.parameters(1).unwrap(), b.parameters(1).unwrap());
 }
 
+/// A member (seed 1, the same batches) at any position of populations of two, three and
+/// four members. The experiments rely on this: after a kill between two members'
+/// checkpoints the members resume at different episodes in smaller populations, and
+/// must still end where an uninterrupted population ends. (A population of one computes
+/// other bits — libtorch's batched products take another path for a batch of one — so
+/// the experiments train a lone run beside a twin of itself.)
+#[test]
+fn a_member_computes_the_same_bits_at_any_place_of_any_population_of_two_or_more() {
+    // The member with seed 1 and the same batches at position `at` of `size`, with
+    // networks of the thesis's sizes (alignment of a member's slice matters there).
+    let member_after = |size: usize, at: usize| {
+        let configs = (0..size)
+            .map(|k| DdpgConfig {
+                actor_hidden: [400, 300],
+                critic_hidden: [400, 300],
+                ..td3_bc(if k == at { 1 } else { 10 + k as u64 }, false)
+            })
+            .collect();
+        let mut pop = Population::new(configs, OBS, &[space()]).unwrap();
+        let (mut own, mut others) = (
+            ChaCha8Rng::seed_from_u64(21),
+            ChaCha8Rng::seed_from_u64(size as u64),
+        );
+        let stats = run(
+            &mut pop,
+            &mut |_| {
+                (0..size)
+                    .map(|k| batch(if k == at { &mut own } else { &mut others }, 8))
+                    .collect()
+            },
+            20,
+        );
+        let mine: Vec<UpdateStats> = stats.iter().map(|s| s[at]).collect();
+        let acts: Vec<Vec<f64>> = (0..50)
+            .map(|k| {
+                let x = [0.1 * k as f64 - 2.0, 0.7, -0.3];
+                pop.act(at, &x).unwrap()
+            })
+            .collect();
+        (
+            pop.parameters(at).unwrap(),
+            pop.twin_parameters(at).unwrap(),
+            mine,
+            acts,
+        )
+    };
+    let first_of_two = member_after(2, 0);
+    for (size, at) in [(2, 1), (3, 2), (4, 1)] {
+        let got = member_after(size, at);
+        assert!(
+            got.2 == first_of_two.2,
+            "member {at} of {size}: update statistics differ"
+        );
+        assert!(
+            got.0 == first_of_two.0,
+            "member {at} of {size}: parameters differ"
+        );
+        assert!(
+            got.1 == first_of_two.1,
+            "member {at} of {size}: twin critics differ"
+        );
+        assert!(
+            got.3 == first_of_two.3,
+            "member {at} of {size}: actions differ"
+        );
+    }
+}
+
 /// A population whose members have each stored `steps` random transitions.
 fn filled(configs: Vec<DdpgConfig>, steps: usize) -> Population {
     let mut pop = Population::new(configs, OBS, &[space()]).unwrap();

@@ -126,7 +126,8 @@ impl RunDir {
     /// Takes the run folder's exclusive lock (creating the folder), so that one process
     /// at a time writes the run. A second writer fails at once. Holding the lock, it
     /// removes the temporary files that interrupted writes left in the run folder and
-    /// its agent folders.
+    /// its agent folders, and the data files that an interrupted save left beside a
+    /// checkpoint's sidecar without it naming them.
     ///
     /// # Errors
     /// [`Error::Locked`] naming the holder's process id, or [`Error::Write`].
@@ -166,6 +167,7 @@ impl RunDir {
             self.file(FINAL_DIR),
         ] {
             helmsman_ddpg::checkpoint::remove_stale_temp_files(&dir, true);
+            helmsman_ddpg::checkpoint::remove_unreferenced_data_files(&dir);
         }
         Ok(RunLock { _file: file })
     }

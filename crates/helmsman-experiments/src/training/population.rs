@@ -95,7 +95,11 @@ impl Hooks<'_> {
 
 impl PopulationHooks<Population> for Hooks<'_> {
     fn on_episode(&mut self, member: usize, m: &EpisodeMetrics) {
-        self.records[member].episode(m);
+        // a run's twin (see `train_part`) has no records
+        let Some(records) = self.records.get_mut(member) else {
+            return;
+        };
+        records.episode(m);
         if member + 1 < self.records.len() {
             return;
         }
@@ -150,7 +154,8 @@ struct Part<'a> {
 
 /// Trains runs that share a [`population_key`] as populations: the runs that start at
 /// the same episode with the same update count form one population (all of them, on a
-/// fresh start), trained in turn.
+/// fresh start), trained in turn. Each run ends bitwise where it would have ended had
+/// the whole group trained as one population from start to finish.
 ///
 /// # Errors
 /// Agents that cannot be stacked, a failing trainer, or a record or agent that cannot be
@@ -172,17 +177,14 @@ pub(super) fn train_group(
     }
     for Part {
         at: (episode, _),
-        runs: mut part,
+        runs: part,
     } in parts
     {
         bar.set_position(episode);
-        if part.len() == 1 {
-            if let Some((run, agent)) = part.pop() {
-                super::train_one(run, agent, bar)?;
-            }
-        } else {
-            train_part(part, bar)?;
-        }
+        // A part of one (a member that a kill between two checkpoints left ahead or
+        // behind) still trains as a population: a member computes the same bits in a
+        // population of any size, the single-agent learner only to reassociation.
+        train_part(part, bar)?;
     }
     Ok(())
 }
@@ -194,11 +196,14 @@ fn train_part(
 ) -> Result<(), TrainingError> {
     let (runs, agents): (Vec<Prepared<'_>>, Vec<DdpgAgent>) = part.into_iter().unzip();
     let names = names(&runs);
-    let mut pop = Population::from_agents(agents).map_err(|source| Error::Agent {
-        what: "cannot stack into one population the runs",
-        path: names.clone().into(),
-        source,
-    })?;
+    let stack = |agents| {
+        Population::from_agents(agents).map_err(|source| Error::Agent {
+            what: "cannot stack into one population the runs",
+            path: names.clone().into(),
+            source,
+        })
+    };
+    let mut pop = stack(agents)?;
     let (mut specs, mut envs, mut guides, mut records, mut starts) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for r in runs {
@@ -207,6 +212,16 @@ fn train_part(
         guides.push(r.guide);
         records.push(r.records);
         starts.push((r.trainer, r.state));
+    }
+    if specs.len() == 1 {
+        // One run trains beside a twin of itself that records nothing: libtorch's
+        // batched products sum in another order for a batch of one, and the run must
+        // compute the bits it would compute in any population.
+        let twin = member(&pop, 0, &specs[0].dir)?;
+        pop = stack(vec![member(&pop, 0, &specs[0].dir)?, twin])?;
+        envs.push(super::setup::new_env(specs[0])?);
+        guides.push(guides[0].clone());
+        starts.push(starts[0].clone());
     }
     let mut members: Vec<MemberRun<'_, _>> = envs
         .iter_mut()

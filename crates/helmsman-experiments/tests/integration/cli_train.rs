@@ -344,3 +344,94 @@ fn bad_options_and_outputs_are_named_once() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The file names and contents under `dir` (recursively; lock file aside), for a
+/// byte-for-byte comparison of two runs.
+fn contents(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    snapshot(dir)
+        .into_iter()
+        .map(|(p, _)| {
+            let bytes = std::fs::read(&p).expect("read");
+            (p.strip_prefix(dir).expect("inside").to_path_buf(), bytes)
+        })
+        .collect()
+}
+
+#[test]
+fn a_kill_at_every_file_system_step_resumes_bitwise() {
+    use helmsman_ddpg::checkpoint::crash::{CRASH_ENV, CRASH_EXIT_STATUS};
+    let dir = temp("crash");
+    let shipped =
+        helmsman_experiments::workspace::resolve(Path::new("configs/envs/straight-minimal.toml"));
+    let mut cfg = EnvConfig::from_file(&shipped).expect("shipped env");
+    cfg.max_steps = 20;
+    let env = dir.join("short.toml");
+    std::fs::write(&env, cfg.to_toml_string().expect("toml")).expect("env file");
+    let agent = dir.join("agent.toml");
+    std::fs::write(
+        &agent,
+        "actor_hidden = [16, 16]\ncritic_hidden = [16, 16]\nreplay_capacity = 1000\nbatch_size = 8\nmin_replay = 16\n",
+    )
+    .expect("agent file");
+    let agent_arg = agent.to_str().expect("utf-8 path");
+    let args = [
+        "--agent",
+        agent_arg,
+        "--guided",
+        "--episodes",
+        "3",
+        "--checkpoint-every",
+        "1",
+    ];
+    let whole = dir.join("whole");
+    let w = train(&env, &whole, &args);
+    assert!(w.status.success(), "{}", String::from_utf8_lossy(&w.stderr));
+    let expected = contents(&whole);
+
+    let cut = dir.join("cut");
+    let mut crashes = 0;
+    for n in 1..1000 {
+        let _ = std::fs::remove_dir_all(&cut);
+        let crashed = Command::new(env!("CARGO_BIN_EXE_helmsman"))
+            .arg("train")
+            .arg("--env")
+            .arg(&env)
+            .args(args)
+            .arg("--out")
+            .arg(&cut)
+            .env(CRASH_ENV, n.to_string())
+            .output()
+            .expect("the binary runs");
+        if crashed.status.success() {
+            break;
+        }
+        assert_eq!(
+            crashed.status.code(),
+            Some(CRASH_EXIT_STATUS),
+            "crash point {n}: {}",
+            String::from_utf8_lossy(&crashed.stderr)
+        );
+        crashes += 1;
+        let resumed = train(&env, &cut, &args);
+        assert!(
+            resumed.status.success(),
+            "resume after a kill at crash point {n}: {}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        let got = contents(&cut);
+        let names = |c: &[(PathBuf, Vec<u8>)]| c.iter().map(|(p, _)| p.clone()).collect::<Vec<_>>();
+        assert_eq!(
+            names(&got),
+            names(&expected),
+            "files after a kill at point {n}"
+        );
+        for ((p, a), (_, b)) in expected.iter().zip(&got) {
+            assert!(a == b, "{} differs after a kill at point {n}", p.display());
+        }
+    }
+    // Three episodes with a checkpoint each, validation, best and final agents: dozens
+    // of steps. Far fewer means the crash points are not where the writes are.
+    eprintln!("killed and resumed at each of {crashes} crash points");
+    assert!(crashes >= 30, "only {crashes} crash points");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -122,3 +122,100 @@ fn a_population_keeps_runs_apart_and_resumes_exactly() {
     assert_eq!(before, after);
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// Set by [`a_kill_at_every_step_of_a_population_resumes_bitwise`] for its child
+/// process: the folder [`population_crash_child`] trains into.
+const CHILD_ROOT: &str = "HELMSMAN_TEST_POPULATION_ROOT";
+
+/// Two members (seeds 1 and 2), two episodes of 30 steps, a checkpoint after each.
+fn crash_specs(root: &Path) -> [TrainSpec; 2] {
+    [spec(root, "a", 1, 2), spec(root, "b", 2, 2)].map(|mut s| {
+        s.env.max_steps = 30;
+        s.agent.min_replay = 16;
+        s.agent.batch_size = 8;
+        s
+    })
+}
+
+const CRASH_SCHEDULE: Schedule = Schedule {
+    parallel: 1,
+    population: 2,
+};
+
+#[test]
+#[ignore = "the child process of a_kill_at_every_step_of_a_population_resumes_bitwise"]
+fn population_crash_child() {
+    let root = std::env::var_os(CHILD_ROOT).expect("started by the crash test");
+    train_all(&crash_specs(Path::new(&root)), CRASH_SCHEDULE, false).expect("trains");
+}
+
+/// Every file under `dir` (recursively; lock files aside) with its bytes.
+fn contents(dir: &Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).expect("read dir").flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p
+                .file_name()
+                .is_some_and(|n| n != helmsman_experiments::run_store::LOCK_FILE)
+            {
+                let bytes = std::fs::read(&p).expect("read");
+                out.push((p.strip_prefix(dir).expect("inside").to_path_buf(), bytes));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn a_kill_at_every_step_of_a_population_resumes_bitwise() {
+    use helmsman_ddpg::checkpoint::crash::{CRASH_ENV, CRASH_EXIT_STATUS};
+    let root = std::env::temp_dir().join(format!("helmsman-pop-crash-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let whole = root.join("whole");
+    train_all(&crash_specs(&whole), CRASH_SCHEDULE, false).expect("uninterrupted");
+    let expected = contents(&whole);
+    let cut = root.join("cut");
+    let mut crashes = 0;
+    for n in 1..1000 {
+        let _ = std::fs::remove_dir_all(&cut);
+        let child = std::process::Command::new(std::env::current_exe().expect("test binary"))
+            .args(["--exact", "population_training::population_crash_child"])
+            .args(["--ignored", "--test-threads=1", "--quiet"])
+            .env(CRASH_ENV, n.to_string())
+            .env(CHILD_ROOT, &cut)
+            .output()
+            .expect("the test binary runs");
+        if child.status.success() {
+            break;
+        }
+        assert_eq!(
+            child.status.code(),
+            Some(CRASH_EXIT_STATUS),
+            "crash point {n}: {}",
+            String::from_utf8_lossy(&child.stdout)
+        );
+        crashes += 1;
+        train_all(&crash_specs(&cut), CRASH_SCHEDULE, false)
+            .unwrap_or_else(|e| panic!("resume after a kill at crash point {n}: {e}"));
+        let got = contents(&cut);
+        let names = |c: &[(std::path::PathBuf, Vec<u8>)]| {
+            c.iter().map(|(p, _)| p.clone()).collect::<Vec<_>>()
+        };
+        assert_eq!(
+            names(&got),
+            names(&expected),
+            "files after a kill at point {n}"
+        );
+        for ((p, a), (_, b)) in expected.iter().zip(&got) {
+            assert!(a == b, "{} differs after a kill at point {n}", p.display());
+        }
+    }
+    eprintln!("killed and resumed at each of {crashes} crash points");
+    assert!(crashes >= 30, "only {crashes} crash points");
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -103,6 +103,8 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
         "training",
         "rudder-penalty",
         "convergence",
+        "population-check",
+        "population-check-single",
     ] {
         let cfg = shipped(name);
         let b = cfg.train.budget_for(VesselKind::Tanker);

@@ -25,6 +25,7 @@
 //! ```
 
 pub mod baselines;
+pub mod chain;
 pub mod cmd;
 pub mod config;
 pub mod error;

@@ -42,7 +42,10 @@ fn main() -> ExitCode {
     match res {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("helmsman: error: {e:#}");
+            eprintln!(
+                "helmsman: error: {}",
+                helmsman_experiments::chain::describe(e.as_ref())
+            );
             if helmsman_experiments::interrupt::requested() {
                 ExitCode::from(helmsman_experiments::interrupt::EXIT_STATUS)
             } else {

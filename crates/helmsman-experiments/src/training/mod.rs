@@ -241,7 +241,7 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
         let score = self
             .records
             .checkpoint(agent, state)
-            .map_err(|e| format!("{:#}", anyhow::Error::from(e)))?;
+            .map_err(|e| crate::chain::describe(&e))?;
         let best = self.records.best().unwrap_or(score);
         if self.bar.is_hidden() {
             eprintln!(

@@ -121,7 +121,7 @@ impl PopulationHooks<Population> for Hooks<'_> {
 
     fn on_checkpoint(&mut self, pop: &Population, states: &[TrainerState]) -> Result<(), String> {
         self.checkpoint(pop, states)
-            .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
+            .map_err(|e| crate::chain::describe(&e))
     }
 
     fn stop_requested(&mut self) -> bool {

@@ -133,7 +133,10 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize) -> Result<Vec<String>> {
                         Err(e) => {
                             bar.abandon_with_message("FAILED");
                             if let Ok(mut errs) = errors.lock() {
-                                errs.push(format!("{name}: {e:#}"));
+                                errs.push(format!(
+                                    "{name}: {}",
+                                    crate::chain::describe(e.as_ref())
+                                ));
                             }
                         }
                     }

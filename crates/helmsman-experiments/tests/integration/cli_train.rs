@@ -342,6 +342,14 @@ fn bad_options_and_outputs_are_named_once() {
         std::fs::read_to_string(&file).expect("kept"),
         "not a folder"
     );
+    // A config error names the file and its cause once each.
+    let bad = dir.join("bad-env.toml");
+    std::fs::write(&bad, "max_steps = 0\n").expect("bad env");
+    let refused = train(&bad, &dir.join("run"), &[]);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success(), "{err}");
+    assert_eq!(err.matches("max_steps = 0").count(), 1, "{err}");
+    assert_eq!(err.matches("bad-env.toml").count(), 1, "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -20,15 +20,23 @@ use crate::error::{Result, write_err};
 use crate::evaluation::MetricsGrid;
 use crate::plan::TrainSpec;
 
-/// Writes a text file, creating its folder.
+/// Writes a text file atomically (temporary file, fsync, rename), creating its folder:
+/// a kill or Ctrl-C leaves the old table or the new one, never a cut one.
 ///
 /// # Errors
-/// [`crate::Error::Write`].
+/// [`crate::Error::Write`] naming the file.
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(write_err(dir))?;
     }
-    std::fs::write(path, text).map_err(write_err(path))
+    helmsman_ddpg::checkpoint::write_atomic(path, text.as_bytes()).map_err(|e| match e {
+        helmsman_ddpg::DdpgError::Io { source, .. } => write_err(path)(source),
+        other => crate::Error::Agent {
+            what: "could not write",
+            path: path.to_path_buf(),
+            source: other,
+        },
+    })
 }
 
 /// Writes an evaluation trajectory as CSV (SI units, radians) under `provenance`'s

@@ -7,7 +7,7 @@
 //! this call instead of stepped; its action is ignored, its reward is 0 and it is neither
 //! terminated nor truncated.
 
-use helmsman_env::{Env as _, EnvConfig, PathFollowingEnv};
+use helmsman_env::{Env as _, EnvConfig, PathFollowingEnv, StepInfo};
 use numpy::ndarray::{Array1, Array2, ArrayView1};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods,
@@ -16,6 +16,7 @@ use pyo3::prelude::*;
 
 use crate::env::{config_from_keywords, config_from_toml};
 use crate::error::{BindError, BindResult};
+use crate::info::infos_dict;
 
 /// Arrays of one vector step: observations (N, d), rewards, terminated, truncated (N,).
 pub struct Batch {
@@ -33,6 +34,9 @@ pub struct Batch {
 pub struct VecCore {
     envs: Vec<PathFollowingEnv>,
     last_obs: Array2<f64>,
+    /// Each sub-environment's latest info (of its last step or reset) and episode seed;
+    /// empty before the first reset.
+    last_info: Vec<(StepInfo, u64)>,
 }
 
 impl VecCore {
@@ -52,6 +56,7 @@ impl VecCore {
         Ok(Self {
             envs,
             last_obs: Array2::zeros((num_envs, dim)),
+            last_info: Vec::new(),
         })
     }
 
@@ -67,11 +72,28 @@ impl VecCore {
     }
 
     fn reset_one(&mut self, i: usize, seed: u64) -> BindResult<()> {
-        let (obs, _) = self.envs[i]
+        let (obs, info) = self.envs[i]
             .reset_with(seed, &Default::default())
             .map_err(|source| BindError::SubEnv { env: i, source })?;
         self.last_obs.row_mut(i).assign(&ArrayView1::from(&obs[..]));
+        self.set_info(i, info, seed);
         Ok(())
+    }
+
+    fn set_info(&mut self, i: usize, info: StepInfo, seed: u64) {
+        if self.last_info.len() == self.envs.len() {
+            self.last_info[i] = (info, seed);
+        } else {
+            // the first reset resets every sub-environment in order
+            self.last_info.push((info, seed));
+        }
+    }
+
+    /// Each sub-environment's latest info and episode seed (empty before the first
+    /// reset).
+    #[must_use]
+    pub fn infos(&self) -> &[(StepInfo, u64)] {
+        &self.last_info
     }
 
     /// Resets the sub-environments where `mask` is true (all when `None`) from `seeds`;
@@ -84,6 +106,14 @@ impl VecCore {
         self.check_len("seeds", seeds.shape())?;
         if let Some(m) = &mask {
             self.check_len("reset_mask", m.shape())?;
+            let partial = m.iter().filter(|&&b| b).count();
+            if self.last_info.is_empty() && partial < self.envs.len() {
+                return Err(BindError::Range {
+                    field: "reset_mask",
+                    value: partial as f64,
+                    allowed: "every sub-environment on the first reset",
+                });
+            }
         }
         for i in 0..self.envs.len() {
             if mask.as_ref().is_none_or(|m| m[i]) {
@@ -129,6 +159,8 @@ impl VecCore {
                 batch.reward[i] = s.reward;
                 batch.terminated[i] = s.terminated;
                 batch.truncated[i] = s.truncated;
+                let seed = self.last_info[i].1;
+                self.set_info(i, s.info, seed);
             }
         }
         batch.obs.assign(&self.last_obs);
@@ -219,6 +251,12 @@ impl PyVecEnv {
         let seeds = seeds.as_array();
         let mask = reset_mask.as_ref().map(|m| m.as_array());
         Ok(self.core.reset(seeds, mask)?.into_pyarray(py))
+    }
+
+    /// The sub-environments' infos after the latest reset or step, in Gymnasium's
+    /// vector layout (one array per key, and `_key` masks; see `infos_dict`).
+    fn infos<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        infos_dict(py, self.core.infos())
     }
 
     /// One NEXT_STEP call (see the module docs): returns (obs, rewards, terminated,

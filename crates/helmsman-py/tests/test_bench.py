@@ -15,8 +15,10 @@ def test_bench_prints_a_row_per_case(capsys):
     names = [r.split(" | ")[0][2:] for r in rows]
     assert names == ["numpy Mariner env (one vessel)", "helmsman.PathFollowingEnv",
                      "helmsman.PathFollowingVectorEnv (N = 1)",
+                     "helmsman.PathFollowingVectorEnv (N = 1, infos=False)",
                      "numpy Mariner env, batched (N = 3)",
-                     "helmsman.PathFollowingVectorEnv (N = 3)"]
+                     "helmsman.PathFollowingVectorEnv (N = 3)",
+                     "helmsman.PathFollowingVectorEnv (N = 3, infos=False)"]
     assert rows[0].split(" | ")[2] == "1.0"
 
 

@@ -43,7 +43,11 @@ def test_step_returns_new_float64_and_bool_arrays_of_the_batch_shapes():
     envs = helmsman.make_vec_env(5, observation="extended", current="random")
     obs, infos = envs.reset(seed=0)
     assert obs.shape == (5, 8) and obs.dtype == np.float64 and obs in envs.observation_space
-    assert infos == {}
+    assert {"y_e", "_y_e", "rudder_angle", "step", "episode_seed"} <= set(infos)
+    assert infos["y_e"].shape == (5,) and infos["y_e"].dtype == np.float64
+    assert infos["_y_e"].dtype == np.bool_ and infos["_y_e"].all()
+    assert np.array_equal(infos["episode_seed"], np.arange(5))
+    assert helmsman.make_vec_env(2, infos=False).reset(seed=0)[1] == {}
     envs.action_space.seed(0)
     previous = obs
     for _ in range(3):
@@ -61,9 +65,17 @@ def test_equals_sync_vector_env_bit_for_bit_across_autoresets(write_toml):
     n, steps = 6, 60
     ours = helmsman.PathFollowingVectorEnv(n, config=config)
     reference = sync_reference(n, config)
-    o1, _ = ours.reset(seed=42)
-    o2, _ = reference.reset(seed=42)
+    o1, i1 = ours.reset(seed=42)
+    o2, i2 = reference.reset(seed=42)
     assert np.array_equal(o1, o2)
+
+    def same_infos(a, b):
+        # every key of ours (arrays and masks) as the reference stacks it
+        assert a.keys() <= b.keys()
+        for key, value in a.items():
+            assert np.array_equal(value, b[key]), key
+
+    same_infos(i1, i2)
     rng = np.random.default_rng(0)
     ends = {"terminated": 0, "truncated": 0}
     for _ in range(steps):
@@ -72,6 +84,7 @@ def test_equals_sync_vector_env_bit_for_bit_across_autoresets(write_toml):
         r2 = reference.step(a)
         for x, y in zip(r1[:4], r2[:4]):
             assert np.array_equal(x, y)
+        same_infos(r1[4], r2[4])
         ends["terminated"] += int(r1[2].sum())
         ends["truncated"] += int(r1[3].sum())
     # The comparison covered both kinds of episode end and their autoresets.

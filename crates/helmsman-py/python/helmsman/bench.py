@@ -51,8 +51,8 @@ def single_env(seconds: float) -> float:
     return _rate(step, 1, seconds)
 
 
-def vector_env(n: int, seconds: float) -> float:
-    envs = PathFollowingVectorEnv(n)
+def vector_env(n: int, seconds: float, infos: bool = True) -> float:
+    envs = PathFollowingVectorEnv(n, infos=infos)
     envs.reset(seed=0)
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, (16, n, 1))
     k = [0]
@@ -90,6 +90,8 @@ def main(argv: list[str] | None = None) -> None:
         if n > 1:
             rows.append((f"numpy Mariner env, batched (N = {n})", numpy_env(n, args.seconds)))
         rows.append((f"helmsman.PathFollowingVectorEnv (N = {n})", vector_env(n, args.seconds)))
+        rows.append((f"helmsman.PathFollowingVectorEnv (N = {n}, infos=False)",
+                     vector_env(n, args.seconds, infos=False)))
     print(f"# {platform.python_implementation()} {platform.python_version()}, "
           f"numpy {np.__version__}, one thread, {args.seconds:g} CPU s per case")
     print("| case | env-steps per CPU s | × numpy env (one vessel) | env-steps per wall s |")

@@ -39,7 +39,11 @@ class PathFollowingVectorEnv(VectorEnv):
     :class:`gymnasium.vector.SyncVectorEnv`: ``reset(seed=s)`` seeds sub-environment i
     with ``s + i``, and episodes are bit for bit those of a ``SyncVectorEnv`` over
     :class:`helmsman.PathFollowingEnv`. ``reset(options={"reset_mask": mask})`` resets
-    only the masked sub-environments. ``infos`` are empty dicts.
+    only the masked sub-environments. ``infos`` follow Gymnasium's vector layout: for
+    every numeric key of :class:`helmsman.PathFollowingEnv`'s ``info`` (all but ``state``,
+    ``shaft_speed``, ``segment`` and ``termination``) an array over the sub-environments
+    and its ``_key`` mask, true everywhere (on an autoreset call a sub-environment's info
+    is that of its reset). ``infos=False`` returns empty dicts and spares their cost.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -48,7 +52,7 @@ class PathFollowingVectorEnv(VectorEnv):
                  observation: str = "minimal", current: Any = "none", *,
                  config: str | os.PathLike | None = None, max_steps: int | None = None,
                  current_speed: float = 0.0, current_direction: float = 0.0,
-                 render_mode: str | None = None):
+                 render_mode: str | None = None, infos: bool = True):
         if render_mode is not None:
             raise ConfigError(f"render_mode = {render_mode!r} is not allowed; expected None")
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -71,6 +75,10 @@ class PathFollowingVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._started = False
+        self._infos = bool(infos)
+
+    def _info(self) -> dict[str, Any]:
+        return self._core.infos() if self._infos else {}
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None,
               options: dict[str, Any] | None = None):
@@ -103,7 +111,7 @@ class PathFollowingVectorEnv(VectorEnv):
         obs = self._core.reset(seeds, mask)
         self._autoreset[mask] = False
         self._started = True
-        return obs, {}
+        return obs, self._info()
 
     def step(self, actions):
         seeds = np.zeros(self.num_envs, dtype=np.uint64)
@@ -112,7 +120,7 @@ class PathFollowingVectorEnv(VectorEnv):
         obs, rewards, terminated, truncated = self._core.step(
             as_action(actions), self._autoreset, seeds)
         self._autoreset = terminated | truncated
-        return obs, rewards, terminated, truncated, {}
+        return obs, rewards, terminated, truncated, self._info()
 
 
 def make_vec_env(num_envs: int, vessel: str = "mariner", path: str = "straight",

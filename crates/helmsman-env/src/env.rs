@@ -14,6 +14,7 @@ use crate::config::{CurrentMode, EnvConfig, VesselKind};
 use crate::eval::check_current;
 use crate::info::{EpisodeOptions, StepInfo, TerminationReason};
 use crate::observation::Kinematics;
+use crate::residual::ResidualBase;
 use crate::ssec::Ssec;
 use crate::tracking::PathGeometry;
 use crate::{BoxSpace, ConfigError, Env, EnvError, Step};
@@ -83,6 +84,7 @@ pub struct PathFollowingEnv {
     running: bool,
     last: Option<StepInfo>,
     obs: Vec<f64>,
+    residual: Option<ResidualBase>,
 }
 
 impl fmt::Debug for PathFollowingEnv {
@@ -92,6 +94,7 @@ impl fmt::Debug for PathFollowingEnv {
             .field("config", &self.config)
             .field("steps", &self.steps)
             .field("running", &self.running)
+            .field("residual", &self.residual)
             .finish_non_exhaustive()
     }
 }
@@ -230,10 +233,26 @@ impl PathFollowingEnv {
             running: false,
             last: None,
             obs: Vec::with_capacity(config.observation.dim()),
+            residual: None,
             vessel,
             geometry,
             config,
         })
+    }
+
+    /// The same environment with its actions taken as corrections to `base`'s (see
+    /// [`crate::residual`]); replaces any base attached before.
+    #[must_use]
+    pub fn with_residual_base(mut self, base: ResidualBase) -> Self {
+        self.running = false;
+        self.residual = Some(base);
+        self
+    }
+
+    /// The residual base controller, if one is attached.
+    #[must_use]
+    pub fn residual_base(&self) -> Option<&ResidualBase> {
+        self.residual.as_ref()
     }
 
     /// The configuration.
@@ -387,6 +406,9 @@ impl PathFollowingEnv {
         self.max_steps = max_steps;
         self.steps = 0;
         self.clipped = 0;
+        if let Some(r) = &mut self.residual {
+            r.reset();
+        }
 
         let (info, reason) = self.evaluate_state(0.0, false)?;
         if let Some(reason) = reason {
@@ -570,6 +592,10 @@ impl Env for PathFollowingEnv {
         if clipped_now {
             self.clipped += 1;
         }
+        let a = match (&mut self.residual, &self.last) {
+            (Some(r), Some(info)) => r.compose(a, &self.obs, info)?,
+            _ => a,
+        };
         let delta_c = self.rudder_command(a);
         self.vessel.set_rudder_command(&mut self.ui, delta_c);
         self.delta_c = delta_c;

@@ -123,6 +123,16 @@ pub enum EnvError {
         /// Why.
         reason: TerminationReason,
     },
+    /// The base controller of a residual environment returned an unusable action.
+    #[error(
+        "the residual base controller returned {got} action component(s), the first {value}; expected one finite value"
+    )]
+    BaseAction {
+        /// Number of components it returned.
+        got: usize,
+        /// Its first component (NaN when there was none).
+        value: f64,
+    },
 }
 
 /// A configuration value outside its allowed range, or keys that contradict each other.

@@ -108,6 +108,7 @@ mod eval;
 pub mod exact;
 mod info;
 pub mod observation;
+pub mod residual;
 pub mod reward;
 pub mod ssec;
 mod tracking;
@@ -124,6 +125,7 @@ pub use eval::{
 };
 pub use info::{EpisodeOptions, StepInfo, TerminationReason};
 pub use observation::{Kinematics, ObservationConfig, ObservationLayout, ObservationScales};
+pub use residual::ResidualBase;
 pub use reward::{RewardConfig, RewardKind};
 pub use ssec::{Ssec, SsecConfig};
 pub use tracking::PathGeometry;

@@ -122,6 +122,35 @@ pub struct TrainConfig {
     pub random_current_max_speed: f64,
     /// Guided training.
     pub guide: GuideConfig,
+    /// Residual learning (`[train.residual]`): the learned action is a bounded
+    /// correction to a base LOS autopilot's rudder command (default none: the agent
+    /// commands the rudder itself, end to end).
+    pub residual: Option<ResidualConfig>,
+}
+
+/// Residual learning: every learned run of the experiment acts through
+/// [`helmsman_env::residual`], its action `a ∈ [−1, 1]` applied as the normalised rudder
+/// command `clip(u_base + authority · a, −1, 1)`, `u_base` the base autopilot's. The
+/// guide of a guided run is then the base itself (the zero correction). A run records
+/// its base and authority (`residual.toml`) and is not reused with others.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ResidualConfig {
+    /// LOS tuning file of the base autopilot, in the layout of `configs/los.toml` (its
+    /// `guidance` may be `los`, `ilos` or `alos`; default `configs/los-tuned-straight.toml`).
+    pub los: PathBuf,
+    /// Authority κ of the correction, in units of the rudder limit, in (0, 2]
+    /// (default 0.5).
+    pub authority: f64,
+}
+
+impl Default for ResidualConfig {
+    fn default() -> Self {
+        Self {
+            los: PathBuf::from("configs/los-tuned-straight.toml"),
+            authority: 0.5,
+        }
+    }
 }
 
 /// A vessel's own training budget (`[train.by_vessel.<vessel>]`); every key absent takes
@@ -217,6 +246,7 @@ impl Default for TrainConfig {
             checkpoint_every: 10,
             random_current_max_speed: 1.0,
             guide: GuideConfig::default(),
+            residual: None,
         }
     }
 }
@@ -564,6 +594,15 @@ impl TrainConfig {
             v,
             "0 to 10 m/s",
         )?;
+        if let Some(r) = &self.residual {
+            let k = r.authority;
+            check(
+                k.is_finite() && k > 0.0 && k <= helmsman_env::residual::MAX_AUTHORITY,
+                "train.residual.authority",
+                k,
+                "> 0 and ≤ 2 rudder limits",
+            )?;
+        }
         let g = &self.guide;
         for (key, x) in [
             ("train.guide.probability", g.probability),

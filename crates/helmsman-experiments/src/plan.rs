@@ -12,7 +12,7 @@ use helmsman_ddpg::{DdpgConfig, TransferMapping};
 use helmsman_env::{CurrentConfig, CurrentMode, EnvConfig, VesselKind};
 use std::path::{Path, PathBuf};
 
-use crate::config::{ExperimentConfig, GuideConfig, TrainCurrent, Variant};
+use crate::config::{ExperimentConfig, GuideConfig, ResidualConfig, TrainCurrent, Variant};
 use crate::error::{Error, Result};
 use crate::run_store::RunDir;
 use crate::workspace::{EXPERIMENT_CONFIGS, resolve};
@@ -98,6 +98,8 @@ pub struct TrainSpec {
     pub seed: u64,
     /// LOS guidance for guided training.
     pub guide: Option<GuideConfig>,
+    /// Residual learning on a base LOS autopilot (`None`: end to end).
+    pub residual: Option<ResidualConfig>,
     /// Start from this finished run's agent, mapping inputs (transfer learning).
     pub init_from: Option<(RunDir, TransferMapping)>,
 }
@@ -219,6 +221,7 @@ fn spec(
         checkpoint_every: budget.checkpoint_every as u64,
         seed,
         guide: None,
+        residual: cfg.train.residual.clone(),
         init_from: None,
     }
 }

@@ -4,3 +4,4 @@
 mod common;
 mod episodes;
 mod observations;
+mod residual;

@@ -9,6 +9,7 @@
 //! ```
 
 pub mod identification;
+pub mod residual;
 pub mod tuning;
 
 use helmsman_env::{Policy, StepInfo, VesselKind, vessel_model};

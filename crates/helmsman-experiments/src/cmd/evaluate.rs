@@ -25,6 +25,7 @@ use helmsman_vessel::RudderActuator;
 use std::ffi::OsString;
 use std::path::PathBuf;
 
+use crate::baselines::residual::with_recorded_residual;
 use crate::baselines::{LosPolicy, los_autopilot};
 use crate::evaluation::{eval_env, run_eval};
 use crate::report::figures::{comparison_figure, path_polyline, write_svg};
@@ -63,7 +64,7 @@ fn controller(
         (Some(dir), false) => {
             let run = RunDir::new(&dir);
             let base = with(run.finished_env()?);
-            let env = eval_env(&base, bench)?;
+            let env = with_recorded_residual(eval_env(&base, bench)?, &run)?;
             let pol = load_policy(&run, env.observation_space().dim())?;
             (env, Box::new(pol), format!("DRL ({})", dir.display()))
         }

@@ -101,6 +101,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         checkpoint_every: every,
         seed,
         guide: guided.then(GuideConfig::default),
+        residual: None,
         init_from: None,
     };
     let bar = ProgressBar::new(episodes);

@@ -103,6 +103,15 @@ pub fn eval_env(base: &EnvConfig, path: &PathConfig) -> Result<PathFollowingEnv>
     })
 }
 
+/// The evaluation environment of a learned run: [`eval_env`] with the run's residual
+/// base attached when it has one.
+///
+/// # Errors
+/// As [`eval_env`], and an unusable residual base.
+pub fn learned_env(spec: &crate::plan::TrainSpec, path: &PathConfig) -> Result<PathFollowingEnv> {
+    crate::baselines::residual::with_residual(eval_env(&spec.env, path)?, spec.residual.as_ref())
+}
+
 /// An evaluation scenario of the experiment settings.
 #[must_use]
 pub fn scenario(cfg: &ExperimentConfig, current: Current, ssec: bool) -> EvalScenario {

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use super::Prepared;
 use crate::config::ExperimentConfig;
-use crate::evaluation::{MetricsGrid, Outcome, benchmark_path, eval_env, run_eval, scenario};
+use crate::evaluation::{MetricsGrid, Outcome, benchmark_path, learned_env, run_eval, scenario};
 use crate::plan::{Job, arm_jobs};
 use crate::report::comparison::{self, EvalFigure};
 use crate::report::{runs_summary, write_text, write_trajectory};
@@ -129,7 +129,7 @@ fn evaluate_vessel(
     for (ai, arm) in cfg.arms.iter().enumerate() {
         for ssec in [false, true].into_iter().filter(|s| !s || arm.with_ssec) {
             for j in jobs.iter().filter(|j| j.vessel == vessel && j.setup == ai) {
-                let mut env = eval_env(&j.spec.env, &path)?;
+                let mut env = learned_env(&j.spec, &path)?;
                 let mut pol = load_policy(&j.spec.dir, env.observation_space().dim())?;
                 let result = run_eval(&mut env, &mut pol, &scenario(cfg, current, ssec))?;
                 let file = format!(

@@ -23,7 +23,8 @@ use crate::baselines::{LosPolicy, los_autopilot, los_autopilot_from};
 use crate::config::ExperimentConfig;
 use crate::evaluation::suite::{SuiteGrid, draw_starts, run_starts};
 use crate::evaluation::{
-    Condition, MetricsGrid, Outcome, benchmark_path, conditions, eval_env, run_eval, scenario,
+    Condition, MetricsGrid, Outcome, benchmark_path, conditions, eval_env, learned_env, run_eval,
+    scenario,
 };
 use crate::plan::{Job, benchmark_jobs, current_for};
 use crate::report::benchmark::BenchmarkReport;
@@ -188,7 +189,7 @@ fn evaluate_drl(
     let mut out = Vec::new();
     for d in drl_runs(cfg, jobs, vessel, c) {
         let j = d.job;
-        let mut env = eval_env(&j.spec.env, &path)?;
+        let mut env = learned_env(&j.spec, &path)?;
         let mut pol = load_policy(&j.spec.dir, env.observation_space().dim())?;
         let result = run_eval(&mut env, &mut pol, &scenario(cfg, c.current, d.ssec))?;
         let ssec = if d.ssec { "-ssec" } else { "" };
@@ -260,7 +261,7 @@ fn suite_vessel(
             suite.push(row, col, runs);
         }
         for d in drl_runs(cfg, jobs, vessel, c) {
-            let mut env = eval_env(&d.job.spec.env, &path)?;
+            let mut env = learned_env(&d.job.spec, &path)?;
             let mut pol = load_policy(&d.job.spec.dir, env.observation_space().dim())?;
             let sc = scenario(cfg, c.current, d.ssec);
             suite.push(d.row, col, run_starts(&mut env, &mut pol, &sc, &starts)?);

@@ -2,7 +2,8 @@
 //! which a run is reused, continued or resumed.
 //!
 //! A run folder holds `env.toml` (the environment, written before the first episode),
-//! `guide-los.toml` (a guided run's LOS tuning), `transfer-source.toml` (a transferred
+//! `guide-los.toml` (a guided run's LOS tuning), `residual.toml` (a residual run's base
+//! autopilot and authority), `transfer-source.toml` (a transferred
 //! run's source agent), `training.csv`, `validation.csv`, `best-score.toml`, the agent
 //! folders `checkpoint/`, `best/` and `final/`, and the `done` marker with the episode
 //! budget the run reached. [`RunDir`] owns the names and formats of these files; nothing
@@ -25,6 +26,17 @@ use crate::error::{Error, Result, read_err, write_err};
 
 mod reuse;
 pub use crate::error::Refusal;
+
+/// What a residual run acts on: its base autopilot's tuning and the authority of the
+/// learned correction (`residual.toml`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualRecord {
+    /// Authority κ, units of the rudder limit.
+    pub authority: f64,
+    /// The base autopilot's tuning (one vessel's table of a `configs/los.toml` file).
+    pub base: LosVesselConfig,
+}
 pub use reuse::{Expected, check_reusable, learner_config_difference};
 
 /// Folder (inside a run folder) holding the resumable training checkpoint.
@@ -43,6 +55,9 @@ pub const METRICS_FILE: &str = "training.csv";
 /// The LOS tuning a guided run was trained with (TOML of one vessel's table of
 /// `configs/los.toml`), written before its first episode.
 pub const GUIDE_LOS_FILE: &str = "guide-los.toml";
+/// The base autopilot and authority of a residual run ([`ResidualRecord`] as TOML),
+/// written before its first episode.
+pub const RESIDUAL_FILE: &str = "residual.toml";
 /// The environment a run was trained in (an env TOML), written before its first episode.
 pub const ENV_FILE: &str = "env.toml";
 /// File in a transferred run's folder naming the agent it started from.
@@ -260,6 +275,36 @@ impl RunDir {
     /// An unreadable or invalid record.
     pub fn recorded_guide(&self) -> Result<Option<LosVesselConfig>> {
         self.read_toml(GUIDE_LOS_FILE)
+    }
+
+    /// The residual base recorded in the run folder (`None` for an end-to-end run).
+    ///
+    /// # Errors
+    /// An unreadable or malformed record.
+    pub fn recorded_residual(&self) -> Result<Option<ResidualRecord>> {
+        self.read_toml(RESIDUAL_FILE)
+    }
+
+    /// Records a residual run's base autopilot (read from `file`) and authority.
+    ///
+    /// # Errors
+    /// The record cannot be written as TOML, or the file not.
+    pub fn write_residual(
+        &self,
+        file: &Path,
+        kind: VesselKind,
+        rec: &ResidualRecord,
+    ) -> Result<()> {
+        let body = toml::to_string(rec).map_err(|source| Error::TomlWrite {
+            what: "residual base",
+            source,
+        })?;
+        let text = format!(
+            "# Residual base autopilot ({}, {}) and the authority of the learned correction\n{body}",
+            file.display(),
+            kind.name()
+        );
+        self.write_record(RESIDUAL_FILE, &text)
     }
 
     /// Records the guide's tuning, read from `file`.

@@ -6,7 +6,9 @@ use helmsman_env::EnvConfig;
 use helmsman_los::LosVesselConfig;
 use std::collections::BTreeMap;
 
-use super::{ENV_FILE, GUIDE_LOS_FILE, RunDir, TRANSFER_SOURCE_FILE};
+use super::{
+    ENV_FILE, GUIDE_LOS_FILE, RESIDUAL_FILE, ResidualRecord, RunDir, TRANSFER_SOURCE_FILE,
+};
 use crate::error::{Error, Refusal, Result};
 
 /// What a run is asked to be: the settings its records must agree with to be reused.
@@ -20,6 +22,8 @@ pub struct Expected<'a> {
     pub guide: Option<&'a LosVesselConfig>,
     /// The finished run it starts from, for a transferred run.
     pub transfer_from: Option<&'a RunDir>,
+    /// The residual base and authority, for a residual run.
+    pub residual: Option<&'a ResidualRecord>,
 }
 
 impl RunDir {
@@ -52,10 +56,41 @@ impl RunDir {
         {
             return Ok(Some(diff));
         }
+        if let Some(diff) = self.residual_difference(expected.residual)? {
+            return Ok(Some(diff));
+        }
         match expected.guide {
             Some(g) => self.guide_difference(g),
             None => Ok(None),
         }
+    }
+
+    /// Why a run cannot continue as a residual run on `requested` (or end to end when
+    /// `None`).
+    fn residual_difference(&self, requested: Option<&ResidualRecord>) -> Result<Option<String>> {
+        let saved = self.recorded_residual()?;
+        Ok(match (saved, requested) {
+            (None, None) => None,
+            (Some(s), Some(r)) if s == *r => None,
+            (None, Some(_)) => Some(format!(
+                "trained end to end (no {RESIDUAL_FILE}), requested as a residual correction"
+            )),
+            (Some(s), None) => Some(format!(
+                "trained as a residual correction (authority {}), requested end to end",
+                s.authority
+            )),
+            (Some(s), Some(r)) => Some(format!(
+                "trained as a residual correction of authority {} on LOS λ = {}, Δ = {} L_pp ({:?}), requested authority {} on λ = {}, Δ = {} L_pp ({:?})",
+                s.authority,
+                s.base.lambda,
+                s.base.lookahead_lpp,
+                s.base.guidance,
+                r.authority,
+                r.base.lambda,
+                r.base.lookahead_lpp,
+                r.base.guidance
+            )),
+        })
     }
 
     /// How the recorded environment differs from `env` (at most three settings named),

@@ -42,6 +42,7 @@ impl Ask {
             env: &self.env,
             guide: self.guide.as_ref(),
             transfer_from: self.transfer.as_ref(),
+            residual: None,
         }
     }
 }

@@ -95,11 +95,12 @@ pub fn check_specs<'a>(
 ) -> Result<()> {
     let specs: Vec<&TrainSpec> = specs.into_iter().collect();
     let guides = guide_tunings(&specs)?;
+    let residuals = setup::residual_records(&specs)?;
     check_reusable(
         specs
             .iter()
-            .zip(&guides)
-            .map(|(s, g)| (&s.dir, expected(s, g.as_ref()))),
+            .zip(guides.iter().zip(&residuals))
+            .map(|(s, (g, r))| (&s.dir, expected(s, g.as_ref(), r.as_ref()))),
         retrain,
     )
 }

@@ -3,18 +3,19 @@
 //! fresh), its environment, guide, validation baseline and record files.
 
 use helmsman_ddpg::{DdpgAgent, DdpgConfig, LoadOptions};
-use helmsman_env::{Env, PathFollowingEnv};
+use helmsman_env::{Env, PathFollowingEnv, Policy, StepInfo};
 use helmsman_rl::{GuideConfig as RlGuide, Schedule, ScheduleUnit, TrainerConfig, TrainerState};
 use std::path::PathBuf;
 
 use super::TrainingError;
 use super::records::Records;
+use crate::baselines::residual::{residual_record, with_residual};
 use crate::baselines::{LosPolicy, autopilot, los_tuning};
 use crate::config::GuideConfig;
 use crate::error::{Error, Result};
 use crate::evaluation::validate_policy;
 use crate::plan::TrainSpec;
-use crate::run_store::{Expected, FINAL_DIR, learner_config_difference};
+use crate::run_store::{Expected, FINAL_DIR, ResidualRecord, learner_config_difference};
 use crate::workspace::LOS_CONFIG;
 
 /// A run ready to train: its environment, agent, counters, records and guide.
@@ -23,9 +24,34 @@ pub(super) struct Prepared<'a> {
     pub(super) env: PathFollowingEnv,
     pub(super) state: TrainerState,
     pub(super) records: Records,
-    /// The LOS guide of a guided run.
-    pub(super) guide: Option<LosPolicy>,
+    /// The guide of a guided run.
+    pub(super) guide: Option<Guide>,
     pub(super) trainer: TrainerConfig,
+}
+
+/// The guide of a guided run: the LOS autopilot, or for a residual run its base itself
+/// (the zero correction), so that the guided episodes demonstrate the base.
+#[derive(Debug, Clone)]
+pub(super) enum Guide {
+    /// The LOS autopilot commands the rudder.
+    Los(LosPolicy),
+    /// The residual base acts alone: a correction of zero.
+    ZeroCorrection,
+}
+
+impl Policy<StepInfo> for Guide {
+    fn act(&mut self, observation: &[f64], info: &StepInfo) -> Vec<f64> {
+        match self {
+            Self::Los(l) => l.act(observation, info),
+            Self::ZeroCorrection => vec![0.0],
+        }
+    }
+
+    fn reset(&mut self) {
+        if let Self::Los(l) = self {
+            l.reset();
+        }
+    }
 }
 
 /// The LOS tuning file of a run's guide, or of the baseline for an unguided run.
@@ -37,13 +63,31 @@ fn guide_file(guide: Option<&GuideConfig>) -> PathBuf {
 pub(super) fn expected<'a>(
     spec: &'a TrainSpec,
     guide: Option<&'a helmsman_los::LosVesselConfig>,
+    residual: Option<&'a ResidualRecord>,
 ) -> Expected<'a> {
     Expected {
         agent: &spec.agent,
         env: &spec.env,
         guide,
         transfer_from: spec.init_from.as_ref().map(|(d, _)| d),
+        residual,
     }
+}
+
+/// The residual record of every spec (`None` for end-to-end runs), in order.
+///
+/// # Errors
+/// An unreadable LOS tuning file.
+pub(super) fn residual_records(specs: &[&TrainSpec]) -> Result<Vec<Option<ResidualRecord>>> {
+    specs
+        .iter()
+        .map(|s| {
+            s.residual
+                .as_ref()
+                .map(|r| residual_record(r, s.env.vessel))
+                .transpose()
+        })
+        .collect()
 }
 
 /// The guide tuning of every spec (`None` for unguided runs), in order.
@@ -89,8 +133,14 @@ pub(super) fn agent_config(spec: &TrainSpec) -> DdpgConfig {
     cfg
 }
 
-/// The run's environment.
+/// The run's environment: its actions corrections to the residual base for a residual
+/// run.
 pub(super) fn new_env(spec: &TrainSpec) -> Result<PathFollowingEnv> {
+    with_residual(plain_env(spec)?, spec.residual.as_ref())
+}
+
+/// The run's environment without a residual base (the baselines' view of it).
+fn plain_env(spec: &TrainSpec) -> Result<PathFollowingEnv> {
     PathFollowingEnv::new(spec.env.clone()).map_err(|source| Error::Env {
         path: spec.dir.path().to_path_buf(),
         source: Box::new(source),
@@ -166,12 +216,17 @@ pub(super) fn prepare<'a>(
     let env = new_env(spec)?;
     let agent_cfg = agent_config(spec);
     // The guide's tuning (the baseline's when not guided): the LOS reference of the
-    // validation log, and the guide of a guided run, recorded in the run folder.
+    // validation log, and the guide of a guided run, recorded in the run folder. A
+    // residual run's reference is its base, and its guide the base alone.
     let kind = spec.env.vessel;
-    let los_file = guide_file(spec.guide.as_ref());
+    let residual = residual_records(&[spec])?.pop().flatten();
+    let los_file = match &spec.residual {
+        Some(r) => r.los.clone(),
+        None => guide_file(spec.guide.as_ref()),
+    };
     let tuning = los_tuning(&los_file, kind)?;
     let guide = spec.guide.as_ref().map(|_| &tuning);
-    if let Some(diff) = run.reuse_refusal(&expected(spec, guide))? {
+    if let Some(diff) = run.reuse_refusal(&expected(spec, guide, residual.as_ref()))? {
         return Err(TrainingError::Refused {
             run: run.path().to_path_buf(),
             diff,
@@ -191,9 +246,16 @@ pub(super) fn prepare<'a>(
     if spec.guide.is_some() {
         run.write_guide(&los_file, kind, &tuning)?;
     }
+    if let (Some(r), Some(rec)) = (&spec.residual, &residual) {
+        run.write_residual(&r.los, kind, rec)?;
+    }
     let los_ap = autopilot(kind, &tuning, &los_file)?;
-    let mut validation = new_env(spec)?;
-    let los_score = validate_policy(&mut LosPolicy::new(los_ap), &mut validation)?;
+    let los_score = match &spec.residual {
+        // The base as it acts in the residual environment (stepped, its states kept).
+        Some(_) => validate_policy(&mut Guide::ZeroCorrection, &mut new_env(spec)?)?,
+        None => validate_policy(&mut LosPolicy::new(los_ap.clone()), &mut plain_env(spec)?)?,
+    };
+    let validation = new_env(spec)?;
     let records = Records::new(run.clone(), metrics, best, validation, los_score);
     let trainer = TrainerConfig {
         episodes: spec.episodes,
@@ -208,7 +270,10 @@ pub(super) fn prepare<'a>(
         env,
         state,
         records,
-        guide: spec.guide.as_ref().map(|_| LosPolicy::new(los_ap)),
+        guide: spec.guide.as_ref().map(|_| match spec.residual {
+            Some(_) => Guide::ZeroCorrection,
+            None => Guide::Los(LosPolicy::new(los_ap)),
+        }),
         trainer,
     };
     Ok((prepared, agent))

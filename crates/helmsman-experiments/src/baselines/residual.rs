@@ -1,0 +1,158 @@
+//! Residual learning on a baseline: the base LOS autopilot of a residual run
+//! (`[train.residual]`), attached to the environments its agent trains, validates and
+//! is evaluated in ([`helmsman_env::residual`]).
+//!
+//! ```no_run
+//! use helmsman_experiments::baselines::residual::{residual_base, with_residual};
+//! use helmsman_experiments::config::ResidualConfig;
+//! use helmsman_env::{EnvConfig, PathFollowingEnv, VesselKind};
+//! let cfg = ResidualConfig::default(); // the tuned LOS, authority 0.5
+//! let env = PathFollowingEnv::new(EnvConfig::default())?;
+//! let env = with_residual(env, Some(&cfg))?; // actions are now corrections
+//! # Ok::<(), helmsman_experiments::Error>(())
+//! ```
+
+use helmsman_env::{PathFollowingEnv, ResidualBase, VesselKind};
+use helmsman_los::LosVesselConfig;
+use std::path::Path;
+
+use super::{LosPolicy, autopilot, los_tuning};
+use crate::config::ResidualConfig;
+use crate::error::{Error, Result};
+use crate::run_store::{RESIDUAL_FILE, ResidualRecord, RunDir};
+
+/// The base controller of `cfg` for a vessel `kind` in an environment of control
+/// interval `dt` (s): the LOS autopilot of the tuning file, stepped every interval when
+/// it has states (ILOS, ALOS, integral action), with the authority of `cfg`.
+///
+/// # Errors
+/// [`Error::Los`] for an unreadable tuning file, [`Error::Baseline`] for an autopilot
+/// that cannot be built, [`Error::Env`] for an authority out of range.
+pub fn residual_base(cfg: &ResidualConfig, kind: VesselKind, dt: f64) -> Result<ResidualBase> {
+    let tuning = los_tuning(&cfg.los, kind)?;
+    base_of(&tuning, cfg.authority, kind, dt, &cfg.los)
+}
+
+/// The base of a tuning `tuning` (read from `file`, named in errors) and an authority.
+fn base_of(
+    tuning: &LosVesselConfig,
+    authority: f64,
+    kind: VesselKind,
+    dt: f64,
+    file: &Path,
+) -> Result<ResidualBase> {
+    let policy = LosPolicy::for_env(autopilot(kind, tuning, file)?, dt);
+    ResidualBase::new(Box::new(policy), authority).map_err(|source| Error::Env {
+        path: file.to_path_buf(),
+        source: Box::new(source.into()),
+    })
+}
+
+/// `env` with the base a finished run recorded (`residual.toml`) attached; unchanged
+/// for an end-to-end run.
+///
+/// # Errors
+/// An unreadable record, or an autopilot that cannot be built from it.
+pub fn with_recorded_residual(env: PathFollowingEnv, run: &RunDir) -> Result<PathFollowingEnv> {
+    let Some(rec) = run.recorded_residual()? else {
+        return Ok(env);
+    };
+    let (kind, dt) = (env.config().vessel, env.config().dt);
+    let file = run.path().join(RESIDUAL_FILE);
+    Ok(env.with_residual_base(base_of(&rec.base, rec.authority, kind, dt, &file)?))
+}
+
+/// `env` with the base of `residual` attached (unchanged when `None`).
+///
+/// # Errors
+/// As [`residual_base`].
+pub fn with_residual(
+    env: PathFollowingEnv,
+    residual: Option<&ResidualConfig>,
+) -> Result<PathFollowingEnv> {
+    let Some(cfg) = residual else {
+        return Ok(env);
+    };
+    let base = residual_base(cfg, env.config().vessel, env.config().dt)?;
+    Ok(env.with_residual_base(base))
+}
+
+/// The record a residual run keeps of its base (`residual.toml`).
+///
+/// # Errors
+/// [`Error::Los`] for an unreadable tuning file.
+pub fn residual_record(cfg: &ResidualConfig, kind: VesselKind) -> Result<ResidualRecord> {
+    Ok(ResidualRecord {
+        authority: cfg.authority,
+        base: los_tuning(&cfg.los, kind)?,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use helmsman_env::{Env, EnvConfig, Policy};
+    use std::path::PathBuf;
+
+    /// With a zero correction the residual environment steers as the base autopilot
+    /// does on its own; with the base's own action as the correction at authority 1 it
+    /// commands twice the base (where unsaturated).
+    #[test]
+    fn the_residual_environment_applies_the_tuned_base_autopilot() {
+        let cfg = ResidualConfig {
+            authority: 1.0,
+            ..ResidualConfig::default()
+        };
+        let plain = || PathFollowingEnv::new(EnvConfig::default()).expect("env");
+        let mut env = with_residual(plain(), Some(&cfg)).expect("residual env");
+        let mut alone = plain();
+        let mut base = LosPolicy::for_env(
+            autopilot(
+                VesselKind::Mariner,
+                &los_tuning(&cfg.los, VesselKind::Mariner).unwrap(),
+                &cfg.los,
+            )
+            .unwrap(),
+            1.0,
+        );
+        let (_, info) = env.reset(5).expect("reset");
+        let (obs_alone, info_alone) = alone.reset(5).expect("reset");
+        assert_eq!(info.pose, info_alone.pose);
+        let u = base.act(&obs_alone, &info_alone)[0];
+        let s = env.step(&[0.0]).expect("step");
+        let want = u.clamp(-1.0, 1.0) * s.info.rudder_limit;
+        assert_eq!(s.info.rudder_command, want);
+        let s2 = env.step(&[0.0]).expect("step");
+        let u2 = base.act(&s.observation, &s.info)[0];
+        assert_eq!(
+            s2.info.rudder_command,
+            u2.clamp(-1.0, 1.0) * s2.info.rudder_limit
+        );
+        assert!(
+            u != 0.0,
+            "the spawn is off the path, so the base commands a rudder"
+        );
+        // At authority 1, a correction equal to the base's action doubles it.
+        let mut env = with_residual(plain(), Some(&cfg)).expect("residual env");
+        let (obs, info) = env.reset(5).expect("reset");
+        base.reset();
+        let u = base.act(&obs, &info)[0];
+        let s = env.step(&[u]).expect("step");
+        let want = (2.0 * u).clamp(-1.0, 1.0) * s.info.rudder_limit;
+        assert!((s.info.rudder_command - want).abs() < 1e-15);
+    }
+
+    #[test]
+    fn an_unreadable_base_file_is_an_error_naming_it() {
+        let cfg = ResidualConfig {
+            los: PathBuf::from("configs/no-such-los.toml"),
+            ..ResidualConfig::default()
+        };
+        let env = PathFollowingEnv::new(EnvConfig::default()).expect("env");
+        let e = with_residual(env, Some(&cfg)).unwrap_err();
+        assert!(
+            crate::chain::describe(&e).contains("no-such-los.toml"),
+            "{e}"
+        );
+    }
+}

@@ -105,6 +105,8 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
         "convergence",
         "population-check",
         "population-check-single",
+        "straight-line-residual",
+        "curved-residual",
     ] {
         let cfg = shipped(name);
         let b = cfg.train.budget_for(VesselKind::Tanker);
@@ -125,6 +127,43 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
     let agent =
         crate::plan::load_agent(&crate::workspace::resolve(&straight.train.agent)).expect("agent");
     assert!(agent.bc_demonstrations_only && agent.bc_floor == 0.04 && agent.td3.is_some());
+    // The residual pair: the curved runs continue the straight-line residual ones, each on
+    // its own path's tuned LOS; the end-to-end experiments have no base.
+    let (sr, cr) = (
+        shipped("straight-line-residual"),
+        shipped("curved-residual"),
+    );
+    let (a, b) = (
+        sr.train.residual.expect("base"),
+        cr.train.residual.expect("base"),
+    );
+    assert_eq!(
+        a.los,
+        std::path::PathBuf::from("configs/los-tuned-straight.toml")
+    );
+    assert_eq!(
+        b.los,
+        std::path::PathBuf::from("configs/los-tuned-curved.toml")
+    );
+    assert_eq!(cr.train.transfer_from, sr.output.clone());
+    assert_eq!(cr.train.agent, sr.train.agent);
+    assert!(straight.train.residual.is_none() && shipped("curved").train.residual.is_none());
+}
+
+#[test]
+fn a_residual_authority_outside_its_range_is_refused_when_the_config_is_read() {
+    for v in ["0.0", "-0.5", "2.5", "nan"] {
+        let e = toml::from_str::<ExperimentConfig>(&format!("[train.residual]\nauthority = {v}\n"))
+            .expect("parses")
+            .validate()
+            .expect_err(v)
+            .to_string();
+        assert!(e.contains("train.residual.authority"), "{v}: {e}");
+    }
+    let ok =
+        toml::from_str::<ExperimentConfig>("[train.residual]\nauthority = 2.0\n").expect("parses");
+    ok.validate().expect("2 rudder limits is allowed");
+    assert!(toml::from_str::<ExperimentConfig>("[train.residual]\nauthorty = 1\n").is_err());
 }
 
 #[test]

@@ -33,6 +33,7 @@ struct Ask {
     env: EnvConfig,
     guide: Option<LosVesselConfig>,
     transfer: Option<RunDir>,
+    residual: Option<ResidualRecord>,
 }
 
 impl Ask {
@@ -42,7 +43,7 @@ impl Ask {
             env: &self.env,
             guide: self.guide.as_ref(),
             transfer_from: self.transfer.as_ref(),
-            residual: None,
+            residual: self.residual.as_ref(),
         }
     }
 }
@@ -81,6 +82,7 @@ fn runs_of_another_agent_configuration_or_environment_are_not_reused() {
         env: EnvConfig::default(),
         guide: None,
         transfer: None,
+        residual: None,
     };
     // A checkpoint without the environment record it should have been written with
     // (runs from before the record was kept) is not reused; a fresh run is.
@@ -139,6 +141,7 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
         env: EnvConfig::default(),
         guide: Some(g),
         transfer: None,
+        residual: None,
     };
     let e = refused(&run, &guided(shipped));
     assert!(e.contains("no record of its LOS guide"), "{e}");
@@ -178,6 +181,7 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
         env: EnvConfig::default(),
         guide: None,
         transfer: Some(src.clone()),
+        residual: None,
     };
     let e = refused(&run, &transferred);
     assert!(
@@ -189,6 +193,58 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
     save_source(2);
     let e = refused(&run, &transferred);
     assert!(e.contains("has since been trained again"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn residual_runs_are_held_to_their_base_and_authority() {
+    let dir = temp("reuse-residual");
+    let space = helmsman_env::BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    let agent = DdpgConfig {
+        actor_hidden: [4, 3],
+        critic_hidden: [4, 3],
+        replay_capacity: 64,
+        ..DdpgConfig::default()
+    };
+    let run = RunDir::new(dir.join("run"));
+    DdpgAgent::new(agent.clone(), 2, &space)
+        .expect("agent")
+        .save_checkpoint(&run.checkpoint_dir(), false, None)
+        .expect("save");
+    run.write_env(&EnvConfig::default()).expect("env record");
+    let tuned_file = Path::new("configs/los-tuned-straight.toml");
+    let tuned = los_tuning(tuned_file, VesselKind::Mariner).expect("tuned file");
+    let shipped = los_tuning(Path::new(LOS_CONFIG), VesselKind::Mariner).expect("shipped");
+    let ask = |residual: Option<ResidualRecord>| Ask {
+        agent: agent.clone(),
+        env: EnvConfig::default(),
+        guide: None,
+        transfer: None,
+        residual,
+    };
+    let on = |base: LosVesselConfig, authority: f64| Some(ResidualRecord { authority, base });
+    // An end-to-end run is not continued as a residual one.
+    reusable(&run, &ask(None));
+    let e = refused(&run, &ask(on(tuned, 0.5)));
+    assert!(e.contains("trained end to end"), "{e}");
+    // A residual run is held to its base and authority, and not continued end to end.
+    let rec = on(tuned, 0.5).expect("record");
+    run.write_residual(tuned_file, VesselKind::Mariner, &rec)
+        .expect("record");
+    assert_eq!(run.recorded_residual().expect("read"), Some(rec));
+    reusable(&run, &ask(on(tuned, 0.5)));
+    let e = refused(&run, &ask(None));
+    assert!(e.contains("requested end to end"), "{e}");
+    let e = refused(&run, &ask(on(tuned, 0.25)));
+    assert!(
+        e.contains("authority 0.5") && e.contains("authority 0.25"),
+        "{e}"
+    );
+    let e = refused(&run, &ask(on(shipped, 0.5)));
+    assert!(e.contains("λ = 0.15") && e.contains("λ = 0.2"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -253,7 +253,7 @@ pub(super) fn prepare<'a>(
     let los_score = match &spec.residual {
         // The base as it acts in the residual environment (stepped, its states kept).
         Some(_) => validate_policy(&mut Guide::ZeroCorrection, &mut new_env(spec)?)?,
-        None => validate_policy(&mut LosPolicy::new(los_ap.clone()), &mut plain_env(spec)?)?,
+        None => validate_policy(&mut LosPolicy::new(los_ap), &mut plain_env(spec)?)?,
     };
     let validation = new_env(spec)?;
     let records = Records::new(run.clone(), metrics, best, validation, los_score);

@@ -2,9 +2,7 @@
 //! reuse rules, its lock and its refusal of damaged records and checkpoint sidecars.
 
 use helmsman_env::EnvConfig;
-use helmsman_experiments::run_store::{
-    BEST_DIR, BEST_SCORE_FILE, ENV_FILE, LOCK_FILE, METRICS_FILE, RunDir,
-};
+use helmsman_experiments::run_store::{BEST_DIR, BEST_SCORE_FILE, ENV_FILE, METRICS_FILE, RunDir};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -17,10 +15,15 @@ fn temp(name: &str) -> PathBuf {
 
 /// A short-episode environment file (50 steps of the shipped minimal environment).
 fn short_env(dir: &Path) -> PathBuf {
+    env_of(dir, 50)
+}
+
+/// The shipped minimal environment with episodes of `steps` steps, as a file in `dir`.
+fn env_of(dir: &Path, steps: usize) -> PathBuf {
     let shipped =
         helmsman_experiments::workspace::resolve(Path::new("configs/envs/straight-minimal.toml"));
     let mut env = EnvConfig::from_file(&shipped).expect("shipped env");
-    env.max_steps = 50;
+    env.max_steps = steps;
     let p = dir.join("short.toml");
     std::fs::write(&p, env.to_toml_string().expect("toml")).expect("env file");
     p
@@ -39,28 +42,6 @@ fn train(env: &Path, out: &Path, extra: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-/// Every file of a folder (recursively, the lock file aside) with a hash of its bytes.
-fn snapshot(dir: &Path) -> Vec<(PathBuf, u64)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).expect("read dir") {
-            let p = e.expect("entry").path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.file_name().is_some_and(|n| n != LOCK_FILE) {
-                let bytes = std::fs::read(&p).expect("read");
-                let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-                    (h ^ u64::from(*b)).wrapping_mul(0x100_0000_01b3)
-                });
-                out.push((p, hash));
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
 #[test]
 fn a_refused_resume_changes_nothing() {
     let dir = temp("refused");
@@ -75,7 +56,7 @@ fn a_refused_resume_changes_nothing() {
     let run = RunDir::new(&out);
     assert!(run.is_finished() && run.has_checkpoint().expect("readable"));
     assert!(run.file(ENV_FILE).is_file() && run.file(METRICS_FILE).is_file());
-    let before = snapshot(&out);
+    let before = crate::files::contents(&out);
     // The same folder, another vessel: the recorded environment disagrees.
     let again = train(&env, &out, &["--vessel", "tanker"]);
     let err = String::from_utf8_lossy(&again.stderr);
@@ -87,7 +68,7 @@ fn a_refused_resume_changes_nothing() {
         err.contains("cannot resume") && err.contains("vessel: trained with \"mariner\""),
         "{err}"
     );
-    assert_eq!(snapshot(&out), before, "a refused resume rewrote the run");
+    crate::files::assert_same_files(&before, &crate::files::contents(&out), "a refused resume");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -219,10 +200,17 @@ fn damaged_sidecars_and_records_are_refused_naming_the_file() {
 
 /// A small agent (fast updates) for the signal test.
 fn small_agent(dir: &Path) -> PathBuf {
+    agent_of(dir, 32, 20_000, 32, 100)
+}
+
+/// An agent file in `dir` with hidden layers of `width`, and the replay and batch sizes.
+fn agent_of(dir: &Path, width: usize, capacity: usize, batch: usize, min_replay: usize) -> PathBuf {
     let p = dir.join("agent.toml");
     std::fs::write(
         &p,
-        "actor_hidden = [32, 32]\ncritic_hidden = [32, 32]\nreplay_capacity = 20000\nbatch_size = 32\nmin_replay = 100\n",
+        format!(
+            "actor_hidden = [{width}, {width}]\ncritic_hidden = [{width}, {width}]\nreplay_capacity = {capacity}\nbatch_size = {batch}\nmin_replay = {min_replay}\n"
+        ),
     )
     .expect("agent file");
     p
@@ -353,34 +341,13 @@ fn bad_options_and_outputs_are_named_once() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The file names and contents under `dir` (recursively; lock file aside), for a
-/// byte-for-byte comparison of two runs.
-fn contents(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    snapshot(dir)
-        .into_iter()
-        .map(|(p, _)| {
-            let bytes = std::fs::read(&p).expect("read");
-            (p.strip_prefix(dir).expect("inside").to_path_buf(), bytes)
-        })
-        .collect()
-}
-
 #[test]
 fn a_kill_at_every_file_system_step_resumes_bitwise() {
+    use crate::files::{assert_same_files, contents};
     use helmsman_ddpg::checkpoint::crash::{CRASH_ENV, CRASH_EXIT_STATUS};
     let dir = temp("crash");
-    let shipped =
-        helmsman_experiments::workspace::resolve(Path::new("configs/envs/straight-minimal.toml"));
-    let mut cfg = EnvConfig::from_file(&shipped).expect("shipped env");
-    cfg.max_steps = 20;
-    let env = dir.join("short.toml");
-    std::fs::write(&env, cfg.to_toml_string().expect("toml")).expect("env file");
-    let agent = dir.join("agent.toml");
-    std::fs::write(
-        &agent,
-        "actor_hidden = [16, 16]\ncritic_hidden = [16, 16]\nreplay_capacity = 1000\nbatch_size = 8\nmin_replay = 16\n",
-    )
-    .expect("agent file");
+    let env = env_of(&dir, 20);
+    let agent = agent_of(&dir, 16, 1000, 8, 16);
     let agent_arg = agent.to_str().expect("utf-8 path");
     let args = [
         "--agent",
@@ -426,16 +393,7 @@ fn a_kill_at_every_file_system_step_resumes_bitwise() {
             "resume after a kill at crash point {n}: {}",
             String::from_utf8_lossy(&resumed.stderr)
         );
-        let got = contents(&cut);
-        let names = |c: &[(PathBuf, Vec<u8>)]| c.iter().map(|(p, _)| p.clone()).collect::<Vec<_>>();
-        assert_eq!(
-            names(&got),
-            names(&expected),
-            "files after a kill at point {n}"
-        );
-        for ((p, a), (_, b)) in expected.iter().zip(&got) {
-            assert!(a == b, "{} differs after a kill at point {n}", p.display());
-        }
+        assert_same_files(&expected, &contents(&cut), &format!("a kill at point {n}"));
     }
     // Three episodes with a checkpoint each, validation, best and final agents: dozens
     // of steps. Far fewer means the crash points are not where the writes are.

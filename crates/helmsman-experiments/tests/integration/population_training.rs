@@ -149,30 +149,9 @@ fn population_crash_child() {
     train_all(&crash_specs(Path::new(&root)), CRASH_SCHEDULE, false).expect("trains");
 }
 
-/// Every file under `dir` (recursively; lock files aside) with its bytes.
-fn contents(dir: &Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).expect("read dir").flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p
-                .file_name()
-                .is_some_and(|n| n != helmsman_experiments::run_store::LOCK_FILE)
-            {
-                let bytes = std::fs::read(&p).expect("read");
-                out.push((p.strip_prefix(dir).expect("inside").to_path_buf(), bytes));
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
 #[test]
 fn a_kill_at_every_step_of_a_population_resumes_bitwise() {
+    use crate::files::{assert_same_files, contents};
     use helmsman_ddpg::checkpoint::crash::{CRASH_ENV, CRASH_EXIT_STATUS};
     let root = std::env::temp_dir().join(format!("helmsman-pop-crash-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
@@ -202,18 +181,7 @@ fn a_kill_at_every_step_of_a_population_resumes_bitwise() {
         crashes += 1;
         train_all(&crash_specs(&cut), CRASH_SCHEDULE, false)
             .unwrap_or_else(|e| panic!("resume after a kill at crash point {n}: {e}"));
-        let got = contents(&cut);
-        let names = |c: &[(std::path::PathBuf, Vec<u8>)]| {
-            c.iter().map(|(p, _)| p.clone()).collect::<Vec<_>>()
-        };
-        assert_eq!(
-            names(&got),
-            names(&expected),
-            "files after a kill at point {n}"
-        );
-        for ((p, a), (_, b)) in expected.iter().zip(&got) {
-            assert!(a == b, "{} differs after a kill at point {n}", p.display());
-        }
+        assert_same_files(&expected, &contents(&cut), &format!("a kill at point {n}"));
     }
     eprintln!("killed and resumed at each of {crashes} crash points");
     assert!(crashes >= 30, "only {crashes} crash points");

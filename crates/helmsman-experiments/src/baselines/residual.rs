@@ -143,6 +143,40 @@ mod tests {
     }
 
     #[test]
+    fn an_evaluated_run_acts_on_the_base_it_recorded() {
+        let dir =
+            std::env::temp_dir().join(format!("helmsman-residual-rec-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let run = RunDir::new(&dir);
+        run.create().expect("run folder");
+        let plain = || PathFollowingEnv::new(EnvConfig::default()).expect("env");
+        // An end-to-end run: no base.
+        let env = with_recorded_residual(plain(), &run).expect("no record");
+        assert!(env.residual_base().is_none());
+        let cfg = ResidualConfig {
+            authority: 0.25,
+            ..ResidualConfig::default()
+        };
+        let rec = residual_record(&cfg, VesselKind::Mariner).expect("record");
+        run.write_residual(&cfg.los, VesselKind::Mariner, &rec)
+            .expect("write");
+        let mut env = with_recorded_residual(plain(), &run).expect("recorded base");
+        assert_eq!(env.residual_base().map(ResidualBase::authority), Some(0.25));
+        // It steers as the residual environment of the config does.
+        let mut want = with_residual(plain(), Some(&cfg)).expect("configured base");
+        env.reset(9).expect("reset");
+        want.reset(9).expect("reset");
+        for a in [0.0, 0.7, -0.3] {
+            let (s, w) = (
+                env.step(&[a]).expect("step"),
+                want.step(&[a]).expect("step"),
+            );
+            assert_eq!(s.info.rudder_command, w.info.rudder_command);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
     fn an_unreadable_base_file_is_an_error_naming_it() {
         let cfg = ResidualConfig {
             los: PathBuf::from("configs/no-such-los.toml"),

@@ -295,16 +295,8 @@ impl RunDir {
         kind: VesselKind,
         rec: &ResidualRecord,
     ) -> Result<()> {
-        let body = toml::to_string(rec).map_err(|source| Error::TomlWrite {
-            what: "residual base",
-            source,
-        })?;
-        let text = format!(
-            "# Residual base autopilot ({}, {}) and the authority of the learned correction\n{body}",
-            file.display(),
-            kind.name()
-        );
-        self.write_record(RESIDUAL_FILE, &text)
+        let head = "Residual base autopilot and the authority of the learned correction";
+        self.write_toml_record(RESIDUAL_FILE, "residual base", head, (file, kind), rec)
     }
 
     /// Records the guide's tuning, read from `file`.
@@ -317,16 +309,23 @@ impl RunDir {
         kind: VesselKind,
         tuning: &LosVesselConfig,
     ) -> Result<()> {
-        let body = toml::to_string(tuning).map_err(|source| Error::TomlWrite {
-            what: "guide tuning",
-            source,
-        })?;
-        let text = format!(
-            "# LOS tuning of the guide ({}, {})\n{body}",
-            file.display(),
-            kind.name()
-        );
-        self.write_record(GUIDE_LOS_FILE, &text)
+        let head = "LOS tuning of the guide";
+        self.write_toml_record(GUIDE_LOS_FILE, "guide tuning", head, (file, kind), tuning)
+    }
+
+    /// Writes `value` as the TOML record `name`, under a comment line `head` that names
+    /// the source file and vessel; `what` names the value in errors.
+    fn write_toml_record(
+        &self,
+        name: &str,
+        what: &'static str,
+        head: &str,
+        (file, kind): (&Path, VesselKind),
+        value: &impl serde::Serialize,
+    ) -> Result<()> {
+        let body = toml::to_string(value).map_err(|source| Error::TomlWrite { what, source })?;
+        let text = format!("# {head} ({}, {})\n{body}", file.display(), kind.name());
+        self.write_record(name, &text)
     }
 
     /// The agent folder the run hands on: `best/` (the best validation return) when

@@ -112,25 +112,32 @@ fn runs_of_another_agent_configuration_or_environment_are_not_reused() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn guided_and_transferred_runs_are_held_to_their_records() {
-    let dir = temp("reuse-guide");
+/// A run folder `dir/run` with a checkpoint of a tiny agent (2 observations, one
+/// action) and the default environment recorded; its agent config and action space.
+fn checkpointed_run(dir: &Path) -> (RunDir, DdpgConfig, helmsman_env::BoxSpace) {
     let space = helmsman_env::BoxSpace {
         low: vec![-1.0],
         high: vec![1.0],
     };
-    let plain = DdpgConfig {
+    let agent = DdpgConfig {
         actor_hidden: [4, 3],
         critic_hidden: [4, 3],
         replay_capacity: 64,
         ..DdpgConfig::default()
     };
     let run = RunDir::new(dir.join("run"));
-    DdpgAgent::new(plain.clone(), 2, &space)
+    DdpgAgent::new(agent.clone(), 2, &space)
         .expect("agent")
         .save_checkpoint(&run.checkpoint_dir(), false, None)
         .expect("save");
     run.write_env(&EnvConfig::default()).expect("env record");
+    (run, agent, space)
+}
+
+#[test]
+fn guided_and_transferred_runs_are_held_to_their_records() {
+    let dir = temp("reuse-guide");
+    let (run, plain, space) = checkpointed_run(&dir);
     // A guided run is held to the guide it recorded, and one without a record (from
     // before the record was kept) is not reused.
     let shipped = los_tuning(Path::new(LOS_CONFIG), VesselKind::Mariner).expect("shipped");
@@ -199,22 +206,7 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
 #[test]
 fn residual_runs_are_held_to_their_base_and_authority() {
     let dir = temp("reuse-residual");
-    let space = helmsman_env::BoxSpace {
-        low: vec![-1.0],
-        high: vec![1.0],
-    };
-    let agent = DdpgConfig {
-        actor_hidden: [4, 3],
-        critic_hidden: [4, 3],
-        replay_capacity: 64,
-        ..DdpgConfig::default()
-    };
-    let run = RunDir::new(dir.join("run"));
-    DdpgAgent::new(agent.clone(), 2, &space)
-        .expect("agent")
-        .save_checkpoint(&run.checkpoint_dir(), false, None)
-        .expect("save");
-    run.write_env(&EnvConfig::default()).expect("env record");
+    let (run, agent, _) = checkpointed_run(&dir);
     let tuned_file = Path::new("configs/los-tuned-straight.toml");
     let tuned = los_tuning(tuned_file, VesselKind::Mariner).expect("tuned file");
     let shipped = los_tuning(Path::new(LOS_CONFIG), VesselKind::Mariner).expect("shipped");

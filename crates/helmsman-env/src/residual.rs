@@ -45,7 +45,7 @@ pub const MAX_AUTHORITY: f64 = 2.0;
 
 /// A base controller and the authority of the correction added to its action.
 pub struct ResidualBase {
-    policy: Box<dyn Policy<StepInfo> + Send>,
+    policy: Box<dyn Policy<StepInfo> + Send + Sync>,
     authority: f64,
 }
 
@@ -58,14 +58,15 @@ impl fmt::Debug for ResidualBase {
 }
 
 impl ResidualBase {
-    /// A base controller (returning one normalised rudder action) and the authority κ of
-    /// the correction, in units of the rudder limit.
+    /// A base controller (returning one normalised rudder action; `Send + Sync`, as the
+    /// environment that holds it is) and the authority κ of the correction, in units of
+    /// the rudder limit.
     ///
     /// # Errors
     /// [`ConfigError::OutOfRange`] (field `residual.authority`) unless
     /// 0 < κ ≤ [`MAX_AUTHORITY`].
     pub fn new(
-        policy: Box<dyn Policy<StepInfo> + Send>,
+        policy: Box<dyn Policy<StepInfo> + Send + Sync>,
         authority: f64,
     ) -> Result<Self, ConfigError> {
         ConfigError::check(

@@ -33,7 +33,7 @@ impl Policy<StepInfo> for Fixed {
     }
 }
 
-fn residual_env(base: Box<dyn Policy<StepInfo> + Send>, authority: f64) -> PathFollowingEnv {
+fn residual_env(base: Box<dyn Policy<StepInfo> + Send + Sync>, authority: f64) -> PathFollowingEnv {
     PathFollowingEnv::new(EnvConfig::default())
         .unwrap()
         .with_residual_base(ResidualBase::new(base, authority).unwrap())

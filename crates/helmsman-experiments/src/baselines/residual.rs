@@ -2,14 +2,15 @@
 //! (`[train.residual]`), attached to the environments its agent trains, validates and
 //! is evaluated in ([`helmsman_env::residual`]).
 //!
-//! ```no_run
-//! use helmsman_experiments::baselines::residual::{residual_base, with_residual};
+//! ```
+//! use helmsman_env::{EnvConfig, PathFollowingEnv};
+//! use helmsman_experiments::baselines::residual::with_residual;
 //! use helmsman_experiments::config::ResidualConfig;
-//! use helmsman_env::{EnvConfig, PathFollowingEnv, VesselKind};
 //! let cfg = ResidualConfig::default(); // the tuned LOS, authority 0.5
 //! let env = PathFollowingEnv::new(EnvConfig::default())?;
 //! let env = with_residual(env, Some(&cfg))?; // actions are now corrections
-//! # Ok::<(), helmsman_experiments::Error>(())
+//! assert_eq!(env.residual_base().map(|b| b.authority()), Some(0.5));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 use helmsman_env::{PathFollowingEnv, ResidualBase, VesselKind};

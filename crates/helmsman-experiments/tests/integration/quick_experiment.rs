@@ -212,3 +212,62 @@ fn check_suite_files(out: &std::path::Path) {
         assert_eq!(f[6], expect, "{line}");
     }
 }
+
+/// The row `metric,controller,<cells>` of `table.csv`.
+fn table_row(out: &std::path::Path, metric: &str, controller: &str) -> Vec<f64> {
+    let prefix = format!("{metric},{controller},");
+    csv_lines(&out.join("table.csv"))
+        .iter()
+        .find(|l| l.starts_with(&prefix))
+        .unwrap_or_else(|| panic!("no {prefix} row"))
+        .split(',')
+        .skip(2)
+        .map(|v| v.parse().expect("number"))
+        .collect()
+}
+
+/// The residual straight-line experiment in its quick form: its runs record their base,
+/// and the learned controller is evaluated acting on that base. After two guided
+/// episodes its correction is still near zero (the actor's last layer starts within
+/// ±3e-3), so it steers as the tuned LOS does; evaluated without the base, its near-zero
+/// rudder command would leave the vessel on its initial heading.
+#[test]
+fn quick_residual_runs_record_their_base_and_are_evaluated_on_it() {
+    let opts = Options {
+        quick: true,
+        config: Some("configs/experiments/straight-line-residual.toml".into()),
+        ..Options::default()
+    };
+    let mut exp = Prepared::new(ExperimentKind::StraightLine, opts).expect("shipped config parses");
+    let out = std::env::temp_dir().join(format!("helmsman-quick-residual-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    exp.cfg.output = Some(out.clone());
+    experiment::run(&exp).expect("quick residual experiment runs");
+    let rec = std::fs::read_to_string(
+        out.join("runs/mariner-residual-minimal-no-current-s1/residual.toml"),
+    )
+    .expect("a residual run records its base");
+    assert!(
+        rec.contains("authority = 0.5") && rec.contains("[base]"),
+        "{rec}"
+    );
+    let tuned = table_row(
+        &out,
+        "mean_abs_cross_track_m",
+        "LOS (tuned on training episodes)",
+    );
+    let plain = table_row(&out, "mean_abs_cross_track_m", "LOS");
+    let learned = table_row(&out, "mean_abs_cross_track_m", "DRL residual-minimal");
+    for (t, l) in tuned.iter().zip(&learned) {
+        assert!(
+            (t - l).abs() <= 0.01 * t,
+            "residual {l} m vs its base {t} m"
+        );
+    }
+    // The 0.9 m/s cell tells the two LOS tunings apart, so the match is with the base.
+    assert!(
+        (plain[1] - tuned[1]).abs() > 0.1 * tuned[1],
+        "{plain:?} vs {tuned:?}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -179,3 +179,31 @@ fn a_negative_random_current_is_refused_when_the_config_is_read() {
         assert!(e.contains("train.random_current_max_speed"), "{v}: {e}");
     }
 }
+
+#[test]
+fn every_shipped_agent_file_parses_and_the_residual_variants_differ_where_they_say() {
+    let dir = crate::workspace::resolve(Path::new("configs/agents"));
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).expect("configs/agents") {
+        let p = e.expect("entry").path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            crate::plan::load_agent(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            n += 1;
+        }
+    }
+    assert!(n >= 6, "{n} agent files");
+    let load =
+        |f: &str| crate::plan::load_agent(&crate::workspace::resolve(Path::new(f))).expect("agent");
+    let demos = load("configs/agents/td3-bc-demos.toml");
+    let light = load("configs/agents/td3-bc-demos-light.toml");
+    assert_eq!((demos.bc_floor, light.bc_floor), (0.04, 0.01));
+    assert_eq!(
+        helmsman_ddpg::DdpgConfig {
+            bc_floor: demos.bc_floor,
+            ..light
+        },
+        demos
+    );
+    let free = load("configs/agents/td3-residual.toml");
+    assert!(free.bc_weight == 0.0 && free.actor_preactivation_l2 == 0.0 && free.td3.is_some());
+}

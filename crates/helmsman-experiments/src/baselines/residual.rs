@@ -42,7 +42,19 @@ fn base_of(
     dt: f64,
     file: &Path,
 ) -> Result<ResidualBase> {
-    let policy = LosPolicy::for_env(autopilot(kind, tuning, file)?, dt);
+    base_on(
+        LosPolicy::for_env(autopilot(kind, tuning, file)?, dt),
+        authority,
+        file,
+    )
+}
+
+/// The base acting by an autopilot already built (from the tuning `file`, named in
+/// errors), with the authority `authority`.
+///
+/// # Errors
+/// [`Error::Env`] for an authority out of range.
+pub fn base_on(policy: LosPolicy, authority: f64, file: &Path) -> Result<ResidualBase> {
     ResidualBase::new(Box::new(policy), authority).map_err(|source| Error::Env {
         path: file.to_path_buf(),
         source: Box::new(source.into()),

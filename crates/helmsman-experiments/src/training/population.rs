@@ -11,7 +11,7 @@
 //! from the same checkpoint episode are stacked again as they were.
 
 use helmsman_ddpg::{DdpgAgent, Population};
-use helmsman_env::{Env, Policy, StepInfo};
+use helmsman_env::{Policy, StepInfo};
 use helmsman_rl::{EpisodeMetrics, MemberRun, PopulationHooks, TrainerState, train_population};
 use indicatif::ProgressBar;
 
@@ -30,7 +30,7 @@ use crate::run_store::RunDir;
 /// # Errors
 /// The run's environment cannot be built.
 pub(super) fn population_key(spec: &TrainSpec) -> Result<String> {
-    let obs_dim = super::setup::new_env(spec)?.observation_space().dim();
+    let obs_dim = super::setup::observation_dim(spec)?;
     let agent = helmsman_ddpg::DdpgConfig {
         seed: 0,
         ..super::setup::agent_config(spec)

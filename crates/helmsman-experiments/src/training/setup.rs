@@ -4,12 +4,13 @@
 
 use helmsman_ddpg::{DdpgAgent, DdpgConfig, LoadOptions};
 use helmsman_env::{Env, PathFollowingEnv, Policy, StepInfo};
+use helmsman_los::LosAutopilot;
 use helmsman_rl::{GuideConfig as RlGuide, Schedule, ScheduleUnit, TrainerConfig, TrainerState};
 use std::path::PathBuf;
 
 use super::TrainingError;
 use super::records::Records;
-use crate::baselines::residual::{residual_record, with_residual};
+use crate::baselines::residual::{base_on, residual_record, with_residual};
 use crate::baselines::{LosPolicy, autopilot, los_tuning};
 use crate::config::GuideConfig;
 use crate::error::{Error, Result};
@@ -139,6 +140,23 @@ pub(super) fn new_env(spec: &TrainSpec) -> Result<PathFollowingEnv> {
     with_residual(plain_env(spec)?, spec.residual.as_ref())
 }
 
+/// The run's environment, for a residual run with its base acting by `base`, the
+/// autopilot of the run's residual tuning (built once per run: each build identifies a
+/// Nomoto model).
+fn env_on(spec: &TrainSpec, base: LosAutopilot) -> Result<PathFollowingEnv> {
+    let env = plain_env(spec)?;
+    let Some(r) = &spec.residual else {
+        return Ok(env);
+    };
+    let policy = LosPolicy::for_env(base, spec.env.dt);
+    Ok(env.with_residual_base(base_on(policy, r.authority, &r.los)?))
+}
+
+/// The width of a run's observations (a residual base changes the actions only).
+pub(super) fn observation_dim(spec: &TrainSpec) -> Result<usize> {
+    Ok(plain_env(spec)?.observation_space().dim())
+}
+
 /// The run's environment without a residual base (the baselines' view of it).
 fn plain_env(spec: &TrainSpec) -> Result<PathFollowingEnv> {
     PathFollowingEnv::new(spec.env.clone()).map_err(|source| Error::Env {
@@ -213,18 +231,22 @@ pub(super) fn prepare<'a>(
     say: &dyn Fn(String),
 ) -> Result<(Prepared<'a>, DdpgAgent), TrainingError> {
     let run = &spec.dir;
-    let env = new_env(spec)?;
     let agent_cfg = agent_config(spec);
     // The guide's tuning (the baseline's when not guided): the LOS reference of the
     // validation log, and the guide of a guided run, recorded in the run folder. A
     // residual run's reference is its base, and its guide the base alone.
     let kind = spec.env.vessel;
-    let residual = residual_records(&[spec])?.pop().flatten();
     let los_file = match &spec.residual {
         Some(r) => r.los.clone(),
         None => guide_file(spec.guide.as_ref()),
     };
     let tuning = los_tuning(&los_file, kind)?;
+    let residual = spec.residual.as_ref().map(|r| ResidualRecord {
+        authority: r.authority,
+        base: tuning,
+    });
+    let los_ap = autopilot(kind, &tuning, &los_file)?;
+    let env = env_on(spec, los_ap)?;
     let guide = spec.guide.as_ref().map(|_| &tuning);
     if let Some(diff) = run.reuse_refusal(&expected(spec, guide, residual.as_ref()))? {
         return Err(TrainingError::Refused {
@@ -249,13 +271,12 @@ pub(super) fn prepare<'a>(
     if let (Some(r), Some(rec)) = (&spec.residual, &residual) {
         run.write_residual(&r.los, kind, rec)?;
     }
-    let los_ap = autopilot(kind, &tuning, &los_file)?;
     let los_score = match &spec.residual {
         // The base as it acts in the residual environment (stepped, its states kept).
-        Some(_) => validate_policy(&mut Guide::ZeroCorrection, &mut new_env(spec)?)?,
+        Some(_) => validate_policy(&mut Guide::ZeroCorrection, &mut env_on(spec, los_ap)?)?,
         None => validate_policy(&mut LosPolicy::new(los_ap), &mut plain_env(spec)?)?,
     };
-    let validation = new_env(spec)?;
+    let validation = env_on(spec, los_ap)?;
     let records = Records::new(run.clone(), metrics, best, validation, los_score);
     let trainer = TrainerConfig {
         episodes: spec.episodes,

@@ -46,26 +46,9 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
     let cells: Vec<&str> = run_row.split('|').map(str::trim).collect();
     assert_eq!(cells.len(), 8, "{run_row}");
     assert!(cells[6].parse::<f64>().is_ok(), "LOS cell: {run_row}");
-    let csv = std::fs::read_to_string(out.join("table.csv")).expect("table.csv");
-    let los: Vec<f64> = csv
-        .lines()
-        .find(|l| l.starts_with("cumulative_gaussian_reward,LOS,"))
-        .expect("LOS row")
-        .split(',')
-        .skip(2)
-        .map(|v| v.parse().expect("number"))
-        .collect();
+    let row = |name: &str| table_row(&out, "cumulative_gaussian_reward", name);
+    let los = row("LOS");
     assert_eq!(los.len(), 2);
-    let row = |name: &str| -> Vec<f64> {
-        let prefix = format!("cumulative_gaussian_reward,{name},");
-        csv.lines()
-            .find(|l| l.starts_with(&prefix))
-            .unwrap_or_else(|| panic!("no {name} row in table.csv:\n{csv}"))
-            .split(',')
-            .skip(2)
-            .map(|v| v.parse().expect("number"))
-            .collect()
-    };
     assert_eq!(row("LOS again"), los);
     for law in ["LOS", "ILOS", "ALOS"] {
         let tuned = row(&format!("{law} (tuned on training episodes)"));

@@ -3,8 +3,16 @@
 //! ```text
 //! helmsman train --env configs/envs/straight-minimal.toml [--vessel mariner|tanker|container]
 //!     [--agent configs/agents/ddpg-thesis.toml] [--episodes 300] [--seed 1] [--guided]
-//!     [--random-current MAX_M_S] [--checkpoint-every 10] [--device cpu|cuda] --out DIR
+//!     [--random-current MAX_M_S] [--checkpoint-every 10] [--device cpu|cuda]
+//!     [--residual LOS_FILE [--authority 0.5]] --out DIR
 //! ```
+//!
+//! With `--residual`, the agent learns a correction to the LOS autopilot of that tuning
+//! file (layout of `configs/los.toml`; `guidance` LOS, ILOS or ALOS): the applied rudder
+//! command is `clip(u_LOS + authority · a, −1, 1)` in units of the rudder limit,
+//! `authority` in (0, 2] (default 0.5), and a `--guided` run's guide is the base alone
+//! (the zero correction). The run records its base in `DIR/residual.toml`;
+//! `helmsman evaluate --policy DIR` attaches it again.
 //!
 //! Writes `DIR/training.csv` (one row per episode), `DIR/checkpoint/` (resumable; an
 //! interrupted run continues from it when started again with the same arguments),
@@ -21,15 +29,17 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::ffi::OsString;
 use std::path::PathBuf;
 
-use crate::config::GuideConfig;
+use crate::config::{GuideConfig, ResidualConfig};
 use crate::plan::{TrainSpec, load_agent, load_env};
 use crate::run_store::RunDir;
 use crate::training::run_training;
 use crate::vessels;
 use crate::workspace::{DEFAULT_AGENT, resolve};
+use helmsman_env::residual::MAX_AUTHORITY;
 
 const USAGE: &str = "usage: helmsman train --env FILE --out DIR [--vessel NAME] [--agent FILE] \
-[--episodes N] [--seed S] [--guided] [--random-current MAX_M_S] [--checkpoint-every N] [--device cpu|cuda]";
+[--episodes N] [--seed S] [--guided] [--random-current MAX_M_S] [--checkpoint-every N] [--device cpu|cuda] \
+[--residual LOS_FILE [--authority K]]";
 
 /// Runs `helmsman train`.
 pub fn run(args: Vec<OsString>) -> Result<()> {
@@ -39,6 +49,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let mut agent_file = PathBuf::from(DEFAULT_AGENT);
     let (mut episodes, mut seed, mut every) = (300u64, 1u64, 10u64);
     let (mut guided, mut random_current, mut device) = (false, None::<f64>, None::<String>);
+    let (mut residual_los, mut authority) = (None::<PathBuf>, None::<f64>);
     while let Some(arg) = p.next()? {
         match arg {
             Long("env") => env_file = Some(PathBuf::from(p.value()?)),
@@ -53,6 +64,8 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
                 random_current = Some(super::number(&mut p, "--random-current")?)
             }
             Long("device") => device = Some(p.value()?.string()?),
+            Long("residual") => residual_los = Some(PathBuf::from(p.value()?)),
+            Long("authority") => authority = Some(super::number(&mut p, "--authority")?),
             Short('h') | Long("help") => {
                 println!("{USAGE}");
                 return Ok(());
@@ -67,6 +80,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     if episodes == 0 || every == 0 {
         bail!("--episodes and --checkpoint-every must be ≥ 1");
     }
+    let residual = residual_config(residual_los, authority)?;
     let mut env = load_env(&resolve(&env_file))?;
     if let Some(v) = vessel {
         env.vessel = v;
@@ -83,6 +97,10 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     }
     env.validate()
         .with_context(|| format!("environment {} with the options given", env_file.display()))?;
+    if let Some(r) = &residual {
+        // Read before the run folder is created, so that a bad file leaves nothing behind.
+        crate::baselines::los_tuning(&r.los, env.vessel)?;
+    }
     let mut agent = load_agent(&resolve(&agent_file))?;
     agent.seed = seed;
     match device.as_deref() {
@@ -101,7 +119,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         checkpoint_every: every,
         seed,
         guide: guided.then(GuideConfig::default),
-        residual: None,
+        residual,
         init_from: None,
     };
     let bar = ProgressBar::new(episodes);
@@ -118,4 +136,24 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     bar.finish_with_message("done");
     eprintln!("trained agent in {}", out.join("final").display());
     Ok(())
+}
+
+/// The residual set-up of `--residual FILE` and `--authority K` (`None`: end to end).
+fn residual_config(los: Option<PathBuf>, authority: Option<f64>) -> Result<Option<ResidualConfig>> {
+    let Some(los) = los else {
+        if authority.is_some() {
+            bail!("--authority needs --residual LOS_FILE (the base it corrects)");
+        }
+        return Ok(None);
+    };
+    let authority = authority.unwrap_or(ResidualConfig::default().authority);
+    if !(authority > 0.0 && authority <= MAX_AUTHORITY) {
+        bail!(
+            "--authority {authority}: outside the allowed range > 0 and ≤ {MAX_AUTHORITY} rudder limits"
+        );
+    }
+    Ok(Some(ResidualConfig {
+        los: resolve(&los),
+        authority,
+    }))
 }

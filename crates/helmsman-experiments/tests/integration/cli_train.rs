@@ -401,3 +401,70 @@ fn a_kill_at_every_file_system_step_resumes_bitwise() {
     assert!(crashes >= 30, "only {crashes} crash points");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `helmsman train --residual FILE --authority K` trains a correction to that LOS: the
+/// run records the base's tuning and authority, refuses a resume with another authority,
+/// and is evaluated on its base. Bad authorities are refused before any folder exists.
+#[test]
+fn residual_training_records_its_base_and_refuses_another() {
+    let dir = temp("residual");
+    let env = short_env(&dir);
+    let agent = small_agent(&dir);
+    let base = "configs/los-tuned-straight.toml";
+    let out = dir.join("run");
+    let agent_arg = agent.to_str().expect("utf-8 path");
+    let opts = ["--agent", agent_arg, "--guided", "--residual", base];
+    let first = train(&env, &out, &[&opts[..], &["--authority", "0.25"]].concat());
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let rec = RunDir::new(&out)
+        .recorded_residual()
+        .expect("readable")
+        .expect("a residual record");
+    assert_eq!(rec.authority, 0.25);
+    let tuning = helmsman_experiments::baselines::los_tuning(
+        &helmsman_experiments::workspace::resolve(Path::new(base)),
+        helmsman_env::VesselKind::Mariner,
+    )
+    .expect("shipped tuning");
+    assert_eq!(rec.base, tuning);
+    let before = crate::files::contents(&out);
+    let other = train(&env, &out, &[&opts[..], &["--authority", "0.5"]].concat());
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        !other.status.success(),
+        "resumed with another authority: {err}"
+    );
+    assert!(err.contains("authority"), "{err}");
+    crate::files::assert_same_files(&before, &crate::files::contents(&out), "a refused resume");
+    let eval = evaluate(&out, &dir.join("eval"));
+    assert!(
+        eval.status.success(),
+        "{}",
+        String::from_utf8_lossy(&eval.stderr)
+    );
+    for (extra, says) in [
+        (
+            &["--residual", base, "--authority", "3"][..],
+            "--authority 3: outside",
+        ),
+        (
+            &["--residual", base, "--authority", "0"][..],
+            "--authority 0: outside",
+        ),
+        (&["--authority", "0.5"][..], "--authority needs --residual"),
+    ] {
+        let fresh = dir.join("refused");
+        let out = train(&env, &fresh, extra);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains(says),
+            "{extra:?}: {err}"
+        );
+        assert!(!fresh.exists(), "{extra:?} created the run folder");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -244,9 +244,18 @@ impl MetricsGrid {
         col: usize,
         f: &dyn Fn(&EvalMetrics) -> Option<f64>,
     ) -> Option<f64> {
-        let ms = self.cells.get(row)?.get(col)?;
-        let v: Vec<f64> = ms.iter().filter_map(f).collect();
-        (!v.is_empty() && v.len() == ms.len()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        let v = self.values(row, col, f)?;
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    }
+
+    /// `f` of every seed of a cell; `None` when `f` is `None` for any seed.
+    fn values(
+        &self,
+        row: usize,
+        col: usize,
+        f: &dyn Fn(&EvalMetrics) -> Option<f64>,
+    ) -> Option<Vec<f64>> {
+        self.cells.get(row)?.get(col)?.iter().map(f).collect()
     }
 
     /// Sample standard deviation of `f` over the seeds of a cell; `None` for fewer than
@@ -258,9 +267,8 @@ impl MetricsGrid {
         col: usize,
         f: &dyn Fn(&EvalMetrics) -> Option<f64>,
     ) -> Option<f64> {
-        let ms = self.cells.get(row)?.get(col)?;
-        let v: Vec<f64> = ms.iter().filter_map(f).collect();
-        if v.len() < 2 || v.len() != ms.len() {
+        let v = self.values(row, col, f)?;
+        if v.len() < 2 {
             return None;
         }
         let n = v.len() as f64;

@@ -66,6 +66,13 @@ fn controller(
             let base = with(run.finished_env()?);
             let env = with_recorded_residual(eval_env(&base, bench)?, &run)?;
             let pol = load_policy(&run, env.observation_space().dim())?;
+            if matches!(pol, crate::training::LearnedPolicy::ZeroCorrection) {
+                eprintln!(
+                    "{}: no checkpoint beat the residual base on the validation episodes; \
+                     evaluating the base alone (a zero correction)",
+                    dir.display()
+                );
+            }
             (env, Box::new(pol), format!("DRL ({})", dir.display()))
         }
         (None, true) => {

@@ -100,23 +100,39 @@ pub fn metric_table(
     }
 }
 
+/// The runs table's "agent used" and "validation return" cells of a finished run.
+fn agent_used(run: &crate::run_store::RunDir) -> Result<(String, String)> {
+    use crate::run_store::Selection;
+    Ok(match (run.selection()?, run.best_score()?) {
+        (Selection::Base { base_score, best }, _) => (
+            best.map_or("base alone".to_owned(), |b| {
+                format!(
+                    "base alone (best checkpoint: episode {}, {})",
+                    b.episode,
+                    table::fixed(b.score, 0)
+                )
+            }),
+            table::fixed(base_score, 0),
+        ),
+        (_, Some(b)) => (
+            format!("best/ (episode {})", b.episode),
+            table::fixed(b.score, 0),
+        ),
+        _ => ("final/".to_owned(), "–".to_owned()),
+    })
+}
+
 /// A Markdown list of the training runs: episodes trained and the agent selected.
 ///
 /// # Errors
 /// A run without a training log.
 pub fn runs_summary<'a>(specs: impl IntoIterator<Item = &'a TrainSpec>) -> Result<String> {
     let mut md = String::from(
-        "**Training runs** (episodes trained; agent used: best greedy validation return at a checkpoint; LOS: the guide's tuning, or `configs/los.toml` for an unguided run, on the same validation episodes)\n\n| run | episodes | guided | agent used | validation return | LOS |\n|---|---:|---|---|---:|---:|\n",
+        "**Training runs** (episodes trained; agent used: best greedy validation return at a checkpoint, or for a residual run none of whose checkpoints scored above its base, the base alone; LOS: the guide's tuning (a residual run's base), or `configs/los.toml` for an unguided run, on the same validation episodes)\n\n| run | episodes | guided | agent used | validation return | LOS |\n|---|---:|---|---|---:|---:|\n",
     );
     for s in specs {
         let episodes = s.dir.returns()?.len();
-        let (agent, score) = match s.dir.best_score()? {
-            Some(b) => (
-                format!("best/ (episode {})", b.episode),
-                table::fixed(b.score, 0),
-            ),
-            None => ("final/".to_owned(), "–".to_owned()),
-        };
+        let (agent, score) = agent_used(&s.dir)?;
         let los = s
             .dir
             .validation_los_score()

@@ -83,6 +83,22 @@ pub struct BestScore {
     pub score: f64,
 }
 
+/// The policy a finished run hands on for evaluation ([`RunDir::selection`]).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Selection {
+    /// The agent in this folder: `best/`, or `final/` when no best was saved.
+    Agent(PathBuf),
+    /// A residual run none of whose checkpoints scored above its base on the validation
+    /// episodes: the base alone, a correction of zero.
+    Base {
+        /// The base's validation return.
+        base_score: f64,
+        /// The best checkpoint's, which did not beat it.
+        best: Option<BestScore>,
+    },
+}
+
 /// One training run's folder.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RunDir {
@@ -350,6 +366,26 @@ impl RunDir {
             });
         }
         Ok(self.file(FINAL_DIR))
+    }
+
+    /// The policy the run hands on: for a residual run the zero correction (its base
+    /// alone) when no checkpoint's validation return exceeded the base's on the same
+    /// episodes — the base is the candidate of episode 0, selected like every
+    /// checkpoint on the training distribution — else [`RunDir::selected_agent_dir`].
+    ///
+    /// # Errors
+    /// As [`RunDir::selected_agent_dir`], [`RunDir::best_score`] and
+    /// [`RunDir::recorded_residual`].
+    pub fn selection(&self) -> Result<Selection> {
+        if self.recorded_residual()?.is_some()
+            && let Some(base_score) = self.validation_los_score()
+        {
+            let best = self.best_score()?;
+            if best.is_none_or(|b| b.score <= base_score) {
+                return Ok(Selection::Base { base_score, best });
+            }
+        }
+        Ok(Selection::Agent(self.selected_agent_dir()?))
     }
 
     /// The identity of the agent the run hands on: the name of its tensor file, which

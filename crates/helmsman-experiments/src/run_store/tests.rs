@@ -449,3 +449,52 @@ fn a_second_writer_is_refused_at_once_and_named_the_holder() {
     );
     let _ = std::fs::remove_dir_all(run.path());
 }
+
+/// A residual run hands on its base alone when no checkpoint scored above the base on
+/// the validation episodes, its best agent when one did; an end-to-end run always hands
+/// on its agent, whatever LOS scored.
+#[test]
+fn a_residual_run_selects_its_base_unless_a_checkpoint_beat_it() {
+    let dir = temp("selection");
+    let (run, agent, space) = checkpointed_run(&dir);
+    DdpgAgent::new(agent, 2, &space)
+        .expect("agent")
+        .save_checkpoint(&run.file(BEST_DIR), false, None)
+        .expect("best");
+    let best = |score| {
+        run.write_best_score(BestScore { episode: 10, score }, 10)
+            .expect("score")
+    };
+    let _ = std::fs::remove_file(run.file(VALIDATION_FILE));
+    run.append_validation(10, 600.0, 603.0).expect("log");
+    best(600.0);
+    // End to end: the agent, though LOS scored more.
+    assert_eq!(
+        run.selection().expect("selection"),
+        Selection::Agent(run.file(BEST_DIR))
+    );
+    let cfg = crate::config::ResidualConfig::default();
+    let rec =
+        crate::baselines::residual::residual_record(&cfg, VesselKind::Mariner).expect("record");
+    run.write_residual(&cfg.los, VesselKind::Mariner, &rec)
+        .expect("write");
+    let base = |best| Selection::Base {
+        base_score: 603.0,
+        best,
+    };
+    assert_eq!(
+        run.selection().expect("selection"),
+        base(Some(BestScore {
+            episode: 10,
+            score: 600.0
+        }))
+    );
+    best(603.0); // a tie keeps the base
+    assert!(matches!(run.selection(), Ok(Selection::Base { .. })));
+    best(603.5);
+    assert_eq!(
+        run.selection().expect("selection"),
+        Selection::Agent(run.file(BEST_DIR))
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -16,7 +16,7 @@ use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::plan::TrainSpec;
-use crate::run_store::{RunDir, check_reusable};
+use crate::run_store::{RunDir, Selection, check_reusable};
 use records::Records;
 use setup::{Prepared, expected, guide_tunings, prepare, save_final};
 
@@ -320,25 +320,52 @@ fn train_one(
     Ok(())
 }
 
-/// The greedy policy of a finished run (its [`RunDir::selected_agent_dir`]).
+/// The policy a finished run hands on ([`RunDir::selection`]).
+#[derive(Debug)]
+pub enum LearnedPolicy {
+    /// The greedy policy of the run's selected agent.
+    Agent(Box<GreedyPolicy>),
+    /// A residual run's base alone: the correction zero.
+    ZeroCorrection,
+}
+
+impl Policy<StepInfo> for LearnedPolicy {
+    fn act(&mut self, observation: &[f64], info: &StepInfo) -> Vec<f64> {
+        match self {
+            Self::Agent(p) => p.act(observation, info),
+            Self::ZeroCorrection => vec![0.0],
+        }
+    }
+
+    fn reset(&mut self) {
+        if let Self::Agent(p) = self {
+            Policy::<StepInfo>::reset(p.as_mut());
+        }
+    }
+}
+
+/// The policy of a finished run ([`RunDir::selection`]): its selected agent's greedy
+/// policy, or the zero correction for a residual run none of whose checkpoints beat
+/// its base on the validation episodes.
 ///
 /// # Errors
-/// [`Error::Agent`] when it cannot be loaded.
-pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<GreedyPolicy> {
+/// [`Error::Agent`] when the agent cannot be loaded, or an unreadable record.
+pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<LearnedPolicy> {
+    let dir = match run.selection()? {
+        Selection::Agent(dir) => dir,
+        Selection::Base { .. } => return Ok(LearnedPolicy::ZeroCorrection),
+    };
     let opts = LoadOptions {
         threads: Some(1),
         expect_obs_dim: Some(obs_dim),
         ..LoadOptions::default()
     };
-    let (agent, _) =
-        DdpgAgent::load_checkpoint(&run.selected_agent_dir()?, &opts).map_err(|source| {
-            Error::Agent {
-                what: "cannot load the trained policy in",
-                path: run.path().to_path_buf(),
-                source,
-            }
-        })?;
-    Ok(agent.into_policy())
+    let (agent, _) = DdpgAgent::load_checkpoint(&dir, &opts).map_err(|source| Error::Agent {
+        what: "cannot load the trained policy in",
+        path: run.path().to_path_buf(),
+        source,
+    })?;
+    Ok(LearnedPolicy::Agent(Box::new(agent.into_policy())))
 }
 
 #[cfg(test)]

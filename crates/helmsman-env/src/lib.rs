@@ -200,3 +200,14 @@ pub trait Policy<I> {
     /// Called at the start of every episode.
     fn reset(&mut self) {}
 }
+
+/// A boxed policy acts as the policy it holds.
+impl<I, P: Policy<I> + ?Sized> Policy<I> for Box<P> {
+    fn act(&mut self, observation: &[f64], info: &I) -> Vec<f64> {
+        (**self).act(observation, info)
+    }
+
+    fn reset(&mut self) {
+        (**self).reset();
+    }
+}

@@ -13,7 +13,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use helmsman_env::{PathFollowingEnv, ResidualBase, VesselKind};
+use helmsman_env::{PathFollowingEnv, Policy, ResidualBase, StepInfo, VesselKind};
 use helmsman_los::LosVesselConfig;
 use std::path::Path;
 
@@ -21,6 +21,32 @@ use super::{LosPolicy, autopilot, los_tuning};
 use crate::config::ResidualConfig;
 use crate::error::{Error, Result};
 use crate::run_store::{RESIDUAL_FILE, ResidualRecord, RunDir};
+
+/// A policy, or the zero correction of a residual run (its base alone): the guide of a
+/// guided residual run, and what a residual run hands on when none of its checkpoints
+/// beat the base ([`crate::run_store::Selection::Base`]).
+#[derive(Debug, Clone)]
+pub enum OrZero<P> {
+    /// The policy acts.
+    Policy(P),
+    /// The action is zero (one component: the rudder correction).
+    ZeroCorrection,
+}
+
+impl<P: Policy<StepInfo>> Policy<StepInfo> for OrZero<P> {
+    fn act(&mut self, observation: &[f64], info: &StepInfo) -> Vec<f64> {
+        match self {
+            Self::Policy(p) => p.act(observation, info),
+            Self::ZeroCorrection => vec![0.0],
+        }
+    }
+
+    fn reset(&mut self) {
+        if let Self::Policy(p) = self {
+            p.reset();
+        }
+    }
+}
 
 /// The base controller of `cfg` for a vessel `kind` in an environment of control
 /// interval `dt` (s): the LOS autopilot of the tuning file, stepped every interval when
@@ -104,7 +130,7 @@ pub fn residual_record(cfg: &ResidualConfig, kind: VesselKind) -> Result<Residua
 #[cfg(test)]
 mod tests {
     use super::*;
-    use helmsman_env::{Env, EnvConfig, Policy};
+    use helmsman_env::{Env, EnvConfig};
     use std::path::PathBuf;
 
     /// With a zero correction the residual environment steers as the base autopilot

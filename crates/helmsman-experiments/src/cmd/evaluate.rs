@@ -66,7 +66,7 @@ fn controller(
             let base = with(run.finished_env()?);
             let env = with_recorded_residual(eval_env(&base, bench)?, &run)?;
             let pol = load_policy(&run, env.observation_space().dim())?;
-            if matches!(pol, crate::training::LearnedPolicy::ZeroCorrection) {
+            if matches!(pol, crate::baselines::residual::OrZero::ZeroCorrection) {
                 eprintln!(
                     "{}: no checkpoint beat the residual base on the validation episodes; \
                      evaluating the base alone (a zero correction)",

@@ -14,6 +14,7 @@ use helmsman_rl::{EpisodeMetrics, TrainHooks, TrainerState, train};
 use indicatif::ProgressBar;
 use std::path::PathBuf;
 
+use crate::baselines::residual::OrZero;
 use crate::error::{Error, Result};
 use crate::plan::TrainSpec;
 use crate::run_store::{RunDir, Selection, check_reusable};
@@ -320,29 +321,9 @@ fn train_one(
     Ok(())
 }
 
-/// The policy a finished run hands on ([`RunDir::selection`]).
-#[derive(Debug)]
-pub enum LearnedPolicy {
-    /// The greedy policy of the run's selected agent.
-    Agent(Box<GreedyPolicy>),
-    /// A residual run's base alone: the correction zero.
-    ZeroCorrection,
-}
-
-impl Policy<StepInfo> for LearnedPolicy {
-    fn act(&mut self, observation: &[f64], info: &StepInfo) -> Vec<f64> {
-        match self {
-            Self::Agent(p) => p.act(observation, info),
-            Self::ZeroCorrection => vec![0.0],
-        }
-    }
-
-    fn reset(&mut self) {
-        if let Self::Agent(p) = self {
-            Policy::<StepInfo>::reset(p.as_mut());
-        }
-    }
-}
+/// The policy a finished run hands on ([`RunDir::selection`]): its agent's greedy
+/// policy, or a residual run's base alone.
+pub type LearnedPolicy = OrZero<Box<GreedyPolicy>>;
 
 /// The policy of a finished run ([`RunDir::selection`]): its selected agent's greedy
 /// policy, or the zero correction for a residual run none of whose checkpoints beat
@@ -353,7 +334,7 @@ impl Policy<StepInfo> for LearnedPolicy {
 pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<LearnedPolicy> {
     let dir = match run.selection()? {
         Selection::Agent(dir) => dir,
-        Selection::Base { .. } => return Ok(LearnedPolicy::ZeroCorrection),
+        Selection::Base { .. } => return Ok(OrZero::ZeroCorrection),
     };
     let opts = LoadOptions {
         threads: Some(1),
@@ -365,7 +346,7 @@ pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<LearnedPolicy> {
         path: run.path().to_path_buf(),
         source,
     })?;
-    Ok(LearnedPolicy::Agent(Box::new(agent.into_policy())))
+    Ok(OrZero::Policy(Box::new(agent.into_policy())))
 }
 
 #[cfg(test)]

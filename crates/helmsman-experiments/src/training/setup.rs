@@ -3,14 +3,14 @@
 //! fresh), its environment, guide, validation baseline and record files.
 
 use helmsman_ddpg::{DdpgAgent, DdpgConfig, LoadOptions};
-use helmsman_env::{Env, PathFollowingEnv, Policy, StepInfo};
+use helmsman_env::{Env, PathFollowingEnv};
 use helmsman_los::LosAutopilot;
 use helmsman_rl::{GuideConfig as RlGuide, Schedule, ScheduleUnit, TrainerConfig, TrainerState};
 use std::path::PathBuf;
 
 use super::TrainingError;
 use super::records::Records;
-use crate::baselines::residual::{base_on, residual_record, with_residual};
+use crate::baselines::residual::{OrZero, base_on, residual_record, with_residual};
 use crate::baselines::{LosPolicy, autopilot, los_tuning};
 use crate::config::GuideConfig;
 use crate::error::{Error, Result};
@@ -32,28 +32,7 @@ pub(super) struct Prepared<'a> {
 
 /// The guide of a guided run: the LOS autopilot, or for a residual run its base itself
 /// (the zero correction), so that the guided episodes demonstrate the base.
-#[derive(Debug, Clone)]
-pub(super) enum Guide {
-    /// The LOS autopilot commands the rudder.
-    Los(LosPolicy),
-    /// The residual base acts alone: a correction of zero.
-    ZeroCorrection,
-}
-
-impl Policy<StepInfo> for Guide {
-    fn act(&mut self, observation: &[f64], info: &StepInfo) -> Vec<f64> {
-        match self {
-            Self::Los(l) => l.act(observation, info),
-            Self::ZeroCorrection => vec![0.0],
-        }
-    }
-
-    fn reset(&mut self) {
-        if let Self::Los(l) = self {
-            l.reset();
-        }
-    }
-}
+pub(super) type Guide = OrZero<LosPolicy>;
 
 /// The LOS tuning file of a run's guide, or of the baseline for an unguided run.
 fn guide_file(guide: Option<&GuideConfig>) -> PathBuf {
@@ -292,8 +271,8 @@ pub(super) fn prepare<'a>(
         state,
         records,
         guide: spec.guide.as_ref().map(|_| match spec.residual {
-            Some(_) => Guide::ZeroCorrection,
-            None => Guide::Los(LosPolicy::new(los_ap)),
+            Some(_) => OrZero::ZeroCorrection,
+            None => OrZero::Policy(LosPolicy::new(los_ap)),
         }),
         trainer,
     };

@@ -12,7 +12,6 @@ use super::TrainingError;
 use super::records::Records;
 use crate::baselines::residual::{OrZero, base_on, residual_record, with_residual};
 use crate::baselines::{LosPolicy, autopilot, los_tuning};
-use crate::config::GuideConfig;
 use crate::error::{Error, Result};
 use crate::evaluation::validate_policy;
 use crate::plan::TrainSpec;
@@ -34,9 +33,14 @@ pub(super) struct Prepared<'a> {
 /// (the zero correction), so that the guided episodes demonstrate the base.
 pub(super) type Guide = OrZero<LosPolicy>;
 
-/// The LOS tuning file of a run's guide, or of the baseline for an unguided run.
-fn guide_file(guide: Option<&GuideConfig>) -> PathBuf {
-    guide.map_or_else(|| PathBuf::from(LOS_CONFIG), |g| g.los.clone())
+/// The LOS tuning file of a run's validation reference and guide: a residual run's base
+/// (its guide is the base alone), else the guide's, else the baseline's.
+fn reference_file(spec: &TrainSpec) -> PathBuf {
+    match (&spec.residual, &spec.guide) {
+        (Some(r), _) => r.los.clone(),
+        (None, Some(g)) => g.los.clone(),
+        (None, None) => PathBuf::from(LOS_CONFIG),
+    }
 }
 
 /// The records a spec's run must agree with, given its guide tuning.
@@ -70,7 +74,8 @@ pub(super) fn residual_records(specs: &[&TrainSpec]) -> Result<Vec<Option<Residu
         .collect()
 }
 
-/// The guide tuning of every spec (`None` for unguided runs), in order.
+/// The guide tuning every spec's run records (`None` for unguided runs; a residual
+/// run's base), in order.
 ///
 /// # Errors
 /// An unreadable LOS tuning file.
@@ -82,7 +87,7 @@ pub(super) fn guide_tunings(
         .map(|s| {
             s.guide
                 .as_ref()
-                .map(|g| los_tuning(&g.los, s.env.vessel))
+                .map(|_| los_tuning(&reference_file(s), s.env.vessel))
                 .transpose()
         })
         .collect()
@@ -215,10 +220,7 @@ pub(super) fn prepare<'a>(
     // validation log, and the guide of a guided run, recorded in the run folder. A
     // residual run's reference is its base, and its guide the base alone.
     let kind = spec.env.vessel;
-    let los_file = match &spec.residual {
-        Some(r) => r.los.clone(),
-        None => guide_file(spec.guide.as_ref()),
-    };
+    let los_file = reference_file(spec);
     let tuning = los_tuning(&los_file, kind)?;
     let residual = spec.residual.as_ref().map(|r| ResidualRecord {
         authority: r.authority,

@@ -252,5 +252,20 @@ fn quick_residual_runs_record_their_base_and_are_evaluated_on_it() {
         (plain[1] - tuned[1]).abs() > 0.1 * tuned[1],
         "{plain:?} vs {tuned:?}"
     );
+    // A second invocation reuses the finished residual runs (their recorded guide is
+    // the base) instead of refusing or training them again.
+    let marker = out.join("runs/mariner-residual-minimal-no-current-s1/done");
+    let stamp = || {
+        std::fs::metadata(&marker)
+            .and_then(|m| m.modified())
+            .expect("done")
+    };
+    let before = stamp();
+    experiment::run(&exp).expect("a finished residual experiment runs again");
+    assert_eq!(
+        before,
+        stamp(),
+        "a finished residual training was run again"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }

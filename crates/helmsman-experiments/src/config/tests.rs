@@ -107,8 +107,8 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
         "population-check-single",
         "straight-line-residual",
         "curved-residual",
-        "straight-line-residual-tanker5",
-        "curved-residual-tanker5",
+        "straight-line-residual-5seeds",
+        "curved-residual-5seeds",
     ] {
         let cfg = shipped(name);
         let b = cfg.train.budget_for(VesselKind::Tanker);

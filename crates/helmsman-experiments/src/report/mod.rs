@@ -103,8 +103,8 @@ pub fn metric_table(
 /// The runs table's "agent used" and "validation return" cells of a finished run.
 fn agent_used(run: &crate::run_store::RunDir) -> Result<(String, String)> {
     use crate::run_store::Selection;
-    Ok(match (run.selection()?, run.best_score()?) {
-        (Selection::Base { base_score, best }, _) => (
+    Ok(match run.selection()? {
+        Selection::Base { base_score, best } => (
             best.map_or("base alone".to_owned(), |b| {
                 format!(
                     "base alone (best checkpoint: episode {}, {})",
@@ -114,11 +114,13 @@ fn agent_used(run: &crate::run_store::RunDir) -> Result<(String, String)> {
             }),
             table::fixed(base_score, 0),
         ),
-        (_, Some(b)) => (
-            format!("best/ (episode {})", b.episode),
-            table::fixed(b.score, 0),
-        ),
-        _ => ("final/".to_owned(), "–".to_owned()),
+        _ => match run.best_score()? {
+            Some(b) => (
+                format!("best/ (episode {})", b.episode),
+                table::fixed(b.score, 0),
+            ),
+            None => ("final/".to_owned(), "–".to_owned()),
+        },
     })
 }
 

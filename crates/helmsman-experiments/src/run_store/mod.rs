@@ -377,12 +377,24 @@ impl RunDir {
     /// As [`RunDir::selected_agent_dir`], [`RunDir::best_score`] and
     /// [`RunDir::recorded_residual`].
     pub fn selection(&self) -> Result<Selection> {
-        if self.recorded_residual()?.is_some()
-            && let Some(base_score) = self.validation_los_score()
-        {
+        if self.recorded_residual()?.is_some() {
             let best = self.best_score()?;
-            if best.is_none_or(|b| b.score <= base_score) {
-                return Ok(Selection::Base { base_score, best });
+            match (self.validation_los_score(), best) {
+                (Some(base_score), _) if best.is_none_or(|b| b.score <= base_score) => {
+                    return Ok(Selection::Base { base_score, best });
+                }
+                // A best agent without the base's score to compare it with: the log was
+                // lost or damaged, and the best agent is not handed on unchecked.
+                (None, Some(_)) => {
+                    return Err(Error::Record {
+                        path: self.file(VALIDATION_FILE),
+                        reason: "it holds no readable base score, which the residual run's \
+                                 selection compares its best agent with; restore it, or \
+                                 start the run again"
+                            .to_owned(),
+                    });
+                }
+                _ => {}
             }
         }
         Ok(Selection::Agent(self.selected_agent_dir()?))

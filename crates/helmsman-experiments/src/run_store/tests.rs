@@ -496,5 +496,12 @@ fn a_residual_run_selects_its_base_unless_a_checkpoint_beat_it() {
         run.selection().expect("selection"),
         Selection::Agent(run.file(BEST_DIR))
     );
+    // Without the base's score the best agent is not handed on unchecked.
+    std::fs::remove_file(run.file(VALIDATION_FILE)).expect("remove");
+    let e = run.selection().expect_err("no base score").to_string();
+    assert!(
+        e.contains("validation.csv") && e.contains("base score"),
+        "{e}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -20,7 +20,7 @@ use std::path::Path;
 use super::{LosPolicy, autopilot, los_tuning};
 use crate::config::ResidualConfig;
 use crate::error::{Error, Result};
-use crate::run_store::{RESIDUAL_FILE, ResidualRecord, RunDir};
+use crate::run_store::{RESIDUAL_FILE, RunDir};
 
 /// A policy, or the zero correction of a residual run (its base alone): the guide of a
 /// guided residual run, and what a residual run hands on when none of its checkpoints
@@ -116,20 +116,10 @@ pub fn with_residual(
     Ok(env.with_residual_base(base))
 }
 
-/// The record a residual run keeps of its base (`residual.toml`).
-///
-/// # Errors
-/// [`Error::Los`] for an unreadable tuning file.
-pub fn residual_record(cfg: &ResidualConfig, kind: VesselKind) -> Result<ResidualRecord> {
-    Ok(ResidualRecord {
-        authority: cfg.authority,
-        base: los_tuning(&cfg.los, kind)?,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::run_store::ResidualRecord;
     use helmsman_env::{Env, EnvConfig};
     use std::path::PathBuf;
 
@@ -196,7 +186,10 @@ mod tests {
             authority: 0.25,
             ..ResidualConfig::default()
         };
-        let rec = residual_record(&cfg, VesselKind::Mariner).expect("record");
+        let rec = ResidualRecord {
+            authority: cfg.authority,
+            base: los_tuning(&cfg.los, VesselKind::Mariner).expect("tuning"),
+        };
         run.write_residual(&cfg.los, VesselKind::Mariner, &rec)
             .expect("write");
         let mut env = with_recorded_residual(plain(), &run).expect("recorded base");

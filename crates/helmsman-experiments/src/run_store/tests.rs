@@ -474,8 +474,10 @@ fn a_residual_run_selects_its_base_unless_a_checkpoint_beat_it() {
         Selection::Agent(run.file(BEST_DIR))
     );
     let cfg = crate::config::ResidualConfig::default();
-    let rec =
-        crate::baselines::residual::residual_record(&cfg, VesselKind::Mariner).expect("record");
+    let rec = ResidualRecord {
+        authority: cfg.authority,
+        base: los_tuning(&cfg.los, VesselKind::Mariner).expect("tuning"),
+    };
     run.write_residual(&cfg.los, VesselKind::Mariner, &rec)
         .expect("write");
     let base = |best| Selection::Base {

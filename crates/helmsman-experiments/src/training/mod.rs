@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::plan::TrainSpec;
 use crate::run_store::{RunDir, Selection, check_reusable};
 use records::Records;
-use setup::{Prepared, expected, guide_tunings, prepare, save_final};
+use setup::{Prepared, Tunings, prepare, save_final};
 
 /// Why a training run failed.
 #[derive(Debug, thiserror::Error)]
@@ -95,13 +95,15 @@ pub fn check_specs<'a>(
     retrain: bool,
 ) -> Result<()> {
     let specs: Vec<&TrainSpec> = specs.into_iter().collect();
-    let guides = guide_tunings(&specs)?;
-    let residuals = setup::residual_records(&specs)?;
+    let tunings = specs
+        .iter()
+        .map(|s| Tunings::read(s))
+        .collect::<Result<Vec<_>>>()?;
     check_reusable(
         specs
             .iter()
-            .zip(guides.iter().zip(&residuals))
-            .map(|(s, (g, r))| (&s.dir, expected(s, g.as_ref(), r.as_ref()))),
+            .zip(&tunings)
+            .map(|(s, t)| (&s.dir, t.expected(s))),
         retrain,
     )
 }

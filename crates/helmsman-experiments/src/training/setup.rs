@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use super::TrainingError;
 use super::records::Records;
-use crate::baselines::residual::{OrZero, base_on, residual_record, with_residual};
+use crate::baselines::residual::{OrZero, base_on, with_residual};
 use crate::baselines::{LosPolicy, autopilot, los_tuning};
 use crate::error::{Error, Result};
 use crate::evaluation::validate_policy;
@@ -43,54 +43,41 @@ fn reference_file(spec: &TrainSpec) -> PathBuf {
     }
 }
 
-/// The records a spec's run must agree with, given its guide tuning.
-pub(super) fn expected<'a>(
-    spec: &'a TrainSpec,
-    guide: Option<&'a helmsman_los::LosVesselConfig>,
-    residual: Option<&'a ResidualRecord>,
-) -> Expected<'a> {
-    Expected {
-        agent: &spec.agent,
-        env: &spec.env,
-        guide,
-        transfer_from: spec.init_from.as_ref().map(|(d, _)| d),
-        residual,
+/// The LOS tunings a spec's run records, read once from [`reference_file`]: its
+/// validation reference, which is also a guided run's guide (a residual run's base), and
+/// a residual run's record of its base and authority.
+pub(super) struct Tunings {
+    reference: helmsman_los::LosVesselConfig,
+    residual: Option<ResidualRecord>,
+}
+
+impl Tunings {
+    /// Reads the spec's reference tuning.
+    ///
+    /// # Errors
+    /// An unreadable LOS tuning file.
+    pub(super) fn read(spec: &TrainSpec) -> Result<Self> {
+        let reference = los_tuning(&reference_file(spec), spec.env.vessel)?;
+        let residual = spec.residual.as_ref().map(|r| ResidualRecord {
+            authority: r.authority,
+            base: reference,
+        });
+        Ok(Self {
+            reference,
+            residual,
+        })
     }
-}
 
-/// The residual record of every spec (`None` for end-to-end runs), in order.
-///
-/// # Errors
-/// An unreadable LOS tuning file.
-pub(super) fn residual_records(specs: &[&TrainSpec]) -> Result<Vec<Option<ResidualRecord>>> {
-    specs
-        .iter()
-        .map(|s| {
-            s.residual
-                .as_ref()
-                .map(|r| residual_record(r, s.env.vessel))
-                .transpose()
-        })
-        .collect()
-}
-
-/// The guide tuning every spec's run records (`None` for unguided runs; a residual
-/// run's base), in order.
-///
-/// # Errors
-/// An unreadable LOS tuning file.
-pub(super) fn guide_tunings(
-    specs: &[&TrainSpec],
-) -> Result<Vec<Option<helmsman_los::LosVesselConfig>>> {
-    specs
-        .iter()
-        .map(|s| {
-            s.guide
-                .as_ref()
-                .map(|_| los_tuning(&reference_file(s), s.env.vessel))
-                .transpose()
-        })
-        .collect()
+    /// The records the spec's run must agree with.
+    pub(super) fn expected<'a>(&'a self, spec: &'a TrainSpec) -> Expected<'a> {
+        Expected {
+            agent: &spec.agent,
+            env: &spec.env,
+            guide: spec.guide.as_ref().map(|_| &self.reference),
+            transfer_from: spec.init_from.as_ref().map(|(d, _)| d),
+            residual: self.residual.as_ref(),
+        }
+    }
 }
 
 /// The agent configuration of a run: the spec's, with its guide's schedule.
@@ -221,15 +208,11 @@ pub(super) fn prepare<'a>(
     // residual run's reference is its base, and its guide the base alone.
     let kind = spec.env.vessel;
     let los_file = reference_file(spec);
-    let tuning = los_tuning(&los_file, kind)?;
-    let residual = spec.residual.as_ref().map(|r| ResidualRecord {
-        authority: r.authority,
-        base: tuning,
-    });
+    let tunings = Tunings::read(spec)?;
+    let tuning = tunings.reference;
     let los_ap = autopilot(kind, &tuning, &los_file)?;
     let env = env_on(spec, los_ap)?;
-    let guide = spec.guide.as_ref().map(|_| &tuning);
-    if let Some(diff) = run.reuse_refusal(&expected(spec, guide, residual.as_ref()))? {
+    if let Some(diff) = run.reuse_refusal(&tunings.expected(spec))? {
         return Err(TrainingError::Refused {
             run: run.path().to_path_buf(),
             diff,
@@ -249,7 +232,7 @@ pub(super) fn prepare<'a>(
     if spec.guide.is_some() {
         run.write_guide(&los_file, kind, &tuning)?;
     }
-    if let (Some(r), Some(rec)) = (&spec.residual, &residual) {
+    if let (Some(r), Some(rec)) = (&spec.residual, &tunings.residual) {
         run.write_residual(&r.los, kind, rec)?;
     }
     let los_score = match &spec.residual {

@@ -211,9 +211,10 @@ fn table_row(out: &std::path::Path, metric: &str, controller: &str) -> Vec<f64> 
 
 /// The residual straight-line experiment in its quick form: its runs record their base,
 /// and the learned controller is evaluated acting on that base. After two guided
-/// episodes its correction is still near zero (the actor's last layer starts within
-/// ±3e-3), so it steers as the tuned LOS does; evaluated without the base, its near-zero
-/// rudder command would leave the vessel on its initial heading.
+/// episodes its correction is near zero (the actor's last layer starts within ±3e-3),
+/// or exactly zero where the selection hands on the base alone because no checkpoint
+/// beat it; either way it steers as the tuned LOS does. Evaluated without the base, its
+/// near-zero rudder command would leave the vessel on its initial heading.
 #[test]
 fn quick_residual_runs_record_their_base_and_are_evaluated_on_it() {
     let opts = Options {

@@ -462,7 +462,7 @@ fn shipped_configs_parse_and_build() {
             let mut env = PathFollowingEnv::new(cfg.clone()).unwrap();
             let (obs, _) = env.reset(0).unwrap();
             let want = match name.as_str() {
-                "straight-minimal" => 6,
+                "straight-minimal" | "straight-corners-minimal" => 6,
                 "straight-extended" => 8,
                 "curved-minimal" => 7,
                 "curved-extended" => 9,

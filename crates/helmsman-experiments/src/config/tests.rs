@@ -109,6 +109,7 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
         "curved-residual",
         "straight-line-residual-5seeds",
         "curved-residual-5seeds",
+        "straight-line-residual-corners",
     ] {
         let cfg = shipped(name);
         let b = cfg.train.budget_for(VesselKind::Tanker);

@@ -47,6 +47,7 @@ fn reference_file(spec: &TrainSpec) -> PathBuf {
 /// validation reference, which is also a guided run's guide (a residual run's base), and
 /// a residual run's record of its base and authority.
 pub(super) struct Tunings {
+    file: PathBuf,
     reference: helmsman_los::LosVesselConfig,
     residual: Option<ResidualRecord>,
 }
@@ -57,12 +58,14 @@ impl Tunings {
     /// # Errors
     /// An unreadable LOS tuning file.
     pub(super) fn read(spec: &TrainSpec) -> Result<Self> {
-        let reference = los_tuning(&reference_file(spec), spec.env.vessel)?;
+        let file = reference_file(spec);
+        let reference = los_tuning(&file, spec.env.vessel)?;
         let residual = spec.residual.as_ref().map(|r| ResidualRecord {
             authority: r.authority,
             base: reference,
         });
         Ok(Self {
+            file,
             reference,
             residual,
         })
@@ -207,10 +210,9 @@ pub(super) fn prepare<'a>(
     // validation log, and the guide of a guided run, recorded in the run folder. A
     // residual run's reference is its base, and its guide the base alone.
     let kind = spec.env.vessel;
-    let los_file = reference_file(spec);
     let tunings = Tunings::read(spec)?;
-    let tuning = tunings.reference;
-    let los_ap = autopilot(kind, &tuning, &los_file)?;
+    let (los_file, tuning) = (&tunings.file, tunings.reference);
+    let los_ap = autopilot(kind, &tuning, los_file)?;
     let env = env_on(spec, los_ap)?;
     if let Some(diff) = run.reuse_refusal(&tunings.expected(spec))? {
         return Err(TrainingError::Refused {
@@ -230,7 +232,7 @@ pub(super) fn prepare<'a>(
     }
     let metrics = run.open_metrics(state.episode)?;
     if spec.guide.is_some() {
-        run.write_guide(&los_file, kind, &tuning)?;
+        run.write_guide(los_file, kind, &tuning)?;
     }
     if let (Some(r), Some(rec)) = (&spec.residual, &tunings.residual) {
         run.write_residual(&r.los, kind, rec)?;

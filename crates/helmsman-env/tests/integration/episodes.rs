@@ -462,11 +462,13 @@ fn shipped_configs_parse_and_build() {
             let mut env = PathFollowingEnv::new(cfg.clone()).unwrap();
             let (obs, _) = env.reset(0).unwrap();
             let want = match name.as_str() {
-                "straight-minimal" | "straight-corners-minimal" => 6,
+                "straight-minimal"
+                | "straight-corners-minimal"
+                | "straight-corners-tanker-minimal" => 6,
                 "straight-extended" => 8,
                 "curved-minimal" => 7,
                 "curved-extended" => 9,
-                _ => obs.len(),
+                other => panic!("{other}: a shipped env config this test does not know"),
             };
             assert_eq!(obs.len(), want, "{name}");
             assert_eq!(env.observation_space().dim(), want);

@@ -110,6 +110,7 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
         "straight-line-residual-5seeds",
         "curved-residual-5seeds",
         "straight-line-residual-corners",
+        "straight-line-residual-corners-tanker",
     ] {
         let cfg = shipped(name);
         let b = cfg.train.budget_for(VesselKind::Tanker);

@@ -43,6 +43,17 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// A results file (`suite-runs.csv`, `table.csv`) that does not parse, or one that
+    /// disagrees with another run's where runs are combined.
+    #[error("{}{}: {reason}", path.display(), line.map(|l| format!(", line {l}")).unwrap_or_default())]
+    Results {
+        /// The file.
+        path: PathBuf,
+        /// The line (1-based), where one is at fault.
+        line: Option<usize>,
+        /// What is wrong.
+        reason: String,
+    },
     /// A value could not be written as TOML.
     #[error("could not write the {what} as TOML")]
     TomlWrite {

@@ -15,6 +15,7 @@ commands:
   train --env FILE --out DIR ...             one DDPG training run
   evaluate (--policy DIR | --los --vessel V) ...  one evaluation on a benchmark path
   tune-los [--config FILE] --out DIR ...     grid search of the LOS, ILOS and ALOS tunings on the training episodes
+  verdict --run DIR [--run DIR ...] --out DIR  one suite verdict over several experiment runs
 
 run `helmsman <command> --help` for the options of a command";
 
@@ -33,6 +34,7 @@ fn main() -> ExitCode {
         Some(Command::Train) => cmd::train::run(args),
         Some(Command::Evaluate) => cmd::evaluate::run(args),
         Some(Command::TuneLos) => cmd::tune_los::run(args),
+        Some(Command::Verdict) => cmd::verdict::run(args),
         Some(Command::Help) => {
             println!("{USAGE}");
             Ok(())

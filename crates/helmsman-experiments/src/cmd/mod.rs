@@ -8,6 +8,7 @@ pub mod maneuver;
 pub mod nomoto;
 pub mod train;
 pub mod tune_los;
+pub mod verdict;
 
 use anyhow::{Context, bail};
 
@@ -26,6 +27,8 @@ pub enum Command {
     Evaluate,
     /// `tune-los`.
     TuneLos,
+    /// `verdict`.
+    Verdict,
     /// `help`, `-h`, `--help`.
     Help,
 }
@@ -47,6 +50,7 @@ impl Command {
             "train" => Self::Train,
             "evaluate" => Self::Evaluate,
             "tune-los" => Self::TuneLos,
+            "verdict" => Self::Verdict,
             "-h" | "--help" | "help" => Self::Help,
             _ => return None,
         })

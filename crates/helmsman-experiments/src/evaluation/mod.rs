@@ -2,7 +2,8 @@
 //! benchmark path of each vessel, evaluation runs, and the typed grid of their metrics
 //! (one cell per controller row and vessel × condition column, one entry per seed).
 //! [`suite`] runs every controller from many seeded starts and [`verdict`] holds its
-//! statistics (paired 95 % intervals, win / tie / loss).
+//! statistics (paired 95 % intervals, win / tie / loss); [`combine`] merges the suites of
+//! several runs for one verdict over all of them.
 //!
 //! ```
 //! use helmsman_experiments::evaluation::MetricsGrid;
@@ -21,6 +22,7 @@ use std::path::PathBuf;
 use crate::config::{BenchmarkPath, ExperimentConfig};
 use crate::error::{Error, Result};
 
+pub mod combine;
 pub mod suite;
 pub mod verdict;
 

@@ -73,15 +73,53 @@ pub fn run_starts(
         .collect()
 }
 
-/// The suite's runs: `cells[row][col][seed][start]`, one row per controller, one column
-/// per vessel × current cell; a baseline has one "seed".
+/// What the suite keeps of one run: the scores of its summary and verdict.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunScore {
+    /// Cumulative Gaussian reward (the suite's score).
+    pub reward: f64,
+    /// Mean |y_e| over the run, m.
+    pub mean_abs_ye: f64,
+    /// Rudder travel ∫|δ̇| dt, rad.
+    pub rudder_travel: f64,
+    /// Share of the run's time with the rudder hard over, in [0, 1].
+    pub hard_over_fraction: f64,
+    /// |y_e| at the run's end, m.
+    pub final_abs_ye: f64,
+}
+
+impl From<&EvalMetrics> for RunScore {
+    fn from(m: &EvalMetrics) -> Self {
+        Self {
+            reward: m.cumulative_gaussian_reward,
+            mean_abs_ye: m.mean_abs_cross_track,
+            rudder_travel: m.rudder_travel,
+            hard_over_fraction: m.rudder_saturated_fraction,
+            final_abs_ye: m.final_abs_cross_track,
+        }
+    }
+}
+
+/// One training seed's runs of a controller in a cell, start by start (a baseline has
+/// one such list, without a seed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedRuns {
+    /// The training seed of a learned controller; `None` for a baseline.
+    pub seed: Option<u64>,
+    /// The runs, in the order of the cell's starts.
+    pub runs: Vec<RunScore>,
+}
+
+/// The suite's runs: `cells[row][col]` holds one [`SeedRuns`] per training seed, one row
+/// per controller, one column per vessel × current cell, with each column's starts.
 #[derive(Debug, Clone)]
 pub struct SuiteGrid {
     /// Controller names (rows), as in the tables.
     pub rows: Vec<String>,
     /// Cell names (columns), as the table columns: `Mariner 0 m/s`.
     pub columns: Vec<String>,
-    cells: Vec<Vec<Vec<Vec<EvalMetrics>>>>,
+    cells: Vec<Vec<Vec<SeedRuns>>>,
+    starts: Vec<Vec<StartPose>>,
 }
 
 impl SuiteGrid {
@@ -89,23 +127,44 @@ impl SuiteGrid {
     #[must_use]
     pub fn new(rows: Vec<String>, columns: Vec<String>) -> Self {
         let cells = vec![vec![Vec::new(); columns.len()]; rows.len()];
+        let starts = vec![Vec::new(); columns.len()];
         Self {
             rows,
             columns,
             cells,
+            starts,
         }
     }
 
     /// Adds one seed's runs over the starts to a cell (out-of-range cells are ignored).
     pub fn push(&mut self, row: usize, col: usize, runs: Vec<EvalMetrics>) {
+        let runs = runs.iter().map(RunScore::from).collect();
+        self.push_seed(row, col, SeedRuns { seed: None, runs });
+    }
+
+    /// Adds one seed's runs to a cell (out-of-range cells are ignored).
+    pub fn push_seed(&mut self, row: usize, col: usize, runs: SeedRuns) {
         if let Some(cell) = self.cells.get_mut(row).and_then(|r| r.get_mut(col)) {
             cell.push(runs);
         }
     }
 
-    /// A cell's runs, `[seed][start]`.
+    /// Records the starts of a column (out-of-range columns are ignored).
+    pub fn set_starts(&mut self, col: usize, starts: Vec<StartPose>) {
+        if let Some(s) = self.starts.get_mut(col) {
+            *s = starts;
+        }
+    }
+
+    /// The starts of a column (empty when not recorded).
     #[must_use]
-    pub fn cell(&self, row: usize, col: usize) -> &[Vec<EvalMetrics>] {
+    pub fn starts(&self, col: usize) -> &[StartPose] {
+        self.starts.get(col).map_or(&[], Vec::as_slice)
+    }
+
+    /// A cell's runs, one entry per seed.
+    #[must_use]
+    pub fn cell(&self, row: usize, col: usize) -> &[SeedRuns] {
         self.cells
             .get(row)
             .and_then(|r| r.get(col))
@@ -138,24 +197,24 @@ pub struct SuiteSummary {
 }
 
 impl SuiteSummary {
-    /// The summary of `runs[seed][start]`; `None` without runs or with ragged seeds.
+    /// The summary of one [`SeedRuns`] per seed; `None` without runs or with ragged
+    /// seeds.
     #[must_use]
-    pub fn of(runs: &[Vec<EvalMetrics>]) -> Option<Self> {
-        let rewards: Vec<Vec<f64>> = runs
+    pub fn of(seeds: &[SeedRuns]) -> Option<Self> {
+        let rewards: Vec<Vec<f64>> = seeds
             .iter()
-            .map(|r| r.iter().map(|m| m.cumulative_gaussian_reward).collect())
+            .map(|r| r.runs.iter().map(|m| m.reward).collect())
             .collect();
         let reward = mean_interval(&rewards)?;
-        let all: Vec<&EvalMetrics> = runs.iter().flatten().collect();
-        let mean = |f: &dyn Fn(&EvalMetrics) -> f64| {
-            all.iter().map(|m| f(m)).sum::<f64>() / all.len() as f64
-        };
+        let all: Vec<&RunScore> = seeds.iter().flat_map(|s| &s.runs).collect();
+        let mean =
+            |f: &dyn Fn(&RunScore) -> f64| all.iter().map(|m| f(m)).sum::<f64>() / all.len() as f64;
         Some(Self {
             reward,
-            mean_abs_ye: mean(&|m| m.mean_abs_cross_track),
+            mean_abs_ye: mean(&|m| m.mean_abs_ye),
             rudder_travel_deg: mean(&|m| m.rudder_travel.to_degrees()),
-            hard_over_percent: mean(&|m| 100.0 * m.rudder_saturated_fraction),
-            settled_share: mean(&|m| f64::from(u8::from(m.final_abs_cross_track <= SETTLE_BAND))),
+            hard_over_percent: mean(&|m| 100.0 * m.hard_over_fraction),
+            settled_share: mean(&|m| f64::from(u8::from(m.final_abs_ye <= SETTLE_BAND))),
         })
     }
 }
@@ -211,10 +270,11 @@ fn cell_verdict(grid: &SuiteGrid, col: usize) -> Option<CellVerdict> {
         .iter()
         .enumerate()
         .map(|(s, runs)| {
-            let bs = &base[s.min(base.len() - 1)];
-            runs.iter()
+            let bs = &base[s.min(base.len() - 1)].runs;
+            runs.runs
+                .iter()
                 .zip(bs)
-                .map(|(x, y)| x.cumulative_gaussian_reward - y.cumulative_gaussian_reward)
+                .map(|(x, y)| x.reward - y.reward)
                 .collect()
         })
         .collect();
@@ -329,13 +389,12 @@ mod tests {
 
     #[test]
     fn settled_share_counts_final_errors_within_the_band() {
-        let runs = vec![vec![
-            metrics_with(1.0, 9.9),
-            metrics_with(1.0, 10.0),
-            metrics_with(1.0, 10.1),
-            metrics_with(1.0, 500.0),
-        ]];
-        let s = SuiteSummary::of(&runs).expect("summary");
+        let runs = [9.9, 10.0, 10.1, 500.0].map(|y| RunScore::from(&metrics_with(1.0, y)));
+        let seeds = [SeedRuns {
+            seed: None,
+            runs: runs.to_vec(),
+        }];
+        let s = SuiteSummary::of(&seeds).expect("summary");
         assert!((s.settled_share - 0.5).abs() < 1e-15);
         assert_eq!((s.reward.low, s.reward.high), (1.0, 1.0));
     }

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use super::Prepared;
 use crate::baselines::{LosPolicy, los_autopilot, los_autopilot_from};
 use crate::config::ExperimentConfig;
-use crate::evaluation::suite::{SuiteGrid, draw_starts, run_starts};
+use crate::evaluation::suite::{RunScore, SeedRuns, SuiteGrid, draw_starts, run_starts};
 use crate::evaluation::{
     Condition, MetricsGrid, Outcome, benchmark_path, conditions, eval_env, learned_env, run_eval,
     scenario,
@@ -256,6 +256,7 @@ fn suite_vessel(
         let col = vi * conds.len() + ci;
         let mut env = eval_env(base, &path)?;
         let (sc, dt) = (scenario(cfg, c.current, false), env.config().dt);
+        suite.set_starts(col, starts.clone());
         for (row, ap) in aps.iter().enumerate() {
             let runs = run_starts(&mut env, &mut LosPolicy::for_env(*ap, dt), &sc, &starts)?;
             suite.push(row, col, runs);
@@ -264,7 +265,12 @@ fn suite_vessel(
             let mut env = learned_env(&d.job.spec, &path)?;
             let mut pol = load_policy(&d.job.spec.dir, env.observation_space().dim())?;
             let sc = scenario(cfg, c.current, d.ssec);
-            suite.push(d.row, col, run_starts(&mut env, &mut pol, &sc, &starts)?);
+            let runs = run_starts(&mut env, &mut pol, &sc, &starts)?;
+            let runs = SeedRuns {
+                seed: Some(d.job.spec.seed),
+                runs: runs.iter().map(RunScore::from).collect(),
+            };
+            suite.push_seed(d.row, col, runs);
         }
     }
     Ok(())

@@ -3,6 +3,7 @@
 //! [`crate::run_store`]. Nothing here trains or evaluates.
 
 pub mod benchmark;
+pub mod combined;
 pub mod comparison;
 pub mod figures;
 pub mod provenance;

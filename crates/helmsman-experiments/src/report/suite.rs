@@ -1,6 +1,7 @@
-//! The multi-start suite's files: `suite.csv` (one row per controller and cell) and
-//! `verdicts.csv` (one row per cell), each under the provenance comment lines (`# ...`)
-//! that `table.csv` carries too.
+//! The multi-start suite's files: `suite.csv` (one row per controller and cell),
+//! `verdicts.csv` (one row per cell) and `suite-runs.csv` (one row per run, the data the
+//! other two are computed from, which `helmsman verdict` reads back to combine runs),
+//! each under the provenance comment lines (`# ...`) that `table.csv` carries too.
 //!
 //! ```
 //! use helmsman_experiments::evaluation::suite::SuiteGrid;
@@ -15,6 +16,7 @@ use std::path::Path;
 
 use super::{Provenance, write_text};
 use crate::error::Result;
+use crate::evaluation::combine::{RUNS_FILE, RUNS_HEADER};
 use crate::evaluation::suite::{SuiteGrid, verdicts};
 
 /// Header of `suite.csv`.
@@ -24,7 +26,7 @@ pub const VERDICTS_HEADER: &str =
     "cell,best_baseline,best_learned,diff_mean,diff_ci95_low,diff_ci95_high,verdict";
 
 /// A CSV field, quoted when it holds a comma or a quote.
-fn field(s: &str) -> String {
+pub(crate) fn field(s: &str) -> String {
     if s.contains([',', '"']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -33,7 +35,7 @@ fn field(s: &str) -> String {
 }
 
 /// A number with 3 decimals; one that rounds to zero is written `0.000`, never `-0.000`.
-fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     let s = format!("{x:.3}");
     if s == "-0.000" { "0.000".to_owned() } else { s }
 }
@@ -93,14 +95,51 @@ pub fn verdicts_csv(grid: &SuiteGrid, comment: &str) -> String {
     s
 }
 
-/// Writes `suite.csv` and `verdicts.csv` into `out`.
+/// `suite-runs.csv` of a grid under the comment lines `comment`: a row per run
+/// (controller, cell, training seed — empty for a baseline —, start index and pose, and
+/// the run's scores in SI units), every number in Rust's shortest round-trip form, so
+/// that reading the file back gives the grid bit for bit
+/// ([`crate::evaluation::combine::parse_runs`]).
+#[must_use]
+pub fn runs_csv(grid: &SuiteGrid, comment: &str) -> String {
+    let mut s = format!("{comment}{RUNS_HEADER}\n");
+    for (r, name) in grid.rows.iter().enumerate() {
+        for (c, cell) in grid.columns.iter().enumerate() {
+            let starts = grid.starts(c);
+            for seed in grid.cell(r, c) {
+                let label = seed.seed.map(|x| x.to_string()).unwrap_or_default();
+                for (k, run) in seed.runs.iter().enumerate() {
+                    let p = starts.get(k).copied().unwrap_or_default();
+                    let _ = writeln!(
+                        s,
+                        "{},{},{label},{k},{},{},{},{},{},{},{},{}",
+                        field(name),
+                        field(cell),
+                        p.north,
+                        p.east,
+                        p.psi,
+                        run.reward,
+                        run.mean_abs_ye,
+                        run.rudder_travel,
+                        run.hard_over_fraction,
+                        run.final_abs_ye
+                    );
+                }
+            }
+        }
+    }
+    s
+}
+
+/// Writes `suite.csv`, `verdicts.csv` and `suite-runs.csv` into `out`.
 ///
 /// # Errors
 /// [`crate::Error::Write`].
 pub fn write(out: &Path, prov: &Provenance, grid: &SuiteGrid) -> Result<()> {
     let comment = prov.csv_comment();
     write_text(&out.join("suite.csv"), &suite_csv(grid, &comment))?;
-    write_text(&out.join("verdicts.csv"), &verdicts_csv(grid, &comment))
+    write_text(&out.join("verdicts.csv"), &verdicts_csv(grid, &comment))?;
+    write_text(&out.join(RUNS_FILE), &runs_csv(grid, &comment))
 }
 
 #[cfg(test)]

@@ -62,6 +62,7 @@ fn quick_straight_line_writes_table_and_figures_and_reuses_runs() {
         "{los:?}"
     );
     check_suite_files(&out);
+    check_combined_verdict(&out);
     for f in [
         "plots/mariner-0ms.svg",
         "plots/mariner-0p9ms.svg",
@@ -194,6 +195,42 @@ fn check_suite_files(out: &std::path::Path) {
         };
         assert_eq!(f[6], expect, "{line}");
     }
+}
+
+/// `suite-runs.csv` read back gives the run's own verdicts (the same rows, the interval
+/// to the 3 decimals of `verdicts.csv`); a copy of the run merged with it keeps one of
+/// each baseline and renames the copy's learned rows.
+fn check_combined_verdict(out: &std::path::Path) {
+    use helmsman_experiments::evaluation::combine::{merge, read_run};
+    use helmsman_experiments::evaluation::suite::verdicts;
+    let run = read_run(out).expect("suite-runs.csv reads back");
+    let own = csv_lines(&out.join("verdicts.csv"));
+    let again = verdicts(&merge(std::slice::from_ref(&run)).expect("merges").grid);
+    assert_eq!(again.len(), own.len() - 1);
+    for (v, line) in again.iter().zip(&own[1..]) {
+        let want = format!(
+            "{},{},{},{:.3},{:.3},{:.3},{}",
+            v.cell.split_once(": ").map_or(v.cell.as_str(), |(_, c)| c),
+            v.best_baseline,
+            v.best_learned,
+            v.diff.mean,
+            v.diff.low,
+            v.diff.high,
+            v.verdict
+        );
+        assert_eq!(want.replace("-0.000", "0.000"), *line);
+    }
+    let mut copy = run.clone();
+    copy.name = "copy".into();
+    let both = merge(&[run.clone(), copy]).expect("a copy agrees");
+    let learned = run
+        .grid
+        .rows
+        .iter()
+        .filter(|r| r.starts_with("DRL"))
+        .count();
+    assert_eq!(both.grid.rows.len(), run.grid.rows.len() + learned);
+    assert!(both.grid.rows.contains(&"DRL minimal (copy)".to_owned()));
 }
 
 /// The row `metric,controller,<cells>` of `table.csv`.

@@ -1,0 +1,96 @@
+//! `helmsman verdict --run DIR [--run DIR ...] --out DIR`: one verdict over several
+//! experiment runs. Reads each run's `suite-runs.csv` and `table.csv`, merges the suites
+//! ([`crate::evaluation::combine`]: a cell's starts must agree between runs, and a
+//! baseline held by two runs must have scored the same), and writes `verdict.md` and
+//! `verdict.csv` ([`crate::report::combined`]): per cell the best learned row of any run
+//! against the best baseline of any run, with the paired 95 % interval computed from the
+//! runs themselves.
+
+use anyhow::{Result, bail};
+use std::collections::HashMap;
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use crate::evaluation::combine::{merge, parse_single_start, read_bounded, read_run};
+use crate::report::combined::{cells, counts, csv, markdown};
+use crate::report::write_text;
+use crate::workspace::resolve;
+
+const USAGE: &str = "usage: helmsman verdict --run DIR [--run DIR ...] --out DIR
+
+  --run DIR   an experiment's output folder (holding suite-runs.csv and table.csv),
+              e.g. results/straight-line-residual-5seeds; give one per run, in the
+              order their learned rows should take a shared name (a later run's row of
+              the same name in the same cell is renamed `NAME (RUN)`)
+  --out DIR   folder to write verdict.md and verdict.csv into";
+
+/// Entry point of `helmsman verdict`.
+///
+/// # Errors
+/// Bad arguments, unreadable or disagreeing runs, or an unwritable output.
+pub fn run(args: Vec<OsString>) -> Result<()> {
+    use lexopt::prelude::*;
+    let mut parser = lexopt::Parser::from_args(args);
+    let (mut dirs, mut out): (Vec<PathBuf>, Option<PathBuf>) = (Vec::new(), None);
+    while let Some(arg) = parser.next()? {
+        match arg {
+            Long("run") => dirs.push(PathBuf::from(parser.value()?)),
+            Long("out") => out = Some(PathBuf::from(parser.value()?)),
+            Short('h') | Long("help") => {
+                println!("{USAGE}");
+                return Ok(());
+            }
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    let Some(out) = out else {
+        bail!("--out DIR is required\n\n{USAGE}");
+    };
+    if dirs.is_empty() {
+        bail!("give at least one --run DIR\n\n{USAGE}");
+    }
+    let (out_arg, out) = (out.display().to_string(), resolve(&out));
+    super::output_folder(&out)?;
+    let mut runs = Vec::with_capacity(dirs.len());
+    let mut single = HashMap::new();
+    for d in &dirs {
+        let dir = resolve(d);
+        let run = read_run(&dir)?;
+        let table = dir.join("table.csv");
+        single.insert(
+            run.name.clone(),
+            parse_single_start(&read_bounded(&table)?, &table)?,
+        );
+        runs.push(run);
+    }
+    let names: Vec<String> = runs.iter().map(|r| r.name.clone()).collect();
+    if let Some(dup) = names
+        .iter()
+        .enumerate()
+        .find_map(|(i, n)| names[..i].contains(n).then_some(n))
+    {
+        bail!("two runs are named `{dup}` (their folders' names): give each run once");
+    }
+    let merged = merge(&runs)?;
+    let verdicts = cells(&merged, &single);
+    let command = format!(
+        "helmsman verdict {} --out {}",
+        dirs.iter()
+            .map(|d| format!("--run {}", d.display()))
+            .collect::<Vec<_>>()
+            .join(" "),
+        out_arg
+    );
+    let comment = format!("# made by: {command}\n");
+    write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
+    write_text(
+        &out.join("verdict.md"),
+        &markdown(&verdicts, &names, &command),
+    )?;
+    eprintln!(
+        "verdict: {}; wrote {}",
+        counts(&verdicts),
+        out.join("verdict.md").display()
+    );
+    Ok(())
+}

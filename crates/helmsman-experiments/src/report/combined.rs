@@ -1,0 +1,367 @@
+//! The combined verdict's files (`helmsman verdict`): per cell of the merged runs
+//! ([`crate::evaluation::combine`]) the best learned row against the best baseline on
+//! the suite, with the paired 95 % interval, both rows' rudder use and the thesis's
+//! single start, as `verdict.csv` and `verdict.md`.
+//!
+//! ```
+//! use helmsman_experiments::report::combined::rudder_within;
+//! assert!(rudder_within((110.0, 22.0), (100.0, 20.0), 0.10));
+//! assert!(!rudder_within((111.0, 20.0), (100.0, 20.0), 0.10));
+//! ```
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+
+use super::suite::{field, num};
+use crate::evaluation::combine::Merged;
+use crate::evaluation::suite::{SuiteSummary, is_learned, verdicts};
+use crate::evaluation::verdict::{Interval, Verdict};
+
+/// Single-start scores of one run: `(controller, EXPERIMENT: CELL) → score`.
+pub type SingleStart = HashMap<(String, String), f64>;
+
+/// How much more rudder a win may use than its baseline: 10 % (issue's bound).
+pub const RUDDER_MARGIN: f64 = 0.10;
+
+/// The verdict of one cell over all runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CombinedCell {
+    /// The experiment (`straight-line`, `curved`).
+    pub experiment: String,
+    /// The cell within it (`Mariner 0 m/s`).
+    pub cell: String,
+    /// Best baseline row (highest suite mean) and its suite summary.
+    pub baseline: (String, SuiteSummary),
+    /// Best learned row and its suite summary.
+    pub learned: (String, SuiteSummary),
+    /// The runs the learned row comes from.
+    pub learned_runs: Vec<String>,
+    /// Learned − baseline, paired over starts and seeds.
+    pub diff: Interval,
+    /// Win, tie or loss.
+    pub verdict: Verdict,
+    /// Whether the learned row's rudder travel and time hard over are both within
+    /// [`RUDDER_MARGIN`] of the baseline's.
+    pub rudder_within: bool,
+    /// Single start: the learned row's score, the best baseline score and that row.
+    pub single_start: Option<(f64, f64, String)>,
+}
+
+/// Whether `(travel, hard over)` of a learned row are each at most `margin` (a share)
+/// above the baseline's.
+#[must_use]
+pub fn rudder_within(learned: (f64, f64), baseline: (f64, f64), margin: f64) -> bool {
+    learned.0 <= (1.0 + margin) * baseline.0 && learned.1 <= (1.0 + margin) * baseline.1
+}
+
+/// Every cell's combined verdict; `single` holds each run's single-start scores by run
+/// name.
+#[must_use]
+pub fn cells(merged: &Merged, single: &HashMap<String, SingleStart>) -> Vec<CombinedCell> {
+    let g = &merged.grid;
+    verdicts(g)
+        .into_iter()
+        .filter_map(|v| {
+            let col = g.columns.iter().position(|c| *c == v.cell)?;
+            let row = |name: &str| g.rows.iter().position(|r| r == name);
+            let (b, l) = (row(&v.best_baseline)?, row(&v.best_learned)?);
+            let (bs, ls) = (g.summary(b, col)?, g.summary(l, col)?);
+            let (experiment, cell) = v.cell.split_once(": ").unwrap_or(("", &v.cell));
+            Some(CombinedCell {
+                experiment: experiment.to_owned(),
+                cell: cell.to_owned(),
+                rudder_within: rudder_within(
+                    (ls.rudder_travel_deg, ls.hard_over_percent),
+                    (bs.rudder_travel_deg, bs.hard_over_percent),
+                    RUDDER_MARGIN,
+                ),
+                single_start: single_start(merged, single, l, &v.cell),
+                learned_runs: merged.sources[l].iter().map(|(r, _)| r.clone()).collect(),
+                baseline: (v.best_baseline, bs),
+                learned: (v.best_learned, ls),
+                diff: v.diff,
+                verdict: v.verdict,
+            })
+        })
+        .collect()
+}
+
+/// The single start of learned row `l` in column `col` (from its run's table) against
+/// the best baseline of any run there.
+fn single_start(
+    merged: &Merged,
+    single: &HashMap<String, SingleStart>,
+    l: usize,
+    col: &str,
+) -> Option<(f64, f64, String)> {
+    let learned = merged.sources[l]
+        .iter()
+        .find_map(|(run, name)| single.get(run)?.get(&(name.clone(), col.to_owned())))?;
+    let best = single
+        .values()
+        .flatten()
+        .filter(|((name, c), _)| c == col && !is_learned(name))
+        .fold(None::<(f64, &str)>, |best, ((name, _), &x)| match best {
+            Some((b, n)) if b > x || (b == x && n <= name.as_str()) => best,
+            _ => Some((x, name)),
+        })?;
+    Some((*learned, best.0, best.1.to_owned()))
+}
+
+/// Header of `verdict.csv`.
+pub const CSV_HEADER: &str = "experiment,cell,best_baseline,baseline_mean,best_learned,learned_mean,learned_runs,diff_mean,diff_ci95_low,diff_ci95_high,verdict,learned_rudder_travel_deg,baseline_rudder_travel_deg,learned_hard_over_percent,baseline_hard_over_percent,rudder_within_10_percent,single_start_learned,single_start_best_baseline,single_start_best_baseline_row";
+
+/// `verdict.csv` under the comment lines `comment`.
+#[must_use]
+pub fn csv(cells: &[CombinedCell], comment: &str) -> String {
+    let mut s = format!("{comment}{CSV_HEADER}\n");
+    for c in cells {
+        let (b, l) = (&c.baseline.1, &c.learned.1);
+        let (sl, sb, sn) = c.single_start.as_ref().map_or(
+            (String::new(), String::new(), String::new()),
+            |(x, y, n)| (num(*x), num(*y), n.clone()),
+        );
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{sl},{sb},{}",
+            field(&c.experiment),
+            field(&c.cell),
+            field(&c.baseline.0),
+            num(b.reward.mean),
+            field(&c.learned.0),
+            num(l.reward.mean),
+            field(&c.learned_runs.join(" ")),
+            num(c.diff.mean),
+            num(c.diff.low),
+            num(c.diff.high),
+            c.verdict,
+            num(l.rudder_travel_deg),
+            num(b.rudder_travel_deg),
+            num(l.hard_over_percent),
+            num(b.hard_over_percent),
+            c.rudder_within,
+            field(&sn)
+        );
+    }
+    s
+}
+
+/// A signed number with one decimal (`+8.6`, `−32.0`).
+fn signed(x: f64) -> String {
+    let s = format!("{x:+.1}");
+    if s == "-0.0" || s == "+0.0" {
+        "0.0".to_owned()
+    } else {
+        s.replace('-', "−")
+    }
+}
+
+/// The counts line: wins, ties, losses, and wins within the rudder bound.
+#[must_use]
+pub fn counts(cells: &[CombinedCell]) -> String {
+    let n = |v: Verdict| cells.iter().filter(|c| c.verdict == v).count();
+    let bounded = cells
+        .iter()
+        .filter(|c| c.verdict == Verdict::Win && c.rudder_within)
+        .count();
+    format!(
+        "{} of {} cells won ({bounded} of them within the rudder bound), {} tied, {} lost",
+        n(Verdict::Win),
+        cells.len(),
+        n(Verdict::Tie),
+        n(Verdict::Loss)
+    )
+}
+
+/// `verdict.md`: the counts, the table, and the runs it was made from (`command` is the
+/// invocation that wrote it).
+#[must_use]
+pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> String {
+    let mut s = String::from("# Verdict over runs\n\n");
+    let _ = writeln!(s, "**{}.**\n", counts(cells));
+    s.push_str(
+        "| experiment | cell | best baseline (suite mean) | best learned (suite mean) | \
+         learned − baseline [95 %] | verdict | rudder travel [deg], learned vs baseline | \
+         time hard over [%] | rudder within 10 % | single start, learned vs best baseline |\n\
+         |---|---|---|---|---:|---|---|---|---|---|\n",
+    );
+    for c in cells {
+        let (b, l) = (&c.baseline.1, &c.learned.1);
+        let verdict = match c.verdict {
+            Verdict::Tie => "tie".to_owned(),
+            v => format!("**{v}**"),
+        };
+        let single = c.single_start.as_ref().map_or("–".to_owned(), |(x, y, n)| {
+            let word = if x > y { "won" } else { "lost" };
+            format!("{x:.0} vs {y:.0} ({n}): {word}")
+        });
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} ({:.0}) | {} ({:.0}; {}) | {} [{}, {}] | {verdict} | {:.0} vs {:.0} | \
+             {:.1} vs {:.1} | {} | {single} |",
+            c.experiment,
+            c.cell,
+            c.baseline.0,
+            b.reward.mean,
+            c.learned.0,
+            l.reward.mean,
+            c.learned_runs.join(", "),
+            signed(c.diff.mean),
+            signed(c.diff.low),
+            signed(c.diff.high),
+            l.rudder_travel_deg,
+            b.rudder_travel_deg,
+            l.hard_over_percent,
+            b.hard_over_percent,
+            if c.rudder_within { "yes" } else { "no" },
+        );
+    }
+    let _ = write!(
+        s,
+        "\nPer cell, the learned row (name starting `DRL`) and the baseline row with the \
+         highest suite mean over all runs; the interval is the 95 % interval of the paired \
+         difference over the starts and the learned row's training seeds (two-way model, \
+         `evaluation::verdict`). **win**: the interval lies above 0, **loss**: below, \
+         **tie**: it holds 0. \"Rudder within 10 %\": the learned row's rudder travel and \
+         time hard over each at most 10 % above the baseline's. Single start: the thesis's \
+         start, from the runs' `table.csv` (mean over the learned row's seeds; the best \
+         baseline of any run).\n\nRuns: {}.\n\nMade by `{command}`.\n",
+        runs.iter()
+            .map(|r| format!("`{r}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluation::combine::{RUNS_FILE, merge, parse_runs};
+    use crate::evaluation::suite::{RunScore, SeedRuns, SuiteGrid};
+    use crate::report::suite::runs_csv;
+    use helmsman_env::StartPose;
+    use std::path::Path;
+
+    /// A run with a baseline `base` and a learned row `learned` in one straight cell;
+    /// `travel` is the learned row's rudder travel, rad (the baseline's is 1).
+    fn run(
+        dir: &str,
+        base: (&str, f64),
+        learned: (&str, f64),
+        travel: f64,
+    ) -> crate::evaluation::combine::RunSuite {
+        let mut g = SuiteGrid::new(
+            vec![base.0.into(), learned.0.into()],
+            vec!["Tanker 0 m/s".into()],
+        );
+        g.set_starts(
+            0,
+            vec![
+                StartPose::default(),
+                StartPose {
+                    north: 5.0,
+                    ..StartPose::default()
+                },
+            ],
+        );
+        let runs = |r: f64, travel| SeedRuns {
+            seed: None,
+            runs: vec![
+                RunScore {
+                    reward: r,
+                    mean_abs_ye: 1.0,
+                    rudder_travel: travel,
+                    hard_over_fraction: 0.2,
+                    final_abs_ye: 1.0,
+                },
+                RunScore {
+                    reward: r + 2.0,
+                    mean_abs_ye: 1.0,
+                    rudder_travel: travel,
+                    hard_over_fraction: 0.2,
+                    final_abs_ye: 1.0,
+                },
+            ],
+        };
+        g.push_seed(0, 0, runs(base.1, 1.0));
+        g.push_seed(
+            1,
+            0,
+            SeedRuns {
+                seed: Some(1),
+                ..runs(learned.1, travel)
+            },
+        );
+        let text = runs_csv(&g, "# experiment: straight-line\n");
+        parse_runs(&text, &Path::new(dir).join(RUNS_FILE)).expect("parses")
+    }
+
+    #[test]
+    fn the_cell_pairs_the_best_rows_and_their_single_starts() {
+        let a = run("a", ("LOS", 10.0), ("DRL a", 12.0), 1.05);
+        let b = run("b", ("ALOS", 11.0), ("DRL b", 9.0), 1.5);
+        let m = merge(&[a, b]).expect("merges");
+        let single: HashMap<String, SingleStart> = [
+            ("a", [("LOS", 50.0), ("DRL a", 55.0), ("DRL b", 99.0)]),
+            ("b", [("ALOS", 60.0), ("DRL b", 70.0), ("LOS", 50.0)]),
+        ]
+        .into_iter()
+        .map(|(run, rows)| {
+            let col = "straight-line: Tanker 0 m/s".to_owned();
+            let m = rows
+                .into_iter()
+                .map(|(r, x)| ((r.to_owned(), col.clone()), x))
+                .collect();
+            (run.to_owned(), m)
+        })
+        .collect();
+        let c = cells(&m, &single);
+        assert_eq!(c.len(), 1);
+        let c = &c[0];
+        assert_eq!(
+            (c.experiment.as_str(), c.cell.as_str()),
+            ("straight-line", "Tanker 0 m/s")
+        );
+        assert_eq!(
+            (c.baseline.0.as_str(), c.learned.0.as_str()),
+            ("ALOS", "DRL a")
+        );
+        assert_eq!(c.learned_runs, ["a"]);
+        // Paired over the two starts: 12 − 11 and 14 − 13, no spread: a win.
+        assert!((c.diff.mean - 1.0).abs() < 1e-12);
+        assert_eq!(c.verdict, Verdict::Win);
+        assert!(c.rudder_within, "5 % more travel, the same time hard over");
+        // The learned row's own run scores it 55; the best baseline of any run is 60.
+        assert_eq!(c.single_start, Some((55.0, 60.0, "ALOS".to_owned())));
+        let md = markdown(
+            std::slice::from_ref(c),
+            &["a".into(), "b".into()],
+            "helmsman verdict ...",
+        );
+        assert!(
+            md.contains(
+                "**1 of 1 cells won (1 of them within the rudder bound), 0 tied, 0 lost.**"
+            ),
+            "{md}"
+        );
+        assert!(md.contains("+1.0 [+1.0, +1.0] | **win**"), "{md}");
+        assert!(md.contains("55 vs 60 (ALOS): lost"), "{md}");
+        let text = csv(std::slice::from_ref(c), "# x\n");
+        assert!(
+            text.lines().nth(2).expect("row").starts_with(
+                "straight-line,Tanker 0 m/s,ALOS,12.000,DRL a,13.000,a,1.000,1.000,1.000,win,"
+            ),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn more_rudder_than_the_margin_is_out_of_bounds() {
+        assert!(rudder_within((100.0, 10.0), (100.0, 10.0), RUDDER_MARGIN));
+        assert!(!rudder_within((100.0, 11.5), (100.0, 10.0), RUDDER_MARGIN));
+        assert!(!rudder_within((120.0, 5.0), (100.0, 10.0), RUDDER_MARGIN));
+        assert_eq!(signed(-0.04), "0.0");
+        assert_eq!(signed(-32.04), "−32.0");
+    }
+}

@@ -111,6 +111,7 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
         "curved-residual-5seeds",
         "straight-line-residual-corners",
         "straight-line-residual-corners-tanker",
+        "straight-line-residual-corners-los",
     ] {
         let cfg = shipped(name);
         let b = cfg.train.budget_for(VesselKind::Tanker);

@@ -69,11 +69,20 @@ pub fn read_bounded(path: &Path) -> Result<String> {
 /// Reads the suite of the experiment output folder `dir` (its [`RUNS_FILE`]).
 ///
 /// # Errors
-/// [`Error::Read`] for a missing file (an output folder written before the file
-/// existed: run the experiment again, which reuses its trainings), [`Error::Results`]
-/// for one that does not parse.
+/// [`Error::Read`] for a folder that cannot be read, [`Error::Results`] for a folder
+/// without the file (one written before the file existed: run the experiment again,
+/// which reuses its trainings) or a file that does not parse.
 pub fn read_run(dir: &Path) -> Result<RunSuite> {
     let path = dir.join(RUNS_FILE);
+    if dir.is_dir() && !path.exists() {
+        return Err(results(
+            &path,
+            None,
+            "missing: not an experiment's output folder, or one written before the suite \
+             kept its runs (run the experiment again: it reuses the finished trainings)"
+                .into(),
+        ));
+    }
     let text = read_bounded(&path)?;
     let mut run = parse_runs(&text, &path)?;
     run.name = run_name(dir);

@@ -217,7 +217,15 @@ fn a_file_over_the_bound_is_refused_unread() {
     file.set_len(MAX_FILE_BYTES + 1).unwrap();
     let e = read_bounded(&f).expect_err("too big").to_string();
     assert!(e.contains("more than"), "{e}");
-    std::fs::remove_dir_all(&dir).unwrap();
     let e = read_run(&dir).expect_err("no file").to_string();
-    assert!(e.contains("suite-runs.csv"), "{e}");
+    assert!(
+        e.contains("suite-runs.csv: missing") && e.contains("run the experiment again"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    let e = read_run(&dir).expect_err("no folder").to_string();
+    assert!(
+        e.starts_with("could not read") && e.contains("suite-runs.csv"),
+        "{e}"
+    );
 }

@@ -4,7 +4,8 @@
 //! baseline held by two runs must have scored the same), and writes `verdict.md` and
 //! `verdict.csv` ([`crate::report::combined`]): per cell the best learned row of any run
 //! against the best baseline of any run, with the paired 95 % interval computed from the
-//! runs themselves.
+//! runs themselves. Paths are taken as given, relative to the working folder (the
+//! workspace root under `cargo xtask helmsman verdict`).
 
 use anyhow::{Result, bail};
 use std::collections::HashMap;
@@ -14,7 +15,6 @@ use std::path::PathBuf;
 use crate::evaluation::combine::{merge, parse_single_start, read_bounded, read_run};
 use crate::report::combined::{cells, counts, csv, markdown};
 use crate::report::write_text;
-use crate::workspace::resolve;
 
 const USAGE: &str = "usage: helmsman verdict --run DIR [--run DIR ...] --out DIR
 
@@ -49,14 +49,13 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     if dirs.is_empty() {
         bail!("give at least one --run DIR\n\n{USAGE}");
     }
-    let (out_arg, out) = (out.display().to_string(), resolve(&out));
+    let out_arg = out.display().to_string();
     super::output_folder(&out)?;
     let mut runs = Vec::with_capacity(dirs.len());
     let mut single = HashMap::new();
     for d in &dirs {
-        let dir = resolve(d);
-        let run = read_run(&dir)?;
-        let table = dir.join("table.csv");
+        let run = read_run(d)?;
+        let table = d.join("table.csv");
         single.insert(
             run.name.clone(),
             parse_single_start(&read_bounded(&table)?, &table)?,

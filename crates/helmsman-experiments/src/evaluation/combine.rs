@@ -327,8 +327,19 @@ pub struct Merged {
     /// The merged grid: every row and column of the runs, a baseline held by several
     /// runs once.
     pub grid: SuiteGrid,
-    /// Per row of `grid`: the runs it comes from and its name there.
-    pub sources: Vec<Vec<(String, String)>>,
+    /// Per cell `(row, column)` of `grid` that holds runs: the run it comes from (the
+    /// first that holds it, for a baseline) and the row's name there.
+    pub sources: HashMap<(usize, usize), (String, String)>,
+}
+
+impl Merged {
+    /// The run a cell `(row, column)` comes from and the row's name there.
+    #[must_use]
+    pub fn source(&self, row: usize, col: usize) -> Option<(&str, &str)> {
+        self.sources
+            .get(&(row, col))
+            .map(|(run, name)| (run.as_str(), name.as_str()))
+    }
 }
 
 /// Merges runs' suites in the order given.
@@ -341,7 +352,7 @@ pub fn merge(runs: &[RunSuite]) -> Result<Merged> {
     let mut columns: Vec<String> = Vec::new();
     let mut cells: HashMap<(usize, usize), (usize, Vec<SeedRuns>)> = HashMap::new();
     let mut starts: HashMap<usize, (usize, Vec<StartPose>)> = HashMap::new();
-    let mut sources: Vec<Vec<(String, String)>> = Vec::new();
+    let mut sources = HashMap::new();
     for (k, run) in runs.iter().enumerate() {
         let g = &run.grid;
         for (c, col) in g.columns.iter().enumerate() {
@@ -395,11 +406,7 @@ pub fn merge(runs: &[RunSuite]) -> Result<Merged> {
                     }
                 }
                 cells.insert((mr, mc), (k, seeds.to_vec()));
-                sources.resize(rows.len(), Vec::new());
-                let src = (run.name.clone(), row.clone());
-                if !sources[mr].contains(&src) {
-                    sources[mr].push(src);
-                }
+                sources.insert((mr, mc), (run.name.clone(), row.clone()));
             }
         }
     }
@@ -416,7 +423,6 @@ pub fn merge(runs: &[RunSuite]) -> Result<Merged> {
             }
         }
     }
-    sources.resize(grid.rows.len(), Vec::new());
     Ok(Merged { grid, sources })
 }
 

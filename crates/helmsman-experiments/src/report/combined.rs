@@ -34,8 +34,8 @@ pub struct CombinedCell {
     pub baseline: (String, SuiteSummary),
     /// Best learned row and its suite summary.
     pub learned: (String, SuiteSummary),
-    /// The runs the learned row comes from.
-    pub learned_runs: Vec<String>,
+    /// The run the learned row's cell comes from.
+    pub learned_run: String,
     /// Learned − baseline, paired over starts and seeds.
     pub diff: Interval,
     /// Win, tie or loss.
@@ -75,8 +75,8 @@ pub fn cells(merged: &Merged, single: &HashMap<String, SingleStart>) -> Vec<Comb
                     (bs.rudder_travel_deg, bs.hard_over_percent),
                     RUDDER_MARGIN,
                 ),
-                single_start: single_start(merged, single, l, &v.cell),
-                learned_runs: merged.sources[l].iter().map(|(r, _)| r.clone()).collect(),
+                single_start: single_start(merged, single, l, col, &v.cell),
+                learned_run: merged.source(l, col)?.0.to_owned(),
                 baseline: (v.best_baseline, bs),
                 learned: (v.best_learned, ls),
                 diff: v.diff,
@@ -92,11 +92,11 @@ fn single_start(
     merged: &Merged,
     single: &HashMap<String, SingleStart>,
     l: usize,
+    c: usize,
     col: &str,
 ) -> Option<(f64, f64, String)> {
-    let learned = merged.sources[l]
-        .iter()
-        .find_map(|(run, name)| single.get(run)?.get(&(name.clone(), col.to_owned())))?;
+    let (run, name) = merged.source(l, c)?;
+    let learned = single.get(run)?.get(&(name.to_owned(), col.to_owned()))?;
     let best = single
         .values()
         .flatten()
@@ -109,7 +109,7 @@ fn single_start(
 }
 
 /// Header of `verdict.csv`.
-pub const CSV_HEADER: &str = "experiment,cell,best_baseline,baseline_mean,best_learned,learned_mean,learned_runs,diff_mean,diff_ci95_low,diff_ci95_high,verdict,learned_rudder_travel_deg,baseline_rudder_travel_deg,learned_hard_over_percent,baseline_hard_over_percent,rudder_within_10_percent,single_start_learned,single_start_best_baseline,single_start_best_baseline_row";
+pub const CSV_HEADER: &str = "experiment,cell,best_baseline,baseline_mean,best_learned,learned_mean,learned_run,diff_mean,diff_ci95_low,diff_ci95_high,verdict,learned_rudder_travel_deg,baseline_rudder_travel_deg,learned_hard_over_percent,baseline_hard_over_percent,rudder_within_10_percent,single_start_learned,single_start_best_baseline,single_start_best_baseline_row";
 
 /// `verdict.csv` under the comment lines `comment`.
 #[must_use]
@@ -130,7 +130,7 @@ pub fn csv(cells: &[CombinedCell], comment: &str) -> String {
             num(b.reward.mean),
             field(&c.learned.0),
             num(l.reward.mean),
-            field(&c.learned_runs.join(" ")),
+            field(&c.learned_run),
             num(c.diff.mean),
             num(c.diff.low),
             num(c.diff.high),
@@ -205,7 +205,7 @@ pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> Strin
             b.reward.mean,
             c.learned.0,
             l.reward.mean,
-            c.learned_runs.join(", "),
+            c.learned_run,
             signed(c.diff.mean),
             signed(c.diff.low),
             signed(c.diff.high),
@@ -327,7 +327,7 @@ mod tests {
             (c.baseline.0.as_str(), c.learned.0.as_str()),
             ("ALOS", "DRL a")
         );
-        assert_eq!(c.learned_runs, ["a"]);
+        assert_eq!(c.learned_run, "a");
         // Paired over the two starts: 12 − 11 and 14 − 13, no spread: a win.
         assert!((c.diff.mean - 1.0).abs() < 1e-12);
         assert_eq!(c.verdict, Verdict::Win);

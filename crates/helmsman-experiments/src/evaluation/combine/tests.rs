@@ -26,6 +26,17 @@ fn starts(n: usize, shift: f64) -> Vec<StartPose> {
 /// A run of one cell: LOS scores `los`, a second baseline `alt`, and learned row
 /// `learned` with one list per seed.
 fn run(name: &str, los: &[f64], learned: (&str, &[&[f64]]), shift: f64) -> RunSuite {
+    run_of("straight-line", name, los, learned, shift)
+}
+
+/// As [`run`], of the experiment `experiment`.
+fn run_of(
+    experiment: &str,
+    name: &str,
+    los: &[f64],
+    learned: (&str, &[&[f64]]),
+    shift: f64,
+) -> RunSuite {
     let rows = vec!["LOS".into(), "LOS, tuned \"x\"".into(), learned.0.into()];
     let mut g = SuiteGrid::new(rows, vec!["Mariner 0 m/s".into()]);
     g.set_starts(0, starts(los.len(), shift));
@@ -42,7 +53,10 @@ fn run(name: &str, los: &[f64], learned: (&str, &[&[f64]]), shift: f64) -> RunSu
     for (s, v) in learned.1.iter().enumerate() {
         g.push_seed(2, 0, seed(Some(s as u64 + 1), v));
     }
-    let text = runs_csv(&g, "# experiment: straight-line\n# config: x.toml\n");
+    let text = runs_csv(
+        &g,
+        &format!("# experiment: {experiment}\n# config: x.toml\n"),
+    );
     parse_runs(&text, &Path::new("results").join(name).join(RUNS_FILE)).expect("parses")
 }
 
@@ -81,8 +95,9 @@ fn merged_runs_take_the_best_rows_of_all_and_pair_them() {
     );
     let m = merge(&[a, b]).expect("merges");
     assert_eq!(m.grid.rows, ["LOS", "LOS, tuned \"x\"", "DRL x", "DRL y"]);
-    assert_eq!(m.sources[0], [("a".to_owned(), "LOS".to_owned())]);
-    assert_eq!(m.sources[3], [("b".to_owned(), "DRL y".to_owned())]);
+    assert_eq!(m.source(0, 0), Some(("a", "LOS")));
+    assert_eq!(m.source(3, 0), Some(("b", "DRL y")));
+    assert_eq!(m.source(3, 1), None);
     let v = verdicts(&m.grid);
     assert_eq!(v.len(), 1);
     assert_eq!(
@@ -101,7 +116,8 @@ fn a_learned_name_held_by_two_runs_is_renamed_after_the_second() {
     let b = run("b", &[1.0, 2.0], ("DRL x", &[&[5.0, 6.0]]), 0.0);
     let m = merge(&[a, b]).expect("merges");
     assert_eq!(m.grid.rows[3], "DRL x (b)");
-    assert_eq!(m.sources[3], [("b".to_owned(), "DRL x".to_owned())]);
+    assert_eq!(m.source(2, 0), Some(("a", "DRL x")));
+    assert_eq!(m.source(3, 0), Some(("b", "DRL x")));
     assert_eq!(verdicts(&m.grid)[0].best_learned, "DRL x (b)");
     assert_eq!(verdicts(&m.grid)[0].verdict, Verdict::Win);
 }
@@ -228,4 +244,22 @@ fn a_file_over_the_bound_is_refused_unread() {
         e.starts_with("could not read") && e.contains("suite-runs.csv"),
         "{e}"
     );
+}
+
+#[test]
+fn one_name_in_two_experiments_is_one_row_with_a_source_per_cell() {
+    let a = run("a", &[1.0, 2.0], ("DRL x", &[&[3.0, 4.0]]), 0.0);
+    let c = run_of("curved", "c", &[1.0, 2.0], ("DRL x", &[&[0.0, 1.0]]), 7.0);
+    let m = merge(&[a, c]).expect("different cells never clash");
+    assert_eq!(m.grid.rows, ["LOS", "LOS, tuned \"x\"", "DRL x"]);
+    assert_eq!(
+        m.grid.columns,
+        ["straight-line: Mariner 0 m/s", "curved: Mariner 0 m/s"]
+    );
+    assert_eq!(
+        (m.source(2, 0), m.source(2, 1)),
+        (Some(("a", "DRL x")), Some(("c", "DRL x")))
+    );
+    let v = verdicts(&m.grid);
+    assert_eq!((v[0].verdict, v[1].verdict), (Verdict::Win, Verdict::Loss));
 }

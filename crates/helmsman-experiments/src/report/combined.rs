@@ -180,7 +180,7 @@ pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> Strin
     let mut s = String::from("# Verdict over runs\n\n");
     let _ = writeln!(s, "**{}.**\n", counts(cells));
     s.push_str(
-        "| experiment | cell | best baseline (suite mean) | best learned (suite mean) | \
+        "| experiment | cell | best baseline: suite mean | best learned: suite mean (run) | \
          learned − baseline [95 %] | verdict | rudder travel [deg], learned vs baseline | \
          time hard over [%] | rudder within 10 % | single start, learned vs best baseline |\n\
          |---|---|---|---|---:|---|---|---|---|---|\n",
@@ -193,11 +193,11 @@ pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> Strin
         };
         let single = c.single_start.as_ref().map_or("–".to_owned(), |(x, y, n)| {
             let word = if x > y { "won" } else { "lost" };
-            format!("{x:.0} vs {y:.0} ({n}): {word}")
+            format!("{x:.0} vs {y:.0}, {n}: {word}")
         });
         let _ = writeln!(
             s,
-            "| {} | {} | {} ({:.0}) | {} ({:.0}; {}) | {} [{}, {}] | {verdict} | {:.0} vs {:.0} | \
+            "| {} | {} | {}: {:.0} | {}: {:.0} ({}) | {} [{}, {}] | {verdict} | {:.0} vs {:.0} | \
              {:.1} vs {:.1} | {} | {single} |",
             c.experiment,
             c.cell,
@@ -346,7 +346,8 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("+1.0 [+1.0, +1.0] | **win**"), "{md}");
-        assert!(md.contains("55 vs 60 (ALOS): lost"), "{md}");
+        assert!(md.contains("55 vs 60, ALOS: lost"), "{md}");
+        assert!(md.contains("| ALOS: 12 | DRL a: 13 (a) |"), "{md}");
         let text = csv(std::slice::from_ref(c), "# x\n");
         assert!(
             text.lines().nth(2).expect("row").starts_with(

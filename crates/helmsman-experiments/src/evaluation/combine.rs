@@ -84,9 +84,7 @@ pub fn read_run(dir: &Path) -> Result<RunSuite> {
         ));
     }
     let text = read_bounded(&path)?;
-    let mut run = parse_runs(&text, &path)?;
-    run.name = run_name(dir);
-    Ok(run)
+    parse_runs(&text, &path)
 }
 
 /// The name of a run folder: its last component.
@@ -139,12 +137,33 @@ pub fn split_csv(line: &str) -> std::result::Result<Vec<String>, String> {
     Ok(fields)
 }
 
-/// The experiment named in a results file's `# experiment: NAME` line.
-fn experiment_of(text: &str) -> Option<&str> {
-    text.lines()
+/// A results file's experiment (its `# experiment: NAME` line) and its data lines with
+/// their 1-based numbers: every line after the provenance comments that is not blank,
+/// the header first.
+///
+/// # Errors
+/// [`Error::Results`] for a file without the `# experiment:` line.
+fn experiment_and_lines<'t>(
+    text: &'t str,
+    path: &Path,
+) -> Result<(&'t str, impl Iterator<Item = (usize, &'t str)>)> {
+    let experiment = text
+        .lines()
         .take_while(|l| l.starts_with('#'))
         .find_map(|l| l.strip_prefix("# experiment:"))
         .map(str::trim)
+        .ok_or_else(|| results(path, None, "no `# experiment: NAME` line".into()))?;
+    let lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|(i, l)| (i + 1, l));
+    Ok((experiment, lines))
+}
+
+/// The name of column `i` of [`RUNS_HEADER`] (for errors).
+fn column(i: usize) -> &'static str {
+    RUNS_HEADER.split(',').nth(i).unwrap_or("?")
 }
 
 /// One parsed line of [`RUNS_FILE`].
@@ -163,19 +182,19 @@ fn parse_line(fields: &[String]) -> std::result::Result<RunLine, String> {
         return Err(format!("{} fields, expected {n}", fields.len()));
     }
     let num = |i: usize| -> std::result::Result<f64, String> {
-        let name = RUNS_HEADER.split(',').nth(i).unwrap_or("?");
         match fields[i].parse::<f64>() {
             Ok(x) if x.is_finite() => Ok(x),
-            _ => Err(format!("{name} `{}` is not a finite number", fields[i])),
+            _ => Err(format!(
+                "{} `{}` is not a finite number",
+                column(i),
+                fields[i]
+            )),
         }
     };
     let nonneg = |i: usize| -> std::result::Result<f64, String> {
         let x = num(i)?;
         if x < 0.0 {
-            return Err(format!(
-                "{} {x} is negative",
-                RUNS_HEADER.split(',').nth(i).unwrap_or("?")
-            ));
+            return Err(format!("{} {x} is negative", column(i)));
         }
         Ok(x)
     };
@@ -233,18 +252,13 @@ type SeedMap = HashMap<(usize, usize, Option<u64>), Vec<Option<RunScore>>>;
 /// [`Error::Results`] with the line for a missing `# experiment:` line or header, a
 /// malformed line, a start index given twice or missing, or one start at two poses.
 pub fn parse_runs(text: &str, path: &Path) -> Result<RunSuite> {
-    let experiment = experiment_of(text)
-        .ok_or_else(|| results(path, None, "no `# experiment: NAME` line".into()))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty());
+    let (experiment, mut lines) = experiment_and_lines(text, path)?;
     match lines.next() {
         Some((_, h)) if h.trim_end() == RUNS_HEADER => {}
         other => {
             return Err(results(
                 path,
-                other.map(|(i, _)| i + 1),
+                other.map(|(i, _)| i),
                 format!("expected the header `{RUNS_HEADER}`"),
             ));
         }
@@ -254,7 +268,7 @@ pub fn parse_runs(text: &str, path: &Path) -> Result<RunSuite> {
     let mut seeds: SeedMap = HashMap::new();
     let mut starts: HashMap<usize, Vec<Option<StartPose>>> = HashMap::new();
     for (i, line) in lines {
-        let at = |reason: String| results(path, Some(i + 1), reason);
+        let at = |reason: String| results(path, Some(i), reason);
         let l = split_csv(line).and_then(|f| parse_line(&f)).map_err(at)?;
         let (r, c) = (
             index_of(&mut rows, &l.controller),
@@ -433,14 +447,9 @@ pub fn merge(runs: &[RunSuite]) -> Result<Merged> {
 /// [`Error::Results`] for a file without the `# experiment:` line, header or a number
 /// that does not parse.
 pub fn parse_single_start(text: &str, path: &Path) -> Result<HashMap<(String, String), f64>> {
-    let experiment = experiment_of(text)
-        .ok_or_else(|| results(path, None, "no `# experiment: NAME` line".into()))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty());
+    let (experiment, mut lines) = experiment_and_lines(text, path)?;
     let header = match lines.next() {
-        Some((i, h)) => split_csv(h).map_err(|r| results(path, Some(i + 1), r))?,
+        Some((i, h)) => split_csv(h).map_err(|r| results(path, Some(i), r))?,
         None => return Err(results(path, None, "no header".into())),
     };
     if header.first().map(String::as_str) != Some("metric")
@@ -454,14 +463,14 @@ pub fn parse_single_start(text: &str, path: &Path) -> Result<HashMap<(String, St
     }
     let mut out = HashMap::new();
     for (i, line) in lines {
-        let f = split_csv(line).map_err(|r| results(path, Some(i + 1), r))?;
+        let f = split_csv(line).map_err(|r| results(path, Some(i), r))?;
         if f.first().map(String::as_str) != Some("cumulative_gaussian_reward") {
             continue;
         }
         if f.len() != header.len() {
             return Err(results(
                 path,
-                Some(i + 1),
+                Some(i),
                 format!("{} fields, expected {}", f.len(), header.len()),
             ));
         }
@@ -473,9 +482,7 @@ pub fn parse_single_start(text: &str, path: &Path) -> Result<HashMap<(String, St
                 .parse()
                 .ok()
                 .filter(|x: &f64| x.is_finite())
-                .ok_or_else(|| {
-                    results(path, Some(i + 1), format!("`{v}` is not a finite number"))
-                })?;
+                .ok_or_else(|| results(path, Some(i), format!("`{v}` is not a finite number")))?;
             out.insert((f[1].clone(), format!("{experiment}: {cell}")), x);
         }
     }

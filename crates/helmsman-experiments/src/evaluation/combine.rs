@@ -448,8 +448,8 @@ pub fn merge(runs: &[RunSuite]) -> Result<Merged> {
 /// that does not parse.
 pub fn parse_single_start(text: &str, path: &Path) -> Result<HashMap<(String, String), f64>> {
     let (experiment, mut lines) = experiment_and_lines(text, path)?;
-    let header = match lines.next() {
-        Some((i, h)) => split_csv(h).map_err(|r| results(path, Some(i), r))?,
+    let (at, header) = match lines.next() {
+        Some((i, h)) => (i, split_csv(h).map_err(|r| results(path, Some(i), r))?),
         None => return Err(results(path, None, "no header".into())),
     };
     if header.first().map(String::as_str) != Some("metric")
@@ -457,7 +457,7 @@ pub fn parse_single_start(text: &str, path: &Path) -> Result<HashMap<(String, St
     {
         return Err(results(
             path,
-            Some(1),
+            Some(at),
             "expected `metric,controller,...`".into(),
         ));
     }

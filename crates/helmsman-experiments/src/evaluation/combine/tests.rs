@@ -217,6 +217,13 @@ fn single_start_scores_are_read_per_cell() {
         m[&("DRL a, b".to_owned(), "curved: Mariner 0 m/s".to_owned())],
         3.0
     );
+    let e = parse_single_start(
+        "# experiment: curved\n# seeds: [1]\nx,y\n",
+        Path::new("t.csv"),
+    )
+    .expect_err("header")
+    .to_string();
+    assert!(e.contains("line 3: expected `metric,controller"), "{e}");
     let bad = text.replace("1.5", "inf");
     let e = parse_single_start(&bad, Path::new("t.csv"))
         .expect_err("inf")

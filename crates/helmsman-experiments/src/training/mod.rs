@@ -150,6 +150,20 @@ fn balanced<T>(items: Vec<T>, max: usize) -> Vec<Vec<T>> {
     out
 }
 
+/// Sorts `jobs` by `work`, largest first, so that the last job to start is a short one
+/// and the workers finish close together; equal jobs keep their order.
+fn largest_first<T>(jobs: &mut [T], work: impl Fn(&T) -> u64) {
+    jobs.sort_by_key(|j| std::cmp::Reverse(work(j)));
+}
+
+/// Environment steps a group trains from scratch: members × episodes × steps per episode.
+fn work(group: &[&TrainSpec]) -> u64 {
+    group
+        .iter()
+        .map(|s| s.episodes.saturating_mul(s.env.max_steps as u64))
+        .fold(0, u64::saturating_add)
+}
+
 /// The progress-bar label of a group.
 fn label(group: &[&TrainSpec]) -> String {
     match group {
@@ -174,7 +188,9 @@ pub fn train_all<'a>(
     let specs: Vec<&TrainSpec> = specs.into_iter().collect();
     check_specs(specs.iter().copied(), retrain)?;
     let todo = runner::pending(specs, retrain, |s| &s.name, |s| &s.dir, |s| s.episodes)?;
-    let jobs = groups(todo, schedule.population)?
+    let mut groups = groups(todo, schedule.population)?;
+    largest_first(&mut groups, |g| work(g));
+    let jobs = groups
         .into_iter()
         .map(|g| runner::Job {
             name: label(&g),
@@ -353,7 +369,20 @@ pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<LearnedPolicy> {
 
 #[cfg(test)]
 mod tests {
-    use super::balanced;
+    use super::{balanced, largest_first};
+
+    #[test]
+    fn the_largest_jobs_start_first_and_equal_ones_keep_their_order() {
+        // (name, steps): the shipped thesis-budget experiment's three runs.
+        let mut jobs = vec![
+            ("mariner", 300_000),
+            ("container", 300_000),
+            ("tanker", 800_000),
+        ];
+        largest_first(&mut jobs, |j| j.1);
+        let names: Vec<&str> = jobs.iter().map(|j| j.0).collect();
+        assert_eq!(names, ["tanker", "mariner", "container"]);
+    }
 
     #[test]
     fn groups_are_balanced_and_keep_the_order() {

@@ -156,6 +156,42 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
 }
 
 #[test]
+fn the_thesis_recipe_trains_the_thesis_ddpg_at_the_fig_24_budgets_and_curved_refines_it() {
+    let (st, cv) = (
+        shipped("straight-line-thesis-ddpg"),
+        shipped("curved-thesis-ddpg"),
+    );
+    let thesis = std::path::PathBuf::from("configs/agents/ddpg-thesis.toml");
+    assert_eq!((&st.train.agent, &cv.train.agent), (&thesis, &thesis));
+    let agent = crate::plan::load_agent(&crate::workspace::resolve(&thesis)).expect("agent");
+    assert!(
+        agent.td3.is_none() && agent.bc_weight == 0.0,
+        "the thesis's plain DDPG"
+    );
+    // Thesis §4.1.1: a good policy after 300 (Mariner, normal), 300 (Container, guided)
+    // and 800 (Tanker, guided) episodes of 1000 steps.
+    let budget = |v| {
+        let b = st.train.budget_for(v);
+        (b.episodes, b.steps_per_episode)
+    };
+    assert_eq!(budget(VesselKind::Mariner), (300, 1000));
+    assert_eq!(budget(VesselKind::Container), (300, 1000));
+    assert_eq!(budget(VesselKind::Tanker), (800, 1000));
+    assert_eq!(
+        st.train.guide.vessels,
+        [VesselKind::Container, VesselKind::Tanker]
+    );
+    assert!(st.train.residual.is_none() && cv.train.residual.is_none());
+    // The curved runs find their straight-line runs by variant name and seed.
+    assert_eq!(cv.train.transfer_from, st.output.clone());
+    assert_eq!(cv.train.variants[0].name, st.train.variants[0].name);
+    assert_eq!(
+        (&cv.seeds, &cv.train.currents),
+        (&st.seeds, &st.train.currents)
+    );
+}
+
+#[test]
 fn a_residual_authority_outside_its_range_is_refused_when_the_config_is_read() {
     for v in ["0.0", "-0.5", "2.5", "nan"] {
         let e = toml::from_str::<ExperimentConfig>(&format!("[train.residual]\nauthority = {v}\n"))

@@ -213,7 +213,11 @@ pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> Strin
             b.rudder_travel_deg,
             l.hard_over_percent,
             b.hard_over_percent,
-            if c.rudder_within { "yes" } else { "no" },
+            match (c.verdict, c.rudder_within) {
+                (Verdict::Win, true) => "yes",
+                (Verdict::Win, false) => "no",
+                _ => "–",
+            },
         );
     }
     let _ = write!(
@@ -222,8 +226,8 @@ pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> Strin
          highest suite mean over all runs; the interval is the 95 % interval of the paired \
          difference over the starts and the learned row's training seeds (two-way model, \
          `evaluation::verdict`). **win**: the interval lies above 0, **loss**: below, \
-         **tie**: it holds 0. \"Rudder within 10 %\": the learned row's rudder travel and \
-         time hard over each at most 10 % above the baseline's. Single start: the thesis's \
+         **tie**: it holds 0. \"Rudder within 10 %\" (wins only): the learned row's rudder \
+         travel and time hard over each at most 10 % above the baseline's. Single start: the thesis's \
          start, from the runs' `table.csv` (mean over the learned row's seeds; the best \
          baseline of any run).\n\nRuns: {}.\n\nMade by `{command}`.\n",
         runs.iter()
@@ -348,6 +352,15 @@ mod tests {
         assert!(md.contains("+1.0 [+1.0, +1.0] | **win**"), "{md}");
         assert!(md.contains("55 vs 60, ALOS: lost"), "{md}");
         assert!(md.contains("| ALOS: 12 | DRL a: 13 (a) |"), "{md}");
+        assert!(md.contains("| 20.0 vs 20.0 | yes | 55 vs 60"), "{md}");
+        // The rudder bound is a condition of a win: a tie's column is empty.
+        let mut tie = c.clone();
+        tie.verdict = Verdict::Tie;
+        let md = markdown(std::slice::from_ref(&tie), &["a".into()], "...");
+        assert!(
+            md.contains("| tie | ") && md.contains("| – | 55 vs 60"),
+            "{md}"
+        );
         let text = csv(std::slice::from_ref(c), "# x\n");
         assert!(
             text.lines().nth(2).expect("row").starts_with(

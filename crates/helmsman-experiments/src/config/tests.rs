@@ -168,19 +168,17 @@ fn the_thesis_recipe_trains_the_thesis_ddpg_at_the_fig_24_budgets_and_curved_ref
         agent.td3.is_none() && agent.bc_weight == 0.0,
         "the thesis's plain DDPG"
     );
-    // Thesis §4.1.1: a good policy after 300 (Mariner, normal), 300 (Container, guided)
-    // and 800 (Tanker, guided) episodes of 1000 steps.
+    // Thesis §4.1.1: with guided training a good policy after 400 (Mariner), 300
+    // (Container) and 800 (Tanker) episodes of 1000 steps.
     let budget = |v| {
         let b = st.train.budget_for(v);
         (b.episodes, b.steps_per_episode)
     };
-    assert_eq!(budget(VesselKind::Mariner), (300, 1000));
+    assert_eq!(budget(VesselKind::Mariner), (400, 1000));
     assert_eq!(budget(VesselKind::Container), (300, 1000));
     assert_eq!(budget(VesselKind::Tanker), (800, 1000));
-    assert_eq!(
-        st.train.guide.vessels,
-        [VesselKind::Container, VesselKind::Tanker]
-    );
+    assert_eq!(st.train.guide.vessels, crate::vessels::ALL);
+    assert_eq!(cv.train.guide.vessels, st.train.guide.vessels);
     assert!(st.train.residual.is_none() && cv.train.residual.is_none());
     // The curved runs find their straight-line runs by variant name and seed.
     assert_eq!(cv.train.transfer_from, st.output.clone());

@@ -187,6 +187,17 @@ fn the_thesis_recipe_trains_the_thesis_ddpg_at_the_fig_24_budgets_and_curved_ref
         (&cv.seeds, &cv.train.currents),
         (&st.seeds, &st.train.currents)
     );
+    // The three-seed Mariner file is the same recipe but for its vessels, seeds and folder,
+    // so that its seed 1 is the run of the one-seed file.
+    let mut m = shipped("straight-line-thesis-ddpg-mariner");
+    assert_eq!(
+        (m.vessels.as_slice(), m.seeds.as_slice()),
+        ([VesselKind::Mariner].as_slice(), [1, 2, 3].as_slice())
+    );
+    m.vessels.clone_from(&st.vessels);
+    m.seeds.clone_from(&st.seeds);
+    m.output.clone_from(&st.output);
+    assert_eq!(m, st);
 }
 
 #[test]

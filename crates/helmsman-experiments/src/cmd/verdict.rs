@@ -22,7 +22,10 @@ const USAGE: &str = "usage: helmsman verdict --run DIR [--run DIR ...] --out DIR
               e.g. results/straight-line-residual-5seeds; give one per run, in the
               order their learned rows should take a shared name (a later run's row of
               the same name in the same cell is renamed `NAME (RUN)`)
-  --out DIR   folder to write verdict.md and verdict.csv into";
+  --out DIR   folder to write verdict.md and verdict.csv into
+  --min-seeds N
+              a learned row is a candidate in a cell only with at least N training
+              seeds there (default 1: every row)";
 
 /// Entry point of `helmsman verdict`.
 ///
@@ -32,10 +35,18 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     use lexopt::prelude::*;
     let mut parser = lexopt::Parser::from_args(args);
     let (mut dirs, mut out): (Vec<PathBuf>, Option<PathBuf>) = (Vec::new(), None);
+    let mut min_seeds: Option<usize> = None;
     while let Some(arg) = parser.next()? {
         match arg {
             Long("run") => dirs.push(PathBuf::from(parser.value()?)),
             Long("out") => out = Some(PathBuf::from(parser.value()?)),
+            Long("min-seeds") => {
+                let v = parser.value()?;
+                match v.to_str().and_then(|t| t.parse::<usize>().ok()) {
+                    Some(n) if n >= 1 => min_seeds = Some(n),
+                    _ => bail!("--min-seeds takes a whole number of at least 1, got {v:?}"),
+                }
+            }
             Short('h') | Long("help") => {
                 println!("{USAGE}");
                 return Ok(());
@@ -70,21 +81,23 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     {
         bail!("two runs are named `{dup}` (their folders' names): give each run once");
     }
-    let merged = merge(&runs)?;
+    let mut merged = merge(&runs)?;
+    merged.grid.drop_learned_below(min_seeds.unwrap_or(1));
     let verdicts = cells(&merged, &single);
     let command = format!(
-        "helmsman verdict {} --out {}",
+        "helmsman verdict {} --out {}{}",
         dirs.iter()
             .map(|d| format!("--run {}", d.display()))
             .collect::<Vec<_>>()
             .join(" "),
-        out_arg
+        out_arg,
+        min_seeds.map_or(String::new(), |n| format!(" --min-seeds {n}"))
     );
     let comment = format!("# made by: {command}\n");
     write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
     write_text(
         &out.join("verdict.md"),
-        &markdown(&verdicts, &names, &command),
+        &markdown(&verdicts, &names, &command, min_seeds.unwrap_or(1)),
     )?;
     eprintln!(
         "verdict: {}; wrote {}",
@@ -92,4 +105,26 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         out.join("verdict.md").display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::run;
+
+    #[test]
+    fn a_min_seeds_below_one_or_not_a_number_is_refused_before_anything_is_read() {
+        for bad in ["0", "-1", "three", "2.5"] {
+            let args = [
+                "--run",
+                "no-such-run",
+                "--out",
+                "no-such-out",
+                "--min-seeds",
+                bad,
+            ];
+            let e = run(args.iter().map(Into::into).collect()).expect_err(bad);
+            assert!(e.to_string().contains("--min-seeds"), "{bad}: {e}");
+        }
+        assert!(!std::path::Path::new("no-such-out").exists());
+    }
 }

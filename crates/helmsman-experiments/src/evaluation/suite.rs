@@ -171,6 +171,19 @@ impl SuiteGrid {
             .map_or(&[], Vec::as_slice)
     }
 
+    /// Empties every learned row's cell that holds fewer than `min` training seeds, so
+    /// that such a row is no candidate for that cell's verdict ([`verdicts`]); baseline
+    /// rows are kept whatever their count.
+    pub fn drop_learned_below(&mut self, min: usize) {
+        for (name, row) in self.rows.iter().zip(&mut self.cells) {
+            if is_learned(name) {
+                row.iter_mut()
+                    .filter(|cell| cell.len() < min)
+                    .for_each(Vec::clear);
+            }
+        }
+    }
+
     /// The summary of one cell (`None` for an empty cell).
     #[must_use]
     pub fn summary(&self, row: usize, col: usize) -> Option<SuiteSummary> {

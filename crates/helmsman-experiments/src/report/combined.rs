@@ -36,6 +36,8 @@ pub struct CombinedCell {
     pub learned: (String, SuiteSummary),
     /// The run the learned row's cell comes from.
     pub learned_run: String,
+    /// Training seeds of the learned row in this cell.
+    pub learned_seeds: usize,
     /// Learned − baseline, paired over starts and seeds.
     pub diff: Interval,
     /// Win, tie or loss.
@@ -77,6 +79,7 @@ pub fn cells(merged: &Merged, single: &HashMap<String, SingleStart>) -> Vec<Comb
                 ),
                 single_start: single_start(merged, single, l, col, &v.cell),
                 learned_run: merged.source(l, col)?.0.to_owned(),
+                learned_seeds: g.cell(l, col).len(),
                 baseline: (v.best_baseline, bs),
                 learned: (v.best_learned, ls),
                 diff: v.diff,
@@ -109,7 +112,7 @@ fn single_start(
 }
 
 /// Header of `verdict.csv`.
-pub const CSV_HEADER: &str = "experiment,cell,best_baseline,baseline_mean,best_learned,learned_mean,learned_run,diff_mean,diff_ci95_low,diff_ci95_high,verdict,learned_rudder_travel_deg,baseline_rudder_travel_deg,learned_hard_over_percent,baseline_hard_over_percent,rudder_within_10_percent,single_start_learned,single_start_best_baseline,single_start_best_baseline_row";
+pub const CSV_HEADER: &str = "experiment,cell,best_baseline,baseline_mean,best_learned,learned_mean,learned_run,diff_mean,diff_ci95_low,diff_ci95_high,verdict,learned_rudder_travel_deg,baseline_rudder_travel_deg,learned_hard_over_percent,baseline_hard_over_percent,rudder_within_10_percent,single_start_learned,single_start_best_baseline,single_start_best_baseline_row,learned_seeds";
 
 /// `verdict.csv` under the comment lines `comment`.
 #[must_use]
@@ -123,7 +126,7 @@ pub fn csv(cells: &[CombinedCell], comment: &str) -> String {
         );
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{sl},{sb},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{sl},{sb},{},{}",
             field(&c.experiment),
             field(&c.cell),
             field(&c.baseline.0),
@@ -140,7 +143,8 @@ pub fn csv(cells: &[CombinedCell], comment: &str) -> String {
             num(l.hard_over_percent),
             num(b.hard_over_percent),
             c.rudder_within,
-            field(&sn)
+            field(&sn),
+            c.learned_seeds
         );
     }
     s
@@ -173,14 +177,29 @@ pub fn counts(cells: &[CombinedCell]) -> String {
     )
 }
 
+/// `1 seed`, `5 seeds`.
+fn seeds(n: usize) -> String {
+    if n == 1 {
+        "1 seed".to_owned()
+    } else {
+        format!("{n} seeds")
+    }
+}
+
 /// `verdict.md`: the counts, the table, and the runs it was made from (`command` is the
-/// invocation that wrote it).
+/// invocation that wrote it; `min_seeds` the fewest training seeds a learned row needed
+/// in a cell to be a candidate there, [`crate::evaluation::suite::SuiteGrid::drop_learned_below`]).
 #[must_use]
-pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> String {
+pub fn markdown(
+    cells: &[CombinedCell],
+    runs: &[String],
+    command: &str,
+    min_seeds: usize,
+) -> String {
     let mut s = String::from("# Verdict over runs\n\n");
     let _ = writeln!(s, "**{}.**\n", counts(cells));
     s.push_str(
-        "| experiment | cell | best baseline: suite mean | best learned: suite mean (run) | \
+        "| experiment | cell | best baseline: suite mean | best learned: suite mean (run, seeds) | \
          learned − baseline [95 %] | verdict | rudder travel [deg], learned vs baseline | \
          time hard over [%] | rudder within 10 % | single start, learned vs best baseline |\n\
          |---|---|---|---|---:|---|---|---|---|---|\n",
@@ -197,8 +216,8 @@ pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> Strin
         });
         let _ = writeln!(
             s,
-            "| {} | {} | {}: {:.0} | {}: {:.0} ({}) | {} [{}, {}] | {verdict} | {:.0} vs {:.0} | \
-             {:.1} vs {:.1} | {} | {single} |",
+            "| {} | {} | {}: {:.0} | {}: {:.0} ({}, {}) | {} [{}, {}] | {verdict} | {:.0} vs \
+             {:.0} | {:.1} vs {:.1} | {} | {single} |",
             c.experiment,
             c.cell,
             c.baseline.0,
@@ -206,6 +225,7 @@ pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> Strin
             c.learned.0,
             l.reward.mean,
             c.learned_run,
+            seeds(c.learned_seeds),
             signed(c.diff.mean),
             signed(c.diff.low),
             signed(c.diff.high),
@@ -229,7 +249,15 @@ pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> Strin
          **tie**: it holds 0. \"Rudder within 10 %\" (wins only): the learned row's rudder \
          travel and time hard over each at most 10 % above the baseline's. Single start: the thesis's \
          start, from the runs' `table.csv` (mean over the learned row's seeds; the best \
-         baseline of any run).\n\nRuns: {}.\n\nMade by `{command}`.\n",
+         baseline of any run).{}\n\nRuns: {}.\n\nMade by `{command}`.\n",
+        if min_seeds > 1 {
+            format!(
+                " Learned rows with fewer than {min_seeds} training seeds in a cell are no \
+                 candidates there."
+            )
+        } else {
+            String::new()
+        },
         runs.iter()
             .map(|r| format!("`{r}`"))
             .collect::<Vec<_>>()
@@ -241,7 +269,7 @@ pub fn markdown(cells: &[CombinedCell], runs: &[String], command: &str) -> Strin
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::evaluation::combine::{RUNS_FILE, merge, parse_runs};
+    use crate::evaluation::combine::{RUNS_FILE, RunSuite, merge, parse_runs};
     use crate::evaluation::suite::{RunScore, SeedRuns, SuiteGrid};
     use crate::report::suite::runs_csv;
     use helmsman_env::StartPose;
@@ -342,6 +370,7 @@ mod tests {
             std::slice::from_ref(c),
             &["a".into(), "b".into()],
             "helmsman verdict ...",
+            1,
         );
         assert!(
             md.contains(
@@ -351,12 +380,12 @@ mod tests {
         );
         assert!(md.contains("+1.0 [+1.0, +1.0] | **win**"), "{md}");
         assert!(md.contains("55 vs 60, ALOS: lost"), "{md}");
-        assert!(md.contains("| ALOS: 12 | DRL a: 13 (a) |"), "{md}");
+        assert!(md.contains("| ALOS: 12 | DRL a: 13 (a, 1 seed) |"), "{md}");
         assert!(md.contains("| 20.0 vs 20.0 | yes | 55 vs 60"), "{md}");
         // The rudder bound is a condition of a win: a tie's column is empty.
         let mut tie = c.clone();
         tie.verdict = Verdict::Tie;
-        let md = markdown(std::slice::from_ref(&tie), &["a".into()], "...");
+        let md = markdown(std::slice::from_ref(&tie), &["a".into()], "...", 3);
         assert!(
             md.contains("| tie | ") && md.contains("| – | 55 vs 60"),
             "{md}"
@@ -368,6 +397,63 @@ mod tests {
             ),
             "{text}"
         );
+    }
+
+    /// `run` with the learned row's seed repeated `n` times (seeds 1..=n, equal scores).
+    fn run_with_seeds(dir: &str, learned: (&str, f64), n: u64) -> RunSuite {
+        let mut r = run(dir, ("LOS", 10.0), learned, 1.0);
+        let row = r
+            .grid
+            .rows
+            .iter()
+            .position(|x| x == learned.0)
+            .expect("row");
+        let one = r.grid.cell(row, 0)[0].clone();
+        for seed in 2..=n {
+            r.grid.push_seed(
+                row,
+                0,
+                SeedRuns {
+                    seed: Some(seed),
+                    ..one.clone()
+                },
+            );
+        }
+        r
+    }
+
+    #[test]
+    fn a_row_with_too_few_seeds_is_no_candidate_and_the_seed_count_is_shown() {
+        // One seed scoring 20 against three scoring 12.
+        let merged = || {
+            merge(&[
+                run_with_seeds("one", ("DRL one", 20.0), 1),
+                run_with_seeds("three", ("DRL three", 12.0), 3),
+            ])
+            .expect("merges")
+        };
+        let all = cells(&merged(), &HashMap::new());
+        assert_eq!(
+            (all[0].learned.0.as_str(), all[0].learned_seeds),
+            ("DRL one", 1)
+        );
+        let mut m = merged();
+        m.grid.drop_learned_below(3);
+        let three = cells(&m, &HashMap::new());
+        assert_eq!(
+            (three[0].learned.0.as_str(), three[0].learned_seeds),
+            ("DRL three", 3)
+        );
+        // The baseline row has one "seed" (it is deterministic) and stays.
+        assert_eq!(three[0].baseline.0, "LOS");
+        let md = markdown(&three, &["one".into(), "three".into()], "…", 3);
+        assert!(md.contains("DRL three: 13 (three, 3 seeds)"), "{md}");
+        assert!(md.contains("fewer than 3 training seeds"), "{md}");
+        assert!(csv(&three, "").lines().nth(1).expect("row").ends_with(",3"));
+        // With every row below the bar the cell has no verdict.
+        let mut m = merged();
+        m.grid.drop_learned_below(4);
+        assert!(cells(&m, &HashMap::new()).is_empty());
     }
 
     #[test]

@@ -13,7 +13,7 @@ use std::ffi::OsString;
 use std::path::PathBuf;
 
 use crate::evaluation::combine::{merge, parse_single_start, read_bounded, read_run};
-use crate::report::combined::{cells, counts, csv, markdown};
+use crate::report::combined::{cells, counts, csv, markdown, without_verdict};
 use crate::report::write_text;
 
 const USAGE: &str = "usage: helmsman verdict --run DIR [--run DIR ...] --out DIR
@@ -95,10 +95,17 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     );
     let comment = format!("# made by: {command}\n");
     write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
-    write_text(
-        &out.join("verdict.md"),
-        &markdown(&verdicts, &names, &command, min_seeds.unwrap_or(1)),
-    )?;
+    let mut md = markdown(&verdicts, &names, &command, min_seeds.unwrap_or(1));
+    let missing = without_verdict(&merged.grid.columns, &verdicts);
+    if !missing.is_empty() {
+        let list = missing.join("; ");
+        eprintln!("verdict: no verdict in {list}");
+        md.push_str(&format!(
+            "\nCells without a verdict (no baseline, no learned row, or none with enough training \
+             seeds): {list}.\n"
+        ));
+    }
+    write_text(&out.join("verdict.md"), &md)?;
     eprintln!(
         "verdict: {}; wrote {}",
         counts(&verdicts),

@@ -177,6 +177,21 @@ pub fn counts(cells: &[CombinedCell]) -> String {
     )
 }
 
+/// The merged columns (`EXPERIMENT: CELL`) that have no verdict in `cells`: those where
+/// no learned row (or no baseline) was left to compare, e.g. under `--min-seeds`.
+#[must_use]
+pub fn without_verdict(columns: &[String], cells: &[CombinedCell]) -> Vec<String> {
+    columns
+        .iter()
+        .filter(|col| {
+            !cells
+                .iter()
+                .any(|c| **col == format!("{}: {}", c.experiment, c.cell))
+        })
+        .cloned()
+        .collect()
+}
+
 /// `1 seed`, `5 seeds`.
 fn seeds(n: usize) -> String {
     if n == 1 {
@@ -450,10 +465,15 @@ mod tests {
         assert!(md.contains("DRL three: 13 (three, 3 seeds)"), "{md}");
         assert!(md.contains("fewer than 3 training seeds"), "{md}");
         assert!(csv(&three, "").lines().nth(1).expect("row").ends_with(",3"));
-        // With every row below the bar the cell has no verdict.
+        assert!(without_verdict(&m.grid.columns, &three).is_empty());
+        // With every row below the bar the cell has no verdict, and is named as such.
         let mut m = merged();
         m.grid.drop_learned_below(4);
         assert!(cells(&m, &HashMap::new()).is_empty());
+        assert_eq!(
+            without_verdict(&m.grid.columns, &[]),
+            ["straight-line: Tanker 0 m/s"]
+        );
     }
 
     #[test]

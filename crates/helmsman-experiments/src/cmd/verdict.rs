@@ -82,7 +82,8 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         bail!("two runs are named `{dup}` (their folders' names): give each run once");
     }
     let mut merged = merge(&runs)?;
-    merged.grid.drop_learned_below(min_seeds.unwrap_or(1));
+    let min = min_seeds.unwrap_or(1);
+    merged.grid.drop_learned_below(min);
     let verdicts = cells(&merged, &single);
     let command = format!(
         "helmsman verdict {} --out {}{}",
@@ -95,16 +96,11 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     );
     let comment = format!("# made by: {command}\n");
     write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
-    let mut md = markdown(&verdicts, &names, &command, min_seeds.unwrap_or(1));
     let missing = without_verdict(&merged.grid.columns, &verdicts);
     if !missing.is_empty() {
-        let list = missing.join("; ");
-        eprintln!("verdict: no verdict in {list}");
-        md.push_str(&format!(
-            "\nCells without a verdict (no baseline, no learned row, or none with enough training \
-             seeds): {list}.\n"
-        ));
+        eprintln!("verdict: no verdict in {}", missing.join("; "));
     }
+    let md = markdown(&verdicts, &missing, &names, &command, min);
     write_text(&out.join("verdict.md"), &md)?;
     eprintln!(
         "verdict: {}; wrote {}",

@@ -201,12 +201,14 @@ fn seeds(n: usize) -> String {
     }
 }
 
-/// `verdict.md`: the counts, the table, and the runs it was made from (`command` is the
-/// invocation that wrote it; `min_seeds` the fewest training seeds a learned row needed
-/// in a cell to be a candidate there, [`crate::evaluation::suite::SuiteGrid::drop_learned_below`]).
+/// `verdict.md`: the counts, the table, the cells without a verdict (`missing`,
+/// [`without_verdict`]) and the runs it was made from (`command` is the invocation that
+/// wrote it; `min_seeds` the fewest training seeds a learned row needed in a cell to be
+/// a candidate there, [`crate::evaluation::suite::SuiteGrid::drop_learned_below`]).
 #[must_use]
 pub fn markdown(
     cells: &[CombinedCell],
+    missing: &[String],
     runs: &[String],
     command: &str,
     min_seeds: usize,
@@ -278,6 +280,14 @@ pub fn markdown(
             .collect::<Vec<_>>()
             .join(", ")
     );
+    if !missing.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nCells without a verdict (no baseline, no learned row, or none with enough \
+             training seeds): {}.",
+            missing.join("; ")
+        );
+    }
     s
 }
 
@@ -384,6 +394,7 @@ mod tests {
         let md = markdown(
             std::slice::from_ref(c),
             &["a".into(), "b".into()],
+            &[],
             "helmsman verdict ...",
             1,
         );
@@ -400,7 +411,7 @@ mod tests {
         // The rudder bound is a condition of a win: a tie's column is empty.
         let mut tie = c.clone();
         tie.verdict = Verdict::Tie;
-        let md = markdown(std::slice::from_ref(&tie), &["a".into()], "...", 3);
+        let md = markdown(std::slice::from_ref(&tie), &[], &["a".into()], "...", 3);
         assert!(
             md.contains("| tie | ") && md.contains("| – | 55 vs 60"),
             "{md}"
@@ -461,7 +472,7 @@ mod tests {
         );
         // The baseline row has one "seed" (it is deterministic) and stays.
         assert_eq!(three[0].baseline.0, "LOS");
-        let md = markdown(&three, &["one".into(), "three".into()], "…", 3);
+        let md = markdown(&three, &[], &["one".into(), "three".into()], "…", 3);
         assert!(md.contains("DRL three: 13 (three, 3 seeds)"), "{md}");
         assert!(md.contains("fewer than 3 training seeds"), "{md}");
         assert!(csv(&three, "").lines().nth(1).expect("row").ends_with(",3"));
@@ -470,9 +481,12 @@ mod tests {
         let mut m = merged();
         m.grid.drop_learned_below(4);
         assert!(cells(&m, &HashMap::new()).is_empty());
-        assert_eq!(
-            without_verdict(&m.grid.columns, &[]),
-            ["straight-line: Tanker 0 m/s"]
+        let missing = without_verdict(&m.grid.columns, &[]);
+        assert_eq!(missing, ["straight-line: Tanker 0 m/s"]);
+        let md = markdown(&[], &missing, &["one".into()], "…", 4);
+        assert!(
+            md.contains("enough training seeds): straight-line: Tanker 0 m/s."),
+            "{md}"
         );
     }
 

@@ -373,15 +373,19 @@ mod tests {
 
     #[test]
     fn the_largest_jobs_start_first_and_equal_ones_keep_their_order() {
-        // (name, steps): the shipped thesis-budget experiment's three runs.
+        // (name, steps): the shipped thesis-budget experiment's three runs, and two
+        // equal jobs.
         let mut jobs = vec![
-            ("mariner", 300_000),
+            ("mariner", 400_000),
             ("container", 300_000),
             ("tanker", 800_000),
         ];
         largest_first(&mut jobs, |j| j.1);
         let names: Vec<&str> = jobs.iter().map(|j| j.0).collect();
         assert_eq!(names, ["tanker", "mariner", "container"]);
+        let mut equal = vec![("a", 300_000), ("b", 300_000), ("c", 800_000)];
+        largest_first(&mut equal, |j| j.1);
+        assert_eq!(equal, [("c", 800_000), ("a", 300_000), ("b", 300_000)]);
     }
 
     #[test]

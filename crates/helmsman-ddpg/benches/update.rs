@@ -266,21 +266,48 @@ fn side_by_side(members: usize) -> f64 {
 }
 
 /// GFLOP/s of libtorch's `bmm` on twelve `[64, 400] × [400, 300]` products (the stacked
-/// second layer of a 12-member population) at `threads` threads: the matmul rate the
-/// population update is measured against. Median of 7 samples of 50 products.
-fn bmm_rate(threads: i32) -> f64 {
+/// second layer of a 12-member population) at `threads` threads, in `kind` (`Float`, the
+/// learner's precision, or `BFloat16`, which this machine's AMX units multiply about 3.5×
+/// faster): the matmul rate the population update is measured against. Median of 7
+/// samples of 50 products.
+fn bmm_rate(threads: i32, kind: tch::Kind) -> f64 {
+    use tch::{Device, Tensor};
+    tch::set_num_threads(threads);
+    let a = Tensor::randn([12, 64, 400], (kind, Device::Cpu));
+    let b = Tensor::randn([12, 400, 300], (kind, Device::Cpu));
+    let flop = 2.0 * 12.0 * 64.0 * 400.0 * 300.0;
+    median_rate(|| drop(a.bmm(&b)), flop / 1e9)
+}
+
+/// Milliseconds of one element-wise pass (`lerp_`, as in Adam's first moment and the soft
+/// target update) over the parameters of `members` members of the bench's learner
+/// (actor and twin critics) at `threads` threads: the unit of the update's
+/// element-wise work, which stacking does not shrink. Median of 7 samples of 50 passes.
+fn pass_ms(members: i64, threads: i32) -> f64 {
     use tch::{Device, Kind, Tensor};
     tch::set_num_threads(threads);
-    let a = Tensor::randn([12, 64, 400], (Kind::Float, Device::Cpu));
-    let b = Tensor::randn([12, 400, 300], (Kind::Float, Device::Cpu));
-    let flop = 2.0 * 12.0 * 64.0 * 400.0 * 300.0 * 50.0;
+    let n = members * params_per_member();
+    let x = Tensor::randn([n], (Kind::Float, Device::Cpu));
+    let mut y = Tensor::randn([n], (Kind::Float, Device::Cpu));
+    1e3 / median_rate(|| drop(y.lerp_(&x, 0.1)), 1.0)
+}
+
+/// Parameters of one member of the bench's learner: its actor and its two critics.
+fn params_per_member() -> i64 {
+    use helmsman_ddpg::net::{Layout, NetKind};
+    let size = |kind| Layout::new(kind, 8, 1, [400, 300], 3e-3).numel() as i64;
+    size(NetKind::Actor) + 2 * size(NetKind::Critic)
+}
+
+/// Median over 7 samples (after one of warm-up) of `work` per second of 50 calls of `f`.
+fn median_rate(mut f: impl FnMut(), work: f64) -> f64 {
     let mut rates: Vec<f64> = (0..8)
         .map(|_| {
             let start = Instant::now();
             for _ in 0..50 {
-                drop(a.bmm(&b));
+                f();
             }
-            flop / start.elapsed().as_secs_f64() / 1e9
+            work * 50.0 / start.elapsed().as_secs_f64()
         })
         .skip(1)
         .collect();
@@ -306,8 +333,13 @@ fn main() {
     }
     for t in [1, 2] {
         println!(
-            "bmm 12x[64x400]x[400x300] threads={t}: gflops={:.1}",
-            bmm_rate(t)
+            "bmm 12x[64x400]x[400x300] threads={t}: gflops={:.1} (bf16: {:.1})",
+            bmm_rate(t, tch::Kind::Float),
+            bmm_rate(t, tch::Kind::BFloat16)
+        );
+        println!(
+            "one element-wise pass over 12 members' parameters threads={t}: ms={:.3}",
+            pass_ms(12, t)
         );
     }
 }

@@ -126,6 +126,127 @@ pub struct TrainConfig {
     /// correction to a base LOS autopilot's rudder command (default none: the agent
     /// commands the rudder itself, end to end).
     pub residual: Option<ResidualConfig>,
+    /// Learning algorithm (default `"ddpg"`: the agent file's DDPG or TD3 on libtorch).
+    /// `"ars"`: augmented random search of a linear policy (`[train.ars]`; the agent file
+    /// and guide are not used, and the learned rows are named `ARS <variant>`).
+    pub learner: Learner,
+    /// Settings of `learner = "ars"` (`[train.ars]`).
+    pub ars: ArsTraining,
+}
+
+/// The learning algorithm of an experiment's runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Learner {
+    /// DDPG or TD3 (`helmsman-ddpg`), configured by `train.agent`.
+    #[default]
+    Ddpg,
+    /// Augmented random search of a linear policy (`helmsman-ars`), configured by
+    /// `[train.ars]`.
+    Ars,
+}
+
+impl Learner {
+    /// The prefix of the learned rows' names: `DRL` or `ARS`.
+    #[must_use]
+    pub fn row_prefix(self) -> &'static str {
+        match self {
+            Self::Ddpg => "DRL",
+            Self::Ars => "ARS",
+        }
+    }
+}
+
+/// Augmented random search (`learner = "ars"`, `helmsman_ars`): every run searches a
+/// linear policy `a = tanh(W·[x; 1])` from the zero policy (for a residual run: its base
+/// alone), on episodes of the run's training environment, and hands on the parameters
+/// with the best greedy validation return (the same fixed validation episodes as the
+/// DDPG runs), or its base when none beat it. Each generation costs
+/// `2 · directions · episodes` training episodes. A run's seed seeds the search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ArsTraining {
+    /// Generations per run (default 40). Raising it continues finished runs.
+    pub generations: usize,
+    /// Validate (and checkpoint the best parameters) every this many generations
+    /// (default 5), and before the first.
+    pub validate_every: usize,
+    /// Directions per generation, N (default 16).
+    pub directions: usize,
+    /// Directions kept per update, 1 ≤ b ≤ N (default 8).
+    pub top: usize,
+    /// Training episodes per candidate, the same for every candidate of a generation
+    /// (default 6).
+    pub episodes: usize,
+    /// Exploration noise ν, in parameter units (observations are normalised by their
+    /// documented scales; default 0.03).
+    pub noise: f64,
+    /// Step size α (default 0.01).
+    pub step_size: f64,
+}
+
+impl Default for ArsTraining {
+    fn default() -> Self {
+        let d = helmsman_ars::ArsConfig::default();
+        Self {
+            generations: 40,
+            validate_every: 5,
+            directions: d.directions,
+            top: d.top,
+            episodes: d.episodes,
+            noise: d.noise,
+            step_size: d.step_size,
+        }
+    }
+}
+
+/// Largest `train.ars.generations`.
+pub const MAX_GENERATIONS: usize = 1_000_000;
+
+impl ArsTraining {
+    /// The search settings of the run of training seed `seed`.
+    #[must_use]
+    pub fn search(&self, seed: u64) -> helmsman_ars::ArsConfig {
+        helmsman_ars::ArsConfig {
+            directions: self.directions,
+            top: self.top,
+            episodes: self.episodes,
+            noise: self.noise,
+            step_size: self.step_size,
+            seed,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        check(
+            (1..=MAX_GENERATIONS).contains(&self.generations),
+            "train.ars.generations",
+            self.generations,
+            "1 ..= 1000000",
+        )?;
+        check(
+            self.validate_every >= 1,
+            "train.ars.validate_every",
+            self.validate_every,
+            "≥ 1",
+        )?;
+        self.search(0).validate().map_err(|e| match e {
+            helmsman_ars::ArsError::Config {
+                field,
+                value,
+                allowed,
+            } => Error::OutOfRange {
+                field: format!("train.ars.{field}"),
+                value,
+                allowed,
+            },
+            other => Error::OutOfRange {
+                field: "train.ars".into(),
+                value: other.to_string(),
+                allowed: "valid search settings",
+            },
+        })
+    }
 }
 
 /// Residual learning: every learned run of the experiment acts through
@@ -247,6 +368,8 @@ impl Default for TrainConfig {
             random_current_max_speed: 1.0,
             guide: GuideConfig::default(),
             residual: None,
+            learner: Learner::default(),
+            ars: ArsTraining::default(),
         }
     }
 }
@@ -504,6 +627,9 @@ impl ExperimentConfig {
         self.train.steps_per_episode = self.quick.steps_per_episode;
         self.train.by_vessel.clear();
         self.train.checkpoint_every = 1;
+        self.train.ars.generations = self.quick.episodes;
+        self.train.ars.validate_every = 1;
+        self.train.ars.episodes = 1;
         self.vessels.clone_from(&self.quick.vessels);
         self.evaluate.time_limit = self.quick.time_limit;
         self.evaluate.suite_starts = self.quick.suite_starts;
@@ -594,6 +720,7 @@ impl TrainConfig {
             v,
             "0 to 10 m/s",
         )?;
+        self.ars.validate()?;
         if let Some(r) = &self.residual {
             let k = r.authority;
             check(

@@ -204,6 +204,15 @@ pub enum Error {
         #[source]
         source: Box<Error>,
     },
+    /// A step of an augmented random search failed.
+    #[error("random search of {}", run.display())]
+    Search {
+        /// The run folder.
+        run: PathBuf,
+        /// The search's error.
+        #[source]
+        source: Box<helmsman_ars::ArsError>,
+    },
     /// A validation or evaluation episode failed.
     #[error("{what} episode failed")]
     Episode {

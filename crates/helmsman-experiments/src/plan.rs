@@ -102,6 +102,9 @@ pub struct TrainSpec {
     pub residual: Option<ResidualConfig>,
     /// Start from this finished run's agent, mapping inputs (transfer learning).
     pub init_from: Option<(RunDir, TransferMapping)>,
+    /// Train by augmented random search with these settings instead of the agent
+    /// (`learner = "ars"`); `episodes` is then the budget in generations.
+    pub ars: Option<crate::config::ArsTraining>,
 }
 
 /// One training job of an experiment, with where it sits in the experiment's layout.
@@ -212,17 +215,19 @@ fn spec(
     seed: u64,
 ) -> TrainSpec {
     let budget = cfg.train.budget_for(env.vessel);
+    let ars = (cfg.train.learner == crate::config::Learner::Ars).then(|| cfg.train.ars.clone());
     TrainSpec {
         dir: RunDir::new(out.join("runs").join(&name)),
         name,
         env,
         agent,
-        episodes: budget.episodes as u64,
+        episodes: ars.as_ref().map_or(budget.episodes, |a| a.generations) as u64,
         checkpoint_every: budget.checkpoint_every as u64,
         seed,
         guide: None,
         residual: cfg.train.residual.clone(),
         init_from: None,
+        ars,
     }
 }
 

@@ -121,6 +121,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         guide: guided.then(GuideConfig::default),
         residual,
         init_from: None,
+        ars: None,
     };
     let bar = ProgressBar::new(episodes);
     bar.set_style(

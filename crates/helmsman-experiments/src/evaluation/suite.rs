@@ -247,10 +247,11 @@ pub struct CellVerdict {
     pub verdict: Verdict,
 }
 
-/// Whether a row is a learned controller (its name starts with `DRL`).
+/// Whether a row is a learned controller: its name starts with `DRL` (deep
+/// reinforcement learning) or `ARS` (augmented random search).
 #[must_use]
 pub fn is_learned(name: &str) -> bool {
-    name.starts_with("DRL")
+    name.starts_with("DRL") || name.starts_with("ARS")
 }
 
 /// The verdict of every cell that has both a baseline and a learned controller: the

@@ -49,11 +49,16 @@ pub fn run(exp: &Prepared) -> Result<()> {
         cfg.schedule_text(),
         out.display()
     );
-    train_all(
-        jobs.iter().map(|j| &j.spec),
-        cfg.schedule(),
-        exp.opts.retrain,
-    )?;
+    if cfg.train.learner == crate::config::Learner::Ars {
+        let threads = cfg.parallel * cfg.threads_per_training;
+        crate::training::ars::train_all(jobs.iter().map(|j| &j.spec), threads, exp.opts.retrain)?;
+    } else {
+        train_all(
+            jobs.iter().map(|j| &j.spec),
+            cfg.schedule(),
+            exp.opts.retrain,
+        )?;
+    }
     let train_secs = started.elapsed().as_secs_f64();
     let conds = conditions(cfg);
     let rows = row_names(cfg);
@@ -88,12 +93,18 @@ pub fn run(exp: &Prepared) -> Result<()> {
 fn row_names(cfg: &ExperimentConfig) -> Vec<String> {
     let mut rows = vec!["LOS".to_owned()];
     rows.extend(cfg.evaluate.reference_los.iter().map(|r| r.name.clone()));
-    rows.extend(cfg.train.variants.iter().map(|v| format!("DRL {}", v.name)));
+    let learned = cfg.train.learner.row_prefix();
     rows.extend(
         cfg.train
             .variants
             .iter()
-            .map(|v| format!("DRL {} + SSEC", v.name)),
+            .map(|v| format!("{learned} {}", v.name)),
+    );
+    rows.extend(
+        cfg.train
+            .variants
+            .iter()
+            .map(|v| format!("{learned} {} + SSEC", v.name)),
     );
     rows
 }

@@ -163,12 +163,21 @@ impl BenchmarkReport<'_> {
             md.push_str(&t.markdown());
             md.push('\n');
         }
-        md.push_str(&runs_summary(self.jobs.iter().map(|j| &j.spec))?);
+        let specs = self.jobs.iter().map(|j| &j.spec);
+        if self.searched() {
+            md.push_str(&crate::training::ars::runs_summary(specs)?);
+        } else {
+            md.push_str(&runs_summary(specs)?);
+        }
         if let Some(t) = self.thesis_table() {
             md.push_str(&t.markdown());
             md.push('\n');
         }
-        md.push_str("Figures: `plots/<vessel>-<current>.svg` (path, cross-track error, rudder); training curves: `plots/training.svg`. Trajectories: `eval/`.\n");
+        md.push_str(if self.searched() {
+            "Figures: `plots/<vessel>-<current>.svg` (path, cross-track error, rudder); validation return per generation: `runs/<run>/ars-validation.csv`. Trajectories: `eval/`.\n"
+        } else {
+            "Figures: `plots/<vessel>-<current>.svg` (path, cross-track error, rudder); training curves: `plots/training.svg`. Trajectories: `eval/`.\n"
+        });
         Ok(md)
     }
 
@@ -200,7 +209,8 @@ impl BenchmarkReport<'_> {
         csv
     }
 
-    /// Writes `table.md`, `table.csv` and `plots/training.svg` into `out`.
+    /// Writes `table.md`, `table.csv` and (but for random-search runs)
+    /// `plots/training.svg` into `out`.
     ///
     /// # Errors
     /// A file that cannot be written, or a run without a training log.
@@ -208,7 +218,16 @@ impl BenchmarkReport<'_> {
         let tables = self.tables();
         write_text(&out.join("table.md"), &self.markdown(&tables)?)?;
         write_text(&out.join("table.csv"), &self.csv(&tables))?;
+        if self.searched() {
+            // Random-search runs log validation returns per generation, not episodes.
+            return Ok(());
+        }
         training_figure(self.name, self.jobs, self.cfg, out)
+    }
+
+    /// Whether the runs were trained by random search (`learner = "ars"`).
+    fn searched(&self) -> bool {
+        self.cfg.train.learner == crate::config::Learner::Ars
     }
 }
 

@@ -3,12 +3,13 @@
 //! [`train_all`], which every experiment uses to check the reuse rules of the run store
 //! and train what is not trained yet.
 
+pub mod ars;
 mod population;
 mod records;
 pub mod runner;
 mod setup;
 
-use helmsman_ddpg::{DdpgAgent, GreedyPolicy, LoadOptions};
+use helmsman_ddpg::{DdpgAgent, LoadOptions};
 use helmsman_env::{Policy, StepInfo};
 use helmsman_rl::{EpisodeMetrics, TrainHooks, TrainerState, train};
 use indicatif::ProgressBar;
@@ -340,8 +341,8 @@ fn train_one(
 }
 
 /// The policy a finished run hands on ([`RunDir::selection`]): its agent's greedy
-/// policy, or a residual run's base alone.
-pub type LearnedPolicy = OrZero<Box<GreedyPolicy>>;
+/// policy (or a random-search run's linear policy), or a residual run's base alone.
+pub type LearnedPolicy = OrZero<Box<dyn Policy<StepInfo> + Send>>;
 
 /// The policy of a finished run ([`RunDir::selection`]): its selected agent's greedy
 /// policy, or the zero correction for a residual run none of whose checkpoints beat
@@ -350,6 +351,9 @@ pub type LearnedPolicy = OrZero<Box<GreedyPolicy>>;
 /// # Errors
 /// [`Error::Agent`] when the agent cannot be loaded, or an unreadable record.
 pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<LearnedPolicy> {
+    if let Some(h) = ars::load(run, obs_dim)? {
+        return Ok(OrZero::Policy(Box::new(h.policy)));
+    }
     let dir = match run.selection()? {
         Selection::Agent(dir) => dir,
         Selection::Base { .. } => return Ok(OrZero::ZeroCorrection),

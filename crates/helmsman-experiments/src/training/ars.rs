@@ -1,0 +1,347 @@
+//! Training by augmented random search (`learner = "ars"`, [`helmsman_ars`]): each run
+//! searches a linear policy from the zero policy (a residual run's base alone) on its
+//! training environment, validates it on the fixed validation episodes of the DDPG runs
+//! and hands on the best validated parameters, or the zero policy when none beat it.
+//!
+//! A run folder holds `ars-run.toml` (what the run is: search settings, environment,
+//! residual base), `ars-state.toml` (the search's state, the best parameters and the
+//! validation log, rewritten atomically after every generation, so a stopped run resumes
+//! exactly), `ars-validation.csv` (the log, for people and plots), `ars-policy.toml` (the
+//! parameters handed on) and the `done` marker. A run is resumed only with the same
+//! record; a raised generation budget continues a finished run.
+
+use helmsman_ars::{Ars, ArsState, LinearPolicy, rollout};
+use helmsman_env::{Env, PathFollowingEnv};
+use indicatif::ProgressBar;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+use super::TrainingError;
+use super::runner;
+use crate::baselines::residual::with_residual;
+use crate::config::ArsTraining;
+use crate::error::{Error, Result};
+use crate::evaluation::validate_policy;
+use crate::plan::TrainSpec;
+use crate::run_store::RunDir;
+
+/// What a run is; a run is resumed only with the same record.
+pub const RUN_FILE: &str = "ars-run.toml";
+/// The resumable state of a run.
+pub const STATE_FILE: &str = "ars-state.toml";
+/// The validation log.
+pub const LOG_FILE: &str = "ars-validation.csv";
+/// The parameters a finished run hands on.
+pub const POLICY_FILE: &str = "ars-policy.toml";
+
+/// What a run is: the settings that decide its results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct RunRecord {
+    search: helmsman_ars::ArsConfig,
+    validate_every: u64,
+    env: helmsman_env::EnvConfig,
+    residual: Option<crate::config::ResidualConfig>,
+}
+
+/// One validation of the search's parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Validation {
+    /// Generations completed when validated.
+    generation: u64,
+    /// Mean greedy return on the validation episodes.
+    score: f64,
+}
+
+/// The resumable state of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Saved {
+    search: ArsState,
+    /// Validation return of the zero policy (the base alone).
+    base_score: f64,
+    /// The best validated parameters so far, with their validation.
+    best: Option<(Validation, Vec<f64>)>,
+    log: Vec<Validation>,
+}
+
+/// What a finished run hands on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandedOn {
+    /// The policy.
+    pub policy: LinearPolicy,
+    /// Generation of the selected parameters (0: the zero policy).
+    pub generation: u64,
+    /// Their validation return.
+    pub score: f64,
+    /// The zero policy's (the base's) validation return.
+    pub base_score: f64,
+}
+
+/// The specs trained by random search: every run in turn, each spreading its candidates
+/// over `threads` environments. Finished runs are reused.
+///
+/// # Errors
+/// A run that may not be resumed, or the first failure.
+pub fn train_all<'a>(
+    specs: impl IntoIterator<Item = &'a TrainSpec>,
+    threads: usize,
+    retrain: bool,
+) -> anyhow::Result<()> {
+    let specs: Vec<&TrainSpec> = specs.into_iter().collect();
+    let todo = runner::pending(specs, retrain, |s| &s.name, |s| &s.dir, |s| s.episodes)?;
+    let jobs = todo
+        .into_iter()
+        .map(|s| runner::Job {
+            name: s.name.clone(),
+            dirs: vec![s.dir.clone()],
+            len: s.episodes,
+            run: Box::new(move |bar| Ok(train_run(s, threads, bar)?)),
+        })
+        .collect();
+    runner::run_jobs(jobs, 1)?;
+    Ok(())
+}
+
+fn search_err(run: &RunDir) -> impl Fn(helmsman_ars::ArsError) -> Error + '_ {
+    |source| Error::Search {
+        run: run.path().to_path_buf(),
+        source: Box::new(source),
+    }
+}
+
+fn settings(spec: &TrainSpec) -> Result<&ArsTraining> {
+    spec.ars.as_ref().ok_or_else(|| Error::Record {
+        path: spec.dir.path().to_path_buf(),
+        reason: "is not a random-search run".into(),
+    })
+}
+
+/// The run's training environment (with its residual base).
+fn training_env(spec: &TrainSpec) -> Result<PathFollowingEnv> {
+    let env = PathFollowingEnv::new(spec.env.clone()).map_err(|source| Error::Env {
+        path: spec.dir.path().to_path_buf(),
+        source: Box::new(source),
+    })?;
+    with_residual(env, spec.residual.as_ref())
+}
+
+fn record(spec: &TrainSpec, a: &ArsTraining) -> RunRecord {
+    RunRecord {
+        search: a.search(spec.seed),
+        validate_every: a.validate_every as u64,
+        env: spec.env.clone(),
+        residual: spec.residual.clone(),
+    }
+}
+
+fn write_toml<T: Serialize>(dir: &RunDir, name: &str, what: &'static str, v: &T) -> Result<()> {
+    let text = toml::to_string(v).map_err(|source| Error::TomlWrite { what, source })?;
+    dir.write_record(name, &text)
+}
+
+fn read_toml<T: for<'de> Deserialize<'de>>(dir: &RunDir, name: &str) -> Result<Option<T>> {
+    let path = dir.file(name);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&path).map_err(|source| Error::Read {
+        path: path.clone(),
+        source,
+    })?;
+    toml::from_str(&text)
+        .map(Some)
+        .map_err(|source| Error::Toml { path, source })
+}
+
+/// The saved state of a run that may continue, after checking its record; `None` for a
+/// fresh run (whose record is then written).
+fn resume_or_start(spec: &TrainSpec, rec: &RunRecord) -> Result<Option<Saved>, TrainingError> {
+    match read_toml::<RunRecord>(&spec.dir, RUN_FILE)? {
+        Some(old) if old != *rec => Err(TrainingError::Refused {
+            run: spec.dir.path().to_path_buf(),
+            diff: "it was searched with other settings, environment or base (ars-run.toml)".into(),
+        }),
+        Some(_) => Ok(read_toml(&spec.dir, STATE_FILE)?),
+        None => {
+            write_toml(&spec.dir, RUN_FILE, "random-search record", rec)?;
+            Ok(None)
+        }
+    }
+}
+
+fn validate(policy: &LinearPolicy, env: &mut PathFollowingEnv) -> Result<f64> {
+    validate_policy(&mut policy.clone(), env)
+}
+
+fn write_log(dir: &RunDir, s: &Saved) -> Result<()> {
+    let mut csv = String::from("generation,validation_return\n");
+    for v in &s.log {
+        let _ = writeln!(csv, "{},{}", v.generation, v.score);
+    }
+    dir.write_record(LOG_FILE, &csv)
+}
+
+/// Trains (or resumes, or continues) one run; the caller holds its lock.
+fn train_run(spec: &TrainSpec, threads: usize, bar: &ProgressBar) -> Result<(), TrainingError> {
+    let a = settings(spec)?;
+    let rec = record(spec, a);
+    let dir = &spec.dir;
+    let err = search_err(dir);
+    let mut val_env = training_env(spec)?;
+    let (obs, act) = (
+        val_env.observation_space().dim(),
+        val_env.action_space().dim(),
+    );
+    let (mut ars, mut saved) = match resume_or_start(spec, &rec)? {
+        Some(s) => (
+            Ars::resume(rec.search.clone(), obs, act, &s.search).map_err(&err)?,
+            s,
+        ),
+        None => {
+            let ars = Ars::new(rec.search.clone(), obs, act).map_err(&err)?;
+            let base_score = validate(ars.policy(), &mut val_env)?;
+            let first = Validation {
+                generation: 0,
+                score: base_score,
+            };
+            let s = Saved {
+                search: ars.state(),
+                base_score,
+                best: None,
+                log: vec![first],
+            };
+            (ars, s)
+        }
+    };
+    let mut envs = (0..threads.max(1))
+        .map(|_| training_env(spec))
+        .collect::<Result<Vec<_>>>()?;
+    bar.set_position(ars.generation());
+    while ars.generation() < spec.episodes {
+        if crate::interrupt::requested() {
+            return Err(TrainingError::Interrupted {
+                run: dir.path().to_path_buf(),
+                episode: ars.generation(),
+            });
+        }
+        let g = ars.ask();
+        let returns = rollout::score_generation(&mut envs, &g, obs, act).map_err(&err)?;
+        let update = ars.tell(&g, &returns).map_err(&err)?;
+        let generation = ars.generation();
+        if generation.is_multiple_of(rec.validate_every) || generation == spec.episodes {
+            let score = validate(ars.policy(), &mut val_env)?;
+            let v = Validation { generation, score };
+            saved.log.push(v);
+            if saved.best.as_ref().is_none_or(|(b, _)| score > b.score) {
+                saved.best = Some((v, ars.policy().params().to_vec()));
+            }
+            progress(bar, v, &saved);
+        }
+        saved.search = ars.state();
+        write_toml(dir, STATE_FILE, "random-search state", &saved)?;
+        write_log(dir, &saved)?;
+        bar.set_position(generation);
+        bar.set_message(format!("candidates' mean return {:.0}", update.mean_return));
+    }
+    let handed = handed_on(&saved, obs, act).map_err(&err)?;
+    write_toml(dir, POLICY_FILE, "random-search policy", &handed)?;
+    dir.mark_done(spec.episodes)?;
+    Ok(())
+}
+
+fn progress(bar: &ProgressBar, v: Validation, s: &Saved) {
+    let best = s.best.as_ref().map_or(v.score, |(b, _)| b.score);
+    let line = format!(
+        "{}: validation return {:.1} after generation {} (best {:.1}; base {:.1})",
+        bar.prefix(),
+        v.score,
+        v.generation,
+        best,
+        s.base_score
+    );
+    if bar.is_hidden() {
+        eprintln!("{line}");
+    }
+    bar.set_message(line);
+}
+
+/// The best validated parameters if they beat the zero policy's validation return, else
+/// the zero policy.
+fn handed_on(s: &Saved, obs: usize, act: usize) -> Result<HandedOn, helmsman_ars::ArsError> {
+    match &s.best {
+        Some((v, params)) if v.score > s.base_score => Ok(HandedOn {
+            policy: LinearPolicy::new(obs, act, params.clone())?,
+            generation: v.generation,
+            score: v.score,
+            base_score: s.base_score,
+        }),
+        _ => Ok(HandedOn {
+            policy: LinearPolicy::zeros(obs, act),
+            generation: 0,
+            score: s.base_score,
+            base_score: s.base_score,
+        }),
+    }
+}
+
+/// The policy a finished random-search run hands on, `None` for a folder that is not
+/// one; its observation width must be `obs_dim`.
+///
+/// # Errors
+/// An unreadable policy file, or one of another observation width.
+pub fn load(run: &RunDir, obs_dim: usize) -> Result<Option<HandedOn>> {
+    let Some(h) = read_toml::<HandedOn>(run, POLICY_FILE)? else {
+        return Ok(None);
+    };
+    // Deserialising skips the constructor's checks: rebuild through it.
+    let policy = LinearPolicy::new(
+        h.policy.obs_dim(),
+        h.policy.action_dim(),
+        h.policy.params().to_vec(),
+    )
+    .map_err(|e| Error::Record {
+        path: run.file(POLICY_FILE),
+        reason: e.to_string(),
+    })?;
+    if policy.obs_dim() != obs_dim {
+        return Err(Error::Record {
+            path: run.file(POLICY_FILE),
+            reason: format!(
+                "its policy reads {} observations, the environment gives {obs_dim}",
+                policy.obs_dim()
+            ),
+        });
+    }
+    Ok(Some(HandedOn { policy, ..h }))
+}
+
+/// A Markdown list of random-search runs: generations, the parameters handed on and
+/// their validation return against the base's.
+///
+/// # Errors
+/// A run without its policy file.
+pub fn runs_summary<'a>(specs: impl IntoIterator<Item = &'a TrainSpec>) -> Result<String> {
+    let mut md = String::from(
+        "**Training runs** (augmented random search; handed on: the parameters with the best validation return, or the base alone when none beat it)\n\n| run | generations | handed on | validation return | base |\n|---|---:|---|---:|---:|\n",
+    );
+    for s in specs {
+        let h = load_any(&s.dir)?;
+        let which = if h.generation == 0 {
+            "base alone".to_owned()
+        } else {
+            format!("generation {}", h.generation)
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {which} | {:.0} | {:.0} |",
+            s.name, s.episodes, h.score, h.base_score
+        );
+    }
+    md.push('\n');
+    Ok(md)
+}
+
+fn load_any(run: &RunDir) -> Result<HandedOn> {
+    read_toml::<HandedOn>(run, POLICY_FILE)?.ok_or_else(|| Error::NotFinished {
+        run: run.path().to_path_buf(),
+    })
+}

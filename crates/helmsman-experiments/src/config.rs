@@ -319,6 +319,16 @@ impl TrainConfig {
     /// `60 episodes × 1000 steps (tanker: 30 episodes × 3000 steps)`.
     #[must_use]
     pub fn budget_text(&self) -> String {
+        if self.learner == Learner::Ars {
+            let a = &self.ars;
+            return format!(
+                "{} generations of random search, each scoring {} candidates on {} episodes × {} steps",
+                a.generations,
+                2 * a.directions,
+                a.episodes,
+                self.steps_per_episode
+            );
+        }
         let mut t = format!(
             "{} episodes × {} steps",
             self.episodes, self.steps_per_episode
@@ -611,6 +621,12 @@ impl ExperimentConfig {
     /// differing only in their seed as populations of up to 4".
     #[must_use]
     pub fn schedule_text(&self) -> String {
+        if self.train.learner == Learner::Ars {
+            return format!(
+                "one after the other, each on {} threads",
+                self.parallel * self.threads_per_training
+            );
+        }
         let mut t = format!("{} at a time", self.parallel);
         if self.population_size > 1 {
             t.push_str(&format!(

@@ -217,6 +217,76 @@ fn a_residual_authority_outside_its_range_is_refused_when_the_config_is_read() {
 }
 
 #[test]
+fn random_search_settings_outside_their_range_are_refused_by_name() {
+    for (key, v) in [
+        ("generations", "0"),
+        ("validate_every", "0"),
+        ("directions", "0"),
+        ("directions", "5000"),
+        ("top", "0"),
+        ("top", "17"),
+        ("episodes", "0"),
+        ("noise", "0.0"),
+        ("noise", "nan"),
+        ("step_size", "-0.01"),
+    ] {
+        let text = format!("[train]\nlearner = \"ars\"\n[train.ars]\n{key} = {v}\n");
+        let e = toml::from_str::<ExperimentConfig>(&text)
+            .expect("parses")
+            .validate()
+            .expect_err(&text)
+            .to_string();
+        assert!(e.contains(&format!("train.ars.{key}")), "{text}: {e}");
+    }
+    let cfg: ExperimentConfig =
+        toml::from_str("[train]\nlearner = \"ars\"\n[train.ars]\ngenerations = 3\n")
+            .expect("parses");
+    cfg.validate().expect("valid");
+    assert_eq!(cfg.train.learner.row_prefix(), "ARS");
+    assert_eq!(
+        cfg.train.ars.directions, 16,
+        "the other settings keep their defaults"
+    );
+    assert!(
+        cfg.train
+            .budget_text()
+            .starts_with("3 generations of random search")
+    );
+    assert!(toml::from_str::<ExperimentConfig>("[train]\nlearner = \"sac\"\n").is_err());
+    assert!(toml::from_str::<ExperimentConfig>("[train.ars]\ngeneration = 3\n").is_err());
+}
+
+#[test]
+fn the_random_search_experiments_search_the_cells_they_name() {
+    // The straight pair differ only in their base (and names); both search the Container
+    // on the corner path in 3000 s episodes.
+    let (plain, tuned) = (
+        shipped("straight-line-ars-corners-los"),
+        shipped("straight-line-ars-corners"),
+    );
+    for c in [&plain, &tuned, &shipped("curved-ars")] {
+        assert_eq!(c.train.learner, Learner::Ars);
+        assert_eq!(c.vessels, [VesselKind::Container]);
+        assert_eq!(c.seeds, [1, 2, 3, 4, 5]);
+        assert_eq!(c.train.steps_per_episode, 3000);
+    }
+    let base = |c: &ExperimentConfig| c.train.residual.clone().expect("base").los;
+    assert_eq!(base(&plain), PathBuf::from("configs/los.toml"));
+    assert_eq!(
+        base(&tuned),
+        PathBuf::from("configs/los-tuned-corners.toml")
+    );
+    let mut t = tuned.clone();
+    t.output.clone_from(&plain.output);
+    t.train.residual.clone_from(&plain.train.residual);
+    t.train.variants.clone_from(&plain.train.variants);
+    assert_eq!(
+        t, plain,
+        "the straight pair differ in base, names and output only"
+    );
+}
+
+#[test]
 fn a_negative_random_current_is_refused_when_the_config_is_read() {
     for v in ["-1.0", "1e300", "nan"] {
         let e = toml::from_str::<ExperimentConfig>(&format!(

@@ -1,7 +1,8 @@
 //! Training by augmented random search (`learner = "ars"`, [`helmsman_ars`]): each run
 //! searches a linear policy from the zero policy (a residual run's base alone) on its
 //! training environment, validates it on the fixed validation episodes of the DDPG runs
-//! and hands on the best validated parameters, or the zero policy when none beat it.
+//! (every `validate_every` generations, before the first and after the last) and hands
+//! on the best validated parameters, or the zero policy when none beat it.
 //!
 //! A run folder holds `ars-run.toml` (what the run is: search settings, environment,
 //! residual base), `ars-state.toml` (the search's state, the best parameters and the
@@ -97,7 +98,7 @@ pub fn train_all<'a>(
             run: Box::new(move |bar| Ok(train_run(s, threads, bar)?)),
         })
         .collect();
-    runner::run_jobs(jobs, 1)?;
+    runner::run_jobs(jobs, 1, "generations")?;
     Ok(())
 }
 
@@ -227,7 +228,7 @@ fn train_run(spec: &TrainSpec, threads: usize, bar: &ProgressBar) -> Result<(), 
         let returns = rollout::score_generation(&mut envs, &g, obs, act).map_err(&err)?;
         let update = ars.tell(&g, &returns).map_err(&err)?;
         let generation = ars.generation();
-        if generation.is_multiple_of(rec.validate_every) || generation == spec.episodes {
+        if generation.is_multiple_of(rec.validate_every) {
             let score = validate(ars.policy(), &mut val_env)?;
             let v = Validation { generation, score };
             saved.log.push(v);
@@ -242,7 +243,21 @@ fn train_run(spec: &TrainSpec, threads: usize, bar: &ProgressBar) -> Result<(), 
         bar.set_position(generation);
         bar.set_message(format!("candidates' mean return {:.0}", update.mean_return));
     }
-    let handed = handed_on(&saved, obs, act).map_err(&err)?;
+    // The final parameters are a candidate too; validated here when the loop did not,
+    // without entering the state, so that a run continued from here later follows the
+    // same path as one trained straight through.
+    let mut last = saved.clone();
+    let validated = last.log.last().map(|v| v.generation);
+    if validated != Some(ars.generation()) {
+        let v = Validation {
+            generation: ars.generation(),
+            score: validate(ars.policy(), &mut val_env)?,
+        };
+        if last.best.as_ref().is_none_or(|(b, _)| v.score > b.score) {
+            last.best = Some((v, ars.policy().params().to_vec()));
+        }
+    }
+    let handed = handed_on(&last, obs, act).map_err(&err)?;
     write_toml(dir, POLICY_FILE, "random-search policy", &handed)?;
     dir.mark_done(spec.episodes)?;
     Ok(())

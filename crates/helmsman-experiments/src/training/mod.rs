@@ -201,7 +201,7 @@ pub fn train_all<'a>(
             run: Box::new(move |bar| Ok(train_locked(&g, bar)?)),
         })
         .collect();
-    runner::run_jobs(jobs, schedule.parallel)?;
+    runner::run_jobs(jobs, schedule.parallel, "episodes")?;
     Ok(())
 }
 

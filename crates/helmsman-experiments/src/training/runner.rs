@@ -99,14 +99,14 @@ fn run_one(job: Job<'_>, bar: &ProgressBar) -> Result<()> {
     Ok(())
 }
 
-/// Runs `jobs` on `workers` threads (see [`pending`] for the jobs to give it). Returns
-/// the names of the jobs that succeeded. All jobs run even if some fail; the failures are
-/// reported together.
-pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize) -> Result<Vec<String>> {
+/// Runs `jobs` on `workers` threads (see [`pending`] for the jobs to give it), their
+/// progress counted in `unit` (`episodes`, `generations`). Returns the names of the jobs
+/// that succeeded. All jobs run even if some fail; the failures are reported together.
+pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, unit: &str) -> Result<Vec<String>> {
     let multi = MultiProgress::new();
-    let style = ProgressStyle::with_template(
-        "{prefix:>28} [{bar:30}] {pos}/{len} episodes  {elapsed_precise} eta {eta_precise}  {msg}",
-    )
+    let style = ProgressStyle::with_template(&format!(
+        "{{prefix:>28}} [{{bar:30}}] {{pos}}/{{len}} {unit}  {{elapsed_precise}} eta {{eta_precise}}  {{msg}}"
+    ))
     .context("progress bar template")?
     .progress_chars("=> ");
     let queue = Mutex::new(jobs.into_iter().collect::<VecDeque<_>>());
@@ -197,7 +197,7 @@ mod tests {
         let _ = std::fs::remove_dir_all(&root);
         let count = AtomicUsize::new(0);
         let ab = [("a", 3, false), ("b", 3, false)];
-        let ran = run_jobs(jobs(&root, &ab, &count, false), 2).expect("run");
+        let ran = run_jobs(jobs(&root, &ab, &count, false), 2, "episodes").expect("run");
         assert_eq!(ran.len(), 2);
         assert!(RunDir::new(root.join("a")).is_done(3));
         assert!(
@@ -208,22 +208,34 @@ mod tests {
         assert!(jobs(&root, &ab, &count, false).is_empty());
         assert_eq!(count.load(Ordering::SeqCst), 2);
         // A failing job is reported and leaves no marker.
-        let err = run_jobs(jobs(&root, &[("c", 1, true)], &count, false), 1).expect_err("fails");
+        let err = run_jobs(jobs(&root, &[("c", 1, true)], &count, false), 1, "episodes")
+            .expect_err("fails");
         assert!(err.to_string().contains("c: boom"));
         assert!(!RunDir::new(root.join("c")).is_done(1));
         // A raised length runs the job again; a marker without a length is finished.
-        let ran = run_jobs(jobs(&root, &[("a", 5, false)], &count, false), 1).expect("run");
+        let ran = run_jobs(
+            jobs(&root, &[("a", 5, false)], &count, false),
+            1,
+            "episodes",
+        )
+        .expect("run");
         assert_eq!(ran, vec!["a".to_owned()]);
         assert!(RunDir::new(root.join("a")).is_done(5));
         // Retraining removes the folder first and runs even a finished job.
         std::fs::write(root.join("a").join("stale"), b"x").expect("stale file");
-        let ran = run_jobs(jobs(&root, &[("a", 5, false)], &count, true), 1).expect("run");
+        let ran =
+            run_jobs(jobs(&root, &[("a", 5, false)], &count, true), 1, "episodes").expect("run");
         assert_eq!(ran, vec!["a".to_owned()]);
         assert!(!root.join("a").join("stale").exists());
         // A run folder locked by another writer: the job fails at once and runs nothing.
         let held = RunDir::new(root.join("d")).lock().expect("lock");
         let before = count.load(Ordering::SeqCst);
-        let err = run_jobs(jobs(&root, &[("d", 1, false)], &count, false), 1).expect_err("locked");
+        let err = run_jobs(
+            jobs(&root, &[("d", 1, false)], &count, false),
+            1,
+            "episodes",
+        )
+        .expect_err("locked");
         assert!(err.to_string().contains("another process"), "{err:#}");
         assert_eq!(count.load(Ordering::SeqCst), before);
         drop(held);
@@ -249,13 +261,13 @@ mod tests {
             run: Box::new(|_: &ProgressBar| Ok(())),
         };
         let held = dirs[1].lock().expect("lock");
-        assert!(run_jobs(vec![job(dirs.clone())], 1).is_err());
+        assert!(run_jobs(vec![job(dirs.clone())], 1, "episodes").is_err());
         assert!(
             !dirs[0].is_done(2),
             "nothing is marked when one folder is locked"
         );
         drop(held);
-        run_jobs(vec![job(dirs.clone())], 1).expect("run");
+        run_jobs(vec![job(dirs.clone())], 1, "episodes").expect("run");
         assert!(dirs.iter().all(|d| d.is_done(2)));
         let _ = std::fs::remove_dir_all(&root);
     }

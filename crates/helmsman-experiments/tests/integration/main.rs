@@ -1,5 +1,6 @@
 //! The integration tests of `helmsman-experiments`, in one test binary.
 
+mod ars_training;
 mod cli_train;
 mod files;
 mod population_training;

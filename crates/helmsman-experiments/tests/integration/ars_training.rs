@@ -1,0 +1,136 @@
+//! Runs trained by random search (`learner = "ars"`): the run folder's records, the
+//! policy handed on, an exact continuation of a raised budget, and the refusal to resume
+//! a run with other settings.
+
+use helmsman_experiments::config::{ArsTraining, Learner};
+use helmsman_experiments::experiment::{Options, Prepared};
+use helmsman_experiments::plan::{ExperimentKind, TrainSpec, benchmark_jobs};
+use helmsman_experiments::run_store::RunDir;
+use helmsman_experiments::training::{ars, load_policy};
+use std::path::Path;
+
+/// The quick straight-line experiment's first run as a random-search run of
+/// `generations` under `root/name`, on 40-step episodes.
+fn spec(root: &Path, name: &str, generations: usize) -> TrainSpec {
+    let opts = Options {
+        quick: true,
+        ..Options::default()
+    };
+    let mut exp = Prepared::new(ExperimentKind::StraightLine, opts).expect("shipped config");
+    exp.cfg.train.learner = Learner::Ars;
+    exp.cfg.train.ars = ArsTraining {
+        generations,
+        validate_every: 1,
+        directions: 3,
+        top: 2,
+        episodes: 1,
+        noise: 0.05,
+        step_size: 0.02,
+    };
+    let jobs = benchmark_jobs(&exp.cfg, root).expect("jobs");
+    let mut s = jobs.into_iter().next().expect("a run").spec;
+    s.name = name.to_owned();
+    s.dir = RunDir::new(root.join(name));
+    s.env.max_steps = 40;
+    s
+}
+
+fn read(root: &Path, name: &str, file: &str) -> String {
+    std::fs::read_to_string(root.join(name).join(file)).unwrap_or_else(|e| panic!("{file}: {e}"))
+}
+
+#[test]
+fn a_search_run_records_hands_on_and_continues_exactly() {
+    let root = std::env::temp_dir().join(format!("helmsman-ars-train-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    // Straight through for 4 generations, and 2 then raised to 4.
+    let whole = spec(&root, "whole", 4);
+    assert_eq!(whole.episodes, 4, "the budget is counted in generations");
+    ars::train_all([&whole], 2, false).expect("train");
+    let part = spec(&root, "part", 2);
+    ars::train_all([&part], 1, false).expect("train");
+    assert!(part.dir.is_done(2));
+    let part = spec(&root, "part", 4);
+    ars::train_all([&part], 3, false).expect("continue");
+    assert!(part.dir.is_done(4));
+    // The same search, whatever the threads and the interruption.
+    for file in [ars::STATE_FILE, ars::LOG_FILE, ars::POLICY_FILE] {
+        assert_eq!(
+            read(&root, "whole", file),
+            read(&root, "part", file),
+            "{file}"
+        );
+    }
+    // One validation before the first generation and one after each.
+    let log = read(&root, "whole", ars::LOG_FILE);
+    assert_eq!(log.lines().count(), 1 + 5, "{log}");
+    // What is handed on is the best validated policy if it beat the base, else the base.
+    let scores: Vec<f64> = log
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).expect("score").parse().expect("number"))
+        .collect();
+    let h = ars::load(&whole.dir, 6)
+        .expect("policy")
+        .expect("a search run");
+    let best = scores[1..]
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    if best > scores[0] {
+        assert_eq!(h.score, best);
+        assert!(h.generation >= 1);
+    } else {
+        assert_eq!(h.generation, 0);
+        assert!(h.policy.params().iter().all(|&p| p == 0.0));
+    }
+    assert_eq!(h.base_score, scores[0]);
+    // The evaluation loads it like any learned run; a wrong width is refused.
+    assert!(load_policy(&whole.dir, 6).is_ok());
+    assert!(ars::load(&whole.dir, 8).is_err());
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_search_run_with_other_settings_is_not_resumed() {
+    let root = std::env::temp_dir().join(format!("helmsman-ars-refuse-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let first = spec(&root, "run", 1);
+    ars::train_all([&first], 1, false).expect("train");
+    let mut other = spec(&root, "run", 2);
+    other.ars.as_mut().expect("ars").noise = 0.1;
+    let err = ars::train_all([&other], 1, false).expect_err("refused");
+    let text = format!("{err:#}");
+    assert!(text.contains("other settings"), "{text}");
+    // --retrain starts it again.
+    ars::train_all([&other], 1, true).expect("retrain");
+    assert!(other.dir.is_done(2));
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_budget_between_validations_continues_like_one_trained_straight_through() {
+    let root = std::env::temp_dir().join(format!("helmsman-ars-between-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let every = |mut s: TrainSpec| {
+        s.ars.as_mut().expect("ars").validate_every = 2;
+        s
+    };
+    let whole = every(spec(&root, "whole", 4));
+    ars::train_all([&whole], 2, false).expect("train");
+    // 3 generations end between validations; the final parameters are validated for the
+    // hand-over only, so the continuation to 4 sees the straight run's state.
+    let part = every(spec(&root, "part", 3));
+    ars::train_all([&part], 2, false).expect("train");
+    assert_eq!(read(&root, "part", ars::LOG_FILE).lines().count(), 1 + 2);
+    let part = every(spec(&root, "part", 4));
+    ars::train_all([&part], 2, false).expect("continue");
+    for file in [ars::STATE_FILE, ars::LOG_FILE, ars::POLICY_FILE] {
+        assert_eq!(
+            read(&root, "whole", file),
+            read(&root, "part", file),
+            "{file}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}

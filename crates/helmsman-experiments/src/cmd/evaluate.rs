@@ -46,6 +46,14 @@ fn actuator(name: &str) -> Result<RudderActuator> {
         .with_context(|| format!("--actuator: `{name}` is neither mss nor unlimited"))
 }
 
+/// The environment a finished run (trained by DDPG, or by random search) recorded.
+fn finished_env(run: &RunDir) -> Result<EnvConfig> {
+    if crate::training::ars::is_search_run(run) {
+        return Ok(run.recorded_env()?.context("the run records no env.toml")?);
+    }
+    Ok(run.finished_env()?)
+}
+
 /// The controller to evaluate, its environment and its label: a finished run's policy
 /// in the run's recorded environment, or LOS; `actuator`, when given, replaces the
 /// environment's rudder actuator.
@@ -63,7 +71,7 @@ fn controller(
     Ok(match (policy_dir, los) {
         (Some(dir), false) => {
             let run = RunDir::new(&dir);
-            let base = with(run.finished_env()?);
+            let base = with(finished_env(&run)?);
             let env = with_recorded_residual(eval_env(&base, bench)?, &run)?;
             let pol = load_policy(&run, env.observation_space().dim())?;
             if matches!(pol, crate::baselines::residual::OrZero::ZeroCorrection) {
@@ -73,7 +81,12 @@ fn controller(
                     dir.display()
                 );
             }
-            (env, Box::new(pol), format!("DRL ({})", dir.display()))
+            let learner = if crate::training::ars::is_search_run(&run) {
+                "ARS"
+            } else {
+                "DRL"
+            };
+            (env, Box::new(pol), format!("{learner} ({})", dir.display()))
         }
         (None, true) => {
             let kind = vessel.context("--los needs --vessel")?;

@@ -164,6 +164,17 @@ fn resume_or_start(spec: &TrainSpec, rec: &RunRecord) -> Result<Option<Saved>, T
         Some(_) => Ok(read_toml(&spec.dir, STATE_FILE)?),
         None => {
             write_toml(&spec.dir, RUN_FILE, "random-search record", rec)?;
+            // The records `helmsman evaluate --policy` reads, as a DDPG run's.
+            spec.dir.write_env(&spec.env)?;
+            if let Some(r) = &spec.residual {
+                let kind = spec.env.vessel;
+                let base = crate::baselines::los_tuning(&r.los, kind)?;
+                let residual = crate::run_store::ResidualRecord {
+                    authority: r.authority,
+                    base,
+                };
+                spec.dir.write_residual(&r.los, kind, &residual)?;
+            }
             Ok(None)
         }
     }
@@ -296,6 +307,12 @@ fn handed_on(s: &Saved, obs: usize, act: usize) -> Result<HandedOn, helmsman_ars
             base_score: s.base_score,
         }),
     }
+}
+
+/// Whether `run` is a finished random-search run (it holds [`POLICY_FILE`]).
+#[must_use]
+pub fn is_search_run(run: &RunDir) -> bool {
+    run.file(POLICY_FILE).is_file()
 }
 
 /// The policy a finished random-search run hands on, `None` for a folder that is not

@@ -2,7 +2,7 @@
 //! policy handed on, an exact continuation of a raised budget, and the refusal to resume
 //! a run with other settings.
 
-use helmsman_experiments::config::{ArsTraining, Learner};
+use helmsman_experiments::config::{ArsTraining, Learner, ResidualConfig};
 use helmsman_experiments::experiment::{Options, Prepared};
 use helmsman_experiments::plan::{ExperimentKind, TrainSpec, benchmark_jobs};
 use helmsman_experiments::run_store::RunDir;
@@ -32,6 +32,8 @@ fn spec(root: &Path, name: &str, generations: usize) -> TrainSpec {
     s.name = name.to_owned();
     s.dir = RunDir::new(root.join(name));
     s.env.max_steps = 40;
+    // Residual on the shipped LOS, so that the run records its base.
+    s.residual = Some(ResidualConfig::default());
     s
 }
 
@@ -88,6 +90,34 @@ fn a_search_run_records_hands_on_and_continues_exactly() {
     // The evaluation loads it like any learned run; a wrong width is refused.
     assert!(load_policy(&whole.dir, 6).is_ok());
     assert!(ars::load(&whole.dir, 8).is_err());
+    assert!(ars::is_search_run(&whole.dir));
+    // `helmsman evaluate --policy` finds the run's environment and residual base.
+    assert_eq!(
+        whole.dir.recorded_env().expect("env.toml"),
+        Some(whole.env.clone())
+    );
+    let rec = whole
+        .dir
+        .recorded_residual()
+        .expect("residual.toml")
+        .expect("a base");
+    assert_eq!(rec.authority, 0.5);
+    let out = root.join("eval");
+    let ran = std::process::Command::new(env!("CARGO_BIN_EXE_helmsman"))
+        .arg("evaluate")
+        .arg("--policy")
+        .arg(whole.dir.path())
+        .args(["--time-limit", "20"])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    assert!(out.join("metrics.toml").is_file());
     let _ = std::fs::remove_dir_all(&root);
 }
 

@@ -49,7 +49,7 @@ fn actuator(name: &str) -> Result<RudderActuator> {
 /// The environment a finished run (trained by DDPG, or by random search) recorded.
 fn finished_env(run: &RunDir) -> Result<EnvConfig> {
     if crate::training::ars::is_search_run(run) {
-        return Ok(run.recorded_env()?.context("the run records no env.toml")?);
+        return run.recorded_env()?.context("the run records no env.toml");
     }
     Ok(run.finished_env()?)
 }

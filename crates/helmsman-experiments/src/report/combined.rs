@@ -259,7 +259,7 @@ pub fn markdown(
     }
     let _ = write!(
         s,
-        "\nPer cell, the learned row (name starting `DRL`) and the baseline row with the \
+        "\nPer cell, the learned row (name starting `DRL` or `ARS`) and the baseline row with the \
          highest suite mean over all runs; the interval is the 95 % interval of the paired \
          difference over the starts and the learned row's training seeds (two-way model, \
          `evaluation::verdict`). **win**: the interval lies above 0, **loss**: below, \

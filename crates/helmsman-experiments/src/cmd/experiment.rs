@@ -4,6 +4,7 @@
 //! last checkpoint), evaluates, and writes tables and figures under `results/NAME/`.
 //! Ctrl-C (or SIGTERM) lets every running training finish its episode and write its
 //! checkpoint, starts no other, and exits with status 130; a second one exits at once.
+//! `--holdout-suite SEED` evaluates finished runs on a second suite of fresh starts.
 
 use anyhow::{Result, bail};
 use std::ffi::OsString;
@@ -12,7 +13,13 @@ use std::path::PathBuf;
 use crate::experiment::{Options, Prepared};
 use crate::plan::ExperimentKind;
 
-const USAGE: &str = "usage: helmsman experiment NAME [--quick] [--retrain] [--config FILE]";
+const USAGE: &str =
+    "usage: helmsman experiment NAME [--quick] [--retrain] [--config FILE] [--holdout-suite SEED]
+
+  --holdout-suite SEED  evaluate the finished runs of straight-line or curved on a second
+                        multi-start suite, its starts drawn from SEED instead of the
+                        config's suite_seed, into <output>/holdout-SEED/ (suite.csv,
+                        verdicts.csv, suite-runs.csv); trains nothing";
 
 fn known() -> String {
     ExperimentKind::ALL.map(ExperimentKind::name).join(", ")
@@ -32,6 +39,13 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             Long("quick") => opts.quick = true,
             Long("retrain") => opts.retrain = true,
             Long("config") => opts.config = Some(PathBuf::from(parser.value()?)),
+            Long("holdout-suite") => {
+                let v = parser.value()?;
+                match v.to_str().and_then(|t| t.parse::<u64>().ok()) {
+                    Some(seed) => opts.holdout_suite = Some(seed),
+                    None => bail!("--holdout-suite takes a seed (a whole number), got {v:?}"),
+                }
+            }
             Short('h') | Long("help") => {
                 println!("{USAGE}\n\nexperiments:");
                 for k in ExperimentKind::ALL {

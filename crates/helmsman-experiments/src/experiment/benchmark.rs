@@ -41,6 +41,9 @@ pub fn run(exp: &Prepared) -> Result<()> {
     super::create_dir(&out)?;
     let prov = exp.provenance();
     let jobs = benchmark_jobs(cfg, &out)?;
+    if let Some(seed) = exp.opts.holdout_suite {
+        return holdout(cfg, &prov, &jobs, &out, seed);
+    }
     let started = std::time::Instant::now();
     eprintln!(
         "{name}: {} training run(s) of {}, {}; results in {}",
@@ -85,6 +88,54 @@ pub fn run(exp: &Prepared) -> Result<()> {
     };
     report.write(&out)?;
     eprintln!("{name}: wrote {}", out.join("table.md").display());
+    Ok(())
+}
+
+/// The multi-start suite again, on starts drawn from `seed` instead of
+/// `evaluate.suite_seed`, for finished runs only: `suite.csv`, `verdicts.csv` and
+/// `suite-runs.csv` in `<out>/holdout-<seed>/`. A check that a verdict holds on starts
+/// that played no part in choosing the rows it compares.
+fn holdout(
+    cfg: &ExperimentConfig,
+    prov: &crate::report::Provenance,
+    jobs: &[Job],
+    out: &Path,
+    seed: u64,
+) -> Result<()> {
+    if seed == cfg.evaluate.suite_seed {
+        anyhow::bail!(
+            "--holdout-suite {seed} is the experiment's own suite_seed; choose another seed"
+        );
+    }
+    let n = cfg.evaluate.suite_starts as u64;
+    if seed.abs_diff(cfg.evaluate.suite_seed) < n {
+        anyhow::bail!(
+            "--holdout-suite {seed} shares starts with the suite of suite_seed {} ({n} starts); \
+             choose a seed at least {n} away",
+            cfg.evaluate.suite_seed
+        );
+    }
+    if let Some(j) = jobs.iter().find(|j| !j.spec.dir.is_done(j.spec.episodes)) {
+        anyhow::bail!(
+            "{} has not finished its training; run the experiment without --holdout-suite first",
+            j.spec.dir.path().display()
+        );
+    }
+    let mut cfg = cfg.clone();
+    cfg.evaluate.suite_seed = seed;
+    let conds = conditions(&cfg);
+    let mut suite = SuiteGrid::new(row_names(&cfg), cell_names(&cfg, &conds));
+    for (vi, &vessel) in cfg.vessels.iter().enumerate() {
+        let aps = vessel_autopilots(&cfg, vessel)?;
+        suite_vessel(&cfg, jobs, vessel, vi, &conds, &aps, &mut suite)?;
+    }
+    let dir = out.join(format!("holdout-{seed}"));
+    super::create_dir(&dir)?;
+    crate::report::suite::write(&dir, prov, &suite)?;
+    eprintln!(
+        "holdout suite (seed {seed}): wrote {}",
+        dir.join("verdicts.csv").display()
+    );
     Ok(())
 }
 

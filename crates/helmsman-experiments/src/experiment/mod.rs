@@ -24,6 +24,10 @@ pub struct Options {
     pub retrain: bool,
     /// Another config file.
     pub config: Option<PathBuf>,
+    /// Evaluate the finished runs on a second multi-start suite drawn from this seed
+    /// instead of `evaluate.suite_seed` (straight-line and curved only), into
+    /// `<output>/holdout-<seed>/`, and nothing else.
+    pub holdout_suite: Option<u64>,
 }
 
 /// One experiment ready to run: its config (with `--quick` applied) and names.
@@ -97,6 +101,16 @@ impl Prepared {
 /// # Errors
 /// Whatever step failed, with its causes.
 pub fn run(exp: &Prepared) -> anyhow::Result<()> {
+    let benchmark = matches!(
+        exp.kind,
+        ExperimentKind::StraightLine | ExperimentKind::Curved
+    );
+    if exp.opts.holdout_suite.is_some() && !benchmark {
+        anyhow::bail!(
+            "--holdout-suite applies to straight-line and curved, which have a multi-start suite; {} has none",
+            exp.kind.name()
+        );
+    }
     match exp.kind {
         ExperimentKind::StraightLine | ExperimentKind::Curved => benchmark::run(exp),
         ExperimentKind::Training => arms::run_training(exp),

@@ -307,3 +307,61 @@ fn quick_residual_runs_record_their_base_and_are_evaluated_on_it() {
     );
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn a_holdout_suite_scores_the_finished_runs_on_fresh_starts() {
+    let opts = Options {
+        quick: true,
+        ..Options::default()
+    };
+    let mut exp = Prepared::new(ExperimentKind::StraightLine, opts).expect("shipped config parses");
+    let out = std::env::temp_dir().join(format!("helmsman-holdout-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    exp.cfg.output = Some(out.clone());
+    let own = exp.cfg.evaluate.suite_seed;
+    // Before the runs have trained: refused, and nothing is trained.
+    exp.opts.holdout_suite = Some(own + 1000);
+    let e = experiment::run(&exp).expect_err("untrained runs");
+    assert!(format!("{e:#}").contains("has not finished"), "{e:#}");
+    exp.opts.holdout_suite = None;
+    experiment::run(&exp).expect("quick experiment runs");
+    // The experiment's own seed, or one whose starts overlap it, is refused.
+    for seed in [own, own + 1] {
+        exp.opts.holdout_suite = Some(seed);
+        let e = experiment::run(&exp).expect_err("overlapping seed");
+        assert!(format!("{e:#}").contains("suite_seed"), "{e:#}");
+    }
+    let seed = own + 1000;
+    exp.opts.holdout_suite = Some(seed);
+    let before = std::fs::read_to_string(out.join("suite-runs.csv")).expect("suite-runs.csv");
+    experiment::run(&exp).expect("holdout suite");
+    let dir = out.join(format!("holdout-{seed}"));
+    let held = std::fs::read_to_string(dir.join("suite-runs.csv")).expect("holdout runs");
+    assert!(dir.join("suite.csv").is_file() && dir.join("verdicts.csv").is_file());
+    // The same rows and cells on other starts; the experiment's own files are untouched.
+    let body = |t: &str| {
+        t.lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(body(&held).len(), body(&before).len());
+    assert_ne!(body(&held), body(&before));
+    assert_eq!(
+        std::fs::read_to_string(out.join("suite-runs.csv")).expect("suite-runs.csv"),
+        before
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn a_holdout_suite_is_refused_for_an_experiment_without_a_suite() {
+    let opts = Options {
+        quick: true,
+        holdout_suite: Some(1),
+        ..Options::default()
+    };
+    let exp = Prepared::new(ExperimentKind::Training, opts).expect("shipped config parses");
+    let e = experiment::run(&exp).expect_err("no suite");
+    assert!(format!("{e:#}").contains("has none"), "{e:#}");
+}

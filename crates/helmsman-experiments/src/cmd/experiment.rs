@@ -18,8 +18,9 @@ const USAGE: &str =
 
   --holdout-suite SEED  evaluate the finished runs of straight-line or curved on a second
                         multi-start suite, its starts drawn from SEED instead of the
-                        config's suite_seed, into <output>/holdout-SEED/ (suite.csv,
-                        verdicts.csv, suite-runs.csv); trains nothing";
+                        config's suite_seed, into <output>-holdout-SEED/ beside the
+                        output folder (suite.csv, verdicts.csv, suite-runs.csv and
+                        a copy of table.csv); trains nothing";
 
 fn known() -> String {
     ExperimentKind::ALL.map(ExperimentKind::name).join(", ")

@@ -91,9 +91,20 @@ pub fn run(exp: &Prepared) -> Result<()> {
     Ok(())
 }
 
+/// The folder of a holdout suite: `<out>-holdout-<seed>` beside the experiment's output
+/// folder `out`.
+#[must_use]
+pub fn holdout_dir(out: &Path, seed: u64) -> PathBuf {
+    let name = out
+        .file_name()
+        .map_or_else(|| "results".into(), |n| n.to_string_lossy().into_owned());
+    out.with_file_name(format!("{name}-holdout-{seed}"))
+}
+
 /// The multi-start suite again, on starts drawn from `seed` instead of
 /// `evaluate.suite_seed`, for finished runs only: `suite.csv`, `verdicts.csv` and
-/// `suite-runs.csv` in `<out>/holdout-<seed>/`. A check that a verdict holds on starts
+/// `suite-runs.csv`, with a copy of the experiment's `table.csv`, in
+/// [`holdout_dir`]. A check that a verdict holds on starts
 /// that played no part in choosing the rows it compares.
 fn holdout(
     cfg: &ExperimentConfig,
@@ -129,9 +140,15 @@ fn holdout(
         let aps = vessel_autopilots(&cfg, vessel)?;
         suite_vessel(&cfg, jobs, vessel, vi, &conds, &aps, &mut suite)?;
     }
-    let dir = out.join(format!("holdout-{seed}"));
+    let dir = holdout_dir(out, seed);
     super::create_dir(&dir)?;
     crate::report::suite::write(&dir, prov, &suite)?;
+    // The thesis's single start does not depend on the suite's seed: the experiment's
+    // own table goes beside the suite, so that `helmsman verdict --run` reads the folder
+    // like any experiment's.
+    let table = out.join("table.csv");
+    std::fs::copy(&table, dir.join("table.csv"))
+        .with_context(|| format!("cannot copy {} (run the experiment first)", table.display()))?;
     eprintln!(
         "holdout suite (seed {seed}): wrote {}",
         dir.join("verdicts.csv").display()

@@ -26,7 +26,7 @@ pub struct Options {
     pub config: Option<PathBuf>,
     /// Evaluate the finished runs on a second multi-start suite drawn from this seed
     /// instead of `evaluate.suite_seed` (straight-line and curved only), into
-    /// `<output>/holdout-<seed>/`, and nothing else.
+    /// `<output>-holdout-<seed>/` beside the output folder, and nothing else.
     pub holdout_suite: Option<u64>,
 }
 

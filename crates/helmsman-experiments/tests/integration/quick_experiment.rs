@@ -335,9 +335,17 @@ fn a_holdout_suite_scores_the_finished_runs_on_fresh_starts() {
     exp.opts.holdout_suite = Some(seed);
     let before = std::fs::read_to_string(out.join("suite-runs.csv")).expect("suite-runs.csv");
     experiment::run(&exp).expect("holdout suite");
-    let dir = out.join(format!("holdout-{seed}"));
+    let dir = helmsman_experiments::experiment::benchmark::holdout_dir(&out, seed);
+    assert_eq!(
+        dir.file_name().and_then(|n| n.to_str()),
+        Some(format!("helmsman-holdout-{}-holdout-{seed}", std::process::id()).as_str())
+    );
     let held = std::fs::read_to_string(dir.join("suite-runs.csv")).expect("holdout runs");
     assert!(dir.join("suite.csv").is_file() && dir.join("verdicts.csv").is_file());
+    assert_eq!(
+        std::fs::read(dir.join("table.csv")).expect("table.csv"),
+        std::fs::read(out.join("table.csv")).expect("table.csv")
+    );
     // The same rows and cells on other starts; the experiment's own files are untouched.
     let body = |t: &str| {
         t.lines()
@@ -352,6 +360,7 @@ fn a_holdout_suite_scores_the_finished_runs_on_fresh_starts() {
         before
     );
     let _ = std::fs::remove_dir_all(&out);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

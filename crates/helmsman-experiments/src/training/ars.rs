@@ -8,8 +8,10 @@
 //! residual base), `ars-state.toml` (the search's state, the best parameters and the
 //! validation log, rewritten atomically after every generation, so a stopped run resumes
 //! exactly), `ars-validation.csv` (the log, for people and plots), `ars-policy.toml` (the
-//! parameters handed on) and the `done` marker. A run is resumed only with the same
-//! record; a raised generation budget continues a finished run.
+//! parameters handed on) and the `done` marker. The three TOML records start with a
+//! digest line (FNV-1a 64 of the rest), so an edited or damaged record is refused, not
+//! used. A run is resumed only with the same record; a raised generation budget
+//! continues a finished run.
 
 use helmsman_ars::{Ars, ArsState, LinearPolicy, rollout};
 use helmsman_env::{Env, PathFollowingEnv};
@@ -134,9 +136,40 @@ fn record(spec: &TrainSpec, a: &ArsTraining) -> RunRecord {
     }
 }
 
+/// The first line of every record of a random-search run: the FNV-1a 64-bit hash of the
+/// rest of the file, so that an edited or damaged record is refused on load instead of
+/// resuming or evaluating other parameters.
+const DIGEST_LINE: &str = "digest = \"fnv1a64:";
+
+fn digest(text: &str) -> String {
+    use helmsman_rl::replay::{FNV_OFFSET, fnv1a};
+    format!("{:016x}", fnv1a(FNV_OFFSET, text.as_bytes()))
+}
+
 fn write_toml<T: Serialize>(dir: &RunDir, name: &str, what: &'static str, v: &T) -> Result<()> {
     let text = toml::to_string(v).map_err(|source| Error::TomlWrite { what, source })?;
-    dir.write_record(name, &text)
+    dir.write_record(name, &format!("{DIGEST_LINE}{}\"\n{text}", digest(&text)))
+}
+
+/// The body of a record after its digest line, if the digest matches.
+fn checked<'t>(text: &'t str, path: &std::path::Path) -> Result<&'t str> {
+    let refuse = |reason: &str| Error::Record {
+        path: path.to_path_buf(),
+        reason: format!(
+            "{reason}; restore the file, or start the run again (--retrain, or delete the folder)"
+        ),
+    };
+    let (first, body) = text
+        .split_once('\n')
+        .ok_or_else(|| refuse("holds no digest line"))?;
+    let hex = first
+        .strip_prefix(DIGEST_LINE)
+        .and_then(|r| r.strip_suffix('"'))
+        .ok_or_else(|| refuse("does not start with its digest line"))?;
+    if hex != digest(body) {
+        return Err(refuse("fails its digest: it was edited or damaged"));
+    }
+    Ok(body)
 }
 
 fn read_toml<T: for<'de> Deserialize<'de>>(dir: &RunDir, name: &str) -> Result<Option<T>> {
@@ -148,7 +181,7 @@ fn read_toml<T: for<'de> Deserialize<'de>>(dir: &RunDir, name: &str) -> Result<O
         path: path.clone(),
         source,
     })?;
-    toml::from_str(&text)
+    toml::from_str(checked(&text, &path)?)
         .map(Some)
         .map_err(|source| Error::Toml { path, source })
 }

@@ -164,3 +164,40 @@ fn a_budget_between_validations_continues_like_one_trained_straight_through() {
     }
     let _ = std::fs::remove_dir_all(&root);
 }
+
+#[test]
+fn an_edited_or_damaged_search_record_is_refused_not_used() {
+    let root = std::env::temp_dir().join(format!("helmsman-ars-damage-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let run = spec(&root, "run", 1);
+    ars::train_all([&run], 1, false).expect("train");
+    let policy = root.join("run").join(ars::POLICY_FILE);
+    let good = std::fs::read_to_string(&policy).expect("policy");
+    assert!(good.starts_with("digest = \"fnv1a64:"), "{good}");
+    // A parameter added by hand: the digest no longer matches.
+    let edited = good.replacen("params = [", "params = [1.0, ", 1);
+    assert_ne!(edited, good);
+    for (damaged, why) in [
+        (edited.as_str(), "fails its digest"),
+        (&good[good.find('\n').expect("line") + 1..], "digest line"),
+        (&good[..good.len() / 2], "fails its digest"),
+    ] {
+        std::fs::write(&policy, damaged).expect("damage");
+        let e = format!("{:#}", ars::load(&run.dir, 6).expect_err("damaged policy"));
+        assert!(e.contains(why), "{why}: {e}");
+        assert!(load_policy(&run.dir, 6).is_err());
+    }
+    std::fs::write(&policy, &good).expect("restore");
+    assert!(ars::load(&run.dir, 6).is_ok());
+    // A damaged state is not resumed from when the budget is raised.
+    let state = root.join("run").join(ars::STATE_FILE);
+    let text = std::fs::read_to_string(&state).expect("state");
+    std::fs::write(&state, text.replacen("generation = 1", "generation = 0", 1)).expect("damage");
+    let more = spec(&root, "run", 2);
+    let e = format!(
+        "{:#}",
+        ars::train_all([&more], 1, false).expect_err("damaged state")
+    );
+    assert!(e.contains("fails its digest"), "{e}");
+    let _ = std::fs::remove_dir_all(&root);
+}

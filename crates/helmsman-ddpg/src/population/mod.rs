@@ -300,7 +300,12 @@ impl Population {
             let x = Tensor::from_slice(&x)
                 .to_device(self.device)
                 .view([1, self.obs_dim as i64]);
-            self.actor_layout.actor(&self.actor.get(i as i64), &x)
+            // On a copy in fresh storage: the member's row of the stacked parameters
+            // sits at an offset whose alignment depends on its place in the population,
+            // and some CPUs' matrix-vector kernels round differently with alignment
+            // (seen on AVX2 without AVX-512). A fresh tensor is aligned as a single
+            // agent's own parameters are, so the member acts as that agent, bit for bit.
+            self.actor_layout.actor(&self.actor.get(i as i64).copy(), &x)
         });
         let v = to_vec(&out);
         if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {

@@ -305,7 +305,8 @@ impl Population {
             // and some CPUs' matrix-vector kernels round differently with alignment
             // (seen on AVX2 without AVX-512). A fresh tensor is aligned as a single
             // agent's own parameters are, so the member acts as that agent, bit for bit.
-            self.actor_layout.actor(&self.actor.get(i as i64).copy(), &x)
+            self.actor_layout
+                .actor(&self.actor.get(i as i64).copy(), &x)
         });
         let v = to_vec(&out);
         if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {

@@ -225,38 +225,20 @@ fn write_log(dir: &RunDir, s: &Saved) -> Result<()> {
     dir.write_record(LOG_FILE, &csv)
 }
 
+impl Saved {
+    /// Keeps `params` as the best when their validation beats the best so far.
+    fn consider(&mut self, v: Validation, params: &[f64]) {
+        if self.best.as_ref().is_none_or(|(b, _)| v.score > b.score) {
+            self.best = Some((v, params.to_vec()));
+        }
+    }
+}
+
 /// Trains (or resumes, or continues) one run; the caller holds its lock.
 fn train_run(spec: &TrainSpec, threads: usize, bar: &ProgressBar) -> Result<(), TrainingError> {
-    let a = settings(spec)?;
-    let rec = record(spec, a);
-    let dir = &spec.dir;
-    let err = search_err(dir);
+    let rec = record(spec, settings(spec)?);
     let mut val_env = training_env(spec)?;
-    let (obs, act) = (
-        val_env.observation_space().dim(),
-        val_env.action_space().dim(),
-    );
-    let (mut ars, mut saved) = match resume_or_start(spec, &rec)? {
-        Some(s) => (
-            Ars::resume(rec.search.clone(), obs, act, &s.search).map_err(&err)?,
-            s,
-        ),
-        None => {
-            let ars = Ars::new(rec.search.clone(), obs, act).map_err(&err)?;
-            let base_score = validate(ars.policy(), &mut val_env)?;
-            let first = Validation {
-                generation: 0,
-                score: base_score,
-            };
-            let s = Saved {
-                search: ars.state(),
-                base_score,
-                best: None,
-                log: vec![first],
-            };
-            (ars, s)
-        }
-    };
+    let (mut ars, mut saved) = start_or_resume(spec, &rec, &mut val_env)?;
     let mut envs = (0..threads.max(1))
         .map(|_| training_env(spec))
         .collect::<Result<Vec<_>>>()?;
@@ -264,46 +246,104 @@ fn train_run(spec: &TrainSpec, threads: usize, bar: &ProgressBar) -> Result<(), 
     while ars.generation() < spec.episodes {
         if crate::interrupt::requested() {
             return Err(TrainingError::Interrupted {
-                run: dir.path().to_path_buf(),
+                run: spec.dir.path().to_path_buf(),
                 episode: ars.generation(),
             });
         }
-        let g = ars.ask();
-        let returns = rollout::score_generation(&mut envs, &g, obs, act).map_err(&err)?;
-        let update = ars.tell(&g, &returns).map_err(&err)?;
-        let generation = ars.generation();
-        if generation.is_multiple_of(rec.validate_every) {
-            let score = validate(ars.policy(), &mut val_env)?;
-            let v = Validation { generation, score };
-            saved.log.push(v);
-            if saved.best.as_ref().is_none_or(|(b, _)| score > b.score) {
-                saved.best = Some((v, ars.policy().params().to_vec()));
-            }
-            progress(bar, v, &saved);
-        }
-        saved.search = ars.state();
-        write_toml(dir, STATE_FILE, "random-search state", &saved)?;
-        write_log(dir, &saved)?;
-        bar.set_position(generation);
-        bar.set_message(format!("candidates' mean return {:.0}", update.mean_return));
+        generation(
+            spec,
+            &rec,
+            (&mut ars, &mut saved),
+            (&mut envs, &mut val_env),
+            bar,
+        )?;
     }
-    // The final parameters are a candidate too; validated here when the loop did not,
-    // without entering the state, so that a run continued from here later follows the
-    // same path as one trained straight through.
-    let mut last = saved.clone();
-    let validated = last.log.last().map(|v| v.generation);
-    if validated != Some(ars.generation()) {
+    finish(spec, &ars, saved, &mut val_env)
+}
+
+/// The search and its saved state: resumed from the run's state file, or started from
+/// the zero policy, whose validation return is the base's score.
+fn start_or_resume(
+    spec: &TrainSpec,
+    rec: &RunRecord,
+    val_env: &mut PathFollowingEnv,
+) -> Result<(Ars, Saved), TrainingError> {
+    let err = search_err(&spec.dir);
+    let (obs, act) = (
+        val_env.observation_space().dim(),
+        val_env.action_space().dim(),
+    );
+    if let Some(s) = resume_or_start(spec, rec)? {
+        let ars = Ars::resume(rec.search.clone(), obs, act, &s.search).map_err(&err)?;
+        return Ok((ars, s));
+    }
+    let ars = Ars::new(rec.search.clone(), obs, act).map_err(&err)?;
+    let base_score = validate(ars.policy(), val_env)?;
+    let saved = Saved {
+        search: ars.state(),
+        base_score,
+        best: None,
+        log: vec![Validation {
+            generation: 0,
+            score: base_score,
+        }],
+    };
+    Ok((ars, saved))
+}
+
+/// One generation: scores the candidates, steps the search, validates every
+/// `validate_every` generations and rewrites the state and the log.
+fn generation(
+    spec: &TrainSpec,
+    rec: &RunRecord,
+    (ars, saved): (&mut Ars, &mut Saved),
+    (envs, val_env): (&mut [PathFollowingEnv], &mut PathFollowingEnv),
+    bar: &ProgressBar,
+) -> Result<(), TrainingError> {
+    let err = search_err(&spec.dir);
+    let (obs, act) = (ars.policy().obs_dim(), ars.policy().action_dim());
+    let g = ars.ask();
+    let returns = rollout::score_generation(envs, &g, obs, act).map_err(&err)?;
+    let update = ars.tell(&g, &returns).map_err(&err)?;
+    let generation = ars.generation();
+    if generation.is_multiple_of(rec.validate_every) {
+        let v = Validation {
+            generation,
+            score: validate(ars.policy(), val_env)?,
+        };
+        saved.log.push(v);
+        saved.consider(v, ars.policy().params());
+        progress(bar, v, saved);
+    }
+    saved.search = ars.state();
+    write_toml(&spec.dir, STATE_FILE, "random-search state", saved)?;
+    write_log(&spec.dir, saved)?;
+    bar.set_position(generation);
+    bar.set_message(format!("candidates' mean return {:.0}", update.mean_return));
+    Ok(())
+}
+
+/// Hands on the best validated parameters and marks the run done. The final parameters
+/// are a candidate too; validated here when the loop did not, without entering the
+/// state, so that a run continued from here later follows the same path as one trained
+/// straight through.
+fn finish(
+    spec: &TrainSpec,
+    ars: &Ars,
+    mut last: Saved,
+    val_env: &mut PathFollowingEnv,
+) -> Result<(), TrainingError> {
+    if last.log.last().map(|v| v.generation) != Some(ars.generation()) {
         let v = Validation {
             generation: ars.generation(),
-            score: validate(ars.policy(), &mut val_env)?,
+            score: validate(ars.policy(), val_env)?,
         };
-        if last.best.as_ref().is_none_or(|(b, _)| v.score > b.score) {
-            last.best = Some((v, ars.policy().params().to_vec()));
-        }
+        last.consider(v, ars.policy().params());
     }
-    let handed = handed_on(&last, obs, act).map_err(&err)?;
-    write_toml(dir, POLICY_FILE, "random-search policy", &handed)?;
-    dir.mark_done(spec.episodes)?;
+    let (obs, act) = (ars.policy().obs_dim(), ars.policy().action_dim());
+    let handed = handed_on(&last, obs, act).map_err(search_err(&spec.dir))?;
+    write_toml(&spec.dir, POLICY_FILE, "random-search policy", &handed)?;
+    spec.dir.mark_done(spec.episodes)?;
     Ok(())
 }
 

@@ -16,6 +16,10 @@
 //! then the rates of two single agents, and of two 4-member populations, updating side
 //! by side on one thread each (as the experiments run two jobs on two cores; the first is
 //! the machine's throughput without populations).
+//!
+//! `act/…`: one greedy action of the experiments' agent at one libtorch thread, of a
+//! single agent and of a member of a 4-member population (which acts on a copy of its
+//! actor in fresh storage, so that its bits do not depend on its row's alignment).
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
@@ -179,6 +183,27 @@ fn population(c: &mut Criterion) {
     g.finish();
 }
 
+/// Time of one greedy action, single agent against population member.
+fn act(c: &mut Criterion) {
+    let config = DdpgConfig {
+        threads: 1,
+        ..agent_config("td3-bc-demos.toml")
+    };
+    let single = DdpgAgent::new(config.clone(), 8, &space()).expect("agent");
+    let configs = (0..4)
+        .map(|s| DdpgConfig {
+            seed: s,
+            ..config.clone()
+        })
+        .collect();
+    let pop = Population::new(configs, 8, &[space()]).expect("population");
+    let x = [0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7, -0.8];
+    let mut g = c.benchmark_group("act");
+    g.bench_function("single agent", |b| b.iter(|| single.act(&x).expect("act")));
+    g.bench_function("member 1 of 4", |b| b.iter(|| pop.act(1, &x).expect("act")));
+    g.finish();
+}
+
 /// The rate lines, from the last `sample_size` samples of each case (its measurement;
 /// the earlier ones are the warm-up's).
 fn report(sample_size: usize) {
@@ -323,6 +348,7 @@ fn main() {
         .configure_from_args();
     bench(&mut c);
     population(&mut c);
+    act(&mut c);
     c.final_summary();
     let pairs: Vec<(usize, f64)> = [1, 4].into_iter().map(|p| (p, side_by_side(p))).collect();
     report(SAMPLE_SIZE);

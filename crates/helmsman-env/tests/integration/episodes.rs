@@ -465,7 +465,7 @@ fn shipped_configs_parse_and_build() {
                 "straight-minimal"
                 | "straight-corners-minimal"
                 | "straight-corners-tanker-minimal" => 6,
-                "straight-extended" => 8,
+                "straight-extended" | "straight-corners-extended" => 8,
                 "curved-minimal" => 7,
                 "curved-extended" => 9,
                 other => panic!("{other}: a shipped env config this test does not know"),

@@ -327,3 +327,46 @@ fn every_shipped_agent_file_parses_and_the_residual_variants_differ_where_they_s
     let free = load("configs/agents/td3-residual.toml");
     assert!(free.bc_weight == 0.0 && free.actor_preactivation_l2 == 0.0 && free.td3.is_some());
 }
+
+#[test]
+fn the_extended_random_search_runs_differ_from_their_minimal_ones_in_the_observation_only() {
+    use helmsman_env::{EnvConfig, ObservationLayout};
+    let env = |c: &ExperimentConfig| {
+        let [v] = c.train.variants.as_slice() else {
+            panic!("one variant")
+        };
+        EnvConfig::from_file(&crate::workspace::resolve(&v.env)).expect("env file")
+    };
+    for (ext, min, layout) in [
+        (
+            "straight-line-ars-corners-extended",
+            "straight-line-ars-corners",
+            ObservationLayout::StraightExtended,
+        ),
+        (
+            "straight-line-ars-tanker-corners-extended",
+            "straight-line-ars-tanker-corners",
+            ObservationLayout::StraightExtended,
+        ),
+        (
+            "curved-ars-extended",
+            "curved-ars",
+            ObservationLayout::CurvedExtended,
+        ),
+    ] {
+        let (e, m) = (shipped(ext), shipped(min));
+        assert_eq!(e.train.learner, Learner::Ars, "{ext}");
+        let mut same = e.clone();
+        same.output.clone_from(&m.output);
+        same.train.variants.clone_from(&m.train.variants);
+        assert_eq!(
+            same, m,
+            "{ext}: differs from {min} beyond output and variant"
+        );
+        assert!(e.output != m.output && e.train.variants[0].name != m.train.variants[0].name);
+        let (mut ee, me) = (env(&e), env(&m));
+        assert_eq!(ee.observation.layout, layout, "{ext}");
+        ee.observation.layout = me.observation.layout;
+        assert_eq!(ee, me, "{ext}: its environment differs beyond the layout");
+    }
+}

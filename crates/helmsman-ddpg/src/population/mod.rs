@@ -267,10 +267,26 @@ impl Population {
         self.member(i)?;
         let i = i as i64;
         Ok([
-            to_vec(&self.actor.get(i)),
-            to_vec(&self.critic.get(i)),
-            to_vec(&self.actor_target.get(i)),
-            to_vec(&self.critic_target.get(i)),
+            to_vec(&stack::member_row(
+                &self.actor,
+                i,
+                self.actor_layout.numel(),
+            )),
+            to_vec(&stack::member_row(
+                &self.critic,
+                i,
+                self.critic_layout.numel(),
+            )),
+            to_vec(&stack::member_row(
+                &self.actor_target,
+                i,
+                self.actor_layout.numel(),
+            )),
+            to_vec(&stack::member_row(
+                &self.critic_target,
+                i,
+                self.critic_layout.numel(),
+            )),
         ])
     }
 
@@ -284,8 +300,16 @@ impl Population {
         let row = (self.len() + i) as i64;
         Ok((self.critics == 2).then(|| {
             [
-                to_vec(&self.critic.get(row)),
-                to_vec(&self.critic_target.get(row)),
+                to_vec(&stack::member_row(
+                    &self.critic,
+                    row,
+                    self.critic_layout.numel(),
+                )),
+                to_vec(&stack::member_row(
+                    &self.critic_target,
+                    row,
+                    self.critic_layout.numel(),
+                )),
             ]
         }))
     }
@@ -305,8 +329,10 @@ impl Population {
             // and some CPUs' matrix-vector kernels round differently with alignment
             // (seen on AVX2 without AVX-512). A fresh tensor is aligned as a single
             // agent's own parameters are, so the member acts as that agent, bit for bit.
-            self.actor_layout
-                .actor(&self.actor.get(i as i64).copy(), &x)
+            self.actor_layout.actor(
+                &stack::member_row(&self.actor, i as i64, self.actor_layout.numel()).copy(),
+                &x,
+            )
         });
         let v = to_vec(&out);
         if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {

@@ -97,9 +97,32 @@ fn mismatch(first: &DdpgAgent, a: &DdpgAgent, i: usize) -> Option<DdpgError> {
         })
 }
 
-/// Rows of one tensor per agent, stacked along a new first dimension.
+/// Floats a stacked row is padded to a multiple of: 16 f32 are 64 bytes, so every row of
+/// a stack starts at the same alignment as a lone agent's parameters (libtorch aligns its
+/// CPU allocations to 64 bytes). Some CPUs' matrix kernels (seen on AVX2 without
+/// AVX-512) round differently with the alignment of their operands, and a member must
+/// compute the same bits at any place of any population.
+pub(crate) const ROW_ALIGN: i64 = 16;
+
+/// Rows of one tensor per agent, stacked along a new first dimension, each row padded
+/// with zeros to a multiple of [`ROW_ALIGN`] floats (the padding is never read: every
+/// use goes through the layout's block views or [`member_row`]).
 fn stack(rows: &[&Tensor]) -> Tensor {
-    tch::no_grad(|| Tensor::stack(&rows.iter().map(|t| t.detach()).collect::<Vec<_>>(), 0))
+    tch::no_grad(|| {
+        let t = Tensor::stack(&rows.iter().map(|t| t.detach()).collect::<Vec<_>>(), 0);
+        let width = t.size()[1];
+        let pad = (ROW_ALIGN - width % ROW_ALIGN) % ROW_ALIGN;
+        if pad == 0 {
+            t
+        } else {
+            t.constant_pad_nd([0, pad])
+        }
+    })
+}
+
+/// Row `r` of stacked parameters without its padding: the first `numel` values.
+pub(crate) fn member_row(t: &Tensor, r: i64, numel: usize) -> Tensor {
+    t.get(r).narrow(0, 0, numel as i64)
 }
 
 impl Hyper {
@@ -237,7 +260,19 @@ impl Population {
         };
         let mut a = DdpgAgent::new(m.config.clone(), self.obs_dim, &space)?;
         let dev = a.device;
-        let row = |t: &Tensor, r: usize| to_vec(&t.get(r as i64));
+        let (na, nc) = (self.actor_layout.numel(), self.critic_layout.numel());
+        let row = |t: &Tensor, r: usize| {
+            let numel = if std::ptr::eq(t, &self.actor)
+                || std::ptr::eq(t, &self.actor_target)
+                || std::ptr::eq(t, &self.actor_adam.m)
+                || std::ptr::eq(t, &self.actor_adam.v)
+            {
+                na
+            } else {
+                nc
+            };
+            to_vec(&member_row(t, r as i64, numel))
+        };
         let flat = |t: &Tensor, r: usize| Tensor::from_slice(&row(t, r)).to_device(dev);
         a.actor = param_tensor(&row(&self.actor, i), dev);
         a.actor_target = flat(&self.actor_target, i);

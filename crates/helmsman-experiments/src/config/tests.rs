@@ -335,7 +335,7 @@ fn the_extended_random_search_runs_differ_from_their_minimal_ones_in_the_observa
         let [v] = c.train.variants.as_slice() else {
             panic!("one variant")
         };
-        EnvConfig::from_file(&crate::workspace::resolve(&v.env)).expect("env file")
+        EnvConfig::from_file(crate::workspace::resolve(&v.env)).expect("env file")
     };
     for (ext, min, layout) in [
         (

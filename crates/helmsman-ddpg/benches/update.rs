@@ -18,8 +18,8 @@
 //! the machine's throughput without populations).
 //!
 //! `act/…`: one greedy action of the experiments' agent at one libtorch thread, of a
-//! single agent and of a member of a 4-member population (which acts on a copy of its
-//! actor in fresh storage, so that its bits do not depend on its row's alignment).
+//! single agent and of a member of a 4-member population (whose row of the stack is
+//! padded so that its bits do not depend on its place).
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 

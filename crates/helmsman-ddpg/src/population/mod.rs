@@ -324,13 +324,10 @@ impl Population {
             let x = Tensor::from_slice(&x)
                 .to_device(self.device)
                 .view([1, self.obs_dim as i64]);
-            // On a copy in fresh storage: the member's row of the stacked parameters
-            // sits at an offset whose alignment depends on its place in the population,
-            // and some CPUs' matrix-vector kernels round differently with alignment
-            // (seen on AVX2 without AVX-512). A fresh tensor is aligned as a single
-            // agent's own parameters are, so the member acts as that agent, bit for bit.
+            // Rows are padded to 64-byte multiples (`stack::ROW_ALIGN`), so the member's
+            // row has a lone agent's alignment and acts with its bits, without a copy.
             self.actor_layout.actor(
-                &stack::member_row(&self.actor, i as i64, self.actor_layout.numel()).copy(),
+                &stack::member_row(&self.actor, i as i64, self.actor_layout.numel()),
                 &x,
             )
         });

@@ -261,40 +261,30 @@ impl Population {
         let mut a = DdpgAgent::new(m.config.clone(), self.obs_dim, &space)?;
         let dev = a.device;
         let (na, nc) = (self.actor_layout.numel(), self.critic_layout.numel());
-        let row = |t: &Tensor, r: usize| {
-            let numel = if std::ptr::eq(t, &self.actor)
-                || std::ptr::eq(t, &self.actor_target)
-                || std::ptr::eq(t, &self.actor_adam.m)
-                || std::ptr::eq(t, &self.actor_adam.v)
-            {
-                na
-            } else {
-                nc
-            };
-            to_vec(&member_row(t, r as i64, numel))
-        };
-        let flat = |t: &Tensor, r: usize| Tensor::from_slice(&row(t, r)).to_device(dev);
-        a.actor = param_tensor(&row(&self.actor, i), dev);
-        a.actor_target = flat(&self.actor_target, i);
-        a.critic = param_tensor(&row(&self.critic, i), dev);
-        a.critic_target = flat(&self.critic_target, i);
+        let arow = |t: &Tensor, r: usize| to_vec(&member_row(t, r as i64, na));
+        let crow = |t: &Tensor, r: usize| to_vec(&member_row(t, r as i64, nc));
+        let flat = |v: Vec<f32>| Tensor::from_slice(&v).to_device(dev);
+        a.actor = param_tensor(&arow(&self.actor, i), dev);
+        a.actor_target = flat(arow(&self.actor_target, i));
+        a.critic = param_tensor(&crow(&self.critic, i), dev);
+        a.critic_target = flat(crow(&self.critic_target, i));
         a.actor_adam = Adam {
-            m: flat(&self.actor_adam.m, i),
-            v: flat(&self.actor_adam.v, i),
+            m: flat(arow(&self.actor_adam.m, i)),
+            v: flat(arow(&self.actor_adam.v, i)),
             step: self.actor_adam.step,
         };
         a.critic_adam = Adam {
-            m: flat(&self.critic_adam.m, i),
-            v: flat(&self.critic_adam.v, i),
+            m: flat(crow(&self.critic_adam.m, i)),
+            v: flat(crow(&self.critic_adam.v, i)),
             step: self.critic_adam.step,
         };
         let twin_row = self.len() + i;
         if let Some(tw) = a.twin.as_mut() {
-            tw.critic = param_tensor(&row(&self.critic, twin_row), dev);
-            tw.target = flat(&self.critic_target, twin_row);
+            tw.critic = param_tensor(&crow(&self.critic, twin_row), dev);
+            tw.target = flat(crow(&self.critic_target, twin_row));
             tw.adam = Adam {
-                m: flat(&self.critic_adam.m, twin_row),
-                v: flat(&self.critic_adam.v, twin_row),
+                m: flat(crow(&self.critic_adam.m, twin_row)),
+                v: flat(crow(&self.critic_adam.v, twin_row)),
                 step: self.critic_adam.step,
             };
         }

@@ -370,3 +370,55 @@ fn the_extended_random_search_runs_differ_from_their_minimal_ones_in_the_observa
         assert_eq!(ee, me, "{ext}: its environment differs beyond the layout");
     }
 }
+
+#[test]
+fn the_follow_up_random_search_runs_differ_from_their_parents_where_they_say() {
+    // (follow-up, parent): each changes what its header says and keeps the rest.
+    let zero_only = |c: &ExperimentConfig| {
+        assert_eq!(c.evaluate.currents.len(), 1);
+        assert_eq!(c.evaluate.currents[0].speed, 0.0);
+    };
+    let (calm, random) = (
+        shipped("straight-line-ars-tanker-no-current"),
+        shipped("straight-line-ars-tanker-corners"),
+    );
+    assert_eq!(calm.train.currents, [TrainCurrent::None]);
+    zero_only(&calm);
+    assert_eq!(calm.train.variants[0].env, random.train.variants[0].env);
+    let mut same = calm.clone();
+    same.output.clone_from(&random.output);
+    same.train.variants.clone_from(&random.train.variants);
+    same.train.currents.clone_from(&random.train.currents);
+    same.evaluate.currents.clone_from(&random.evaluate.currents);
+    assert_eq!(same, random, "the no-current tanker run");
+
+    let (finer, coarse) = (
+        shipped("straight-line-ars-corners-finer"),
+        shipped("straight-line-ars-corners"),
+    );
+    let (f, c) = (&finer.train.ars, &coarse.train.ars);
+    assert!(f.noise < c.noise && f.step_size < c.step_size && f.episodes > c.episodes);
+    assert_eq!(finer.evaluate.currents.len(), 1);
+    assert_eq!(finer.evaluate.currents[0].speed, 0.9);
+    let mut same = finer.clone();
+    same.output.clone_from(&coarse.output);
+    same.train.variants.clone_from(&coarse.train.variants);
+    same.train.ars.clone_from(&coarse.train.ars);
+    same.evaluate.currents.clone_from(&coarse.evaluate.currents);
+    assert_eq!(same, coarse, "the finer Container search");
+
+    let (mariner, container) = (
+        shipped("curved-ars-extended-mariner"),
+        shipped("curved-ars-extended"),
+    );
+    assert_eq!(mariner.vessels, [VesselKind::Mariner]);
+    zero_only(&mariner);
+    let mut same = mariner.clone();
+    same.output.clone_from(&container.output);
+    same.vessels.clone_from(&container.vessels);
+    same.quick.vessels.clone_from(&container.quick.vessels);
+    same.evaluate
+        .currents
+        .clone_from(&container.evaluate.currents);
+    assert_eq!(same, container, "the curved Mariner search");
+}

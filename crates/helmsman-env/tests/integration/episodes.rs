@@ -464,7 +464,8 @@ fn shipped_configs_parse_and_build() {
             let want = match name.as_str() {
                 "straight-minimal"
                 | "straight-corners-minimal"
-                | "straight-corners-tanker-minimal" => 6,
+                | "straight-corners-tanker-minimal"
+                | "straight-table2-tanker-minimal" => 6,
                 "straight-extended" | "straight-corners-extended" => 8,
                 "curved-minimal" => 7,
                 "curved-extended" => 9,

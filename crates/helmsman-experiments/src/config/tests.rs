@@ -422,3 +422,28 @@ fn the_follow_up_random_search_runs_differ_from_their_parents_where_they_say() {
         .clone_from(&container.evaluate.currents);
     assert_eq!(same, container, "the curved Mariner search");
 }
+
+#[test]
+fn the_tanker_table2_search_trains_on_the_benchmark_path_and_spawn() {
+    use helmsman_env::{BuiltinPath, EnvConfig};
+    let (t2, corners) = (
+        shipped("straight-line-ars-tanker-table2"),
+        shipped("straight-line-ars-tanker-corners"),
+    );
+    let mut same = t2.clone();
+    same.output.clone_from(&corners.output);
+    same.train.variants.clone_from(&corners.train.variants);
+    assert_eq!(same, corners, "differs beyond output and variant");
+    let env = EnvConfig::from_file(crate::workspace::resolve(&t2.train.variants[0].env))
+        .expect("env file");
+    let bench = crate::evaluation::benchmark_path(&t2, VesselKind::Tanker);
+    assert_eq!(env.path.builtin, Some(BuiltinPath::Table2));
+    // `builtin` overrides the (default) waypoints, which the benchmark's leaves empty.
+    let mut path = env.path.clone();
+    path.waypoints.clone_from(&bench.waypoints);
+    assert_eq!(path, bench, "the training path is the benchmark's");
+    let base = EnvConfig::from_file(crate::workspace::resolve(&corners.train.variants[0].env))
+        .expect("env file");
+    assert_eq!(env.spawn, base.spawn, "spawns as the benchmark's starts");
+    assert_eq!(env.max_steps as f64, t2.evaluate.time_limit);
+}

@@ -465,7 +465,8 @@ fn shipped_configs_parse_and_build() {
                 "straight-minimal"
                 | "straight-corners-minimal"
                 | "straight-corners-tanker-minimal"
-                | "straight-table2-tanker-minimal" => 6,
+                | "straight-table2-tanker-minimal"
+                | "straight-table2-container-minimal" => 6,
                 "straight-extended" | "straight-corners-extended" => 8,
                 "curved-minimal" => 7,
                 "curved-extended" => 9,

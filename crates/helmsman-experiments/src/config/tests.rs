@@ -424,26 +424,47 @@ fn the_follow_up_random_search_runs_differ_from_their_parents_where_they_say() {
 }
 
 #[test]
-fn the_tanker_table2_search_trains_on_the_benchmark_path_and_spawn() {
+fn the_table2_searches_train_on_the_benchmark_path_and_spawn() {
     use helmsman_env::{BuiltinPath, EnvConfig};
-    let (t2, corners) = (
-        shipped("straight-line-ars-tanker-table2"),
-        shipped("straight-line-ars-tanker-corners"),
-    );
-    let mut same = t2.clone();
-    same.output.clone_from(&corners.output);
-    same.train.variants.clone_from(&corners.train.variants);
-    assert_eq!(same, corners, "differs beyond output and variant");
-    let env = EnvConfig::from_file(crate::workspace::resolve(&t2.train.variants[0].env))
-        .expect("env file");
-    let bench = crate::evaluation::benchmark_path(&t2, VesselKind::Tanker);
-    assert_eq!(env.path.builtin, Some(BuiltinPath::Table2));
-    // `builtin` overrides the (default) waypoints, which the benchmark's leaves empty.
-    let mut path = env.path.clone();
-    path.waypoints.clone_from(&bench.waypoints);
-    assert_eq!(path, bench, "the training path is the benchmark's");
-    let base = EnvConfig::from_file(crate::workspace::resolve(&corners.train.variants[0].env))
-        .expect("env file");
-    assert_eq!(env.spawn, base.spawn, "spawns as the benchmark's starts");
-    assert_eq!(env.max_steps as f64, t2.evaluate.time_limit);
+    let env = |c: &ExperimentConfig| {
+        EnvConfig::from_file(crate::workspace::resolve(&c.train.variants[0].env)).expect("env")
+    };
+    for (t2, parent, vessel) in [
+        (
+            "straight-line-ars-tanker-table2",
+            "straight-line-ars-tanker-corners",
+            VesselKind::Tanker,
+        ),
+        (
+            "straight-line-ars-container-table2",
+            "straight-line-ars-corners",
+            VesselKind::Container,
+        ),
+    ] {
+        let (t2, parent) = (shipped(t2), shipped(parent));
+        let mut same = t2.clone();
+        same.output.clone_from(&parent.output);
+        same.train.variants.clone_from(&parent.train.variants);
+        assert_eq!(
+            same, parent,
+            "{vessel:?}: differs beyond output and variant"
+        );
+        let e = env(&t2);
+        assert_eq!(e.vessel, vessel);
+        assert_eq!(e.path.builtin, Some(BuiltinPath::Table2));
+        // `builtin` overrides the (default) waypoints, which the benchmark's leaves empty.
+        let bench = crate::evaluation::benchmark_path(&t2, vessel);
+        let mut path = e.path.clone();
+        path.waypoints.clone_from(&bench.waypoints);
+        assert_eq!(
+            path, bench,
+            "{vessel:?}: the training path is the benchmark's"
+        );
+        assert_eq!(
+            e.spawn,
+            env(&parent).spawn,
+            "spawns as the benchmark's starts"
+        );
+        assert_eq!(e.max_steps as f64, t2.evaluate.time_limit);
+    }
 }

@@ -440,11 +440,21 @@ fn the_table2_searches_train_on_the_benchmark_path_and_spawn() {
             "straight-line-ars-corners",
             VesselKind::Container,
         ),
+        (
+            "straight-line-ars-container-table2-los",
+            "straight-line-ars-corners-los",
+            VesselKind::Container,
+        ),
     ] {
         let (t2, parent) = (shipped(t2), shipped(parent));
         let mut same = t2.clone();
         same.output.clone_from(&parent.output);
         same.train.variants.clone_from(&parent.train.variants);
+        if same.evaluate.currents.len() == 1 {
+            // The plain-LOS run scores the 0 m/s cell only.
+            assert_eq!(same.evaluate.currents[0].speed, 0.0);
+            same.evaluate.currents.clone_from(&parent.evaluate.currents);
+        }
         assert_eq!(
             same, parent,
             "{vessel:?}: differs beyond output and variant"

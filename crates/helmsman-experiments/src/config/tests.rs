@@ -478,3 +478,19 @@ fn the_table2_searches_train_on_the_benchmark_path_and_spawn() {
         assert_eq!(e.max_steps as f64, t2.evaluate.time_limit);
     }
 }
+
+#[test]
+fn the_longer_container_search_is_the_table2_one_with_twice_the_generations() {
+    let (long, short) = (
+        shipped("straight-line-ars-container-table2-long"),
+        shipped("straight-line-ars-container-table2"),
+    );
+    assert_eq!(long.train.ars.generations, 2 * short.train.ars.generations);
+    // The same environment, so the 40-generation runs resume into it exactly.
+    assert_eq!(long.train.variants[0].env, short.train.variants[0].env);
+    let mut same = long.clone();
+    same.output.clone_from(&short.output);
+    same.train.variants.clone_from(&short.train.variants);
+    same.train.ars.generations = short.train.ars.generations;
+    assert_eq!(same, short);
+}

@@ -267,27 +267,21 @@ impl Population {
         self.member(i)?;
         let i = i as i64;
         Ok([
-            to_vec(&stack::member_row(
-                &self.actor,
-                i,
-                self.actor_layout.numel(),
-            )),
-            to_vec(&stack::member_row(
-                &self.critic,
-                i,
-                self.critic_layout.numel(),
-            )),
-            to_vec(&stack::member_row(
-                &self.actor_target,
-                i,
-                self.actor_layout.numel(),
-            )),
-            to_vec(&stack::member_row(
-                &self.critic_target,
-                i,
-                self.critic_layout.numel(),
-            )),
+            self.actor_row(&self.actor, i),
+            self.critic_row(&self.critic, i),
+            self.actor_row(&self.actor_target, i),
+            self.critic_row(&self.critic_target, i),
         ])
+    }
+
+    /// Row `r` of an actor-shaped stack (parameters, target or Adam moment), flat.
+    fn actor_row(&self, t: &Tensor, r: i64) -> Vec<f32> {
+        to_vec(&stack::member_row(t, r, self.actor_layout.numel()))
+    }
+
+    /// Row `r` of a critic-shaped stack, flat.
+    fn critic_row(&self, t: &Tensor, r: i64) -> Vec<f32> {
+        to_vec(&stack::member_row(t, r, self.critic_layout.numel()))
     }
 
     /// TD3 only: member `i`'s second critic and its target, as
@@ -300,16 +294,8 @@ impl Population {
         let row = (self.len() + i) as i64;
         Ok((self.critics == 2).then(|| {
             [
-                to_vec(&stack::member_row(
-                    &self.critic,
-                    row,
-                    self.critic_layout.numel(),
-                )),
-                to_vec(&stack::member_row(
-                    &self.critic_target,
-                    row,
-                    self.critic_layout.numel(),
-                )),
+                self.critic_row(&self.critic, row),
+                self.critic_row(&self.critic_target, row),
             ]
         }))
     }

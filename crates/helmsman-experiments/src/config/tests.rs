@@ -7,6 +7,15 @@ fn shipped(name: &str) -> ExperimentConfig {
     .expect("shipped config parses")
 }
 
+/// `c` with the output folder and variants of `parent`: what is left to compare when a
+/// follow-up experiment is renamed from the one it varies.
+fn renamed_as(c: &ExperimentConfig, parent: &ExperimentConfig) -> ExperimentConfig {
+    let mut same = c.clone();
+    same.output.clone_from(&parent.output);
+    same.train.variants.clone_from(&parent.train.variants);
+    same
+}
+
 #[test]
 fn reference_los_rows_need_their_own_name_and_an_existing_tuning() {
     for name in ["straight-line", "curved"] {
@@ -356,9 +365,7 @@ fn the_extended_random_search_runs_differ_from_their_minimal_ones_in_the_observa
     ] {
         let (e, m) = (shipped(ext), shipped(min));
         assert_eq!(e.train.learner, Learner::Ars, "{ext}");
-        let mut same = e.clone();
-        same.output.clone_from(&m.output);
-        same.train.variants.clone_from(&m.train.variants);
+        let same = renamed_as(&e, &m);
         assert_eq!(
             same, m,
             "{ext}: differs from {min} beyond output and variant"
@@ -385,9 +392,7 @@ fn the_follow_up_random_search_runs_differ_from_their_parents_where_they_say() {
     assert_eq!(calm.train.currents, [TrainCurrent::None]);
     zero_only(&calm);
     assert_eq!(calm.train.variants[0].env, random.train.variants[0].env);
-    let mut same = calm.clone();
-    same.output.clone_from(&random.output);
-    same.train.variants.clone_from(&random.train.variants);
+    let mut same = renamed_as(&calm, &random);
     same.train.currents.clone_from(&random.train.currents);
     same.evaluate.currents.clone_from(&random.evaluate.currents);
     assert_eq!(same, random, "the no-current tanker run");
@@ -400,9 +405,7 @@ fn the_follow_up_random_search_runs_differ_from_their_parents_where_they_say() {
     assert!(f.noise < c.noise && f.step_size < c.step_size && f.episodes > c.episodes);
     assert_eq!(finer.evaluate.currents.len(), 1);
     assert_eq!(finer.evaluate.currents[0].speed, 0.9);
-    let mut same = finer.clone();
-    same.output.clone_from(&coarse.output);
-    same.train.variants.clone_from(&coarse.train.variants);
+    let mut same = renamed_as(&finer, &coarse);
     same.train.ars.clone_from(&coarse.train.ars);
     same.evaluate.currents.clone_from(&coarse.evaluate.currents);
     assert_eq!(same, coarse, "the finer Container search");
@@ -447,9 +450,7 @@ fn the_table2_searches_train_on_the_benchmark_path_and_spawn() {
         ),
     ] {
         let (t2, parent) = (shipped(t2), shipped(parent));
-        let mut same = t2.clone();
-        same.output.clone_from(&parent.output);
-        same.train.variants.clone_from(&parent.train.variants);
+        let mut same = renamed_as(&t2, &parent);
         if same.evaluate.currents.len() == 1 {
             // The plain-LOS run scores the 0 m/s cell only.
             assert_eq!(same.evaluate.currents[0].speed, 0.0);
@@ -488,9 +489,7 @@ fn the_longer_container_search_is_the_table2_one_with_twice_the_generations() {
     assert_eq!(long.train.ars.generations, 2 * short.train.ars.generations);
     // The same environment, so the 40-generation runs resume into it exactly.
     assert_eq!(long.train.variants[0].env, short.train.variants[0].env);
-    let mut same = long.clone();
-    same.output.clone_from(&short.output);
-    same.train.variants.clone_from(&short.train.variants);
+    let mut same = renamed_as(&long, &short);
     same.train.ars.generations = short.train.ars.generations;
     assert_eq!(same, short);
 }

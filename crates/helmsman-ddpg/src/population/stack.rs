@@ -5,7 +5,7 @@ use tch::{Device, Tensor};
 use super::{Hyper, Member, Population};
 use crate::DdpgError;
 use crate::adam::Adam;
-use crate::agent::{DdpgAgent, TwinCritic, to_vec};
+use crate::agent::{DdpgAgent, TwinCritic};
 use crate::net::param_tensor;
 use crate::rows::Rows;
 
@@ -260,9 +260,8 @@ impl Population {
         };
         let mut a = DdpgAgent::new(m.config.clone(), self.obs_dim, &space)?;
         let dev = a.device;
-        let (na, nc) = (self.actor_layout.numel(), self.critic_layout.numel());
-        let arow = |t: &Tensor, r: usize| to_vec(&member_row(t, r as i64, na));
-        let crow = |t: &Tensor, r: usize| to_vec(&member_row(t, r as i64, nc));
+        let arow = |t: &Tensor, r: usize| self.actor_row(t, r as i64);
+        let crow = |t: &Tensor, r: usize| self.critic_row(t, r as i64);
         let flat = |v: Vec<f32>| Tensor::from_slice(&v).to_device(dev);
         a.actor = param_tensor(&arow(&self.actor, i), dev);
         a.actor_target = flat(arow(&self.actor_target, i));

@@ -12,6 +12,7 @@ use std::collections::HashMap;
 use std::ffi::OsString;
 use std::path::PathBuf;
 
+use crate::evaluation::chosen::ChosenRows;
 use crate::evaluation::combine::{merge, parse_single_start, read_bounded, read_run};
 use crate::report::combined::{cells, counts, csv, markdown, without_verdict};
 use crate::report::write_text;
@@ -25,7 +26,11 @@ const USAGE: &str = "usage: helmsman verdict --run DIR [--run DIR ...] --out DIR
   --out DIR   folder to write verdict.md and verdict.csv into
   --min-seeds N
               a learned row is a candidate in a cell only with at least N training
-              seeds there (default 1: every row)";
+              seeds there (default 1: every row)
+  --rows-from FILE
+              score, in each cell, only the learned row that an earlier verdict's
+              verdict.csv chose (its run, or that run's RUN-holdout-SEED output),
+              instead of choosing the best here: the check of a hold-out suite";
 
 /// Entry point of `helmsman verdict`.
 ///
@@ -36,10 +41,12 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let mut parser = lexopt::Parser::from_args(args);
     let (mut dirs, mut out): (Vec<PathBuf>, Option<PathBuf>) = (Vec::new(), None);
     let mut min_seeds: Option<usize> = None;
+    let mut rows_from: Option<PathBuf> = None;
     while let Some(arg) = parser.next()? {
         match arg {
             Long("run") => dirs.push(PathBuf::from(parser.value()?)),
             Long("out") => out = Some(PathBuf::from(parser.value()?)),
+            Long("rows-from") => rows_from = Some(PathBuf::from(parser.value()?)),
             Long("min-seeds") => {
                 let v = parser.value()?;
                 match v.to_str().and_then(|t| t.parse::<usize>().ok()) {
@@ -60,6 +67,10 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     if dirs.is_empty() {
         bail!("give at least one --run DIR\n\n{USAGE}");
     }
+    let chosen = match &rows_from {
+        Some(f) => Some(ChosenRows::parse(&read_bounded(f)?, f)?),
+        None => None,
+    };
     let out_arg = out.display().to_string();
     super::output_folder(&out)?;
     let mut runs = Vec::with_capacity(dirs.len());
@@ -84,6 +95,9 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let mut merged = merge(&runs)?;
     let min = min_seeds.unwrap_or(1);
     merged.grid.drop_learned_below(min);
+    if let Some(chosen) = &chosen {
+        chosen.restrict(&mut merged);
+    }
     let verdicts = cells(&merged, &single);
     let command = format!(
         "helmsman verdict {} --out {}{}",
@@ -93,6 +107,9 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             .join(" "),
         out_arg,
         min_seeds.map_or(String::new(), |n| format!(" --min-seeds {n}"))
+            + &rows_from
+                .as_ref()
+                .map_or(String::new(), |f| format!(" --rows-from {}", f.display()))
     );
     let comment = format!("# made by: {command}\n");
     write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
@@ -100,7 +117,8 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     if !missing.is_empty() {
         eprintln!("verdict: no verdict in {}", missing.join("; "));
     }
-    let md = markdown(&verdicts, &missing, &names, &command, min);
+    let from = rows_from.as_ref().map(|f| f.display().to_string());
+    let md = markdown(&verdicts, &missing, &names, &command, min, from.as_deref());
     write_text(&out.join("verdict.md"), &md)?;
     eprintln!(
         "verdict: {}; wrote {}",
@@ -129,5 +147,20 @@ mod tests {
             assert!(e.to_string().contains("--min-seeds"), "{bad}: {e}");
         }
         assert!(!std::path::Path::new("no-such-out").exists());
+    }
+
+    #[test]
+    fn an_unreadable_rows_from_file_is_refused_before_the_output_folder_is_made() {
+        let args = [
+            "--run",
+            "no-such-run",
+            "--out",
+            "no-such-out-rows",
+            "--rows-from",
+            "no-such-verdict.csv",
+        ];
+        let e = run(args.iter().map(Into::into).collect()).expect_err("no such file");
+        assert!(format!("{e:#}").contains("no-such-verdict.csv"), "{e:#}");
+        assert!(!std::path::Path::new("no-such-out-rows").exists());
     }
 }

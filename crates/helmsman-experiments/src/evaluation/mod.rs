@@ -3,7 +3,8 @@
 //! (one cell per controller row and vessel × condition column, one entry per seed).
 //! [`suite`] runs every controller from many seeded starts and [`verdict`] holds its
 //! statistics (paired 95 % intervals, win / tie / loss); [`combine`] merges the suites of
-//! several runs for one verdict over all of them.
+//! several runs for one verdict over all of them, and [`chosen`] reads back the rows an
+//! earlier verdict chose.
 //!
 //! ```
 //! use helmsman_experiments::evaluation::MetricsGrid;
@@ -22,6 +23,7 @@ use std::path::PathBuf;
 use crate::config::{BenchmarkPath, ExperimentConfig};
 use crate::error::{Error, Result};
 
+pub mod chosen;
 pub mod combine;
 pub mod suite;
 pub mod verdict;

@@ -184,6 +184,18 @@ impl SuiteGrid {
         }
     }
 
+    /// Empties every cell `(row, col)` for which `keep(name, row, col)` is false (`name`:
+    /// the row's controller), so that the row is no candidate in that column.
+    pub fn retain(&mut self, mut keep: impl FnMut(&str, usize, usize) -> bool) {
+        for (r, (name, row)) in self.rows.iter().zip(&mut self.cells).enumerate() {
+            for (c, cell) in row.iter_mut().enumerate() {
+                if !keep(name, r, c) {
+                    cell.clear();
+                }
+            }
+        }
+    }
+
     /// The summary of one cell (`None` for an empty cell).
     #[must_use]
     pub fn summary(&self, row: usize, col: usize) -> Option<SuiteSummary> {

@@ -204,7 +204,9 @@ fn seeds(n: usize) -> String {
 /// `verdict.md`: the counts, the table, the cells without a verdict (`missing`,
 /// [`without_verdict`]) and the runs it was made from (`command` is the invocation that
 /// wrote it; `min_seeds` the fewest training seeds a learned row needed in a cell to be
-/// a candidate there, [`crate::evaluation::suite::SuiteGrid::drop_learned_below`]).
+/// a candidate there, [`crate::evaluation::suite::SuiteGrid::drop_learned_below`];
+/// `rows_from` the earlier `verdict.csv` whose learned rows were scored, when the rows
+/// were not chosen here, [`crate::evaluation::chosen`]).
 #[must_use]
 pub fn markdown(
     cells: &[CombinedCell],
@@ -212,6 +214,7 @@ pub fn markdown(
     runs: &[String],
     command: &str,
     min_seeds: usize,
+    rows_from: Option<&str>,
 ) -> String {
     let mut s = String::from("# Verdict over runs\n\n");
     let _ = writeln!(s, "**{}.**\n", counts(cells));
@@ -259,7 +262,7 @@ pub fn markdown(
     }
     let _ = write!(
         s,
-        "\nPer cell, the learned row (name starting `DRL` or `ARS`) and the baseline row with the \
+        "\nPer cell, {} and the baseline row with the \
          highest suite mean over all runs; the interval is the 95 % interval of the paired \
          difference over the starts and the learned row's training seeds (two-way model, \
          `evaluation::verdict`). **win**: the interval lies above 0, **loss**: below, \
@@ -267,6 +270,13 @@ pub fn markdown(
          travel and time hard over each at most 10 % above the baseline's. Single start: the thesis's \
          start, from the runs' `table.csv` (mean over the learned row's seeds; the best \
          baseline of any run).{}\n\nRuns: {}.\n\nMade by `{command}`.\n",
+        rows_from.map_or(
+            "the learned row (name starting `DRL` or `ARS`)".to_owned(),
+            |f| format!(
+                "the learned row (name starting `DRL` or `ARS`) that `{f}` chose, the \
+                 verdict of other starts, whatever its suite mean here,"
+            )
+        ),
         if min_seeds > 1 {
             format!(
                 " Learned rows with fewer than {min_seeds} training seeds in a cell are no \
@@ -397,6 +407,7 @@ mod tests {
             &[],
             "helmsman verdict ...",
             1,
+            None,
         );
         assert!(
             md.contains(
@@ -411,7 +422,14 @@ mod tests {
         // The rudder bound is a condition of a win: a tie's column is empty.
         let mut tie = c.clone();
         tie.verdict = Verdict::Tie;
-        let md = markdown(std::slice::from_ref(&tie), &[], &["a".into()], "...", 3);
+        let md = markdown(
+            std::slice::from_ref(&tie),
+            &[],
+            &["a".into()],
+            "...",
+            3,
+            None,
+        );
         assert!(
             md.contains("| tie | ") && md.contains("| – | 55 vs 60"),
             "{md}"
@@ -472,7 +490,7 @@ mod tests {
         );
         // The baseline row has one "seed" (it is deterministic) and stays.
         assert_eq!(three[0].baseline.0, "LOS");
-        let md = markdown(&three, &[], &["one".into(), "three".into()], "…", 3);
+        let md = markdown(&three, &[], &["one".into(), "three".into()], "…", 3, None);
         assert!(md.contains("DRL three: 13 (three, 3 seeds)"), "{md}");
         assert!(md.contains("fewer than 3 training seeds"), "{md}");
         assert!(csv(&three, "").lines().nth(1).expect("row").ends_with(",3"));
@@ -483,7 +501,7 @@ mod tests {
         assert!(cells(&m, &HashMap::new()).is_empty());
         let missing = without_verdict(&m.grid.columns, &[]);
         assert_eq!(missing, ["straight-line: Tanker 0 m/s"]);
-        let md = markdown(&[], &missing, &["one".into()], "…", 4);
+        let md = markdown(&[], &missing, &["one".into()], "…", 4, None);
         assert!(
             md.contains("enough training seeds): straight-line: Tanker 0 m/s."),
             "{md}"

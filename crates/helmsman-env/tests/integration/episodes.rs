@@ -467,7 +467,9 @@ fn shipped_configs_parse_and_build() {
                 | "straight-corners-tanker-minimal"
                 | "straight-table2-tanker-minimal"
                 | "straight-table2-container-minimal" => 6,
-                "straight-extended" | "straight-corners-extended" => 8,
+                "straight-extended"
+                | "straight-corners-extended"
+                | "straight-table2-container-extended" => 8,
                 "curved-minimal" => 7,
                 "curved-extended" => 9,
                 other => panic!("{other}: a shipped env config this test does not know"),

@@ -481,15 +481,81 @@ fn the_table2_searches_train_on_the_benchmark_path_and_spawn() {
 }
 
 #[test]
-fn the_longer_container_search_is_the_table2_one_with_twice_the_generations() {
-    let (long, short) = (
-        shipped("straight-line-ars-container-table2-long"),
-        shipped("straight-line-ars-container-table2"),
+fn the_longer_container_searches_are_their_table2_ones_with_more_generations() {
+    for (long, short, factor) in [
+        (
+            "straight-line-ars-container-table2-long",
+            "straight-line-ars-container-table2",
+            2,
+        ),
+        (
+            "straight-line-ars-container-table2-straight-long",
+            "straight-line-ars-container-table2-straight",
+            3,
+        ),
+    ] {
+        let (long, short) = (shipped(long), shipped(short));
+        assert_eq!(
+            long.train.ars.generations,
+            factor * short.train.ars.generations
+        );
+        // The same environment, so the 40-generation runs resume into it exactly.
+        assert_eq!(long.train.variants[0].env, short.train.variants[0].env);
+        let mut same = renamed_as(&long, &short);
+        same.train.ars.generations = short.train.ars.generations;
+        assert_eq!(same, short);
+    }
+}
+
+#[test]
+fn the_table2_searches_on_other_bases_differ_from_their_parents_in_the_base_only() {
+    for (child, parent, base) in [
+        (
+            "straight-line-ars-container-table2-straight",
+            "straight-line-ars-container-table2",
+            "configs/los-tuned-straight.toml",
+        ),
+        (
+            "straight-line-ars-tanker-table2-alos",
+            "straight-line-ars-tanker-table2",
+            "configs/alos-tuned-straight.toml",
+        ),
+    ] {
+        let (c, p) = (shipped(child), shipped(parent));
+        let residual = c.train.residual.clone().expect("a residual run");
+        assert_eq!(residual.los, PathBuf::from(base), "{child}: its base");
+        assert_ne!(
+            Some(&residual.los),
+            p.train.residual.as_ref().map(|r| &r.los),
+            "{child}: the base is what changes"
+        );
+        assert_ne!(c.output, p.output, "{child}: its own results folder");
+        let mut same = renamed_as(&c, &p);
+        same.train.residual.clone_from(&p.train.residual);
+        assert_eq!(same, p, "{child}: differs beyond base, output and variant");
+        // The same training environment as the parent.
+        assert_eq!(c.train.variants[0].env, p.train.variants[0].env);
+    }
+}
+
+#[test]
+fn the_extended_table2_search_differs_from_the_minimal_one_in_observation_and_length() {
+    use helmsman_env::{EnvConfig, ObservationLayout};
+    let (ext, min) = (
+        shipped("straight-line-ars-container-table2-straight-extended"),
+        shipped("straight-line-ars-container-table2-straight-long"),
     );
-    assert_eq!(long.train.ars.generations, 2 * short.train.ars.generations);
-    // The same environment, so the 40-generation runs resume into it exactly.
-    assert_eq!(long.train.variants[0].env, short.train.variants[0].env);
-    let mut same = renamed_as(&long, &short);
-    same.train.ars.generations = short.train.ars.generations;
-    assert_eq!(same, short);
+    let env = |c: &ExperimentConfig| {
+        EnvConfig::from_file(crate::workspace::resolve(&c.train.variants[0].env)).expect("env")
+    };
+    let (e, m) = (env(&ext), env(&min));
+    assert_eq!(e.observation.layout, ObservationLayout::StraightExtended);
+    assert_eq!(m.observation.layout, ObservationLayout::StraightMinimal);
+    let mut same_env = e.clone();
+    same_env.observation.layout = m.observation.layout;
+    assert_eq!(same_env, m, "the environments differ in the layout only");
+    assert_eq!(ext.train.ars.generations, 80);
+    let mut same = renamed_as(&ext, &min);
+    same.train.ars.generations = min.train.ars.generations;
+    assert_eq!(same, min);
 }

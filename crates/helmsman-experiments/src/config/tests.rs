@@ -539,23 +539,33 @@ fn the_table2_searches_on_other_bases_differ_from_their_parents_in_the_base_only
 }
 
 #[test]
-fn the_extended_table2_search_differs_from_the_minimal_one_in_observation_and_length() {
+fn the_extended_table2_searches_differ_from_their_minimal_ones_in_observation_and_length() {
     use helmsman_env::{EnvConfig, ObservationLayout};
-    let (ext, min) = (
-        shipped("straight-line-ars-container-table2-straight-extended"),
-        shipped("straight-line-ars-container-table2-straight-long"),
-    );
     let env = |c: &ExperimentConfig| {
         EnvConfig::from_file(crate::workspace::resolve(&c.train.variants[0].env)).expect("env")
     };
-    let (e, m) = (env(&ext), env(&min));
-    assert_eq!(e.observation.layout, ObservationLayout::StraightExtended);
-    assert_eq!(m.observation.layout, ObservationLayout::StraightMinimal);
-    let mut same_env = e.clone();
-    same_env.observation.layout = m.observation.layout;
-    assert_eq!(same_env, m, "the environments differ in the layout only");
-    assert_eq!(ext.train.ars.generations, 80);
-    let mut same = renamed_as(&ext, &min);
-    same.train.ars.generations = min.train.ars.generations;
-    assert_eq!(same, min);
+    for (ext, min, generations) in [
+        (
+            "straight-line-ars-container-table2-straight-extended",
+            "straight-line-ars-container-table2-straight-long",
+            80,
+        ),
+        (
+            "straight-line-ars-container-table2-extended",
+            "straight-line-ars-container-table2",
+            40,
+        ),
+    ] {
+        let (ext, min) = (shipped(ext), shipped(min));
+        let (e, m) = (env(&ext), env(&min));
+        assert_eq!(e.observation.layout, ObservationLayout::StraightExtended);
+        assert_eq!(m.observation.layout, ObservationLayout::StraightMinimal);
+        let mut same_env = e.clone();
+        same_env.observation.layout = m.observation.layout;
+        assert_eq!(same_env, m, "the environments differ in the layout only");
+        assert_eq!(ext.train.ars.generations, generations);
+        let mut same = renamed_as(&ext, &min);
+        same.train.ars.generations = min.train.ars.generations;
+        assert_eq!(same, min);
+    }
 }

@@ -72,6 +72,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         None => None,
     };
     let out_arg = out.display().to_string();
+    let from = rows_from.as_ref().map(|f| f.display().to_string());
     super::output_folder(&out)?;
     let mut runs = Vec::with_capacity(dirs.len());
     let mut single = HashMap::new();
@@ -107,9 +108,9 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             .join(" "),
         out_arg,
         min_seeds.map_or(String::new(), |n| format!(" --min-seeds {n}"))
-            + &rows_from
+            + &from
                 .as_ref()
-                .map_or(String::new(), |f| format!(" --rows-from {}", f.display()))
+                .map_or(String::new(), |f| format!(" --rows-from {f}"))
     );
     let comment = format!("# made by: {command}\n");
     write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
@@ -117,7 +118,6 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     if !missing.is_empty() {
         eprintln!("verdict: no verdict in {}", missing.join("; "));
     }
-    let from = rows_from.as_ref().map(|f| f.display().to_string());
     let md = markdown(&verdicts, &missing, &names, &command, min, from.as_deref());
     write_text(&out.join("verdict.md"), &md)?;
     eprintln!(

@@ -7,6 +7,12 @@ fn shipped(name: &str) -> ExperimentConfig {
     .expect("shipped config parses")
 }
 
+/// The training environment of `c`'s first variant.
+fn variant_env(c: &ExperimentConfig) -> helmsman_env::EnvConfig {
+    helmsman_env::EnvConfig::from_file(crate::workspace::resolve(&c.train.variants[0].env))
+        .expect("env")
+}
+
 /// `c` with the output folder and variants of `parent`: what is left to compare when a
 /// follow-up experiment is renamed from the one it varies.
 fn renamed_as(c: &ExperimentConfig, parent: &ExperimentConfig) -> ExperimentConfig {
@@ -428,10 +434,7 @@ fn the_follow_up_random_search_runs_differ_from_their_parents_where_they_say() {
 
 #[test]
 fn the_table2_searches_train_on_the_benchmark_path_and_spawn() {
-    use helmsman_env::{BuiltinPath, EnvConfig};
-    let env = |c: &ExperimentConfig| {
-        EnvConfig::from_file(crate::workspace::resolve(&c.train.variants[0].env)).expect("env")
-    };
+    use helmsman_env::BuiltinPath;
     for (t2, parent, vessel) in [
         (
             "straight-line-ars-tanker-table2",
@@ -460,7 +463,7 @@ fn the_table2_searches_train_on_the_benchmark_path_and_spawn() {
             same, parent,
             "{vessel:?}: differs beyond output and variant"
         );
-        let e = env(&t2);
+        let e = variant_env(&t2);
         assert_eq!(e.vessel, vessel);
         assert_eq!(e.path.builtin, Some(BuiltinPath::Table2));
         // `builtin` overrides the (default) waypoints, which the benchmark's leaves empty.
@@ -473,7 +476,7 @@ fn the_table2_searches_train_on_the_benchmark_path_and_spawn() {
         );
         assert_eq!(
             e.spawn,
-            env(&parent).spawn,
+            variant_env(&parent).spawn,
             "spawns as the benchmark's starts"
         );
         assert_eq!(e.max_steps as f64, t2.evaluate.time_limit);
@@ -540,10 +543,7 @@ fn the_table2_searches_on_other_bases_differ_from_their_parents_in_the_base_only
 
 #[test]
 fn the_extended_table2_searches_differ_from_their_minimal_ones_in_observation_and_length() {
-    use helmsman_env::{EnvConfig, ObservationLayout};
-    let env = |c: &ExperimentConfig| {
-        EnvConfig::from_file(crate::workspace::resolve(&c.train.variants[0].env)).expect("env")
-    };
+    use helmsman_env::ObservationLayout;
     for (ext, min, generations) in [
         (
             "straight-line-ars-container-table2-straight-extended",
@@ -557,7 +557,7 @@ fn the_extended_table2_searches_differ_from_their_minimal_ones_in_observation_an
         ),
     ] {
         let (ext, min) = (shipped(ext), shipped(min));
-        let (e, m) = (env(&ext), env(&min));
+        let (e, m) = (variant_env(&ext), variant_env(&min));
         assert_eq!(e.observation.layout, ObservationLayout::StraightExtended);
         assert_eq!(m.observation.layout, ObservationLayout::StraightMinimal);
         let mut same_env = e.clone();

@@ -23,7 +23,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use super::combine::{Merged, split_csv};
-use super::suite::is_learned;
+use super::suite::{holdout_name, is_learned};
 use crate::error::{Error, Result};
 
 /// The columns of `verdict.csv` that name a cell's chosen row.
@@ -98,24 +98,23 @@ impl ChosenRows {
     /// learned row). Baseline rows are kept.
     pub fn restrict(&self, merged: &mut Merged) {
         let Merged { grid, sources } = merged;
-        let columns = grid.columns.clone();
-        grid.retain(|row, r, c| {
+        grid.retain(|row, column, at| {
             !is_learned(row)
                 || sources
-                    .get(&(r, c))
-                    .is_some_and(|(run, name)| self.admits(&columns[c], run, name))
+                    .get(&at)
+                    .is_some_and(|(run, name)| self.admits(column, run, name))
         });
     }
 }
 
 /// Whether a run named `run` is the run `chosen`: the same name, or `chosen` scored on a
-/// hold-out suite (`chosen-holdout-SEED`).
+/// hold-out suite ([`holdout_name`]).
 fn stands_for(run: &str, chosen: &str) -> bool {
     run == chosen
         || run
-            .strip_prefix(chosen)
-            .and_then(|rest| rest.strip_prefix("-holdout-"))
-            .is_some_and(|seed| !seed.is_empty() && seed.bytes().all(|b| b.is_ascii_digit()))
+            .rsplit_once("-holdout-")
+            .and_then(|(_, seed)| seed.parse::<u64>().ok())
+            .is_some_and(|seed| holdout_name(chosen, seed) == run)
 }
 
 #[cfg(test)]

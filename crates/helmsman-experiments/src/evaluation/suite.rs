@@ -184,12 +184,12 @@ impl SuiteGrid {
         }
     }
 
-    /// Empties every cell `(row, col)` for which `keep(name, row, col)` is false (`name`:
-    /// the row's controller), so that the row is no candidate in that column.
-    pub fn retain(&mut self, mut keep: impl FnMut(&str, usize, usize) -> bool) {
+    /// Empties every cell for which `keep(row name, column name, (row, col))` is false,
+    /// so that the row is no candidate in that column.
+    pub fn retain(&mut self, mut keep: impl FnMut(&str, &str, (usize, usize)) -> bool) {
         for (r, (name, row)) in self.rows.iter().zip(&mut self.cells).enumerate() {
-            for (c, cell) in row.iter_mut().enumerate() {
-                if !keep(name, r, c) {
+            for (c, (column, cell)) in self.columns.iter().zip(row.iter_mut()).enumerate() {
+                if !keep(name, column, (r, c)) {
                     cell.clear();
                 }
             }
@@ -201,6 +201,13 @@ impl SuiteGrid {
     pub fn summary(&self, row: usize, col: usize) -> Option<SuiteSummary> {
         SuiteSummary::of(self.cell(row, col))
     }
+}
+
+/// The name of run `run`'s output scored on a hold-out suite drawn from `seed`
+/// (`--holdout-suite`): `RUN-holdout-SEED`.
+#[must_use]
+pub fn holdout_name(run: &str, seed: u64) -> String {
+    format!("{run}-holdout-{seed}")
 }
 
 /// Settle band of [`SuiteSummary::settled_share`], m.

@@ -21,7 +21,9 @@ use std::path::{Path, PathBuf};
 use super::Prepared;
 use crate::baselines::{LosPolicy, los_autopilot, los_autopilot_from};
 use crate::config::ExperimentConfig;
-use crate::evaluation::suite::{RunScore, SeedRuns, SuiteGrid, draw_starts, run_starts};
+use crate::evaluation::suite::{
+    RunScore, SeedRuns, SuiteGrid, draw_starts, holdout_name, run_starts,
+};
 use crate::evaluation::{
     Condition, MetricsGrid, Outcome, benchmark_path, conditions, eval_env, learned_env, run_eval,
     scenario,
@@ -98,7 +100,7 @@ pub fn holdout_dir(out: &Path, seed: u64) -> PathBuf {
     let name = out
         .file_name()
         .map_or_else(|| "results".into(), |n| n.to_string_lossy().into_owned());
-    out.with_file_name(format!("{name}-holdout-{seed}"))
+    out.with_file_name(holdout_name(&name, seed))
 }
 
 /// The multi-start suite again, on starts drawn from `seed` instead of

@@ -15,7 +15,7 @@ use crate::eval::check_current;
 use crate::info::{EpisodeOptions, StepInfo, TerminationReason};
 use crate::observation::Kinematics;
 use crate::residual::ResidualBase;
-use crate::ssec::Ssec;
+use crate::ssec::{Ssec, SsecConfig};
 use crate::tracking::PathGeometry;
 use crate::{BoxSpace, ConfigError, Env, EnvError, Step};
 use helmsman_path::{PathFrame, PathTracker, Tracker};
@@ -78,6 +78,7 @@ pub struct PathFollowingEnv {
     tracker: PathTracker,
     current: Current,
     ssec: Option<Ssec>,
+    reset_ssec: Option<SsecConfig>,
     max_steps: usize,
     steps: usize,
     clipped: usize,
@@ -227,6 +228,7 @@ impl PathFollowingEnv {
             tracker: geometry.tracker()?,
             current: Current::NONE,
             ssec: None,
+            reset_ssec: None,
             max_steps: config.max_steps,
             steps: 0,
             clipped: 0,
@@ -247,6 +249,31 @@ impl PathFollowingEnv {
         self.running = false;
         self.residual = Some(base);
         self
+    }
+
+    /// The same environment with steady-state error compensation ([`crate::ssec`]) in
+    /// every episode that [`Env::reset`] starts, so that a generic learner trains and
+    /// validates with the integrator in the loop. [`PathFollowingEnv::reset_with`] still
+    /// takes its options as given (its `ssec` alone decides there).
+    ///
+    /// Meant for learners whose episodes carry no action noise (random search scores
+    /// deterministic candidates); with exploration noise the integrator would integrate
+    /// the noise too.
+    ///
+    /// # Errors
+    /// [`EnvError::Config`] for invalid SSEC parameters.
+    pub fn with_reset_ssec(mut self, ssec: SsecConfig) -> Result<Self, EnvError> {
+        ssec.validate()?;
+        self.running = false;
+        self.reset_ssec = Some(ssec);
+        Ok(self)
+    }
+
+    /// The SSEC of the episodes [`Env::reset`] starts, if any
+    /// ([`PathFollowingEnv::with_reset_ssec`]).
+    #[must_use]
+    pub fn reset_ssec(&self) -> Option<&SsecConfig> {
+        self.reset_ssec.as_ref()
     }
 
     /// The residual base controller, if one is attached.
@@ -570,8 +597,14 @@ impl Env for PathFollowingEnv {
         &self.action_space
     }
 
+    /// An episode with the default options, with the SSEC of
+    /// [`PathFollowingEnv::with_reset_ssec`] when one is set.
     fn reset(&mut self, seed: u64) -> Result<(Vec<f64>, StepInfo), EnvError> {
-        self.reset_with(seed, &EpisodeOptions::default())
+        let options = EpisodeOptions {
+            ssec: self.reset_ssec,
+            ..EpisodeOptions::default()
+        };
+        self.reset_with(seed, &options)
     }
 
     fn step(&mut self, action: &[f64]) -> Result<Step<StepInfo>, EnvError> {

@@ -183,6 +183,15 @@ pub struct ArsTraining {
     pub noise: f64,
     /// Step size α (default 0.01).
     pub step_size: f64,
+    /// Steady-state error compensation in every training and validation episode
+    /// (`[train.ars.ssec]`, keys as `helmsman_env::SsecConfig`: `k_i` in 1/s, `limit`
+    /// and `band` in m, `rate_band` in m/s; default: none). The policy then observes
+    /// `y_e + ê` while it is searched, as its SSEC rows run it at evaluation; set it to
+    /// the evaluation's `ssec_gain` and `ssec_limit` to search exactly those closed
+    /// loops. Random search scores deterministic candidates, so the integrator sees no
+    /// exploration noise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ssec: Option<helmsman_env::SsecConfig>,
 }
 
 impl Default for ArsTraining {
@@ -196,7 +205,28 @@ impl Default for ArsTraining {
             episodes: d.episodes,
             noise: d.noise,
             step_size: d.step_size,
+            ssec: None,
         }
+    }
+}
+
+/// A `[train.ars.ssec]` key out of range, named in full.
+fn ssec_error(e: helmsman_env::ConfigError) -> Error {
+    match e {
+        helmsman_env::ConfigError::OutOfRange {
+            field,
+            value,
+            allowed,
+        } => Error::OutOfRange {
+            field: format!("train.ars.{field}"),
+            value: value.to_string(),
+            allowed,
+        },
+        other => Error::OutOfRange {
+            field: "train.ars.ssec".into(),
+            value: other.to_string(),
+            allowed: "valid SSEC settings",
+        },
     }
 }
 
@@ -230,6 +260,9 @@ impl ArsTraining {
             self.validate_every,
             "≥ 1",
         )?;
+        if let Some(ssec) = &self.ssec {
+            ssec.validate().map_err(ssec_error)?;
+        }
         self.search(0).validate().map_err(|e| match e {
             helmsman_ars::ArsError::Config {
                 field,

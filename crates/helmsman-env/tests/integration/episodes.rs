@@ -393,6 +393,73 @@ fn ssec_removes_a_constant_bias_and_its_absence_keeps_it() {
     assert_eq!(with.metrics.steps, 2500);
 }
 
+/// Runs `policy` from `seed` for at most `steps` steps; the last info and observation.
+fn run_biased(
+    env: &mut PathFollowingEnv,
+    plain: bool,
+    seed: u64,
+    steps: usize,
+) -> (StepInfo, Vec<f64>) {
+    let mut policy = BiasedLos { bias: 20.0 };
+    let (mut obs, mut info) = if plain {
+        env.reset_with(seed, &EpisodeOptions::default())
+    } else {
+        env.reset(seed)
+    }
+    .unwrap();
+    for _ in 0..steps {
+        let s = env.step(&policy.act(&obs, &info)).unwrap();
+        obs = s.observation;
+        info = s.info;
+        if s.terminated || s.truncated {
+            break;
+        }
+    }
+    (info, obs)
+}
+
+#[test]
+fn a_reset_ssec_runs_every_generic_episode_with_the_integrator_and_reset_with_as_told() {
+    let cfg = EnvConfig {
+        max_steps: 3000,
+        ..mariner()
+    };
+    let ssec = SsecConfig::default();
+    let mut env = PathFollowingEnv::new(cfg).unwrap();
+    assert!(env.reset_ssec().is_none());
+    let (plain, plain_obs) = run_biased(&mut env, false, 3, 2500);
+    let mut env = env.with_reset_ssec(ssec).unwrap();
+    assert_eq!(env.reset_ssec(), Some(&ssec));
+    let (with, with_obs) = run_biased(&mut env, false, 3, 2500);
+    let (told, told_obs) = run_biased(&mut env, true, 3, 2500);
+    // Without it the bias keeps the vessel about 15 m off; Env::reset's episodes integrate
+    // it away, and the observation carries y_e + ê (straight-minimal: index 0).
+    let y = |i: &StepInfo| i.path.eps[1];
+    assert!(y(&plain).abs() > 10.0, "{}", y(&plain));
+    assert_eq!(plain.ssec_estimate, 0.0);
+    assert_eq!(plain_obs[0], y(&plain));
+    assert!(y(&with).abs() < 0.5, "{}", y(&with));
+    // ê settles where the plain episode's offset was, so that y_e + ê reads as it did.
+    assert!(
+        (with.ssec_estimate - y(&plain)).abs() < 0.5,
+        "ê = {}, plain y_e = {}",
+        with.ssec_estimate,
+        y(&plain)
+    );
+    assert!((with_obs[0] - (y(&with) + with.ssec_estimate)).abs() < 1e-9);
+    // reset_with takes its options as given: no SSEC, the plain episode bit for bit.
+    assert_eq!(told.ssec_estimate, 0.0);
+    assert_eq!(y(&told), y(&plain));
+    assert_eq!(told_obs, plain_obs);
+    // Bad parameters are refused by name.
+    let bad = SsecConfig { k_i: -1.0, ..ssec };
+    let e = PathFollowingEnv::new(mariner())
+        .unwrap()
+        .with_reset_ssec(bad)
+        .unwrap_err();
+    assert!(e.to_string().contains("ssec.k_i"), "{e}");
+}
+
 #[test]
 fn evaluation_metrics_are_consistent_with_the_trajectory() {
     let mut cfg = EnvConfig {

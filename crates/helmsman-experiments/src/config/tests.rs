@@ -569,3 +569,71 @@ fn the_extended_table2_searches_differ_from_their_minimal_ones_in_observation_an
         assert_eq!(same, min);
     }
 }
+
+#[test]
+fn a_random_search_ssec_out_of_range_is_refused_by_its_full_name() {
+    for (key, v) in [("k_i", "-0.01"), ("limit", "nan"), ("rate_band", "-1.0")] {
+        let text = format!("[train]\nlearner = \"ars\"\n[train.ars.ssec]\n{key} = {v}\n");
+        let e = toml::from_str::<ExperimentConfig>(&text)
+            .expect("parses")
+            .validate()
+            .expect_err(&text)
+            .to_string();
+        assert!(e.contains(&format!("train.ars.ssec.{key}")), "{text}: {e}");
+    }
+    let text = "[train]\nlearner = \"ars\"\n[train.ars.ssec]\nk_i = 0.02\n";
+    let cfg: ExperimentConfig = toml::from_str(text).expect("parses");
+    cfg.validate().expect("valid");
+    let ssec = cfg.train.ars.ssec.expect("set");
+    assert_eq!(ssec.k_i, 0.02);
+    assert_eq!(
+        ssec.limit,
+        helmsman_env::SsecConfig::default().limit,
+        "the other keys keep their defaults"
+    );
+    assert!(ExperimentConfig::default().train.ars.ssec.is_none());
+    assert!(toml::from_str::<ExperimentConfig>("[train.ars.ssec]\ngain = 0.01\n").is_err());
+}
+
+#[test]
+fn the_ssec_searches_differ_from_their_parents_in_the_training_ssec_only() {
+    for (child, parent) in [
+        (
+            "straight-line-ars-container-table2-ssec",
+            "straight-line-ars-container-table2-long",
+        ),
+        (
+            "straight-line-ars-tanker-table2-ssec",
+            "straight-line-ars-tanker-table2",
+        ),
+    ] {
+        let (c, p) = (shipped(child), shipped(parent));
+        let ssec = c
+            .train
+            .ars
+            .ssec
+            .unwrap_or_else(|| panic!("{child}: trains with SSEC"));
+        // The evaluation's SSEC, so the search scores the closed loops of the SSEC rows.
+        assert_eq!(ssec.k_i, c.evaluate.ssec_gain, "{child}");
+        assert_eq!(ssec.limit, c.evaluate.ssec_limit, "{child}");
+        assert_eq!(
+            helmsman_env::SsecConfig {
+                k_i: ssec.k_i,
+                limit: ssec.limit,
+                ..helmsman_env::SsecConfig::default()
+            },
+            ssec,
+            "{child}: the evaluation's band and rate band"
+        );
+        assert!(p.train.ars.ssec.is_none(), "{parent}");
+        assert_ne!(c.output, p.output, "{child}: its own results folder");
+        assert_eq!(c.train.variants[0].env, p.train.variants[0].env);
+        assert_ne!(c.train.variants[0].name, p.train.variants[0].name);
+        let mut same = renamed_as(&c, &p);
+        same.train.ars.ssec = None;
+        assert_eq!(
+            same, p,
+            "{child}: differs beyond SSEC, output and variant name"
+        );
+    }
+}

@@ -8,7 +8,9 @@
 //! residual base), `ars-state.toml` (the search's state, the best parameters and the
 //! validation log, rewritten atomically after every generation, so a stopped run resumes
 //! exactly), `ars-validation.csv` (the log, for people and plots), `ars-policy.toml` (the
-//! parameters handed on) and the `done` marker. The three TOML records start with a
+//! parameters handed on) and the `done` marker. With `[train.ars.ssec]` every training
+//! and validation episode runs with that steady-state error compensation, and the
+//! record says so. The three TOML records start with a
 //! digest line (FNV-1a 64 of the rest), so an edited or damaged record is refused, not
 //! used. A run is resumed only with the same record; a raised generation budget
 //! continues a finished run.
@@ -44,6 +46,9 @@ struct RunRecord {
     validate_every: u64,
     env: helmsman_env::EnvConfig,
     residual: Option<crate::config::ResidualConfig>,
+    /// SSEC in the training and validation episodes (absent in older records).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    ssec: Option<helmsman_env::SsecConfig>,
 }
 
 /// One validation of the search's parameters.
@@ -118,12 +123,17 @@ fn settings(spec: &TrainSpec) -> Result<&ArsTraining> {
     })
 }
 
-/// The run's training environment (with its residual base).
+/// The run's training environment (with its residual base, and its SSEC when
+/// `[train.ars.ssec]` sets one).
 fn training_env(spec: &TrainSpec) -> Result<PathFollowingEnv> {
-    let env = PathFollowingEnv::new(spec.env.clone()).map_err(|source| Error::Env {
+    let env_err = |source| Error::Env {
         path: spec.dir.path().to_path_buf(),
         source: Box::new(source),
-    })?;
+    };
+    let mut env = PathFollowingEnv::new(spec.env.clone()).map_err(env_err)?;
+    if let Some(ssec) = spec.ars.as_ref().and_then(|a| a.ssec) {
+        env = env.with_reset_ssec(ssec).map_err(env_err)?;
+    }
     with_residual(env, spec.residual.as_ref())
 }
 
@@ -133,6 +143,7 @@ fn record(spec: &TrainSpec, a: &ArsTraining) -> RunRecord {
         validate_every: a.validate_every as u64,
         env: spec.env.clone(),
         residual: spec.residual.clone(),
+        ssec: a.ssec,
     }
 }
 

@@ -26,6 +26,7 @@ fn spec(root: &Path, name: &str, generations: usize) -> TrainSpec {
         episodes: 1,
         noise: 0.05,
         step_size: 0.02,
+        ssec: None,
     };
     let jobs = benchmark_jobs(&exp.cfg, root).expect("jobs");
     let mut s = jobs.into_iter().next().expect("a run").spec;
@@ -135,6 +136,46 @@ fn a_search_run_with_other_settings_is_not_resumed() {
     // --retrain starts it again.
     ars::train_all([&other], 1, true).expect("retrain");
     assert!(other.dir.is_done(2));
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_search_with_ssec_records_it_searches_with_the_integrator_and_is_not_resumed_without() {
+    let root = std::env::temp_dir().join(format!("helmsman-ars-ssec-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let plain = spec(&root, "plain", 2);
+    let mut with = spec(&root, "with", 2);
+    // Integrating everywhere, so that the short episodes' errors reach ê.
+    with.ars.as_mut().expect("ars").ssec = Some(helmsman_env::SsecConfig {
+        k_i: 0.05,
+        band: f64::INFINITY,
+        rate_band: f64::INFINITY,
+        ..helmsman_env::SsecConfig::default()
+    });
+    ars::train_all([&plain, &with], 1, false).expect("train");
+    let record = read(&root, "with", ars::RUN_FILE);
+    assert!(
+        record.contains("[ssec]") && record.contains("k_i = 0.05"),
+        "{record}"
+    );
+    assert!(!read(&root, "plain", ars::RUN_FILE).contains("ssec"));
+    // The zero correction ignores its observation, so both start from the base's score;
+    // after a generation the corrections see y_e + ê in one run and y_e in the other.
+    let log = |name| {
+        read(&root, name, ars::LOG_FILE)
+            .lines()
+            .skip(1)
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+    };
+    let (p, w) = (log("plain"), log("with"));
+    assert_eq!(p.len(), 3);
+    assert_eq!(p[0], w[0], "the base alone");
+    assert_ne!(p[1..], w[1..], "the integrator changed what was searched");
+    // Resuming it without SSEC is refused.
+    let again = spec(&root, "with", 3);
+    let err = ars::train_all([&again], 1, false).expect_err("refused");
+    assert!(format!("{err:#}").contains("other settings"), "{err:#}");
     let _ = std::fs::remove_dir_all(&root);
 }
 

@@ -262,6 +262,9 @@ pub struct CellVerdict {
     pub best_learned: String,
     /// Mean paired difference (learned − baseline) with its 95 % interval.
     pub diff: Interval,
+    /// Each training seed's mean paired difference over the starts, in the cell's seed
+    /// order (the seed is `None` where its run did not record one).
+    pub seed_diffs: Vec<(Option<u64>, f64)>,
     /// Win, tie or loss.
     pub verdict: Verdict,
 }
@@ -312,11 +315,18 @@ fn cell_verdict(grid: &SuiteGrid, col: usize) -> Option<CellVerdict> {
         })
         .collect();
     let diff = mean_interval(&diffs)?;
+    let seed_diffs = grid
+        .cell(l, col)
+        .iter()
+        .zip(&diffs)
+        .map(|(runs, d)| (runs.seed, d.iter().sum::<f64>() / d.len() as f64))
+        .collect();
     Some(CellVerdict {
         cell: grid.columns[col].clone(),
         best_baseline: grid.rows[b].clone(),
         best_learned: grid.rows[l].clone(),
         diff,
+        seed_diffs,
         verdict: diff.verdict(),
     })
 }

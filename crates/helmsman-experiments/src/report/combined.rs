@@ -40,6 +40,8 @@ pub struct CombinedCell {
     pub learned_seeds: usize,
     /// Learned − baseline, paired over starts and seeds.
     pub diff: Interval,
+    /// Each training seed's mean of learned − baseline over the starts.
+    pub seed_diffs: Vec<(Option<u64>, f64)>,
     /// Win, tie or loss.
     pub verdict: Verdict,
     /// Whether the learned row's rudder travel and time hard over are both within
@@ -83,6 +85,7 @@ pub fn cells(merged: &Merged, single: &HashMap<String, SingleStart>) -> Vec<Comb
                 baseline: (v.best_baseline, bs),
                 learned: (v.best_learned, ls),
                 diff: v.diff,
+                seed_diffs: v.seed_diffs,
                 verdict: v.verdict,
             })
         })
@@ -112,7 +115,7 @@ fn single_start(
 }
 
 /// Header of `verdict.csv`.
-pub const CSV_HEADER: &str = "experiment,cell,best_baseline,baseline_mean,best_learned,learned_mean,learned_run,diff_mean,diff_ci95_low,diff_ci95_high,verdict,learned_rudder_travel_deg,baseline_rudder_travel_deg,learned_hard_over_percent,baseline_hard_over_percent,rudder_within_10_percent,single_start_learned,single_start_best_baseline,single_start_best_baseline_row,learned_seeds";
+pub const CSV_HEADER: &str = "experiment,cell,best_baseline,baseline_mean,best_learned,learned_mean,learned_run,diff_mean,diff_ci95_low,diff_ci95_high,verdict,learned_rudder_travel_deg,baseline_rudder_travel_deg,learned_hard_over_percent,baseline_hard_over_percent,rudder_within_10_percent,single_start_learned,single_start_best_baseline,single_start_best_baseline_row,learned_seeds,seed_diffs";
 
 /// `verdict.csv` under the comment lines `comment`.
 #[must_use]
@@ -126,7 +129,7 @@ pub fn csv(cells: &[CombinedCell], comment: &str) -> String {
         );
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{sl},{sb},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{sl},{sb},{},{},{}",
             field(&c.experiment),
             field(&c.cell),
             field(&c.baseline.0),
@@ -144,10 +147,25 @@ pub fn csv(cells: &[CombinedCell], comment: &str) -> String {
             num(b.hard_over_percent),
             c.rudder_within,
             field(&sn),
-            c.learned_seeds
+            c.learned_seeds,
+            field(&seed_list(&c.seed_diffs, num))
         );
     }
     s
+}
+
+/// Each seed's mean difference as `SEED:VALUE` joined by `;` (`?` for a seed its run did
+/// not record), each value written by `value`.
+#[must_use]
+pub fn seed_list(diffs: &[(Option<u64>, f64)], value: impl Fn(f64) -> String) -> String {
+    diffs
+        .iter()
+        .map(|(seed, d)| {
+            let seed = seed.map_or_else(|| "?".to_owned(), |s| s.to_string());
+            format!("{seed}:{}", value(*d))
+        })
+        .collect::<Vec<_>>()
+        .join(";")
 }
 
 /// A signed number with one decimal (`+8.6`, `−32.0`).
@@ -221,8 +239,9 @@ pub fn markdown(
     s.push_str(
         "| experiment | cell | best baseline: suite mean | best learned: suite mean (run, seeds) | \
          learned − baseline [95 %] | verdict | rudder travel [deg], learned vs baseline | \
-         time hard over [%] | rudder within 10 % | single start, learned vs best baseline |\n\
-         |---|---|---|---|---:|---|---|---|---|---|\n",
+         time hard over [%] | rudder within 10 % | single start, learned vs best baseline | \
+         learned − baseline per seed |\n\
+         |---|---|---|---|---:|---|---|---|---|---|---|\n",
     );
     for c in cells {
         let (b, l) = (&c.baseline.1, &c.learned.1);
@@ -237,7 +256,7 @@ pub fn markdown(
         let _ = writeln!(
             s,
             "| {} | {} | {}: {:.0} | {}: {:.0} ({}, {}) | {} [{}, {}] | {verdict} | {:.0} vs \
-             {:.0} | {:.1} vs {:.1} | {} | {single} |",
+             {:.0} | {:.1} vs {:.1} | {} | {single} | {} |",
             c.experiment,
             c.cell,
             c.baseline.0,
@@ -258,6 +277,7 @@ pub fn markdown(
                 (Verdict::Win, false) => "no",
                 _ => "–",
             },
+            seed_list(&c.seed_diffs, signed).replace(';', ", "),
         );
     }
     let _ = write!(
@@ -269,7 +289,8 @@ pub fn markdown(
          **tie**: it holds 0. \"Rudder within 10 %\" (wins only): the learned row's rudder \
          travel and time hard over each at most 10 % above the baseline's. Single start: the thesis's \
          start, from the runs' `table.csv` (mean over the learned row's seeds; the best \
-         baseline of any run).{}\n\nRuns: {}.\n\nMade by `{command}`.\n",
+         baseline of any run). Per seed: `SEED:` the mean paired difference over the \
+         starts of the learned row's run of that training seed.{}\n\nRuns: {}.\n\nMade by `{command}`.\n",
         rows_from.map_or(
             "the learned row (name starting `DRL` or `ARS`)".to_owned(),
             |f| format!(
@@ -493,7 +514,13 @@ mod tests {
         let md = markdown(&three, &[], &["one".into(), "three".into()], "…", 3, None);
         assert!(md.contains("DRL three: 13 (three, 3 seeds)"), "{md}");
         assert!(md.contains("fewer than 3 training seeds"), "{md}");
-        assert!(csv(&three, "").lines().nth(1).expect("row").ends_with(",3"));
+        assert!(
+            csv(&three, "")
+                .lines()
+                .nth(1)
+                .expect("row")
+                .ends_with(",3,1:2.000;2:2.000;3:2.000")
+        );
         assert!(without_verdict(&m.grid.columns, &three).is_empty());
         // With every row below the bar the cell has no verdict, and is named as such.
         let mut m = merged();
@@ -506,6 +533,32 @@ mod tests {
             md.contains("enough training seeds): straight-line: Tanker 0 m/s."),
             "{md}"
         );
+    }
+
+    #[test]
+    fn each_seed_s_mean_difference_is_reported_in_the_cell_s_seed_order() {
+        // Seed 1 scores 12 and 14 against the baseline's 10 and 12: +2 on each start.
+        let mut r = run("a", ("LOS", 10.0), ("DRL a", 12.0), 1.0);
+        let mut other = r.grid.cell(1, 0)[0].clone();
+        other.seed = Some(7);
+        other.runs[0].reward -= 4.0;
+        other.runs[1].reward -= 6.0;
+        r.grid.push_seed(1, 0, other);
+        let c = &cells(&merge(&[r]).expect("merges"), &HashMap::new())[0];
+        // Seed 7: −2 and −4 on the two starts.
+        assert_eq!(c.seed_diffs, [(Some(1), 2.0), (Some(7), -3.0)]);
+        assert!((c.diff.mean - -0.5).abs() < 1e-12, "the seeds' mean");
+        let md = markdown(std::slice::from_ref(c), &[], &["a".into()], "…", 1, None);
+        assert!(md.contains("| 1:+2.0, 7:−3.0 |"), "{md}");
+        let text = csv(std::slice::from_ref(c), "");
+        assert!(
+            text.lines()
+                .nth(1)
+                .expect("row")
+                .ends_with(",2,1:2.000;7:-3.000"),
+            "{text}"
+        );
+        assert_eq!(seed_list(&[(None, 1.25)], signed), "?:+1.2");
     }
 
     #[test]

@@ -637,3 +637,23 @@ fn the_ssec_searches_differ_from_their_parents_in_the_training_ssec_only() {
         );
     }
 }
+
+#[test]
+fn the_ten_seed_container_search_is_the_long_one_with_five_more_seeds() {
+    let (ten, five) = (
+        shipped("straight-line-ars-container-table2-long-10seeds"),
+        shipped("straight-line-ars-container-table2-long"),
+    );
+    assert_eq!(ten.seeds, (1..=10).collect::<Vec<u64>>());
+    assert_eq!(
+        ten.seeds[..5],
+        five.seeds[..],
+        "the first five are the long run's"
+    );
+    assert_eq!(ten.train.variants[0].env, five.train.variants[0].env);
+    assert_ne!(ten.train.variants[0].name, five.train.variants[0].name);
+    assert_ne!(ten.output, five.output);
+    let mut same = renamed_as(&ten, &five);
+    same.seeds.clone_from(&five.seeds);
+    assert_eq!(same, five, "differs beyond seeds, output and variant name");
+}

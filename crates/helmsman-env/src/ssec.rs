@@ -11,8 +11,10 @@
 //!    steady-state error is still integrated;
 //! 2. *clamp*: after each update ê is clamped to [−`limit`, `limit`].
 //!
-//! Use it only at evaluation, on a trained policy: during training the exploration noise
-//! would be integrated too.
+//! Use it at evaluation, on a trained policy (`EpisodeOptions::ssec`), or in training only
+//! with a learner whose episodes carry no action noise, such as random search over
+//! deterministic candidates ([`crate::PathFollowingEnv::with_reset_ssec`]): with
+//! exploration noise the noise would be integrated too.
 
 use crate::ConfigError;
 use serde::{Deserialize, Serialize};

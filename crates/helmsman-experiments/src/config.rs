@@ -183,6 +183,11 @@ pub struct ArsTraining {
     pub noise: f64,
     /// Step size α (default 0.01).
     pub step_size: f64,
+    /// Fixed validation episodes per validation (default 10, the DDPG runs' count;
+    /// 1 ..= 1000). The first 10 are the DDPG runs' own; more make the choice of the
+    /// parameters handed on less noisy, at one validation's cost per `validate_every`
+    /// generations.
+    pub validation_episodes: u64,
     /// Steady-state error compensation in every training and validation episode
     /// (`[train.ars.ssec]`, keys as `helmsman_env::SsecConfig`: `k_i` in 1/s, `limit`
     /// and `band` in m, `rate_band` in m/s; default: none). The policy then observes
@@ -205,6 +210,7 @@ impl Default for ArsTraining {
             episodes: d.episodes,
             noise: d.noise,
             step_size: d.step_size,
+            validation_episodes: crate::evaluation::VALIDATION_EPISODES,
             ssec: None,
         }
     }
@@ -229,6 +235,9 @@ fn ssec_error(e: helmsman_env::ConfigError) -> Error {
         },
     }
 }
+
+/// Largest `train.ars.validation_episodes`.
+pub const MAX_VALIDATION_EPISODES: u64 = 1000;
 
 /// Largest `train.ars.generations`.
 pub const MAX_GENERATIONS: usize = 1_000_000;
@@ -259,6 +268,12 @@ impl ArsTraining {
             "train.ars.validate_every",
             self.validate_every,
             "≥ 1",
+        )?;
+        check(
+            (1..=MAX_VALIDATION_EPISODES).contains(&self.validation_episodes),
+            "train.ars.validation_episodes",
+            self.validation_episodes,
+            "1 ..= 1000",
         )?;
         if let Some(ssec) = &self.ssec {
             ssec.validate().map_err(ssec_error)?;

@@ -244,6 +244,8 @@ fn random_search_settings_outside_their_range_are_refused_by_name() {
         ("noise", "0.0"),
         ("noise", "nan"),
         ("step_size", "-0.01"),
+        ("validation_episodes", "0"),
+        ("validation_episodes", "1001"),
     ] {
         let text = format!("[train]\nlearner = \"ars\"\n[train.ars]\n{key} = {v}\n");
         let e = toml::from_str::<ExperimentConfig>(&text)
@@ -656,4 +658,23 @@ fn the_ten_seed_container_search_is_the_long_one_with_five_more_seeds() {
     let mut same = renamed_as(&ten, &five);
     same.seeds.clone_from(&five.seeds);
     assert_eq!(same, five, "differs beyond seeds, output and variant name");
+}
+
+#[test]
+fn the_container_search_on_fifty_validation_episodes_is_the_long_one_otherwise() {
+    let (c, p) = (
+        shipped("straight-line-ars-container-table2-val50"),
+        shipped("straight-line-ars-container-table2-long"),
+    );
+    assert_eq!(c.train.ars.validation_episodes, 50);
+    assert_eq!(p.train.ars.validation_episodes, 10, "the default");
+    assert_eq!(c.train.variants[0].env, p.train.variants[0].env);
+    assert_ne!(c.train.variants[0].name, p.train.variants[0].name);
+    assert_ne!(c.output, p.output);
+    let mut same = renamed_as(&c, &p);
+    same.train.ars.validation_episodes = p.train.ars.validation_episodes;
+    assert_eq!(
+        same, p,
+        "differs beyond validation, output and variant name"
+    );
 }

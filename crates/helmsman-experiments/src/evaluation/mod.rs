@@ -44,12 +44,28 @@ pub fn validate_policy(
     policy: &mut dyn Policy<StepInfo>,
     env: &mut PathFollowingEnv,
 ) -> Result<f64> {
+    validate_over(policy, env, VALIDATION_EPISODES)
+}
+
+/// Mean return of `policy` over the first `episodes` fixed validation episodes of `env`
+/// (the first [`VALIDATION_EPISODES`] are [`validate_policy`]'s; 0 for none).
+///
+/// # Errors
+/// [`Error::Episode`] when an episode fails.
+pub fn validate_over(
+    policy: &mut dyn Policy<StepInfo>,
+    env: &mut PathFollowingEnv,
+    episodes: u64,
+) -> Result<f64> {
+    if episodes == 0 {
+        return Ok(0.0);
+    }
     let fail = |source| Error::Episode {
         what: "validation",
         source: Box::new(source),
     };
     let mut total = 0.0;
-    for k in 0..VALIDATION_EPISODES {
+    for k in 0..episodes {
         policy.reset();
         let (mut obs, mut info) = env.reset(VALIDATION_SEED + k).map_err(fail)?;
         loop {
@@ -63,7 +79,7 @@ pub fn validate_policy(
             info = s.info;
         }
     }
-    Ok(total / VALIDATION_EPISODES as f64)
+    Ok(total / episodes as f64)
 }
 
 /// The benchmark path of a vessel: Table 2 or the Table 3 spline (`evaluate.path`), the

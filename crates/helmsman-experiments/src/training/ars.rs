@@ -26,7 +26,7 @@ use super::runner;
 use crate::baselines::residual::with_residual;
 use crate::config::ArsTraining;
 use crate::error::{Error, Result};
-use crate::evaluation::validate_policy;
+use crate::evaluation::{VALIDATION_EPISODES, validate_over};
 use crate::plan::TrainSpec;
 use crate::run_store::RunDir;
 
@@ -49,6 +49,20 @@ struct RunRecord {
     /// SSEC in the training and validation episodes (absent in older records).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     ssec: Option<helmsman_env::SsecConfig>,
+    /// Validation episodes per validation (absent, as in older records, for the default).
+    #[serde(
+        default = "default_validation_episodes",
+        skip_serializing_if = "is_default_validation_episodes"
+    )]
+    validation_episodes: u64,
+}
+
+fn default_validation_episodes() -> u64 {
+    VALIDATION_EPISODES
+}
+
+fn is_default_validation_episodes(n: &u64) -> bool {
+    *n == VALIDATION_EPISODES
 }
 
 /// One validation of the search's parameters.
@@ -144,6 +158,7 @@ fn record(spec: &TrainSpec, a: &ArsTraining) -> RunRecord {
         env: spec.env.clone(),
         residual: spec.residual.clone(),
         ssec: a.ssec,
+        validation_episodes: a.validation_episodes,
     }
 }
 
@@ -224,8 +239,13 @@ fn resume_or_start(spec: &TrainSpec, rec: &RunRecord) -> Result<Option<Saved>, T
     }
 }
 
-fn validate(policy: &LinearPolicy, env: &mut PathFollowingEnv) -> Result<f64> {
-    validate_policy(&mut policy.clone(), env)
+/// The validation return of `policy` over the run's validation episodes.
+fn validate(policy: &LinearPolicy, env: &mut PathFollowingEnv, spec: &TrainSpec) -> Result<f64> {
+    let episodes = spec
+        .ars
+        .as_ref()
+        .map_or(VALIDATION_EPISODES, |a| a.validation_episodes);
+    validate_over(&mut policy.clone(), env, episodes)
 }
 
 fn write_log(dir: &RunDir, s: &Saved) -> Result<()> {
@@ -289,7 +309,7 @@ fn start_or_resume(
         return Ok((ars, s));
     }
     let ars = Ars::new(rec.search.clone(), obs, act).map_err(&err)?;
-    let base_score = validate(ars.policy(), val_env)?;
+    let base_score = validate(ars.policy(), val_env, spec)?;
     let saved = Saved {
         search: ars.state(),
         base_score,
@@ -320,7 +340,7 @@ fn generation(
     if generation.is_multiple_of(rec.validate_every) {
         let v = Validation {
             generation,
-            score: validate(ars.policy(), val_env)?,
+            score: validate(ars.policy(), val_env, spec)?,
         };
         saved.log.push(v);
         saved.consider(v, ars.policy().params());
@@ -347,7 +367,7 @@ fn finish(
     if last.log.last().map(|v| v.generation) != Some(ars.generation()) {
         let v = Validation {
             generation: ars.generation(),
-            score: validate(ars.policy(), val_env)?,
+            score: validate(ars.policy(), val_env, spec)?,
         };
         last.consider(v, ars.policy().params());
     }

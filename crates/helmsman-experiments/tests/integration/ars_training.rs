@@ -26,7 +26,7 @@ fn spec(root: &Path, name: &str, generations: usize) -> TrainSpec {
         episodes: 1,
         noise: 0.05,
         step_size: 0.02,
-        ssec: None,
+        ..ArsTraining::default()
     };
     let jobs = benchmark_jobs(&exp.cfg, root).expect("jobs");
     let mut s = jobs.into_iter().next().expect("a run").spec;
@@ -174,6 +174,38 @@ fn a_search_with_ssec_records_it_searches_with_the_integrator_and_is_not_resumed
     assert_ne!(p[1..], w[1..], "the integrator changed what was searched");
     // Resuming it without SSEC is refused.
     let again = spec(&root, "with", 3);
+    let err = ars::train_all([&again], 1, false).expect_err("refused");
+    assert!(format!("{err:#}").contains("other settings"), "{err:#}");
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_search_validates_on_as_many_episodes_as_it_is_told_and_records_the_count() {
+    let root = std::env::temp_dir().join(format!("helmsman-ars-val-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let ten = spec(&root, "ten", 1);
+    let mut one = spec(&root, "one", 1);
+    one.ars.as_mut().expect("ars").validation_episodes = 1;
+    let mut twenty = spec(&root, "twenty", 1);
+    twenty.ars.as_mut().expect("ars").validation_episodes = 20;
+    ars::train_all([&ten, &one, &twenty], 1, false).expect("train");
+    assert!(!read(&root, "ten", ars::RUN_FILE).contains("validation_episodes"));
+    assert!(read(&root, "one", ars::RUN_FILE).contains("validation_episodes = 1"));
+    // The base's score (generation 0) is the mean over the episodes validated: the first
+    // ten of twenty are the default's, so the twenty-episode mean lies elsewhere, and
+    // one episode alone too.
+    let base = |name| -> f64 {
+        let log = read(&root, name, ars::LOG_FILE);
+        let line = log.lines().nth(1).expect("generation 0");
+        assert!(line.starts_with("0,"), "{line}");
+        line[2..].parse().expect("a number")
+    };
+    let (b10, b1, b20) = (base("ten"), base("one"), base("twenty"));
+    assert_ne!(b10, b1);
+    assert_ne!(b10, b20);
+    // Resuming with another count is refused.
+    let mut again = spec(&root, "one", 2);
+    again.ars.as_mut().expect("ars").validation_episodes = 2;
     let err = ars::train_all([&again], 1, false).expect_err("refused");
     assert!(format!("{err:#}").contains("other settings"), "{err:#}");
     let _ = std::fs::remove_dir_all(&root);

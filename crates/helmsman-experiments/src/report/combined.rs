@@ -148,16 +148,16 @@ pub fn csv(cells: &[CombinedCell], comment: &str) -> String {
             c.rudder_within,
             field(&sn),
             c.learned_seeds,
-            field(&seed_list(&c.seed_diffs, num))
+            field(&seed_list(&c.seed_diffs, ";", num))
         );
     }
     s
 }
 
-/// Each seed's mean difference as `SEED:VALUE` joined by `;` (`?` for a seed its run did
-/// not record), each value written by `value`.
+/// Each seed's mean difference as `SEED:VALUE` joined by `sep` (`?` for a seed its run
+/// did not record), each value written by `value`.
 #[must_use]
-pub fn seed_list(diffs: &[(Option<u64>, f64)], value: impl Fn(f64) -> String) -> String {
+pub fn seed_list(diffs: &[(Option<u64>, f64)], sep: &str, value: impl Fn(f64) -> String) -> String {
     diffs
         .iter()
         .map(|(seed, d)| {
@@ -165,7 +165,7 @@ pub fn seed_list(diffs: &[(Option<u64>, f64)], value: impl Fn(f64) -> String) ->
             format!("{seed}:{}", value(*d))
         })
         .collect::<Vec<_>>()
-        .join(";")
+        .join(sep)
 }
 
 /// A signed number with one decimal (`+8.6`, `−32.0`).
@@ -277,7 +277,7 @@ pub fn markdown(
                 (Verdict::Win, false) => "no",
                 _ => "–",
             },
-            seed_list(&c.seed_diffs, signed).replace(';', ", "),
+            seed_list(&c.seed_diffs, ", ", signed),
         );
     }
     let _ = write!(
@@ -558,7 +558,7 @@ mod tests {
                 .ends_with(",2,1:2.000;7:-3.000"),
             "{text}"
         );
-        assert_eq!(seed_list(&[(None, 1.25)], signed), "?:+1.2");
+        assert_eq!(seed_list(&[(None, 1.25)], ";", signed), "?:+1.2");
     }
 
     #[test]

@@ -38,6 +38,14 @@ fn spec(root: &Path, name: &str, generations: usize) -> TrainSpec {
     s
 }
 
+/// Asserts that training `spec` is refused because its run folder holds a run with other
+/// settings.
+fn assert_not_resumed(spec: &TrainSpec) {
+    let err = ars::train_all([spec], 1, false).expect_err("refused");
+    let text = format!("{err:#}");
+    assert!(text.contains("other settings"), "{text}");
+}
+
 fn read(root: &Path, name: &str, file: &str) -> String {
     std::fs::read_to_string(root.join(name).join(file)).unwrap_or_else(|e| panic!("{file}: {e}"))
 }
@@ -130,9 +138,7 @@ fn a_search_run_with_other_settings_is_not_resumed() {
     ars::train_all([&first], 1, false).expect("train");
     let mut other = spec(&root, "run", 2);
     other.ars.as_mut().expect("ars").noise = 0.1;
-    let err = ars::train_all([&other], 1, false).expect_err("refused");
-    let text = format!("{err:#}");
-    assert!(text.contains("other settings"), "{text}");
+    assert_not_resumed(&other);
     // --retrain starts it again.
     ars::train_all([&other], 1, true).expect("retrain");
     assert!(other.dir.is_done(2));
@@ -173,9 +179,7 @@ fn a_search_with_ssec_records_it_searches_with_the_integrator_and_is_not_resumed
     assert_eq!(p[0], w[0], "the base alone");
     assert_ne!(p[1..], w[1..], "the integrator changed what was searched");
     // Resuming it without SSEC is refused.
-    let again = spec(&root, "with", 3);
-    let err = ars::train_all([&again], 1, false).expect_err("refused");
-    assert!(format!("{err:#}").contains("other settings"), "{err:#}");
+    assert_not_resumed(&spec(&root, "with", 3));
     let _ = std::fs::remove_dir_all(&root);
 }
 
@@ -206,8 +210,7 @@ fn a_search_validates_on_as_many_episodes_as_it_is_told_and_records_the_count() 
     // Resuming with another count is refused.
     let mut again = spec(&root, "one", 2);
     again.ars.as_mut().expect("ars").validation_episodes = 2;
-    let err = ars::train_all([&again], 1, false).expect_err("refused");
-    assert!(format!("{err:#}").contains("other settings"), "{err:#}");
+    assert_not_resumed(&again);
     let _ = std::fs::remove_dir_all(&root);
 }
 

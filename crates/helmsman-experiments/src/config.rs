@@ -71,7 +71,8 @@ pub struct Variant {
 pub enum TrainCurrent {
     /// No current.
     None,
-    /// A random current per episode: speed ~ U(0, `random_current_max_speed`), any direction.
+    /// A random current per episode: speed ~ U(`random_current_min_speed`,
+    /// `random_current_max_speed`), any direction.
     Random,
 }
 
@@ -120,6 +121,9 @@ pub struct TrainConfig {
     /// Largest random current speed of `current = "random"` trainings, 0 to 10 m/s
     /// (default 1.0).
     pub random_current_max_speed: f64,
+    /// Smallest random current speed of `current = "random"` trainings, 0 m/s to
+    /// `random_current_max_speed` (default 0).
+    pub random_current_min_speed: f64,
     /// Guided training.
     pub guide: GuideConfig,
     /// Residual learning (`[train.residual]`): the learned action is a bounded
@@ -424,6 +428,7 @@ impl Default for TrainConfig {
             agent: PathBuf::from("configs/agents/ddpg-thesis.toml"),
             checkpoint_every: 10,
             random_current_max_speed: 1.0,
+            random_current_min_speed: 0.0,
             guide: GuideConfig::default(),
             residual: None,
             learner: Learner::default(),
@@ -783,6 +788,13 @@ impl TrainConfig {
             "train.random_current_max_speed",
             v,
             "0 to 10 m/s",
+        )?;
+        let lo = self.random_current_min_speed;
+        check(
+            lo.is_finite() && (0.0..=v).contains(&lo),
+            "train.random_current_min_speed",
+            lo,
+            "0 m/s to train.random_current_max_speed",
         )?;
         self.ars.validate()?;
         if let Some(r) = &self.residual {

@@ -169,7 +169,10 @@ pub fn training_env(
         TrainCurrent::None => CurrentConfig::default(),
         TrainCurrent::Random => CurrentConfig {
             mode: CurrentMode::Random,
-            speed_range: [0.0, cfg.train.random_current_max_speed],
+            speed_range: [
+                cfg.train.random_current_min_speed,
+                cfg.train.random_current_max_speed,
+            ],
             ..CurrentConfig::default()
         },
     };

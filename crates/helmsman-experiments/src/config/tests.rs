@@ -318,6 +318,99 @@ fn a_negative_random_current_is_refused_when_the_config_is_read() {
 }
 
 #[test]
+fn a_random_current_band_outside_0_to_its_largest_speed_is_refused_when_read() {
+    for (lo, hi) in [
+        ("-0.1", "1.0"),
+        ("1.5", "1.0"),
+        ("nan", "1.0"),
+        ("inf", "1.0"),
+    ] {
+        let e = toml::from_str::<ExperimentConfig>(&format!(
+            "[train]\nrandom_current_min_speed = {lo}\nrandom_current_max_speed = {hi}\n"
+        ))
+        .expect("parses")
+        .validate()
+        .expect_err(lo)
+        .to_string();
+        assert!(e.contains("train.random_current_min_speed"), "{lo}: {e}");
+        assert!(e.to_lowercase().contains(lo), "{lo}: names the value: {e}");
+    }
+    // A band of one speed is a band.
+    toml::from_str::<ExperimentConfig>(
+        "[train]\nrandom_current_min_speed = 0.7\nrandom_current_max_speed = 0.7\n",
+    )
+    .expect("parses")
+    .validate()
+    .expect("a band of one speed");
+}
+
+#[test]
+fn the_random_current_band_reaches_the_training_environment() {
+    let mut cfg = shipped("straight-line-ars-container-table2-long");
+    let variant = cfg.train.variants[0].clone();
+    let band = |cfg: &ExperimentConfig, current| {
+        let env =
+            crate::plan::training_env(cfg, VesselKind::Container, &variant, current).expect("env");
+        (env.current.mode, env.current.speed_range)
+    };
+    use helmsman_env::CurrentMode;
+    assert_eq!(
+        band(&cfg, TrainCurrent::Random),
+        (CurrentMode::Random, [0.0, 1.0]),
+        "the default band"
+    );
+    cfg.train.random_current_min_speed = 0.5;
+    cfg.train.random_current_max_speed = 0.8;
+    assert_eq!(
+        band(&cfg, TrainCurrent::Random),
+        (CurrentMode::Random, [0.5, 0.8])
+    );
+    assert_eq!(
+        band(&cfg, TrainCurrent::None).1,
+        helmsman_env::CurrentConfig::default().speed_range,
+        "a no-current training ignores the band"
+    );
+    assert_ne!(band(&cfg, TrainCurrent::None).0, CurrentMode::Random);
+}
+
+#[test]
+fn the_strong_current_searches_differ_from_their_parents_in_the_current_band_only() {
+    for (child, parent) in [
+        (
+            "straight-line-ars-container-table2-strong-current",
+            "straight-line-ars-container-table2-long-10seeds",
+        ),
+        (
+            "straight-line-ars-tanker-table2-ssec-strong-current",
+            "straight-line-ars-tanker-table2-ssec",
+        ),
+    ] {
+        let (c, p) = (shipped(child), shipped(parent));
+        assert_eq!(
+            (
+                c.train.random_current_min_speed,
+                c.train.random_current_max_speed
+            ),
+            (0.5, 1.0),
+            "{child}"
+        );
+        assert_eq!(
+            p.train.random_current_min_speed, 0.0,
+            "{parent}: the default"
+        );
+        assert_eq!(c.train.variants[0].env, p.train.variants[0].env);
+        assert_ne!(c.train.variants[0].name, p.train.variants[0].name);
+        assert_ne!(c.output, p.output);
+        let mut same = renamed_as(&c, &p);
+        same.train.random_current_min_speed = p.train.random_current_min_speed;
+        assert_eq!(
+            same, p,
+            "{child}: differs beyond the current band, output and variant name"
+        );
+    }
+}
+
+#[test]
 fn every_shipped_agent_file_parses_and_the_residual_variants_differ_where_they_say() {
     let dir = crate::workspace::resolve(Path::new("configs/agents"));
     let mut n = 0;

@@ -511,6 +511,19 @@ fn the_follow_up_random_search_runs_differ_from_their_parents_where_they_say() {
     same.train.currents.clone_from(&random.train.currents);
     assert_eq!(same, random, "the no-current Container run");
 
+    let (calm, random) = (
+        shipped("curved-ars-extended-mariner-no-current"),
+        shipped("curved-ars-extended-mariner"),
+    );
+    assert_eq!(calm.train.currents, [TrainCurrent::None]);
+    zero_only(&calm);
+    zero_only(&random);
+    assert_eq!(calm.train.variants[0].env, random.train.variants[0].env);
+    assert_ne!(calm.output, random.output);
+    let mut same = renamed_as(&calm, &random);
+    same.train.currents.clone_from(&random.train.currents);
+    assert_eq!(same, random, "the no-current curved Mariner run");
+
     let (finer, coarse) = (
         shipped("straight-line-ars-corners-finer"),
         shipped("straight-line-ars-corners"),

@@ -384,6 +384,10 @@ fn the_strong_current_searches_differ_from_their_parents_in_the_current_band_onl
             "straight-line-ars-tanker-table2-ssec-strong-current",
             "straight-line-ars-tanker-table2-ssec",
         ),
+        (
+            "straight-line-ars-container-table2-straight-strong-current",
+            "straight-line-ars-container-table2-straight-long",
+        ),
     ] {
         let (c, p) = (shipped(child), shipped(parent));
         assert_eq!(

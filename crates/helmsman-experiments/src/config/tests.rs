@@ -636,7 +636,7 @@ fn the_longer_container_searches_are_their_table2_ones_with_more_generations() {
 }
 
 #[test]
-fn the_table2_searches_on_other_bases_differ_from_their_parents_in_the_base_only() {
+fn the_searches_on_other_bases_differ_from_their_parents_in_the_base_only() {
     for (child, parent, base) in [
         (
             "straight-line-ars-container-table2-straight",
@@ -647,6 +647,11 @@ fn the_table2_searches_on_other_bases_differ_from_their_parents_in_the_base_only
             "straight-line-ars-tanker-table2-alos",
             "straight-line-ars-tanker-table2",
             "configs/alos-tuned-straight.toml",
+        ),
+        (
+            "curved-ars-extended-mariner-los-no-current",
+            "curved-ars-extended-mariner-no-current",
+            "configs/los.toml",
         ),
     ] {
         let (c, p) = (shipped(child), shipped(parent));

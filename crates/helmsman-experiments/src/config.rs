@@ -791,7 +791,8 @@ impl TrainConfig {
         )?;
         let lo = self.random_current_min_speed;
         check(
-            lo.is_finite() && (0.0..=v).contains(&lo),
+            // v is finite (checked above), so NaN and ±∞ fall outside too.
+            (0.0..=v).contains(&lo),
             "train.random_current_min_speed",
             lo,
             "0 m/s to train.random_current_max_speed",

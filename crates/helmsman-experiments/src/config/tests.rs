@@ -502,31 +502,30 @@ fn the_follow_up_random_search_runs_differ_from_their_parents_where_they_say() {
     same.evaluate.currents.clone_from(&random.evaluate.currents);
     assert_eq!(same, random, "the no-current tanker run");
 
-    let (calm, random) = (
-        shipped("straight-line-ars-container-table2-los-no-current"),
-        shipped("straight-line-ars-container-table2-los"),
-    );
-    assert_eq!(calm.train.currents, [TrainCurrent::None]);
-    zero_only(&calm);
-    zero_only(&random);
-    assert_eq!(calm.train.variants[0].env, random.train.variants[0].env);
-    assert_ne!(calm.output, random.output);
-    let mut same = renamed_as(&calm, &random);
-    same.train.currents.clone_from(&random.train.currents);
-    assert_eq!(same, random, "the no-current Container run");
-
-    let (calm, random) = (
-        shipped("curved-ars-extended-mariner-no-current"),
-        shipped("curved-ars-extended-mariner"),
-    );
-    assert_eq!(calm.train.currents, [TrainCurrent::None]);
-    zero_only(&calm);
-    zero_only(&random);
-    assert_eq!(calm.train.variants[0].env, random.train.variants[0].env);
-    assert_ne!(calm.output, random.output);
-    let mut same = renamed_as(&calm, &random);
-    same.train.currents.clone_from(&random.train.currents);
-    assert_eq!(same, random, "the no-current curved Mariner run");
+    // Parents that score the 0 m/s cell only, as their no-current runs do.
+    for (calm, random) in [
+        (
+            "straight-line-ars-container-table2-los-no-current",
+            "straight-line-ars-container-table2-los",
+        ),
+        (
+            "curved-ars-extended-mariner-no-current",
+            "curved-ars-extended-mariner",
+        ),
+    ] {
+        let (c, r) = (shipped(calm), shipped(random));
+        assert_eq!(c.train.currents, [TrainCurrent::None], "{calm}");
+        zero_only(&c);
+        zero_only(&r);
+        assert_eq!(c.train.variants[0].env, r.train.variants[0].env, "{calm}");
+        assert_ne!(c.output, r.output, "{calm}");
+        let mut same = renamed_as(&c, &r);
+        same.train.currents.clone_from(&r.train.currents);
+        assert_eq!(
+            same, r,
+            "{calm}: differs beyond currents, output and variant"
+        );
+    }
 
     let (finer, coarse) = (
         shipped("straight-line-ars-corners-finer"),

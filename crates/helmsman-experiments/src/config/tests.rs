@@ -608,7 +608,7 @@ fn the_table2_searches_train_on_the_benchmark_path_and_spawn() {
 }
 
 #[test]
-fn the_longer_container_searches_are_their_table2_ones_with_more_generations() {
+fn the_longer_searches_are_their_parents_with_more_generations() {
     for (long, short, factor) in [
         (
             "straight-line-ars-container-table2-long",
@@ -618,6 +618,11 @@ fn the_longer_container_searches_are_their_table2_ones_with_more_generations() {
         (
             "straight-line-ars-container-table2-straight-long",
             "straight-line-ars-container-table2-straight",
+            3,
+        ),
+        (
+            "curved-ars-extended-mariner-los-no-current-long",
+            "curved-ars-extended-mariner-los-no-current",
             3,
         ),
     ] {

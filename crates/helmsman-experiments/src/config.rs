@@ -220,20 +220,20 @@ impl Default for ArsTraining {
     }
 }
 
-/// A `[train.ars.ssec]` key out of range, named in full.
-fn ssec_error(e: helmsman_env::ConfigError) -> Error {
+/// A `[<prefix>.ssec]` key out of range, named in full.
+fn ssec_error(prefix: &str, e: helmsman_env::ConfigError) -> Error {
     match e {
         helmsman_env::ConfigError::OutOfRange {
             field,
             value,
             allowed,
         } => Error::OutOfRange {
-            field: format!("train.ars.{field}"),
+            field: format!("{prefix}.{field}"),
             value: value.to_string(),
             allowed,
         },
         other => Error::OutOfRange {
-            field: "train.ars.ssec".into(),
+            field: format!("{prefix}.ssec"),
             value: other.to_string(),
             allowed: "valid SSEC settings",
         },
@@ -261,26 +261,35 @@ impl ArsTraining {
     }
 
     fn validate(&self) -> Result<()> {
+        self.validate_as("train.ars")
+    }
+
+    /// Checks the bounds, naming each key under `prefix` (e.g. `train.ars`).
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] for the first key out of its range.
+    pub fn validate_as(&self, prefix: &str) -> Result<()> {
+        let key = |k: &str| format!("{prefix}.{k}");
         check(
             (1..=MAX_GENERATIONS).contains(&self.generations),
-            "train.ars.generations",
+            &key("generations"),
             self.generations,
             "1 ..= 1000000",
         )?;
         check(
             self.validate_every >= 1,
-            "train.ars.validate_every",
+            &key("validate_every"),
             self.validate_every,
             "≥ 1",
         )?;
         check(
             (1..=MAX_VALIDATION_EPISODES).contains(&self.validation_episodes),
-            "train.ars.validation_episodes",
+            &key("validation_episodes"),
             self.validation_episodes,
             "1 ..= 1000",
         )?;
         if let Some(ssec) = &self.ssec {
-            ssec.validate().map_err(ssec_error)?;
+            ssec.validate().map_err(|e| ssec_error(prefix, e))?;
         }
         self.search(0).validate().map_err(|e| match e {
             helmsman_ars::ArsError::Config {
@@ -288,12 +297,12 @@ impl ArsTraining {
                 value,
                 allowed,
             } => Error::OutOfRange {
-                field: format!("train.ars.{field}"),
+                field: key(field),
                 value,
                 allowed,
             },
             other => Error::OutOfRange {
-                field: "train.ars".into(),
+                field: prefix.to_owned(),
                 value: other.to_string(),
                 allowed: "valid search settings",
             },

@@ -143,6 +143,12 @@ pub enum Error {
         /// The handler crate's error, as text (it is not `Clone`).
         reason: String,
     },
+    /// A stage stopped by Ctrl-C (or SIGTERM) before all its work ran.
+    #[error("stopped before {what} finished (Ctrl-C or SIGTERM)")]
+    Interrupted {
+        /// The stage.
+        what: &'static str,
+    },
     /// A vessel name that is none of the three models.
     #[error("unknown vessel `{name}` (expected mariner, tanker or container)")]
     UnknownVessel {

@@ -36,6 +36,7 @@ pub mod plan;
 pub mod plot;
 pub mod report;
 pub mod run_store;
+pub mod study;
 pub mod training;
 pub mod vessels;
 pub mod workspace;

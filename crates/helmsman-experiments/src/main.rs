@@ -11,7 +11,7 @@ usage: helmsman <command> [args...]
 commands:
   maneuver step|zigzag|turning-circle ...   standard vessel maneuvers to CSV + SVG
   nomoto ...                                first-order Nomoto identification from a rudder step
-  experiment NAME [--quick] [--retrain] [--config FILE]  reproduce a thesis experiment
+  experiment NAME|--study FILE [--quick] [--retrain] [--report-seed S]  answer a study (configs/studies/)
   train --env FILE --out DIR ...             one DDPG training run
   evaluate (--policy DIR | --los --vessel V) ...  one evaluation on a benchmark path
   tune-los [--config FILE] --out DIR ...     grid search of the LOS, ILOS and ALOS tunings on the training episodes

@@ -1,5 +1,10 @@
-//! `helmsman experiment NAME [--quick] [--retrain] [--config FILE]`: the thesis
-//! experiments. Each reads `configs/experiments/NAME.toml` (or `--config`), trains what
+//! `helmsman experiment NAME [--quick] [--retrain] [--study FILE] [--report-seed S]`:
+//! the studies (`configs/studies/NAME.toml`, or `--study FILE`, which then decides
+//! everything; `all` runs every shipped study), each answered in one pass by
+//! [`crate::study`], ending with its verdict table.
+//!
+//! The figure experiments `training`, `rudder-penalty` and `convergence` (and
+//! `--config FILE`) still run the older drivers: each reads `configs/experiments/NAME.toml` (or `--config`), trains what
 //! is not trained yet (finished trainings are reused, interrupted ones resume from their
 //! last checkpoint), evaluates, and writes tables and figures under `results/NAME/`.
 //! Ctrl-C (or SIGTERM) lets every running training finish its episode and write its
@@ -13,8 +18,19 @@ use std::path::PathBuf;
 use crate::experiment::{Options, Prepared};
 use crate::plan::ExperimentKind;
 
-const USAGE: &str =
-    "usage: helmsman experiment NAME [--quick] [--retrain] [--config FILE] [--holdout-suite SEED]
+const USAGE: &str = "usage: helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED]
+       helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED]
+       helmsman experiment NAME --config FILE [--quick] [--retrain] [--holdout-suite SEED]
+
+  NAME                  a shipped study (configs/studies/NAME.toml), `all` (every shipped
+                        study, then their cells together), or a figure experiment
+  --study FILE          run this study file; it decides everything (NAME is not needed)
+  --quick               the same code path at a tiny size (under a minute)
+  --retrain             train again even where finished trainings exist
+  --report-seed SEED    score the study's rows on the report starts of SEED instead of
+                        the study digest's (trains nothing new: finished runs and tunings
+                        are reused), into <results>/report-seed-SEED/
+  --config FILE         an experiment config of the older drivers
 
   --holdout-suite SEED  evaluate the finished runs of straight-line or curved on a second
                         multi-start suite, its starts drawn from SEED instead of the
@@ -35,8 +51,18 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let mut parser = lexopt::Parser::from_args(args);
     let mut name: Option<String> = None;
     let mut opts = Options::default();
+    let mut study: Option<PathBuf> = None;
+    let mut report_seed: Option<u64> = None;
     while let Some(arg) = parser.next()? {
         match arg {
+            Long("study") => study = Some(PathBuf::from(parser.value()?)),
+            Long("report-seed") => {
+                let v = parser.value()?;
+                match v.to_str().and_then(|t| t.parse::<u64>().ok()) {
+                    Some(seed) => report_seed = Some(seed),
+                    None => bail!("--report-seed takes a seed (a whole number), got {v:?}"),
+                }
+            }
             Long("quick") => opts.quick = true,
             Long("retrain") => opts.retrain = true,
             Long("config") => opts.config = Some(PathBuf::from(parser.value()?)),
@@ -48,7 +74,11 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
                 }
             }
             Short('h') | Long("help") => {
-                println!("{USAGE}\n\nexperiments:");
+                println!(
+                    "{USAGE}\n\nstudies: {}, all",
+                    crate::study::shipped_names().join(", ")
+                );
+                println!("\nfigure experiments:");
                 for k in ExperimentKind::ALL {
                     println!("  {:<16} {}", k.name(), k.description());
                 }
@@ -58,9 +88,28 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             other => return Err(other.unexpected().into()),
         }
     }
+    if let Some(file) = study {
+        if name.is_some() || opts.config.is_some() {
+            bail!("--study FILE decides everything: give no NAME and no --config with it");
+        }
+        return run_studies(&[file], &opts, report_seed);
+    }
     let Some(name) = name else {
         bail!("{USAGE}\nexperiments: {}", known());
     };
+    if opts.config.is_none() {
+        let shipped = crate::study::shipped_names();
+        if name == "all" {
+            let files: Vec<PathBuf> = shipped.iter().map(|n| crate::study::shipped(n)).collect();
+            return run_studies(&files, &opts, report_seed);
+        }
+        if shipped.contains(&name) {
+            return run_studies(&[crate::study::shipped(&name)], &opts, report_seed);
+        }
+    }
+    if report_seed.is_some() {
+        bail!("--report-seed applies to studies; `{name}` is a figure experiment");
+    }
     let Some(kind) = ExperimentKind::from_name(&name) else {
         bail!("unknown experiment `{name}`; known: {}", known());
     };
@@ -72,5 +121,47 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         "{name}: finished in {:.1} min",
         started.elapsed().as_secs_f64() / 60.0
     );
+    Ok(())
+}
+
+/// Runs studies one after the other, prints each verdict table, and with more than one
+/// the count over all their cells.
+fn run_studies(files: &[PathBuf], opts: &Options, report_seed: Option<u64>) -> Result<()> {
+    use crate::evaluation::verdict::Verdict;
+    use crate::study::{file, plan, report};
+    crate::interrupt::install()?;
+    let mut all = Vec::new();
+    for f in files {
+        let resolved = file::load(&crate::workspace::resolve(f))?;
+        let mut popts = plan::PlanOptions {
+            quick: opts.quick,
+            report_seed,
+            out: None,
+        };
+        let mut p = plan::plan(&resolved, &popts)?;
+        if let Some(seed) = report_seed {
+            popts.out = Some(p.out.join(format!("report-seed-{seed}")));
+            let runs_from = p.out.clone();
+            p = plan::plan(&resolved, &popts)?;
+            p.reuse_from(&runs_from);
+        }
+        let v = crate::study::run(&p, opts.retrain)?;
+        println!(
+            "\n{}\n\n{}",
+            crate::study::verdict::sentence(&p, &v),
+            report::verdict_table(&v)
+        );
+        all.extend(v);
+    }
+    if files.len() > 1 {
+        let n = |k: Verdict| all.iter().filter(|c| c.verdict == k).count();
+        println!(
+            "all studies: {} wins, {} ties, {} losses in {} cells",
+            n(Verdict::Win),
+            n(Verdict::Tie),
+            n(Verdict::Loss),
+            all.len()
+        );
+    }
     Ok(())
 }

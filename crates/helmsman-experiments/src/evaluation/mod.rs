@@ -32,6 +32,8 @@ pub mod verdict;
 pub const VALIDATION_EPISODES: u64 = 10;
 /// Seeds of the validation episodes start here (training episodes use other seeds).
 const VALIDATION_SEED: u64 = 0x5EED_0000_0000;
+/// The first validation episode's seed, for planners that keep other sets apart.
+pub const VALIDATION_SEED_BASE: u64 = VALIDATION_SEED;
 /// Cross-track error (m) beyond which an evaluation run counts as diverged.
 pub const EVAL_MAX_CROSS_TRACK: f64 = 10_000.0;
 

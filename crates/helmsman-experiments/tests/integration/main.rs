@@ -5,3 +5,4 @@ mod cli_train;
 mod files;
 mod population_training;
 mod quick_experiment;
+mod study;

@@ -1,0 +1,107 @@
+//! Scoring every row of every cell on its sets, into one typed results grid: each
+//! policy is loaded once per set it is scored on, and nothing is written here.
+
+use std::path::Path;
+
+use super::plan::{Plan, RowKind};
+use super::score::{CellEpisodes, Controller, Set, classical, score, thesis_episode};
+use super::tune::CellTuning;
+use crate::baselines::tuning::law_name;
+use crate::error::Result;
+use crate::evaluation::suite::RunScore;
+
+/// One seed's (or a baseline's) runs on each set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedRuns {
+    /// Training seed; `None` for a baseline.
+    pub seed: Option<u64>,
+    /// Selection episodes.
+    pub selection: Vec<RunScore>,
+    /// Report starts.
+    pub report: Vec<RunScore>,
+    /// The thesis's single start.
+    pub thesis: RunScore,
+}
+
+/// One cell's results: per row of the plan, one [`SeedRuns`] per seed.
+#[derive(Debug, Clone)]
+pub struct CellResults {
+    /// The cell's episodes.
+    pub episodes: CellEpisodes,
+    /// The tuned laws.
+    pub tuning: CellTuning,
+    /// Indexed like [`Plan::rows`].
+    pub rows: Vec<Vec<SeedRuns>>,
+}
+
+/// The results grid: one [`CellResults`] per cell of the plan.
+#[derive(Debug, Clone)]
+pub struct Grid {
+    /// Indexed like [`Plan::cells`].
+    pub cells: Vec<CellResults>,
+}
+
+/// One controller's runs on every set.
+fn runs(
+    plan: &Plan,
+    ci: usize,
+    eps: &CellEpisodes,
+    c: &Controller<'_>,
+    seed: Option<u64>,
+) -> Result<SeedRuns> {
+    let cell = &plan.cells[ci];
+    let thesis = score(plan, cell, c, Set::ThesisStart, &[thesis_episode(cell)])?;
+    Ok(SeedRuns {
+        seed,
+        selection: score(plan, cell, c, Set::Selection, &eps.selection)?,
+        report: score(plan, cell, c, Set::Report, &eps.report)?,
+        thesis: thesis[0],
+    })
+}
+
+/// Scores every row of cell `ci`.
+///
+/// # Errors
+/// An autopilot or policy that cannot be built, or a failed run.
+pub fn evaluate_cell(
+    plan: &Plan,
+    ci: usize,
+    eps: CellEpisodes,
+    tuning: CellTuning,
+) -> Result<CellResults> {
+    let cell = &plan.cells[ci];
+    let mut rows = Vec::with_capacity(plan.rows.len());
+    for row in &plan.rows {
+        let seeds = match &row.kind {
+            RowKind::Fixed(cfg) => {
+                let t = Plan::fixed_tuning(cfg, cell);
+                let ap = classical(cell, &t, Path::new(&row.name))?;
+                vec![runs(plan, ci, &eps, &Controller::Classical(ap), None)?]
+            }
+            RowKind::Tuned(law) => {
+                let t = tuning
+                    .laws
+                    .iter()
+                    .find(|l| l.law == law_name(*law))
+                    .map(|l| l.tuning);
+                match t {
+                    Some(t) => {
+                        let ap = classical(cell, &t, Path::new(&row.name))?;
+                        vec![runs(plan, ci, &eps, &Controller::Classical(ap), None)?]
+                    }
+                    None => Vec::new(),
+                }
+            }
+            RowKind::Learned(arm) => plan
+                .runs_of(ci, *arm)
+                .map(|j| runs(plan, ci, &eps, &Controller::Learned(j), Some(j.seed)))
+                .collect::<Result<Vec<_>>>()?,
+        };
+        rows.push(seeds);
+    }
+    Ok(CellResults {
+        episodes: eps,
+        tuning,
+        rows,
+    })
+}

@@ -1,0 +1,194 @@
+//! Studies: one file per question (`configs/studies/*.toml`), answered in one pass.
+//!
+//! ```text
+//! file (Study, extends, [arm] + [[arms]]) ─▶ plan (cells, rows, start sets, jobs)
+//!   ─▶ tune (each tuned law searched per cell on the selection episodes)
+//!   ─▶ train (the arms' runs, on each cell's fitting distribution)
+//!   ─▶ evaluate (one results grid: selection, report, thesis start)
+//!   ─▶ verdict ─▶ report (study.resolved.toml, runs.csv, verdict.csv, verdict.md)
+//! ```
+//!
+//! Only [`plan`] reads the study type; every later stage takes the [`plan::Plan`].
+//!
+//! ```
+//! use helmsman_experiments::study::{file, plan};
+//! use helmsman_experiments::workspace::resolve;
+//! let r = file::load(&resolve("configs/studies/straight-line.toml".as_ref()))?;
+//! let p = plan::plan(&r, &plan::PlanOptions { quick: true, ..Default::default() })?;
+//! assert_eq!(p.cells.len(), 2); // --quick: the Mariner in two currents
+//! assert!(p.rows.iter().any(|r| r.is_baseline()) && p.rows.iter().any(|r| !r.is_baseline()));
+//! # Ok::<(), helmsman_experiments::Error>(())
+//! ```
+
+pub mod evaluate;
+pub mod file;
+pub mod plan;
+pub mod report;
+pub mod score;
+pub mod stats;
+pub mod tune;
+pub mod verdict;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use crate::error::Result;
+use plan::Plan;
+
+/// Folder of the shipped studies.
+pub const STUDIES: &str = "configs/studies";
+
+/// The shipped study of a name, workspace-relative.
+#[must_use]
+pub fn shipped(name: &str) -> PathBuf {
+    Path::new(STUDIES).join(format!("{name}.toml"))
+}
+
+/// The names of the shipped studies, sorted.
+#[must_use]
+pub fn shipped_names() -> Vec<String> {
+    let dir = crate::workspace::resolve(Path::new(STUDIES));
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            let stem = p.file_stem()?.to_string_lossy().into_owned();
+            (p.extension()? == "toml").then_some(stem)
+        })
+        .collect();
+    names.sort();
+    names
+}
+
+/// `f(0) … f(n − 1)` on up to `threads` threads, in index order; the first error wins.
+fn par_map<T: Send>(
+    n: usize,
+    threads: usize,
+    f: impl Fn(usize) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
+    let next = AtomicUsize::new(0);
+    let mut out: Vec<Option<Result<T>>> = (0..n).map(|_| None).collect();
+    let slots = std::sync::Mutex::new(&mut out);
+    std::thread::scope(|s| {
+        for _ in 0..threads.clamp(1, n.max(1)) {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= n || crate::interrupt::requested() {
+                        break;
+                    }
+                    let r = f(i);
+                    if let Ok(mut g) = slots.lock() {
+                        g[i] = Some(r);
+                    }
+                }
+            });
+        }
+    });
+    out.into_iter()
+        .map(|r| {
+            r.unwrap_or(Err(crate::Error::Interrupted {
+                what: "a study stage",
+            }))
+        })
+        .collect()
+}
+
+/// Runs a planned study: tune, train, evaluate, report; returns the verdicts.
+///
+/// # Errors
+/// Whatever stage failed, with its causes.
+pub fn run(plan: &Plan, retrain: bool) -> anyhow::Result<Vec<verdict::CellVerdict>> {
+    let started = Instant::now();
+    std::fs::create_dir_all(&plan.out)?;
+    eprintln!(
+        "{}: {} cells, {} rows, {} training runs; results in {}",
+        plan.name,
+        plan.cells.len(),
+        plan.rows.len(),
+        plan.jobs.len(),
+        plan.out.display()
+    );
+    let tuned = par_map(plan.cells.len(), plan.threads, |ci| {
+        let cell = &plan.cells[ci];
+        let eps = score::cell_episodes(plan, cell)?;
+        let t = tune::tune_cell(plan, cell, &eps)?;
+        eprintln!(
+            "{}: tuned the baselines of {} ({:.0} s)",
+            plan.name,
+            cell.title,
+            started.elapsed().as_secs_f64()
+        );
+        Ok((eps, t))
+    })?;
+    train(plan, retrain)?;
+    eprintln!(
+        "{}: training done ({:.0} s); scoring every row",
+        plan.name,
+        started.elapsed().as_secs_f64()
+    );
+    let tuned = std::sync::Mutex::new(tuned.into_iter().map(Some).collect::<Vec<_>>());
+    let cells = par_map(plan.cells.len(), plan.threads, |ci| {
+        let taken = tuned.lock().ok().and_then(|mut t| t[ci].take());
+        let Some((eps, t)) = taken else {
+            return Err(crate::Error::Interrupted { what: "scoring" });
+        };
+        let r = evaluate::evaluate_cell(plan, ci, eps, t)?;
+        eprintln!(
+            "{}: scored {} ({:.0} s)",
+            plan.name,
+            plan.cells[ci].title,
+            started.elapsed().as_secs_f64()
+        );
+        Ok(r)
+    })?;
+    let grid = evaluate::Grid { cells };
+    let v = verdict::verdicts(plan, &grid);
+    report::write(plan, &grid, &v)?;
+    eprintln!(
+        "{}: wrote {} ({:.1} min)",
+        plan.name,
+        plan.out.join("verdict.md").display(),
+        started.elapsed().as_secs_f64() / 60.0
+    );
+    Ok(v)
+}
+
+/// Trains every job of the plan that is not finished.
+fn train(plan: &Plan, retrain: bool) -> anyhow::Result<()> {
+    if plan.score_only {
+        let missing: Vec<String> = plan
+            .jobs
+            .iter()
+            .filter(|j| !j.spec.dir.is_done(j.spec.episodes))
+            .map(|j| j.spec.dir.path().display().to_string())
+            .collect();
+        if !missing.is_empty() {
+            anyhow::bail!(
+                "re-scoring needs every run finished; run the study without --report-seed first. Not finished: {}",
+                missing.join(", ")
+            );
+        }
+        return Ok(());
+    }
+    let (ars, ddpg): (Vec<_>, Vec<_>) = plan.jobs.iter().partition(|j| j.spec.ars.is_some());
+    if !ars.is_empty() {
+        crate::training::ars::train_all(ars.iter().map(|j| &j.spec), plan.threads, retrain)?;
+    }
+    if !ddpg.is_empty() {
+        crate::training::train_all(
+            ddpg.iter().map(|j| &j.spec),
+            crate::training::Schedule {
+                parallel: plan.threads,
+                population: 1,
+            },
+            retrain,
+        )?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,264 @@
+//! The study's files, from the plan, the grid and the verdicts only: `study.resolved.toml`
+//! (with its digest), `runs.csv` (every run on every set), `verdict.csv`, `verdict.md`.
+//! Each file is written through a temporary file and a rename.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::evaluate::Grid;
+use super::plan::{Plan, RowKind};
+use super::score::Set;
+use super::verdict::{CellVerdict, report_mean, selection_mean, sentence};
+use crate::error::{Result, write_err};
+
+/// The columns of `verdict.csv`.
+pub const VERDICT_COLUMNS: &str = "study,digest,cell,chosen_arm,best_baseline,diff_mean,\
+diff_ci95_low,diff_ci95_high,p_improve,mean_abs_ye_m_learned,mean_abs_ye_m_baseline,verdict,\
+learned_mean,baseline_mean,gain,rudder_travel_ratio,hard_over_ratio,seeds,report_starts,\
+thesis_start_learned,thesis_start_baseline";
+
+/// Writes `text` to `path` through a temporary sibling and a rename.
+///
+/// # Errors
+/// [`crate::Error::Write`].
+pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    super::tune::create_parent(path)?;
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text).map_err(write_err(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(write_err(path))
+}
+
+/// `study.resolved.toml`: the digest line, then the resolved study.
+#[must_use]
+pub fn resolved_file(plan: &Plan) -> String {
+    format!(
+        "# The resolved study {} (every default written out); its digest names it.\n\
+         digest = \"fnv1a64:{}\"\n{}",
+        plan.file.display(),
+        plan.digest,
+        plan.resolved
+    )
+}
+
+/// `runs.csv`: one line per run of every row, seed and set.
+#[must_use]
+pub fn runs_csv(plan: &Plan, grid: &Grid) -> String {
+    let mut s = String::from(
+        "cell,row,kind,seed,set,episode,reward,mean_abs_ye_m,rudder_travel_rad,hard_over_fraction,final_abs_ye_m\n",
+    );
+    for (cell, res) in plan.cells.iter().zip(&grid.cells) {
+        for (row, seeds) in plan.rows.iter().zip(&res.rows) {
+            let kind = match row.kind {
+                RowKind::Fixed(_) => "fixed",
+                RowKind::Tuned(_) => "tuned",
+                RowKind::Learned(_) => "learned",
+            };
+            for sr in seeds {
+                let seed = sr.seed.map(|s| s.to_string()).unwrap_or_default();
+                let sets = [
+                    (Set::Selection, sr.selection.as_slice()),
+                    (Set::Report, sr.report.as_slice()),
+                    (Set::ThesisStart, std::slice::from_ref(&sr.thesis)),
+                ];
+                for (set, list) in sets {
+                    for (k, r) in list.iter().enumerate() {
+                        let _ = writeln!(
+                            s,
+                            "{},{},{kind},{seed},{},{k},{:?},{:?},{:?},{:?},{:?}",
+                            cell.slug,
+                            csv_field(&row.name),
+                            set.name(),
+                            r.reward,
+                            r.mean_abs_ye,
+                            r.rudder_travel,
+                            r.hard_over_fraction,
+                            r.final_abs_ye
+                        );
+                    }
+                }
+            }
+        }
+    }
+    s
+}
+
+/// A CSV field, quoted when it holds a comma or a quote.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_owned()
+    }
+}
+
+/// `verdict.csv`.
+#[must_use]
+pub fn verdict_csv(plan: &Plan, v: &[CellVerdict]) -> String {
+    let mut s = format!("{VERDICT_COLUMNS}\n");
+    for c in v {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{:.3},{:.3},{:.3},{:.4},{:.2},{:.2},{},{:.3},{:.3},{:.5},{:.4},{:.4},{},{},{:.3},{:.3}",
+            plan.name,
+            plan.digest,
+            csv_field(&c.cell),
+            csv_field(&c.chosen_arm),
+            csv_field(&c.best_baseline),
+            c.diff.mean,
+            c.diff.low,
+            c.diff.high,
+            c.p_improve,
+            c.mean_abs_ye_m.0,
+            c.mean_abs_ye_m.1,
+            c.verdict,
+            c.learned_mean,
+            c.baseline_mean,
+            c.gain,
+            c.rudder_travel_ratio,
+            c.hard_over_ratio,
+            c.seeds,
+            c.starts,
+            c.thesis_start.0,
+            c.thesis_start.1,
+        );
+    }
+    s
+}
+
+/// The verdict table in Markdown (also printed at the end of a run).
+#[must_use]
+pub fn verdict_table(v: &[CellVerdict]) -> String {
+    let mut s = String::from(
+        "| cell | chosen arm | best baseline | learned | baseline | difference [95 % CI] | gain | P(improve) | mean \\|y_e\\| m (learned / baseline) | rudder travel ratio | verdict |\n\
+         |---|---|---|---:|---:|---|---:|---:|---|---:|---|\n",
+    );
+    for c in v {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.1} | {:.1} | {:+.1} [{:+.1}, {:+.1}] | {:+.1} % | {:.2} | {:.1} / {:.1} | {:.2} | **{}** |",
+            c.cell,
+            c.chosen_arm,
+            c.best_baseline,
+            c.learned_mean,
+            c.baseline_mean,
+            c.diff.mean,
+            c.diff.low,
+            c.diff.high,
+            c.gain * 100.0,
+            c.p_improve,
+            c.mean_abs_ye_m.0,
+            c.mean_abs_ye_m.1,
+            c.rudder_travel_ratio,
+            c.verdict
+        );
+    }
+    s
+}
+
+/// Every row's selection and report means per cell, and the effort of each.
+fn rows_table(plan: &Plan, grid: &Grid) -> String {
+    let mut s = String::from("| row | effort (fitting episodes per cell) |");
+    for c in &plan.cells {
+        let _ = write!(s, " {} (selection / report) |", c.title);
+    }
+    s.push_str("\n|---|---:|");
+    s.push_str(&"---|".repeat(plan.cells.len()));
+    s.push('\n');
+    for (ri, row) in plan.rows.iter().enumerate() {
+        let effort = match row.kind {
+            RowKind::Fixed(_) => "0".to_owned(),
+            RowKind::Tuned(_) => grid
+                .cells
+                .first()
+                .and_then(|c| {
+                    let law = crate::baselines::tuning::law_title(match row.kind {
+                        RowKind::Tuned(k) => k,
+                        _ => return None,
+                    });
+                    c.tuning
+                        .laws
+                        .iter()
+                        .find(|l| l.law.eq_ignore_ascii_case(law))
+                        .map(|l| l.episodes.to_string())
+                })
+                .unwrap_or_default(),
+            RowKind::Learned(a) => {
+                let arm = &plan.arms[a];
+                format!("{} × {} seeds", arm.episodes_per_run, arm.seeds.len())
+            }
+        };
+        let _ = write!(s, "| {} | {effort} |", row.name);
+        for res in &grid.cells {
+            let seeds = &res.rows[ri];
+            if seeds.is_empty() {
+                s.push_str(" – |");
+            } else {
+                let _ = write!(
+                    s,
+                    " {:.1} / {:.1} |",
+                    selection_mean(seeds),
+                    report_mean(seeds)
+                );
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// `verdict.md`.
+#[must_use]
+pub fn verdict_md(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> String {
+    let sets = plan.sets;
+    format!(
+        "# {name}: {question}\n\n{sentence}\n\n{table}\n\
+         Study `{file}`, digest `{digest}`{quick}. Report starts: seeds {rs} + k, k < {rn}, drawn \
+         from the digest; selection episodes: seeds {ss} + k, k < {sn}, from each cell's \
+         fitting distribution. The arm of a cell is the one with the best selection mean \
+         over all its seeds; the baseline is the one with the best report mean. Scores \
+         are the cumulative Gaussian reward (σ = 10 m) of a benchmark run.\n\n\
+         ## Every row (mean cumulative Gaussian reward)\n\n{rows}\n\
+         Tuned rows were searched per cell on the selection episodes (effort: selection \
+         episodes run by the search, in the first cell); learned rows' effort is their \
+         training episodes per run.\n\n\
+         ## The thesis's single start (reported, never used to choose)\n\n{thesis}",
+        name = plan.name,
+        question = plan.question,
+        sentence = sentence(plan, v),
+        table = verdict_table(v),
+        file = plan.file.display(),
+        digest = plan.digest,
+        quick = if plan.quick { " (--quick)" } else { "" },
+        rs = sets.report_seed,
+        rn = sets.report,
+        ss = sets.selection_seed,
+        sn = sets.selection,
+        rows = rows_table(plan, grid),
+        thesis = thesis_table(v),
+    )
+}
+
+/// The thesis's start per cell: the chosen arm (mean over seeds) against the baseline.
+fn thesis_table(v: &[CellVerdict]) -> String {
+    let mut s = String::from("| cell | chosen arm | best baseline |\n|---|---:|---:|\n");
+    for c in v {
+        let _ = writeln!(
+            s,
+            "| {} | {:.1} | {:.1} |",
+            c.cell, c.thesis_start.0, c.thesis_start.1
+        );
+    }
+    s
+}
+
+/// Writes every file of the report into the plan's results folder.
+///
+/// # Errors
+/// An unwritable file.
+pub fn write(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> Result<()> {
+    let out = &plan.out;
+    write_atomic(&out.join("study.resolved.toml"), &resolved_file(plan))?;
+    write_atomic(&out.join("runs.csv"), &runs_csv(plan, grid))?;
+    write_atomic(&out.join("verdict.csv"), &verdict_csv(plan, v))?;
+    write_atomic(&out.join("verdict.md"), &verdict_md(plan, grid, v))
+}

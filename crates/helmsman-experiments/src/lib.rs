@@ -14,6 +14,7 @@
 //!   multi-start suite and its verdicts;
 //! - [`training`]: one run, and [`training::train_all`] for every experiment;
 //! - [`report`]: tables, provenance, trajectories, figures;
+//! - [`fidelity`]: the search for the protocol behind the thesis's LOS numbers;
 //! - on top: [`experiment`] (one driver per experiment) and [`cmd`] (one module per
 //!   subcommand), neither of which the modules above depend on.
 //!
@@ -31,6 +32,7 @@ pub mod config;
 pub mod error;
 pub mod evaluation;
 pub mod experiment;
+pub mod fidelity;
 pub mod interrupt;
 pub mod plan;
 pub mod plot;

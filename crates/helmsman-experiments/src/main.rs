@@ -16,6 +16,7 @@ commands:
   evaluate (--policy DIR | --los --vessel V) ...  one evaluation on a benchmark path
   tune-los [--config FILE] --out DIR ...     grid search of the LOS, ILOS and ALOS tunings on the training episodes
   verdict --run DIR [--run DIR ...] --out DIR  one suite verdict over several experiment runs
+  fidelity [--out DIR] ...                   which protocol variant reproduces the thesis's LOS numbers
 
 run `helmsman <command> --help` for the options of a command";
 
@@ -35,6 +36,7 @@ fn main() -> ExitCode {
         Some(Command::Evaluate) => cmd::evaluate::run(args),
         Some(Command::TuneLos) => cmd::tune_los::run(args),
         Some(Command::Verdict) => cmd::verdict::run(args),
+        Some(Command::Fidelity) => cmd::fidelity::run(args),
         Some(Command::Help) => {
             println!("{USAGE}");
             Ok(())

@@ -4,6 +4,7 @@
 
 pub mod evaluate;
 pub mod experiment;
+pub mod fidelity;
 pub mod maneuver;
 pub mod nomoto;
 pub mod train;
@@ -29,6 +30,8 @@ pub enum Command {
     TuneLos,
     /// `verdict`.
     Verdict,
+    /// `fidelity`.
+    Fidelity,
     /// `help`, `-h`, `--help`.
     Help,
 }
@@ -51,6 +54,7 @@ impl Command {
             "evaluate" => Self::Evaluate,
             "tune-los" => Self::TuneLos,
             "verdict" => Self::Verdict,
+            "fidelity" => Self::Fidelity,
             "-h" | "--help" | "help" => Self::Help,
             _ => return None,
         })

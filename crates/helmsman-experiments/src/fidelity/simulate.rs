@@ -522,19 +522,32 @@ mod tests {
 
     #[test]
     fn the_project_variant_is_the_project_evaluation_step_for_step() {
-        // Mariner on Table 2 with the 0.9 m/s current, 400 s: the evaluation harness with
-        // the shipped LOS policy must give the same cumulative reward, to rounding.
+        // Mariner on Table 2 with the 0.9 m/s current, 400 s, started on the first
+        // waypoint (the project's own start needs longer to reach the path): the
+        // evaluation harness with the shipped LOS policy from the same pose must give the
+        // same cumulative reward, to rounding.
         let cell = Cell {
             table: Table::Straight,
             vessel: VesselKind::Mariner,
             current: true,
         };
-        let key = SimKey::of(&Variant::PROJECT, cell);
+        let variant = Variant {
+            start: Start::FirstWaypoint,
+            ..Variant::PROJECT
+        };
+        let key = SimKey::of(&variant, cell);
         let ap = los_autopilot(VesselKind::Mariner).expect("los");
         let ours = simulate(&key, &ap, [400, 100, 400]).expect("run");
         let base = EnvConfig::default();
         let mut env = eval_env(&base, &scoring_path(&key, 160.93)).expect("env");
+        // Table 2's first leg: from (0, 600) m towards (−3880, −4680) m.
+        let psi = (-4680.0f64 - 600.0).atan2(-3880.0);
         let sc = EvalScenario {
+            start: helmsman_env::StartPose {
+                north: 0.0,
+                east: 600.0,
+                psi,
+            },
             current: current_of(&key),
             time_limit: 400.0,
             ..EvalScenario::default()
@@ -542,7 +555,7 @@ mod tests {
         let truth = run_eval(&mut env, &mut LosPolicy::new(ap), &sc).expect("eval");
         let want = truth.metrics.cumulative_gaussian_reward;
         assert_eq!(ours.steps, 400);
-        assert!(want > 10.0, "the run reaches the path: {want}");
+        assert!(want > 100.0, "the run stays near the path: {want}");
         let got = ours.score(Reward::Centred, TimeLimit::Project);
         assert!((got - want).abs() < 1e-9, "{got} vs {want}");
         // The 100-step budget is the first 100 steps of the same run.

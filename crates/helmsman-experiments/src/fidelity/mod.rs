@@ -173,7 +173,7 @@ pub enum FidelityError {
         run: String,
         /// What failed.
         #[source]
-        source: RunError,
+        source: Box<RunError>,
     },
     /// A results file could not be written.
     #[error("results")]

@@ -485,7 +485,7 @@ pub fn run_all(
                         r[i] = Some(res);
                     }
                     let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    if progress_every > 0 && (d % progress_every == 0 || d == keys.len()) {
+                    if progress_every > 0 && (d.is_multiple_of(progress_every) || d == keys.len()) {
                         eprintln!(
                             "fidelity: {d}/{} benchmark runs ({:.0} %), {:.0} s",
                             keys.len(),
@@ -506,7 +506,7 @@ pub fn run_all(
             let fail = |source| FidelityError::Run {
                 cell: key.cell.to_string(),
                 run: key.to_string(),
-                source,
+                source: Box::new(source),
             };
             r.unwrap_or(Err(RunError::Lost)).map_err(fail)
         })

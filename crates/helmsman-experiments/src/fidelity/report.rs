@@ -39,6 +39,28 @@ pub fn departures(v: &Variant) -> String {
     }
 }
 
+/// `v` with the axes that cannot change `cell`'s run set to the project's values (so a
+/// cell's settings name only what matters there).
+#[must_use]
+pub fn relevant(v: &Variant, cell: Cell) -> Variant {
+    let k = super::simulate::SimKey::of(v, cell);
+    Variant {
+        tuning: k.tuning,
+        rudder: k.rudder,
+        start: k.start,
+        switching: k.switching,
+        sideslip: k.sideslip,
+        current: k.current,
+        steering: k.steering,
+        tanker_straight: if k.doubled {
+            super::variant::TankerStraight::Doubled
+        } else {
+            super::variant::TankerStraight::Unscaled
+        },
+        ..*v
+    }
+}
+
 /// `ranking.csv`: one row per variant, best first.
 #[must_use]
 pub fn ranking_csv(ranked: &[Assessed]) -> String {
@@ -174,7 +196,7 @@ fn per_cell(ranked: &[Assessed]) -> String {
                 "| {c} | {:.0} | {n} | {:.0} ({}) |",
                 c.thesis(),
                 b.scores[k],
-                departures(&b.variant)
+                departures(&relevant(&b.variant, *c))
             );
         }
     }

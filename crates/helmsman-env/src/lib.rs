@@ -101,6 +101,12 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+/// The workspace README's Rust example ("A first program"), which uses this crate alone.
+/// Only in doctests and only inside the repository: the file is not part of the package.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct WorkspaceReadmeDoctests;
+
 pub mod config;
 mod env;
 mod error;

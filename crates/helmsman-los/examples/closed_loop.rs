@@ -6,7 +6,7 @@
 //! cargo run -p helmsman-los --example closed_loop --release
 //! cargo run -p helmsman-los --example closed_loop --release -- --lambda 0.05 --lookahead 2.5 --feedforward full --csv out
 //! ```
-//! Options override the tuning of `configs/los.toml` for all vessels. `--path table2` or
+//! Options override the shipped tuning (`LosConfig::default()`) for all vessels. `--path table2` or
 //! `--path table3` follows the thesis's benchmark paths instead (Table 2 waypoints,
 //! Table 3 spline; doubled for the tanker), starting on the path (plus `--offset` to
 //! starboard) with the path heading, and adds mean and max |y_e| to the table;
@@ -73,8 +73,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             o => return Err(format!("unknown option {o}").into()),
         }
     }
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/los.toml");
-    let config = LosConfig::load(&root)?;
+    // The shipped tunings (equal to the repository's `configs/los.toml`, a unit test checks).
+    let config = LosConfig::default();
     let models: [Box<dyn VesselModel>; 3] = [
         Box::new(Mariner::new()),
         Box::new(Tanker::new()),

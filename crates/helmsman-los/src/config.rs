@@ -536,9 +536,20 @@ mod tests {
 
     #[test]
     fn shipped_config_parses_and_matches_defaults() {
+        // The constructors carry the tunings of the repository's `configs/los.toml`, so
+        // that the crate works without that file; this keeps the two equal.
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/los.toml");
         let c = LosConfig::load(&path).unwrap();
+        assert_eq!(c.mariner, LosVesselConfig::mariner());
+        assert_eq!(c.tanker, LosVesselConfig::tanker());
+        assert_eq!(c.container, LosVesselConfig::container());
         assert_eq!(c, LosConfig::default());
+        for name in ["mariner", "tanker", "container"] {
+            assert_eq!(
+                c.vessel(name).unwrap(),
+                &LosVesselConfig::for_vessel(name).unwrap()
+            );
+        }
     }
 
     #[test]

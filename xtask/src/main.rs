@@ -5,7 +5,7 @@
 //! invocations that build `tch`.
 //!
 //! ```text
-//! cargo xtask test                       fmt --check, clippy -D warnings, docs -D warnings, all tests, Python tests
+//! cargo xtask test                       fmt --check, clippy -D warnings, docs -D warnings, all tests, cargo package, Python tests
 //! cargo xtask test-python                the Python bindings' tests only (wheel in target/py-venv)
 //! cargo xtask experiment NAME [ARGS..]   run an experiment (release build)
 //! cargo xtask maneuver ARGS..            standard vessel maneuvers (step, zigzag, turning-circle)
@@ -18,6 +18,7 @@
 //! ```
 
 mod libtorch;
+mod package;
 mod python;
 
 use anyhow::{Context, Result, bail};
@@ -29,8 +30,9 @@ usage: cargo xtask <command> [args...]
 
 commands:
   test                      cargo fmt --check, clippy (-D warnings), docs (-D warnings), every test
-                            of every crate (READMEs as doctests), then the Python bindings' pytest suite (wheel built into target/py-venv)
-  test-python               only that last stage: build the `helmsman` wheel, run its pytest suite
+                            of every crate (READMEs as doctests), `cargo package` of the publishable crates,
+                            then the Python bindings' pytest suite (wheel built into target/py-venv)
+  test-python               only that last stage: build the `helmsman-marine` wheel, run its pytest suite
   experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
                             convergence) in release mode; ARGS go to `helmsman experiment`
   maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)
@@ -167,6 +169,11 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
     let mut c = cargo(root, &lt);
     c.args(["test", "--workspace"]).args(rest);
     let code = status(c)?;
+    if code != ExitCode::SUCCESS {
+        return Ok(code);
+    }
+
+    let code = package::check(root)?;
     if code != ExitCode::SUCCESS {
         return Ok(code);
     }

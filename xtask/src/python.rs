@@ -1,5 +1,5 @@
-//! The Python stage of `cargo xtask test`: builds the `helmsman` wheel
-//! (`crates/helmsman-py`) into a virtual environment under `target/` and runs its
+//! The Python stage of `cargo xtask test`: builds the wheel of the distribution
+//! `helmsman-marine` (import name `helmsman`, `crates/helmsman-py`) into a virtual environment under `target/` and runs its
 //! pytest suite there.
 //!
 //! The venv (`target/py-venv`) is created once with `python3 -m venv` (or
@@ -18,6 +18,8 @@ const REQUIREMENTS: &[&str] = &[
     "numpy==2.4.6",
     "gymnasium==1.4.0",
     "pytest==9.2.0",
+    // The README's example is checked with `mypy --strict` against the package's stubs.
+    "mypy==2.4.1",
 ];
 
 fn run(mut c: Command) -> Result<bool> {

@@ -1,14 +1,15 @@
 //! `helmsman._core.Env`: one [`PathFollowingEnv`] behind the Python `gymnasium.Env`
 //! subclass `helmsman.PathFollowingEnv`.
 
-use helmsman_env::{Env as _, EnvConfig, EpisodeOptions, PathFollowingEnv};
+use helmsman_env::{Env as _, EnvConfig, EpisodeOptions, PathFollowingEnv, ResidualBase};
 use helmsman_vessel::{BodyVelocity, Current, Pose};
-use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::error::{BindError, BindResult};
 use crate::info::info_dict;
+use crate::render::{self, FrameSize};
 use crate::spec;
 
 /// Builds the configuration of the keyword form (see `helmsman.make_env`).
@@ -52,12 +53,23 @@ pub fn action_values(
     Ok(action.as_array().iter().copied().collect())
 }
 
+/// Checks a frame size of `render_mode="rgb_array"` (pixels per side, 16–4096).
+#[pyfunction]
+pub fn check_render_size(width: usize, height: usize) -> PyResult<()> {
+    FrameSize::new(width, height)?;
+    Ok(())
+}
+
 /// One path-following environment of the Rust core (used through
 /// `helmsman.PathFollowingEnv`).
 #[pyclass(module = "helmsman._core", name = "Env")]
 pub struct PyEnv {
     env: PathFollowingEnv,
     seed: u64,
+    /// The positions [north, east] of the episode so far, for the rendered trail.
+    trail: Vec<[f64; 2]>,
+    /// The vessel's last pose; `None` before the first reset.
+    pose: Option<Pose>,
 }
 
 impl PyEnv {
@@ -65,6 +77,8 @@ impl PyEnv {
         Ok(Self {
             env: PathFollowingEnv::new(config)?,
             seed: 0,
+            trail: Vec::new(),
+            pose: None,
         })
     }
 }
@@ -99,6 +113,29 @@ impl PyEnv {
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
         Ok(Self::build(config_from_toml(text)?)?)
+    }
+
+    /// Makes the action a correction to the LOS autopilot's (`guidance` = "los", "ilos"
+    /// or "alos", tuned by `config`, a `configs/los.toml`-style file, or built in): the
+    /// applied rudder action is clip(u_los + authority·a, −1, 1). Before the first reset.
+    #[pyo3(signature = (guidance = "los", authority = 0.5, config = None))]
+    fn set_residual_los(
+        &mut self,
+        guidance: &str,
+        authority: f64,
+        config: Option<std::path::PathBuf>,
+    ) -> PyResult<()> {
+        let base = crate::los::LosBase {
+            autopilot: crate::los::autopilot(self.env.vessel().name(), guidance, config)?,
+            dt: self.env.config().dt,
+        };
+        let base =
+            ResidualBase::new(Box::new(base), authority).map_err(|e| BindError::Env(e.into()))?;
+        let env = PathFollowingEnv::new(self.env.config().clone()).map_err(BindError::from)?;
+        self.env = env.with_residual_base(base);
+        self.pose = None;
+        self.trail.clear();
+        Ok(())
     }
 
     /// The configuration as TOML.
@@ -184,6 +221,9 @@ impl PyEnv {
             .reset_with(seed, &options)
             .map_err(BindError::from)?;
         self.seed = seed;
+        self.trail.clear();
+        self.trail.push([info.pose.north, info.pose.east]);
+        self.pose = Some(info.pose);
         Ok((PyArray1::from_vec(py, obs), info_dict(py, &info, seed)?))
     }
 
@@ -203,6 +243,8 @@ impl PyEnv {
     )> {
         let a = action_values(&action, 1)?;
         let s = self.env.step(&a).map_err(BindError::from)?;
+        self.trail.push([s.info.pose.north, s.info.pose.east]);
+        self.pose = Some(s.info.pose);
         Ok((
             PyArray1::from_vec(py, s.observation),
             s.reward,
@@ -210,5 +252,28 @@ impl PyEnv {
             s.truncated,
             info_dict(py, &s.info, self.seed)?,
         ))
+    }
+
+    /// The frame of the episode so far: a `(height, width, 3)` `uint8` RGB array of the
+    /// path, the trail and the vessel's outline, north up (see `render` in the crate).
+    #[pyo3(signature = (width = 640, height = 480))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        width: usize,
+        height: usize,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let size = FrameSize::new(width, height)?;
+        let pose = self
+            .pose
+            .ok_or(BindError::Env(helmsman_env::EnvError::NotRunning))?;
+        let buf = render::frame(
+            self.env.geometry(),
+            &self.trail,
+            &pose,
+            self.env.vessel().length(),
+            size,
+        )?;
+        Ok(PyArray1::from_vec(py, buf).reshape([height, width, 3])?)
     }
 }

@@ -89,6 +89,12 @@ pub enum BindError {
     /// A vessel model could not be evaluated.
     #[error(transparent)]
     Vessel(#[from] VesselError),
+    /// A frame could not be drawn.
+    #[error("render: {message}")]
+    Render {
+        /// What the bitmap backend reported.
+        message: String,
+    },
     /// A vector sub-environment failed.
     #[error("sub-environment {env}: {source}")]
     SubEnv {

@@ -8,9 +8,7 @@
 //! Build and install it with maturin (see `README.md` of this crate):
 //!
 //! ```text
-//! pip install maturin
-//! maturin build --release -m crates/helmsman-py/Cargo.toml
-//! pip install target/wheels/helmsman-*.whl
+//! pip install ./crates/helmsman-py    # the distribution `helmsman-marine`
 //! ```
 //!
 //! ```text
@@ -28,6 +26,7 @@ mod env;
 pub mod error;
 mod info;
 mod los;
+mod render;
 pub mod spec;
 mod testing;
 pub mod vector;
@@ -46,6 +45,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vessel::Container>()?;
     m.add_class::<los::PyLos>()?;
     m.add_function(wrap_pyfunction!(testing::rollout, m)?)?;
+    m.add_function(wrap_pyfunction!(env::check_render_size, m)?)?;
     m.add("HelmsmanError", py.get_type::<error::HelmsmanError>())?;
     m.add("ConfigError", py.get_type::<error::ConfigError>())?;
     m.add("ActionError", py.get_type::<error::ActionError>())?;

@@ -15,6 +15,8 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use helmsman_env::{Policy, StepInfo};
+
 use crate::error::{BindError, BindResult};
 use crate::spec::vessel_kind;
 
@@ -71,6 +73,55 @@ fn build(name: &str, vessel: &str, config: &LosVesselConfig) -> BindResult<LosAu
     };
     let nomoto = nomoto_model(model.as_ref(), &config)?;
     Ok(LosAutopilot::from_config(&config, nomoto, &params)?)
+}
+
+/// The autopilot of `vessel` with guidance law `guidance` and the tuning of `config` (a
+/// `configs/los.toml`-style file) or the built-in one.
+pub fn autopilot(
+    vessel: &str,
+    guidance: &str,
+    config: Option<std::path::PathBuf>,
+) -> BindResult<LosAutopilot> {
+    let c = vessel_config(vessel, config, None, None)?;
+    build(guidance, vessel, &c)
+}
+
+/// The LOS autopilot as the environment's base controller of residual actions: the
+/// normalised rudder action δ_c / δ_max from a step's info, as `LosAutopilot.act` computes
+/// it in Python. A failed command gives a NaN action, which the environment reports as
+/// its base-action error.
+pub struct LosBase {
+    /// The cascade.
+    pub autopilot: LosAutopilot,
+    /// The control interval, s (steps ILOS/ALOS integrators).
+    pub dt: f64,
+}
+
+impl LosBase {
+    fn input(info: &StepInfo) -> LosInput {
+        LosInput {
+            psi: info.pose.psi,
+            r: info.velocity.r,
+            beta: wrap_to_pi(info.course - info.pose.psi),
+            path: PathErrors::from(&info.path),
+        }
+    }
+}
+
+impl Policy<StepInfo> for LosBase {
+    fn act(&mut self, _observation: &[f64], info: &StepInfo) -> Vec<f64> {
+        let input = Self::input(info);
+        let rudder = if self.autopilot.is_memoryless() {
+            self.autopilot.rudder(&input)
+        } else {
+            self.autopilot.step(&input, self.dt).map(|o| o.rudder)
+        };
+        vec![rudder.map_or(f64::NAN, |d| d / info.rudder_limit)]
+    }
+
+    fn reset(&mut self) {
+        self.autopilot.reset();
+    }
 }
 
 fn vessel_config(

@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use helmsman_env::{CurrentMode, EnvConfig, PathShape, VesselKind};
+use helmsman_env::{CurrentMode, EnvConfig, PathConfig, PathShape, VesselKind};
 
 use crate::error::{BindError, BindResult};
 
@@ -16,7 +16,7 @@ const CURVED_EXTENDED: &str = include_str!("../../../configs/envs/curved-extende
 /// Allowed vessel names.
 pub const VESSELS: &str = "\"mariner\", \"tanker\", \"container\"";
 /// Allowed path names.
-pub const PATHS: &str = "\"straight\", \"curved\"";
+pub const PATHS: &str = "\"straight\", \"curved\", \"table2\"";
 /// Allowed observation names.
 pub const OBSERVATIONS: &str = "\"minimal\", \"extended\"";
 /// Allowed current modes.
@@ -85,7 +85,9 @@ pub fn current_choice(mode: &str, speed: f64, direction: f64) -> BindResult<Curr
 
 /// The configuration of a vessel × path × observation × current: the shipped
 /// `configs/envs/<path>-<observation>.toml` with `vessel` set (and, on the curved path,
-/// the tanker's Table 3 spline scaled by 2 as in the thesis).
+/// the tanker's Table 3 spline scaled by 2 as in the thesis). `"table2"` is the straight
+/// environment on the thesis's straight benchmark path, the Table 2 waypoints (the curved
+/// environment's path already is the curved benchmark, the Table 3 spline).
 pub fn keyword_config(
     vessel: &str,
     path: &str,
@@ -93,11 +95,11 @@ pub fn keyword_config(
     current: CurrentChoice,
 ) -> BindResult<EnvConfig> {
     let text = match (path, observation) {
-        ("straight", "minimal") => STRAIGHT_MINIMAL,
-        ("straight", "extended") => STRAIGHT_EXTENDED,
+        ("straight" | "table2", "minimal") => STRAIGHT_MINIMAL,
+        ("straight" | "table2", "extended") => STRAIGHT_EXTENDED,
         ("curved", "minimal") => CURVED_MINIMAL,
         ("curved", "extended") => CURVED_EXTENDED,
-        ("straight" | "curved", _) => {
+        ("straight" | "curved" | "table2", _) => {
             return Err(BindError::Choice {
                 field: "observation",
                 value: observation.to_owned(),
@@ -114,6 +116,9 @@ pub fn keyword_config(
     };
     let mut config = EnvConfig::from_toml_str(text)?;
     config.vessel = vessel_kind(vessel)?;
+    if path == "table2" {
+        config.path = PathConfig::benchmark(PathShape::Straight, config.vessel);
+    }
     if config.vessel == VesselKind::Tanker && config.path.shape == PathShape::Curved {
         config.path.scale = 2.0;
     }

@@ -113,3 +113,17 @@ def test_clipped_actions_are_flagged():
     _, _, _, _, info = env.step(np.array([1.5]))
     assert info["action_clipped"] and info["clipped_actions"] == 1
     assert info["rudder_command"] == pytest.approx(np.deg2rad(40.0))
+
+
+def test_table2_keyword_is_the_straight_benchmark_path():
+    # The thesis's Table 2 waypoints (north, east), m: the first segment starts at
+    # (0, 600) and heads south-west, so from the NED origin heading north the path angle is
+    # that segment's direction, atan2(-4680 - 600, -3880 - 0).
+    env = helmsman.make_env(vessel="tanker", path="table2")
+    _, info = env.reset(seed=0, options={"start": (0.0, 0.0, 0.0)})
+    assert info["gamma_p"] == pytest.approx(np.arctan2(-4680.0 - 600.0, -3880.0))
+    assert "waypoints = [[0.0, 600.0], [-3880.0, -4680.0]" in env.config_toml \
+        or "table2" in env.config_toml
+    assert env.observation_space.shape == (6,)
+    with pytest.raises(helmsman.ConfigError, match="table2"):
+        helmsman.make_env(path="table9")

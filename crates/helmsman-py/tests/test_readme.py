@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
+
+import pytest
 
 from conftest import ROOT
 
@@ -11,10 +15,14 @@ def python_blocks(section: str) -> list[str]:
     return re.findall(r"```python\n(.*?)```", section, flags=re.S)
 
 
-def test_readme_stepping_example_runs():
+def readme_blocks() -> list[str]:
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     section = text.split("\n## Python\n", 1)[1].split("\n## ", 1)[0]
-    blocks = python_blocks(section)
+    return python_blocks(section)
+
+
+def test_readme_stepping_example_runs():
+    blocks = readme_blocks()
     assert len(blocks) == 2, "a stepping example and a Stable-Baselines3 example"
     stepping, sb3 = blocks
     assert len(stepping.strip().splitlines()) <= 12
@@ -23,3 +31,14 @@ def test_readme_stepping_example_runs():
     assert namespace["steps"] > 0
     # The TD3 example needs stable-baselines3 (not a test dependency): only compiled.
     compile(sb3, "README.md", "exec")
+
+
+def test_readme_stepping_example_passes_mypy_strict(tmp_path):
+    pytest.importorskip("mypy", reason="mypy checks the package's type stubs")
+    example = tmp_path / "example.py"
+    example.write_text(readme_blocks()[0], encoding="utf-8")
+    run = subprocess.run(
+        [sys.executable, "-m", "mypy", "--strict", "--cache-dir", str(tmp_path / "cache"),
+         str(example)],
+        capture_output=True, text=True, check=False)
+    assert run.returncode == 0, run.stdout + run.stderr

@@ -121,3 +121,35 @@ def test_ilos_and_alos_act_on_a_persistent_offset_and_reset(law):
     assert last != pytest.approx(first, abs=1e-6)
     ap.reset()
     assert ap.command(0.0, 0.0, 0.0, 50.0, dt=1.0) == first
+
+
+def test_residual_on_los_with_zero_correction_steers_as_the_autopilot():
+    # The same episode twice: the LOS autopilot's own action in a plain environment, and
+    # the zero correction in the residual environment; every state must agree bitwise.
+    plain = helmsman.make_env(vessel="container", path="curved", current=(0.5, 1.0))
+    residual = helmsman.make_env(vessel="container", path="curved", current=(0.5, 1.0),
+                                 residual="los", authority=0.5)
+    los = helmsman.LosAutopilot("container")
+    _, info_p = plain.reset(seed=4)
+    _, info_r = residual.reset(seed=4)
+    for _ in range(300):
+        _, _, _, _, info_p = plain.step(los.act(info_p))
+        _, _, _, _, info_r = residual.step(np.zeros(1))
+        np.testing.assert_array_equal(info_p["state"], info_r["state"])
+
+
+def test_residual_correction_is_added_with_the_authority():
+    env = helmsman.make_env(vessel="mariner", residual="alos", authority=0.25)
+    los = helmsman.LosAutopilot("mariner", guidance="alos")
+    _, info = env.reset(seed=2)
+    base = los.act(info)[0]
+    _, _, _, _, info = env.step(np.array([0.4]))
+    expected = np.clip(base + 0.25 * 0.4, -1.0, 1.0) * info["rudder_limit"]
+    assert info["rudder_command"] == pytest.approx(expected, abs=1e-12)
+
+
+def test_residual_arguments_are_checked():
+    with pytest.raises(helmsman.ConfigError, match="authority"):
+        helmsman.make_env(residual="los", authority=3.0)
+    with pytest.raises(helmsman.ConfigError, match="guidance"):
+        helmsman.make_env(residual="pid")

@@ -7,13 +7,14 @@ import os
 from typing import Any, Sequence
 
 import numpy as np
+import numpy.typing as npt
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core, _seeding
 from ._core import ConfigError
-from .env import ACTION_SPACE, as_action, box, build_core, core_env_args, read_config
+from .env import ACTION_SPACE, Array, as_action, box, build_core, core_env_args, read_config
 
 
 def _seed_list(seed: int | Sequence[int | None] | None, n: int) -> list[int | None]:
@@ -27,7 +28,7 @@ def _seed_list(seed: int | Sequence[int | None] | None, n: int) -> list[int | No
     return seeds
 
 
-class PathFollowingVectorEnv(VectorEnv):
+class PathFollowingVectorEnv(VectorEnv[Array, Array, Array]):
     """``num_envs`` copies of :class:`helmsman.PathFollowingEnv` (same arguments) in one
     Rust object: ``step`` takes actions of shape (num_envs, 1) and returns numpy arrays
     (observations (num_envs, d) float64, rewards, terminations, truncations) with no
@@ -46,13 +47,13 @@ class PathFollowingVectorEnv(VectorEnv):
     is that of its reset). ``infos=False`` returns empty dicts and spares their cost.
     """
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int = 1, vessel: str = "mariner", path: str = "straight",
                  observation: str = "minimal", current: Any = "none", *,
-                 config: str | os.PathLike | None = None, max_steps: int | None = None,
+                 config: str | os.PathLike[str] | None = None, max_steps: int | None = None,
                  current_speed: float = 0.0, current_direction: float = 0.0,
-                 render_mode: str | None = None, infos: bool = True):
+                 render_mode: str | None = None, infos: bool = True) -> None:
         if render_mode is not None:
             raise ConfigError(f"render_mode = {render_mode!r} is not allowed; expected None")
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -81,7 +82,7 @@ class PathFollowingVectorEnv(VectorEnv):
         return self._core.infos() if self._infos else {}
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None,
-              options: dict[str, Any] | None = None):
+              options: dict[str, Any] | None = None) -> tuple[Array, dict[str, Any]]:
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         if options:
@@ -113,7 +114,8 @@ class PathFollowingVectorEnv(VectorEnv):
         self._started = True
         return obs, self._info()
 
-    def step(self, actions):
+    def step(self, actions: Any) -> tuple[Array, Array, npt.NDArray[np.bool_],
+                                          npt.NDArray[np.bool_], dict[str, Any]]:
         seeds = np.zeros(self.num_envs, dtype=np.uint64)
         for i in np.flatnonzero(self._autoreset):
             seeds[i] = _seeding.draw(self._rngs[i])

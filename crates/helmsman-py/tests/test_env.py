@@ -122,8 +122,8 @@ def test_table2_keyword_is_the_straight_benchmark_path():
     env = helmsman.make_env(vessel="tanker", path="table2")
     _, info = env.reset(seed=0, options={"start": (0.0, 0.0, 0.0)})
     assert info["gamma_p"] == pytest.approx(np.arctan2(-4680.0 - 600.0, -3880.0))
-    assert "waypoints = [[0.0, 600.0], [-3880.0, -4680.0]" in env.config_toml \
-        or "table2" in env.config_toml
+    assert 'builtin = "table2"' in env.config_toml
+    assert 'shape = "straight"' in env.config_toml
     assert env.observation_space.shape == (6,)
     with pytest.raises(helmsman.ConfigError, match="table2"):
         helmsman.make_env(path="table9")

@@ -274,6 +274,6 @@ impl PyEnv {
             self.env.vessel().length(),
             size,
         )?;
-        Ok(PyArray1::from_vec(py, buf).reshape([height, width, 3])?)
+        PyArray1::from_vec(py, buf).reshape([height, width, 3])
     }
 }

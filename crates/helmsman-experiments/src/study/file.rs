@@ -201,7 +201,8 @@ pub struct Baselines {
     /// every selection episode.
     pub search_evaluations: usize,
     /// Rows with a fixed tuning, never searched (default: `LOS` of `configs/los.toml`,
-    /// and `LOS (thesis)`: that file with the thesis's lookahead Δ = 3 L_pp).
+    /// and `LOS (thesis)` of `configs/los-thesis.toml`: the thesis's lookahead
+    /// Δ = 3 L_pp, Nomoto models and PD law).
     pub fixed: Vec<FixedBaseline>,
 }
 
@@ -218,8 +219,8 @@ impl Default for Baselines {
                 },
                 FixedBaseline {
                     name: "LOS (thesis)".into(),
-                    file: PathBuf::from(crate::workspace::LOS_CONFIG),
-                    lookahead_lpp: Some(3.0),
+                    file: PathBuf::from("configs/los-thesis.toml"),
+                    lookahead_lpp: None,
                 },
             ],
         }

@@ -35,6 +35,7 @@
 //! ```
 
 mod actuator;
+pub mod batch;
 mod common;
 mod container;
 pub mod current;
@@ -49,6 +50,7 @@ mod stepper;
 mod tanker;
 
 pub use actuator::RudderActuator;
+pub use batch::{BatchModel, LaneMath, VesselBatch};
 pub use container::Container;
 pub use current::{Current, derivatives_in_current};
 pub use divergence::{CAPSIZE_ROLL, Divergence, MAX_PLAUSIBLE_SPEED};

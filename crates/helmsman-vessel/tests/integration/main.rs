@@ -2,6 +2,7 @@
 //! topic (properties, maneuvers, model guards, agreement with MSS).
 
 mod actuator;
+mod batch;
 mod invariants;
 mod maneuvers;
 mod models;

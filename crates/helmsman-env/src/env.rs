@@ -49,20 +49,28 @@ fn rk4_substep(
     ui: &[f64],
     c: &Current,
 ) -> Result<(), TerminationReason> {
-    stepper.step(m, x, ui, c).map_err(|e| match e {
+    stepper.step(m, x, ui, c).map_err(substep_failure)
+}
+
+/// Why an episode ends when an integration substep fails with `e`.
+pub(crate) fn substep_failure(e: VesselError) -> TerminationReason {
+    match e {
         VesselError::NonFinite {
             what: "next state",
             index,
             ..
         } => TerminationReason::NonFiniteState { index },
         e => TerminationReason::VesselModel(e),
-    })
+    }
 }
 
 /// The path-following environment of thesis §3.2 (see the crate docs).
 pub struct PathFollowingEnv {
     config: EnvConfig,
     vessel: Box<dyn VesselModel>,
+    /// Whether `vessel` is `config.vessel`'s model with `config.rudder_actuator`
+    /// ([`PathFollowingEnv::new`]), so that a [`crate::BatchEnv`] may step it.
+    standard_vessel: bool,
     geometry: PathGeometry,
     observation_space: BoxSpace,
     action_space: BoxSpace,
@@ -82,6 +90,8 @@ pub struct PathFollowingEnv {
     max_steps: usize,
     steps: usize,
     clipped: usize,
+    /// Whether the action of the step in progress was clipped.
+    clipped_now: bool,
     running: bool,
     last: Option<StepInfo>,
     obs: Vec<f64>,
@@ -175,7 +185,9 @@ impl PathFollowingEnv {
     /// As [`PathFollowingEnv::with_model`].
     pub fn new(config: EnvConfig) -> Result<Self, EnvError> {
         let vessel = vessel_model_with(config.vessel, config.rudder_actuator);
-        Self::with_model(config, vessel)
+        let mut env = Self::with_model(config, vessel)?;
+        env.standard_vessel = true;
+        Ok(env)
     }
 
     /// Parses a TOML configuration and builds the environment.
@@ -232,11 +244,13 @@ impl PathFollowingEnv {
             max_steps: config.max_steps,
             steps: 0,
             clipped: 0,
+            clipped_now: false,
             running: false,
             last: None,
             obs: Vec::with_capacity(config.observation.dim()),
             residual: None,
             vessel,
+            standard_vessel: false,
             geometry,
             config,
         })
@@ -586,28 +600,10 @@ impl PathFollowingEnv {
     }
 }
 
-impl Env for PathFollowingEnv {
-    type Info = StepInfo;
-
-    fn observation_space(&self) -> &BoxSpace {
-        &self.observation_space
-    }
-
-    fn action_space(&self) -> &BoxSpace {
-        &self.action_space
-    }
-
-    /// An episode with the default options, with the SSEC of
-    /// [`PathFollowingEnv::with_reset_ssec`] when one is set.
-    fn reset(&mut self, seed: u64) -> Result<(Vec<f64>, StepInfo), EnvError> {
-        let options = EpisodeOptions {
-            ssec: self.reset_ssec,
-            ..EpisodeOptions::default()
-        };
-        self.reset_with(seed, &options)
-    }
-
-    fn step(&mut self, action: &[f64]) -> Result<Step<StepInfo>, EnvError> {
+impl PathFollowingEnv {
+    /// The first phase of a step: checks the action, composes it with a residual base,
+    /// sets the rudder command and keeps the state before the step.
+    pub(crate) fn begin_step(&mut self, action: &[f64]) -> Result<(), EnvError> {
         if !self.running {
             return Err(EnvError::NotRunning);
         }
@@ -622,6 +618,7 @@ impl Env for PathFollowingEnv {
             return Err(EnvError::NonFiniteAction { index: 0, value: a });
         }
         let clipped_now = !(-1.0..=1.0).contains(&a);
+        self.clipped_now = clipped_now;
         if clipped_now {
             self.clipped += 1;
         }
@@ -633,6 +630,12 @@ impl Env for PathFollowingEnv {
         self.vessel.set_rudder_command(&mut self.ui, delta_c);
         self.delta_c = delta_c;
         self.x_prev.copy_from_slice(&self.x);
+        Ok(())
+    }
+
+    /// The second phase: the vessel's substeps over one step; the reason the episode
+    /// ends if one fails.
+    fn integrate(&mut self) -> Option<TerminationReason> {
         let mut reason = None;
         for _ in 0..self.substeps {
             if let Err(r) = rk4_substep(
@@ -646,6 +649,15 @@ impl Env for PathFollowingEnv {
                 break;
             }
         }
+        reason
+    }
+
+    /// The last phase, after the substeps (failed with `reason`, if any): tracking,
+    /// observation, reward and the episode's end.
+    pub(crate) fn finish_step(
+        &mut self,
+        reason: Option<TerminationReason>,
+    ) -> Result<Step<StepInfo>, EnvError> {
         if reason.is_some() {
             // Keep the last finite state: the episode ends on it.
             self.x.copy_from_slice(&self.x_prev);
@@ -657,7 +669,7 @@ impl Env for PathFollowingEnv {
         } else {
             (m.rudder_angle(&self.x) - m.rudder_angle(&self.x_prev)) / self.config.dt
         };
-        let (mut info, state_reason) = self.evaluate_state(rudder_rate, clipped_now)?;
+        let (mut info, state_reason) = self.evaluate_state(rudder_rate, self.clipped_now)?;
         let reason = reason.or(state_reason);
         let t = self.config.termination;
         let reason = reason.or_else(|| {
@@ -724,5 +736,50 @@ impl Env for PathFollowingEnv {
             truncated,
             info,
         })
+    }
+
+    /// The batched path's view of a step in progress: the state (to overwrite with the
+    /// state after the substeps), the input and the current held over it.
+    pub(crate) fn vessel_io(&mut self) -> (&mut [f64], &[f64], Current) {
+        (&mut self.x, &self.ui, self.current)
+    }
+
+    /// Whether the vessel is the configuration's own model (built by
+    /// [`PathFollowingEnv::new`]).
+    pub(crate) fn standard_vessel(&self) -> bool {
+        self.standard_vessel
+    }
+
+    /// The number of integration substeps per step.
+    pub(crate) fn substeps(&self) -> usize {
+        self.substeps
+    }
+}
+
+impl Env for PathFollowingEnv {
+    type Info = StepInfo;
+
+    fn observation_space(&self) -> &BoxSpace {
+        &self.observation_space
+    }
+
+    fn action_space(&self) -> &BoxSpace {
+        &self.action_space
+    }
+
+    /// An episode with the default options, with the SSEC of
+    /// [`PathFollowingEnv::with_reset_ssec`] when one is set.
+    fn reset(&mut self, seed: u64) -> Result<(Vec<f64>, StepInfo), EnvError> {
+        let options = EpisodeOptions {
+            ssec: self.reset_ssec,
+            ..EpisodeOptions::default()
+        };
+        self.reset_with(seed, &options)
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<Step<StepInfo>, EnvError> {
+        self.begin_step(action)?;
+        let reason = self.integrate();
+        self.finish_step(reason)
     }
 }

@@ -101,6 +101,7 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+mod batch;
 pub mod config;
 mod env;
 mod error;
@@ -113,6 +114,7 @@ pub mod reward;
 pub mod ssec;
 mod tracking;
 
+pub use batch::BatchEnv;
 pub use config::{
     BuiltinPath, CurrentConfig, CurrentMode, EnvConfig, PathConfig, PathShape, SpawnConfig,
     TerminationConfig, VesselKind,

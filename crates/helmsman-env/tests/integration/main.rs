@@ -1,6 +1,7 @@
 //! The integration tests of `helmsman-env`, one binary: `common` holds the
 //! scripted test vessel, the others one topic each.
 
+mod batch;
 mod common;
 mod episodes;
 mod observations;

@@ -128,6 +128,9 @@ impl<M: LaneModel<D, I>, const D: usize, const I: usize> Core<M, D, I> {
     pub(crate) fn set_current(&mut self, i: usize, current: Current) -> Result<(), VesselError> {
         check_current(&current)?;
         let (c, l) = self.index(i)?;
+        if self.current[c][l] == current {
+            return Ok(());
+        }
         self.current[c][l] = current;
         self.lane_current[c] = LaneCurrent::new(&self.current[c]);
         Ok(())
@@ -215,5 +218,31 @@ impl<M: LaneModel<D, I>, const D: usize, const I: usize> Core<M, D, I> {
             self.x[c][k][l] = *v;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Container, Mariner, Tanker};
+
+    /// Cruising vessels in a current take the SIMD step: no lane is left to the
+    /// scalar stepper.
+    #[test]
+    fn valid_lanes_need_no_scalar_step() {
+        fn check<M: LaneModel<D, I>, const D: usize, const I: usize>(m: M) {
+            let mut core = Core::new(m, Integrator::Rk4, 0.1, 4).unwrap();
+            for i in 0..4 {
+                core.set_current(i, Current::from_degrees(0.5, 30.0 * i as f64))
+                    .unwrap();
+            }
+            for math in [LaneMath::Exact, LaneMath::Fast] {
+                core.set_math(math);
+                assert_eq!(core.step_chunk(0, [true; 4]), [false; 4], "{math:?}");
+            }
+        }
+        check(Mariner::new());
+        check(Tanker::new());
+        check(Container::new());
     }
 }

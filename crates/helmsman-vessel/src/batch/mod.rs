@@ -42,6 +42,8 @@ mod current;
 mod lanes;
 mod mariner;
 mod tanker;
+#[cfg(test)]
+mod tests;
 
 use self::core::Core;
 pub use self::core::LaneMath;

@@ -13,6 +13,7 @@
 //! cargo xtask helmsman ARGS..            any other subcommand of the `helmsman` binary
 //! cargo xtask bench [ARGS..]             criterion benchmarks (`cargo bench` with libtorch set)
 //! cargo xtask bench population           population update rates, one line per case
+//! cargo xtask bench rollouts             batched against lone environment steps, one line per model and N
 //! cargo xtask provision                  provision libtorch only, and print where it is
 //! cargo xtask env                        print shell `export` lines for using cargo directly
 //! ```
@@ -39,6 +40,7 @@ commands:
   helmsman ARGS             pass ARGS straight to the `helmsman` binary (release mode)
   bench [ARGS]              criterion benchmarks (ARGS go to `cargo bench`)
   bench population          population update rates (P = 1, 4, 12, 24 at 1 and 2 threads), briefly
+  bench rollouts            ns per 1 s environment step, batched (N = 1..1024) against alone, per model
   provision                 install libtorch if needed and report where it is
   env                       print `export` lines so plain `cargo test` finds libtorch
 
@@ -84,6 +86,9 @@ fn run() -> Result<ExitCode> {
         "bench" if rest.first().is_some_and(|a| a == "population") => {
             bench_population(&root, &rest[1..])
         }
+        "bench" if rest.first().is_some_and(|a| a == "rollouts") => {
+            bench_rollouts(&root, &rest[1..])
+        }
         "test-python" => python::test(&root),
         "bench" => {
             let lt = libtorch::ensure(&root)?;
@@ -121,6 +126,28 @@ fn bench_population(root: &Path, rest: &[String]) -> Result<ExitCode> {
         "3",
     ])
     .args(rest);
+    status(c)
+}
+
+/// `cargo xtask bench rollouts [ARGS]`: the environment's rollout bench, briefly (0.5 s
+/// warm-up, 1 s measurement per criterion case, unless ARGS say otherwise); it prints
+/// `rollouts model=<m> n=<N> batched_ns_per_vessel_step=<x> scalar_ns_per_step=<y>`
+/// lines last. No libtorch is involved.
+fn bench_rollouts(root: &Path, rest: &[String]) -> Result<ExitCode> {
+    let mut c = Command::new(cargo_bin());
+    c.current_dir(root).args([
+        "bench",
+        "-p",
+        "helmsman-env",
+        "--bench",
+        "rollouts",
+        "--",
+        "--warm-up-time",
+        "0.5",
+        "--measurement-time",
+        "1",
+    ]);
+    c.args(rest);
     status(c)
 }
 

@@ -1,7 +1,8 @@
 //! Scoring policies on episodes: one episode's return, the mean over seeds, and a whole
-//! generation's candidates spread over several environments, one thread each.
+//! generation's candidates spread over several environments, one thread each, or run
+//! in lockstep in batches of environments ([`score_generation_lockstep`]).
 
-use helmsman_env::{Env, Policy};
+use helmsman_env::{BatchEnv, Env, Policy};
 
 use crate::{ArsError, Generation, LinearPolicy};
 
@@ -99,4 +100,188 @@ where
         }
         Ok(out)
     })
+}
+
+/// [`score_generation`] with each thread's episodes in lockstep: the directions are
+/// shared out over `batches` in contiguous blocks, one thread per batch, and every
+/// episode of a block (both signs of each direction, every episode seed) runs in a
+/// sub-environment of its batch, a sub-environment taking the next episode when its
+/// own ends. The returns, and the error reported, are [`score_generation`]'s bit for
+/// bit, whatever the number and size of the batches.
+///
+/// # Errors
+/// The first failed episode, in direction order.
+pub fn score_generation_lockstep(
+    batches: &mut [BatchEnv],
+    g: &Generation,
+    obs_dim: usize,
+    action_dim: usize,
+) -> Result<Vec<(f64, f64)>, ArsError> {
+    let n = g.directions.len();
+    let workers = batches.len().clamp(1, n.max(1));
+    let per = n.div_ceil(workers);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = batches
+            .iter_mut()
+            .take(workers)
+            .enumerate()
+            .map(|(w, batch)| {
+                let ks = (w * per).min(n)..((w + 1) * per).min(n);
+                s.spawn(move || lockstep_block(batch, g, ks, obs_dim, action_dim))
+            })
+            .collect();
+        let mut out = Vec::with_capacity(n);
+        for h in handles {
+            match h.join() {
+                Ok(block) => out.extend(block?),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        Ok(out)
+    })
+}
+
+/// One episode of a lockstep block: its candidate and seed.
+struct Episode {
+    candidate: usize,
+    seed: u64,
+}
+
+/// A sub-environment's episode in progress: which, its latest observation, its return.
+struct Running {
+    episode: usize,
+    obs: Vec<f64>,
+    total: f64,
+}
+
+/// The directions `ks` of `g`, all their episodes in lockstep in `batch`.
+fn lockstep_block(
+    batch: &mut BatchEnv,
+    g: &Generation,
+    ks: std::ops::Range<usize>,
+    obs_dim: usize,
+    action_dim: usize,
+) -> Result<Vec<(f64, f64)>, ArsError> {
+    if action_dim != 1 {
+        // The environments take one action component: step them one at a time, so
+        // that they report the dimension error as alone.
+        return score_generation(&mut batch.envs_mut()[..1], &sub(g, ks), obs_dim, action_dim);
+    }
+    // Candidates in order: direction k's + then − side.
+    let policies: Vec<Result<LinearPolicy, ArsError>> = ks
+        .clone()
+        .flat_map(|k| [1.0, -1.0].map(|sign| (k, sign)))
+        .map(|(k, sign)| LinearPolicy::new(obs_dim, action_dim, g.candidate(k, sign)))
+        .collect();
+    let seeds = &g.episode_seeds;
+    let episodes: Vec<Episode> = (0..policies.len())
+        .filter(|&c| policies[c].is_ok())
+        .flat_map(|candidate| seeds.iter().map(move |&seed| Episode { candidate, seed }))
+        .collect();
+    let results = run_lockstep(batch, &policies, &episodes);
+    // Assemble in the sequential order: a side's policy, then its episodes by seed.
+    let mut returns = results.into_iter();
+    let mut side = |p: Result<LinearPolicy, ArsError>| -> Result<f64, ArsError> {
+        p?;
+        if seeds.is_empty() {
+            return Ok(0.0);
+        }
+        let mut sum = 0.0;
+        for _ in seeds {
+            sum += returns.next().unwrap_or(Ok(f64::NAN))?;
+        }
+        Ok(sum / seeds.len() as f64)
+    };
+    let mut out = Vec::with_capacity(ks.len());
+    let mut policies = policies.into_iter();
+    while let (Some(plus), Some(minus)) = (policies.next(), policies.next()) {
+        out.push((side(plus)?, side(minus)?));
+    }
+    Ok(out)
+}
+
+/// The generation `g` restricted to the directions `ks`.
+fn sub(g: &Generation, ks: std::ops::Range<usize>) -> Generation {
+    Generation {
+        directions: g.directions[ks].to_vec(),
+        ..g.clone()
+    }
+}
+
+/// Runs `episodes` in the sub-environments of `batch`; each episode's return or error,
+/// in the order of `episodes`.
+fn run_lockstep(
+    batch: &mut BatchEnv,
+    policies: &[Result<LinearPolicy, ArsError>],
+    episodes: &[Episode],
+) -> Vec<Result<f64, ArsError>> {
+    let slots = batch.len();
+    let mut results: Vec<Option<Result<f64, ArsError>>> =
+        (0..episodes.len()).map(|_| None).collect();
+    let mut running: Vec<Option<Running>> = (0..slots).map(|_| None).collect();
+    let mut next = 0;
+    let mut actions = vec![0.0; slots];
+    let mut which = vec![false; slots];
+    loop {
+        for (i, slot) in running.iter_mut().enumerate() {
+            while slot.is_none() && next < episodes.len() {
+                let e = &episodes[next];
+                match batch.env_mut(i).reset(e.seed) {
+                    Ok((obs, _)) => {
+                        *slot = Some(Running {
+                            episode: next,
+                            obs,
+                            total: 0.0,
+                        });
+                    }
+                    Err(source) => {
+                        results[next] = Some(Err(ArsError::Episode {
+                            seed: e.seed,
+                            source,
+                        }))
+                    }
+                }
+                next += 1;
+            }
+        }
+        if running.iter().all(Option::is_none) {
+            break;
+        }
+        for (i, slot) in running.iter().enumerate() {
+            which[i] = slot.is_some();
+            if let Some(r) = slot {
+                let p = policies[episodes[r.episode].candidate].as_ref();
+                actions[i] = p.map_or(f64::NAN, |p| p.action(&r.obs)[0]);
+            }
+        }
+        let steps = batch.step(&actions, Some(&which));
+        for (slot, step) in running.iter_mut().zip(steps) {
+            let (Some(r), Some(step)) = (slot.as_mut(), step) else {
+                continue;
+            };
+            let e = &episodes[r.episode];
+            match step {
+                Err(source) => {
+                    results[r.episode] = Some(Err(ArsError::Episode {
+                        seed: e.seed,
+                        source,
+                    }));
+                    *slot = None;
+                }
+                Ok(s) => {
+                    r.total += s.reward;
+                    if s.terminated || s.truncated {
+                        results[r.episode] = Some(Ok(r.total));
+                        *slot = None;
+                    } else {
+                        r.obs = s.observation;
+                    }
+                }
+            }
+        }
+    }
+    results
+        .into_iter()
+        .map(|r| r.unwrap_or(Ok(f64::NAN)))
+        .collect()
 }

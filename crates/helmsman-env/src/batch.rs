@@ -148,6 +148,11 @@ impl BatchEnv {
         &mut self.envs[i]
     }
 
+    /// The sub-environments, to step or reset one at a time.
+    pub fn envs_mut(&mut self) -> &mut [PathFollowingEnv] {
+        &mut self.envs
+    }
+
     /// The sub-environments, to hand back (the vessels' batch is only scratch).
     #[must_use]
     pub fn into_envs(self) -> Vec<PathFollowingEnv> {

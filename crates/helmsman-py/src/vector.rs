@@ -6,8 +6,12 @@
 //! previous call (the caller passes `autoreset[i] = true`) is reset from `seeds[i]` by
 //! this call instead of stepped; its action is ignored, its reward is 0 and it is neither
 //! terminated nor truncated.
+//!
+//! The sub-environments that step do so in lockstep through a [`BatchEnv`]: their
+//! vessels' RK4 substeps run together in SIMD lanes, with the same bits as each
+//! environment stepped alone.
 
-use helmsman_env::{Env as _, EnvConfig, PathFollowingEnv, StepInfo};
+use helmsman_env::{BatchEnv, EnvConfig, StepInfo};
 use numpy::ndarray::{Array1, Array2, ArrayView1};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods,
@@ -32,7 +36,7 @@ pub struct Batch {
 
 /// N environments of one configuration.
 pub struct VecCore {
-    envs: Vec<PathFollowingEnv>,
+    envs: BatchEnv,
     last_obs: Array2<f64>,
     /// Each sub-environment's latest info (of its last step or reset) and episode seed;
     /// empty before the first reset.
@@ -49,9 +53,7 @@ impl VecCore {
                 allowed: "an integer ≥ 1",
             });
         }
-        let envs = (0..num_envs)
-            .map(|_| PathFollowingEnv::new(config.clone()))
-            .collect::<Result<Vec<_>, _>>()?;
+        let envs = BatchEnv::new(config.clone(), num_envs)?;
         let dim = config.observation.dim();
         Ok(Self {
             envs,
@@ -72,7 +74,9 @@ impl VecCore {
     }
 
     fn reset_one(&mut self, i: usize, seed: u64) -> BindResult<()> {
-        let (obs, info) = self.envs[i]
+        let (obs, info) = self
+            .envs
+            .env_mut(i)
             .reset_with(seed, &Default::default())
             .map_err(|source| BindError::SubEnv { env: i, source })?;
         self.last_obs.row_mut(i).assign(&ArrayView1::from(&obs[..]));
@@ -146,22 +150,22 @@ impl VecCore {
             terminated: Array1::from_elem(n, false),
             truncated: Array1::from_elem(n, false),
         };
-        for i in 0..n {
-            if autoreset[i] {
-                self.reset_one(i, seeds[i])?;
-            } else {
-                let s = self.envs[i]
-                    .step(&actions[i..=i])
-                    .map_err(|source| BindError::SubEnv { env: i, source })?;
-                self.last_obs
-                    .row_mut(i)
-                    .assign(&ArrayView1::from(&s.observation[..]));
-                batch.reward[i] = s.reward;
-                batch.terminated[i] = s.terminated;
-                batch.truncated[i] = s.truncated;
-                let seed = self.last_info[i].1;
-                self.set_info(i, s.info, seed);
-            }
+        for i in (0..n).filter(|&i| autoreset[i]) {
+            self.reset_one(i, seeds[i])?;
+        }
+        let stepping: Vec<bool> = autoreset.iter().map(|&r| !r).collect();
+        let steps = self.envs.step(actions, Some(&stepping));
+        for (i, s) in steps.into_iter().enumerate() {
+            let Some(s) = s else { continue };
+            let s = s.map_err(|source| BindError::SubEnv { env: i, source })?;
+            self.last_obs
+                .row_mut(i)
+                .assign(&ArrayView1::from(&s.observation[..]));
+            batch.reward[i] = s.reward;
+            batch.terminated[i] = s.terminated;
+            batch.truncated[i] = s.truncated;
+            let seed = self.last_info[i].1;
+            self.set_info(i, s.info, seed);
         }
         batch.obs.assign(&self.last_obs);
         Ok(batch)

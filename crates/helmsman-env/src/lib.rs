@@ -6,6 +6,8 @@
 //! - [`PathFollowingEnv`]: an MSS vessel ([`helmsman_vessel`]), a path
 //!   ([`helmsman_path`]), a reward ([`reward`]), an observation layout ([`observation`]),
 //!   random spawns and currents, all from one [`EnvConfig`] (TOML, `configs/envs/`).
+//! - [`BatchEnv`]: N [`PathFollowingEnv`] episodes in lockstep, their vessels stepped
+//!   together in SIMD lanes ([`helmsman_vessel::VesselBatch`]), bit for bit as alone.
 //! - [`evaluate`]: runs a policy on a fixed [`EvalScenario`] (benchmark path, fixed
 //!   start, current, time limit, optional SSEC) and returns the trajectory and
 //!   [`EvalMetrics`].

@@ -2,7 +2,9 @@
 //! the Mariner-class cargo vessel, the Esso 190 000 dwt tanker and a high-speed
 //! container ship, behind one [`VesselModel`] trait, with a constant irrotational ocean
 //! current, MSS's actuator limits, fixed-step RK4/Euler [`Stepper`]s and the standard
-//! maneuvers ([`maneuver`]: rudder step, zig-zag, turning circle).
+//! maneuvers ([`maneuver`]: rudder step, zig-zag, turning circle), and [`VesselBatch`]
+//! ([`batch`]), which steps N vessels of one model four at a time in SIMD lanes with
+//! the scalar stepper's bits.
 //!
 //! Raw states and inputs keep MSS's ordering and units, so results compare with MSS row
 //! by row:

@@ -60,12 +60,66 @@ fn text<T: std::fmt::Debug>(t: &T) -> String {
     format!("{t:?}")
 }
 
+/// N sub-environments of a batch, and N environments stepped alone with the same seeds,
+/// actions (clipped ones included) and step masks, agree over 50 steps; ended episodes
+/// are reset from new seeds, and now and then one is stepped after its end. Returns the
+/// number of episode ends and of waypoint switches seen.
+fn lockstep_against_alone(
+    kind: usize,
+    curved: bool,
+    n: usize,
+    max_steps: usize,
+    seed: u64,
+) -> Result<(usize, usize), TestCaseError> {
+    let cfg = config(kind, curved, max_steps);
+    let mut batch = BatchEnv::new(cfg.clone(), n).unwrap();
+    let mut alone: Vec<PathFollowingEnv> = (0..n)
+        .map(|_| PathFollowingEnv::new(cfg.clone()).unwrap())
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut next_seed = seed;
+    for i in 0..n {
+        next_seed = next_seed.wrapping_add(1);
+        let a = batch.env_mut(i).reset(next_seed);
+        let b = alone[i].reset(next_seed);
+        prop_assert_eq!(text(&a), text(&b));
+    }
+    let (mut ends, mut switches) = (0, 0);
+    for _ in 0..50 {
+        let actions: Vec<f64> = (0..n).map(|_| rng.random_range(-1.3..1.3)).collect();
+        let which: Vec<bool> = (0..n).map(|_| rng.random_bool(0.9)).collect();
+        let before: Vec<usize> = alone
+            .iter()
+            .map(|e| e.last_info().map_or(0, |i| i.path.segment.unwrap_or(0)))
+            .collect();
+        let got = batch.step(&actions, Some(&which));
+        for i in 0..n {
+            if !which[i] {
+                prop_assert!(got[i].is_none());
+                continue;
+            }
+            let want = alone[i].step(&[actions[i]]);
+            prop_assert_eq!(text(got[i].as_ref().unwrap()), text(&want), "env {}", i);
+            if let Ok(s) = &want {
+                if s.info.path.segment.unwrap_or(0) != before[i] {
+                    switches += 1;
+                }
+                if (s.terminated || s.truncated) && rng.random_bool(0.8) {
+                    ends += 1;
+                    next_seed = next_seed.wrapping_add(1);
+                    let a = batch.env_mut(i).reset(next_seed);
+                    let b = alone[i].reset(next_seed);
+                    prop_assert_eq!(text(&a), text(&b));
+                }
+            }
+        }
+    }
+    Ok((ends, switches))
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
-    /// N sub-environments of a batch, and N environments stepped alone with the same
-    /// seeds, actions (clipped ones included) and step masks, agree step by step; ended
-    /// episodes are reset from new seeds, and now and then one is stepped after its end.
     #[test]
     fn batch_steps_equal_lone_steps(
         kind in 0usize..3,
@@ -74,51 +128,19 @@ proptest! {
         max_steps in 8usize..30,
         seed in any::<u64>(),
     ) {
-        let cfg = config(kind, curved, max_steps);
-        let mut batch = BatchEnv::new(cfg.clone(), n).unwrap();
-        let mut alone: Vec<PathFollowingEnv> =
-            (0..n).map(|_| PathFollowingEnv::new(cfg.clone()).unwrap()).collect();
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut next_seed = seed;
-        for i in 0..n {
-            next_seed = next_seed.wrapping_add(1);
-            let a = batch.env_mut(i).reset(next_seed);
-            let b = alone[i].reset(next_seed);
-            prop_assert_eq!(text(&a), text(&b));
-        }
-        let (mut ends, mut switches) = (0, 0);
-        for _ in 0..50 {
-            let actions: Vec<f64> = (0..n).map(|_| rng.random_range(-1.3..1.3)).collect();
-            let which: Vec<bool> = (0..n).map(|_| rng.random_bool(0.9)).collect();
-            let before: Vec<usize> = alone
-                .iter()
-                .map(|e| e.last_info().map_or(0, |i| i.path.segment.unwrap_or(0)))
-                .collect();
-            let got = batch.step(&actions, Some(&which));
-            for i in 0..n {
-                if !which[i] {
-                    prop_assert!(got[i].is_none());
-                    continue;
-                }
-                let want = alone[i].step(&[actions[i]]);
-                prop_assert_eq!(text(got[i].as_ref().unwrap()), text(&want), "env {}", i);
-                if let Ok(s) = &want {
-                    if s.info.path.segment.unwrap_or(0) != before[i] {
-                        switches += 1;
-                    }
-                    if (s.terminated || s.truncated) && rng.random_bool(0.8) {
-                        ends += 1;
-                        next_seed = next_seed.wrapping_add(1);
-                        let a = batch.env_mut(i).reset(next_seed);
-                        let b = alone[i].reset(next_seed);
-                        prop_assert_eq!(text(&a), text(&b));
-                    }
-                }
-            }
-        }
-        // Episodes do end within 50 steps of at most 29 (and the straight legs switch).
+        let (ends, _) = lockstep_against_alone(kind, curved, n, max_steps, seed)?;
+        // Episodes of at most 29 steps do end within 50.
         prop_assert!(ends > 0);
-        prop_assert!(curved || switches > 0 || n == 1);
+    }
+}
+
+/// Longer episodes on the short legs: the comparison covers waypoint switches, for
+/// every model.
+#[test]
+fn batch_steps_equal_lone_steps_across_waypoint_switches() {
+    for kind in 0..3 {
+        let (_, switches) = lockstep_against_alone(kind, false, 6, 60, 11).unwrap();
+        assert!(switches > 0, "model {kind}: no switch seen");
     }
 }
 

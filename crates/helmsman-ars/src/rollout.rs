@@ -254,7 +254,10 @@ fn run_lockstep(
                 actions[i] = p.map_or(f64::NAN, |p| p.action(&r.obs)[0]);
             }
         }
-        let steps = batch.step(&actions, Some(&which));
+        // One action and one flag per sub-environment: the lengths always match.
+        let Ok(steps) = batch.step(&actions, Some(&which)) else {
+            break;
+        };
         for (slot, step) in running.iter_mut().zip(steps) {
             let (Some(r), Some(step)) = (slot.as_mut(), step) else {
                 continue;

@@ -97,7 +97,10 @@ impl Batched {
         for (a, o) in self.actions.iter_mut().zip(&self.obs) {
             *a = law(sign, o);
         }
-        let steps = self.envs.step(black_box(&self.actions), None);
+        let steps = self
+            .envs
+            .step(black_box(&self.actions), None)
+            .expect("actions");
         for (i, s) in steps.into_iter().enumerate() {
             let s = s.expect("stepped").expect("step");
             if s.terminated || s.truncated {

@@ -20,6 +20,10 @@ fn batch_model(kind: VesselKind, actuator: RudderActuator) -> BatchModel {
     }
 }
 
+/// Each sub-environment's outcome of a [`BatchEnv::step`]: `None` where it was not
+/// stepped, else what its own [`crate::Env::step`] returns.
+pub type BatchSteps = Vec<Option<Result<Step<StepInfo>, EnvError>>>;
+
 /// N path-following episodes stepped in lockstep: each sub-environment is a
 /// [`PathFollowingEnv`] that resets, tracks the path, observes and rewards as it would
 /// alone, while the vessels' RK4 substeps of all sub-environments that step run
@@ -36,7 +40,7 @@ fn batch_model(kind: VesselKind, actuator: RudderActuator) -> BatchModel {
 ///     batch.env_mut(i).reset(i as u64)?;
 /// }
 /// alone.reset(2)?;
-/// let steps = batch.step(&[0.1, -0.2, 0.3], None);
+/// let steps = batch.step(&[0.1, -0.2, 0.3], None)?;
 /// let s = steps[2].as_ref().unwrap().as_ref().unwrap();
 /// assert_eq!(s, &alone.step(&[0.3])?);
 /// # Ok::<(), helmsman_env::EnvError>(())
@@ -163,15 +167,24 @@ impl BatchEnv {
     /// the one-component action `actions[i]`; the others are left alone and get `None`.
     /// Entry `i` is what `self.env_mut(i).step(&[actions[i]])` returns.
     ///
-    /// Panics if `actions` (or `which`) is not [`Self::len`] long.
+    /// # Errors
+    /// [`EnvError::ActionDimension`] unless `actions` (and `which`) have one entry per
+    /// sub-environment; nothing is stepped then.
     pub fn step(
         &mut self,
         actions: &[f64],
         which: Option<&[bool]>,
-    ) -> Vec<Option<Result<Step<StepInfo>, EnvError>>> {
+    ) -> Result<BatchSteps, EnvError> {
         let n = self.envs.len();
-        assert_eq!(actions.len(), n, "one action per sub-environment");
-        let mut out: Vec<Option<Result<Step<StepInfo>, EnvError>>> = (0..n).map(|_| None).collect();
+        for got in [Some(actions.len()), which.map(<[bool]>::len)]
+            .into_iter()
+            .flatten()
+        {
+            if got != n {
+                return Err(EnvError::ActionDimension { got, expected: n });
+            }
+        }
+        let mut out: BatchSteps = (0..n).map(|_| None).collect();
         for i in 0..n {
             let wanted = which.is_none_or(|w| w[i]);
             self.stepping[i] = false;
@@ -190,7 +203,7 @@ impl BatchEnv {
                 out[i] = Some(self.finish(i, reason));
             }
         }
-        out
+        Ok(out)
     }
 
     /// Starts sub-environment `i`'s step and loads its vessel into the batch.

@@ -116,7 +116,7 @@ pub mod reward;
 pub mod ssec;
 mod tracking;
 
-pub use batch::BatchEnv;
+pub use batch::{BatchEnv, BatchSteps};
 pub use config::{
     BuiltinPath, CurrentConfig, CurrentMode, EnvConfig, PathConfig, PathShape, SpawnConfig,
     TerminationConfig, VesselKind,

@@ -154,7 +154,7 @@ impl VecCore {
             self.reset_one(i, seeds[i])?;
         }
         let stepping: Vec<bool> = autoreset.iter().map(|&r| !r).collect();
-        let steps = self.envs.step(actions, Some(&stepping));
+        let steps = self.envs.step(actions, Some(&stepping))?;
         for (i, s) in steps.into_iter().enumerate() {
             let Some(s) = s else { continue };
             let s = s.map_err(|source| BindError::SubEnv { env: i, source })?;

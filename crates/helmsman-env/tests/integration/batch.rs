@@ -78,10 +78,10 @@ fn lockstep_against_alone(
         .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut next_seed = seed;
-    for i in 0..n {
+    for (i, lone) in alone.iter_mut().enumerate() {
         next_seed = next_seed.wrapping_add(1);
         let a = batch.env_mut(i).reset(next_seed);
-        let b = alone[i].reset(next_seed);
+        let b = lone.reset(next_seed);
         prop_assert_eq!(text(&a), text(&b));
     }
     let (mut ends, mut switches) = (0, 0);
@@ -92,7 +92,7 @@ fn lockstep_against_alone(
             .iter()
             .map(|e| e.last_info().map_or(0, |i| i.path.segment.unwrap_or(0)))
             .collect();
-        let got = batch.step(&actions, Some(&which));
+        let got = batch.step(&actions, Some(&which)).unwrap();
         for i in 0..n {
             if !which[i] {
                 prop_assert!(got[i].is_none());
@@ -151,4 +151,7 @@ fn environments_that_cannot_share_a_batch_are_refused() {
     assert!(BatchEnv::from_envs(vec![a, b]).is_err());
     assert!(BatchEnv::from_envs(Vec::new()).is_err());
     assert!(BatchEnv::new(EnvConfig::default(), 0).is_err());
+    let mut batch = BatchEnv::new(EnvConfig::default(), 2).unwrap();
+    assert!(batch.step(&[0.0], None).is_err());
+    assert!(batch.step(&[0.0, 0.0], Some(&[true])).is_err());
 }

@@ -104,8 +104,8 @@ fn lockstep_against_alone(
                 if s.info.path.segment.unwrap_or(0) != before[i] {
                     switches += 1;
                 }
+                ends += usize::from(s.terminated || s.truncated);
                 if (s.terminated || s.truncated) && rng.random_bool(0.8) {
-                    ends += 1;
                     next_seed = next_seed.wrapping_add(1);
                     let a = batch.env_mut(i).reset(next_seed);
                     let b = alone[i].reset(next_seed);

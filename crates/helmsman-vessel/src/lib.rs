@@ -2,7 +2,9 @@
 //! the Mariner-class cargo vessel, the Esso 190 000 dwt tanker and a high-speed
 //! container ship, behind one [`VesselModel`] trait, with a constant irrotational ocean
 //! current, MSS's actuator limits, fixed-step RK4/Euler [`Stepper`]s and the standard
-//! maneuvers ([`maneuver`]: rudder step, zig-zag, turning circle).
+//! maneuvers ([`maneuver`]: rudder step, zig-zag, turning circle), and [`VesselBatch`]
+//! ([`batch`]), which steps N vessels of one model four at a time in SIMD lanes with
+//! the scalar stepper's bits.
 //!
 //! Raw states and inputs keep MSS's ordering and units, so results compare with MSS row
 //! by row:
@@ -35,6 +37,7 @@
 //! ```
 
 mod actuator;
+pub mod batch;
 mod common;
 mod container;
 pub mod current;
@@ -49,6 +52,7 @@ mod stepper;
 mod tanker;
 
 pub use actuator::RudderActuator;
+pub use batch::{BatchModel, LaneMath, VesselBatch};
 pub use container::Container;
 pub use current::{Current, derivatives_in_current};
 pub use divergence::{CAPSIZE_ROLL, Divergence, MAX_PLAUSIBLE_SPEED};

@@ -16,7 +16,7 @@
 //! continues a finished run.
 
 use helmsman_ars::{Ars, ArsState, LinearPolicy, rollout};
-use helmsman_env::{Env, PathFollowingEnv};
+use helmsman_env::{BatchEnv, Env, PathFollowingEnv};
 use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -265,14 +265,33 @@ impl Saved {
     }
 }
 
+/// One batch of training environments per thread, each as wide as that thread's share
+/// of a generation's episodes (both signs of its directions, every episode seed): the
+/// candidates are scored in lockstep, with the same returns as one by one.
+fn lockstep_batches(spec: &TrainSpec, threads: usize) -> Result<Vec<BatchEnv>> {
+    let a = spec.ars.as_ref().map_or(1, |a| {
+        let per_thread = a.directions.div_ceil(threads.max(1));
+        2 * per_thread * a.episodes
+    });
+    (0..threads.max(1))
+        .map(|_| {
+            let envs = (0..a.max(1))
+                .map(|_| training_env(spec))
+                .collect::<Result<Vec<_>>>()?;
+            BatchEnv::from_envs(envs).map_err(|source| Error::Env {
+                path: spec.dir.path().join("env.toml"),
+                source: Box::new(source),
+            })
+        })
+        .collect()
+}
+
 /// Trains (or resumes, or continues) one run; the caller holds its lock.
 fn train_run(spec: &TrainSpec, threads: usize, bar: &ProgressBar) -> Result<(), TrainingError> {
     let rec = record(spec, settings(spec)?);
     let mut val_env = training_env(spec)?;
     let (mut ars, mut saved) = start_or_resume(spec, &rec, &mut val_env)?;
-    let mut envs = (0..threads.max(1))
-        .map(|_| training_env(spec))
-        .collect::<Result<Vec<_>>>()?;
+    let mut envs = lockstep_batches(spec, threads)?;
     bar.set_position(ars.generation());
     while ars.generation() < spec.episodes {
         if crate::interrupt::requested() {
@@ -328,13 +347,13 @@ fn generation(
     spec: &TrainSpec,
     rec: &RunRecord,
     (ars, saved): (&mut Ars, &mut Saved),
-    (envs, val_env): (&mut [PathFollowingEnv], &mut PathFollowingEnv),
+    (envs, val_env): (&mut [BatchEnv], &mut PathFollowingEnv),
     bar: &ProgressBar,
 ) -> Result<(), TrainingError> {
     let err = search_err(&spec.dir);
     let (obs, act) = (ars.policy().obs_dim(), ars.policy().action_dim());
     let g = ars.ask();
-    let returns = rollout::score_generation(envs, &g, obs, act).map_err(&err)?;
+    let returns = rollout::score_generation_lockstep(envs, &g, obs, act).map_err(&err)?;
     let update = ars.tell(&g, &returns).map_err(&err)?;
     let generation = ars.generation();
     if generation.is_multiple_of(rec.validate_every) {

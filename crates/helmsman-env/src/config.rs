@@ -290,13 +290,46 @@ impl Default for EnvConfig {
     }
 }
 
-/// Largest `integration_step`, s.
-const MAX_INTEGRATION_STEP: f64 = 1.0;
-/// Largest `max_steps`.
-const MAX_STEPS: usize = 1_000_000;
+/// Largest `integration_step`, s (the stable RK4 step of the vessel models).
+pub const MAX_INTEGRATION_STEP: f64 = 1.0;
+/// Largest `max_steps` (and `reset` option `max_steps`).
+pub const MAX_STEPS: usize = 1_000_000;
 /// Largest current speed, m/s (currents beyond 10 m/s are outside anything the models
-/// were identified for).
-const MAX_CURRENT: f64 = 10.0;
+/// were identified for): `current.speed`, `current.speed_range`, an evaluation
+/// scenario's current and the `reset` option `current`.
+pub const MAX_CURRENT_SPEED: f64 = 10.0;
+const MAX_CURRENT: f64 = MAX_CURRENT_SPEED;
+
+/// A step budget must be 1 to [`MAX_STEPS`]; the error names `field`. The one check of
+/// `max_steps` and of the `reset` option `max_steps`.
+///
+/// # Errors
+/// [`ConfigError::Count`] naming `field`.
+pub fn check_max_steps(field: &'static str, n: usize) -> Result<(), ConfigError> {
+    if n == 0 || n > MAX_STEPS {
+        return Err(ConfigError::Count {
+            field,
+            value: n,
+            allowed: "1 to 1 000 000 steps",
+        });
+    }
+    Ok(())
+}
+
+/// A current speed must be 0 to [`MAX_CURRENT_SPEED`] m/s; the error names `field`.
+/// The one check of `current.speed`, an evaluation scenario's current and the `reset`
+/// option `current`.
+///
+/// # Errors
+/// [`ConfigError::OutOfRange`] naming `field`.
+pub fn check_current_speed(field: &'static str, speed: f64) -> Result<(), ConfigError> {
+    ConfigError::check(
+        field,
+        speed,
+        (0.0..=MAX_CURRENT_SPEED).contains(&speed),
+        "0 to 10 m/s",
+    )
+}
 
 /// `r` must be finite and ordered, and lie within `[lo, hi]` (`bounds` in words).
 fn interval(
@@ -395,13 +428,7 @@ impl EnvConfig {
             ratio <= 1.0e4,
             "<= 10000 substeps",
         )?;
-        if self.max_steps == 0 || self.max_steps > MAX_STEPS {
-            return Err(ConfigError::Count {
-                field: "max_steps",
-                value: self.max_steps,
-                allowed: "1 to 1 000 000 steps",
-            });
-        }
+        check_max_steps("max_steps", self.max_steps)?;
         ConfigError::positive("path.scale", self.path.scale)?;
         if let Some(r) = self.path.acceptance_radius {
             ConfigError::positive("path.acceptance_radius", r)?;
@@ -444,12 +471,7 @@ impl EnvConfig {
         )?;
         ConfigError::non_negative("spawn.heading_spread", self.spawn.heading_spread)?;
         let c = &self.current;
-        ConfigError::check(
-            "current.speed",
-            c.speed,
-            (0.0..=MAX_CURRENT).contains(&c.speed),
-            "0 to 10 m/s",
-        )?;
+        check_current_speed("current.speed", c.speed)?;
         ConfigError::check(
             "current.direction",
             c.direction,

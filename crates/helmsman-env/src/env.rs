@@ -390,14 +390,8 @@ impl PathFollowingEnv {
             s.validate()?;
         }
         let max_steps = options.max_steps.unwrap_or(self.config.max_steps);
-        if max_steps == 0 {
-            return Err(ConfigError::Count {
-                field: "options.max_steps",
-                value: 0,
-                allowed: ">= 1",
-            }
-            .into());
-        }
+        // The bound of `max_steps`, through the same check.
+        crate::config::check_max_steps("options.max_steps", max_steps)?;
         self.tracker.reset();
         let pose = match options.start {
             Some(p) => {
@@ -440,6 +434,17 @@ impl PathFollowingEnv {
         let (info, reason) = self.evaluate_state(0.0, false)?;
         if let Some(reason) = reason {
             return Err(EnvError::InitialState { reason });
+        }
+        // The bound of the spawn (`spawn.max_distance` below
+        // `termination.max_cross_track`) holds for a start given here too.
+        let off = info.path.eps[1];
+        if options.start.is_some() && !(off.abs() < self.config.termination.max_cross_track) {
+            return Err(ConfigError::Conflict {
+                field: "options.start",
+                reason: "its cross-track distance must be below termination.max_cross_track \
+                         (as spawn.max_distance), or the episode would end at its first step",
+            }
+            .into());
         }
         self.running = true;
         let obs = self.obs.clone();

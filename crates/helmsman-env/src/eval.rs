@@ -107,7 +107,7 @@ impl EvalScenario {
         ConfigError::check(
             "scenario.time_limit",
             self.time_limit,
-            self.time_limit <= 1.0e6,
+            self.time_limit <= MAX_TIME_LIMIT,
             "at most 1 000 000 s (the trajectory keeps every step)",
         )?;
         ConfigError::positive("scenario.settle_band", self.settle_band)?;
@@ -119,13 +119,17 @@ impl EvalScenario {
     }
 }
 
-/// A current must have a finite speed ≥ 0 m/s and a finite direction; the error names
-/// the key (`keys`: speed, direction).
+/// Longest evaluation episode (`scenario.time_limit`), s: the trajectory keeps every step.
+pub const MAX_TIME_LIMIT: f64 = 1.0e6;
+
+/// A current must have a speed of 0 to 10 m/s (the bound of `current.speed`,
+/// [`crate::check_current_speed`]) and a finite direction; the error names the key
+/// (`keys`: speed, direction).
 pub(crate) fn check_current(
     keys: (&'static str, &'static str),
     c: &Current,
 ) -> Result<(), ConfigError> {
-    ConfigError::non_negative(keys.0, c.speed)?;
+    crate::config::check_current_speed(keys.0, c.speed)?;
     ConfigError::check(keys.1, c.direction, c.direction.is_finite(), "finite")
 }
 

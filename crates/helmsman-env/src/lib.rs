@@ -114,14 +114,15 @@ pub mod ssec;
 mod tracking;
 
 pub use config::{
-    BuiltinPath, CurrentConfig, CurrentMode, EnvConfig, PathConfig, PathShape, SpawnConfig,
-    TerminationConfig, VesselKind,
+    BuiltinPath, CurrentConfig, CurrentMode, EnvConfig, MAX_CURRENT_SPEED, MAX_INTEGRATION_STEP,
+    MAX_STEPS, PathConfig, PathShape, SpawnConfig, TerminationConfig, VesselKind,
+    check_current_speed, check_max_steps,
 };
 pub use env::{PathFollowingEnv, vessel_model, vessel_model_with};
 pub use error::{ConfigError, EnvError};
 pub use eval::{
-    EvalMetrics, EvalResult, EvalScenario, SATURATION_LEVEL, StartPose, TrajectorySample, evaluate,
-    evaluate_config,
+    EvalMetrics, EvalResult, EvalScenario, MAX_TIME_LIMIT, SATURATION_LEVEL, StartPose,
+    TrajectorySample, evaluate, evaluate_config,
 };
 pub use info::{EpisodeOptions, StepInfo, TerminationReason};
 pub use observation::{Kinematics, ObservationConfig, ObservationLayout, ObservationScales};

@@ -331,9 +331,25 @@ impl Figure {
         self
     }
 
-    /// Writes the figure as SVG.
+    /// Writes the figure as SVG, atomically: drawn in memory, written to a temporary
+    /// file beside `path` (`.<name>.tmp-<pid>`), synced and renamed over `path`, so that
+    /// a failed or killed write leaves the previous figure, never a torn one.
+    ///
+    /// # Errors
+    /// [`PlotError::Length`] for a series of mismatched lengths, [`PlotError::Draw`]
+    /// when drawing or writing fails (the temporary file is removed).
     pub fn write_svg(&self, path: impl AsRef<Path>) -> Result<(), PlotError> {
         let path = path.as_ref();
+        let mut text = String::new();
+        self.draw(&mut text, path)?;
+        write_atomic(path, text.as_bytes()).map_err(|e| PlotError::Draw {
+            path: path.to_path_buf(),
+            source: e.into(),
+        })
+    }
+
+    /// Draws the figure as SVG into `text` (`path` names it in errors).
+    fn draw(&self, text: &mut String, path: &Path) -> Result<(), PlotError> {
         for p in &self.panels {
             for s in &p.series {
                 let bad = s.x.len() != s.y.len()
@@ -357,7 +373,7 @@ impl Figure {
         let cap_h = if self.caption.is_some() { 40 } else { 0 };
         let (pw, ph) = self.panel_size;
         let size = (pw * cols as u32, ph * rows as u32 + cap_h);
-        let root = SVGBackend::new(path, size).into_drawing_area();
+        let root = SVGBackend::with_string(text, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(e.into()))?;
         let body = if let Some(c) = &self.caption {
             let (top, rest) = root.split_vertically(cap_h);
@@ -374,6 +390,24 @@ impl Figure {
         root.present().map_err(|e| err(e.into()))?;
         Ok(())
     }
+}
+
+/// Writes `bytes` to `path` through a temporary file beside it (synced, then renamed
+/// over `path`); the temporary file is removed when the write fails.
+fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write as _;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let written = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
+        .and_then(|()| std::fs::rename(&tmp, path));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;

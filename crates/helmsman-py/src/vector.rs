@@ -30,6 +30,11 @@ pub struct Batch {
     pub truncated: Array1<bool>,
 }
 
+/// Most sub-environments of one vector environment (`make_vec_env(num_envs)`): beyond
+/// it the environments' memory grows without a useful gain, and a typing slip (10**9)
+/// would end the interpreter instead of raising an error.
+pub const MAX_NUM_ENVS: usize = 10_000;
+
 /// N environments of one configuration.
 pub struct VecCore {
     envs: Vec<PathFollowingEnv>,
@@ -42,11 +47,11 @@ pub struct VecCore {
 impl VecCore {
     /// `num_envs` environments of `config`.
     pub fn new(config: &EnvConfig, num_envs: usize) -> BindResult<Self> {
-        if num_envs == 0 {
+        if num_envs == 0 || num_envs > MAX_NUM_ENVS {
             return Err(BindError::Range {
                 field: "num_envs",
-                value: 0.0,
-                allowed: "an integer ≥ 1",
+                value: num_envs as f64,
+                allowed: "an integer from 1 to 10 000",
             });
         }
         let envs = (0..num_envs)

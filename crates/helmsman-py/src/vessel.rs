@@ -26,7 +26,11 @@ pub fn derivatives(
     Ok(dx)
 }
 
-/// `steps` fixed RK4 steps of `h` s from `x`, the input held.
+/// Steps of one [`rk4`] call between two checks for Ctrl-C.
+pub const RK4_CHUNK: usize = 10_000;
+
+/// `steps` fixed RK4 steps of `h` s from `x`, the input held. `h` meets the bound of
+/// the environment's `integration_step`: (0, 1] s, the stable RK4 step of the models.
 pub fn rk4(
     m: &dyn VesselModel,
     x: &[f64],
@@ -35,6 +39,13 @@ pub fn rk4(
     steps: usize,
     current: Option<(f64, f64)>,
 ) -> BindResult<Vec<f64>> {
+    if !(h > 0.0 && h <= helmsman_env::MAX_INTEGRATION_STEP) {
+        return Err(BindError::Range {
+            field: "h",
+            value: h,
+            allowed: "a step > 0 and ≤ 1 s (the stable RK4 step of the models)",
+        });
+    }
     let mut stepper = Stepper::for_model(m, Integrator::Rk4, h)?;
     let c = current_of(current);
     let mut x = x.to_vec();
@@ -93,14 +104,19 @@ macro_rules! vessel_class {
                 steps: usize,
                 current: Option<(f64, f64)>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-                let x = rk4(
-                    &self.model,
-                    x.as_slice()?,
-                    ui.as_slice()?,
-                    h,
-                    steps,
-                    current,
-                )?;
+                // In chunks, so that Ctrl-C (KeyboardInterrupt) stops a long call.
+                let ui = ui.as_slice()?;
+                let mut x = x.as_slice()?.to_vec();
+                let mut left = steps;
+                loop {
+                    let n = left.min(crate::vessel::RK4_CHUNK);
+                    x = rk4(&self.model, &x, ui, h, n, current)?;
+                    left -= n;
+                    if left == 0 {
+                        break;
+                    }
+                    py.check_signals()?;
+                }
                 Ok(PyArray1::from_vec(py, x))
             }
 

@@ -46,6 +46,17 @@ def test_bad_config_files_raise_config_error_with_the_rust_message(write_toml, t
     assert needle in str(e.value)
 
 
+@pytest.mark.parametrize("kwargs", [
+    {"vessel": "tanker"}, {"path": "curved"}, {"observation": "extended"},
+    {"current": "random"}, {"current": (0.5, 0.0)}, {"max_steps": 10},
+])
+def test_keyword_settings_beside_a_config_file_are_refused_not_ignored(write_toml, kwargs):
+    path = write_toml("max_steps = 50\n")
+    with pytest.raises(helmsman.ConfigError, match=f"{next(iter(kwargs))}.*TOML file"):
+        helmsman.make_env(config=path, **kwargs)
+    assert "max_steps = 50" in helmsman.make_env(config=path).config_toml
+
+
 def test_missing_config_file_raises_config_error(tmp_path):
     with pytest.raises(helmsman.ConfigError, match="no-such.toml"):
         helmsman.make_env(config=tmp_path / "no-such.toml")
@@ -93,6 +104,23 @@ def test_bad_reset_options_raise():
             env.reset(seed=0, options={"max_steps": bad})
 
 
+def test_reset_options_meet_the_bounds_of_make_env():
+    # The same Rust checks as the configuration's current.speed, max_steps and spawn.
+    env = helmsman.make_env()
+    with pytest.raises(helmsman.ConfigError, match=r"current_speed|current\.speed"):
+        helmsman.make_env(current=(1e6, 0.0))
+    with pytest.raises(helmsman.ConfigError, match=r"options\.current\.speed = 1000000.*0 to 10 m/s"):
+        env.reset(seed=0, options={"current": (1e6, 0.0)})
+    with pytest.raises(helmsman.ConfigError, match="max_steps"):
+        helmsman.make_env(max_steps=10**7)
+    with pytest.raises(helmsman.ConfigError, match=r"options\.max_steps.*1 to 1 000 000"):
+        env.reset(seed=0, options={"max_steps": 10**7})
+    with pytest.raises(helmsman.ConfigError, match=r"options\.start.*max_cross_track"):
+        env.reset(seed=0, options={"start": (0.0, 1e300, 0.0)})
+    # Inside the bounds, all three are accepted.
+    env.reset(seed=0, options={"current": (10.0, 0.0), "max_steps": 10**6, "start": (0.0, 50.0, 0.0)})
+
+
 def test_render_mode_other_than_none_is_refused():
     with pytest.raises(helmsman.ConfigError, match="render_mode"):
         helmsman.make_env(render_mode="human")
@@ -113,7 +141,7 @@ def test_vector_env_rejects_bad_actions_before_stepping_any_env():
     assert np.array_equal(envs.step(np.zeros((3, 1)))[0], fresh.step(np.zeros((3, 1)))[0])
 
 
-@pytest.mark.parametrize("n", [0, -2, 1.5, True])
+@pytest.mark.parametrize("n", [0, -2, 1.5, True, 10_001, 10**12])
 def test_vector_env_rejects_bad_num_envs(n):
     with pytest.raises(helmsman.ConfigError, match="num_envs"):
         helmsman.make_vec_env(n)

@@ -67,6 +67,11 @@ def test_bad_vessel_inputs_raise_value_errors():
         ship.derivatives(np.zeros(3), np.zeros(1))
     with pytest.raises(ValueError, match="non-finite input"):
         ship.derivatives(ship.cruise_state(), np.array([np.nan]))
+    # The step meets the bound of the environment's integration_step, (0, 1] s.
+    for h in (1e6, 1.5, 0.0, -0.1, float("nan")):
+        with pytest.raises(helmsman.ConfigError, match=r"h = .* ≤ 1 s"):
+            ship.rk4(ship.cruise_state(), np.zeros(1), h)
+    assert np.all(np.isfinite(ship.rk4(ship.cruise_state(), np.zeros(1), 1.0, steps=20_001)))
 
 
 def test_los_steers_towards_the_path():

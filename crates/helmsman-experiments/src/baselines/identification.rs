@@ -28,7 +28,8 @@ pub struct Identification {
 
 /// Simulates a rudder step of `settings.rudder` from the vessel's cruise state (RK4 at
 /// `settings.dt` for `settings.duration` s, the yaw rate recorded every step) and fits a
-/// first-order Nomoto model over the whole window.
+/// first-order Nomoto model over the whole window, K per radian of the rudder the model
+/// holds (the command saturated at its rudder limit).
 ///
 /// # Errors
 /// [`IdentifyError`] for invalid settings, a failed simulation step or a failed fit.
@@ -51,10 +52,14 @@ pub fn identify(
         time.push(i as f64 * settings.dt);
         yaw_rate.push(model.velocity(&x).r);
     }
+    // The model saturates the command at its rudder limit: the step the response
+    // answers is the saturated one (a command beyond the limit would divide K by the
+    // ratio of the two).
+    let limit = model.rudder_limit();
     let response = StepResponse {
         time,
         yaw_rate,
-        rudder: settings.rudder,
+        rudder: settings.rudder.clamp(-limit, limit),
     };
     let fit = response.fit()?;
     Ok(Identification { response, fit })
@@ -79,4 +84,33 @@ pub fn los_autopilot(
         rudder_rate_limit: model.rudder_rate_limit(),
     };
     Ok(LosAutopilot::from_config(config, nomoto, &vessel)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A command beyond the rudder limit is saturated by the model, so the response is
+    /// that of the limit and so is K: the fit divides by the rudder the model holds.
+    #[test]
+    fn a_command_beyond_the_rudder_limit_identifies_the_same_k_as_the_limit() {
+        let model = helmsman_vessel::Mariner::new();
+        let limit = model.rudder_limit();
+        let at = |rudder: f64| {
+            let settings = IdentificationConfig {
+                rudder,
+                duration: 300.0,
+                dt: 0.5,
+            };
+            identify(&model, &settings).expect("identified")
+        };
+        let (held, beyond) = (at(limit), at(1.5 * limit));
+        assert_eq!(held.response.yaw_rate, beyond.response.yaw_rate);
+        assert_eq!(beyond.response.rudder, limit);
+        let (k_held, k_beyond) = (held.fit.model.k, beyond.fit.model.k);
+        assert!(
+            (k_beyond - k_held).abs() <= 1e-9 * k_held.abs(),
+            "K {k_beyond} at 1.5 × the limit, {k_held} at the limit"
+        );
+    }
 }

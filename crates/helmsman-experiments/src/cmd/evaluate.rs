@@ -18,8 +18,8 @@
 
 use anyhow::{Context, Result, bail};
 use helmsman_env::{
-    Env, EnvConfig, EvalMetrics, EvalScenario, PathConfig, PathFollowingEnv, Policy, StepInfo,
-    VesselKind,
+    Env, EnvConfig, EvalMetrics, EvalResult, EvalScenario, PathConfig, PathFollowingEnv, Policy,
+    StepInfo, VesselKind,
 };
 use helmsman_vessel::RudderActuator;
 use std::ffi::OsString;
@@ -34,6 +34,8 @@ use crate::report::{write_text, write_trajectory};
 use crate::run_store::RunDir;
 use crate::training::load_policy;
 use crate::vessels;
+
+use super::bounds::{ACCEPTANCE_RADIUS, CURRENT_SPEED, PATH_SCALE, TIME_LIMIT, bounded};
 
 const USAGE: &str = "usage: helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) \
 [--path table2|table3] [--scale S] [--acceptance-radius M] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] [--actuator mss|unlimited] --out DIR";
@@ -104,6 +106,24 @@ fn controller(
     })
 }
 
+/// Why an evaluation episode is no result: the simulation failed (the vessel state
+/// became non-finite, the model refused a state, the path tracking failed), with the
+/// time it failed at; `None` for an episode that ran (whatever its score).
+fn simulation_failure(res: &EvalResult) -> Option<String> {
+    use helmsman_env::TerminationReason as T;
+    let t = res.trajectory.last().map_or(0.0, |p| p.t);
+    matches!(
+        res.termination,
+        T::NonFiniteState { .. } | T::VesselModel(_) | T::Tracking(_)
+    )
+    .then(|| {
+        format!(
+            "the simulation failed at t = {t:.1} s ({}): not an episode result",
+            res.termination
+        )
+    })
+}
+
 /// `metrics.toml`: the note, then one `key = value` line per metric.
 fn metrics_toml(note: &str, m: &EvalMetrics) -> String {
     format!(
@@ -127,7 +147,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let (mut policy_dir, mut los, mut vessel, mut out) =
         (None::<PathBuf>, false, None::<VesselKind>, None::<PathBuf>);
     let (mut path, mut scale, mut radius) = ("table2".to_owned(), 1.0f64, None::<f64>);
-    let (mut speed, mut dir_deg, mut ssec, mut limit) = (0.0f64, 0.0f64, false, 6000.0f64);
+    let (mut speed, mut dir_deg, mut ssec, mut limit) = (None, None, false, 6000.0f64);
     let mut rudder = None::<RudderActuator>;
     while let Some(arg) = p.next()? {
         match arg {
@@ -135,14 +155,16 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             Long("los") => los = true,
             Long("vessel") => vessel = Some(vessels::parse(&p.value()?.string()?)?),
             Long("path") => path = p.value()?.string()?,
-            Long("scale") => scale = super::number(&mut p, "--scale")?,
+            Long("scale") => scale = bounded(&mut p, "--scale", &PATH_SCALE)?,
             Long("acceptance-radius") => {
-                radius = Some(super::number(&mut p, "--acceptance-radius")?);
+                radius = Some(bounded(&mut p, "--acceptance-radius", &ACCEPTANCE_RADIUS)?);
             }
-            Long("current-speed") => speed = super::number(&mut p, "--current-speed")?,
-            Long("current-dir") => dir_deg = super::number(&mut p, "--current-dir")?,
+            Long("current-speed") => {
+                speed = Some(bounded(&mut p, "--current-speed", &CURRENT_SPEED)?);
+            }
+            Long("current-dir") => dir_deg = Some(super::number(&mut p, "--current-dir")?),
             Long("ssec") => ssec = true,
-            Long("time-limit") => limit = super::number(&mut p, "--time-limit")?,
+            Long("time-limit") => limit = bounded(&mut p, "--time-limit", &TIME_LIMIT)?,
             Long("actuator") => rudder = Some(actuator(&p.value()?.string()?)?),
             Long("out") => out = Some(PathBuf::from(p.value()?)),
             Short('h') | Long("help") => {
@@ -156,6 +178,17 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         bail!("--out is required\n{USAGE}")
     };
     super::output_folder(&out)?;
+    // Options that do not apply are refused, not ignored.
+    if dir_deg.is_some() && speed.is_none() {
+        bail!("--current-dir needs --current-speed");
+    }
+    if policy_dir.is_some() && vessel.is_some() {
+        bail!(
+            "--vessel applies to --los only: a policy is evaluated on the vessel its run \
+             was trained on (its env.toml)"
+        );
+    }
+    let (speed, dir_deg) = (speed.unwrap_or(0.0), dir_deg.unwrap_or(0.0));
     let bench = match path.as_str() {
         "table2" => PathConfig {
             acceptance_radius: radius,
@@ -183,7 +216,12 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         git_revision()
     );
     write_trajectory(&out.join("trajectory.csv"), &res, &note)?;
-    let text = metrics_toml(&note, &res.metrics);
+    let failure = simulation_failure(&res);
+    let text = match &failure {
+        // No scores that look like an episode's: the reason, and the trajectory so far.
+        Some(why) => format!("{note}failed = {why:?}\n"),
+        None => metrics_toml(&note, &res.metrics),
+    };
     write_text(&out.join("metrics.toml"), &text)?;
     let poly = path_polyline(&bench)?;
     let fig = comparison_figure(
@@ -193,6 +231,12 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         vessels::rudder_display_sign(kind),
     );
     write_svg(&fig, &out.join("plot.svg"))?;
+    if let Some(why) = failure {
+        bail!(
+            "{label}: {why}; the trajectory so far is in {}",
+            out.join("trajectory.csv").display()
+        );
+    }
     print!(
         "{}",
         text.lines()
@@ -201,4 +245,85 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             .collect::<String>()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use helmsman_env::TerminationReason;
+
+    fn result(termination: TerminationReason) -> EvalResult {
+        EvalResult {
+            trajectory: Vec::new(),
+            metrics: EvalMetrics {
+                cumulative_gaussian_reward: 0.0,
+                cumulative_reward: 0.0,
+                mean_abs_cross_track: 0.0,
+                final_abs_cross_track: 0.0,
+                max_abs_cross_track: 0.0,
+                rudder_travel: 0.0,
+                rudder_saturated_fraction: 0.0,
+                settle_time: None,
+                duration: 1.0,
+                steps: 1,
+                reached_end: false,
+                clipped_actions: 0,
+            },
+            termination,
+        }
+    }
+
+    /// A vessel whose simulation fails is no episode result; an episode that ends on
+    /// the path's end, off the path or at the time limit is one.
+    #[test]
+    fn a_failed_simulation_is_reported_and_an_ended_episode_is_not() {
+        let why = simulation_failure(&result(TerminationReason::NonFiniteState { index: 2 }))
+            .expect("a failure");
+        assert!(why.contains("non-finite state component 2"), "{why}");
+        for ended in [
+            TerminationReason::TimeLimit,
+            TerminationReason::EndOfPath,
+            TerminationReason::OffPath { y_e: 4000.0 },
+            TerminationReason::SpeedCollapse { speed: 0.1 },
+        ] {
+            assert_eq!(simulation_failure(&result(ended.clone())), None, "{ended}");
+        }
+    }
+
+    fn args(s: &str) -> Vec<OsString> {
+        s.split_whitespace().map(OsString::from).collect()
+    }
+
+    /// Options that do not apply are refused before anything is read or written.
+    #[test]
+    fn options_that_do_not_apply_are_refused() {
+        let out = std::env::temp_dir().join(format!("helmsman-eval-opts-{}", std::process::id()));
+        let o = out.display();
+        for (cmd, says) in [
+            (
+                format!("--policy no-such-run --vessel tanker --out {o}"),
+                "--vessel applies to --los only",
+            ),
+            (
+                format!("--los --vessel mariner --current-dir 90 --out {o}"),
+                "--current-dir needs --current-speed",
+            ),
+        ] {
+            let e = format!("{:#}", run(args(&cmd)).expect_err(&cmd));
+            assert!(e.contains(says), "{cmd}: {e}");
+        }
+        let e = format!(
+            "{:#}",
+            run(vec![
+                "--los".into(),
+                "--vessel".into(),
+                "mariner".into(),
+                "--out".into(),
+                "".into()
+            ])
+            .expect_err("empty --out")
+        );
+        assert!(e.contains("--out \"\""), "{e}");
+        assert!(!out.exists(), "a refused evaluation wrote its folder");
+    }
 }

@@ -34,7 +34,7 @@ options:
   --dt S                 integration step, s (default 0.1)
   --integrator NAME      rk4 | euler (default rk4)
   --sample S             output interval, s, a multiple of dt (default 1)
-  --current-speed M_S    ocean current speed, m/s (default 0)
+  --current-speed M_S    ocean current speed, 0 to 10 m/s (default 0)
   --current-dir DEG      direction the current flows towards, degrees clockwise from
                          north (default 0)
   --depth M              tanker only: water depth, m (>= 18.5; default 200)
@@ -118,7 +118,8 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
             }
             Long("sample") => a.sample = number(&mut parser, "--sample")?,
             Long("current-speed") => {
-                a.current_speed = Some(number(&mut parser, "--current-speed")?);
+                let b = &super::bounds::CURRENT_SPEED;
+                a.current_speed = Some(super::bounds::bounded(&mut parser, "--current-speed", b)?);
             }
             Long("current-dir") => {
                 a.current_dir_deg = Some(number(&mut parser, "--current-dir")?);
@@ -133,6 +134,7 @@ fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
     a.vessel = vessel.context("missing --vessel mariner|tanker|container")?;
     a.rudder_deg = rudder_deg.context("missing --rudder DEG")?;
     a.out = out.context("missing --out FILE.csv")?;
+    super::output_file(&a.out)?;
     if a.out
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
@@ -292,7 +294,8 @@ fn simulate(
     })
 }
 
-/// Writes the trajectory CSV to `out` and its plot to `svg`.
+/// Writes the trajectory CSV to `out` and its plot to `svg`, each atomically (temporary
+/// file, fsync, rename).
 fn write_outputs(
     m: &dyn VesselModel,
     trajectory: &Trajectory,
@@ -300,13 +303,13 @@ fn write_outputs(
     out: &std::path::Path,
     svg: &std::path::Path,
 ) -> anyhow::Result<()> {
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    let file = std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut csv = Vec::new();
     trajectory
-        .write_csv(std::io::BufWriter::new(file))
+        .write_csv(&mut csv)
         .with_context(|| format!("writing {}", out.display()))?;
+    // Through a temporary file and a rename: a failed rerun keeps the previous CSV.
+    let text = String::from_utf8(csv).context("the trajectory CSV is not UTF-8")?;
+    crate::report::write_text(out, &text)?;
     plot(m, trajectory, caption, svg)
 }
 

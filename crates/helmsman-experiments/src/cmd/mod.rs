@@ -2,6 +2,7 @@
 //! `pub fn run(args: Vec<std::ffi::OsString>) -> anyhow::Result<()>`; [`Command`] names
 //! them for the binary's single dispatch.
 
+pub mod bounds;
 pub mod evaluate;
 pub mod experiment;
 pub mod maneuver;
@@ -85,11 +86,21 @@ pub(crate) fn count(parser: &mut lexopt::Parser, name: &str) -> anyhow::Result<u
 /// Refuses an `--out` folder that is an existing file, before any work is done (the OS
 /// error alone would say only "File exists").
 pub(crate) fn output_folder(path: &std::path::Path) -> anyhow::Result<()> {
+    output_file(path)?;
     if path.exists() && !path.is_dir() {
         bail!(
             "--out {}: an existing file, not a folder; give a folder to write into",
             path.display()
         );
+    }
+    Ok(())
+}
+
+/// Refuses an empty `--out` (which would write into the working folder, or fail with
+/// the operating system's word only).
+pub(crate) fn output_file(path: &std::path::Path) -> anyhow::Result<()> {
+    if path.as_os_str().is_empty() {
+        bail!("--out \"\": give a path to write to");
     }
     Ok(())
 }

@@ -4,7 +4,7 @@
 use std::ffi::OsString;
 
 use super::number;
-use std::io::Write;
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
@@ -107,15 +107,12 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let csv_path = args.out.join(format!("nomoto_{}.csv", ship.name()));
-    let write_csv = || -> std::io::Result<()> {
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&csv_path)?);
-        writeln!(w, "t,r,r_fit")?;
-        for ((t, r), f) in time.iter().zip(r).zip(&r_fit) {
-            writeln!(w, "{t},{r:e},{f:e}")?;
-        }
-        w.flush()
-    };
-    write_csv().with_context(|| format!("writing {}", csv_path.display()))?;
+    let mut csv = String::from("t,r,r_fit\n");
+    for ((t, r), f) in time.iter().zip(r).zip(&r_fit) {
+        let _ = writeln!(csv, "{t},{r:e},{f:e}");
+    }
+    // Through a temporary file and a rename: a failed rerun keeps the previous CSV.
+    crate::report::write_text(&csv_path, &csv)?;
 
     let svg_path = csv_path.with_extension("svg");
     let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();

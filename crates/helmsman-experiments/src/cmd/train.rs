@@ -29,13 +29,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::ffi::OsString;
 use std::path::PathBuf;
 
+use super::bounds::{AUTHORITY, CHECKPOINT_EVERY, CURRENT_SPEED, EPISODES, bounded, bounded_count};
 use crate::config::{GuideConfig, ResidualConfig};
 use crate::plan::{TrainSpec, load_agent, load_env};
 use crate::run_store::RunDir;
 use crate::training::run_training;
 use crate::vessels;
 use crate::workspace::{DEFAULT_AGENT, resolve};
-use helmsman_env::residual::MAX_AUTHORITY;
 
 const USAGE: &str = "usage: helmsman train --env FILE --out DIR [--vessel NAME] [--agent FILE] \
 [--episodes N] [--seed S] [--guided] [--random-current MAX_M_S] [--checkpoint-every N] [--device cpu|cuda] \
@@ -56,16 +56,18 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             Long("out") => out = Some(PathBuf::from(p.value()?)),
             Long("vessel") => vessel = Some(vessels::parse(&p.value()?.string()?)?),
             Long("agent") => agent_file = PathBuf::from(p.value()?),
-            Long("episodes") => episodes = super::count(&mut p, "--episodes")?,
+            Long("episodes") => episodes = bounded_count(&mut p, "--episodes", &EPISODES)?,
             Long("seed") => seed = super::count(&mut p, "--seed")?,
-            Long("checkpoint-every") => every = super::count(&mut p, "--checkpoint-every")?,
+            Long("checkpoint-every") => {
+                every = bounded_count(&mut p, "--checkpoint-every", &CHECKPOINT_EVERY)?;
+            }
             Long("guided") => guided = true,
             Long("random-current") => {
-                random_current = Some(super::number(&mut p, "--random-current")?)
+                random_current = Some(bounded(&mut p, "--random-current", &CURRENT_SPEED)?);
             }
             Long("device") => device = Some(p.value()?.string()?),
             Long("residual") => residual_los = Some(PathBuf::from(p.value()?)),
-            Long("authority") => authority = Some(super::number(&mut p, "--authority")?),
+            Long("authority") => authority = Some(bounded(&mut p, "--authority", &AUTHORITY)?),
             Short('h') | Long("help") => {
                 println!("{USAGE}");
                 return Ok(());
@@ -77,18 +79,12 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         bail!("--env and --out are required\n{USAGE}");
     };
     super::output_folder(&out)?;
-    if episodes == 0 || every == 0 {
-        bail!("--episodes and --checkpoint-every must be ≥ 1");
-    }
     let residual = residual_config(residual_los, authority)?;
     let mut env = load_env(&resolve(&env_file))?;
     if let Some(v) = vessel {
         env.vessel = v;
     }
     if let Some(max) = random_current {
-        if !(0.0..=10.0).contains(&max) {
-            bail!("--random-current {max}: outside the allowed range 0 to 10 m/s");
-        }
         env.current = helmsman_env::CurrentConfig {
             mode: helmsman_env::CurrentMode::Random,
             speed_range: [0.0, max],
@@ -148,11 +144,6 @@ fn residual_config(los: Option<PathBuf>, authority: Option<f64>) -> Result<Optio
         return Ok(None);
     };
     let authority = authority.unwrap_or(ResidualConfig::default().authority);
-    if !(authority > 0.0 && authority <= MAX_AUTHORITY) {
-        bail!(
-            "--authority {authority}: outside the allowed range > 0 and ≤ {MAX_AUTHORITY} rudder limits"
-        );
-    }
     Ok(Some(ResidualConfig {
         los: resolve(&los),
         authority,

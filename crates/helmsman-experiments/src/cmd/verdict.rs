@@ -13,8 +13,10 @@ use std::ffi::OsString;
 use std::path::PathBuf;
 
 use crate::evaluation::chosen::ChosenRows;
-use crate::evaluation::combine::{merge, parse_single_start, read_bounded, read_run};
-use crate::report::combined::{cells, counts, csv, markdown, without_verdict};
+use crate::evaluation::combine::{
+    Merged, RunSuite, merge, parse_single_start, read_bounded, read_run,
+};
+use crate::report::combined::{SingleStart, cells, counts, csv, markdown, without_verdict};
 use crate::report::write_text;
 
 const USAGE: &str = "usage: helmsman verdict --run DIR [--run DIR ...] --out DIR
@@ -94,6 +96,17 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         bail!("two runs are named `{dup}` (their folders' names): give each run once");
     }
     let mut merged = merge(&runs)?;
+    if merged.grid.rows.is_empty() || merged.grid.columns.is_empty() {
+        bail!(
+            "the suites of {} hold no scored cell (suite-runs.csv without rows): there is \
+             nothing to give a verdict on",
+            dirs.iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    check_tables(&merged, &single, &runs, &dirs)?;
     let min = min_seeds.unwrap_or(1);
     merged.grid.drop_learned_below(min);
     if let Some(chosen) = &chosen {
@@ -113,8 +126,20 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
                 .map_or(String::new(), |f| format!(" --rows-from {f}"))
     );
     let comment = format!("# made by: {command}\n");
-    write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
     let missing = without_verdict(&merged.grid.columns, &verdicts);
+    if verdicts.is_empty() {
+        bail!(
+            "no cell has a verdict (no cell holds both a baseline and a learned row{}): \
+             {}",
+            if min > 1 {
+                format!(" with at least {min} seeds")
+            } else {
+                String::new()
+            },
+            missing.join("; ")
+        );
+    }
+    write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
     if !missing.is_empty() {
         eprintln!("verdict: no verdict in {}", missing.join("; "));
     }
@@ -125,6 +150,43 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         counts(&verdicts),
         out.join("verdict.md").display()
     );
+    Ok(())
+}
+
+/// Every row of the merged suites, in every cell it holds, has its single-start score
+/// in its run's `table.csv`: a missing row would let the single-start comparison pick
+/// another baseline without a word.
+///
+/// # Errors
+/// The first row missing from its run's table, naming the file, the row and the cell.
+fn check_tables(
+    merged: &Merged,
+    single: &HashMap<String, SingleStart>,
+    runs: &[RunSuite],
+    dirs: &[PathBuf],
+) -> Result<()> {
+    let mut held: Vec<_> = merged.sources.iter().collect();
+    held.sort();
+    for ((_, c), (run, name)) in held {
+        let Some(col) = merged.grid.columns.get(*c) else {
+            continue;
+        };
+        let key = (name.clone(), col.clone());
+        if single.get(run).is_some_and(|t| t.contains_key(&key)) {
+            continue;
+        }
+        let dir = runs
+            .iter()
+            .zip(dirs)
+            .find_map(|(r, d)| (r.name == *run).then_some(d))
+            .map_or_else(|| PathBuf::from(run), Clone::clone);
+        bail!(
+            "{}: no single-start score of `{name}` in `{col}`, which its suite-runs.csv \
+             holds; the verdict would compare against another row. Evaluate the run \
+             again, or leave it out",
+            dir.join("table.csv").display()
+        );
+    }
     Ok(())
 }
 
@@ -162,5 +224,79 @@ mod tests {
         let e = run(args.iter().map(Into::into).collect()).expect_err("no such file");
         assert!(format!("{e:#}").contains("no-such-verdict.csv"), "{e:#}");
         assert!(!std::path::Path::new("no-such-out-rows").exists());
+    }
+
+    /// An experiment folder `dir/name` holding `suite-runs.csv` (LOS, ALOS and a learned
+    /// row over two starts of one cell) and a `table.csv` with the rows `table_rows`.
+    fn experiment(dir: &std::path::Path, name: &str, table_rows: &[&str]) -> std::path::PathBuf {
+        use crate::evaluation::combine::RUNS_HEADER;
+        let run = dir.join(name);
+        std::fs::create_dir_all(&run).expect("dir");
+        let mut suite = format!("# experiment: straight-line\n{RUNS_HEADER}\n");
+        for (row, seed, reward) in [("LOS", "", 10), ("ALOS", "", 11), ("DRL a", "1", 14)] {
+            for start in 0..2 {
+                suite.push_str(&format!(
+                    "{row},Mariner 0 m/s,{seed},{start},0,0,0,{},5,1,0.1,2\n",
+                    reward + start
+                ));
+            }
+        }
+        std::fs::write(run.join("suite-runs.csv"), suite).expect("suite");
+        let mut table = "# experiment: straight-line\nmetric,controller,Mariner 0 m/s\n".to_owned();
+        for (i, row) in table_rows.iter().enumerate() {
+            table.push_str(&format!("cumulative_gaussian_reward,{row},{}\n", 10 + i));
+        }
+        std::fs::write(run.join("table.csv"), table).expect("table");
+        run
+    }
+
+    fn verdict(runs: &[&std::path::Path], out: &std::path::Path) -> anyhow::Result<()> {
+        let mut args: Vec<std::ffi::OsString> = Vec::new();
+        for r in runs {
+            args.extend(["--run".into(), r.as_os_str().to_owned()]);
+        }
+        args.extend(["--out".into(), out.as_os_str().to_owned()]);
+        run(args)
+    }
+
+    /// A verdict needs every suite row in its run's table, and at least one cell.
+    #[test]
+    fn a_table_missing_a_suite_row_or_an_empty_suite_is_an_error() {
+        let dir = std::env::temp_dir().join(format!("helmsman-verdict-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let whole = experiment(&dir, "whole", &["LOS", "ALOS", "DRL a"]);
+        let out = dir.join("out");
+        verdict(&[&whole], &out).expect("a complete run");
+        assert!(out.join("verdict.csv").is_file());
+        let short = experiment(&dir, "short", &["LOS", "DRL a"]);
+        let out_short = dir.join("out-short");
+        let e = format!(
+            "{:#}",
+            verdict(&[&short], &out_short).expect_err("ALOS missing")
+        );
+        assert!(
+            e.contains("short/table.csv") && e.contains("`ALOS`") && e.contains("Mariner 0 m/s"),
+            "{e}"
+        );
+        let empty = dir.join("empty");
+        std::fs::create_dir_all(&empty).expect("dir");
+        std::fs::write(
+            empty.join("suite-runs.csv"),
+            format!(
+                "# experiment: straight-line\n{}\n",
+                crate::evaluation::combine::RUNS_HEADER
+            ),
+        )
+        .expect("suite");
+        std::fs::write(
+            empty.join("table.csv"),
+            "# experiment: straight-line\nmetric,controller,Mariner 0 m/s\n",
+        )
+        .expect("table");
+        let out_empty = dir.join("out-empty");
+        let e = format!("{:#}", verdict(&[&empty], &out_empty).expect_err("empty"));
+        assert!(e.contains("nothing to give a verdict on"), "{e}");
+        assert!(!out_short.join("verdict.csv").exists() && !out_empty.join("verdict.csv").exists());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -64,14 +64,14 @@ pub const ENV_FILE: &str = "env.toml";
 pub const TRANSFER_SOURCE_FILE: &str = "transfer-source.toml";
 /// Marker written when a run has finished, with the episode budget it reached.
 pub const DONE_MARKER: &str = "done";
-/// The lock file of a run folder: held exclusively by the one process training the
-/// run, and holding that process's id.
+/// The file naming the process id of the one process training the run (the lock itself
+/// is held on the run folder, see [`RunDir::lock`]).
 pub const LOCK_FILE: &str = "lock";
 
 /// The exclusive lock on a run folder; released when dropped (or when the process ends).
 #[derive(Debug)]
 pub struct RunLock {
-    _file: std::fs::File,
+    _folder: std::fs::File,
 }
 
 /// The best validation score so far, as recorded in [`BEST_SCORE_FILE`].
@@ -135,9 +135,19 @@ impl RunDir {
     ///
     /// # Errors
     /// [`Error::Agent`] for a checkpoint folder whose sidecar was lost (never a silent
-    /// fresh start), or an unreadable folder.
+    /// fresh start), or an unreadable folder; [`Error::Record`] for a `checkpoint` that
+    /// is not a folder.
     pub fn has_checkpoint(&self) -> Result<bool> {
-        agent_present(&self.checkpoint_dir())
+        let dir = self.checkpoint_dir();
+        if dir.exists() && !dir.is_dir() {
+            return Err(Error::Record {
+                path: dir,
+                reason: "is not a folder (a run's checkpoint is one); move it away, or \
+                         start the run again"
+                    .to_owned(),
+            });
+        }
+        agent_present(&dir)
     }
 
     /// Whether the final agent has been written.
@@ -155,25 +165,22 @@ impl RunDir {
     }
 
     /// Takes the run folder's exclusive lock (creating the folder), so that one process
-    /// at a time writes the run. A second writer fails at once. Holding the lock, it
-    /// removes the temporary files that interrupted writes left in the run folder and
-    /// its agent folders, and the data files that an interrupted save left beside a
-    /// checkpoint's sidecar without it naming them.
+    /// at a time writes the run. The lock is the operating system's advisory lock on the
+    /// run folder itself (`flock` on the open folder, held for the life of the returned
+    /// [`RunLock`], released by the kernel when the process ends), not the presence of a
+    /// file: deleting the [`LOCK_FILE`] (which only names the holder's process id) lets
+    /// no second writer in. A second writer fails at once. Holding the lock, it removes
+    /// the temporary files that interrupted writes left in the run folder and its agent
+    /// folders, and the data files that an interrupted save left beside a checkpoint's
+    /// sidecar without it naming them.
     ///
     /// # Errors
     /// [`Error::Locked`] naming the holder's process id, or [`Error::Write`].
     pub fn lock(&self) -> Result<RunLock> {
-        use std::io::{Seek, Write};
         self.create()?;
+        let folder = std::fs::File::open(&self.root).map_err(write_err(&self.root))?;
         let path = self.file(LOCK_FILE);
-        let mut file = std::fs::OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(write_err(&path))?;
-        match file.try_lock() {
+        match folder.try_lock() {
             Ok(()) => {}
             Err(std::fs::TryLockError::WouldBlock) => {
                 let pid = std::fs::read_to_string(&path)
@@ -184,13 +191,11 @@ impl RunDir {
                     pid,
                 });
             }
-            Err(std::fs::TryLockError::Error(e)) => return Err(write_err(&path)(e)),
+            Err(std::fs::TryLockError::Error(e)) => return Err(write_err(&self.root)(e)),
         }
-        file.set_len(0)
-            .and_then(|()| file.rewind())
-            .and_then(|()| writeln!(file, "{}", std::process::id()))
-            .and_then(|()| file.flush())
-            .map_err(write_err(&path))?;
+        // Informational only (the lock is the folder's): written in place, outside the
+        // crash points of the records' atomic writes.
+        std::fs::write(&path, format!("{}\n", std::process::id())).map_err(write_err(&path))?;
         for dir in [
             self.root.clone(),
             self.checkpoint_dir(),
@@ -200,7 +205,7 @@ impl RunDir {
             helmsman_ddpg::checkpoint::remove_stale_temp_files(&dir, true);
             helmsman_ddpg::checkpoint::remove_unreferenced_data_files(&dir);
         }
-        Ok(RunLock { _file: file })
+        Ok(RunLock { _folder: folder })
     }
 
     /// Writes `text` to the record file `name` atomically (temporary file, fsync, rename),

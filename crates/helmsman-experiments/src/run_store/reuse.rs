@@ -7,7 +7,8 @@ use helmsman_los::LosVesselConfig;
 use std::collections::BTreeMap;
 
 use super::{
-    ENV_FILE, GUIDE_LOS_FILE, RESIDUAL_FILE, ResidualRecord, RunDir, TRANSFER_SOURCE_FILE,
+    CHECKPOINT_DIR, ENV_FILE, FINAL_DIR, GUIDE_LOS_FILE, RESIDUAL_FILE, ResidualRecord, RunDir,
+    TRANSFER_SOURCE_FILE,
 };
 use crate::error::{Error, Refusal, Result};
 
@@ -28,15 +29,28 @@ pub struct Expected<'a> {
 
 impl RunDir {
     /// Why the run may not be reused, continued or resumed as `expected`: another
-    /// agent configuration, environment, transfer source or guide than its records say,
-    /// or a missing record. `None` when it may be, and for a run without a checkpoint
-    /// (nothing to reuse).
+    /// agent configuration, environment, transfer source, residual base or guide than
+    /// its records say (a guide or transfer source recorded but not asked for counts
+    /// too), or a missing record. `None` when it may be, and for a run without a
+    /// checkpoint that has not finished (nothing to reuse: it starts again).
+    ///
+    /// This is the one agreement check of every way a run is reused: an experiment's
+    /// reuse of a finished run ([`check_reusable`]), a resume, a finished run continued
+    /// with a raised budget, and a transferred run; each caller runs it before it writes
+    /// anything in the run folder.
     ///
     /// # Errors
     /// An unreadable checkpoint or record.
     pub fn reuse_refusal(&self, expected: &Expected<'_>) -> Result<Option<String>> {
         if !self.has_checkpoint()? {
-            return Ok(None);
+            // A finished run that lost its checkpoint is no fresh start: that would
+            // overwrite its logs and agents.
+            return Ok(self.is_finished().then(|| {
+                format!(
+                    "it holds a finished training ({FINAL_DIR}/) but no {CHECKPOINT_DIR}/ \
+                     to continue from"
+                )
+            }));
         }
         let ckpt = self.checkpoint_dir();
         let saved =
@@ -51,18 +65,13 @@ impl RunDir {
         if let Some(diff) = self.env_difference(expected.env)? {
             return Ok(Some(diff));
         }
-        if let Some(source) = expected.transfer_from
-            && let Some(diff) = self.transfer_difference(source)?
-        {
+        if let Some(diff) = self.transfer_difference(expected.transfer_from)? {
             return Ok(Some(diff));
         }
         if let Some(diff) = self.residual_difference(expected.residual)? {
             return Ok(Some(diff));
         }
-        match expected.guide {
-            Some(g) => self.guide_difference(g),
-            None => Ok(None),
-        }
+        self.guide_difference(expected.guide)
     }
 
     /// Why a run cannot continue as a residual run on `requested` (or end to end when
@@ -121,13 +130,25 @@ impl RunDir {
         }))
     }
 
-    /// Why a transferred run cannot be reused: its source agent has been trained again
-    /// since, or the run has no record of it.
-    fn transfer_difference(&self, source: &RunDir) -> Result<Option<String>> {
-        let Some(rec) = self.read_toml::<toml::Table>(TRANSFER_SOURCE_FILE)? else {
-            return Ok(Some(format!(
-                "no record of the agent it was transferred from ({TRANSFER_SOURCE_FILE})"
-            )));
+    /// Why a run cannot be reused as transferred from `source` (or as trained from
+    /// scratch when `None`): its source agent has been trained again since, the run has
+    /// no record of it, or it records a transfer that is not asked for.
+    fn transfer_difference(&self, source: Option<&RunDir>) -> Result<Option<String>> {
+        let rec = self.read_toml::<toml::Table>(TRANSFER_SOURCE_FILE)?;
+        let (rec, source) = match (rec, source) {
+            (None, None) => return Ok(None),
+            (Some(rec), None) => {
+                let from = rec.get("run").and_then(|v| v.as_str()).unwrap_or("?");
+                return Ok(Some(format!(
+                    "transferred from {from} ({TRANSFER_SOURCE_FILE}), requested from scratch"
+                )));
+            }
+            (None, Some(_)) => {
+                return Ok(Some(format!(
+                    "no record of the agent it was transferred from ({TRANSFER_SOURCE_FILE})"
+                )));
+            }
+            (Some(rec), Some(source)) => (rec, source),
         };
         let was = rec.get("agent").and_then(|v| v.as_str()).unwrap_or("");
         let now = source.agent_identity()?;
@@ -139,12 +160,24 @@ impl RunDir {
         }))
     }
 
-    /// Why a guided run cannot continue with the guide tuning `requested`.
-    fn guide_difference(&self, requested: &LosVesselConfig) -> Result<Option<String>> {
-        let Some(saved) = self.recorded_guide()? else {
-            return Ok(Some(format!(
-                "no record of its LOS guide ({GUIDE_LOS_FILE})"
-            )));
+    /// Why a run cannot continue guided by the tuning `requested` (or unguided when
+    /// `None`).
+    fn guide_difference(&self, requested: Option<&LosVesselConfig>) -> Result<Option<String>> {
+        let saved = self.recorded_guide()?;
+        let (saved, requested) = match (saved, requested) {
+            (None, None) => return Ok(None),
+            (Some(s), None) => {
+                return Ok(Some(format!(
+                    "guided by LOS λ = {}, Δ = {} L_pp ({GUIDE_LOS_FILE}), requested unguided",
+                    s.lambda, s.lookahead_lpp
+                )));
+            }
+            (None, Some(_)) => {
+                return Ok(Some(format!(
+                    "no record of its LOS guide ({GUIDE_LOS_FILE})"
+                )));
+            }
+            (Some(s), Some(r)) => (s, r),
         };
         Ok((saved != *requested).then(|| {
             format!(

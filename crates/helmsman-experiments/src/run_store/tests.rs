@@ -165,6 +165,15 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
     assert_eq!(run.recorded_guide().expect("read"), Some(tuned));
     reusable(&run, &guided(tuned));
     assert!(check_reusable([(&run, guided(shipped).expected())], false).is_err());
+    // A guided run is not continued unguided (its folder would say guided).
+    let unguided = Ask {
+        guide: None,
+        ..guided(tuned)
+    };
+    let e = refused(&run, &unguided);
+    assert!(e.contains("requested unguided"), "{e}");
+    std::fs::remove_file(run.file(GUIDE_LOS_FILE)).expect("rm");
+    reusable(&run, &unguided);
 
     // A transferred run records the agent it started from; once that source is
     // trained again, the run is not reused.
@@ -197,9 +206,44 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
     );
     run.write_transfer_source(&src).expect("record");
     reusable(&run, &transferred);
+    // A transferred run is not continued as one trained from scratch.
+    let e = refused(&run, &unguided);
+    assert!(e.contains("requested from scratch"), "{e}");
     save_source(2);
     let e = refused(&run, &transferred);
     assert!(e.contains("has since been trained again"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A finished run whose `checkpoint/` was deleted, or replaced by a file, is no fresh
+/// start (which would overwrite its logs and agents).
+#[test]
+fn a_finished_run_without_its_checkpoint_is_refused() {
+    let dir = temp("reuse-no-checkpoint");
+    let (run, agent, space) = checkpointed_run(&dir);
+    DdpgAgent::new(agent.clone(), 2, &space)
+        .expect("agent")
+        .save_checkpoint(&run.file(FINAL_DIR), false, None)
+        .expect("save final");
+    let ask = Ask {
+        agent,
+        env: EnvConfig::default(),
+        guide: None,
+        transfer: None,
+        residual: None,
+    };
+    reusable(&run, &ask);
+    std::fs::remove_dir_all(run.checkpoint_dir()).expect("rm checkpoint");
+    let e = refused(&run, &ask);
+    assert!(e.contains("no checkpoint/ to continue from"), "{e}");
+    std::fs::write(run.checkpoint_dir(), "not a folder").expect("a file");
+    let e = check_reusable([(&run, ask.expected())], false)
+        .expect_err("a file for checkpoint/")
+        .to_string();
+    assert!(
+        e.contains("checkpoint") && e.contains("is not a folder"),
+        "{e}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -447,6 +491,22 @@ fn a_second_writer_is_refused_at_once_and_named_the_holder() {
         run.lock()
             .expect("free again once the first writer is gone"),
     );
+    let _ = std::fs::remove_dir_all(run.path());
+}
+
+/// The lock is the operating system's, on the folder: a deleted or replaced `lock` file
+/// lets no second writer in.
+#[test]
+fn deleting_the_lock_file_lets_no_second_writer_in() {
+    let run = RunDir::new(temp("lock-deleted"));
+    let held = run.lock().expect("first writer");
+    std::fs::remove_file(run.file(LOCK_FILE)).expect("the lock file exists");
+    let e = run.lock().expect_err("second writer, lock file deleted");
+    assert!(matches!(e, Error::Locked { .. }), "{e}");
+    std::fs::write(run.file(LOCK_FILE), "1\n").expect("a forged lock file");
+    assert!(matches!(run.lock(), Err(Error::Locked { .. })));
+    drop(held);
+    drop(run.lock().expect("free once the first writer is gone"));
     let _ = std::fs::remove_dir_all(run.path());
 }
 

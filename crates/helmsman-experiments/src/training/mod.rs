@@ -32,7 +32,8 @@ pub enum TrainingError {
     /// A checkpoint was trained with another agent configuration.
     #[error(
         "cannot resume {}: it was trained with another agent configuration ({diff}); \
-         pass --retrain to start it again, or choose another output folder",
+         start it again (delete the folder; in an experiment, `--retrain`), or choose \
+         another output folder",
         run.display()
     )]
     AnotherAgent {
@@ -44,8 +45,8 @@ pub enum TrainingError {
     /// A run's records disagree with what it is asked to be (the reuse rules of
     /// [`crate::run_store`]); nothing was written.
     #[error(
-        "cannot resume {}: {diff}; start it again (`--retrain`, or delete the folder) \
-         or choose another output folder",
+        "cannot resume {}: {diff}; start it again (delete the folder; in an experiment, \
+         `--retrain`), or choose another output folder",
         run.display()
     )]
     Refused {

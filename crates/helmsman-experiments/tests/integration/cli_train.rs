@@ -2,7 +2,9 @@
 //! reuse rules, its lock and its refusal of damaged records and checkpoint sidecars.
 
 use helmsman_env::EnvConfig;
-use helmsman_experiments::run_store::{BEST_DIR, BEST_SCORE_FILE, ENV_FILE, METRICS_FILE, RunDir};
+use helmsman_experiments::run_store::{
+    BEST_DIR, BEST_SCORE_FILE, ENV_FILE, LOCK_FILE, METRICS_FILE, RunDir,
+};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -88,6 +90,16 @@ fn a_second_writer_fails_at_once_naming_the_holder() {
     assert!(
         !run.file(ENV_FILE).exists(),
         "the refused writer wrote a record"
+    );
+    // The lock is the folder's, not the file's: with `lock` deleted, still one writer.
+    std::fs::remove_file(run.file(LOCK_FILE)).expect("the lock file exists");
+    let third = train(&env, run.path(), &[]);
+    let err = String::from_utf8_lossy(&third.stderr);
+    assert!(!third.status.success(), "a second writer got in: {err}");
+    assert!(err.contains("is being written by another process"), "{err}");
+    assert!(
+        !run.file(ENV_FILE).exists(),
+        "the second writer wrote a record"
     );
     drop(held);
     let _ = std::fs::remove_dir_all(&dir);
@@ -466,5 +478,74 @@ fn residual_training_records_its_base_and_refuses_another() {
         );
         assert!(!fresh.exists(), "{extra:?} created the run folder");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every way `helmsman train` reuses a run folder (a finished run continued with a
+/// raised budget, a resume, a guided run resumed unguided, a finished run without its
+/// checkpoint) runs the one agreement check before it writes anything: a changed record
+/// is refused naming the setting, and every file is byte-identical afterwards.
+#[test]
+fn every_way_a_run_is_reused_is_checked_before_anything_is_written() {
+    use crate::files::{assert_same_files, contents};
+    let dir = temp("agreement");
+    let env = short_env(&dir);
+    let out = dir.join("run");
+    let first = train(&env, &out, &[]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let guided_out = dir.join("guided");
+    let guided = train(&env, &guided_out, &["--guided"]);
+    assert!(
+        guided.status.success(),
+        "{}",
+        String::from_utf8_lossy(&guided.stderr)
+    );
+    // One reward setting changed in the environment file.
+    let mut changed = EnvConfig::from_file(&env).expect("env");
+    changed.reward.sigma = 25.0;
+    let changed_env = dir.join("changed.toml");
+    std::fs::write(&changed_env, changed.to_toml_string().expect("toml")).expect("write");
+    let refused = |env_file: &Path, run: &Path, extra: &[&str], says: &str| {
+        let before = contents(run);
+        let again = train(env_file, run, extra);
+        let err = String::from_utf8_lossy(&again.stderr);
+        assert!(!again.status.success(), "{extra:?} accepted: {err}");
+        assert!(err.contains(says), "{extra:?}: no `{says}` in: {err}");
+        assert_same_files(&before, &contents(run), &format!("refused {extra:?}"));
+    };
+    // A finished run continued with a raised budget under a changed environment.
+    refused(
+        &changed_env,
+        &out,
+        &["--episodes", "2"],
+        "reward.sigma: trained with 10",
+    );
+    // The same at the same budget (a reuse), and a resume asking for a guide.
+    refused(&changed_env, &out, &[], "reward.sigma");
+    refused(
+        &env,
+        &out,
+        &["--episodes", "2", "--guided"],
+        "no record of its LOS guide",
+    );
+    // A guided run continued without its guide.
+    refused(
+        &env,
+        &guided_out,
+        &["--episodes", "2"],
+        "requested unguided",
+    );
+    // A finished run whose checkpoint was lost is no fresh start.
+    std::fs::remove_dir_all(RunDir::new(&out).checkpoint_dir()).expect("rm checkpoint");
+    refused(
+        &env,
+        &out,
+        &["--episodes", "2"],
+        "no checkpoint/ to continue from",
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

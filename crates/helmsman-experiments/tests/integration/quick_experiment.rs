@@ -231,6 +231,18 @@ fn check_combined_verdict(out: &std::path::Path) {
         .count();
     assert_eq!(both.grid.rows.len(), run.grid.rows.len() + learned);
     assert!(both.grid.rows.contains(&"DRL minimal (copy)".to_owned()));
+    // `helmsman verdict` finds every suite row in the run's table.csv.
+    let verdict_out =
+        std::env::temp_dir().join(format!("helmsman-quick-verdict-{}", std::process::id()));
+    helmsman_experiments::cmd::verdict::run(vec![
+        "--run".into(),
+        out.as_os_str().to_owned(),
+        "--out".into(),
+        verdict_out.as_os_str().to_owned(),
+    ])
+    .expect("a verdict over the quick experiment");
+    assert!(verdict_out.join("verdict.csv").is_file());
+    let _ = std::fs::remove_dir_all(&verdict_out);
 }
 
 /// The row `metric,controller,<cells>` of `table.csv`.

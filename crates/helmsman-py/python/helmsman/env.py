@@ -43,11 +43,19 @@ def build_core(vessel, path, observation, current, current_speed, current_direct
                config, max_steps):
     """The Rust environment of the keyword form or of a TOML file."""
     if config is not None:
-        text = read_config(config)
-        core = _core.Env.from_toml(text)
+        # The keyword form's settings are the file's when config is given: refused, not
+        # ignored.
+        given = [name for name, value, default in (
+            ("vessel", vessel, "mariner"), ("path", path, "straight"),
+            ("observation", observation, "minimal"), ("current", current, "none"),
+            ("current_speed", current_speed, 0.0), ("current_direction", current_direction, 0.0),
+        ) if not (type(value) in (str, int, float) and value == default)]
         if max_steps is not None:
-            raise ConfigError("max_steps: set it in the TOML file when config is given")
-        return core
+            given.append("max_steps")
+        if given:
+            raise ConfigError(f"{', '.join(given)}: set in the TOML file when config is given")
+        text = read_config(config)
+        return _core.Env.from_toml(text)
     args = core_env_args(vessel, path, observation, current, current_speed, current_direction)
     return _core.Env.from_keywords(*args, max_steps=max_steps)
 

@@ -56,7 +56,7 @@ class PathFollowingVectorEnv(VectorEnv):
         if render_mode is not None:
             raise ConfigError(f"render_mode = {render_mode!r} is not allowed; expected None")
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ConfigError(f"num_envs = {num_envs!r} is out of range; expected an integer ≥ 1")
+            raise ConfigError(f"num_envs = {num_envs!r} is out of range; expected an integer from 1 to 10 000")
         single = build_core(vessel, path, observation, current, current_speed,
                             current_direction, config, max_steps)
         if config is not None:
@@ -126,5 +126,6 @@ class PathFollowingVectorEnv(VectorEnv):
 def make_vec_env(num_envs: int, vessel: str = "mariner", path: str = "straight",
                  observation: str = "minimal", current: Any = "none",
                  **kwargs: Any) -> PathFollowingVectorEnv:
-    """``num_envs`` environments of :func:`helmsman.make_env`'s arguments, stepped in Rust."""
+    """``num_envs`` environments (1 to 10 000) of :func:`helmsman.make_env`'s arguments,
+    stepped in Rust; a larger ``num_envs`` raises :class:`ConfigError`."""
     return PathFollowingVectorEnv(num_envs, vessel, path, observation, current, **kwargs)

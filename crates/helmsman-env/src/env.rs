@@ -438,7 +438,8 @@ impl PathFollowingEnv {
         // The bound of the spawn (`spawn.max_distance` below
         // `termination.max_cross_track`) holds for a start given here too.
         let off = info.path.eps[1];
-        if options.start.is_some() && !(off.abs() < self.config.termination.max_cross_track) {
+        let inside = off.abs() < self.config.termination.max_cross_track;
+        if options.start.is_some() && !inside {
             return Err(ConfigError::Conflict {
                 field: "options.start",
                 reason: "its cross-track distance must be below termination.max_cross_track \

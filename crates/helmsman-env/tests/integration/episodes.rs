@@ -716,3 +716,64 @@ fn the_rudder_actuator_option_reaches_the_model() {
     }
     assert!(EnvConfig::from_toml_str("rudder_actuator = \"fast\"\n").is_err());
 }
+
+/// `reset_with`'s options meet the bounds of the configuration keys of the same
+/// quantities, through the same checks: a current of 0 to 10 m/s (`current.speed`), a
+/// budget of 1 to 1 000 000 steps (`max_steps`), a start below
+/// `termination.max_cross_track` off the path (as `spawn.max_distance`).
+#[test]
+fn reset_options_meet_the_bounds_of_the_config() {
+    use helmsman_vessel::Current;
+    let mut env = PathFollowingEnv::new(EnvConfig::default()).unwrap();
+    let refused = |env: &mut PathFollowingEnv, opts: EpisodeOptions| {
+        env.reset_with(0, &opts)
+            .expect_err("out of bounds")
+            .to_string()
+    };
+    let fast = |speed| EpisodeOptions {
+        current: Some(Current {
+            speed,
+            direction: 0.0,
+        }),
+        ..EpisodeOptions::default()
+    };
+    let e = refused(&mut env, fast(1e6));
+    assert!(
+        e.contains("options.current.speed") && e.contains("0 to 10 m/s"),
+        "{e}"
+    );
+    let config_e = EnvConfig::from_toml_str("[current]\nmode = \"fixed\"\nspeed = 1e6")
+        .expect_err("current.speed")
+        .to_string();
+    assert!(config_e.contains("0 to 10 m/s"), "{config_e}");
+    env.reset_with(0, &fast(10.0)).expect("10 m/s is inside");
+    let long = |n| EpisodeOptions {
+        max_steps: Some(n),
+        ..EpisodeOptions::default()
+    };
+    let e = refused(&mut env, long(10_000_000));
+    assert!(
+        e.contains("options.max_steps") && e.contains("1 to 1 000 000"),
+        "{e}"
+    );
+    env.reset_with(0, &long(1_000_000))
+        .expect("a million steps");
+    let at = |east| EpisodeOptions {
+        start: Some(Pose {
+            north: 100.0,
+            east,
+            psi: 0.0,
+        }),
+        ..EpisodeOptions::default()
+    };
+    let limit = EnvConfig::default().termination.max_cross_track;
+    for east in [1e300, limit, -limit] {
+        let e = refused(&mut env, at(east));
+        assert!(
+            e.contains("options.start") && e.contains("max_cross_track"),
+            "{east}: {e}"
+        );
+    }
+    env.reset_with(0, &at(0.5 * limit))
+        .expect("inside the bound");
+}

@@ -654,6 +654,16 @@ impl Study {
             "at least one tuned law or fixed row",
         )?;
         self.verdict.validate()?;
+        let tuned_base = self
+            .arms
+            .iter()
+            .any(|a| a.settings.residual == ResidualBase::Tuned);
+        check(
+            !tuned_base || !self.baselines.tuned.is_empty(),
+            "baselines.tuned",
+            "[]",
+            "at least one law when an arm corrects the tuned baseline (residual = \"tuned\")",
+        )?;
         check(
             !self.arms.is_empty(),
             "arms",

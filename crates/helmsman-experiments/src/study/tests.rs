@@ -127,6 +127,10 @@ fn values_out_of_range_are_refused_naming_the_key() {
         ("question = \"q\"\n[[arms]]\nname = \"a\"\n[[arms]]\nname = \"a\"\n".to_owned(), "arms[1].name"),
         ("question = \"\"\n[[arms]]\nname = \"a\"\n".to_owned(), "question"),
         ("question = \"q\"\n".to_owned(), "arms"),
+        (
+            "question = \"q\"\n[baselines]\ntuned = []\n[[arms]]\nname = \"a\"\nresidual = \"tuned\"\n".to_owned(),
+            "baselines.tuned",
+        ),
     ] {
         let e = refusal("range", &text);
         assert!(e.contains(key), "expected {key} in: {e}");

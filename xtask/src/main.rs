@@ -16,9 +16,11 @@
 //! cargo xtask bench rollouts             batched against lone environment steps, one line per model and N
 //! cargo xtask provision                  provision libtorch only, and print where it is
 //! cargo xtask env                        print shell `export` lines for using cargo directly
+//! cargo xtask modules                    each crate's module graph, failing on a circle
 //! ```
 
 mod libtorch;
+mod modules;
 mod package;
 mod python;
 
@@ -45,6 +47,7 @@ commands:
   bench rollouts            ns per 1 s environment step, batched (N = 1..1024) against alone, per model
   provision                 install libtorch if needed and report where it is
   env                       print `export` lines so plain `cargo test` finds libtorch
+  modules                   each crate's top-level module graph (who names whom); fails on a circle
 
 libtorch is installed on first use into target/libtorch (python3 + pip needed once);
 set LIBTORCH to use a libtorch of your own instead.";
@@ -85,6 +88,7 @@ fn run() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         "test" => test(&root, &rest),
+        "modules" => print_modules(&root),
         "bench" if rest.first().is_some_and(|a| a == "population") => {
             bench_population(&root, &rest[1..])
         }
@@ -105,6 +109,39 @@ fn run() -> Result<ExitCode> {
         }
         "helmsman" => helmsman(&root, &rest),
         other => bail!("unknown command `{other}`\n\n{USAGE}"),
+    }
+}
+
+/// `cargo xtask modules`: every crate's top-level module graph, one line per module
+/// (`crate: module -> named, ...`), and an error naming the first circle found.
+fn print_modules(root: &Path) -> Result<ExitCode> {
+    let crates = root.join("crates");
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&crates)
+        .with_context(|| format!("reading {}", crates.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("src").is_dir())
+        .collect();
+    dirs.sort();
+    let mut circles = Vec::new();
+    for dir in dirs {
+        let name = dir
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let g = modules::graph(&dir.join("src"))
+            .with_context(|| format!("reading the sources of {}", dir.display()))?;
+        for (m, named) in &g {
+            let named: Vec<&str> = named.iter().map(String::as_str).collect();
+            println!("{name}: {m} -> {}", named.join(", "));
+        }
+        if let Some(c) = modules::circle(&g) {
+            circles.push(format!("{name}: {}", c.join(" -> ")));
+        }
+    }
+    if circles.is_empty() {
+        println!("no module circles");
+        Ok(ExitCode::SUCCESS)
+    } else {
+        bail!("module circles:\n{}", circles.join("\n"))
     }
 }
 

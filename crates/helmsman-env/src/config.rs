@@ -331,6 +331,17 @@ pub fn check_current_speed(field: &'static str, speed: f64) -> Result<(), Config
     )
 }
 
+/// A current must have a speed of 0 to 10 m/s (the bound of `current.speed`,
+/// [`crate::check_current_speed`]) and a finite direction; the error names the key
+/// (`keys`: speed, direction).
+pub(crate) fn check_current(
+    keys: (&'static str, &'static str),
+    c: &helmsman_vessel::Current,
+) -> Result<(), ConfigError> {
+    crate::config::check_current_speed(keys.0, c.speed)?;
+    ConfigError::check(keys.1, c.direction, c.direction.is_finite(), "finite")
+}
+
 /// `r` must be finite and ordered, and lie within `[lo, hi]` (`bounds` in words).
 fn interval(
     field: &'static str,

@@ -10,8 +10,7 @@ use helmsman_vessel::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::{CurrentMode, EnvConfig, VesselKind};
-use crate::eval::check_current;
+use crate::config::{CurrentMode, EnvConfig, VesselKind, check_current};
 use crate::info::{EpisodeOptions, StepInfo, TerminationReason};
 use crate::observation::Kinematics;
 use crate::residual::ResidualBase;

@@ -102,7 +102,7 @@ impl EvalScenario {
             ConfigError::check(field, v, v.is_finite(), "finite")?;
         }
         let keys = ("scenario.current.speed", "scenario.current.direction");
-        check_current(keys, &self.current)?;
+        crate::config::check_current(keys, &self.current)?;
         ConfigError::positive("scenario.time_limit", self.time_limit)?;
         ConfigError::check(
             "scenario.time_limit",
@@ -121,17 +121,6 @@ impl EvalScenario {
 
 /// Longest evaluation episode (`scenario.time_limit`), s: the trajectory keeps every step.
 pub const MAX_TIME_LIMIT: f64 = 1.0e6;
-
-/// A current must have a speed of 0 to 10 m/s (the bound of `current.speed`,
-/// [`crate::check_current_speed`]) and a finite direction; the error names the key
-/// (`keys`: speed, direction).
-pub(crate) fn check_current(
-    keys: (&'static str, &'static str),
-    c: &Current,
-) -> Result<(), ConfigError> {
-    crate::config::check_current_speed(keys.0, c.speed)?;
-    ConfigError::check(keys.1, c.direction, c.direction.is_finite(), "finite")
-}
 
 /// One row of an evaluation trajectory (SI units, radians). Serialises to a flat record
 /// (CSV-friendly).

@@ -11,6 +11,10 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result, read_err};
 use crate::workspace::LOS_CONFIG;
 
+/// Number of fixed validation episodes run with the greedy policy at every checkpoint
+/// (and the default of `train.ars.validation_episodes`).
+pub const VALIDATION_EPISODES: u64 = 10;
+
 /// An evaluation condition: a constant current.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -214,7 +218,7 @@ impl Default for ArsTraining {
             episodes: d.episodes,
             noise: d.noise,
             step_size: d.step_size,
-            validation_episodes: crate::evaluation::VALIDATION_EPISODES,
+            validation_episodes: VALIDATION_EPISODES,
             ssec: None,
         }
     }
@@ -668,15 +672,6 @@ impl ExperimentConfig {
             source: Box::new(e),
         })?;
         Ok(c)
-    }
-
-    /// How the experiment's trainings are scheduled.
-    #[must_use]
-    pub fn schedule(&self) -> crate::training::Schedule {
-        crate::training::Schedule {
-            parallel: self.parallel,
-            population: self.population_size,
-        }
     }
 
     /// How the trainings run, for progress output: "2 at a time" or "1 at a time, runs

@@ -103,7 +103,7 @@ pub enum Error {
         file: PathBuf,
         /// Why the cascade could not be built.
         #[source]
-        source: Box<crate::baselines::identification::IdentifyError>,
+        source: Box<IdentifyError>,
     },
     /// A tuned LOS file that would not read back as the tuning it was written for.
     #[error(
@@ -256,4 +256,17 @@ pub(crate) fn write_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -
         path: path.to_path_buf(),
         source,
     }
+}
+
+/// Why the Nomoto identification of a vessel (`crate::baselines::identification`) or the
+/// LOS cascade built on it failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum IdentifyError {
+    /// The identification settings or the fit were rejected.
+    #[error("identification settings or fit")]
+    Los(#[from] helmsman_los::LosError),
+    /// The rudder-step simulation failed.
+    #[error("the rudder-step simulation failed")]
+    Simulation(#[from] helmsman_vessel::VesselError),
 }

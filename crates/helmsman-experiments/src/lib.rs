@@ -9,12 +9,15 @@
 //!   [`error`], [`interrupt`] (the graceful stop on Ctrl-C and SIGTERM);
 //! - [`config`]: the experiment TOML; [`plan`]: the experiment kinds and typed jobs;
 //! - [`run_store`]: a run folder's records and the reuse rules ([`run_store::RunDir`]);
-//! - [`baselines`]: LOS as a [`helmsman_env::Policy`], its tunings and tuning grid;
+//! - [`baselines`]: LOS as a [`helmsman_env::Policy`] and its tunings;
 //! - [`evaluation`]: validation episodes, benchmark runs, the metrics grid, the
 //!   multi-start suite and its verdicts;
+//! - [`tuning`]: the searches over the LOS, ILOS and ALOS tunings (on top of
+//!   [`evaluation`]);
 //! - [`training`]: one run, and [`training::train_all`] for every experiment;
 //! - [`report`]: tables, provenance, trajectories, figures;
 //! - [`fidelity`]: the search for the protocol behind the thesis's LOS numbers;
+//! - [`study`]: a study file, planned once and answered in one pass;
 //! - on top: [`experiment`] (one driver per experiment) and [`cmd`] (one module per
 //!   subcommand), neither of which the modules above depend on.
 //!
@@ -40,6 +43,7 @@ pub mod report;
 pub mod run_store;
 pub mod study;
 pub mod training;
+pub mod tuning;
 pub mod vessels;
 pub mod workspace;
 

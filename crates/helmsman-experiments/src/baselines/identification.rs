@@ -2,20 +2,10 @@
 //! Nomoto model, and the LOS cascade built for it (`helmsman-los` knows no vessel model).
 
 use helmsman_los::nomoto::{NomotoFit, StepResponse};
-use helmsman_los::{IdentificationConfig, LosAutopilot, LosError, LosVesselConfig, VesselParams};
-use helmsman_vessel::{Current, Integrator, Stepper, VesselError, VesselModel};
+use helmsman_los::{IdentificationConfig, LosAutopilot, LosVesselConfig, VesselParams};
+use helmsman_vessel::{Current, Integrator, Stepper, VesselModel};
 
-/// Why an identification or the cascade built on it failed.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum IdentifyError {
-    /// The identification settings or the fit were rejected.
-    #[error("identification settings or fit")]
-    Los(#[from] LosError),
-    /// The rudder-step simulation failed.
-    #[error("the rudder-step simulation failed")]
-    Simulation(#[from] VesselError),
-}
+pub use crate::error::IdentifyError;
 
 /// A simulated step response together with its Nomoto fit.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,6 +1,6 @@
 //! The classical baselines: the LOS autopilot adapted to the environment's [`Policy`]
-//! trait, and its tunings (`configs/los.toml` and files in its layout). [`tuning`] holds
-//! the grid search of `helmsman tune-los`.
+//! trait, and its tunings (`configs/los.toml` and files in its layout). The searches over
+//! those tunings are [`crate::tuning`]'s.
 //!
 //! ```no_run
 //! use helmsman_experiments::baselines::{LosPolicy, los_autopilot};
@@ -10,7 +10,6 @@
 
 pub mod identification;
 pub mod residual;
-pub mod tuning;
 
 use helmsman_env::{Policy, StepInfo, VesselKind, vessel_model};
 use helmsman_frames::wrap_to_pi;

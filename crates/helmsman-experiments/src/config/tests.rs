@@ -24,7 +24,7 @@ fn reference_los_rows_need_their_own_name_and_an_existing_tuning() {
             let tuned = crate::baselines::los_config(&r.file).expect("tuned file reads");
             for v in crate::vessels::ALL {
                 let t = crate::baselines::vessel_tuning(&tuned, v);
-                let got = crate::baselines::tuning::law_title(t.guidance);
+                let got = crate::tuning::law_title(t.guidance);
                 assert_eq!(got, law, "{name}: {r:?}, {v:?}");
             }
         }
@@ -272,8 +272,14 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
         crate::plan::load_agent(&crate::workspace::resolve(&cfg.train.agent))
             .unwrap_or_else(|e| panic!("{name}: agent file: {e}"));
     }
-    let residual = shipped("straight-line-residual").train.residual.expect("base");
-    assert_eq!(residual.los, PathBuf::from("configs/los-tuned-straight.toml"));
+    let residual = shipped("straight-line-residual")
+        .train
+        .residual
+        .expect("base");
+    assert_eq!(
+        residual.los,
+        PathBuf::from("configs/los-tuned-straight.toml")
+    );
     assert!(shipped("straight-line").train.residual.is_none());
 }
 

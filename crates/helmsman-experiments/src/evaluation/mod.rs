@@ -28,8 +28,7 @@ pub mod combine;
 pub mod suite;
 pub mod verdict;
 
-/// Number of fixed validation episodes run with the greedy policy at every checkpoint.
-pub const VALIDATION_EPISODES: u64 = 10;
+pub use crate::config::VALIDATION_EPISODES;
 /// Seeds of the validation episodes start here (training episodes use other seeds).
 const VALIDATION_SEED: u64 = 0x5EED_0000_0000;
 /// The first validation episode's seed, for planners that keep other sets apart.

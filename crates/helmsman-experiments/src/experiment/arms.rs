@@ -33,7 +33,7 @@ fn train_arms(exp: &Prepared) -> Result<(Vec<Job>, String)> {
     let started = std::time::Instant::now();
     train_all(
         jobs.iter().map(|j| &j.spec),
-        cfg.schedule(),
+        crate::training::Schedule::of(cfg),
         exp.opts.retrain,
     )?;
     let mut md = format!("# {name}\n\n{}\n", exp.provenance().markdown());

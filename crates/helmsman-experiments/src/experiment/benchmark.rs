@@ -60,7 +60,7 @@ pub fn run(exp: &Prepared) -> Result<()> {
     } else {
         train_all(
             jobs.iter().map(|j| &j.spec),
-            cfg.schedule(),
+            crate::training::Schedule::of(cfg),
             exp.opts.retrain,
         )?;
     }

@@ -6,9 +6,9 @@ use std::path::Path;
 use super::plan::{Plan, RowKind};
 use super::score::{CellEpisodes, Controller, Set, classical, score, thesis_episode};
 use super::tune::CellTuning;
-use crate::baselines::tuning::law_name;
 use crate::error::Result;
 use crate::evaluation::suite::RunScore;
+use crate::tuning::law_name;
 
 /// One seed's (or a baseline's) runs on each set.
 #[derive(Debug, Clone, PartialEq)]

@@ -631,7 +631,7 @@ impl Study {
         }
         for law in &self.baselines.tuned {
             check(
-                crate::baselines::tuning::parse_law(law).is_some(),
+                crate::tuning::parse_law(law).is_some(),
                 "baselines.tuned",
                 format!("{law:?}"),
                 "\"los\", \"ilos\" or \"alos\"",

@@ -15,11 +15,11 @@ use std::path::{Path, PathBuf};
 
 use super::file::{Learner, Observation, ResidualBase, Resolved, Study, VerdictRule};
 use crate::baselines::los_config;
-use crate::baselines::tuning::parse_law;
 use crate::config::{BenchmarkPath, GuideConfig, ResidualConfig};
 use crate::error::{Error, Result};
 use crate::plan::{TrainSpec, load_agent, load_env};
 use crate::run_store::RunDir;
+use crate::tuning::parse_law;
 use crate::workspace::resolve;
 
 /// First seed of the selection episodes (validation uses `0x5EED_0000_0000 + k`,
@@ -402,7 +402,7 @@ fn rows(s: &Study) -> Result<Vec<Row>> {
             continue; // refused when the study was read
         };
         rows.push(Row {
-            name: format!("{} (tuned)", crate::baselines::tuning::law_title(kind)),
+            name: format!("{} (tuned)", crate::tuning::law_title(kind)),
             kind: RowKind::Tuned(kind),
         });
     }

@@ -171,7 +171,7 @@ fn rows_table(plan: &Plan, grid: &Grid) -> String {
                 .cells
                 .first()
                 .and_then(|c| {
-                    let law = crate::baselines::tuning::law_title(match row.kind {
+                    let law = crate::tuning::law_title(match row.kind {
                         RowKind::Tuned(k) => k,
                         _ => return None,
                     });

@@ -3,7 +3,7 @@
 //!
 //! The search is a compass (pattern) search in the logarithms of the law's continuous
 //! gains — heading pole λ, lookahead Δ / L_pp, ILOS's κ, ALOS's adaptation ratio R
-//! (γ = R · U/(4Δ²), see [`crate::baselines::tuning::adaptation_gain`]) — plus, for
+//! (γ = R · U/(4Δ²), see [`crate::tuning::adaptation_gain`]) — plus, for
 //! ILOS and ALOS, whether they also subtract the measured sideslip. It starts at the
 //! shipped tuning, polls ± one step on each coordinate (taking the first improvement),
 //! halves the step when no poll improves, and stops at its evaluation budget or when
@@ -24,9 +24,9 @@ use std::path::Path;
 
 use super::plan::{Cell, Plan, RowKind};
 use super::score::{CellEpisodes, Controller, Set, classical, mean_reward, score};
-use crate::baselines::tuning::{adaptation_gain, identified, law_name, vessel_scale};
 use crate::baselines::{los_config, vessel_tuning};
 use crate::error::{Error, Result, read_err, write_err};
+use crate::tuning::{adaptation_gain, identified, law_name, vessel_scale};
 use crate::workspace::LOS_CONFIG;
 
 /// Initial step of the search, in natural-log units (a factor 2).

@@ -119,6 +119,17 @@ pub struct Schedule {
     pub population: usize,
 }
 
+impl Schedule {
+    /// How the trainings of experiment `cfg` are scheduled.
+    #[must_use]
+    pub fn of(cfg: &crate::config::ExperimentConfig) -> Self {
+        Self {
+            parallel: cfg.parallel,
+            population: cfg.population_size,
+        }
+    }
+}
+
 /// The specs in groups of at most `max` that may share a population
 /// ([`population::population_key`]), in the order of their first member: the runs of
 /// one key split into as few groups as `max` allows, of sizes differing by at most one

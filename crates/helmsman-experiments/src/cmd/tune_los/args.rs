@@ -1,5 +1,5 @@
 //! The arguments of `helmsman tune-los` and its help text (the default grids are the
-//! constants of [`crate::baselines::tuning`], printed from them).
+//! constants of [`crate::tuning`], printed from them).
 
 use anyhow::{Context, Result, bail};
 use helmsman_env::VesselKind;
@@ -7,7 +7,7 @@ use helmsman_los::{GuidanceKind, MAX_LAMBDA, MAX_LOOKAHEAD_LPP};
 use std::ffi::OsString;
 use std::path::PathBuf;
 
-use crate::baselines::tuning::{
+use crate::tuning::{
     DEFAULT_ADAPTATION_RATIOS, DEFAULT_KAPPAS, DEFAULT_LAMBDAS, DEFAULT_LOOKAHEADS,
     DEFAULT_SIDESLIP, Grid, law_name, parse_law,
 };

@@ -9,7 +9,7 @@
 //!
 //! For every law, vessel and training current of the experiment (default
 //! `configs/experiments/straight-line.toml`) and every point of the law's grid
-//! ([`crate::baselines::tuning::grid`]), the cascade runs the same fixed validation
+//! ([`crate::tuning::grid`]), the cascade runs the same fixed validation
 //! episodes that select the learned agents (the training environment with its random
 //! spawns and currents, never the benchmark path) and, for reference only, the
 //! benchmark path in the evaluation conditions that the training current serves. Per
@@ -31,17 +31,17 @@ use std::ffi::OsString;
 use std::path::Path;
 use std::time::Instant;
 
-use crate::baselines::tuning::file::{Chosen, tuned_file};
-use crate::baselines::tuning::{
-    GridPoint, Tuning, VesselScale, best_over_currents, identified, law_name, law_title, sweep,
-    vessel_scale,
-};
 use crate::baselines::{los_config, vessel_tuning};
 use crate::config::{ExperimentConfig, TrainCurrent};
 use crate::evaluation::conditions;
 use crate::plan::current_for;
 use crate::report::provenance::git_revision;
 use crate::report::write_text;
+use crate::tuning::file::{Chosen, tuned_file};
+use crate::tuning::{
+    GridPoint, Tuning, VesselScale, best_over_currents, identified, law_name, law_title, sweep,
+    vessel_scale,
+};
 use crate::workspace::{LOS_CONFIG, resolve};
 use args::parse;
 

@@ -7,8 +7,8 @@ use std::fmt::Write as _;
 
 use super::args::Args;
 use super::{Note, Served, VesselSetup, VesselSweeps};
-use crate::baselines::tuning::{GridPoint, Tuning, law_name, law_title};
 use crate::evaluation::VALIDATION_EPISODES;
+use crate::tuning::{GridPoint, Tuning, law_name, law_title};
 use crate::vessels;
 
 /// Header of `tune-los.csv`.

@@ -1,8 +1,8 @@
 use super::*;
-use crate::baselines::tuning::Grid;
 use crate::baselines::{LosPolicy, autopilot, los_autopilot};
 use crate::evaluation::{benchmark_path, eval_env, run_eval, scenario};
 use crate::plan::training_env;
+use crate::tuning::Grid;
 
 fn quick() -> ExperimentConfig {
     let mut cfg = ExperimentConfig::from_file(&resolve(Path::new(

@@ -11,7 +11,7 @@
 //! other.
 //!
 //! ```
-//! use helmsman_experiments::baselines::tuning::Grid;
+//! use helmsman_experiments::tuning::Grid;
 //! use helmsman_los::GuidanceKind;
 //! let grid = Grid {
 //!     guidance: GuidanceKind::Ilos,

@@ -17,8 +17,8 @@ use helmsman_los::LosVesselConfig;
 use helmsman_vessel::Current;
 use std::path::Path;
 
-use super::identification::identify;
-use super::{LosPolicy, autopilot};
+use crate::baselines::identification::identify;
+use crate::baselines::{LosPolicy, autopilot};
 use crate::config::{ExperimentConfig, TrainCurrent};
 use crate::error::{Error, Result};
 use crate::evaluation::{benchmark_path, eval_env, run_eval, scenario, validate_policy};

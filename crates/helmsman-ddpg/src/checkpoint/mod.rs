@@ -121,6 +121,10 @@ struct Sidecar {
     /// TD3 only: the loss of the latest actor update (reported between delayed updates).
     #[serde(default)]
     last_actor_loss: Option<f64>,
+    /// The caller's records saved with the agent (see [`DdpgAgent::save_checkpoint_with`]),
+    /// covered by the sidecar's digest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    records: Option<toml::Table>,
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DdpgError + '_ {
@@ -253,6 +257,22 @@ impl DdpgAgent {
         include_replay: bool,
         trainer: Option<&TrainerState>,
     ) -> Result<(), DdpgError> {
+        self.save_checkpoint_with(dir, include_replay, trainer, None)
+    }
+
+    /// [`DdpgAgent::save_checkpoint`], with the caller's `records` (a TOML table) saved in
+    /// the sidecar, under its digest: they are renamed into place with the agent, in one
+    /// step, and [`saved_records`] reads them back.
+    ///
+    /// # Errors
+    /// As [`DdpgAgent::save_checkpoint`].
+    pub fn save_checkpoint_with(
+        &self,
+        dir: &Path,
+        include_replay: bool,
+        trainer: Option<&TrainerState>,
+        records: Option<&toml::Table>,
+    ) -> Result<(), DdpgError> {
         fs::create_dir_all(dir).map_err(io_err(dir))?;
         remove_stale_temp_files(dir, false);
         integrity::begin_save(dir, SIDECAR_FILE)?;
@@ -318,6 +338,7 @@ impl DdpgAgent {
             critic2_adam_step: self.twin.as_ref().map(|t| t.adam.step),
             target_noise_rng: self.twin.as_ref().map(|_| RngState::of(&self.target_rng)),
             last_actor_loss: self.twin.as_ref().map(|_| self.last_actor_loss),
+            records: records.cloned(),
         };
         let text = toml::to_string(&sidecar).map_err(|e| DdpgError::Serialize {
             path: dir.join(SIDECAR_FILE),
@@ -526,6 +547,15 @@ pub fn saved_trainer(dir: &Path) -> Result<Option<TrainerState>, DdpgError> {
     Ok(read_sidecar(dir)?.0.trainer)
 }
 
+/// The records saved with the checkpoint of `dir` by [`DdpgAgent::save_checkpoint_with`]
+/// (`None` when it saved none), read from its sidecar alone (digest checked).
+///
+/// # Errors
+/// As [`saved_config`].
+pub fn saved_records(dir: &Path) -> Result<Option<toml::Table>, DdpgError> {
+    Ok(read_sidecar(dir)?.0.records)
+}
+
 /// Whether `dir` holds a checkpoint: [`Presence::Absent`] for no folder, an empty one or
 /// the files of an interrupted first save; [`Presence::Saved`] when it has a sidecar.
 ///
@@ -591,7 +621,9 @@ fn read_sidecar(dir: &Path) -> Result<(Sidecar, PathBuf), DdpgError> {
         CHECKPOINT_SCHEMA_VERSION => {
             integrity::verify_digest(&side_path, digest.as_deref(), &rest)?;
         }
-        LEGACY_SCHEMA_VERSION => {}
+        // A sidecar of the legacy layout has no digest line: one that has it was written
+        // by a later version and had its schema lowered (schemas only go forward).
+        LEGACY_SCHEMA_VERSION if digest.is_none() => {}
         other => {
             return Err(mismatch("schema_version", CHECKPOINT_SCHEMA_VERSION, other));
         }

@@ -63,7 +63,8 @@ fn read_sidecar(dir: &Path) -> Result<Sidecar, DdpgError> {
         file: path.clone(),
         source: Box::new(e),
     })?;
-    let legacy = sc.schema_version == LEGACY_SCHEMA;
+    // A legacy sidecar has no digest line: one with it had its schema lowered.
+    let legacy = sc.schema_version == LEGACY_SCHEMA && digest.is_none();
     if sc.format != FORMAT || !(sc.schema_version == SCHEMA || legacy) {
         return Err(DdpgError::CheckpointMismatch {
             what: "population checkpoint format and schema".into(),

@@ -326,7 +326,7 @@ fn corrupt_and_mismatched_checkpoints_give_clear_errors() {
 }
 
 /// Edited counters, an edited network shape and a removed digest line are refused,
-/// naming the sidecar; a schema-1 sidecar (before the digest) still loads. Leaves the
+/// naming the sidecar; a schema-1 sidecar (before the digest) still loads (a lowered one, with its digest line, does not). Leaves the
 /// sidecar as `text`.
 fn sidecar_edits_fail_the_digest(dir: &std::path::Path, text: &str) {
     let side = dir.join("checkpoint.toml");
@@ -351,6 +351,14 @@ fn sidecar_edits_fail_the_digest(dir: &std::path::Path, text: &str) {
         let err = helmsman_ddpg::checkpoint::saved_config(dir).unwrap_err();
         assert!(err.to_string().contains("digest"), "{err}");
     }
+    // Schemas only go forward: a digested sidecar whose schema was lowered is refused
+    // (the lower schema would skip the digest check).
+    std::fs::write(&side, text.replace("schema_version = 2", "schema_version = 1")).unwrap();
+    let err = DdpgAgent::load_checkpoint(dir, &LoadOptions::default()).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "checkpoint mismatch in schema_version: expected 2, found 1"
+    );
     let legacy = text
         .replace(&format!("{digest_line}\n"), "")
         .replace("schema_version = 2", "schema_version = 1");

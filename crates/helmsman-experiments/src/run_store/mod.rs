@@ -15,7 +15,9 @@
 //! assert!(!run.is_finished() && !run.has_checkpoint().unwrap() && !run.is_done(1));
 //! ```
 
+use helmsman_ddpg::DdpgAgent;
 use helmsman_ddpg::checkpoint::{Presence, SIDECAR_FILE};
+use helmsman_rl::TrainerState;
 use helmsman_env::{EnvConfig, VesselKind};
 use helmsman_los::LosVesselConfig;
 use helmsman_rl::EpisodeMetrics;
@@ -24,8 +26,10 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result, read_err, write_err};
 
+mod digest;
 mod reuse;
 pub use crate::error::Refusal;
+pub use digest::RECORDS_SCHEMA_VERSION;
 
 /// What a residual run acts on: its base autopilot's tuning and the authority of the
 /// learned correction (`residual.toml`).
@@ -279,7 +283,8 @@ impl RunDir {
     /// `final/` has been written (a run still training, or interrupted, has none).
     ///
     /// # Errors
-    /// [`Error::NotFinished`], or an unreadable record.
+    /// [`Error::NotFinished`], a record that fails [`RunDir::verify_finished`], or an
+    /// unreadable record.
     pub fn finished_env(&self) -> Result<EnvConfig> {
         let not_finished = || Error::NotFinished {
             run: self.root.clone(),
@@ -287,6 +292,7 @@ impl RunDir {
         if !self.is_finished() {
             return Err(not_finished());
         }
+        self.verify_finished()?;
         self.recorded_env()?.ok_or_else(not_finished)
     }
 
@@ -354,9 +360,16 @@ impl RunDir {
     ///
     /// # Errors
     /// [`Error::Agent`] for a `best/` whose sidecar was lost, [`Error::Record`] for a
-    /// `best-score.toml` without the agent in `best/`: the final agent is never used in
-    /// place of a best one that went missing.
+    /// `best-score.toml` without the agent in `best/` (the final agent is never used in
+    /// place of a best one that went missing), or a record of a finished run that fails
+    /// [`RunDir::verify_finished`].
     pub fn selected_agent_dir(&self) -> Result<PathBuf> {
+        self.verify_finished()?;
+        self.agent_dir()
+    }
+
+    /// [`RunDir::selected_agent_dir`] without checking the records.
+    fn agent_dir(&self) -> Result<PathBuf> {
         let best = self.file(BEST_DIR);
         if agent_present(&best)? {
             return Ok(best);
@@ -382,6 +395,7 @@ impl RunDir {
     /// As [`RunDir::selected_agent_dir`], [`RunDir::best_score`] and
     /// [`RunDir::recorded_residual`].
     pub fn selection(&self) -> Result<Selection> {
+        self.verify_finished()?;
         if self.recorded_residual()?.is_some() {
             let best = self.best_score()?;
             match (self.validation_los_score(), best) {
@@ -402,7 +416,7 @@ impl RunDir {
                 _ => {}
             }
         }
-        Ok(Selection::Agent(self.selected_agent_dir()?))
+        Ok(Selection::Agent(self.agent_dir()?))
     }
 
     /// The identity of the agent the run hands on: the name of its tensor file, which
@@ -439,8 +453,10 @@ impl RunDir {
     /// Per-episode returns of `training.csv`.
     ///
     /// # Errors
-    /// [`Error::Read`] when the run has no training log.
+    /// [`Error::Read`] when the run has no training log, or a record of a finished run
+    /// that fails [`RunDir::verify_finished`].
     pub fn returns(&self) -> Result<Vec<f64>> {
+        self.verify_finished()?;
         let p = self.file(METRICS_FILE);
         let text = std::fs::read_to_string(&p).map_err(read_err(&p))?;
         Ok(text
@@ -582,11 +598,57 @@ impl RunDir {
     /// # Errors
     /// The file cannot be written.
     pub fn write_best_score(&self, best: BestScore, validation_episodes: u64) -> Result<()> {
-        let text = format!(
-            "# Best greedy validation return so far ({validation_episodes} fixed episodes).\nepisode = {}\nscore = {}\n",
-            best.episode, best.score
-        );
+        self.write_record(BEST_SCORE_FILE, &best_score_text(best, validation_episodes))
+    }
+
+    /// Saves `agent` as the run's resumable checkpoint (with its replay buffer) and the
+    /// digest of the run's records with it, in one atomic save.
+    ///
+    /// # Errors
+    /// An unreadable record, or [`Error::Agent`] when the agent cannot be written.
+    pub fn save_checkpoint(
+        &self,
+        agent: &DdpgAgent,
+        state: &TrainerState,
+        what: &'static str,
+    ) -> Result<()> {
+        let records = self.records_table(None)?;
+        save_agent(agent, &self.checkpoint_dir(), true, state, &records, what)
+    }
+
+    /// Saves `agent` as the run's best agent, with the digest of the `best-score.toml`
+    /// that is then written for `best` (`validation_episodes`: how many episodes the
+    /// score is the mean of).
+    ///
+    /// # Errors
+    /// As [`RunDir::save_checkpoint`], or the score that cannot be written.
+    pub fn save_best(
+        &self,
+        agent: &DdpgAgent,
+        state: &TrainerState,
+        best: BestScore,
+        validation_episodes: u64,
+    ) -> Result<()> {
+        let text = best_score_text(best, validation_episodes);
+        let mut files = toml::Table::new();
+        files.insert(BEST_SCORE_FILE.into(), digest::entry(text.as_bytes()).into());
+        let mut records = toml::Table::new();
+        records.insert("schema_version".into(), RECORDS_SCHEMA_VERSION.into());
+        records.insert("files".into(), files.into());
+        let what = "could not save the best agent in";
+        save_agent(agent, &self.file(BEST_DIR), false, state, &records, what)?;
         self.write_record(BEST_SCORE_FILE, &text)
+    }
+
+    /// Saves `agent` as the run's final agent after a budget of `budget` episodes, with
+    /// the digest of every record of the finished run (see [`RunDir::verify_finished`]).
+    ///
+    /// # Errors
+    /// As [`RunDir::save_checkpoint`].
+    pub fn save_final(&self, agent: &DdpgAgent, state: &TrainerState, budget: u64) -> Result<()> {
+        let records = self.records_table(Some(budget))?;
+        let what = "could not save the final agent in";
+        save_agent(agent, &self.file(FINAL_DIR), false, state, &records, what)
     }
 
     /// The budget a finished run reached: `Some(None)` for a marker that records none,
@@ -616,6 +678,32 @@ impl RunDir {
     pub fn mark_done(&self, len: u64) -> Result<()> {
         self.write_record(DONE_MARKER, &format!("finished\nlen = {len}\n"))
     }
+}
+
+/// The text of `best-score.toml` for `best`, the mean of `validation_episodes` episodes.
+fn best_score_text(best: BestScore, validation_episodes: u64) -> String {
+    format!(
+        "# Best greedy validation return so far ({validation_episodes} fixed episodes).\nepisode = {}\nscore = {}\n",
+        best.episode, best.score
+    )
+}
+
+/// Saves `agent` into agent folder `dir` with `records` in its sidecar.
+fn save_agent(
+    agent: &DdpgAgent,
+    dir: &Path,
+    replay: bool,
+    state: &TrainerState,
+    records: &toml::Table,
+    what: &'static str,
+) -> Result<()> {
+    agent
+        .save_checkpoint_with(dir, replay, Some(state), Some(records))
+        .map_err(|source| Error::Agent {
+            what,
+            path: dir.to_path_buf(),
+            source,
+        })
 }
 
 /// Whether the agent folder `dir` holds a saved agent (see

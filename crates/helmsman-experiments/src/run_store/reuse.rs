@@ -39,8 +39,11 @@ impl RunDir {
     /// with a raised budget, and a transferred run; each caller runs it before it writes
     /// anything in the run folder.
     ///
+    /// The records are checked first against the digests saved with the checkpoint
+    /// ([`RunDir::verify_for_resume`]).
+    ///
     /// # Errors
-    /// An unreadable checkpoint or record.
+    /// An unreadable checkpoint or record, or one that fails its digest.
     pub fn reuse_refusal(&self, expected: &Expected<'_>) -> Result<Option<String>> {
         if !self.has_checkpoint()? {
             // A finished run that lost its checkpoint is no fresh start: that would
@@ -52,6 +55,7 @@ impl RunDir {
                 )
             }));
         }
+        self.verify_for_resume()?;
         let ckpt = self.checkpoint_dir();
         let saved =
             helmsman_ddpg::checkpoint::saved_config(&ckpt).map_err(|source| Error::Agent {

@@ -289,14 +289,8 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
 /// # Errors
 /// [`Error::Agent`] when the checkpoint cannot be written.
 fn save_interrupted(run: &RunDir, agent: &DdpgAgent, state: &TrainerState) -> Result<()> {
-    let dir = run.checkpoint_dir();
-    agent
-        .save_checkpoint(&dir, true, Some(state))
-        .map_err(|source| Error::Agent {
-            what: "could not save the checkpoint of the interrupted training in",
-            path: dir,
-            source,
-        })
+    let what = "could not save the checkpoint of the interrupted training in";
+    run.save_checkpoint(agent, state, what)
 }
 
 /// One run trained alone, the single-agent path.

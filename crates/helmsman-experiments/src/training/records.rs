@@ -10,7 +10,7 @@ use std::io::Write as _;
 
 use crate::error::{Error, Result};
 use crate::evaluation::{VALIDATION_EPISODES, validate_policy};
-use crate::run_store::{BEST_DIR, BestScore, METRICS_FILE, RunDir};
+use crate::run_store::{BestScore, METRICS_FILE, RunDir};
 
 /// Episodes in the running mean of the returns shown in progress output.
 const RECENT: usize = 10;
@@ -115,14 +115,8 @@ impl Records {
         self.run
             .append_validation(state.episode, score, self.los_score)?;
         self.keep_best(agent, state, score)?;
-        let dir = self.run.checkpoint_dir();
-        agent
-            .save_checkpoint(&dir, true, Some(state))
-            .map_err(|source| Error::Agent {
-                what: "could not save the checkpoint",
-                path: dir,
-                source,
-            })?;
+        self.run
+            .save_checkpoint(agent, state, "could not save the checkpoint")?;
         Ok(score)
     }
 
@@ -131,19 +125,12 @@ impl Records {
         if self.best.is_some_and(|b| score <= b) {
             return Ok(());
         }
-        let dir = self.run.file(BEST_DIR);
-        agent
-            .save_checkpoint(&dir, false, Some(state))
-            .map_err(|source| Error::Agent {
-                what: "could not save the best agent in",
-                path: dir,
-                source,
-            })?;
         let best = BestScore {
             episode: state.episode,
             score,
         };
-        self.run.write_best_score(best, VALIDATION_EPISODES)?;
+        self.run
+            .save_best(agent, state, best, VALIDATION_EPISODES)?;
         self.best = Some(score);
         Ok(())
     }

@@ -271,12 +271,5 @@ pub(super) fn prepare<'a>(
 /// # Errors
 /// [`Error::Agent`] when it cannot be written.
 pub(super) fn save_final(spec: &TrainSpec, agent: &DdpgAgent, state: &TrainerState) -> Result<()> {
-    let dir = spec.dir.file(FINAL_DIR);
-    agent
-        .save_checkpoint(&dir, false, Some(state))
-        .map_err(|source| Error::Agent {
-            what: "could not save the final agent in",
-            path: dir,
-            source,
-        })
+    spec.dir.save_final(agent, state, spec.episodes)
 }

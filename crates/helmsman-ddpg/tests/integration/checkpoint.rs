@@ -353,7 +353,11 @@ fn sidecar_edits_fail_the_digest(dir: &std::path::Path, text: &str) {
     }
     // Schemas only go forward: a digested sidecar whose schema was lowered is refused
     // (the lower schema would skip the digest check).
-    std::fs::write(&side, text.replace("schema_version = 2", "schema_version = 1")).unwrap();
+    std::fs::write(
+        &side,
+        text.replace("schema_version = 2", "schema_version = 1"),
+    )
+    .unwrap();
     let err = DdpgAgent::load_checkpoint(dir, &LoadOptions::default()).unwrap_err();
     assert_eq!(
         err.to_string(),

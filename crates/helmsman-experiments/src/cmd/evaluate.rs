@@ -48,9 +48,14 @@ fn actuator(name: &str) -> Result<RudderActuator> {
         .with_context(|| format!("--actuator: `{name}` is neither mss nor unlimited"))
 }
 
-/// The environment a finished run (trained by DDPG, or by random search) recorded.
+/// The environment a finished run (trained by DDPG, or by random search) recorded, its
+/// records checked: a DDPG run's against the digests saved with its final agent, a
+/// random-search run's against its digested `ars-run.toml`.
 fn finished_env(run: &RunDir) -> Result<EnvConfig> {
+    // First: a DDPG run with a random-search policy added is refused naming the file.
+    run.verify_finished()?;
     if crate::training::ars::is_search_run(run) {
+        crate::training::ars::verify_finished(run)?;
         return run.recorded_env()?.context("the run records no env.toml");
     }
     Ok(run.finished_env()?)

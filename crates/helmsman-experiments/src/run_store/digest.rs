@@ -8,7 +8,8 @@
 //! length of its bytes (`"fnv1a64:<16 hex digits>:<bytes>"`). The files are `env.toml`,
 //! `guide-los.toml`, `residual.toml`, `transfer-source.toml`, `best-score.toml`,
 //! `best/checkpoint.toml`, `validation.csv` and `training.csv`; `final/` adds the
-//! episode budget, which bounds the `done` marker.
+//! episode budget, which bounds the `done` marker. A finished run's folder must hold
+//! none of a random-search run's records.
 //!
 //! - **Finished runs** ([`RunDir::verify_finished`], run by every reader of a finished
 //!   run: evaluation, transfer, reports, a study's scoring): every file must be exactly
@@ -51,6 +52,14 @@ const WHOLE: [&str; 5] = [
 ];
 /// The logs, to which a training appends between saves.
 const LOGS: [&str; 2] = [METRICS_FILE, VALIDATION_FILE];
+/// The records of a random-search run, never in a DDPG run's folder: one added would
+/// make its readers take the run for a random-search run.
+const SEARCH: [&str; 4] = [
+    crate::training::ars::RUN_FILE,
+    crate::training::ars::STATE_FILE,
+    crate::training::ars::LOG_FILE,
+    crate::training::ars::POLICY_FILE,
+];
 
 /// The name of `best/`'s sidecar in the records.
 fn best_sidecar() -> String {
@@ -151,7 +160,15 @@ impl RunDir {
         for name in WHOLE.iter().chain(LOGS.iter()) {
             self.check_file(name, files.get(*name), Match::Exact, FINAL_DIR)?;
         }
-        self.check_file(&best_sidecar(), files.get(&best_sidecar()), Match::Exact, FINAL_DIR)?;
+        self.check_file(
+            &best_sidecar(),
+            files.get(&best_sidecar()),
+            Match::Exact,
+            FINAL_DIR,
+        )?;
+        for name in SEARCH {
+            self.check_file(name, None, Match::Exact, FINAL_DIR)?;
+        }
         self.check_done(t.get(BUDGET).and_then(toml::Value::as_integer))
     }
 
@@ -168,7 +185,12 @@ impl RunDir {
         let ckpt = self.checkpoint_dir();
         let t = self.saved_table(&ckpt)?;
         let files = file_table(&t);
-        for name in [ENV_FILE, GUIDE_LOS_FILE, RESIDUAL_FILE, TRANSFER_SOURCE_FILE] {
+        for name in [
+            ENV_FILE,
+            GUIDE_LOS_FILE,
+            RESIDUAL_FILE,
+            TRANSFER_SOURCE_FILE,
+        ] {
             self.check_file(name, files.get(name), Match::Exact, super::CHECKPOINT_DIR)?;
         }
         for name in LOGS {
@@ -193,12 +215,22 @@ impl RunDir {
         let own = file_table(&own);
         let recorded = files.get(BEST_SCORE_FILE);
         if self
-            .check_file(BEST_SCORE_FILE, recorded, Match::Exact, super::CHECKPOINT_DIR)
+            .check_file(
+                BEST_SCORE_FILE,
+                recorded,
+                Match::Exact,
+                super::CHECKPOINT_DIR,
+            )
             .is_ok()
         {
             return Ok(());
         }
-        self.check_file(BEST_SCORE_FILE, own.get(BEST_SCORE_FILE), Match::Exact, BEST_DIR)
+        self.check_file(
+            BEST_SCORE_FILE,
+            own.get(BEST_SCORE_FILE),
+            Match::Exact,
+            BEST_DIR,
+        )
     }
 
     /// Checks record `name` against its `recorded` entry (`None`: the save found no such
@@ -213,10 +245,7 @@ impl RunDir {
         let path = self.file(name);
         let refuse = |what: &str| Error::Record {
             path: path.clone(),
-            reason: format!(
-                "{what} since the run saved {by}/ (it was edited, damaged or replaced); \
-                 restore it, or train the run again"
-            ),
+            reason: format!("{what} since the run saved {by}/; restore it, or train the run again"),
         };
         let present = path.is_file();
         let Some(recorded) = recorded.and_then(toml::Value::as_str) else {
@@ -239,7 +268,7 @@ impl RunDir {
         if entry(covered) == recorded {
             Ok(())
         } else {
-            Err(refuse("its contents changed"))
+            Err(refuse("its contents changed (edited, damaged or replaced)"))
         }
     }
 

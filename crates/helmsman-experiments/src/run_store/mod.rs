@@ -17,10 +17,10 @@
 
 use helmsman_ddpg::DdpgAgent;
 use helmsman_ddpg::checkpoint::{Presence, SIDECAR_FILE};
-use helmsman_rl::TrainerState;
 use helmsman_env::{EnvConfig, VesselKind};
 use helmsman_los::LosVesselConfig;
 use helmsman_rl::EpisodeMetrics;
+use helmsman_rl::TrainerState;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -631,7 +631,10 @@ impl RunDir {
     ) -> Result<()> {
         let text = best_score_text(best, validation_episodes);
         let mut files = toml::Table::new();
-        files.insert(BEST_SCORE_FILE.into(), digest::entry(text.as_bytes()).into());
+        files.insert(
+            BEST_SCORE_FILE.into(),
+            digest::entry(text.as_bytes()).into(),
+        );
         let mut records = toml::Table::new();
         records.insert("schema_version".into(), RECORDS_SCHEMA_VERSION.into());
         records.insert("files".into(), files.into());

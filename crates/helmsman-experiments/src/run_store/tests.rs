@@ -59,6 +59,38 @@ fn reusable(run: &RunDir, ask: &Ask) {
     check_reusable([(run, ask.expected())], false).expect("the run is reused");
 }
 
+/// Saves the run's checkpoint again (the agent it holds, or a tiny one, episode 0) with
+/// the digests of the records as they are now: the run as if trained with them.
+fn resave(run: &RunDir) {
+    let (agent, state) = match DdpgAgent::load_checkpoint(
+        &run.checkpoint_dir(),
+        &helmsman_ddpg::LoadOptions::default(),
+    ) {
+        Ok((a, s)) => (a, s.unwrap_or_default()),
+        Err(_) => (tiny_agent(), helmsman_rl::TrainerState::default()),
+    };
+    run.save_checkpoint(&agent, &state, "test").expect("save");
+}
+
+/// The agent of the test runs: 2 observations, one action.
+fn tiny_agent() -> DdpgAgent {
+    let space = helmsman_env::BoxSpace {
+        low: vec![-1.0],
+        high: vec![1.0],
+    };
+    DdpgAgent::new(tiny_config(), 2, &space).expect("agent")
+}
+
+/// A tiny agent configuration.
+fn tiny_config() -> DdpgConfig {
+    DdpgConfig {
+        actor_hidden: [4, 3],
+        critic_hidden: [4, 3],
+        replay_capacity: 64,
+        ..DdpgConfig::default()
+    }
+}
+
 #[test]
 fn runs_of_another_agent_configuration_or_environment_are_not_reused() {
     let dir = temp("reuse");
@@ -73,9 +105,8 @@ fn runs_of_another_agent_configuration_or_environment_are_not_reused() {
         ..DdpgConfig::default()
     };
     let run = RunDir::new(dir.join("run"));
-    DdpgAgent::new(plain.clone(), 2, &space)
-        .expect("agent")
-        .save_checkpoint(&run.checkpoint_dir(), false, None)
+    let agent = DdpgAgent::new(plain.clone(), 2, &space).expect("agent");
+    run.save_checkpoint(&agent, &helmsman_rl::TrainerState::default(), "test")
         .expect("save");
     let ask = |agent: DdpgConfig| Ask {
         agent,
@@ -90,6 +121,15 @@ fn runs_of_another_agent_configuration_or_environment_are_not_reused() {
     assert!(e.contains("no record of its environment"), "{e}");
     reusable(&RunDir::new(dir.join("never-trained")), &ask(plain.clone()));
     run.write_env(&EnvConfig::default()).expect("env record");
+    // Written after the checkpoint, the record fails its digest, naming the file.
+    let e = check_reusable([(&run, ask(plain.clone()).expected())], false)
+        .expect_err("a record added since the checkpoint")
+        .to_string();
+    assert!(
+        e.contains(ENV_FILE) && e.contains("it was added since the run saved checkpoint/"),
+        "{e}"
+    );
+    resave(&run);
     reusable(&run, &ask(plain.clone()));
     let td3 = ask(DdpgConfig {
         td3: Some(helmsman_ddpg::Td3Config::default()),
@@ -126,11 +166,11 @@ fn checkpointed_run(dir: &Path) -> (RunDir, DdpgConfig, helmsman_env::BoxSpace) 
         ..DdpgConfig::default()
     };
     let run = RunDir::new(dir.join("run"));
-    DdpgAgent::new(agent.clone(), 2, &space)
-        .expect("agent")
-        .save_checkpoint(&run.checkpoint_dir(), false, None)
-        .expect("save");
+    run.create().expect("dir");
     run.write_env(&EnvConfig::default()).expect("env record");
+    let a = DdpgAgent::new(agent.clone(), 2, &space).expect("agent");
+    run.save_checkpoint(&a, &helmsman_rl::TrainerState::default(), "test")
+        .expect("save");
     (run, agent, space)
 }
 
@@ -154,6 +194,7 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
     assert!(e.contains("no record of its LOS guide"), "{e}");
     run.write_guide(Path::new(LOS_CONFIG), VesselKind::Mariner, &shipped)
         .expect("record");
+    resave(&run);
     reusable(&run, &guided(shipped));
     let e = refused(&run, &guided(tuned));
     assert!(
@@ -163,6 +204,15 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
     run.write_guide(tuned_file, VesselKind::Mariner, &tuned)
         .expect("record");
     assert_eq!(run.recorded_guide().expect("read"), Some(tuned));
+    // Rewritten after the checkpoint, the record fails its digest, naming the file.
+    let e = check_reusable([(&run, guided(tuned).expected())], false)
+        .expect_err("a record changed since the checkpoint")
+        .to_string();
+    assert!(
+        e.contains(GUIDE_LOS_FILE) && e.contains("its contents changed"),
+        "{e}"
+    );
+    resave(&run);
     reusable(&run, &guided(tuned));
     assert!(check_reusable([(&run, guided(shipped).expected())], false).is_err());
     // A guided run is not continued unguided (its folder would say guided).
@@ -173,6 +223,14 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
     let e = refused(&run, &unguided);
     assert!(e.contains("requested unguided"), "{e}");
     std::fs::remove_file(run.file(GUIDE_LOS_FILE)).expect("rm");
+    let e = check_reusable([(&run, unguided.expected())], false)
+        .expect_err("a record deleted since the checkpoint")
+        .to_string();
+    assert!(
+        e.contains(GUIDE_LOS_FILE) && e.contains("it is missing"),
+        "{e}"
+    );
+    resave(&run);
     reusable(&run, &unguided);
 
     // A transferred run records the agent it started from; once that source is
@@ -205,6 +263,7 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
         "{e}"
     );
     run.write_transfer_source(&src).expect("record");
+    resave(&run);
     reusable(&run, &transferred);
     // A transferred run is not continued as one trained from scratch.
     let e = refused(&run, &unguided);
@@ -221,9 +280,8 @@ fn guided_and_transferred_runs_are_held_to_their_records() {
 fn a_finished_run_without_its_checkpoint_is_refused() {
     let dir = temp("reuse-no-checkpoint");
     let (run, agent, space) = checkpointed_run(&dir);
-    DdpgAgent::new(agent.clone(), 2, &space)
-        .expect("agent")
-        .save_checkpoint(&run.file(FINAL_DIR), false, None)
+    let a = DdpgAgent::new(agent.clone(), 2, &space).expect("agent");
+    run.save_final(&a, &helmsman_rl::TrainerState::default(), 1)
         .expect("save final");
     let ask = Ask {
         agent,
@@ -271,6 +329,7 @@ fn residual_runs_are_held_to_their_base_and_authority() {
     run.write_residual(tuned_file, VesselKind::Mariner, &rec)
         .expect("record");
     assert_eq!(run.recorded_residual().expect("read"), Some(rec));
+    resave(&run);
     reusable(&run, &ask(on(tuned, 0.5)));
     let e = refused(&run, &ask(None));
     assert!(e.contains("requested end to end"), "{e}");
@@ -323,8 +382,27 @@ fn a_run_counts_as_finished_only_once_its_final_agent_is_written() {
     run.write_env(&env).expect("w");
     let e = run.finished_env().expect_err("not finished").to_string();
     assert!(e.contains("not a finished training run"), "{e}");
-    std::fs::write(run.file(FINAL_DIR).join(SIDECAR_FILE), "").expect("w");
+    run.save_final(&tiny_agent(), &helmsman_rl::TrainerState::default(), 1)
+        .expect("final");
     assert_eq!(run.finished_env().expect("finished").max_steps, 321);
+    // Edited since, or emptied, the record is refused naming it, never read with defaults.
+    for edited in ["max_steps = 322\n", ""] {
+        std::fs::write(run.file(ENV_FILE), edited).expect("edit");
+        let e = run.finished_env().expect_err("edited").to_string();
+        assert!(
+            e.contains(ENV_FILE)
+                && e.contains("its contents changed")
+                && e.contains("since the run saved final/"),
+            "{e}"
+        );
+    }
+    // A final agent saved without the records' digests (an earlier version) is refused.
+    run.write_env(&env).expect("w");
+    tiny_agent()
+        .save_checkpoint(&run.file(FINAL_DIR), false, None)
+        .expect("final without records");
+    let e = run.finished_env().expect_err("no records").to_string();
+    assert!(e.contains("records no digest"), "{e}");
     let _ = std::fs::remove_dir_all(run.path());
 }
 

@@ -171,6 +171,11 @@ fn train(plan: &Plan, retrain: bool) -> anyhow::Result<()> {
                 missing.join(", ")
             );
         }
+        // The runs re-scored are those the plan asks for: the one agreement check of
+        // every reuse (their base files read from the results folder re-scored).
+        let (ars, ddpg): (Vec<_>, Vec<_>) = plan.jobs.iter().partition(|j| j.spec.ars.is_some());
+        crate::training::ars::check_records(ars.iter().map(|j| &j.spec), true)?;
+        crate::training::check_specs(ddpg.iter().map(|j| &j.spec), false)?;
         return Ok(());
     }
     let (ars, ddpg): (Vec<_>, Vec<_>) = plan.jobs.iter().partition(|j| j.spec.ars.is_some());

@@ -109,6 +109,9 @@ pub fn train_all<'a>(
     retrain: bool,
 ) -> anyhow::Result<()> {
     let specs: Vec<&TrainSpec> = specs.into_iter().collect();
+    if !retrain {
+        check_records(specs.iter().copied(), false)?;
+    }
     let todo = runner::pending(specs, retrain, |s| &s.name, |s| &s.dir, |s| s.episodes)?;
     let jobs = todo
         .into_iter()
@@ -210,6 +213,127 @@ fn read_toml<T: for<'de> Deserialize<'de>>(dir: &RunDir, name: &str) -> Result<O
     toml::from_str(checked(&text, &path)?)
         .map(Some)
         .map_err(|source| Error::Toml { path, source })
+}
+
+/// The refusal of a run whose `ars-run.toml` disagrees with `spec`, before anything is
+/// written: a finished run is reused, and an unfinished one resumed, only with the same
+/// record. With `any_base_path` a residual base read from another file (a study
+/// re-scored from its results folder) agrees when the two files hold the same tuning.
+fn refusal(spec: &TrainSpec, any_base_path: bool) -> Result<Option<String>> {
+    let Some(old) = read_toml::<RunRecord>(&spec.dir, RUN_FILE)? else {
+        return Ok(None);
+    };
+    let mut rec = record(spec, settings(spec)?);
+    if any_base_path
+        && let (Some(r), Some(o)) = (&mut rec.residual, &old.residual)
+        && crate::baselines::los_tuning(&r.los, rec.env.vessel)?
+            == crate::baselines::los_tuning(&o.los, old.env.vessel)?
+    {
+        r.los.clone_from(&o.los);
+    }
+    Ok((old != rec).then(|| {
+        "it was searched with other settings, environment or base (ars-run.toml)".to_owned()
+    }))
+}
+
+/// Refuses the random-search runs of `specs` whose records disagree with what they are
+/// asked to be (see [`refusal`]), all of them named, before anything is written.
+///
+/// # Errors
+/// [`Error::Refused`] listing every such run, or an unreadable or damaged record.
+pub fn check_records<'a>(
+    specs: impl IntoIterator<Item = &'a TrainSpec>,
+    any_base_path: bool,
+) -> Result<()> {
+    let mut refusals = Vec::new();
+    for s in specs {
+        if let Some(reason) = refusal(s, any_base_path)? {
+            refusals.push(crate::run_store::Refusal {
+                run: s.dir.path().to_path_buf(),
+                reason,
+            });
+        }
+    }
+    if refusals.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Refused { refusals })
+    }
+}
+
+/// Checks the records `helmsman evaluate --policy` reads beside a finished random-search
+/// run's policy against its digested `ars-run.toml`: `env.toml` must hold the recorded
+/// environment, and `residual.toml` be present exactly for a residual run, with the
+/// recorded authority and the tuning of the recorded base file.
+///
+/// # Errors
+/// [`Error::Record`] naming the record that is missing, added or differs (or the base
+/// file that cannot be read to check it), or a damaged `ars-run.toml`.
+pub fn verify_finished(run: &RunDir) -> Result<()> {
+    let refuse = |name: &str, reason: String| Error::Record {
+        path: run.file(name),
+        reason: format!("{reason}; restore it, or train the run again"),
+    };
+    let Some(rec) = read_toml::<RunRecord>(run, RUN_FILE)? else {
+        return Err(refuse(
+            RUN_FILE,
+            "it is missing (a random-search run records what it is)".to_owned(),
+        ));
+    };
+    let env = crate::run_store::ENV_FILE;
+    match run.recorded_env()? {
+        None => return Err(refuse(env, "it is missing".to_owned())),
+        Some(e) if e != rec.env => {
+            return Err(refuse(
+                env,
+                format!("it differs from the environment {RUN_FILE} records (edited or replaced)"),
+            ));
+        }
+        Some(_) => {}
+    }
+    let name = crate::run_store::RESIDUAL_FILE;
+    match (run.recorded_residual()?, &rec.residual) {
+        (None, None) => Ok(()),
+        (Some(_), None) => Err(refuse(
+            name,
+            format!("it was added: {RUN_FILE} records an end-to-end run"),
+        )),
+        (None, Some(_)) => Err(refuse(
+            name,
+            format!("it is missing: {RUN_FILE} records a residual run"),
+        )),
+        (Some(r), Some(c)) if r.authority != c.authority => Err(refuse(
+            name,
+            format!(
+                "it records authority {}, {RUN_FILE} {}",
+                r.authority, c.authority
+            ),
+        )),
+        (Some(r), Some(c)) => {
+            let base = crate::baselines::los_tuning(&c.los, rec.env.vessel).map_err(|e| {
+                refuse(
+                    name,
+                    format!(
+                        "its base cannot be checked against {}, the base file {RUN_FILE} \
+                         records ({})",
+                        c.los.display(),
+                        crate::chain::describe(&e)
+                    ),
+                )
+            })?;
+            if base == r.base {
+                Ok(())
+            } else {
+                Err(refuse(
+                    name,
+                    format!(
+                        "its base differs from the tuning of {}, the base file {RUN_FILE} records",
+                        c.los.display()
+                    ),
+                ))
+            }
+        }
+    }
 }
 
 /// The saved state of a run that may continue, after checking its record; `None` for a

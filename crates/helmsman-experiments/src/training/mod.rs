@@ -344,8 +344,11 @@ pub type LearnedPolicy = OrZero<Box<dyn Policy<StepInfo> + Send>>;
 /// its base on the validation episodes.
 ///
 /// # Errors
-/// [`Error::Agent`] when the agent cannot be loaded, or an unreadable record.
+/// [`Error::Agent`] when the agent cannot be loaded, a record that fails
+/// [`RunDir::verify_finished`], or an unreadable record.
 pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<LearnedPolicy> {
+    // First, so that a random-search policy added to a DDPG run is refused, not loaded.
+    run.verify_finished()?;
     if let Some(h) = ars::load(run, obs_dim)? {
         return Ok(OrZero::Policy(Box::new(h.policy)));
     }

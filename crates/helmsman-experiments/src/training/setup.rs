@@ -15,7 +15,7 @@ use crate::baselines::{LosPolicy, autopilot, los_tuning};
 use crate::error::{Error, Result};
 use crate::evaluation::validate_policy;
 use crate::plan::TrainSpec;
-use crate::run_store::{Expected, FINAL_DIR, ResidualRecord, learner_config_difference};
+use crate::run_store::{Expected, ResidualRecord, learner_config_difference};
 use crate::workspace::LOS_CONFIG;
 
 /// A run ready to train: its environment, agent, counters, records and guide.
@@ -220,10 +220,13 @@ pub(super) fn prepare<'a>(
             diff,
         });
     }
+    let resumed = run.has_checkpoint()?;
     // The environment is recorded before the first episode, so that an interrupted run
     // is held to it as strictly as a finished one (see `check_reusable`).
     run.create()?;
-    run.write_env(&spec.env)?;
+    if !resumed {
+        run.write_env(&spec.env)?;
+    }
     let (agent, state) = start_agent(spec, &agent_cfg, &env, say)?;
     // Checked before the training log is rewritten: a damaged best record stops here.
     let best = run.best_for_resume(state.episode)?;
@@ -231,11 +234,15 @@ pub(super) fn prepare<'a>(
         say(format!("{}: {note}", spec.name));
     }
     let metrics = run.open_metrics(state.episode)?;
-    if spec.guide.is_some() {
-        run.write_guide(los_file, kind, &tuning)?;
-    }
-    if let (Some(r), Some(rec)) = (&spec.residual, &tunings.residual) {
-        run.write_residual(&r.los, kind, rec)?;
+    // A resumed run keeps the records its checkpoint's digest covers (they agree with
+    // the spec, checked above; rewritten, their comment could name the file another way).
+    if !resumed {
+        if spec.guide.is_some() {
+            run.write_guide(los_file, kind, &tuning)?;
+        }
+        if let (Some(r), Some(rec)) = (&spec.residual, &tunings.residual) {
+            run.write_residual(&r.los, kind, rec)?;
+        }
     }
     let los_score = match &spec.residual {
         // The base as it acts in the residual environment (stepped, its states kept).

@@ -5,7 +5,7 @@
 use helmsman_experiments::config::{ArsTraining, Learner, ResidualConfig};
 use helmsman_experiments::experiment::{Options, Prepared};
 use helmsman_experiments::plan::{ExperimentKind, TrainSpec, benchmark_jobs};
-use helmsman_experiments::run_store::RunDir;
+use helmsman_experiments::run_store::{ENV_FILE, RESIDUAL_FILE, RunDir};
 use helmsman_experiments::training::{ars, load_policy};
 use std::path::Path;
 
@@ -127,6 +127,41 @@ fn a_search_run_records_hands_on_and_continues_exactly() {
         String::from_utf8_lossy(&ran.stderr)
     );
     assert!(out.join("metrics.toml").is_file());
+    // What evaluate reads beside the policy is held to the digested ars-run.toml.
+    let run_dir = whole.dir.path();
+    let refused = |name: &str, says: &str| {
+        let e = format!("{:#}", ars::verify_finished(&whole.dir).expect_err(name));
+        assert!(e.contains(name) && e.contains(says), "{name}: {e}");
+    };
+    let env_text = read(&root, "whole", ENV_FILE);
+    let mut other = whole.env.clone();
+    other.max_steps = 41;
+    std::fs::write(
+        run_dir.join(ENV_FILE),
+        other.to_toml_string().expect("toml"),
+    )
+    .expect("w");
+    refused(ENV_FILE, "differs from the environment");
+    let ran = std::process::Command::new(env!("CARGO_BIN_EXE_helmsman"))
+        .arg("evaluate")
+        .arg("--policy")
+        .arg(run_dir)
+        .arg("--out")
+        .arg(root.join("eval-refused"))
+        .output()
+        .expect("the binary runs");
+    let err = String::from_utf8_lossy(&ran.stderr);
+    assert!(!ran.status.success() && err.contains(ENV_FILE), "{err}");
+    std::fs::write(run_dir.join(ENV_FILE), env_text).expect("restore");
+    let res_text = read(&root, "whole", RESIDUAL_FILE);
+    let edited = res_text.replacen("authority = 0.5", "authority = 0.25", 1);
+    assert_ne!(edited, res_text);
+    std::fs::write(run_dir.join(RESIDUAL_FILE), edited).expect("w");
+    refused(RESIDUAL_FILE, "authority 0.25");
+    std::fs::remove_file(run_dir.join(RESIDUAL_FILE)).expect("rm");
+    refused(RESIDUAL_FILE, "it is missing");
+    std::fs::write(run_dir.join(RESIDUAL_FILE), res_text).expect("restore");
+    ars::verify_finished(&whole.dir).expect("restored");
     let _ = std::fs::remove_dir_all(&root);
 }
 
@@ -136,6 +171,10 @@ fn a_search_run_with_other_settings_is_not_resumed() {
     let _ = std::fs::remove_dir_all(&root);
     let first = spec(&root, "run", 1);
     ars::train_all([&first], 1, false).expect("train");
+    // Finished, it is not reused with other settings either.
+    let mut same_budget = spec(&root, "run", 1);
+    same_budget.ars.as_mut().expect("ars").noise = 0.1;
+    assert_not_resumed(&same_budget);
     let mut other = spec(&root, "run", 2);
     other.ars.as_mut().expect("ars").noise = 0.1;
     assert_not_resumed(&other);

@@ -3,7 +3,8 @@
 
 use helmsman_env::EnvConfig;
 use helmsman_experiments::run_store::{
-    BEST_DIR, BEST_SCORE_FILE, ENV_FILE, LOCK_FILE, METRICS_FILE, RunDir,
+    BEST_DIR, BEST_SCORE_FILE, DONE_MARKER, ENV_FILE, GUIDE_LOS_FILE, LOCK_FILE, METRICS_FILE,
+    RESIDUAL_FILE, RunDir, TRANSFER_SOURCE_FILE, VALIDATION_FILE,
 };
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -182,6 +183,27 @@ fn damaged_sidecars_and_records_are_refused_naming_the_file() {
         resume,
         &[BEST_SCORE_FILE],
     );
+    // A training log emptied, or with a row garbled, is not rebuilt from the checkpoint.
+    let log = run.file(METRICS_FILE);
+    refused_after(
+        &log,
+        |f| {
+            let t = std::fs::read_to_string(f).expect("read");
+            let header = t.lines().next().expect("header");
+            std::fs::write(f, format!("{header}\n")).expect("empty");
+        },
+        resume,
+        &[METRICS_FILE, "shorter than recorded"],
+    );
+    refused_after(
+        &log,
+        |f| {
+            let t = std::fs::read_to_string(f).expect("read");
+            std::fs::write(f, t.replacen("\n0,", "\nx,", 1)).expect("garble");
+        },
+        resume,
+        &[METRICS_FILE, "its contents changed", "checkpoint/"],
+    );
     // A lost best/ sidecar: evaluate does not fall back to final/.
     let eval_out = dir.join("eval");
     refused_after(
@@ -207,6 +229,85 @@ fn damaged_sidecars_and_records_are_refused_naming_the_file() {
     // Not a terminal: the note is a plain line on stderr, not dropped with the bar.
     assert!(err.contains("resuming from episode 1"), "{err}");
     assert_eq!(run.returns().expect("log").len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every record of a finished run is checked against the digests saved with its final
+/// agent by every reader: `helmsman evaluate` refuses a record file edited, deleted or
+/// added since, naming it, and evaluates nothing.
+#[test]
+fn evaluate_refuses_every_record_edited_deleted_or_added_since_the_run_finished() {
+    let dir = temp("records");
+    let env = short_env(&dir);
+    let agent = small_agent(&dir);
+    let agent_arg = agent.to_str().expect("utf-8 path");
+    let base = "configs/los-tuned-straight.toml";
+    let out = dir.join("run");
+    let opts = ["--agent", agent_arg, "--guided", "--residual", base];
+    let first = train(&env, &out, &opts);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let eval_out = dir.join("eval");
+    let eval = || evaluate(&out, &eval_out);
+    let best_sidecar = format!("{BEST_DIR}/checkpoint.toml");
+    for name in [
+        ENV_FILE,
+        GUIDE_LOS_FILE,
+        RESIDUAL_FILE,
+        METRICS_FILE,
+        VALIDATION_FILE,
+        BEST_SCORE_FILE,
+        &best_sidecar,
+    ] {
+        let file = out.join(name);
+        assert!(file.is_file(), "{name} was not written");
+        // A comment line appended: harmless to a parser, refused by the digest.
+        refused_after(
+            &file,
+            |f| {
+                let mut t = std::fs::read(f).expect("read");
+                t.extend_from_slice(b"# edited\n");
+                std::fs::write(f, t).expect("edit");
+            },
+            eval,
+            &[name, "its contents changed", "since the run saved final/"],
+        );
+        refused_after(
+            &file,
+            |f| std::fs::remove_file(f).expect("rm"),
+            eval,
+            &[name, "it is missing"],
+        );
+    }
+    for name in [TRANSFER_SOURCE_FILE, "ars-policy.toml"] {
+        let file = out.join(name);
+        std::fs::write(&file, "x = 1\n").expect("add");
+        let added = eval();
+        let err = String::from_utf8_lossy(&added.stderr);
+        assert!(!added.status.success(), "accepted an added {name}: {err}");
+        assert!(err.contains(name) && err.contains("it was added"), "{err}");
+        std::fs::remove_file(&file).expect("rm");
+    }
+    // A `done` marker raised by hand does not make the run longer than it was trained.
+    refused_after(
+        &out.join(DONE_MARKER),
+        |f| std::fs::write(f, "finished\nlen = 5\n").expect("edit"),
+        eval,
+        &[DONE_MARKER, "budget of 5 episodes", "trained for 1"],
+    );
+    assert!(
+        !eval_out.join("metrics.toml").exists(),
+        "evaluated a run whose records changed"
+    );
+    let ok = eval();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -552,6 +552,21 @@ fn done_marker_records_the_budget() {
     run.mark_done(5).expect("mark");
     assert!(run.is_done(5) && run.is_done(3) && !run.is_done(6));
     assert_eq!(run.done_len(), Some(Some(5)));
+    // Finished, the marker may not claim more than the final agent was trained for.
+    run.save_final(&tiny_agent(), &helmsman_rl::TrainerState::default(), 5)
+        .expect("final");
+    run.verify_finished().expect("as trained");
+    run.mark_done(6).expect("mark");
+    let e = run.verify_finished().expect_err("raised").to_string();
+    assert!(
+        e.contains(DONE_MARKER)
+            && e.contains("budget of 6 episodes")
+            && e.contains("trained for 5"),
+        "{e}"
+    );
+    std::fs::write(run.file(DONE_MARKER), "finished\n").expect("w");
+    let e = run.verify_finished().expect_err("no budget").to_string();
+    assert!(e.contains("records no episode budget"), "{e}");
     let _ = std::fs::remove_dir_all(run.path());
 }
 

@@ -3,8 +3,8 @@
 
 use helmsman_env::EnvConfig;
 use helmsman_experiments::run_store::{
-    BEST_DIR, BEST_SCORE_FILE, DONE_MARKER, ENV_FILE, GUIDE_LOS_FILE, LOCK_FILE, METRICS_FILE,
-    RESIDUAL_FILE, RunDir, TRANSFER_SOURCE_FILE, VALIDATION_FILE,
+    BEST_DIR, BEST_SCORE_FILE, ENV_FILE, GUIDE_LOS_FILE, LOCK_FILE, METRICS_FILE, RESIDUAL_FILE,
+    RunDir, TRANSFER_SOURCE_FILE, VALIDATION_FILE,
 };
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -210,7 +210,7 @@ fn damaged_sidecars_and_records_are_refused_naming_the_file() {
         &best,
         |f| std::fs::remove_file(f).expect("rm"),
         || evaluate(&out, &eval_out),
-        &["best/checkpoint.toml is missing"],
+        &["best/checkpoint.toml", "it is missing"],
     );
     assert!(
         !eval_out.join("metrics.toml").exists(),
@@ -291,13 +291,6 @@ fn evaluate_refuses_every_record_edited_deleted_or_added_since_the_run_finished(
         assert!(err.contains(name) && err.contains("it was added"), "{err}");
         std::fs::remove_file(&file).expect("rm");
     }
-    // A `done` marker raised by hand does not make the run longer than it was trained.
-    refused_after(
-        &out.join(DONE_MARKER),
-        |f| std::fs::write(f, "finished\nlen = 5\n").expect("edit"),
-        eval,
-        &[DONE_MARKER, "budget of 5 episodes", "trained for 1"],
-    );
     assert!(
         !eval_out.join("metrics.toml").exists(),
         "evaluated a run whose records changed"

@@ -621,9 +621,10 @@ fn read_sidecar(dir: &Path) -> Result<(Sidecar, PathBuf), DdpgError> {
         CHECKPOINT_SCHEMA_VERSION => {
             integrity::verify_digest(&side_path, digest.as_deref(), &rest)?;
         }
-        // A sidecar of the legacy layout has no digest line: one that has it was written
-        // by a later version and had its schema lowered (schemas only go forward).
-        LEGACY_SCHEMA_VERSION if digest.is_none() => {}
+        // A sidecar of the legacy layout has no digest line and no caller's records: one
+        // that has either was written by a later version and had its schema lowered
+        // (schemas only go forward), which would skip the digest check.
+        LEGACY_SCHEMA_VERSION if digest.is_none() && sc.records.is_none() => {}
         other => {
             return Err(mismatch("schema_version", CHECKPOINT_SCHEMA_VERSION, other));
         }

@@ -326,8 +326,9 @@ fn corrupt_and_mismatched_checkpoints_give_clear_errors() {
 }
 
 /// Edited counters, an edited network shape and a removed digest line are refused,
-/// naming the sidecar; a schema-1 sidecar (before the digest) still loads (a lowered one, with its digest line, does not). Leaves the
-/// sidecar as `text`.
+/// naming the sidecar; a schema-1 sidecar (before the digest) still loads, but not one
+/// lowered to schema 1 (with its digest line, or a caller's records). Leaves the sidecar
+/// as `text`.
 fn sidecar_edits_fail_the_digest(dir: &std::path::Path, text: &str) {
     let side = dir.join("checkpoint.toml");
     assert!(text.contains("\ndigest = \"fnv1a64:"), "{text}");
@@ -366,8 +367,18 @@ fn sidecar_edits_fail_the_digest(dir: &std::path::Path, text: &str) {
     let legacy = text
         .replace(&format!("{digest_line}\n"), "")
         .replace("schema_version = 2", "schema_version = 1");
+    std::fs::write(&side, format!("{legacy}\n[records]\nschema_version = 1\n")).unwrap();
+    let err = helmsman_ddpg::checkpoint::saved_records(dir).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "checkpoint mismatch in schema_version: expected 2, found 1"
+    );
     std::fs::write(&side, legacy).unwrap();
     DdpgAgent::load_checkpoint(dir, &LoadOptions::default()).expect("schema 1 loads");
+    assert_eq!(
+        helmsman_ddpg::checkpoint::saved_records(dir).expect("schema 1"),
+        None
+    );
     std::fs::write(&side, text).unwrap();
 }
 

@@ -300,14 +300,8 @@ impl TrainHooks<DdpgAgent> for Hooks<'_> {
 /// # Errors
 /// [`Error::Agent`] when the checkpoint cannot be written.
 fn save_interrupted(run: &RunDir, agent: &DdpgAgent, state: &TrainerState) -> Result<()> {
-    let dir = run.checkpoint_dir();
-    agent
-        .save_checkpoint(&dir, true, Some(state))
-        .map_err(|source| Error::Agent {
-            what: "could not save the checkpoint of the interrupted training in",
-            path: dir,
-            source,
-        })
+    let what = "could not save the checkpoint of the interrupted training in";
+    run.save_checkpoint(agent, state, what)
 }
 
 /// One run trained alone, the single-agent path.
@@ -361,8 +355,11 @@ pub type LearnedPolicy = OrZero<Box<dyn Policy<StepInfo> + Send>>;
 /// its base on the validation episodes.
 ///
 /// # Errors
-/// [`Error::Agent`] when the agent cannot be loaded, or an unreadable record.
+/// [`Error::Agent`] when the agent cannot be loaded, a record that fails
+/// [`RunDir::verify_finished`], or an unreadable record.
 pub fn load_policy(run: &RunDir, obs_dim: usize) -> Result<LearnedPolicy> {
+    // First, so that a random-search policy added to a DDPG run is refused, not loaded.
+    run.verify_finished()?;
     if let Some(h) = ars::load(run, obs_dim)? {
         return Ok(OrZero::Policy(Box::new(h.policy)));
     }

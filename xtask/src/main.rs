@@ -14,6 +14,7 @@
 //! cargo xtask bench [ARGS..]             criterion benchmarks (`cargo bench` with libtorch set)
 //! cargo xtask bench population           population update rates, one line per case
 //! cargo xtask bench rollouts             batched against lone environment steps, one line per model and N
+//! cargo xtask bench trainers             Helmsman's TD3 against Stable-Baselines3 and a CleanRL-style TD3
 //! cargo xtask provision                  provision libtorch only, and print where it is
 //! cargo xtask env                        print shell `export` lines for using cargo directly
 //! ```
@@ -21,6 +22,7 @@
 mod libtorch;
 mod package;
 mod python;
+mod trainers;
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -43,6 +45,8 @@ commands:
   bench [ARGS]              criterion benchmarks (ARGS go to `cargo bench`)
   bench population          population update rates (P = 1, 4, 12, 24 at 1 and 2 threads), briefly
   bench rollouts            ns per 1 s environment step, batched (N = 1..1024) against alone, per model
+  bench trainers [OPTIONS]  TD3 training steps/s and return: Helmsman, Stable-Baselines3, CleanRL-style
+                            (installs SB3 into target/py-bench-packages; --help for the options)
   provision                 install libtorch if needed and report where it is
   env                       print `export` lines so plain `cargo test` finds libtorch
 
@@ -90,6 +94,9 @@ fn run() -> Result<ExitCode> {
         }
         "bench" if rest.first().is_some_and(|a| a == "rollouts") => {
             bench_rollouts(&root, &rest[1..])
+        }
+        "bench" if rest.first().is_some_and(|a| a == "trainers") => {
+            trainers::bench(&root, &rest[1..])
         }
         "test-python" => python::test(&root),
         "bench" => {

@@ -30,7 +30,7 @@ fn run(mut c: Command) -> Result<bool> {
 }
 
 /// The venv's interpreter, with the pinned requirements installed.
-fn venv(root: &Path) -> Result<PathBuf> {
+pub fn venv(root: &Path) -> Result<PathBuf> {
     let dir = root.join("target").join("py-venv");
     let python = dir.join("bin").join("python");
     if !python.exists() {
@@ -66,8 +66,9 @@ fn venv(root: &Path) -> Result<PathBuf> {
     Ok(python)
 }
 
-/// Builds the wheel (dev profile) into `target/py-wheels` and installs it into the venv.
-fn install_wheel(root: &Path, python: &Path) -> Result<bool> {
+/// Builds the wheel into `target/py-wheels` and installs it into the venv: in the dev
+/// profile for the tests, in the release profile (`release`) for benchmarks.
+pub fn install_wheel(root: &Path, python: &Path, release: bool) -> Result<bool> {
     let out = root.join("target").join("py-wheels");
     if out.exists() {
         std::fs::remove_dir_all(&out).context("clearing target/py-wheels")?;
@@ -77,6 +78,7 @@ fn install_wheel(root: &Path, python: &Path) -> Result<bool> {
     c.current_dir(root)
         .args(["build", "--quiet", "--manifest-path"])
         .arg(root.join("crates").join("helmsman-py").join("Cargo.toml"))
+        .args(release.then_some("--release"))
         .arg("--interpreter")
         .arg(python)
         .arg("--out")
@@ -107,7 +109,7 @@ fn install_wheel(root: &Path, python: &Path) -> Result<bool> {
 pub fn test(root: &Path) -> Result<ExitCode> {
     eprintln!("\n==> python: wheel of crates/helmsman-py into target/py-venv, then pytest");
     let python = venv(root)?;
-    if !install_wheel(root, &python)? {
+    if !install_wheel(root, &python, false)? {
         return Ok(ExitCode::FAILURE);
     }
     let mut c = Command::new(&python);

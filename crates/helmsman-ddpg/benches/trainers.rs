@@ -16,7 +16,7 @@
 //!
 //! It prints one line, `result trainer=helmsman net=<h1>-<h2> seed=<s> steps=<n>
 //! timed_steps=<n> cpu_s=<x> wall_s=<x> steps_per_s=<x> wall_steps_per_s=<x>
-//! return=<mean greedy return>`.
+//! return=<mean greedy return> eval_abs_action=<mean |a| of the greedy actions>`.
 //!
 //! ```text
 //! cargo bench -p helmsman-ddpg --bench trainers -- --env configs/envs/straight-minimal.toml \
@@ -126,7 +126,9 @@ fn parse_args(argv: &[String]) -> Result<Args, String> {
             "--lr" => a.lr = in_range(key, parse(key, v)?, 1e-8, 1.0)?,
             "--tau" => a.tau = in_range(key, parse(key, v)?, 0.0, 1.0)?,
             "--gamma" => a.gamma = in_range(key, parse(key, v)?, 0.0, 1.0)?,
-            "--exploration-noise" => a.exploration_noise = in_range(key, parse(key, v)?, 0.0, 10.0)?,
+            "--exploration-noise" => {
+                a.exploration_noise = in_range(key, parse(key, v)?, 0.0, 10.0)?
+            }
             "--policy-noise" => a.policy_noise = in_range(key, parse(key, v)?, 0.0, 10.0)?,
             "--noise-clip" => a.noise_clip = in_range(key, parse(key, v)?, 0.0, 10.0)?,
             "--policy-delay" => a.policy_delay = parse(key, v)?,
@@ -191,6 +193,8 @@ struct Outcome {
     cpu: Option<Duration>,
     wall: Duration,
     eval_return: f64,
+    /// Mean |a| of the greedy actions of the evaluation (1: always hard over).
+    eval_abs_action: f64,
 }
 
 fn run(a: &Args) -> Result<Outcome, String> {
@@ -270,13 +274,15 @@ fn run(a: &Args) -> Result<Outcome, String> {
     let (cpu0, wall0) = start.ok_or("the timing never started")?;
     let wall = wall0.elapsed();
     let cpu = cpu0.zip(process_cpu_time()).map(|(c0, c1)| c1 - c0);
-    let mut total = 0.0;
+    let (mut total, mut abs_sum, mut eval_steps) = (0.0, 0.0, 0u64);
     for k in 0..a.eval_episodes {
         let (mut obs, _) = env.reset(EVAL_SEED_BASE + k).map_err(reset_err)?;
         loop {
             let action = agent.act(&obs).map_err(|e| e.to_string())?;
             let out = env.step(&action).map_err(|e| e.to_string())?;
             total += out.reward;
+            abs_sum += action.iter().map(|v| v.abs()).sum::<f64>() / action.len() as f64;
+            eval_steps += 1;
             if out.terminated || out.truncated {
                 break;
             }
@@ -288,6 +294,7 @@ fn run(a: &Args) -> Result<Outcome, String> {
         cpu,
         wall,
         eval_return: total / a.eval_episodes as f64,
+        eval_abs_action: abs_sum / eval_steps as f64,
     })
 }
 
@@ -310,8 +317,14 @@ fn main() -> ExitCode {
                 None => (f64::NAN, wall_rate),
             };
             println!(
-                "result trainer=helmsman net={}-{} seed={} steps={} timed_steps={} cpu_s={cpu_s:.3} wall_s={wall_s:.3} steps_per_s={rate:.1} wall_steps_per_s={wall_rate:.1} return={:.3}",
-                args.net[0], args.net[1], args.seed, args.steps, o.timed_steps, o.eval_return
+                "result trainer=helmsman net={}-{} seed={} steps={} timed_steps={} cpu_s={cpu_s:.3} wall_s={wall_s:.3} steps_per_s={rate:.1} wall_steps_per_s={wall_rate:.1} return={:.3} eval_abs_action={:.3}",
+                args.net[0],
+                args.net[1],
+                args.seed,
+                args.steps,
+                o.timed_steps,
+                o.eval_return,
+                o.eval_abs_action
             );
             ExitCode::SUCCESS
         }

@@ -135,21 +135,24 @@ def make_env(args: Args) -> gym.Env:
     return EpisodeSeeds(env, args.seed * TRAIN_SEED_STRIDE)
 
 
-def evaluate(args: Args, act: Callable[[np.ndarray], np.ndarray]) -> float:
+def evaluate(args: Args, act: Callable[[np.ndarray], np.ndarray]) -> tuple[float, float]:
     """Mean undiscounted return of the greedy policy ``act`` over the evaluation
-    episodes."""
+    episodes, and the mean |a| of its actions (1: always hard over)."""
     import helmsman
 
     env = gym.make(helmsman.ENV_ID, config=args.env)
-    total = 0.0
+    total, abs_sum, steps = 0.0, 0.0, 0
     for k in range(args.eval_episodes):
         obs, _ = env.reset(seed=EVAL_SEED_BASE + k)
         while True:
-            obs, reward, terminated, truncated, _ = env.step(act(obs))
+            action = np.asarray(act(obs), dtype=np.float64)
+            obs, reward, terminated, truncated, _ = env.step(action)
             total += float(reward)
+            abs_sum += float(np.abs(action).mean())
+            steps += 1
             if terminated or truncated:
                 break
-    return total / args.eval_episodes
+    return total / args.eval_episodes, abs_sum / steps
 
 
 class Timer:
@@ -173,13 +176,15 @@ def timed_steps(args: Args) -> int:
     return args.steps - args.learning_starts - args.timing_warmup
 
 
-def result_line(name: str, args: Args, timer: Timer, eval_return: float) -> str:
-    """The line Helmsman's runner prints too."""
+def result_line(name: str, args: Args, timer: Timer, evaluation: tuple[float, float]) -> str:
+    """The line Helmsman's runner prints too (``evaluation``: what :func:`evaluate`
+    returns)."""
     n = timed_steps(args)
+    eval_return, eval_abs_action = evaluation
     return (f"result trainer={name} net={args.net[0]}-{args.net[1]} seed={args.seed} "
             f"steps={args.steps} timed_steps={n} cpu_s={timer.cpu:.3f} wall_s={timer.wall:.3f} "
             f"steps_per_s={n / timer.cpu:.1f} wall_steps_per_s={n / timer.wall:.1f} "
-            f"return={eval_return:.3f}")
+            f"return={eval_return:.3f} eval_abs_action={eval_abs_action:.3f}")
 
 
 def versions(**extra: str) -> str:

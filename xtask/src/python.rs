@@ -6,7 +6,8 @@
 //! `$HELMSMAN_PYTHON`) and receives the pinned test requirements from PyPI; later runs
 //! reuse it while the pins are unchanged. The wheel is rebuilt every run in the dev
 //! profile (dependencies at opt-level 3), which reuses most of what the workspace's
-//! test build compiled; cargo rebuilds only what changed.
+//! test build compiled; cargo rebuilds only what changed. `cargo xtask bench trainers`
+//! uses the same venv with a wheel of the release profile.
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};

@@ -91,6 +91,7 @@ impl Default for Options {
     }
 }
 
+/// The usage text of `cargo xtask bench trainers`.
 pub const USAGE: &str = "\
 usage: cargo xtask bench trainers [--steps N] [--seeds 1,2,3] [--nets 400-300,64-64]
            [--trainers helmsman,sb3,cleanrl] [--batch-size 64] [--learning-starts 500]
@@ -324,6 +325,10 @@ impl PyEnv {
 
 fn python_env(root: &Path, lt: &Libtorch) -> Result<PyEnv> {
     let site = torch_site(lt)?;
+    eprintln!(
+        "\n==> python: the venv target/py-venv (numpy, gymnasium, maturin from PyPI, pinned; \
+         created on first use)"
+    );
     let python = crate::python::venv(root)?;
     eprintln!("\n==> python: the helmsman-marine wheel (release) into target/py-venv");
     if !crate::python::install_wheel(root, &python, true)? {

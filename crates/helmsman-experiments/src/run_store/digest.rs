@@ -55,10 +55,10 @@ const LOGS: [&str; 2] = [METRICS_FILE, VALIDATION_FILE];
 /// The records of a random-search run, never in a DDPG run's folder: one added would
 /// make its readers take the run for a random-search run.
 const SEARCH: [&str; 4] = [
-    crate::training::ars::RUN_FILE,
-    crate::training::ars::STATE_FILE,
-    crate::training::ars::LOG_FILE,
-    crate::training::ars::POLICY_FILE,
+    super::ARS_RUN_FILE,
+    super::ARS_STATE_FILE,
+    super::ARS_LOG_FILE,
+    super::ARS_POLICY_FILE,
 ];
 
 /// The name of `best/`'s sidecar in the records.

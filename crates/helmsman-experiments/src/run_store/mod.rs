@@ -43,6 +43,14 @@ pub struct ResidualRecord {
 }
 pub use reuse::{Expected, check_reusable, learner_config_difference};
 
+/// A random-search run: what the run is (resumed only with the same record).
+pub const ARS_RUN_FILE: &str = "ars-run.toml";
+/// A random-search run: its resumable state.
+pub const ARS_STATE_FILE: &str = "ars-state.toml";
+/// A random-search run: its validation log.
+pub const ARS_LOG_FILE: &str = "ars-validation.csv";
+/// A random-search run: the parameters a finished run hands on.
+pub const ARS_POLICY_FILE: &str = "ars-policy.toml";
 /// Folder (inside a run folder) holding the resumable training checkpoint.
 pub const CHECKPOINT_DIR: &str = "checkpoint";
 /// Folder (inside a run folder) holding the final trained agent.

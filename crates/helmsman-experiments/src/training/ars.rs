@@ -30,14 +30,12 @@ use crate::evaluation::{VALIDATION_EPISODES, validate_over};
 use crate::plan::TrainSpec;
 use crate::run_store::RunDir;
 
-/// What a run is; a run is resumed only with the same record.
-pub const RUN_FILE: &str = "ars-run.toml";
-/// The resumable state of a run.
-pub const STATE_FILE: &str = "ars-state.toml";
-/// The validation log.
-pub const LOG_FILE: &str = "ars-validation.csv";
-/// The parameters a finished run hands on.
-pub const POLICY_FILE: &str = "ars-policy.toml";
+/// The record files of a random-search run (named in [`crate::run_store`], whose
+/// digests cover them).
+pub use crate::run_store::{
+    ARS_LOG_FILE as LOG_FILE, ARS_POLICY_FILE as POLICY_FILE, ARS_RUN_FILE as RUN_FILE,
+    ARS_STATE_FILE as STATE_FILE,
+};
 
 /// What a run is: the settings that decide its results.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

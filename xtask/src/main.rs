@@ -5,8 +5,9 @@
 //! invocations that build `tch`.
 //!
 //! ```text
-//! cargo xtask test                       fmt --check, clippy -D warnings, docs -D warnings, all tests, cargo package, Python tests
+//! cargo xtask test                       fmt --check, clippy -D warnings, docs -D warnings, all tests, cargo package, Python tests, Slurm
 //! cargo xtask test-python                the Python bindings' tests only (wheel in target/py-venv)
+//! cargo xtask test-slurm                 a --quick study on a private single-node Slurm, checked against a local run
 //! cargo xtask experiment NAME [ARGS..]   run an experiment (release build)
 //! cargo xtask maneuver ARGS..            standard vessel maneuvers (step, zigzag, turning-circle)
 //! cargo xtask nomoto ARGS..              Nomoto identification from a step response
@@ -21,6 +22,7 @@
 mod libtorch;
 mod package;
 mod python;
+mod slurm;
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -32,8 +34,12 @@ usage: cargo xtask <command> [args...]
 commands:
   test                      cargo fmt --check, clippy (-D warnings), docs (-D warnings), every test
                             of every crate (READMEs as doctests), `cargo package` of the publishable crates,
-                            then the Python bindings' pytest suite (wheel built into target/py-venv)
-  test-python               only that last stage: build the `helmsman-marine` wheel, run its pytest suite
+                            then the Python bindings' pytest suite (wheel built into target/py-venv),
+                            then test-slurm
+  test-python               only the Python stage: build the `helmsman-marine` wheel, run its pytest suite
+  test-slurm                a --quick study submitted to a private single-node Slurm (installed
+                            with apt-get if absent, else skipped), checked byte for byte against
+                            a local run, one task requeued mid-run; the last stage of `test`
   experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
                             convergence) in release mode; ARGS go to `helmsman experiment`
   maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)
@@ -92,6 +98,7 @@ fn run() -> Result<ExitCode> {
             bench_rollouts(&root, &rest[1..])
         }
         "test-python" => python::test(&root),
+        "test-slurm" => slurm::test(&root),
         "bench" => {
             let lt = libtorch::ensure(&root)?;
             let mut c = cargo(&root, &lt);
@@ -205,7 +212,13 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
         return Ok(code);
     }
 
-    python::test(root)
+    let code = python::test(root)?;
+    if code != ExitCode::SUCCESS {
+        return Ok(code);
+    }
+
+    step("cargo xtask test-slurm");
+    slurm::test(root)
 }
 
 /// Runs the `helmsman` binary in release mode with libtorch provisioned.

@@ -228,6 +228,50 @@ pub enum Error {
         #[source]
         source: Box<helmsman_env::EnvError>,
     },
+    /// The report of a study asked for while some of its tunings or runs are missing.
+    #[error(
+        "{study}: cannot report, {} of its tunings and runs are missing (run their jobs first): {}",
+        missing.len(),
+        missing.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+    )]
+    MissingRuns {
+        /// The study.
+        study: String,
+        /// The tuning records and run folders that are not finished.
+        missing: Vec<PathBuf>,
+    },
+    /// A job index beyond a study's job list.
+    #[error("{study}: no job {index}; its jobs are 0..{count} (`helmsman study jobs` lists them)")]
+    NoSuchJob {
+        /// The study.
+        study: String,
+        /// The index asked for.
+        index: usize,
+        /// How many jobs the study has.
+        count: usize,
+    },
+    /// `sbatch` refused a script, or could not be run.
+    #[error("could not submit {}: {reason}", script.display())]
+    Submit {
+        /// The script.
+        script: PathBuf,
+        /// `sbatch`'s message.
+        reason: String,
+    },
+    /// A job started before the job whose output it reads finished.
+    #[error("{study}: job {index} ({name}) needs {}, written by job {after}, which has not finished", input.display())]
+    JobInput {
+        /// The study.
+        study: String,
+        /// The job.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// The missing input.
+        input: PathBuf,
+        /// The job that writes it.
+        after: usize,
+    },
 }
 
 /// A run that may not be reused, and why (see [`crate::run_store`]).

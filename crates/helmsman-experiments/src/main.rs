@@ -12,6 +12,7 @@ commands:
   maneuver step|zigzag|turning-circle ...   standard vessel maneuvers to CSV + SVG
   nomoto ...                                first-order Nomoto identification from a rudder step
   experiment NAME|--study FILE [--quick] [--retrain] [--report-seed S]  answer a study (configs/studies/)
+  study jobs|run-job|report|submit STUDY ... a study as independent jobs, one run at a time or on Slurm
   train --env FILE --out DIR ...             one DDPG training run
   evaluate (--policy DIR | --los --vessel V) ...  one evaluation on a benchmark path
   tune-los [--config FILE] --out DIR ...     grid search of the LOS, ILOS and ALOS tunings on the training episodes
@@ -37,6 +38,7 @@ fn main() -> ExitCode {
         Some(Command::TuneLos) => cmd::tune_los::run(args),
         Some(Command::Verdict) => cmd::verdict::run(args),
         Some(Command::Fidelity) => cmd::fidelity::run(args),
+        Some(Command::Study) => cmd::study::run(args),
         Some(Command::Help) => {
             println!("{USAGE}");
             Ok(())

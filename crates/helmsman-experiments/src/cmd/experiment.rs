@@ -18,8 +18,8 @@ use std::path::PathBuf;
 use crate::experiment::{Options, Prepared};
 use crate::plan::ExperimentKind;
 
-const USAGE: &str = "usage: helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED]
-       helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED]
+const USAGE: &str = "usage: helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
+       helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment NAME --config FILE [--quick] [--retrain] [--holdout-suite SEED]
 
   NAME                  a shipped study (configs/studies/NAME.toml), `all` (every shipped
@@ -30,6 +30,8 @@ const USAGE: &str = "usage: helmsman experiment NAME [--quick] [--retrain] [--re
   --report-seed SEED    score the study's rows on the report starts of SEED instead of
                         the study digest's (trains nothing new: finished runs and tunings
                         are reused), into <results>/report-seed-SEED/
+  --out DIR             the study's results folder (default results/<study>[-quick]);
+                        one study only
   --config FILE         an experiment config of the older drivers
 
   --holdout-suite SEED  evaluate the finished runs of straight-line or curved on a second
@@ -53,6 +55,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let mut opts = Options::default();
     let mut study: Option<PathBuf> = None;
     let mut report_seed: Option<u64> = None;
+    let mut out: Option<PathBuf> = None;
     while let Some(arg) = parser.next()? {
         match arg {
             Long("study") => study = Some(PathBuf::from(parser.value()?)),
@@ -62,6 +65,11 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
                     Some(seed) => report_seed = Some(seed),
                     None => bail!("--report-seed takes a seed (a whole number), got {v:?}"),
                 }
+            }
+            Long("out") => {
+                let o = PathBuf::from(parser.value()?);
+                super::output_folder(&o)?;
+                out = Some(o);
             }
             Long("quick") => opts.quick = true,
             Long("retrain") => opts.retrain = true,
@@ -92,7 +100,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         if name.is_some() || opts.config.is_some() {
             bail!("--study FILE decides everything: give no NAME and no --config with it");
         }
-        return run_studies(&[file], &opts, report_seed);
+        return run_studies(&[file], &opts, report_seed, out.as_deref());
     }
     let Some(name) = name else {
         bail!("{USAGE}\nexperiments: {}", known());
@@ -101,11 +109,18 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         let shipped = crate::study::shipped_names();
         if name == "all" {
             let files: Vec<PathBuf> = shipped.iter().map(|n| crate::study::shipped(n)).collect();
-            return run_studies(&files, &opts, report_seed);
+            if out.is_some() {
+                bail!("--out names one study's results folder; `all` runs several");
+            }
+            return run_studies(&files, &opts, report_seed, None);
         }
         if shipped.contains(&name) {
-            return run_studies(&[crate::study::shipped(&name)], &opts, report_seed);
+            let f = crate::study::shipped(&name);
+            return run_studies(&[f], &opts, report_seed, out.as_deref());
         }
+    }
+    if out.is_some() {
+        bail!("--out applies to studies; `{name}` is a figure experiment (its config names its output)");
     }
     if report_seed.is_some() {
         bail!("--report-seed applies to studies; `{name}` is a figure experiment");
@@ -126,7 +141,12 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
 
 /// Runs studies one after the other, prints each verdict table, and with more than one
 /// the count over all their cells.
-fn run_studies(files: &[PathBuf], opts: &Options, report_seed: Option<u64>) -> Result<()> {
+fn run_studies(
+    files: &[PathBuf],
+    opts: &Options,
+    report_seed: Option<u64>,
+    out: Option<&std::path::Path>,
+) -> Result<()> {
     use crate::evaluation::verdict::Verdict;
     use crate::study::{file, plan, report};
     crate::interrupt::install()?;
@@ -136,7 +156,7 @@ fn run_studies(files: &[PathBuf], opts: &Options, report_seed: Option<u64>) -> R
         let mut popts = plan::PlanOptions {
             quick: opts.quick,
             report_seed,
-            out: None,
+            out: out.map(std::path::absolute).transpose()?,
         };
         let mut p = plan::plan(&resolved, &popts)?;
         if let Some(seed) = report_seed {

@@ -8,6 +8,7 @@ pub mod experiment;
 pub mod fidelity;
 pub mod maneuver;
 pub mod nomoto;
+pub mod study;
 pub mod train;
 pub mod tune_los;
 pub mod verdict;
@@ -33,6 +34,8 @@ pub enum Command {
     Verdict,
     /// `fidelity`.
     Fidelity,
+    /// `study`.
+    Study,
     /// `help`, `-h`, `--help`.
     Help,
 }
@@ -56,6 +59,7 @@ impl Command {
             "tune-los" => Self::TuneLos,
             "verdict" => Self::Verdict,
             "fidelity" => Self::Fidelity,
+            "study" => Self::Study,
             "-h" | "--help" | "help" => Self::Help,
             _ => return None,
         })

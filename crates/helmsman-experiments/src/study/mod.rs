@@ -21,9 +21,12 @@
 //! ```
 
 pub mod evaluate;
+pub mod execute;
 pub mod file;
+pub mod jobs;
 pub mod plan;
 pub mod report;
+pub mod slurm;
 pub mod score;
 pub mod stats;
 pub mod tune;
@@ -173,7 +176,17 @@ fn train(plan: &Plan, retrain: bool) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let (ars, ddpg): (Vec<_>, Vec<_>) = plan.jobs.iter().partition(|j| j.spec.ars.is_some());
+    train_jobs(plan, plan.jobs.iter(), retrain)
+}
+
+/// Trains the given jobs of the plan that are not finished: the random-search runs one
+/// after the other (each on the plan's threads), the DDPG runs on the plan's threads.
+fn train_jobs<'a>(
+    plan: &Plan,
+    jobs: impl IntoIterator<Item = &'a plan::Job>,
+    retrain: bool,
+) -> anyhow::Result<()> {
+    let (ars, ddpg): (Vec<_>, Vec<_>) = jobs.into_iter().partition(|j| j.spec.ars.is_some());
     if !ars.is_empty() {
         crate::training::ars::train_all(ars.iter().map(|j| &j.spec), plan.threads, retrain)?;
     }
@@ -192,3 +205,5 @@ fn train(plan: &Plan, retrain: bool) -> anyhow::Result<()> {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod jobs_tests;

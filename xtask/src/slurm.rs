@@ -62,7 +62,14 @@ pub fn test(root: &Path) -> Result<ExitCode> {
 /// Slurm and munge are there, or installed now; `Err` says why they cannot be.
 fn ensure_installed() -> std::result::Result<(), String> {
     const TOOLS: [&str; 8] = [
-        "sbatch", "squeue", "scontrol", "scancel", "sinfo", "slurmctld", "slurmd", "munged",
+        "sbatch",
+        "squeue",
+        "scontrol",
+        "scancel",
+        "sinfo",
+        "slurmctld",
+        "slurmd",
+        "munged",
     ];
     let missing = || -> Vec<&str> { TOOLS.into_iter().filter(|t| which(t).is_none()).collect() };
     if missing().is_empty() {
@@ -81,7 +88,13 @@ fn ensure_installed() -> std::result::Result<(), String> {
     eprintln!("xtask: installing slurm-wlm and munge (apt-get)");
     let install = || {
         Command::new("apt-get")
-            .args(["install", "-y", "--no-install-recommends", "slurm-wlm", "munge"])
+            .args([
+                "install",
+                "-y",
+                "--no-install-recommends",
+                "slurm-wlm",
+                "munge",
+            ])
             .env("DEBIAN_FRONTEND", "noninteractive")
             .status()
             .is_ok_and(|s| s.success())
@@ -115,8 +128,8 @@ fn build_helmsman(root: &Path) -> Result<PathBuf> {
     if crate::status(c)? != ExitCode::SUCCESS {
         bail!("building the helmsman binary failed");
     }
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map_or_else(|| root.join("target"), PathBuf::from);
+    let target =
+        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
     let bin = target.join("debug").join("helmsman");
     if !bin.is_file() {
         bail!("built helmsman, but {} is not there", bin.display());
@@ -243,8 +256,10 @@ impl Cluster {
             if !ids.is_empty() {
                 let _ = v.command("scancel").args(&ids).status();
                 let _ = wait_for(Duration::from_secs(20), "the jobs to end", || {
-                    Ok(output(v.command("squeue").args(["-h", "-t", "running,completing"]))
-                        .is_ok_and(|s| s.trim().is_empty()))
+                    Ok(
+                        output(v.command("squeue").args(["-h", "-t", "running,completing"]))
+                            .is_ok_and(|s| s.trim().is_empty()),
+                    )
                 });
             }
         }
@@ -390,7 +405,15 @@ fn check_study(root: &Path, helmsman: &Path, tmp: &Path, vars: &Vars) -> Result<
     eprintln!("xtask: local run of {QUICK}: {local_s:.1} s");
 
     // 1. The report job refuses while runs are missing.
-    run(&["study", "submit", STUDY, "--quick", "--out", &out_s, "--dry-run"])?;
+    run(&[
+        "study",
+        "submit",
+        STUDY,
+        "--quick",
+        "--out",
+        &out_s,
+        "--dry-run",
+    ])?;
     let report = out.join("slurm").join("report.sbatch");
     let refused = command("sbatch")
         .current_dir(root)
@@ -424,9 +447,11 @@ fn check_study(root: &Path, helmsman: &Path, tmp: &Path, vars: &Vars) -> Result<
     let requeued = requeue_mid_run(&out, &train, helmsman, root, vars)?;
     let all: Vec<&str> = ids.iter().map(|(_, id)| id.as_str()).collect();
     wait_for(STUDY_TIMEOUT, "the submitted study", || {
-        Ok(output(command("squeue").args(["-h", "-j", &all.join(",")]))?
-            .trim()
-            .is_empty())
+        Ok(
+            output(command("squeue").args(["-h", "-j", &all.join(",")]))?
+                .trim()
+                .is_empty(),
+        )
     })?;
     let cluster_s = started.elapsed().as_secs_f64();
     for (stage, id) in &ids {
@@ -459,7 +484,9 @@ fn check_study(root: &Path, helmsman: &Path, tmp: &Path, vars: &Vars) -> Result<
         bail!("submitting a finished study again submitted something:\n{again}");
     }
     eprintln!("xtask: submitting the finished study again submits nothing");
-    eprintln!("xtask: wall time of {QUICK}: {local_s:.1} s locally, {cluster_s:.1} s on the single-node Slurm");
+    eprintln!(
+        "xtask: wall time of {QUICK}: {local_s:.1} s locally, {cluster_s:.1} s on the single-node Slurm"
+    );
     Ok(())
 }
 
@@ -490,7 +517,9 @@ fn read_logs(out: &Path, part: &str) -> Result<String> {
     let mut text = String::new();
     for e in std::fs::read_dir(&dir).with_context(|| dir.display().to_string())? {
         let p = e?.path();
-        if p.file_name().is_some_and(|n| n.to_string_lossy().contains(part)) {
+        if p.file_name()
+            .is_some_and(|n| n.to_string_lossy().contains(part))
+        {
             text.push_str(&std::fs::read_to_string(&p)?);
         }
     }
@@ -537,7 +566,10 @@ fn requeue_mid_run(
         Ok(found.is_some())
     })?;
     let index = found.context("no run")?;
-    output(vars.command("scontrol").args(["requeue", &format!("{array}_{index}")]))?;
+    output(
+        vars.command("scontrol")
+            .args(["requeue", &format!("{array}_{index}")]),
+    )?;
     eprintln!("xtask: requeued training task {array}_{index} mid-run");
     Ok(index)
 }

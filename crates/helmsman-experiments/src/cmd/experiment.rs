@@ -18,7 +18,8 @@ use std::path::PathBuf;
 use crate::experiment::{Options, Prepared};
 use crate::plan::ExperimentKind;
 
-const USAGE: &str = "usage: helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
+const USAGE: &str =
+    "usage: helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment NAME --config FILE [--quick] [--retrain] [--holdout-suite SEED]
 
@@ -120,7 +121,9 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         }
     }
     if out.is_some() {
-        bail!("--out applies to studies; `{name}` is a figure experiment (its config names its output)");
+        bail!(
+            "--out applies to studies; `{name}` is a figure experiment (its config names its output)"
+        );
     }
     if report_seed.is_some() {
         bail!("--report-seed applies to studies; `{name}` is a figure experiment");

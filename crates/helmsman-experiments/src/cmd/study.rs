@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 
 use crate::study::{execute, file, jobs, plan, slurm};
 
-const USAGE: &str = "usage: helmsman study jobs STUDY [--quick] [--out DIR] [--format table|tsv|json]
+const USAGE: &str =
+    "usage: helmsman study jobs STUDY [--quick] [--out DIR] [--format table|tsv|json]
        helmsman study run-job STUDY INDEX [--quick] [--out DIR]
        helmsman study report STUDY [--quick] [--out DIR]
        helmsman study submit STUDY [--quick] [--out DIR] [--dry-run] [--partition P]
@@ -247,13 +248,11 @@ fn submit(p: &plan::Plan, a: &Args) -> Result<()> {
     let paths = slurm::write(p, &batches)?;
     if a.dry_run {
         println!("{}: wrote {} scripts; to submit them:", p.name, paths.len());
-        let mut prev: Option<&str> = None;
         for (b, path) in batches.iter().zip(&paths) {
-            let var = b.stage;
-            let after = if b.after_previous { prev.map(|v| format!("${v}")) } else { None };
-            let args = slurm::sbatch_args(path, after.as_deref());
-            println!("  {var}=$(sbatch {})", args.join(" "));
-            prev = Some(var);
+            let after: Vec<String> = b.after.iter().map(|s| format!("${s}")).collect();
+            let after: Vec<&str> = after.iter().map(String::as_str).collect();
+            let args = slurm::sbatch_args(path, &after);
+            println!("  {}=$(sbatch {})", b.stage, args.join(" "));
         }
         return Ok(());
     }

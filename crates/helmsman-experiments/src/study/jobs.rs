@@ -125,10 +125,15 @@ pub fn list(plan: &Plan) -> Vec<StudyJob> {
         kind: JobKind::Report,
         name: "report".into(),
         inputs,
-        outputs: ["runs.csv", "verdict.csv", "verdict.md", "study.resolved.toml"]
-            .iter()
-            .map(|f| plan.out.join(f))
-            .collect(),
+        outputs: [
+            "runs.csv",
+            "verdict.csv",
+            "verdict.md",
+            "study.resolved.toml",
+        ]
+        .iter()
+        .map(|f| plan.out.join(f))
+        .collect(),
         after: (0..out.len()).collect(),
         cores: plan.threads,
         memory_mib: 1024,

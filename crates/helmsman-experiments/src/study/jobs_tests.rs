@@ -41,7 +41,10 @@ fn the_list_is_tunings_then_trainings_then_the_report_with_their_dependencies() 
     assert_eq!(list.len(), c + p.jobs.len() + 1);
     for (i, j) in list.iter().enumerate() {
         assert_eq!(j.index, i);
-        assert!(j.cores >= 1 && j.memory_mib > 0 && j.expected_s > 0.0, "{j:?}");
+        assert!(
+            j.cores >= 1 && j.memory_mib > 0 && j.expected_s > 0.0,
+            "{j:?}"
+        );
     }
     assert!(list[..c].iter().all(|j| matches!(j.kind, JobKind::Tune(_))));
     for (ji, job) in p.jobs.iter().enumerate() {
@@ -132,8 +135,14 @@ fn the_scripts_hold_the_unfinished_jobs_as_requeueable_arrays_and_a_dependent_re
         }
     }
     assert!(!tune.contains("kill-on-invalid-dep"));
-    assert!(train.contains("#SBATCH --kill-on-invalid-dep=yes\n") && !b[0].after_previous);
-    assert!(b[1].after_previous && b[2].after_previous);
+    assert!(train.contains("#SBATCH --kill-on-invalid-dep=yes\n") && b[0].after.is_empty());
+    assert_eq!(b[1].after, ["tune"]);
+    assert_eq!(b[2].after, ["tune", "train"]);
+    let args = slurm::sbatch_args(std::path::Path::new("report.sbatch"), &["7", "8"]);
+    assert_eq!(
+        args,
+        ["--parsable", "--dependency=afterok:7:8", "report.sbatch"]
+    );
     assert!(train.contains("study run-job straight-line \"$SLURM_ARRAY_TASK_ID\" --quick --out"));
     assert!(report.contains(&format!("study run-job straight-line {last} --quick --out")));
 
@@ -143,6 +152,7 @@ fn the_scripts_hold_the_unfinished_jobs_as_requeueable_arrays_and_a_dependent_re
         fake_tuning(&p, ci);
     }
     let done = &p.jobs[1].spec;
+    std::fs::create_dir_all(done.dir.path()).expect("run folder");
     done.dir.mark_done(done.episodes).expect("marker");
     let b = slurm::batches(&p, &jobs::list(&p), &opts);
     let stages: Vec<&str> = b.iter().map(|x| x.stage).collect();
@@ -150,8 +160,12 @@ fn the_scripts_hold_the_unfinished_jobs_as_requeueable_arrays_and_a_dependent_re
     let mut left: Vec<usize> = (c..last).collect();
     left.retain(|&i| i != c + 1);
     assert_eq!(b[0].indices, left);
-    assert!(!b[0].after_previous && b[1].after_previous);
-    assert!(b[0].script.contains(&format!("#SBATCH --array={}%3\n", jobs::ranges(&left))));
+    assert!(b[0].after.is_empty());
+    assert_eq!(b[1].after, ["train"]);
+    assert!(
+        b[0].script
+            .contains(&format!("#SBATCH --array={}%3\n", jobs::ranges(&left)))
+    );
 }
 
 #[test]

@@ -26,8 +26,8 @@ pub mod file;
 pub mod jobs;
 pub mod plan;
 pub mod report;
-pub mod slurm;
 pub mod score;
+pub mod slurm;
 pub mod stats;
 pub mod tune;
 pub mod verdict;
@@ -204,6 +204,6 @@ fn train_jobs<'a>(
 }
 
 #[cfg(test)]
-mod tests;
-#[cfg(test)]
 mod jobs_tests;
+#[cfg(test)]
+mod tests;

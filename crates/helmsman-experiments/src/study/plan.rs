@@ -54,7 +54,7 @@ pub struct Cell {
 #[derive(Debug, Clone, PartialEq)]
 pub enum RowKind {
     /// A classical controller with a fixed tuning.
-    Fixed(LosConfig),
+    Fixed(Box<LosConfig>),
     /// A classical law, tuned per cell on the selection episodes.
     Tuned(GuidanceKind),
     /// A learned arm (index into [`Plan::arms`]), one run per seed.
@@ -394,7 +394,7 @@ fn rows(s: &Study) -> Result<Vec<Row>> {
         }
         rows.push(Row {
             name: f.name.clone(),
-            kind: RowKind::Fixed(cfg),
+            kind: RowKind::Fixed(Box::new(cfg)),
         });
     }
     for law in &s.baselines.tuned {

@@ -56,8 +56,8 @@ pub struct Batch {
     pub stage: &'static str,
     /// The job indices it runs (array task ids; the report's one index).
     pub indices: Vec<usize>,
-    /// Whether it waits for the batch before it.
-    pub after_previous: bool,
+    /// The stages of the batches before it that it waits for (`afterok` on each).
+    pub after: Vec<&'static str>,
     /// The script's text.
     pub script: String,
 }
@@ -93,7 +93,7 @@ pub fn folder(plan: &Plan) -> PathBuf {
 /// The batches of a study's unfinished jobs, in submission order: the tuning array
 /// (when a tuning is missing), the training array (when a run is missing), the report.
 /// A training array waits for the tuning array only when one of its runs reads a
-/// tuning.
+/// tuning; the report waits for every batch before it.
 #[must_use]
 pub fn batches(plan: &Plan, list: &[StudyJob], opts: &Options) -> Vec<Batch> {
     let todo = |f: fn(JobKind) -> bool| -> Vec<&StudyJob> {
@@ -105,18 +105,19 @@ pub fn batches(plan: &Plan, list: &[StudyJob], opts: &Options) -> Vec<Batch> {
     let train = todo(|k| matches!(k, JobKind::Train(_)));
     let mut out = Vec::new();
     if !tune.is_empty() {
-        out.push(batch(plan, "tune", &tune, false, opts));
+        out.push(batch(plan, "tune", &tune, Vec::new(), opts));
     }
     if !train.is_empty() {
         let waits = !tune.is_empty()
             && train
                 .iter()
                 .any(|j| j.after.iter().any(|a| tune.iter().any(|t| t.index == *a)));
-        out.push(batch(plan, "train", &train, waits, opts));
+        let after = if waits { vec!["tune"] } else { Vec::new() };
+        out.push(batch(plan, "train", &train, after, opts));
     }
     if let Some(report) = list.iter().find(|j| j.kind == JobKind::Report) {
-        let waits = !out.is_empty();
-        out.push(batch(plan, "report", &[report], waits, opts));
+        let after = out.iter().map(|b| b.stage).collect();
+        out.push(batch(plan, "report", &[report], after, opts));
     }
     out
 }
@@ -126,7 +127,7 @@ fn batch(
     plan: &Plan,
     stage: &'static str,
     jobs: &[&StudyJob],
-    after_previous: bool,
+    after: Vec<&'static str>,
     opts: &Options,
 ) -> Batch {
     let indices: Vec<usize> = jobs.iter().map(|j| j.index).collect();
@@ -160,7 +161,7 @@ fn batch(
     opt("open-mode", "append");
     let log = if array { "%x-%A_%a.out" } else { "%x-%j.out" };
     opt("output", &logs.join(log).display().to_string());
-    if after_previous {
+    if !after.is_empty() {
         opt("kill-on-invalid-dep", "yes");
     }
     if let Some(p) = &opts.partition {
@@ -189,7 +190,7 @@ fn batch(
     Batch {
         stage,
         indices,
-        after_previous,
+        after,
         script: s,
     }
 }
@@ -231,12 +232,12 @@ pub fn write(plan: &Plan, batches: &[Batch]) -> Result<Vec<PathBuf>> {
     Ok(paths)
 }
 
-/// The `sbatch` command line of a batch, given the job id it waits for.
+/// The `sbatch` command line of a batch, given the job ids it waits for.
 #[must_use]
-pub fn sbatch_args(script: &Path, after: Option<&str>) -> Vec<String> {
+pub fn sbatch_args(script: &Path, after: &[&str]) -> Vec<String> {
     let mut a = vec!["--parsable".to_owned()];
-    if let Some(id) = after {
-        a.push(format!("--dependency=afterok:{id}"));
+    if !after.is_empty() {
+        a.push(format!("--dependency=afterok:{}", after.join(":")));
     }
     a.push(script.display().to_string());
     a
@@ -275,20 +276,20 @@ pub fn still_queued(plan: &Plan) -> Result<Vec<String>> {
     }))
 }
 
-/// Submits the written batches in order with `sbatch`, each waiting for the one before
-/// it where it must, and records them in [`SUBMITTED_FILE`].
+/// Submits the written batches in order with `sbatch`, each waiting for the ones before
+/// it that it must, and records them in [`SUBMITTED_FILE`].
 ///
 /// # Errors
 /// [`Error::Submit`] with `sbatch`'s message, or an unwritable record.
 pub fn submit(plan: &Plan, batches: &[Batch], paths: &[PathBuf]) -> Result<Vec<Submitted>> {
     let mut done: Vec<Submitted> = Vec::new();
     for (b, path) in batches.iter().zip(paths) {
-        let after = if b.after_previous {
-            done.last().map(|s| s.job_id.as_str())
-        } else {
-            None
-        };
-        let args = sbatch_args(path, after);
+        let after: Vec<&str> = done
+            .iter()
+            .filter(|s| b.after.contains(&s.stage.as_str()))
+            .map(|s| s.job_id.as_str())
+            .collect();
+        let args = sbatch_args(path, &after);
         let out = Command::new("sbatch")
             .args(&args)
             .output()

@@ -95,9 +95,13 @@ pub fn verdicts(plan: &Plan, grid: &Grid) -> Vec<CellVerdict> {
         .zip(&grid.cells)
         .enumerate()
         .filter_map(|(ci, (cell, res))| {
-            let learned = argmax(plan.rows.iter().enumerate().filter_map(|(i, r)| {
-                matches!(r.kind, RowKind::Learned(_)).then(|| (i, selection_mean(&res.rows[i])))
-            }))?;
+            let learned = argmax(
+                plan.rows
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, r)| matches!(r.kind, RowKind::Learned(_)))
+                    .map(|(i, _)| (i, selection_mean(&res.rows[i]))),
+            )?;
             let base = argmax(
                 plan.baseline_rows()
                     .filter(|(i, _)| !res.rows[*i].is_empty())

@@ -461,7 +461,11 @@ fn check_study(root: &Path, helmsman: &Path, tmp: &Path, vars: &Vars) -> Result<
         }
     }
     let task_log = read_logs(&out, &format!("train-{train}_{requeued}"))?;
-    if !task_log.contains("attempt 2: resuming from its checkpoint") {
+    let second = task_log
+        .find("attempt 2: resuming from its checkpoint")
+        .map(|at| &task_log[at..]);
+    // The second attempt trained on from the first's checkpoint: generations remained.
+    if !second.is_some_and(|t| t.contains("after generation")) {
         bail!("the requeued task {train}_{requeued} did not resume mid-run:\n{task_log}");
     }
     eprintln!(
@@ -526,8 +530,12 @@ fn read_logs(out: &Path, part: &str) -> Result<String> {
     Ok(text)
 }
 
-/// Waits for a training run that has checkpointed but not finished, requeues its
-/// array task, and returns the task's index.
+/// Catches a training task mid-run (a generation saved, its run not done), freezes it
+/// (`SIGSTOP`) so that it cannot run on, requeues its array task (`scontrol requeue`)
+/// and kills the frozen attempt outright (`SIGKILL`, as a lost node, an out-of-memory
+/// kill or the end of `KillWait` would; a `SIGTERM` alone would let it finish the
+/// generation it is in, which in the quick study is its last). Slurm starts the task
+/// again, which must resume from the saved generation. Returns the task's index.
 fn requeue_mid_run(
     out: &Path,
     array: &str,
@@ -557,21 +565,71 @@ fn requeue_mid_run(
                 .flatten()
         })
         .collect();
-    let mut found = None;
-    wait_for(STUDY_TIMEOUT, "a training run half done", || {
-        found = runs
-            .iter()
-            .find(|(_, dir)| dir.join("ars-state.toml").is_file() && !dir.join("done").exists())
-            .map(|(i, _)| *i);
-        Ok(found.is_some())
-    })?;
-    let index = found.context("no run")?;
-    output(
-        vars.command("scontrol")
-            .args(["requeue", &format!("{array}_{index}")]),
-    )?;
-    eprintln!("xtask: requeued training task {array}_{index} mid-run");
-    Ok(index)
+    if runs.is_empty() {
+        bail!("the study's job list has no training job:\n{tsv}");
+    }
+    // The generation saved, while the run is not done.
+    let saved = |dir: &Path| generation(dir).filter(|_| !dir.join("done").exists());
+    let mut tried: Vec<usize> = Vec::new();
+    let deadline = Instant::now() + STUDY_TIMEOUT;
+    while Instant::now() < deadline {
+        for (index, dir) in &runs {
+            if tried.contains(index) {
+                continue;
+            }
+            let Some(seen) = saved(dir) else {
+                continue;
+            };
+            let Some(pid) = std::fs::read_to_string(dir.join("lock"))
+                .ok()
+                .and_then(|t| t.trim().parse::<u32>().ok())
+            else {
+                continue;
+            };
+            tried.push(*index);
+            let pid = pid.to_string();
+            if !Command::new("kill")
+                .args(["-STOP", &pid])
+                .status()?
+                .success()
+            {
+                continue; // ended before it could be frozen
+            }
+            if saved(dir) != Some(seen) {
+                let _ = Command::new("kill").args(["-CONT", &pid]).status();
+                continue; // it saved again or finished first: try the next run
+            }
+            let task = format!("{array}_{index}");
+            if let Err(e) = output(vars.command("scontrol").args(["requeue", &task])) {
+                let _ = Command::new("kill").args(["-CONT", &pid]).status();
+                return Err(e.context(format!("requeueing {task}")));
+            }
+            let _ = Command::new("kill").args(["-KILL", &pid]).status();
+            eprintln!(
+                "xtask: requeued training task {task} and killed its attempt (pid {pid}) with generation {seen} of its run saved"
+            );
+            return Ok(*index);
+        }
+        if tried.len() == runs.len() {
+            bail!("every training run finished before it could be caught mid-run");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    bail!(
+        "timed out after {} s waiting for a training run to save a generation",
+        STUDY_TIMEOUT.as_secs()
+    )
+}
+
+/// The generation of a random-search run's saved state (`[search] generation`), if
+/// the run has one.
+fn generation(dir: &Path) -> Option<u64> {
+    let text = std::fs::read_to_string(dir.join("ars-state.toml")).ok()?;
+    let search = &text[text.find("\n[search]")?..];
+    search
+        .lines()
+        .find_map(|l| l.strip_prefix("generation = "))
+        .and_then(|v| v.trim().parse().ok())
 }
 
 /// The files that differ between two results folders (missing on either side, or other

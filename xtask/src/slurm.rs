@@ -5,13 +5,15 @@
 //! `slurmctld`, `slurmd` on 127.0.0.1, generated `slurm.conf`, every file in one
 //! temporary folder), and checks on the `--quick` straight-line study:
 //!
-//! 1. the report job refuses, naming the missing runs, before anything ran;
-//! 2. `helmsman study submit` runs the study (tuning array, training array, report);
-//!    one training task is requeued (`scontrol requeue`) while its run is half done,
-//!    and its second attempt resumes from the checkpoint;
-//! 3. every file of the results equals, byte for byte, a local
+//! 1. `helmsman study submit` runs the study (tuning array, training array, report);
+//!    one training task is requeued (`scontrol requeue`) and its attempt killed while
+//!    its run is half done, and its second attempt resumes from the checkpoint;
+//! 2. every file of the results equals, byte for byte, a local
 //!    `helmsman experiment straight-line --quick` into the same folder;
-//! 4. submitting again finds nothing to do.
+//! 3. with one run removed, the report job refuses, naming it, and leaves the report
+//!    as it was; submitting again submits only that run and the report, and the
+//!    results equal the local run's again;
+//! 4. submitting the finished study again finds nothing to do.
 //!
 //! The daemons are stopped by their process ids at the end, also on failure (their
 //! jobs cancelled first).
@@ -386,7 +388,6 @@ fn wait_for(limit: Duration, what: &str, mut ready: impl FnMut() -> Result<bool>
 
 /// The checks of the module's documentation, in order.
 fn check_study(root: &Path, helmsman: &Path, tmp: &Path, vars: &Vars) -> Result<()> {
-    let command = |p: &str| vars.command(p);
     let results = tmp.join("results");
     let out = results.join(QUICK);
     let run = |args: &[&str]| -> Result<String> {
@@ -395,6 +396,11 @@ fn check_study(root: &Path, helmsman: &Path, tmp: &Path, vars: &Vars) -> Result<
         output(&mut c)
     };
     let out_s = out.display().to_string();
+    let submit = |extra: &[&str]| -> Result<String> {
+        let mut a = vec!["study", "submit", STUDY, "--quick", "--out", &out_s];
+        a.extend_from_slice(extra);
+        run(&a)
+    };
 
     // The reference: a local run into the very folder the cluster will write.
     let started = Instant::now();
@@ -403,63 +409,21 @@ fn check_study(root: &Path, helmsman: &Path, tmp: &Path, vars: &Vars) -> Result<
     let local = tmp.join("local");
     std::fs::rename(&out, &local)?;
     eprintln!("xtask: local run of {QUICK}: {local_s:.1} s");
+    let list = job_list(helmsman, root, vars, &out)?;
 
-    // 1. The report job refuses while runs are missing.
-    run(&[
-        "study",
-        "submit",
-        STUDY,
-        "--quick",
-        "--out",
-        &out_s,
-        "--dry-run",
-    ])?;
-    let report = out.join("slurm").join("report.sbatch");
-    let refused = command("sbatch")
-        .current_dir(root)
-        .args(["--wait", "--parsable"])
-        .arg(&report)
-        .output()?;
-    if refused.status.success() {
-        bail!("the report job succeeded although no run had been trained");
-    }
-    let log = read_logs(&out, "report")?;
-    if !(log.contains("cannot report") && log.contains("runs/mariner-")) {
-        bail!("the report job's log does not name the missing runs:\n{log}");
-    }
-    for f in ["verdict.csv", "runs.csv"] {
-        if out.join(f).exists() {
-            bail!("the refused report wrote {f}");
-        }
-    }
-    eprintln!("xtask: the report job refused while the runs were missing");
-
-    // 2. The study through the executor, one training task requeued mid-run.
+    // 1. The study through the executor, one training task requeued mid-run.
     let started = Instant::now();
-    let submitted = run(&["study", "submit", STUDY, "--quick", "--out", &out_s])?;
+    let submitted = submit(&[])?;
     eprint!("{submitted}");
     let ids = submitted_ids(&out)?;
-    let train = ids
-        .iter()
-        .find(|(s, _)| s == "train")
-        .map(|(_, id)| id.clone())
-        .context("no training array was submitted")?;
-    let requeued = requeue_mid_run(&out, &train, helmsman, root, vars)?;
-    let all: Vec<&str> = ids.iter().map(|(_, id)| id.as_str()).collect();
-    wait_for(STUDY_TIMEOUT, "the submitted study", || {
-        Ok(
-            output(command("squeue").args(["-h", "-j", &all.join(",")]))?
-                .trim()
-                .is_empty(),
-        )
-    })?;
-    let cluster_s = started.elapsed().as_secs_f64();
-    for (stage, id) in &ids {
-        let state = output(command("scontrol").args(["show", "job", id]))?;
-        if state.contains("JobState=") && !state_all_completed(&state) {
-            bail!("the {stage} job {id} did not complete:\n{state}");
-        }
+    let stages: Vec<&str> = ids.iter().map(|(s, _)| s.as_str()).collect();
+    if stages != ["tune", "train", "report"] {
+        bail!("expected a tuning array, a training array and a report job, submitted {stages:?}");
     }
+    let train = ids[1].1.clone();
+    let requeued = requeue_mid_run(&list, &train, vars)?;
+    wait_done(vars, &ids)?;
+    let cluster_s = started.elapsed().as_secs_f64();
     let task_log = read_logs(&out, &format!("train-{train}_{requeued}"))?;
     let second = task_log
         .find("attempt 2: resuming from its checkpoint")
@@ -472,25 +436,151 @@ fn check_study(root: &Path, helmsman: &Path, tmp: &Path, vars: &Vars) -> Result<
         "xtask: the study ran on Slurm in {cluster_s:.1} s (task {train}_{requeued} requeued mid-run and resumed)"
     );
 
-    // 3. Byte for byte the local run.
-    let differ = compare(&local, &out)?;
+    // 2. Byte for byte the local run.
+    same_as(&local, &out)?;
+    eprintln!("xtask: the cluster's results equal the local run's, byte for byte");
+
+    // 3. A run lost: the report job refuses, naming it; submitting again runs only it.
+    let lost = list
+        .iter()
+        .rfind(|j| j.kind == "train")
+        .context("no training job")?;
+    std::fs::rename(&lost.output, tmp.join("lost-run"))?;
+    let verdict = std::fs::read(out.join("verdict.md"))?;
+    submit(&["--dry-run"])?;
+    let report = out.join("slurm").join("report.sbatch");
+    let refused = vars
+        .command("sbatch")
+        .current_dir(root)
+        .args(["--wait", "--parsable"])
+        .arg(&report)
+        .output()?;
+    let id = String::from_utf8_lossy(&refused.stdout).trim().to_owned();
+    if refused.status.success() {
+        bail!(
+            "the report job {id} succeeded although run {} was missing",
+            lost.name
+        );
+    }
+    let log = read_logs(&out, &format!("report-{id}.out"))?;
+    let named = "cannot report, 1 of its tunings and runs are missing";
+    if !(log.contains(named) && log.contains(&lost.output.display().to_string())) {
+        bail!(
+            "the report job's log does not name the missing run {}:\n{log}",
+            lost.name
+        );
+    }
+    if std::fs::read(out.join("verdict.md"))? != verdict {
+        bail!("the refused report job changed verdict.md");
+    }
+    eprintln!(
+        "xtask: the report job {id} refused, naming the missing run {}",
+        lost.name
+    );
+    submit(&[])?;
+    let ids = submitted_ids(&out)?;
+    let want = [
+        ("train", lost.index.to_string()),
+        ("report", list.len().saturating_sub(1).to_string()),
+    ];
+    let record = std::fs::read_to_string(out.join("slurm").join("submitted.tsv"))?;
+    let got: Vec<(&str, String)> = record
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            Some((*f.first()?, (*f.get(2)?).to_owned()))
+        })
+        .collect();
+    if got != want {
+        bail!(
+            "submitting the half-finished study submitted {got:?}, not only the lost run and the report {want:?}"
+        );
+    }
+    wait_done(vars, &ids)?;
+    same_as(&local, &out)?;
+    eprintln!(
+        "xtask: submitting the half-finished study ran only job {} ({}) and the report; the results equal the local run's again",
+        lost.index, lost.name
+    );
+
+    // 4. Nothing left to submit.
+    let again = submit(&[])?;
+    if !again.contains("every job is done") {
+        bail!("submitting a finished study again submitted something:\n{again}");
+    }
+    eprintln!("xtask: submitting the finished study again submits nothing");
+    eprintln!(
+        "xtask: wall time of {QUICK}: {local_s:.1} s locally, {cluster_s:.1} s on the single-node Slurm (submission to the report's end)"
+    );
+    Ok(())
+}
+
+/// One line of `helmsman study jobs --format tsv`.
+#[derive(Debug, Clone)]
+struct Job {
+    index: usize,
+    kind: String,
+    name: String,
+    /// Its first output (a run's folder).
+    output: PathBuf,
+}
+
+/// The study's job list.
+fn job_list(helmsman: &Path, root: &Path, vars: &Vars, out: &Path) -> Result<Vec<Job>> {
+    let mut c = vars.command(helmsman);
+    c.current_dir(root)
+        .args(["study", "jobs", STUDY, "--quick", "--out"]);
+    c.arg(out).args(["--format", "tsv"]);
+    let tsv = output(&mut c)?;
+    let list: Vec<Job> = tsv
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            Some(Job {
+                index: f.first()?.parse().ok()?,
+                kind: (*f.get(1)?).to_owned(),
+                name: (*f.get(2)?).to_owned(),
+                output: PathBuf::from(f.get(9)?.split(';').next()?),
+            })
+        })
+        .collect();
+    if !list.iter().any(|j| j.kind == "train") {
+        bail!("the study's job list has no training job:\n{tsv}");
+    }
+    Ok(list)
+}
+
+/// Waits until Slurm has none of the jobs queued or running, then checks that every
+/// task of each ended COMPLETED.
+fn wait_done(vars: &Vars, ids: &[(String, String)]) -> Result<()> {
+    let all: Vec<&str> = ids.iter().map(|(_, id)| id.as_str()).collect();
+    wait_for(STUDY_TIMEOUT, "the submitted study", || {
+        Ok(
+            output(vars.command("squeue").args(["-h", "-j", &all.join(",")]))?
+                .trim()
+                .is_empty(),
+        )
+    })?;
+    for (stage, id) in ids {
+        let state = output(vars.command("scontrol").args(["show", "job", id]))?;
+        if !state.contains("JobState=") || !state_all_completed(&state) {
+            bail!("the {stage} job {id} did not complete:\n{state}");
+        }
+    }
+    Ok(())
+}
+
+/// Fails naming the files that differ between the local and the cluster's results.
+fn same_as(local: &Path, cluster: &Path) -> Result<()> {
+    let differ = compare(local, cluster)?;
     if !differ.is_empty() {
         bail!(
             "the cluster's results differ from the local run's: {}",
             differ.join(", ")
         );
     }
-    eprintln!("xtask: the cluster's results equal the local run's, byte for byte");
-
-    // 4. Nothing left to submit.
-    let again = run(&["study", "submit", STUDY, "--quick", "--out", &out_s])?;
-    if !again.contains("every job is done") {
-        bail!("submitting a finished study again submitted something:\n{again}");
-    }
-    eprintln!("xtask: submitting the finished study again submits nothing");
-    eprintln!(
-        "xtask: wall time of {QUICK}: {local_s:.1} s locally, {cluster_s:.1} s on the single-node Slurm"
-    );
     Ok(())
 }
 
@@ -536,38 +626,12 @@ fn read_logs(out: &Path, part: &str) -> Result<String> {
 /// kill or the end of `KillWait` would; a `SIGTERM` alone would let it finish the
 /// generation it is in, which in the quick study is its last). Slurm starts the task
 /// again, which must resume from the saved generation. Returns the task's index.
-fn requeue_mid_run(
-    out: &Path,
-    array: &str,
-    helmsman: &Path,
-    root: &Path,
-    vars: &Vars,
-) -> Result<usize> {
-    let mut c = vars.command(helmsman);
-    c.current_dir(root).args([
-        "study",
-        "jobs",
-        STUDY,
-        "--quick",
-        "--out",
-        &out.display().to_string(),
-        "--format",
-        "tsv",
-    ]);
-    let tsv = output(&mut c)?;
-    let runs: Vec<(usize, PathBuf)> = tsv
-        .lines()
-        .skip(1)
-        .filter_map(|l| {
-            let f: Vec<&str> = l.split('\t').collect();
-            (f.get(1) == Some(&"train"))
-                .then(|| Some((f[0].parse().ok()?, PathBuf::from(f.get(9)?))))
-                .flatten()
-        })
+fn requeue_mid_run(list: &[Job], array: &str, vars: &Vars) -> Result<usize> {
+    let runs: Vec<(usize, PathBuf)> = list
+        .iter()
+        .filter(|j| j.kind == "train")
+        .map(|j| (j.index, j.output.clone()))
         .collect();
-    if runs.is_empty() {
-        bail!("the study's job list has no training job:\n{tsv}");
-    }
     // The generation saved, while the run is not done.
     let saved = |dir: &Path| generation(dir).filter(|_| !dir.join("done").exists());
     let mut tried: Vec<usize> = Vec::new();

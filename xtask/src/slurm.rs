@@ -1,7 +1,7 @@
 //! `cargo xtask test-slurm`: the Slurm executor against a real Slurm.
 //!
-//! Installs Debian's `slurm-wlm` and `munge` when absent (root and apt-get needed, else
-//! the test is skipped, saying so), starts a private single-node cluster (`munged`,
+//! Needs root (else the test is skipped, saying so); installs Debian's `slurm-wlm` and
+//! `munge` with apt-get when absent (skipped, saying so, where that cannot be done), starts a private single-node cluster (`munged`,
 //! `slurmctld`, `slurmd` on 127.0.0.1, generated `slurm.conf`, every file in one
 //! temporary folder), and checks on the `--quick` straight-line study:
 //!
@@ -27,8 +27,8 @@ use std::time::{Duration, Instant};
 const STUDY: &str = "straight-line";
 /// Results folder of `--quick` (the study's name with `-quick`).
 const QUICK: &str = "straight-line-quick";
-/// Longest wait for the submitted study.
-const STUDY_TIMEOUT: Duration = Duration::from_secs(900);
+/// Longest wait for the submitted study (it takes well under a minute).
+const STUDY_TIMEOUT: Duration = Duration::from_secs(300);
 
 /// Runs the test; a skip (no Slurm and no way to install it) is a success, said so.
 pub fn test(root: &Path) -> Result<ExitCode> {
@@ -39,6 +39,7 @@ pub fn test(root: &Path) -> Result<ExitCode> {
     let helmsman = build_helmsman(root)?;
     let mut vars = Vars(crate::libtorch::ensure(root)?.env());
     let tmp = temp_folder()?;
+    let started = Instant::now();
     let result = (|| {
         let cluster = Cluster::start(&tmp, &mut vars)?;
         let r = check_study(root, &helmsman, &tmp, &vars);
@@ -48,7 +49,10 @@ pub fn test(root: &Path) -> Result<ExitCode> {
     match result {
         Ok(()) => {
             let _ = std::fs::remove_dir_all(&tmp);
-            eprintln!("xtask: test-slurm passed");
+            eprintln!(
+                "xtask: test-slurm passed ({:.0} s with the cluster up)",
+                started.elapsed().as_secs_f64()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Err(e) => {
@@ -74,16 +78,23 @@ fn ensure_installed() -> std::result::Result<(), String> {
         "munged",
     ];
     let missing = || -> Vec<&str> { TOOLS.into_iter().filter(|t| which(t).is_none()).collect() };
-    if missing().is_empty() {
-        return Ok(());
-    }
     let root = Command::new("id")
         .arg("-u")
         .output()
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
-    if which("apt-get").is_none() || !root {
+    if !root {
+        return Err(
+            "it needs root (the private cluster's slurmd starts the jobs as root, and \
+             installing slurm-wlm and munge needs apt-get)"
+                .into(),
+        );
+    }
+    if missing().is_empty() {
+        return Ok(());
+    }
+    if which("apt-get").is_none() {
         return Err(format!(
-            "{} not installed, and installing slurm-wlm and munge needs apt-get and root",
+            "{} not installed, and installing slurm-wlm and munge needs apt-get",
             missing().join(", ")
         ));
     }

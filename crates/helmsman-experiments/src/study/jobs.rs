@@ -289,6 +289,26 @@ pub fn table(plan: &Plan, jobs: &[StudyJob]) -> String {
         critical_path_s(jobs),
         plan.out.display()
     );
+    let cores = plan.threads.max(1);
+    let one = wall_estimate_s(jobs, 1, cores);
+    let _ = write!(
+        s,
+        "estimated wall time on machines of {cores} cores (from the budgets, ignoring queueing):"
+    );
+    for n in [1, 2, 4, 8, 16] {
+        let w = wall_estimate_s(jobs, n, cores);
+        let _ = write!(
+            s,
+            " {n}: {:.0} s ({:.1}×);",
+            w,
+            one / w.max(f64::MIN_POSITIVE)
+        );
+    }
+    let _ = writeln!(
+        s,
+        " at most {:.1}× (the critical path)",
+        one / critical_path_s(jobs).max(f64::MIN_POSITIVE)
+    );
     s
 }
 

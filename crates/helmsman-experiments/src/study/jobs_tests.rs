@@ -69,6 +69,7 @@ fn the_list_is_tunings_then_trainings_then_the_report_with_their_dependencies() 
     let tsv = jobs::tsv(&p, &list);
     assert_eq!(tsv.lines().count(), list.len() + 1);
     assert!(jobs::json(&p, &list).starts_with("[\n  {\"index\": 0, \"kind\": \"tune\""));
+    let _ = std::fs::remove_dir_all(&p.out);
 }
 
 #[test]
@@ -84,6 +85,7 @@ fn the_report_refuses_naming_every_missing_tuning_and_run() {
     assert_eq!(missing, &expected);
     assert!(err.to_string().contains(&p.jobs[0].spec.name));
     assert!(!p.out.join("verdict.csv").exists());
+    let _ = std::fs::remove_dir_all(&p.out);
 }
 
 #[test]
@@ -102,6 +104,7 @@ fn a_job_refuses_an_index_beyond_the_list_and_a_training_before_its_tuning() {
         Some(Error::JobInput { after: 0, .. })
     ));
     assert!(!p.jobs[0].spec.dir.path().exists(), "nothing was trained");
+    let _ = std::fs::remove_dir_all(&p.out);
 }
 
 #[test]
@@ -166,6 +169,7 @@ fn the_scripts_hold_the_unfinished_jobs_as_requeueable_arrays_and_a_dependent_re
         b[0].script
             .contains(&format!("#SBATCH --array={}%3\n", jobs::ranges(&left)))
     );
+    let _ = std::fs::remove_dir_all(&p.out);
 }
 
 #[test]

@@ -1,4 +1,4 @@
-//! The Slurm executor: a study's unfinished [jobs](super::jobs) as `sbatch` scripts in
+//! The Slurm executor: a study's unfinished [`jobs`] as `sbatch` scripts in
 //! `<results>/slurm/`, one job array per stage (tunings, then trainings, each task
 //! `helmsman study run-job STUDY $SLURM_ARRAY_TASK_ID`), then one report job that
 //! waits for them (`--dependency=afterok`, `--kill-on-invalid-dep=yes`). Tasks are

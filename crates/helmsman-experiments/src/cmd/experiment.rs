@@ -22,6 +22,7 @@ const USAGE: &str =
     "usage: helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment NAME --config FILE [--quick] [--retrain] [--holdout-suite SEED]
+       helmsman experiment NAME|--study FILE --executor slurm [--quick] [--out DIR] [--dry-run]
 
   NAME                  a shipped study (configs/studies/NAME.toml), `all` (every shipped
                         study, then their cells together), or a figure experiment
@@ -34,6 +35,11 @@ const USAGE: &str =
   --out DIR             the study's results folder (default results/<study>[-quick]);
                         one study only
   --config FILE         an experiment config of the older drivers
+  --executor E          `local` (the default: everything in this process) or `slurm`:
+                        submit the study's jobs as Slurm job arrays instead, as
+                        `helmsman study submit` does (which has the cluster's options:
+                        partition, account, throttle, time; docs/cluster.md)
+  --dry-run             with --executor slurm: write the scripts, submit nothing
 
   --holdout-suite SEED  evaluate the finished runs of straight-line or curved on a second
                         multi-start suite, its starts drawn from SEED instead of the
@@ -57,8 +63,19 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let mut study: Option<PathBuf> = None;
     let mut report_seed: Option<u64> = None;
     let mut out: Option<PathBuf> = None;
+    let mut slurm = false;
+    let mut dry_run = false;
     while let Some(arg) = parser.next()? {
         match arg {
+            Long("executor") => {
+                let v = parser.value()?.string()?;
+                slurm = match v.as_str() {
+                    "local" => false,
+                    "slurm" => true,
+                    _ => bail!("--executor {v}: expected local or slurm"),
+                };
+            }
+            Long("dry-run") => dry_run = true,
             Long("study") => study = Some(PathBuf::from(parser.value()?)),
             Long("report-seed") => {
                 let v = parser.value()?;
@@ -96,6 +113,12 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             Value(v) if name.is_none() => name = Some(v.string()?),
             other => return Err(other.unexpected().into()),
         }
+    }
+    if dry_run && !slurm {
+        bail!("--dry-run applies to --executor slurm (writes its scripts, submits nothing)");
+    }
+    if slurm {
+        return submit(name, study, &opts, report_seed, out, dry_run);
     }
     if let Some(file) = study {
         if name.is_some() || opts.config.is_some() {
@@ -140,6 +163,48 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         started.elapsed().as_secs_f64() / 60.0
     );
     Ok(())
+}
+
+/// `--executor slurm`: the study's jobs submitted through `helmsman study submit`.
+fn submit(
+    name: Option<String>,
+    study: Option<PathBuf>,
+    opts: &Options,
+    report_seed: Option<u64>,
+    out: Option<PathBuf>,
+    dry_run: bool,
+) -> Result<()> {
+    if opts.retrain || opts.config.is_some() || opts.holdout_suite.is_some() {
+        bail!(
+            "--executor slurm submits a study as it is: no --retrain, --config or --holdout-suite"
+        );
+    }
+    if report_seed.is_some() {
+        bail!(
+            "--executor slurm trains and reports the study; re-score it locally with --report-seed"
+        );
+    }
+    let target: OsString = match (name, study) {
+        (Some(_), Some(_)) => bail!("give a NAME or --study FILE, not both"),
+        (None, Some(f)) => f.into(),
+        (Some(n), None) if crate::study::shipped_names().contains(&n) => n.into(),
+        (Some(n), None) => bail!(
+            "--executor slurm runs studies ({}); `{n}` is none",
+            crate::study::shipped_names().join(", ")
+        ),
+        (None, None) => bail!("{USAGE}"),
+    };
+    let mut args: Vec<OsString> = vec!["submit".into(), target];
+    if opts.quick {
+        args.push("--quick".into());
+    }
+    if let Some(o) = out {
+        args.extend(["--out".into(), o.into_os_string()]);
+    }
+    if dry_run {
+        args.push("--dry-run".into());
+    }
+    super::study::run(args)
 }
 
 /// Runs studies one after the other, prints each verdict table, and with more than one

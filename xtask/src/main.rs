@@ -37,9 +37,10 @@ commands:
                             then the Python bindings' pytest suite (wheel built into target/py-venv),
                             then test-slurm
   test-python               only the Python stage: build the `helmsman-marine` wheel, run its pytest suite
-  test-slurm                a --quick study submitted to a private single-node Slurm (installed
-                            with apt-get if absent, else skipped), checked byte for byte against
-                            a local run, one task requeued mid-run; the last stage of `test`
+  test-slurm                a --quick study submitted to a private single-node Slurm (needs root;
+                            slurm-wlm and munge installed with apt-get if absent; else skipped,
+                            saying why), checked byte for byte against a local run, one task
+                            requeued mid-run, one lost run resubmitted; the last stage of `test`
   experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
                             convergence) in release mode; ARGS go to `helmsman experiment`
   maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)

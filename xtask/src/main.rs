@@ -5,8 +5,9 @@
 //! invocations that build `tch`.
 //!
 //! ```text
-//! cargo xtask test                       fmt --check, clippy -D warnings, docs -D warnings, all tests, cargo package, Python tests
+//! cargo xtask test                       fmt --check, clippy -D warnings, docs -D warnings, all tests, cargo package, Python tests, Slurm
 //! cargo xtask test-python                the Python bindings' tests only (wheel in target/py-venv)
+//! cargo xtask test-slurm                 a --quick study on a private single-node Slurm, checked against a local run
 //! cargo xtask experiment NAME [ARGS..]   run an experiment (release build)
 //! cargo xtask maneuver ARGS..            standard vessel maneuvers (step, zigzag, turning-circle)
 //! cargo xtask nomoto ARGS..              Nomoto identification from a step response
@@ -24,6 +25,7 @@ mod libtorch;
 mod modules;
 mod package;
 mod python;
+mod slurm;
 mod trainers;
 
 use anyhow::{Context, Result, bail};
@@ -36,8 +38,13 @@ usage: cargo xtask <command> [args...]
 commands:
   test                      cargo fmt --check, clippy (-D warnings), docs (-D warnings), every test
                             of every crate (READMEs as doctests), `cargo package` of the publishable crates,
-                            then the Python bindings' pytest suite (wheel built into target/py-venv)
-  test-python               only that last stage: build the `helmsman-marine` wheel, run its pytest suite
+                            then the Python bindings' pytest suite (wheel built into target/py-venv),
+                            then test-slurm
+  test-python               only the Python stage: build the `helmsman-marine` wheel, run its pytest suite
+  test-slurm                a --quick study submitted to a private single-node Slurm (needs root;
+                            slurm-wlm and munge installed with apt-get if absent; else skipped,
+                            saying why), checked byte for byte against a local run, one task
+                            requeued mid-run, one lost run resubmitted; the last stage of `test`
   experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
                             convergence) in release mode; ARGS go to `helmsman experiment`
   maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)
@@ -103,6 +110,7 @@ fn run() -> Result<ExitCode> {
             trainers::bench(&root, &rest[1..])
         }
         "test-python" => python::test(&root),
+        "test-slurm" => slurm::test(&root),
         "bench" => {
             let lt = libtorch::ensure(&root)?;
             let mut c = cargo(&root, &lt);
@@ -249,7 +257,13 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
         return Ok(code);
     }
 
-    python::test(root)
+    let code = python::test(root)?;
+    if code != ExitCode::SUCCESS {
+        return Ok(code);
+    }
+
+    step("cargo xtask test-slurm");
+    slurm::test(root)
 }
 
 /// Runs the `helmsman` binary in release mode with libtorch provisioned.

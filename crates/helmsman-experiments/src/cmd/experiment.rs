@@ -18,9 +18,11 @@ use std::path::PathBuf;
 use crate::experiment::{Options, Prepared};
 use crate::plan::ExperimentKind;
 
-const USAGE: &str = "usage: helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED]
-       helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED]
+const USAGE: &str =
+    "usage: helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
+       helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment NAME --config FILE [--quick] [--retrain] [--holdout-suite SEED]
+       helmsman experiment NAME|--study FILE --executor slurm [--quick] [--out DIR] [--dry-run]
 
   NAME                  a shipped study (configs/studies/NAME.toml), `all` (every shipped
                         study, then their cells together), or a figure experiment
@@ -30,7 +32,14 @@ const USAGE: &str = "usage: helmsman experiment NAME [--quick] [--retrain] [--re
   --report-seed SEED    score the study's rows on the report starts of SEED instead of
                         the study digest's (trains nothing new: finished runs and tunings
                         are reused), into <results>/report-seed-SEED/
+  --out DIR             the study's results folder (default results/<study>[-quick]);
+                        one study only
   --config FILE         an experiment config of the older drivers
+  --executor E          `local` (the default: everything in this process) or `slurm`:
+                        submit the study's jobs as Slurm job arrays instead, as
+                        `helmsman study submit` does (which has the cluster's options:
+                        partition, account, throttle, time; docs/cluster.md)
+  --dry-run             with --executor slurm: write the scripts, submit nothing
 
   --holdout-suite SEED  evaluate the finished runs of straight-line or curved on a second
                         multi-start suite, its starts drawn from SEED instead of the
@@ -53,8 +62,20 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     let mut opts = Options::default();
     let mut study: Option<PathBuf> = None;
     let mut report_seed: Option<u64> = None;
+    let mut out: Option<PathBuf> = None;
+    let mut slurm = false;
+    let mut dry_run = false;
     while let Some(arg) = parser.next()? {
         match arg {
+            Long("executor") => {
+                let v = parser.value()?.string()?;
+                slurm = match v.as_str() {
+                    "local" => false,
+                    "slurm" => true,
+                    _ => bail!("--executor {v}: expected local or slurm"),
+                };
+            }
+            Long("dry-run") => dry_run = true,
             Long("study") => study = Some(PathBuf::from(parser.value()?)),
             Long("report-seed") => {
                 let v = parser.value()?;
@@ -62,6 +83,11 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
                     Some(seed) => report_seed = Some(seed),
                     None => bail!("--report-seed takes a seed (a whole number), got {v:?}"),
                 }
+            }
+            Long("out") => {
+                let o = PathBuf::from(parser.value()?);
+                super::output_folder(&o)?;
+                out = Some(o);
             }
             Long("quick") => opts.quick = true,
             Long("retrain") => opts.retrain = true,
@@ -88,11 +114,17 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             other => return Err(other.unexpected().into()),
         }
     }
+    if dry_run && !slurm {
+        bail!("--dry-run applies to --executor slurm (writes its scripts, submits nothing)");
+    }
+    if slurm {
+        return submit(name, study, &opts, report_seed, out, dry_run);
+    }
     if let Some(file) = study {
         if name.is_some() || opts.config.is_some() {
             bail!("--study FILE decides everything: give no NAME and no --config with it");
         }
-        return run_studies(&[file], &opts, report_seed);
+        return run_studies(&[file], &opts, report_seed, out.as_deref());
     }
     let Some(name) = name else {
         bail!("{USAGE}\nexperiments: {}", known());
@@ -101,11 +133,20 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         let shipped = crate::study::shipped_names();
         if name == "all" {
             let files: Vec<PathBuf> = shipped.iter().map(|n| crate::study::shipped(n)).collect();
-            return run_studies(&files, &opts, report_seed);
+            if out.is_some() {
+                bail!("--out names one study's results folder; `all` runs several");
+            }
+            return run_studies(&files, &opts, report_seed, None);
         }
         if shipped.contains(&name) {
-            return run_studies(&[crate::study::shipped(&name)], &opts, report_seed);
+            let f = crate::study::shipped(&name);
+            return run_studies(&[f], &opts, report_seed, out.as_deref());
         }
+    }
+    if out.is_some() {
+        bail!(
+            "--out applies to studies; `{name}` is a figure experiment (its config names its output)"
+        );
     }
     if report_seed.is_some() {
         bail!("--report-seed applies to studies; `{name}` is a figure experiment");
@@ -124,9 +165,56 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     Ok(())
 }
 
+/// `--executor slurm`: the study's jobs submitted through `helmsman study submit`.
+fn submit(
+    name: Option<String>,
+    study: Option<PathBuf>,
+    opts: &Options,
+    report_seed: Option<u64>,
+    out: Option<PathBuf>,
+    dry_run: bool,
+) -> Result<()> {
+    if opts.retrain || opts.config.is_some() || opts.holdout_suite.is_some() {
+        bail!(
+            "--executor slurm submits a study as it is: no --retrain, --config or --holdout-suite"
+        );
+    }
+    if report_seed.is_some() {
+        bail!(
+            "--executor slurm trains and reports the study; re-score it locally with --report-seed"
+        );
+    }
+    let target: OsString = match (name, study) {
+        (Some(_), Some(_)) => bail!("give a NAME or --study FILE, not both"),
+        (None, Some(f)) => f.into(),
+        (Some(n), None) if crate::study::shipped_names().contains(&n) => n.into(),
+        (Some(n), None) => bail!(
+            "--executor slurm runs studies ({}); `{n}` is none",
+            crate::study::shipped_names().join(", ")
+        ),
+        (None, None) => bail!("{USAGE}"),
+    };
+    let mut args: Vec<OsString> = vec!["submit".into(), target];
+    if opts.quick {
+        args.push("--quick".into());
+    }
+    if let Some(o) = out {
+        args.extend(["--out".into(), o.into_os_string()]);
+    }
+    if dry_run {
+        args.push("--dry-run".into());
+    }
+    super::study::run(args)
+}
+
 /// Runs studies one after the other, prints each verdict table, and with more than one
 /// the count over all their cells.
-fn run_studies(files: &[PathBuf], opts: &Options, report_seed: Option<u64>) -> Result<()> {
+fn run_studies(
+    files: &[PathBuf],
+    opts: &Options,
+    report_seed: Option<u64>,
+    out: Option<&std::path::Path>,
+) -> Result<()> {
     use crate::evaluation::verdict::Verdict;
     use crate::study::{file, plan, report};
     crate::interrupt::install()?;
@@ -136,7 +224,7 @@ fn run_studies(files: &[PathBuf], opts: &Options, report_seed: Option<u64>) -> R
         let mut popts = plan::PlanOptions {
             quick: opts.quick,
             report_seed,
-            out: None,
+            out: out.map(std::path::absolute).transpose()?,
         };
         let mut p = plan::plan(&resolved, &popts)?;
         if let Some(seed) = report_seed {

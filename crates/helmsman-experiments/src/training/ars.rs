@@ -12,8 +12,10 @@
 //! and validation episode runs with that steady-state error compensation, and the
 //! record says so. The three TOML records start with a
 //! digest line (FNV-1a 64 of the rest), so an edited or damaged record is refused, not
-//! used. A run is resumed only with the same record; a raised generation budget
-//! continues a finished run.
+//! used. A run is resumed, and a finished one reused, only with the same record
+//! ([`check_records`]); a raised generation budget continues a finished run. The
+//! `env.toml` and `residual.toml` that `helmsman evaluate` reads beside the policy are
+//! held to the record ([`verify_finished`]).
 
 use helmsman_ars::{Ars, ArsState, LinearPolicy, rollout};
 use helmsman_env::{BatchEnv, Env, PathFollowingEnv};

@@ -19,7 +19,7 @@ pub const VALIDATION_EPISODES: u64 = 10;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EvalCurrent {
-    /// Current speed, m/s.
+    /// Current speed, 0 to 10 m/s.
     pub speed: f64,
     /// Direction the water flows towards, degrees clockwise from north.
     pub direction_deg: f64,
@@ -35,8 +35,8 @@ pub struct GuideConfig {
     pub probability: f64,
     /// Blending weight ω of the guide's action (default 0.5).
     pub weight: f64,
-    /// p decays linearly to 0 over this fraction of the episodes (default 0.5; 0 keeps
-    /// p constant).
+    /// p decays linearly to 0 over this fraction of the episodes, 0 ..= 1 (default 0.5;
+    /// 0 keeps p constant).
     pub decay_fraction: f64,
     /// Add the exploration noise to blended actions too (default false, eq. 3.21 as is).
     pub noise: bool,
@@ -495,9 +495,9 @@ pub struct EvalConfig {
     pub currents: Vec<EvalCurrent>,
     /// Time limit of an evaluation episode, s (default 6000; runs also end at the path end).
     pub time_limit: f64,
-    /// SSEC integral gain k_i, 1/s (default 0.01).
+    /// SSEC integral gain k_i, ≥ 0 1/s (default 0.01).
     pub ssec_gain: f64,
-    /// SSEC anti-windup clamp on the estimate |ê|, m (default 150).
+    /// SSEC anti-windup clamp on the estimate |ê|, > 0 m (default 150).
     pub ssec_limit: f64,
     /// Straight benchmark path only: radius of the circle of acceptance in ship lengths
     /// L_pp (the active leg switches to the next one within this distance of its end
@@ -819,6 +819,12 @@ impl TrainConfig {
             check((0.0..=1.0).contains(&x), key, x, "[0, 1]")?;
         }
         check(
+            (0.0..=1.0).contains(&g.decay_fraction),
+            "train.guide.decay_fraction",
+            g.decay_fraction,
+            "[0, 1]",
+        )?;
+        check(
             !self.variants.is_empty(),
             "train.variants",
             "[]",
@@ -849,6 +855,18 @@ impl EvalConfig {
             "evaluate.tanker_path_scale",
             scale,
             "> 0",
+        )?;
+        check(
+            self.ssec_gain.is_finite() && self.ssec_gain >= 0.0,
+            "evaluate.ssec_gain",
+            self.ssec_gain,
+            "≥ 0 1/s",
+        )?;
+        check(
+            self.ssec_limit.is_finite() && self.ssec_limit > 0.0,
+            "evaluate.ssec_limit",
+            self.ssec_limit,
+            "> 0 m",
         )?;
         if let Some(r) = self.acceptance_radius_lpp {
             check(
@@ -886,10 +904,10 @@ impl EvalConfig {
         )?;
         for c in &self.currents {
             check(
-                c.speed.is_finite() && c.speed >= 0.0,
+                c.speed.is_finite() && (0.0..=10.0).contains(&c.speed),
                 "evaluate.currents.speed",
                 c.speed,
-                "≥ 0 m/s",
+                "0 to 10 m/s",
             )?;
             let d = c.direction_deg;
             check(

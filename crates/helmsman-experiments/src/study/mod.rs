@@ -211,4 +211,6 @@ fn train_jobs<'a>(
 #[cfg(test)]
 mod jobs_tests;
 #[cfg(test)]
+mod proptests;
+#[cfg(test)]
 mod tests;

@@ -266,9 +266,10 @@ impl Default for VerdictRule {
     }
 }
 
-/// The learner of an arm: the settings of one algorithm only.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+/// The learner of an arm: the settings of one algorithm only (`kind = "ars"` or
+/// `"ddpg"` beside them).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum Learner {
     /// Augmented random search of a linear policy (`helmsman-ars`); keys as
     /// `[train.ars]` of the run store's random-search runs (generations, directions,
@@ -276,6 +277,37 @@ pub enum Learner {
     Ars(ArsTraining),
     /// DDPG or TD3 on libtorch, configured by an agent file.
     Ddpg(DdpgLearner),
+}
+
+/// Read by hand rather than as serde's tagged enum, which loses the name of a key of
+/// the wrong type (`generations = "3"` would be refused without naming `generations`).
+impl<'de> Deserialize<'de> for Learner {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        let mut t = toml::Table::deserialize(d)?;
+        let kind = match t.remove("kind") {
+            Some(toml::Value::String(s)) => s,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "learner.kind: expected a string, got {other}"
+                )));
+            }
+            None => return Err(D::Error::missing_field("kind")),
+        };
+        let rest = toml::Value::Table(t);
+        let settings = |e: toml::de::Error| D::Error::custom(whole_message(&e));
+        match kind.as_str() {
+            "ars" => rest.try_into().map(Self::Ars).map_err(settings),
+            "ddpg" => rest.try_into().map(Self::Ddpg).map_err(settings),
+            other => Err(D::Error::unknown_variant(other, &["ars", "ddpg"])),
+        }
+    }
+}
+
+/// A TOML error's message and the key it is in, on one line
+/// (`invalid type: …, in `generations``).
+fn whole_message(e: &toml::de::Error) -> String {
+    e.to_string().trim_end().replace("\nin ", ", in ")
 }
 
 impl Default for Learner {
@@ -385,7 +417,7 @@ impl TryFrom<toml::Table> for Arm {
         };
         let settings = toml::Value::Table(t)
             .try_into()
-            .map_err(|e: toml::de::Error| format!("arm {name:?}: {}", e.message()))?;
+            .map_err(|e: toml::de::Error| format!("arm {name:?}: {}", whole_message(&e)))?;
         Ok(Self { name, settings })
     }
 }

@@ -170,7 +170,11 @@ const fn ge(lo: f64, hi: Option<f64>) -> Bound {
 /// Every numeric key of [`STUDY`] with the bound `Study::validate` enforces.
 const STUDY_KEYS: &[Key] = &[
     (&["threads"], "threads", int(1, 64)),
-    (&["fitting", "episode_steps"], "fitting.episode_steps", int(1, 1_000_000)),
+    (
+        &["fitting", "episode_steps"],
+        "fitting.episode_steps",
+        int(1, 1_000_000),
+    ),
     (&["starts", "selection"], "starts.selection", int(1, 10_000)),
     (&["starts", "report"], "starts.report", int(1, 10_000)),
     (
@@ -178,49 +182,137 @@ const STUDY_KEYS: &[Key] = &[
         "baselines.search_evaluations",
         int(1, 10_000),
     ),
-    (&["verdict", "min_gain"], "verdict.min_gain", ge(0.0, Some(1.0))),
-    (&["verdict", "max_rudder_ratio"], "verdict.max_rudder_ratio", ge(1.0, None)),
-    (&["verdict", "resamples"], "verdict.resamples", int(100, 1_000_000)),
-    (&["benchmark", "time_limit"], "benchmark.time_limit", gt(0.0, Some(1e6))),
-    (&["benchmark", "tanker_path_scale"], "benchmark.tanker_path_scale", gt(0.0, None)),
+    (
+        &["verdict", "min_gain"],
+        "verdict.min_gain",
+        ge(0.0, Some(1.0)),
+    ),
+    (
+        &["verdict", "max_rudder_ratio"],
+        "verdict.max_rudder_ratio",
+        ge(1.0, None),
+    ),
+    (
+        &["verdict", "resamples"],
+        "verdict.resamples",
+        int(100, 1_000_000),
+    ),
+    (
+        &["benchmark", "time_limit"],
+        "benchmark.time_limit",
+        gt(0.0, Some(1e6)),
+    ),
+    (
+        &["benchmark", "tanker_path_scale"],
+        "benchmark.tanker_path_scale",
+        gt(0.0, None),
+    ),
     (
         &["benchmark", "acceptance_radius_lpp"],
         "benchmark.acceptance_radius_lpp",
         ge(0.0, None),
     ),
-    (&["benchmark", "ssec_gain"], "benchmark.ssec_gain", ge(0.0, None)),
-    (&["benchmark", "ssec_limit"], "benchmark.ssec_limit", gt(0.0, None)),
+    (
+        &["benchmark", "ssec_gain"],
+        "benchmark.ssec_gain",
+        ge(0.0, None),
+    ),
+    (
+        &["benchmark", "ssec_limit"],
+        "benchmark.ssec_limit",
+        gt(0.0, None),
+    ),
     (&["quick", "seeds"], "quick.seeds", int(1, 10_000)),
     (&["quick", "budget"], "quick.budget", int(1, 10_000)),
     (&["quick", "steps"], "quick.steps", int(1, 10_000)),
     (&["quick", "starts"], "quick.starts", int(1, 10_000)),
-    (&["quick", "search_evaluations"], "quick.search_evaluations", int(1, 10_000)),
-    (&["currents", "0", "speed"], "currents[0].speed", ge(0.0, Some(10.0))),
-    (&["currents", "0", "direction_deg"], "currents[0].direction_deg", Bound::Finite),
-    (&["currents", "0", "fit", "max_speed"], "currents[0].fit.max_speed", ge(0.0, Some(10.0))),
+    (
+        &["quick", "search_evaluations"],
+        "quick.search_evaluations",
+        int(1, 10_000),
+    ),
+    (
+        &["currents", "0", "speed"],
+        "currents[0].speed",
+        ge(0.0, Some(10.0)),
+    ),
+    (
+        &["currents", "0", "direction_deg"],
+        "currents[0].direction_deg",
+        Bound::Finite,
+    ),
+    (
+        &["currents", "0", "fit", "max_speed"],
+        "currents[0].fit.max_speed",
+        ge(0.0, Some(10.0)),
+    ),
     // ..= fit.max_speed, 1 in STUDY.
-    (&["currents", "0", "fit", "min_speed"], "currents[0].fit.min_speed", ge(0.0, Some(1.0))),
+    (
+        &["currents", "0", "fit", "min_speed"],
+        "currents[0].fit.min_speed",
+        ge(0.0, Some(1.0)),
+    ),
     (
         &["baselines", "fixed", "0", "lookahead_lpp"],
         "baselines.fixed.lookahead_lpp",
         gt(0.0, Some(100.0)),
     ),
-    (&["arm", "authority"], "arms[0].authority", gt(0.0, Some(2.0))),
-    (&["arms", "1", "authority"], "arms[1].authority", gt(0.0, Some(2.0))),
-    (&["arms", "0", "learner", "generations"], "arms[0].learner.generations", int(1, 1_000_000)),
-    (&["arms", "0", "learner", "validate_every"], "arms[0].learner.validate_every", at_least(1)),
-    (&["arms", "0", "learner", "directions"], "arms[0].learner.directions", int(1, 4096)),
+    (
+        &["arm", "authority"],
+        "arms[0].authority",
+        gt(0.0, Some(2.0)),
+    ),
+    (
+        &["arms", "1", "authority"],
+        "arms[1].authority",
+        gt(0.0, Some(2.0)),
+    ),
+    (
+        &["arms", "0", "learner", "generations"],
+        "arms[0].learner.generations",
+        int(1, 1_000_000),
+    ),
+    (
+        &["arms", "0", "learner", "validate_every"],
+        "arms[0].learner.validate_every",
+        at_least(1),
+    ),
+    (
+        &["arms", "0", "learner", "directions"],
+        "arms[0].learner.directions",
+        int(1, 4096),
+    ),
     // 1 ..= directions, 16 in STUDY.
-    (&["arms", "0", "learner", "top"], "arms[0].learner.top", int(1, 16)),
-    (&["arms", "0", "learner", "episodes"], "arms[0].learner.episodes", int(1, 10_000)),
-    (&["arms", "0", "learner", "noise"], "arms[0].learner.noise", gt(0.0, None)),
-    (&["arms", "0", "learner", "step_size"], "arms[0].learner.step_size", gt(0.0, None)),
+    (
+        &["arms", "0", "learner", "top"],
+        "arms[0].learner.top",
+        int(1, 16),
+    ),
+    (
+        &["arms", "0", "learner", "episodes"],
+        "arms[0].learner.episodes",
+        int(1, 10_000),
+    ),
+    (
+        &["arms", "0", "learner", "noise"],
+        "arms[0].learner.noise",
+        gt(0.0, None),
+    ),
+    (
+        &["arms", "0", "learner", "step_size"],
+        "arms[0].learner.step_size",
+        gt(0.0, None),
+    ),
     (
         &["arms", "0", "learner", "validation_episodes"],
         "arms[0].learner.validation_episodes",
         int(1, 1000),
     ),
-    (&["arms", "1", "learner", "episodes"], "arms[1].learner.episodes", at_least(1)),
+    (
+        &["arms", "1", "learner", "episodes"],
+        "arms[1].learner.episodes",
+        at_least(1),
+    ),
     (
         &["arms", "1", "learner", "checkpoint_every"],
         "arms[1].learner.checkpoint_every",
@@ -233,11 +325,27 @@ const STUDY_KEYS: &[Key] = &[
 const EXPERIMENT_KEYS: &[Key] = &[
     (&["population_size"], "population_size", int(1, 256)),
     (&["parallel"], "parallel", int(1, 64)),
-    (&["threads_per_training"], "threads_per_training", int(1, 64)),
-    (&["quick", "suite_starts"], "quick.suite_starts", at_least(1)),
+    (
+        &["threads_per_training"],
+        "threads_per_training",
+        int(1, 64),
+    ),
+    (
+        &["quick", "suite_starts"],
+        "quick.suite_starts",
+        at_least(1),
+    ),
     (&["train", "episodes"], "train.episodes", at_least(1)),
-    (&["train", "steps_per_episode"], "train.steps_per_episode", at_least(1)),
-    (&["train", "checkpoint_every"], "train.checkpoint_every", at_least(1)),
+    (
+        &["train", "steps_per_episode"],
+        "train.steps_per_episode",
+        at_least(1),
+    ),
+    (
+        &["train", "checkpoint_every"],
+        "train.checkpoint_every",
+        at_least(1),
+    ),
     (
         &["train", "by_vessel", "tanker", "episodes"],
         "train.by_vessel.tanker.episodes",
@@ -264,37 +372,89 @@ const EXPERIMENT_KEYS: &[Key] = &[
         "train.random_current_min_speed",
         ge(0.0, Some(1.0)),
     ),
-    (&["train", "residual", "authority"], "train.residual.authority", gt(0.0, Some(2.0))),
-    (&["train", "guide", "probability"], "train.guide.probability", ge(0.0, Some(1.0))),
-    (&["train", "guide", "weight"], "train.guide.weight", ge(0.0, Some(1.0))),
+    (
+        &["train", "residual", "authority"],
+        "train.residual.authority",
+        gt(0.0, Some(2.0)),
+    ),
+    (
+        &["train", "guide", "probability"],
+        "train.guide.probability",
+        ge(0.0, Some(1.0)),
+    ),
+    (
+        &["train", "guide", "weight"],
+        "train.guide.weight",
+        ge(0.0, Some(1.0)),
+    ),
     (
         &["train", "guide", "decay_fraction"],
         "train.guide.decay_fraction",
         ge(0.0, Some(1.0)),
     ),
-    (&["train", "ars", "generations"], "train.ars.generations", int(1, 1_000_000)),
-    (&["train", "ars", "validate_every"], "train.ars.validate_every", at_least(1)),
-    (&["train", "ars", "directions"], "train.ars.directions", int(1, 4096)),
+    (
+        &["train", "ars", "generations"],
+        "train.ars.generations",
+        int(1, 1_000_000),
+    ),
+    (
+        &["train", "ars", "validate_every"],
+        "train.ars.validate_every",
+        at_least(1),
+    ),
+    (
+        &["train", "ars", "directions"],
+        "train.ars.directions",
+        int(1, 4096),
+    ),
     // 1 ..= directions, 16 in EXPERIMENT.
     (&["train", "ars", "top"], "train.ars.top", int(1, 16)),
-    (&["train", "ars", "episodes"], "train.ars.episodes", int(1, 10_000)),
+    (
+        &["train", "ars", "episodes"],
+        "train.ars.episodes",
+        int(1, 10_000),
+    ),
     (&["train", "ars", "noise"], "train.ars.noise", gt(0.0, None)),
-    (&["train", "ars", "step_size"], "train.ars.step_size", gt(0.0, None)),
+    (
+        &["train", "ars", "step_size"],
+        "train.ars.step_size",
+        gt(0.0, None),
+    ),
     (
         &["train", "ars", "validation_episodes"],
         "train.ars.validation_episodes",
         int(1, 1000),
     ),
-    (&["evaluate", "time_limit"], "evaluate.time_limit", gt(0.0, None)),
-    (&["evaluate", "tanker_path_scale"], "evaluate.tanker_path_scale", gt(0.0, None)),
-    (&["evaluate", "ssec_gain"], "evaluate.ssec_gain", ge(0.0, None)),
-    (&["evaluate", "ssec_limit"], "evaluate.ssec_limit", gt(0.0, None)),
+    (
+        &["evaluate", "time_limit"],
+        "evaluate.time_limit",
+        gt(0.0, None),
+    ),
+    (
+        &["evaluate", "tanker_path_scale"],
+        "evaluate.tanker_path_scale",
+        gt(0.0, None),
+    ),
+    (
+        &["evaluate", "ssec_gain"],
+        "evaluate.ssec_gain",
+        ge(0.0, None),
+    ),
+    (
+        &["evaluate", "ssec_limit"],
+        "evaluate.ssec_limit",
+        gt(0.0, None),
+    ),
     (
         &["evaluate", "acceptance_radius_lpp"],
         "evaluate.acceptance_radius_lpp",
         gt(0.0, None),
     ),
-    (&["evaluate", "suite_starts"], "evaluate.suite_starts", at_least(1)),
+    (
+        &["evaluate", "suite_starts"],
+        "evaluate.suite_starts",
+        at_least(1),
+    ),
     (
         &["evaluate", "currents", "1", "speed"],
         "evaluate.currents.speed",
@@ -305,7 +465,11 @@ const EXPERIMENT_KEYS: &[Key] = &[
         "evaluate.currents.direction_deg",
         Bound::Finite,
     ),
-    (&["arms", "0", "rudder_rate_weight"], "arms.penalised.rudder_rate_weight", ge(0.0, None)),
+    (
+        &["arms", "0", "rudder_rate_weight"],
+        "arms.penalised.rudder_rate_weight",
+        ge(0.0, None),
+    ),
 ];
 
 /// Tables of [`STUDY`] an unknown key may be put in.
@@ -408,11 +572,30 @@ fn leaf() -> impl Strategy<Value = Value> {
         .prop_map(Value::Float),
         any::<bool>().prop_map(Value::Boolean),
         "[a-z_.]{0,8}".prop_map(Value::String),
-        prop::sample::select(&[
-            "mariner", "tanker", "container", "ars", "ddpg", "ppo", "tuned", "none", "random",
-            "extended", "minimal", "table2", "table3", "los", "alos", "", "a b", "s.toml",
-            "../", "extends",
-        ][..])
+        prop::sample::select(
+            &[
+                "mariner",
+                "tanker",
+                "container",
+                "ars",
+                "ddpg",
+                "ppo",
+                "tuned",
+                "none",
+                "random",
+                "extended",
+                "minimal",
+                "table2",
+                "table3",
+                "los",
+                "alos",
+                "",
+                "a b",
+                "s.toml",
+                "../",
+                "extends",
+            ][..]
+        )
         .prop_map(|s| Value::String(s.to_owned())),
     ]
 }
@@ -577,7 +760,7 @@ fn load_checked<T>(
     text: &str,
     base: &str,
     load: impl Fn(&Path) -> crate::error::Result<T>,
-) -> Result<T, (Error, String)> {
+) -> Result<T, Box<(Error, String)>> {
     std::fs::write(dir.join("s.toml"), text).expect("write s.toml");
     std::fs::write(dir.join("base.toml"), base).expect("write base.toml");
     let before = snapshot(dir);
@@ -587,7 +770,7 @@ fn load_checked<T>(
         let chain = crate::chain::describe(&e);
         assert!(!e.to_string().trim().is_empty(), "empty error: {e:?}");
         assert!(!chain.trim().is_empty(), "empty error chain: {e:?}");
-        (e, chain)
+        Box::new((e, chain))
     })
 }
 
@@ -610,8 +793,9 @@ fn outside(bound: Bound) -> BoxedStrategy<Value> {
         Bound::Int(lo, hi) => {
             let below = (0..lo).prop_map(Value::Integer);
             match hi {
-                Some(hi) => prop_oneof![below, (hi + 1..=i64::MAX).prop_map(Value::Integer)]
-                    .boxed(),
+                Some(hi) => {
+                    prop_oneof![below, (hi + 1..=i64::MAX).prop_map(Value::Integer)].boxed()
+                }
                 None => below.boxed(),
             }
         }
@@ -633,10 +817,19 @@ fn outside(bound: Bound) -> BoxedStrategy<Value> {
     }
 }
 
+/// A value no numeric key takes.
+fn wrong_type() -> impl Strategy<Value = Value> {
+    prop_oneof![
+        Just(Value::String("3".into())),
+        Just(Value::Boolean(true)),
+        Just(Value::Array(vec![Value::Integer(1)])),
+        Just(Value::Table(Table::new())),
+    ]
+}
+
 /// A key of `keys` and a value out of its range.
 fn out_of_range(keys: &'static [Key]) -> impl Strategy<Value = (&'static Key, Value)> {
-    prop::sample::select(keys.iter().collect::<Vec<_>>())
-        .prop_flat_map(|k| (Just(k), outside(k.2)))
+    prop::sample::select(keys.iter().collect::<Vec<_>>()).prop_flat_map(|k| (Just(k), outside(k.2)))
 }
 
 proptest! {
@@ -676,25 +869,20 @@ proptest! {
         path.push(&key);
         set(&mut doc, &path, v);
         let text = toml::to_string(&doc).expect("writes");
-        let (_, chain) = load_checked(&dir, &text, STUDY, file::load).expect_err("refused");
+        let (_, chain) = *load_checked(&dir, &text, STUDY, file::load).expect_err("refused");
         prop_assert!(chain.contains(&key), "{} not named in: {}", key, chain);
     }
 
     #[test]
     fn a_study_key_of_the_wrong_type_is_refused_by_name(
         key in prop::sample::select(STUDY_KEYS),
-        v in prop_oneof![
-            Just(Value::String("3".into())),
-            Just(Value::Boolean(true)),
-            Just(Value::Array(vec![Value::Integer(1)])),
-            Just(Value::Table(Table::new())),
-        ],
+        v in wrong_type(),
     ) {
         let dir = folder("study-type");
         let mut doc = parse(STUDY);
         set(&mut doc, key.0, v);
         let text = toml::to_string(&doc).expect("writes");
-        let (_, chain) = load_checked(&dir, &text, STUDY, file::load).expect_err("refused");
+        let (_, chain) = *load_checked(&dir, &text, STUDY, file::load).expect_err("refused");
         let leaf = key.0.last().expect("a key");
         prop_assert!(chain.contains(leaf), "{} not named in: {}", leaf, chain);
     }
@@ -707,7 +895,7 @@ proptest! {
         let mut doc = parse(STUDY);
         set(&mut doc, key.0, v.clone());
         let text = toml::to_string(&doc).expect("writes");
-        let (e, chain) = load_checked(&dir, &text, STUDY, file::load).expect_err("refused");
+        let (e, chain) = *load_checked(&dir, &text, STUDY, file::load).expect_err("refused");
         prop_assert_eq!(refused_field(&e), Some(key.1), "{} = {}: {}", key.1, v, chain);
     }
 
@@ -740,8 +928,23 @@ proptest! {
         set(&mut doc, &path, v);
         let text = toml::to_string(&doc).expect("writes");
         let (_, chain) =
-            load_checked(&dir, &text, EXPERIMENT, ExperimentConfig::from_file).expect_err("refused");
+            *load_checked(&dir, &text, EXPERIMENT, ExperimentConfig::from_file).expect_err("refused");
         prop_assert!(chain.contains(&key), "{} not named in: {}", key, chain);
+    }
+
+    #[test]
+    fn an_experiment_key_of_the_wrong_type_is_refused_by_name(
+        key in prop::sample::select(EXPERIMENT_KEYS),
+        v in wrong_type(),
+    ) {
+        let dir = folder("experiment-type");
+        let mut doc = parse(EXPERIMENT);
+        set(&mut doc, key.0, v);
+        let text = toml::to_string(&doc).expect("writes");
+        let (_, chain) =
+            *load_checked(&dir, &text, EXPERIMENT, ExperimentConfig::from_file).expect_err("refused");
+        let leaf = key.0.last().expect("a key");
+        prop_assert!(chain.contains(leaf), "{} not named in: {}", leaf, chain);
     }
 
     #[test]
@@ -753,7 +956,7 @@ proptest! {
         set(&mut doc, key.0, v.clone());
         let text = toml::to_string(&doc).expect("writes");
         let (e, chain) =
-            load_checked(&dir, &text, EXPERIMENT, ExperimentConfig::from_file).expect_err("refused");
+            *load_checked(&dir, &text, EXPERIMENT, ExperimentConfig::from_file).expect_err("refused");
         prop_assert_eq!(refused_field(&e), Some(key.1), "{} = {}: {}", key.1, v, chain);
     }
 }

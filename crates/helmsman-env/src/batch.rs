@@ -28,7 +28,7 @@ pub type BatchSteps = Vec<Option<Result<Step<StepInfo>, EnvError>>>;
 /// [`PathFollowingEnv`] that resets, tracks the path, observes and rewards as it would
 /// alone, while the vessels' RK4 substeps of all sub-environments that step run
 /// together in SIMD lanes. Every step equals the sub-environment's own
-/// [`Env::step`] bit for bit: observations, rewards, terminations, waypoint switches,
+/// [`Env::step`](crate::Env::step) bit for bit: observations, rewards, terminations, waypoint switches,
 /// infos and errors.
 ///
 /// ```

@@ -237,7 +237,7 @@ fn refusal(spec: &TrainSpec, any_base_path: bool) -> Result<Option<String>> {
 }
 
 /// Refuses the random-search runs of `specs` whose records disagree with what they are
-/// asked to be (see [`refusal`]), all of them named, before anything is written.
+/// asked to be (the comparison a resume makes), all of them named, before anything is written.
 ///
 /// # Errors
 /// [`Error::Refused`] listing every such run, or an unreadable or damaged record.

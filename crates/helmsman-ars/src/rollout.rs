@@ -67,9 +67,6 @@ pub fn score_generation<E>(
 where
     E: Env + Send,
 {
-    let n = g.directions.len();
-    let workers = envs.len().clamp(1, n.max(1));
-    let per = n.div_ceil(workers);
     let score_block = |env: &mut E, ks: std::ops::Range<usize>| {
         ks.map(|k| {
             let mut side = |sign| {
@@ -80,26 +77,7 @@ where
         })
         .collect::<Result<Vec<_>, ArsError>>()
     };
-    std::thread::scope(|s| {
-        let handles: Vec<_> = envs
-            .iter_mut()
-            .take(workers)
-            .enumerate()
-            .map(|(w, env)| {
-                let ks = (w * per).min(n)..((w + 1) * per).min(n);
-                let score_block = &score_block;
-                s.spawn(move || score_block(env, ks))
-            })
-            .collect();
-        let mut out = Vec::with_capacity(n);
-        for h in handles {
-            match h.join() {
-                Ok(block) => out.extend(block?),
-                Err(panic) => std::panic::resume_unwind(panic),
-            }
-        }
-        Ok(out)
-    })
+    in_blocks(envs, g.directions.len(), score_block)
 }
 
 /// [`score_generation`] with each thread's episodes in lockstep: the directions are
@@ -117,17 +95,30 @@ pub fn score_generation_lockstep(
     obs_dim: usize,
     action_dim: usize,
 ) -> Result<Vec<(f64, f64)>, ArsError> {
-    let n = g.directions.len();
-    let workers = batches.len().clamp(1, n.max(1));
-    let per = n.div_ceil(workers);
+    in_blocks(batches, g.directions.len(), |batch, ks| {
+        lockstep_block(batch, g, ks, obs_dim, action_dim)
+    })
+}
+
+/// The directions `0..n` shared out over `workers` in contiguous blocks, one thread per
+/// worker (at most `n` of them), each block scored by `score`; the scores in direction
+/// order, or the first block's error in that order. A panicking thread panics here.
+fn in_blocks<W, F>(workers: &mut [W], n: usize, score: F) -> Result<Vec<(f64, f64)>, ArsError>
+where
+    W: Send,
+    F: Fn(&mut W, std::ops::Range<usize>) -> Result<Vec<(f64, f64)>, ArsError> + Sync,
+{
+    let used = workers.len().clamp(1, n.max(1));
+    let per = n.div_ceil(used);
     std::thread::scope(|s| {
-        let handles: Vec<_> = batches
+        let handles: Vec<_> = workers
             .iter_mut()
-            .take(workers)
+            .take(used)
             .enumerate()
-            .map(|(w, batch)| {
+            .map(|(w, worker)| {
                 let ks = (w * per).min(n)..((w + 1) * per).min(n);
-                s.spawn(move || lockstep_block(batch, g, ks, obs_dim, action_dim))
+                let score = &score;
+                s.spawn(move || score(worker, ks))
             })
             .collect();
         let mut out = Vec::with_capacity(n);

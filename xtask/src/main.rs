@@ -37,9 +37,10 @@ usage: cargo xtask <command> [args...]
 
 commands:
   test                      cargo fmt --check, clippy (-D warnings), docs (-D warnings), every test
-                            of every crate (READMEs as doctests), `cargo package` of the publishable crates,
-                            then the Python bindings' pytest suite (wheel built into target/py-venv),
-                            then test-slurm
+                            of every crate (READMEs as doctests), the build without libtorch,
+                            `cargo package` of the publishable crates, then the Python bindings'
+                            pytest suite (wheel built into target/py-venv), then test-slurm
+  test -p CRATE [ARGS]      only CRATE's tests (`cargo test -p CRATE ARGS`)
   test-python               only the Python stage: build the `helmsman-marine` wheel, run its pytest suite
   test-slurm                a --quick study submitted to a private single-node Slurm (needs root;
                             slurm-wlm and munge installed with apt-get if absent; else skipped,
@@ -49,7 +50,8 @@ commands:
                             convergence) in release mode; ARGS go to `helmsman experiment`
   maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)
   nomoto ARGS               identify a first-order Nomoto model from a rudder step
-  train ARGS | evaluate ARGS  other `helmsman` subcommands
+  train | evaluate | tune-los | verdict | fidelity | study | completions ARGS
+                            the other `helmsman` subcommands (`cargo xtask NAME --help`)
   helmsman ARGS             pass ARGS straight to the `helmsman` binary (release mode)
   bench [ARGS]              criterion benchmarks (ARGS go to `cargo bench`)
   bench population          population update rates (P = 1, 4, 12, 24 at 1 and 2 threads), briefly
@@ -60,8 +62,11 @@ commands:
   env                       print `export` lines so plain `cargo test` finds libtorch
   modules                   each crate's top-level module graph (who names whom); fails on a circle
 
-libtorch is installed on first use into target/libtorch (python3 + pip needed once);
-set LIBTORCH to use a libtorch of your own instead.";
+Only what trains or loads a DDPG network needs libtorch (`train`, a study with DDPG arms,
+`evaluate --policy` of a DDPG run, the DDPG benches, `test`): every `helmsman` command runs
+first in a build without it, and one that needs it exits with status 3 before writing
+anything; libtorch is then installed (once, into target/libtorch; python3 + pip needed)
+and the command runs again in the full build. Set LIBTORCH to use a libtorch of your own.";
 
 fn main() -> ExitCode {
     match run() {
@@ -117,7 +122,8 @@ fn run() -> Result<ExitCode> {
             c.arg("bench").args(&rest);
             status(c)
         }
-        "experiment" | "maneuver" | "nomoto" | "train" | "evaluate" => {
+        "experiment" | "maneuver" | "nomoto" | "train" | "evaluate" | "tune-los" | "verdict"
+        | "fidelity" | "study" | "completions" => {
             let mut all = vec![cmd.clone()];
             all.extend(rest);
             helmsman(&root, &all)
@@ -205,8 +211,49 @@ fn bench_rollouts(root: &Path, rest: &[String]) -> Result<ExitCode> {
     status(c)
 }
 
-/// `cargo xtask test`: the whole suite, cheapest checks first.
+/// The crates of `-p NAME` / `--package NAME` / `--package=NAME` in `args`.
+fn packages(args: &[String]) -> Vec<&str> {
+    let mut out = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        if a == "-p" || a == "--package" {
+            out.extend(it.next().map(String::as_str));
+        } else if let Some(p) = a
+            .strip_prefix("--package=")
+            .or_else(|| a.strip_prefix("-p"))
+        {
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// `cargo xtask test -p CRATE [ARGS]`: that crate's tests only (`cargo test -p CRATE
+/// ARGS`), with libtorch provisioned only for the crates that link it.
+fn test_packages(root: &Path, crates: &[&str], rest: &[String]) -> Result<ExitCode> {
+    let torch = crates
+        .iter()
+        .any(|c| matches!(*c, "helmsman-ddpg" | "helmsman-experiments"));
+    let mut c = if torch {
+        let lt = libtorch::ensure(root)?;
+        cargo(root, &lt)
+    } else {
+        let mut c = Command::new(cargo_bin());
+        c.current_dir(root);
+        c
+    };
+    step(&format!("cargo test {}", rest.join(" ")));
+    c.arg("test").args(rest);
+    status(c)
+}
+
+/// `cargo xtask test`: the whole suite, cheapest checks first; with `-p CRATE`, only
+/// that crate's tests.
 fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
+    let crates = packages(rest);
+    if !crates.is_empty() {
+        return test_packages(root, &crates, rest);
+    }
     step("cargo fmt --all --check");
     let mut c = Command::new(cargo_bin());
     c.current_dir(root).args(["fmt", "--all", "--check"]);
@@ -252,6 +299,11 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
         return Ok(code);
     }
 
+    let code = without_libtorch(root)?;
+    if code != ExitCode::SUCCESS {
+        return Ok(code);
+    }
+
     let code = package::check(root)?;
     if code != ExitCode::SUCCESS {
         return Ok(code);
@@ -266,11 +318,89 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
     slurm::test(root)
 }
 
-/// Runs the `helmsman` binary in release mode with libtorch provisioned.
+/// The build of `helmsman` without libtorch (`--no-default-features`): its dependency
+/// tree holds neither `tch` nor `torch-sys`, it is clippy-clean, and its own tests pass
+/// (maneuvers and a shipped study run, DDPG commands are refused). Run without the
+/// libtorch environment, as a user without libtorch would.
+fn without_libtorch(root: &Path) -> Result<ExitCode> {
+    step("the build without libtorch (--no-default-features): cargo tree, clippy, tests");
+    let tree = Command::new(cargo_bin())
+        .current_dir(root)
+        .args([
+            "tree",
+            "--package",
+            "helmsman-experiments",
+            "--no-default-features",
+        ])
+        .args([
+            "--edges",
+            "normal,build",
+            "--prefix",
+            "none",
+            "--format",
+            "{p}",
+        ])
+        .output()
+        .context("could not run cargo tree")?;
+    if !tree.status.success() {
+        bail!(
+            "cargo tree failed: {}",
+            String::from_utf8_lossy(&tree.stderr)
+        );
+    }
+    let listing = String::from_utf8_lossy(&tree.stdout);
+    let torch: Vec<&str> = listing
+        .lines()
+        .filter(|l| l.starts_with("tch ") || l.starts_with("torch-sys "))
+        .collect();
+    if !torch.is_empty() {
+        bail!(
+            "the build without the `ddpg` feature still depends on libtorch: {}",
+            torch.join(", ")
+        );
+    }
+    let lint = [
+        "clippy",
+        "--package",
+        "helmsman-ddpg",
+        "--package",
+        "helmsman-experiments",
+    ];
+    let mut c = Command::new(cargo_bin());
+    c.current_dir(root).args(lint).args([
+        "--no-default-features",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ]);
+    let code = status(c)?;
+    if code != ExitCode::SUCCESS {
+        return Ok(code);
+    }
+    let mut c = Command::new(cargo_bin());
+    c.current_dir(root).args([
+        "test",
+        "--package",
+        "helmsman-experiments",
+        "--no-default-features",
+        "--test",
+        "without_ddpg",
+    ]);
+    status(c)
+}
+
+/// The exit status of a `helmsman` built without libtorch for a command that needs it
+/// (`helmsman_experiments::training::NEEDS_DDPG_EXIT_STATUS`; nothing was written).
+const NEEDS_DDPG: u8 = 3;
+
+/// Runs the `helmsman` binary in release mode. Only a command that trains or loads a
+/// DDPG network needs libtorch: `train` gets the full build at once; every other command
+/// runs in the build without libtorch first, and when it answers that it needs DDPG
+/// (exit status 3, before writing anything), libtorch is provisioned and the command
+/// runs again in the full build.
 fn helmsman(root: &Path, args: &[String]) -> Result<ExitCode> {
-    let lt = libtorch::ensure(root)?;
-    let mut c = cargo(root, &lt);
-    c.args([
+    let run_args = [
         "run",
         "--release",
         "--quiet",
@@ -278,9 +408,27 @@ fn helmsman(root: &Path, args: &[String]) -> Result<ExitCode> {
         "helmsman-experiments",
         "--bin",
         "helmsman",
-        "--",
-    ])
-    .args(args);
+    ];
+    if args.first().is_none_or(|a| a != "train") {
+        let mut c = Command::new(cargo_bin());
+        c.current_dir(root)
+            .args(run_args)
+            .args(["--no-default-features", "--"])
+            .args(args);
+        let code = status(c)?;
+        if code != ExitCode::from(NEEDS_DDPG) {
+            return Ok(code);
+        }
+        eprintln!(
+            "xtask: this command trains or loads a DDPG network: provisioning libtorch and \
+             building helmsman with the `ddpg` feature"
+        );
+    } else {
+        eprintln!("xtask: `train` trains a DDPG network: libtorch is needed");
+    }
+    let lt = libtorch::ensure(root)?;
+    let mut c = cargo(root, &lt);
+    c.args(run_args).arg("--").args(args);
     status(c)
 }
 
@@ -329,5 +477,25 @@ fn shell_quote(s: &str) -> String {
         s.to_owned()
     } else {
         format!("'{}'", s.replace('\'', r"'\''"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::packages;
+
+    fn args(a: &[&str]) -> Vec<String> {
+        a.iter().map(|s| (*s).to_owned()).collect()
+    }
+
+    #[test]
+    fn the_packages_of_a_test_command_are_read_in_every_spelling() {
+        assert!(packages(&args(&[])).is_empty());
+        assert!(packages(&args(&["--", "--nocapture"])).is_empty());
+        assert_eq!(packages(&args(&["-p", "helmsman-los"])), ["helmsman-los"]);
+        assert_eq!(
+            packages(&args(&["--package", "a", "-pb", "--package=c", "x"])),
+            ["a", "b", "c"]
+        );
     }
 }

@@ -10,11 +10,18 @@
 //! - [`checkpoint`]: exact-resume checkpoints written atomically, with a TOML sidecar;
 //! - [`transfer`]: start from a checkpoint with a different observation layout.
 //!
+//! # Features
+//! - `torch` (default): the agent, its networks and populations on libtorch (`tch`).
+//!   Without it ([`DdpgConfig`], the checkpoint sidecars and their records,
+//!   [`checkpoint::write_atomic`], [`TransferMapping`]) a program can read, check and
+//!   describe saved runs without linking libtorch.
+//!
 //! # Example
 //!
 //! Train on a one-dimensional integrator for a few episodes, then act greedily.
 //!
 //! ```
+//! # #[cfg(feature = "torch")] {
 //! use helmsman_ddpg::{DdpgAgent, DdpgConfig};
 //! use helmsman_env::{BoxSpace, Env, EnvError, Step};
 //! use helmsman_rl::{train, NoHooks, TrainerConfig, TrainerState};
@@ -51,21 +58,30 @@
 //! assert!(agent.updates() > 0);
 //! let u = agent.act(&[0.3]).unwrap();
 //! assert!((-1.0..=1.0).contains(&u[0]));
+//! # }
 //! ```
 
+#[cfg(feature = "torch")]
 pub mod adam;
+#[cfg(feature = "torch")]
 pub mod agent;
 pub mod checkpoint;
 pub mod config;
+#[cfg(feature = "torch")]
 pub mod net;
+#[cfg(feature = "torch")]
 pub mod population;
+#[cfg(feature = "torch")]
 pub mod rows;
+#[cfg(feature = "torch")]
 pub mod stacked;
 pub mod transfer;
 
+#[cfg(feature = "torch")]
 pub use agent::{BorrowedPolicy, DdpgAgent, GreedyPolicy, resolve_device};
 pub use checkpoint::{CHECKPOINT_SCHEMA_VERSION, LoadOptions};
 pub use config::{DdpgConfig, DeviceRequest, Td3Config};
+#[cfg(feature = "torch")]
 pub use population::Population;
 pub use transfer::TransferMapping;
 

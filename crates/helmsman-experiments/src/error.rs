@@ -83,6 +83,17 @@ pub enum Error {
         #[source]
         source: helmsman_ddpg::DdpgError,
     },
+    /// A DDPG network would have to be trained or loaded, and this build has no libtorch
+    /// (built without the `ddpg` cargo feature).
+    #[error(
+        "{what} needs DDPG on libtorch, and this helmsman was built without it (the `ddpg` \
+         cargo feature is off); build it with default features (`cargo xtask` provisions \
+         libtorch and does)"
+    )]
+    NeedsDdpg {
+        /// What needs it (`training run …`, `loading the policy of …`).
+        what: String,
+    },
     /// A LOS tuning could not be read or an autopilot not be built.
     #[error("LOS tuning of the {vessel} in {}", file.display())]
     Los {

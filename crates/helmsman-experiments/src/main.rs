@@ -54,6 +54,8 @@ fn main() -> ExitCode {
             );
             if helmsman_experiments::interrupt::requested() {
                 ExitCode::from(helmsman_experiments::interrupt::EXIT_STATUS)
+            } else if helmsman_experiments::training::needs_ddpg(&e) {
+                ExitCode::from(helmsman_experiments::training::NEEDS_DDPG_EXIT_STATUS)
             } else {
                 ExitCode::FAILURE
             }

@@ -46,6 +46,7 @@ fn digest_of(text: &str) -> String {
 }
 
 /// `text` with its digest line inserted after the leading comment lines.
+#[cfg_attr(not(feature = "torch"), allow(dead_code))]
 pub(crate) fn with_digest(text: &str) -> String {
     let digest = digest_of(text);
     let mut split = 0;
@@ -148,6 +149,7 @@ pub(crate) fn presence(
 ///
 /// # Errors
 /// [`DdpgError::Io`].
+#[cfg_attr(not(feature = "torch"), allow(dead_code))]
 pub(crate) fn begin_save(dir: &Path, sidecar: &str) -> Result<(), DdpgError> {
     if dir.join(sidecar).is_file() {
         return Ok(());
@@ -159,6 +161,7 @@ pub(crate) fn begin_save(dir: &Path, sidecar: &str) -> Result<(), DdpgError> {
 }
 
 /// Removes the first-save marker of `dir` (once its sidecar is written).
+#[cfg_attr(not(feature = "torch"), allow(dead_code))]
 pub(crate) fn end_save(dir: &Path) {
     let marker = dir.join(FIRST_SAVE_MARKER);
     if marker.exists() {

@@ -105,6 +105,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         Some("cuda") => agent.device = helmsman_ddpg::DeviceRequest::Cuda,
         Some(other) => bail!("unknown --device `{other}` (cpu or cuda)"),
     }
+    crate::training::require_ddpg("helmsman train")?;
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let spec = TrainSpec {
         name: format!("{}-s{seed}", env.vessel.name()),

@@ -87,6 +87,7 @@ enum Match {
 
 impl RunDir {
     /// The `[records]` table of the run's files as they are now (`budget`: `final/`'s).
+    #[cfg_attr(not(feature = "ddpg"), allow(dead_code))]
     ///
     /// # Errors
     /// An unreadable record file.

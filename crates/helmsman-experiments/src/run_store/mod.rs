@@ -15,11 +15,13 @@
 //! assert!(!run.is_finished() && !run.has_checkpoint().unwrap() && !run.is_done(1));
 //! ```
 
+#[cfg(feature = "ddpg")]
 use helmsman_ddpg::DdpgAgent;
 use helmsman_ddpg::checkpoint::{Presence, SIDECAR_FILE};
 use helmsman_env::{EnvConfig, VesselKind};
 use helmsman_los::LosVesselConfig;
 use helmsman_rl::EpisodeMetrics;
+#[cfg(feature = "ddpg")]
 use helmsman_rl::TrainerState;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -609,6 +611,7 @@ impl RunDir {
         self.write_record(BEST_SCORE_FILE, &best_score_text(best, validation_episodes))
     }
 
+    #[cfg(feature = "ddpg")]
     /// Saves `agent` as the run's resumable checkpoint (with its replay buffer) and the
     /// digest of the run's records with it, in one atomic save.
     ///
@@ -624,6 +627,7 @@ impl RunDir {
         save_agent(agent, &self.checkpoint_dir(), true, state, &records, what)
     }
 
+    #[cfg(feature = "ddpg")]
     /// Saves `agent` as the run's best agent, with the digest of the `best-score.toml`
     /// that is then written for `best` (`validation_episodes`: how many episodes the
     /// score is the mean of).
@@ -651,6 +655,7 @@ impl RunDir {
         self.write_record(BEST_SCORE_FILE, &text)
     }
 
+    #[cfg(feature = "ddpg")]
     /// Saves `agent` as the run's final agent after a budget of `budget` episodes, with
     /// the digest of every record of the finished run (see [`RunDir::verify_finished`]).
     ///
@@ -699,6 +704,7 @@ fn best_score_text(best: BestScore, validation_episodes: u64) -> String {
     )
 }
 
+#[cfg(feature = "ddpg")]
 /// Saves `agent` into agent folder `dir` with `records` in its sidecar.
 fn save_agent(
     agent: &DdpgAgent,
@@ -739,5 +745,6 @@ fn rows_before(text: &str, episode: u64) -> impl Iterator<Item = &str> {
     })
 }
 
-#[cfg(test)]
+// Its tests save agents: they need the `ddpg` feature.
+#[cfg(all(test, feature = "ddpg"))]
 mod tests;

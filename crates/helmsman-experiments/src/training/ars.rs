@@ -416,7 +416,7 @@ fn train_run(spec: &TrainSpec, threads: usize, bar: &ProgressBar) -> Result<(), 
     let mut val_env = training_env(spec)?;
     let (mut ars, mut saved) = start_or_resume(spec, &rec, &mut val_env)?;
     let mut envs = lockstep_batches(spec, threads)?;
-    bar.set_position(ars.generation());
+    runner::resume_at(bar, ars.generation());
     while ars.generation() < spec.episodes {
         if crate::interrupt::requested() {
             return Err(TrainingError::Interrupted {

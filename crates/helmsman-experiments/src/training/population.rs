@@ -180,7 +180,7 @@ pub(super) fn train_group(
         runs: part,
     } in parts
     {
-        bar.set_position(episode);
+        super::runner::resume_at(bar, episode);
         // A part of one (a member that a kill between two checkpoints left ahead or
         // behind) still trains as a population: a member computes the same bits in a
         // population of any size, the single-agent learner only to reassociation.
@@ -244,7 +244,7 @@ fn train_part(
         Ok(_) => {}
         Err(helmsman_rl::TrainError::Stopped { .. }) => {
             for (i, (spec, state)) in specs.iter().zip(&states).enumerate() {
-                super::save_interrupted(&spec.dir, &member(&pop, i, &spec.dir)?, state)?;
+                super::ddpg::save_interrupted(&spec.dir, &member(&pop, i, &spec.dir)?, state)?;
             }
             return Err(TrainingError::Interrupted {
                 run: specs[0].dir.path().to_path_buf(),

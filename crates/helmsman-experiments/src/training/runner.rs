@@ -31,6 +31,15 @@ pub fn note(bar: &ProgressBar, msg: impl Into<String>) {
 /// The work of a job: it reports progress on the bar it is given.
 pub type JobFn<'a> = Box<dyn FnOnce(&ProgressBar) -> Result<()> + Send + 'a>;
 
+/// Puts `bar` at `pos`, the episodes (or generations) a resumed run restored, and starts
+/// its ETA afresh there: the estimate then counts only what this process trains, not the
+/// restored work as if done in no time.
+pub fn resume_at(bar: &ProgressBar, pos: u64) {
+    bar.set_position(pos);
+    bar.tick();
+    bar.reset_eta();
+}
+
 /// A unit of work writing one or more run folders.
 pub struct Job<'a> {
     /// Short name shown beside the progress bar.
@@ -131,12 +140,12 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, unit: &str) -> Result<Vec<St
                             }
                         }
                         Err(e) => {
-                            bar.abandon_with_message("FAILED");
+                            let stopped = is_interrupted(&e);
+                            bar.abandon_with_message(if stopped { "stopped" } else { "FAILED" });
                             if let Ok(mut errs) = errors.lock() {
-                                errs.push(format!(
-                                    "{name}: {}",
-                                    crate::chain::describe(e.as_ref())
-                                ));
+                                let text =
+                                    format!("{name}: {}", crate::chain::describe(e.as_ref()));
+                                errs.push((stopped, text));
                             }
                         }
                     }
@@ -144,19 +153,51 @@ pub fn run_jobs(jobs: Vec<Job<'_>>, workers: usize, unit: &str) -> Result<Vec<St
             });
         }
     });
-    let mut errors = errors.into_inner().unwrap_or_default();
+    let errors = errors.into_inner().unwrap_or_default();
     let left = queue.into_inner().map(|q| q.len()).unwrap_or(0);
-    if left > 0 {
-        errors.push(format!("{left} job(s) not started: interrupted"));
+    match outcome(errors, left) {
+        Some(message) => Err(anyhow!(message)),
+        None => Ok(ran.into_inner().unwrap_or_default()),
     }
-    if !errors.is_empty() {
-        return Err(anyhow!(
-            "{} job(s) failed:\n  {}",
-            errors.len(),
-            errors.join("\n  ")
-        ));
+}
+
+/// Whether a job's error is a stop on request (its checkpoint written), not a failure.
+fn is_interrupted(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        matches!(
+            c.downcast_ref::<super::TrainingError>(),
+            Some(super::TrainingError::Interrupted { .. })
+        )
+    })
+}
+
+/// The message of a set of jobs that did not all finish: `errors` as `(stopped on
+/// request, text)`, `left` the jobs never started. Failures come first and are called
+/// so; jobs that only stopped on request (checkpoints written) and jobs not started are
+/// reported as an interruption to resume, not as failures. `None` when all finished.
+fn outcome(errors: Vec<(bool, String)>, left: usize) -> Option<String> {
+    let (stopped, failed): (Vec<_>, Vec<_>) = errors.into_iter().partition(|e| e.0);
+    let lines =
+        |v: Vec<(bool, String)>| v.into_iter().map(|e| e.1).collect::<Vec<_>>().join("\n  ");
+    let interrupted = (!stopped.is_empty() || left > 0).then(|| {
+        format!(
+            "interrupted: {} job(s) stopped with their checkpoints written, {left} not \
+             started; run the same command again to resume",
+            stopped.len()
+        )
+    });
+    match (failed.is_empty(), interrupted) {
+        (true, None) => None,
+        (true, Some(i)) if stopped.is_empty() => Some(i),
+        (true, Some(i)) => Some(format!("{i}:\n  {}", lines(stopped))),
+        (false, i) => {
+            let mut m = format!("{} job(s) failed:\n  {}", failed.len(), lines(failed));
+            if let Some(i) = i {
+                m.push_str(&format!("\n{i}"));
+            }
+            Some(m)
+        }
     }
-    Ok(ran.into_inner().unwrap_or_default())
 }
 
 #[cfg(test)]
@@ -242,6 +283,54 @@ mod tests {
         let b = RunDir::new(root.join("b"));
         std::fs::write(b.file(crate::run_store::DONE_MARKER), b"finished\n").expect("legacy");
         assert!(b.is_done(1_000));
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    #[test]
+    fn a_stop_on_request_is_reported_as_an_interruption_not_a_failure() {
+        assert_eq!(outcome(Vec::new(), 0), None);
+        let stopped = |n: &str| {
+            (
+                true,
+                format!("{n}: training {n} interrupted after episode 4"),
+            )
+        };
+        let m = outcome(vec![stopped("a"), stopped("b")], 1).expect("a message");
+        assert!(
+            m.starts_with(
+                "interrupted: 2 job(s) stopped with their checkpoints written, 1 not started"
+            ),
+            "{m}"
+        );
+        assert!(!m.contains("failed"), "{m}");
+        let m = outcome(Vec::new(), 3).expect("a message");
+        assert!(m.contains("0 job(s) stopped") && m.contains("3 not"), "{m}");
+        let m = outcome(vec![stopped("a"), (false, "c: boom".into())], 0).expect("a message");
+        assert!(
+            m.starts_with("1 job(s) failed:\n  c: boom\ninterrupted: 1 job(s)"),
+            "{m}"
+        );
+        // Through the runner: a job that stops on request is not a failure.
+        let root =
+            std::env::temp_dir().join(format!("helmsman-runner-stop-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let dir = RunDir::new(root.join("s"));
+        let job = Job {
+            name: "s".into(),
+            dirs: vec![dir.clone()],
+            len: 5,
+            run: Box::new(|_bar: &ProgressBar| {
+                Err(super::super::TrainingError::Interrupted {
+                    run: "s".into(),
+                    episode: 4,
+                }
+                .into())
+            }),
+        };
+        let err = run_jobs(vec![job], 1, "episodes").expect_err("stopped");
+        let text = err.to_string();
+        assert!(text.starts_with("interrupted: 1 job(s) stopped"), "{text}");
+        assert!(!dir.is_done(5), "a stopped job is not finished");
         let _ = std::fs::remove_dir_all(&root);
     }
 

@@ -1,6 +1,6 @@
 //! The `helmsman` binary built without the `ddpg` feature (no libtorch linked): what
 //! trains no network runs (an identification, a shipped random-search study end to
-//! end), and what would train or load a DDPG network is refused with exit status 3,
+//! end, its long phases saying each step in the log), and what would train or load a DDPG network is refused with exit status 3,
 //! naming the feature, before anything is written. Compiled only in that build
 //! (`cargo test -p helmsman-experiments --no-default-features --test without_ddpg`,
 //! which `cargo xtask test` runs).
@@ -93,7 +93,11 @@ fn the_main_study_runs_quick_without_libtorch() {
         "--out",
         out_dir.to_str().expect("utf-8"),
     ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
+    let log = text(&out.stderr);
+    assert!(out.status.success(), "{log}");
+    // Without a terminal, the long phases say every step.
+    assert!(log.contains(": tuning Mariner") && log.contains("los tuned ("), "{log}");
+    assert!(log.contains(": scoring Mariner") && log.contains(" seed 1 scored ("), "{log}");
     let verdict = std::fs::read_to_string(out_dir.join("verdict.md")).expect("verdict.md");
     assert!(verdict.contains("wins"), "{verdict}");
     let _ = std::fs::remove_dir_all(&dir);

@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use super::plan::{Plan, RowKind};
+use super::progress::Phase;
 use super::score::{CellEpisodes, Controller, Set, classical, score, thesis_episode};
 use super::tune::CellTuning;
 use crate::error::Result;
@@ -59,6 +60,20 @@ fn runs(
     })
 }
 
+/// The controllers [`evaluate_cell`] scores in cell `ci`: each fixed baseline, each law
+/// `tuning` holds, each run of each arm.
+#[must_use]
+pub fn controllers(plan: &Plan, ci: usize, tuning: &CellTuning) -> u64 {
+    plan.rows
+        .iter()
+        .map(|row| match &row.kind {
+            RowKind::Fixed(_) => 1,
+            RowKind::Tuned(law) => usize::from(tuning.laws.iter().any(|l| l.law == law_name(*law))),
+            RowKind::Learned(arm) => plan.runs_of(ci, *arm).count(),
+        })
+        .sum::<usize>() as u64
+}
+
 /// Scores every row of cell `ci`.
 ///
 /// # Errors
@@ -68,6 +83,7 @@ pub fn evaluate_cell(
     ci: usize,
     eps: CellEpisodes,
     tuning: CellTuning,
+    progress: &Phase,
 ) -> Result<CellResults> {
     let cell = &plan.cells[ci];
     let mut rows = Vec::with_capacity(plan.rows.len());
@@ -76,7 +92,9 @@ pub fn evaluate_cell(
             RowKind::Fixed(cfg) => {
                 let t = Plan::fixed_tuning(cfg, cell);
                 let ap = classical(cell, &t, Path::new(&row.name))?;
-                vec![runs(plan, ci, &eps, &Controller::Classical(ap), None)?]
+                let r = runs(plan, ci, &eps, &Controller::Classical(ap), None)?;
+                progress.step(&format!("{} scored", row.name));
+                vec![r]
             }
             RowKind::Tuned(law) => {
                 let t = tuning
@@ -87,14 +105,20 @@ pub fn evaluate_cell(
                 match t {
                     Some(t) => {
                         let ap = classical(cell, &t, Path::new(&row.name))?;
-                        vec![runs(plan, ci, &eps, &Controller::Classical(ap), None)?]
+                        let r = runs(plan, ci, &eps, &Controller::Classical(ap), None)?;
+                        progress.step(&format!("{} scored", row.name));
+                        vec![r]
                     }
                     None => Vec::new(),
                 }
             }
             RowKind::Learned(arm) => plan
                 .runs_of(ci, *arm)
-                .map(|j| runs(plan, ci, &eps, &Controller::Learned(j), Some(j.seed)))
+                .map(|j| {
+                    let r = runs(plan, ci, &eps, &Controller::Learned(j), Some(j.seed))?;
+                    progress.step(&format!("{} seed {} scored", row.name, j.seed));
+                    Ok(r)
+                })
                 .collect::<Result<Vec<_>>>()?,
         };
         rows.push(seeds);

@@ -31,7 +31,7 @@ pub fn run_job(plan: &Plan, index: usize) -> anyhow::Result<String> {
         JobKind::Tune(ci) => {
             let cell = &plan.cells[ci];
             let eps = super::score::cell_episodes(plan, cell)?;
-            super::tune::tune_cell(plan, cell, &eps)?;
+            super::tune::tune_cell(plan, cell, &eps, &super::progress::Phase::hidden())?;
             Ok(format!("{}: tuned {}", plan.name, cell.title))
         }
         JobKind::Train(ji) => {

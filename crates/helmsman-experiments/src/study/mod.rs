@@ -25,6 +25,7 @@ pub mod execute;
 pub mod file;
 pub mod jobs;
 pub mod plan;
+pub mod progress;
 pub mod report;
 pub mod score;
 pub mod slurm;
@@ -114,10 +115,13 @@ pub fn run(plan: &Plan, retrain: bool) -> anyhow::Result<Vec<verdict::CellVerdic
         plan.jobs.len(),
         plan.out.display()
     );
+    let bars = progress::Progress::new(&plan.name);
     let tuned = par_map(plan.cells.len(), plan.threads, |ci| {
         let cell = &plan.cells[ci];
         let eps = score::cell_episodes(plan, cell)?;
-        let t = tune::tune_cell(plan, cell, &eps)?;
+        let phase = bars.phase(format!("tuning {}", cell.title), tune::laws(plan));
+        let t = tune::tune_cell(plan, cell, &eps, &phase)?;
+        phase.finish();
         eprintln!(
             "{}: tuned the baselines of {} ({:.0} s)",
             plan.name,
@@ -138,7 +142,12 @@ pub fn run(plan: &Plan, retrain: bool) -> anyhow::Result<Vec<verdict::CellVerdic
         let Some((eps, t)) = taken else {
             return Err(crate::Error::Interrupted { what: "scoring" });
         };
-        let r = evaluate::evaluate_cell(plan, ci, eps, t)?;
+        let phase = bars.phase(
+            format!("scoring {}", plan.cells[ci].title),
+            evaluate::controllers(plan, ci, &t),
+        );
+        let r = evaluate::evaluate_cell(plan, ci, eps, t, &phase)?;
+        phase.finish();
         eprintln!(
             "{}: scored {} ({:.0} s)",
             plan.name,

@@ -23,6 +23,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use super::plan::{Cell, Plan, RowKind};
+use super::progress::Phase;
 use super::score::{CellEpisodes, Controller, Set, classical, mean_reward, score};
 use crate::baselines::{los_config, vessel_tuning};
 use crate::error::{Error, Result, read_err, write_err};
@@ -230,7 +231,12 @@ fn tune_law(plan: &Plan, cell: &Cell, eps: &CellEpisodes, law: GuidanceKind) -> 
 ///
 /// # Errors
 /// A failed search or an unwritable file.
-pub fn tune_cell(plan: &Plan, cell: &Cell, eps: &CellEpisodes) -> Result<CellTuning> {
+pub fn tune_cell(
+    plan: &Plan,
+    cell: &Cell,
+    eps: &CellEpisodes,
+    progress: &Phase,
+) -> Result<CellTuning> {
     let record = cell.base_file.with_file_name(format!("{}.toml", cell.slug));
     if let Some(t) = read_record(&record)?
         && t.study_digest == plan.digest
@@ -243,7 +249,12 @@ pub fn tune_cell(plan: &Plan, cell: &Cell, eps: &CellEpisodes) -> Result<CellTun
     let mut laws = Vec::new();
     for row in &plan.rows {
         if let RowKind::Tuned(law) = row.kind {
-            laws.push(tune_law(plan, cell, eps, law)?);
+            let t = tune_law(plan, cell, eps, law)?;
+            progress.step(&format!(
+                "{} tuned ({} candidates, selection mean {:.1})",
+                t.law, t.evaluations, t.selection_mean
+            ));
+            laws.push(t);
         }
     }
     let t = CellTuning {
@@ -257,6 +268,15 @@ pub fn tune_cell(plan: &Plan, cell: &Cell, eps: &CellEpisodes) -> Result<CellTun
     })?;
     crate::study::report::write_atomic(&record, &text)?;
     Ok(t)
+}
+
+/// The laws a cell's tuning searches: the plan's tuned rows.
+#[must_use]
+pub fn laws(plan: &Plan) -> u64 {
+    plan.rows
+        .iter()
+        .filter(|r| matches!(r.kind, RowKind::Tuned(_)))
+        .count() as u64
 }
 
 /// The cell's base file: the shipped tunings with the best law's in the vessel's table.

@@ -96,8 +96,14 @@ fn the_main_study_runs_quick_without_libtorch() {
     let log = text(&out.stderr);
     assert!(out.status.success(), "{log}");
     // Without a terminal, the long phases say every step.
-    assert!(log.contains(": tuning Mariner") && log.contains("los tuned ("), "{log}");
-    assert!(log.contains(": scoring Mariner") && log.contains(" seed 1 scored ("), "{log}");
+    assert!(
+        log.contains(": tuning Mariner") && log.contains("los tuned ("),
+        "{log}"
+    );
+    assert!(
+        log.contains(": scoring Mariner") && log.contains(" seed 1 scored ("),
+        "{log}"
+    );
     let verdict = std::fs::read_to_string(out_dir.join("verdict.md")).expect("verdict.md");
     assert!(verdict.contains("wins"), "{verdict}");
     let _ = std::fs::remove_dir_all(&dir);

@@ -88,6 +88,10 @@ pub fn evaluate_cell(
     let cell = &plan.cells[ci];
     let mut rows = Vec::with_capacity(plan.rows.len());
     for row in &plan.rows {
+        // A stop request ends the scoring between two controllers (exit status 130).
+        if crate::interrupt::requested() {
+            return Err(crate::Error::Interrupted { what: "scoring" });
+        }
         let seeds = match &row.kind {
             RowKind::Fixed(cfg) => {
                 let t = Plan::fixed_tuning(cfg, cell);

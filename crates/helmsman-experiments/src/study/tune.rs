@@ -249,6 +249,9 @@ pub fn tune_cell(
     let mut laws = Vec::new();
     for row in &plan.rows {
         if let RowKind::Tuned(law) = row.kind {
+            if crate::interrupt::requested() {
+                return Err(Error::Interrupted { what: "tuning" });
+            }
             let t = tune_law(plan, cell, eps, law)?;
             progress.step(&format!(
                 "{} tuned ({} candidates, selection mean {:.1})",

@@ -74,7 +74,8 @@ pub fn controllers(plan: &Plan, ci: usize, tuning: &CellTuning) -> u64 {
         .sum::<usize>() as u64
 }
 
-/// Scores every row of cell `ci`.
+/// Scores every row of cell `ci`, or reuses the scores an interrupted run of the same
+/// study kept for it ([`super::scores`]); keeps them when newly scored.
 ///
 /// # Errors
 /// An autopilot or policy that cannot be built, or a failed run.
@@ -85,6 +86,31 @@ pub fn evaluate_cell(
     tuning: CellTuning,
     progress: &Phase,
 ) -> Result<CellResults> {
+    if let Some(rows) = super::scores::read(plan, ci, &tuning)? {
+        progress.step("the scores kept by an interrupted run reused");
+        return Ok(CellResults {
+            episodes: eps,
+            tuning,
+            rows,
+        });
+    }
+    let rows = score_rows(plan, ci, &eps, &tuning, progress)?;
+    super::scores::write(plan, ci, &rows)?;
+    Ok(CellResults {
+        episodes: eps,
+        tuning,
+        rows,
+    })
+}
+
+/// Scores every row of cell `ci`, controller by controller.
+fn score_rows(
+    plan: &Plan,
+    ci: usize,
+    eps: &CellEpisodes,
+    tuning: &CellTuning,
+    progress: &Phase,
+) -> Result<Vec<Vec<SeedRuns>>> {
     let cell = &plan.cells[ci];
     let mut rows = Vec::with_capacity(plan.rows.len());
     for row in &plan.rows {
@@ -96,7 +122,7 @@ pub fn evaluate_cell(
             RowKind::Fixed(cfg) => {
                 let t = Plan::fixed_tuning(cfg, cell);
                 let ap = classical(cell, &t, Path::new(&row.name))?;
-                let r = runs(plan, ci, &eps, &Controller::Classical(ap), None)?;
+                let r = runs(plan, ci, eps, &Controller::Classical(ap), None)?;
                 progress.step(&format!("{} scored", row.name));
                 vec![r]
             }
@@ -109,7 +135,7 @@ pub fn evaluate_cell(
                 match t {
                     Some(t) => {
                         let ap = classical(cell, &t, Path::new(&row.name))?;
-                        let r = runs(plan, ci, &eps, &Controller::Classical(ap), None)?;
+                        let r = runs(plan, ci, eps, &Controller::Classical(ap), None)?;
                         progress.step(&format!("{} scored", row.name));
                         vec![r]
                     }
@@ -119,7 +145,7 @@ pub fn evaluate_cell(
             RowKind::Learned(arm) => plan
                 .runs_of(ci, *arm)
                 .map(|j| {
-                    let r = runs(plan, ci, &eps, &Controller::Learned(j), Some(j.seed))?;
+                    let r = runs(plan, ci, eps, &Controller::Learned(j), Some(j.seed))?;
                     progress.step(&format!("{} seed {} scored", row.name, j.seed));
                     Ok(r)
                 })
@@ -127,9 +153,5 @@ pub fn evaluate_cell(
         };
         rows.push(seeds);
     }
-    Ok(CellResults {
-        episodes: eps,
-        tuning,
-        rows,
-    })
+    Ok(rows)
 }

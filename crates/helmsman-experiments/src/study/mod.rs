@@ -28,6 +28,7 @@ pub mod plan;
 pub mod progress;
 pub mod report;
 pub mod score;
+pub mod scores;
 pub mod slurm;
 pub mod stats;
 pub mod tune;

@@ -1,6 +1,7 @@
 //! Every shipped study end to end in its `--quick` form: tune, train, score, report; for
-//! straight-line, a second run reuses the tunings and runs and writes the same verdict
-//! bit for bit, and a re-score on another report seed trains nothing and keeps the
+//! straight-line, a second run (one cell's kept scores lost, the other's damaged) reuses
+//! the tunings and runs, scores both cells again and writes every file byte for byte
+//! the same, a third reuses kept scores as they stand, and a re-score on another report seed trains nothing and keeps the
 //! selection.
 
 use helmsman_experiments::study::{self, file, plan};
@@ -57,13 +58,61 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
             let _ = std::fs::remove_dir_all(&p.out);
             continue; // the reuse and the re-score take the same code path for every study
         }
-        // Again: the tunings and the runs are reused, and the verdict is the same.
+        // Again, as after a kill in the scoring phase: one cell's scores lost, the
+        // other's damaged. The tunings and runs are reused, both cells scored again,
+        // and every file comes out byte-identical.
+        let runs_csv = std::fs::read_to_string(p.out.join("runs.csv")).expect("runs.csv");
+        let kept: Vec<std::path::PathBuf> = (0..p.cells.len())
+            .map(|ci| study::scores::file(&p, ci))
+            .collect();
+        let kept_text: Vec<String> = kept
+            .iter()
+            .map(|f| std::fs::read_to_string(f).expect("a score file per cell"))
+            .collect();
+        std::fs::remove_file(&kept[0]).expect("remove");
+        std::fs::write(
+            &kept[1],
+            format!("{}0,-,report,0,1,1,1,1,1\n", kept_text[1]),
+        )
+        .expect("damage");
         let again = study::run(&p, false).expect("second run");
         assert_eq!(again, v);
-        assert_eq!(
-            std::fs::read_to_string(p.out.join("verdict.csv")).expect("csv"),
-            csv
+        let read = |f: &str| std::fs::read_to_string(p.out.join(f)).expect("result file");
+        assert_eq!(read("verdict.csv"), csv);
+        assert_eq!(read("runs.csv"), runs_csv);
+        for (f, t) in kept.iter().zip(&kept_text) {
+            assert_eq!(&std::fs::read_to_string(f).expect("rewritten"), t);
+        }
+        // A score file whose key and digest match is reused as it stands, not scored
+        // again: a changed number (its digest made to match) shows in runs.csv.
+        let (head, body) = kept_text[0].split_at(kept_text[0].find("row,seed").expect("body"));
+        let line = body
+            .lines()
+            .find(|l| l.starts_with("0,-,report,0,"))
+            .expect("a line");
+        let mut fields: Vec<&str> = line.split(',').collect();
+        fields[4] = "12345.5";
+        let forged_body = body.replacen(line, &fields.join(","), 1);
+        let head = head
+            .lines()
+            .map(|l| {
+                if l.starts_with("digest = ") {
+                    format!("digest = {}", file::digest(&forged_body))
+                } else {
+                    l.to_owned()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        std::fs::write(&kept[0], format!("{head}\n{forged_body}")).expect("forge");
+        study::run(&p, false).expect("third run");
+        let forged_runs = read("runs.csv");
+        assert!(
+            forged_runs.contains("12345.5"),
+            "the kept scores were not reused"
         );
+        assert!(!runs_csv.contains("12345.5"));
+        std::fs::write(&kept[0], &kept_text[0]).expect("restore");
 
         // Another report seed re-scores the same runs on other starts.
         let mut other = quick(&name, Some(123_456_789));

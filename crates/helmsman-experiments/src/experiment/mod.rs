@@ -75,7 +75,7 @@ impl Prepared {
     /// The output folder: `output` of the config, else `results/<name>`.
     #[must_use]
     pub fn out_dir(&self) -> PathBuf {
-        resolve(
+        crate::workspace::output(
             &self
                 .cfg
                 .output

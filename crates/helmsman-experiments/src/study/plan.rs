@@ -205,7 +205,7 @@ pub fn plan(r: &Resolved, opts: &PlanOptions) -> Result<Plan> {
     let out = opts
         .out
         .clone()
-        .unwrap_or_else(|| resolve(&PathBuf::from("results").join(&name)));
+        .unwrap_or_else(|| crate::workspace::output(&PathBuf::from("results").join(&name)));
     let out_dir = out.clone();
     let sets = start_sets(&s, &r.digest, opts.report_seed)?;
     let cells = cells(&s, &out_dir)?;

@@ -304,6 +304,14 @@ fn ssec(s: &Study) -> SsecConfig {
 }
 
 /// The benchmark path of a vessel.
+/// The benchmark of a resolved study for one vessel, as its report runs meet it: the
+/// path (with the study's tanker scale and circle of acceptance, in metres) and the time
+/// limit of a run, s. `helmsman evaluate --benchmark STUDY` runs one episode on it.
+#[must_use]
+pub fn benchmark(r: &Resolved, vessel: VesselKind) -> (PathConfig, f64) {
+    (benchmark_path(&r.study, vessel), r.study.benchmark.time_limit)
+}
+
 fn benchmark_path(s: &Study, vessel: VesselKind) -> PathConfig {
     let scale = if vessel == VesselKind::Tanker {
         s.benchmark.tanker_path_scale

@@ -137,26 +137,29 @@ pub const TABLE: &[Bound] = &[
     CHECKPOINT_EVERY,
 ];
 
-/// The next option value as a finite number inside `bound`; `name` (e.g. `--dt`) goes
-/// into the error.
-pub(crate) fn bounded(
-    parser: &mut lexopt::Parser,
-    name: &str,
-    bound: &Bound,
-) -> anyhow::Result<f64> {
-    let v = super::number(parser, name)?;
-    bound.check(name, v)
-}
+impl Bound {
+    /// A command-line value parser for `option`: a finite number inside the bound. A
+    /// value outside is refused naming the option, the value and the allowed range.
+    #[must_use]
+    pub fn parser(self, option: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+        move |s| {
+            let v = super::number(s)?;
+            self.check(option, v).map_err(|e| e.to_string())
+        }
+    }
 
-/// The next option value as a whole number inside `bound`.
-pub(crate) fn bounded_count(
-    parser: &mut lexopt::Parser,
-    name: &str,
-    bound: &Bound,
-) -> anyhow::Result<u64> {
-    let n = super::count(parser, name)?;
-    bound.check(name, n as f64)?;
-    Ok(n)
+    /// As [`Bound::parser`], for a whole number.
+    #[must_use]
+    pub fn count_parser(
+        self,
+        option: &'static str,
+    ) -> impl Fn(&str) -> Result<u64, String> + Clone {
+        move |s| {
+            let n = super::count(s)?;
+            self.check(option, n as f64).map_err(|e| e.to_string())?;
+            Ok(n)
+        }
+    }
 }
 
 #[cfg(test)]

@@ -1,17 +1,11 @@
 //! `helmsman evaluate`: one evaluation episode of a trained policy or of the LOS
 //! baseline on a benchmark path.
 //!
-//! ```text
-//! helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) [--path table2|table3]
-//!     [--scale S] [--acceptance-radius M] [--current-speed M_S --current-dir DEG] [--ssec]
-//!     [--time-limit S] [--actuator mss|unlimited] --out DIR
-//!
-//! `--acceptance-radius` (table2 only) switches to the next leg within M metres of the
-//! active leg's end waypoint. `--actuator unlimited` simulates the thesis's appendix
-//! rudder (δ̇ = δ_c − δ, no rate limit) instead of MSS's rate-limited servo (`mss`, the
-//! default for LOS; a policy keeps its run's recorded actuator unless the option is
-//! given).
-//! ```
+//! Its options: `helmsman evaluate --help` ([`EvaluateArgs`]). `--acceptance-radius`
+//! (table2 only) switches to the next leg within that many metres of the active leg's
+//! end waypoint. `--actuator unlimited` simulates the thesis's appendix rudder
+//! (δ̇ = δ_c − δ, no rate limit) instead of MSS's rate-limited servo (`mss`, the default
+//! for LOS; a policy keeps its run's recorded actuator unless the option is given).
 //!
 //! `RUN_DIR` is the output folder of `helmsman train` (or an experiment's
 //! `runs/<name>/`). Writes `DIR/trajectory.csv`, `DIR/metrics.toml` and `DIR/plot.svg`.
@@ -22,7 +16,6 @@ use helmsman_env::{
     StepInfo, VesselKind,
 };
 use helmsman_vessel::RudderActuator;
-use std::ffi::OsString;
 use std::path::PathBuf;
 
 use crate::baselines::residual::with_recorded_residual;
@@ -35,17 +28,109 @@ use crate::run_store::RunDir;
 use crate::training::load_policy;
 use crate::vessels;
 
-use super::bounds::{ACCEPTANCE_RADIUS, CURRENT_SPEED, PATH_SCALE, TIME_LIMIT, bounded};
+use super::bounds::{ACCEPTANCE_RADIUS, CURRENT_SPEED, PATH_SCALE, TIME_LIMIT};
 
-const USAGE: &str = "usage: helmsman evaluate (--policy RUN_DIR | --los --vessel NAME) \
-[--path table2|table3] [--scale S] [--acceptance-radius M] [--current-speed M_S --current-dir DEG] [--ssec] [--time-limit S] [--actuator mss|unlimited] --out DIR";
+/// A benchmark path of the thesis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchPath {
+    /// The straight-line path of the thesis's Table 2.
+    Table2,
+    /// The curved path of the thesis's Table 3.
+    Table3,
+}
 
-/// The rudder actuator of a name (`--actuator`).
-fn actuator(name: &str) -> Result<RudderActuator> {
-    [RudderActuator::Mss, RudderActuator::Unlimited]
-        .into_iter()
-        .find(|a| a.name() == name)
-        .with_context(|| format!("--actuator: `{name}` is neither mss nor unlimited"))
+impl BenchPath {
+    /// The name on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Table2 => "table2",
+            Self::Table3 => "table3",
+        }
+    }
+}
+
+/// The rudder actuator simulated (`--actuator`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Actuator {
+    /// MSS's rate-limited servo.
+    Mss,
+    /// The thesis's appendix rudder: δ̇ = δ_c − δ, no rate limit.
+    Unlimited,
+}
+
+impl From<Actuator> for RudderActuator {
+    fn from(a: Actuator) -> Self {
+        match a {
+            Actuator::Mss => Self::Mss,
+            Actuator::Unlimited => Self::Unlimited,
+        }
+    }
+}
+
+/// The long description of `--help` (beside the first line, the subcommand's doc).
+pub const LONG_ABOUT: &str = "\
+One evaluation episode of a trained policy (--policy RUN_DIR) or of the LOS baseline
+(--los --vessel NAME) on a benchmark path.
+
+RUN_DIR is the output folder of `helmsman train` (or an experiment's runs/<name>/).
+Writes OUT/trajectory.csv, OUT/metrics.toml and OUT/plot.svg.";
+
+/// The arguments of `helmsman evaluate`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(
+    allow_negative_numbers = true,
+    group = clap::ArgGroup::new("controller").required(true).args(["policy_dir", "los"])
+)]
+pub struct EvaluateArgs {
+    /// The run folder of a finished training (`helmsman train --out`) whose policy to
+    /// evaluate, on the vessel and environment its run recorded.
+    #[arg(long = "policy", value_name = "RUN_DIR")]
+    pub policy_dir: Option<PathBuf>,
+    /// Evaluate the LOS autopilot (needs --vessel).
+    #[arg(long, requires = "vessel")]
+    pub los: bool,
+    /// With --los: the vessel, mariner | tanker | container. Not with --policy: a policy
+    /// is evaluated on the vessel its run was trained on (its env.toml).
+    #[arg(long, value_name = "NAME", value_parser = super::vessel)]
+    pub vessel: Option<VesselKind>,
+    /// The benchmark path.
+    #[arg(long, value_enum, value_name = "PATH", default_value_t = BenchPath::Table2)]
+    pub path: BenchPath,
+    /// The factor on the path's waypoints (> 0; 1 is the thesis's path).
+    #[arg(long, value_name = "S", default_value_t = 1.0,
+          value_parser = PATH_SCALE.parser("--scale"))]
+    pub scale: f64,
+    /// Table2 only: switch to the next leg within this radius of the active leg's end
+    /// waypoint, metres (m, > 0; not ship lengths, unlike the experiment config's
+    /// evaluate.acceptance_radius_lpp) [default: none: switch only on passing the
+    /// waypoint's normal line].
+    #[arg(long, value_name = "M",
+          value_parser = ACCEPTANCE_RADIUS.parser("--acceptance-radius"))]
+    pub acceptance_radius: Option<f64>,
+    /// Ocean current speed, m/s (0 to 10) [default: 0].
+    #[arg(long, value_name = "M_S",
+          value_parser = CURRENT_SPEED.parser("--current-speed"))]
+    pub current_speed: Option<f64>,
+    /// Direction the current flows towards, degrees (deg) clockwise from north; needs
+    /// --current-speed [default: 0].
+    #[arg(long, value_name = "DEG", requires = "current_speed", value_parser = super::number)]
+    pub current_dir: Option<f64>,
+    /// Apply steady-state error compensation (SSEC, thesis §4.1.3) with its default
+    /// settings: the policy observes the cross-track error plus its integral estimate.
+    #[arg(long)]
+    pub ssec: bool,
+    /// The episode's time limit, s (> 0, at most 1 000 000).
+    #[arg(long, value_name = "S", default_value_t = 6000.0,
+          value_parser = TIME_LIMIT.parser("--time-limit"))]
+    pub time_limit: f64,
+    /// The rudder actuator [default: mss for LOS; a policy keeps its run's recorded
+    /// actuator].
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub actuator: Option<Actuator>,
+    /// Output folder: trajectory.csv, metrics.toml and plot.svg are written into it.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
 }
 
 /// The environment a finished run (trained by DDPG, or by random search) recorded, its
@@ -107,7 +192,7 @@ fn controller(
                 "LOS".to_owned(),
             )
         }
-        _ => bail!("give exactly one of --policy RUN_DIR and --los\n{USAGE}"),
+        _ => bail!("give exactly one of --policy RUN_DIR and --los"),
     })
 }
 
@@ -146,47 +231,28 @@ fn metrics_toml(note: &str, m: &EvalMetrics) -> String {
 }
 
 /// Runs `helmsman evaluate`.
-pub fn run(args: Vec<OsString>) -> Result<()> {
-    use lexopt::prelude::*;
-    let mut p = lexopt::Parser::from_args(args);
-    let (mut policy_dir, mut los, mut vessel, mut out) =
-        (None::<PathBuf>, false, None::<VesselKind>, None::<PathBuf>);
-    let (mut path, mut scale, mut radius) = ("table2".to_owned(), 1.0f64, None::<f64>);
-    let (mut speed, mut dir_deg, mut ssec, mut limit) = (None, None, false, 6000.0f64);
-    let mut rudder = None::<RudderActuator>;
-    while let Some(arg) = p.next()? {
-        match arg {
-            Long("policy") => policy_dir = Some(PathBuf::from(p.value()?)),
-            Long("los") => los = true,
-            Long("vessel") => vessel = Some(vessels::parse(&p.value()?.string()?)?),
-            Long("path") => path = p.value()?.string()?,
-            Long("scale") => scale = bounded(&mut p, "--scale", &PATH_SCALE)?,
-            Long("acceptance-radius") => {
-                radius = Some(bounded(&mut p, "--acceptance-radius", &ACCEPTANCE_RADIUS)?);
-            }
-            Long("current-speed") => {
-                speed = Some(bounded(&mut p, "--current-speed", &CURRENT_SPEED)?);
-            }
-            Long("current-dir") => dir_deg = Some(super::number(&mut p, "--current-dir")?),
-            Long("ssec") => ssec = true,
-            Long("time-limit") => limit = bounded(&mut p, "--time-limit", &TIME_LIMIT)?,
-            Long("actuator") => rudder = Some(actuator(&p.value()?.string()?)?),
-            Long("out") => out = Some(PathBuf::from(p.value()?)),
-            Short('h') | Long("help") => {
-                println!("{USAGE}");
-                return Ok(());
-            }
-            other => return Err(other.unexpected().into()),
-        }
-    }
-    let Some(out) = out else {
-        bail!("--out is required\n{USAGE}")
-    };
+///
+/// # Errors
+/// Options that do not apply, an unfinished or disagreeing run, a failed simulation, or
+/// an unwritable output.
+pub fn run(a: EvaluateArgs) -> Result<()> {
+    let EvaluateArgs {
+        policy_dir,
+        los,
+        vessel,
+        path,
+        scale,
+        acceptance_radius: radius,
+        current_speed: speed,
+        current_dir: dir_deg,
+        ssec,
+        time_limit: limit,
+        actuator,
+        out,
+    } = a;
+    let rudder = actuator.map(RudderActuator::from);
     super::output_folder(&out)?;
     // Options that do not apply are refused, not ignored.
-    if dir_deg.is_some() && speed.is_none() {
-        bail!("--current-dir needs --current-speed");
-    }
     if policy_dir.is_some() && vessel.is_some() {
         bail!(
             "--vessel applies to --los only: a policy is evaluated on the vessel its run \
@@ -194,15 +260,17 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         );
     }
     let (speed, dir_deg) = (speed.unwrap_or(0.0), dir_deg.unwrap_or(0.0));
-    let bench = match path.as_str() {
-        "table2" => PathConfig {
+    let bench = match path {
+        BenchPath::Table2 => PathConfig {
             acceptance_radius: radius,
             ..PathConfig::table2(scale)
         },
-        "table3" if radius.is_some() => bail!("--acceptance-radius applies to table2 only"),
-        "table3" => PathConfig::table3(scale),
-        other => bail!("unknown --path `{other}` (table2 or table3)"),
+        BenchPath::Table3 if radius.is_some() => {
+            bail!("--acceptance-radius applies to table2 only")
+        }
+        BenchPath::Table3 => PathConfig::table3(scale),
     };
+    let path = path.name();
     let sc = EvalScenario {
         current: helmsman_vessel::Current {
             speed,
@@ -252,6 +320,8 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     Ok(())
 }
 
+super::run_from!("evaluate", Evaluate);
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -295,8 +365,8 @@ mod tests {
         }
     }
 
-    fn args(s: &str) -> Vec<OsString> {
-        s.split_whitespace().map(OsString::from).collect()
+    fn args(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
     }
 
     /// Options that do not apply are refused before anything is read or written.
@@ -311,22 +381,15 @@ mod tests {
             ),
             (
                 format!("--los --vessel mariner --current-dir 90 --out {o}"),
-                "--current-dir needs --current-speed",
+                "--current-speed <M_S>",
             ),
         ] {
-            let e = format!("{:#}", run(args(&cmd)).expect_err(&cmd));
+            let e = format!("{:#}", run_from(args(&cmd)).expect_err(&cmd));
             assert!(e.contains(says), "{cmd}: {e}");
         }
         let e = format!(
             "{:#}",
-            run(vec![
-                "--los".into(),
-                "--vessel".into(),
-                "mariner".into(),
-                "--out".into(),
-                "".into()
-            ])
-            .expect_err("empty --out")
+            run_from(["--los", "--vessel", "mariner", "--out", ""]).expect_err("empty --out")
         );
         assert!(e.contains("--out \"\""), "{e}");
         assert!(!out.exists(), "a refused evaluation wrote its folder");

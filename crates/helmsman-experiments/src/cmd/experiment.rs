@@ -12,40 +12,94 @@
 //! `--holdout-suite SEED` evaluates finished runs on a second suite of fresh starts.
 
 use anyhow::{Result, bail};
-use std::ffi::OsString;
 use std::path::PathBuf;
 
 use crate::experiment::{Options, Prepared};
 use crate::plan::ExperimentKind;
 
-const USAGE: &str =
-    "usage: helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
+/// Where a study's jobs run (`--executor`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Executor {
+    /// Everything in this process.
+    Local,
+    /// Submit the study's jobs as Slurm job arrays instead, as `helmsman study submit`
+    /// does (which has the cluster's options: partition, account, throttle, time;
+    /// docs/cluster.md).
+    Slurm,
+}
+
+/// The studies and figure experiments, listed under `helmsman experiment --help`.
+fn listing() -> String {
+    let mut s = format!(
+        "studies: {}, all\n\nfigure experiments:",
+        crate::study::shipped_names().join(", ")
+    );
+    for k in ExperimentKind::ALL {
+        s.push_str(&format!("\n  {:<16} {}", k.name(), k.description()));
+    }
+    s
+}
+
+/// The long description of `--help` (beside the first line, the subcommand's doc).
+pub const LONG_ABOUT: &str = "\
+Answers a study (configs/studies/NAME.toml, or --study FILE, which then decides
+everything; `all` runs every shipped study) in one pass, ending with its verdict table.
+
+The figure experiments (training, rudder-penalty, convergence, and --config FILE) run the
+older drivers: each reads configs/experiments/NAME.toml (or --config), trains what is not
+trained yet (finished trainings are reused, interrupted ones resume from their last
+checkpoint), evaluates, and writes tables and figures under results/NAME/. Ctrl-C (or
+SIGTERM) lets every running training finish its episode and write its checkpoint, starts
+no other, and exits with status 130; a second one exits at once.";
+
+/// The arguments of `helmsman experiment`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(
+    override_usage = "\
+helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment NAME --config FILE [--quick] [--retrain] [--holdout-suite SEED]
-       helmsman experiment NAME|--study FILE --executor slurm [--quick] [--out DIR] [--dry-run]
-
-  NAME                  a shipped study (configs/studies/NAME.toml), `all` (every shipped
-                        study, then their cells together), or a figure experiment
-  --study FILE          run this study file; it decides everything (NAME is not needed)
-  --quick               the same code path at a tiny size (under a minute)
-  --retrain             train again even where finished trainings exist
-  --report-seed SEED    score the study's rows on the report starts of SEED instead of
-                        the study digest's (trains nothing new: finished runs and tunings
-                        are reused), into <results>/report-seed-SEED/
-  --out DIR             the study's results folder (default results/<study>[-quick]);
-                        one study only
-  --config FILE         an experiment config of the older drivers
-  --executor E          `local` (the default: everything in this process) or `slurm`:
-                        submit the study's jobs as Slurm job arrays instead, as
-                        `helmsman study submit` does (which has the cluster's options:
-                        partition, account, throttle, time; docs/cluster.md)
-  --dry-run             with --executor slurm: write the scripts, submit nothing
-
-  --holdout-suite SEED  evaluate the finished runs of straight-line or curved on a second
-                        multi-start suite, its starts drawn from SEED instead of the
-                        config's suite_seed, into <output>-holdout-SEED/ beside the
-                        output folder (suite.csv, verdicts.csv, suite-runs.csv and
-                        a copy of table.csv); trains nothing";
+       helmsman experiment NAME|--study FILE --executor slurm [--quick] [--out DIR] [--dry-run]",
+        after_long_help = listing()
+)]
+pub struct ExperimentArgs {
+    /// A shipped study (configs/studies/NAME.toml), `all` (every shipped study, then
+    /// their cells together), or a figure experiment.
+    #[arg(value_name = "NAME")]
+    pub name: Option<String>,
+    /// Run this study file; it decides everything (NAME and --config are not given).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["name", "config"])]
+    pub study: Option<PathBuf>,
+    /// The same code path at a tiny size (under a minute).
+    #[arg(long)]
+    pub quick: bool,
+    /// Train again even where finished trainings exist.
+    #[arg(long)]
+    pub retrain: bool,
+    /// Score the study's rows on the report starts of SEED instead of the study
+    /// digest's (trains nothing new: finished runs and tunings are reused), into
+    /// <results>/report-seed-SEED/.
+    #[arg(long, value_name = "SEED")]
+    pub report_seed: Option<u64>,
+    /// The study's results folder [default: results/<study>[-quick]]; one study only.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// An experiment config of the older drivers.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Where the study's jobs run.
+    #[arg(long, value_enum, value_name = "E", default_value_t = Executor::Local)]
+    pub executor: Executor,
+    /// With --executor slurm: write the scripts, submit nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Evaluate the finished runs of straight-line or curved on a second multi-start
+    /// suite, its starts drawn from SEED instead of the config's suite_seed, into
+    /// <output>-holdout-SEED/ beside the output folder (suite.csv, verdicts.csv,
+    /// suite-runs.csv and a copy of table.csv); trains nothing.
+    #[arg(long, value_name = "SEED")]
+    pub holdout_suite: Option<u64>,
+}
 
 fn known() -> String {
     ExperimentKind::ALL.map(ExperimentKind::name).join(", ")
@@ -54,66 +108,30 @@ fn known() -> String {
 /// Entry point of `helmsman experiment`.
 ///
 /// # Errors
-/// Bad arguments, or the experiment's failure with its causes.
-pub fn run(args: Vec<OsString>) -> Result<()> {
-    use lexopt::prelude::*;
-    let mut parser = lexopt::Parser::from_args(args);
-    let mut name: Option<String> = None;
-    let mut opts = Options::default();
-    let mut study: Option<PathBuf> = None;
-    let mut report_seed: Option<u64> = None;
-    let mut out: Option<PathBuf> = None;
-    let mut slurm = false;
-    let mut dry_run = false;
-    while let Some(arg) = parser.next()? {
-        match arg {
-            Long("executor") => {
-                let v = parser.value()?.string()?;
-                slurm = match v.as_str() {
-                    "local" => false,
-                    "slurm" => true,
-                    _ => bail!("--executor {v}: expected local or slurm"),
-                };
-            }
-            Long("dry-run") => dry_run = true,
-            Long("study") => study = Some(PathBuf::from(parser.value()?)),
-            Long("report-seed") => {
-                let v = parser.value()?;
-                match v.to_str().and_then(|t| t.parse::<u64>().ok()) {
-                    Some(seed) => report_seed = Some(seed),
-                    None => bail!("--report-seed takes a seed (a whole number), got {v:?}"),
-                }
-            }
-            Long("out") => {
-                let o = PathBuf::from(parser.value()?);
-                super::output_folder(&o)?;
-                out = Some(o);
-            }
-            Long("quick") => opts.quick = true,
-            Long("retrain") => opts.retrain = true,
-            Long("config") => opts.config = Some(PathBuf::from(parser.value()?)),
-            Long("holdout-suite") => {
-                let v = parser.value()?;
-                match v.to_str().and_then(|t| t.parse::<u64>().ok()) {
-                    Some(seed) => opts.holdout_suite = Some(seed),
-                    None => bail!("--holdout-suite takes a seed (a whole number), got {v:?}"),
-                }
-            }
-            Short('h') | Long("help") => {
-                println!(
-                    "{USAGE}\n\nstudies: {}, all",
-                    crate::study::shipped_names().join(", ")
-                );
-                println!("\nfigure experiments:");
-                for k in ExperimentKind::ALL {
-                    println!("  {:<16} {}", k.name(), k.description());
-                }
-                return Ok(());
-            }
-            Value(v) if name.is_none() => name = Some(v.string()?),
-            other => return Err(other.unexpected().into()),
-        }
+/// Options that do not apply, or the experiment's failure with its causes.
+pub fn run(a: ExperimentArgs) -> Result<()> {
+    let ExperimentArgs {
+        name,
+        study,
+        quick,
+        retrain,
+        report_seed,
+        out,
+        config,
+        executor,
+        dry_run,
+        holdout_suite,
+    } = a;
+    let opts = Options {
+        quick,
+        retrain,
+        config,
+        holdout_suite,
+    };
+    if let Some(o) = &out {
+        super::output_folder(o)?;
     }
+    let slurm = executor == Executor::Slurm;
     if dry_run && !slurm {
         bail!("--dry-run applies to --executor slurm (writes its scripts, submits nothing)");
     }
@@ -121,13 +139,13 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         return submit(name, study, &opts, report_seed, out, dry_run);
     }
     if let Some(file) = study {
-        if name.is_some() || opts.config.is_some() {
-            bail!("--study FILE decides everything: give no NAME and no --config with it");
-        }
         return run_studies(&[file], &opts, report_seed, out.as_deref());
     }
     let Some(name) = name else {
-        bail!("{USAGE}\nexperiments: {}", known());
+        bail!(
+            "give a NAME or --study FILE (run `helmsman experiment --help`); experiments: {}",
+            known()
+        );
     };
     if opts.config.is_none() {
         let shipped = crate::study::shipped_names();
@@ -184,27 +202,31 @@ fn submit(
             "--executor slurm trains and reports the study; re-score it locally with --report-seed"
         );
     }
-    let target: OsString = match (name, study) {
+    let study = match (name, study) {
         (Some(_), Some(_)) => bail!("give a NAME or --study FILE, not both"),
-        (None, Some(f)) => f.into(),
-        (Some(n), None) if crate::study::shipped_names().contains(&n) => n.into(),
+        (None, Some(f)) => f.display().to_string(),
+        (Some(n), None) if crate::study::shipped_names().contains(&n) => n,
         (Some(n), None) => bail!(
             "--executor slurm runs studies ({}); `{n}` is none",
             crate::study::shipped_names().join(", ")
         ),
-        (None, None) => bail!("{USAGE}"),
+        (None, None) => bail!("give a NAME or --study FILE (run `helmsman experiment --help`)"),
     };
-    let mut args: Vec<OsString> = vec!["submit".into(), target];
-    if opts.quick {
-        args.push("--quick".into());
-    }
-    if let Some(o) = out {
-        args.extend(["--out".into(), o.into_os_string()]);
-    }
-    if dry_run {
-        args.push("--dry-run".into());
-    }
-    super::study::run(args)
+    super::study::run(super::study::StudyArgs {
+        action: super::study::Action::Submit(super::study::SubmitArgs {
+            target: super::study::StudyTarget {
+                study,
+                quick: opts.quick,
+                out,
+            },
+            dry_run,
+            partition: None,
+            account: None,
+            throttle: None,
+            time: None,
+            binary: None,
+        }),
+    })
 }
 
 /// Runs studies one after the other, prints each verdict table, and with more than one
@@ -253,3 +275,5 @@ fn run_studies(
     }
     Ok(())
 }
+
+super::run_from!("experiment", Experiment);

@@ -2,16 +2,13 @@
 //! the thesis's twelve LOS cells (Tables 4 and 5), ranked by the cells within 25 % of the
 //! thesis's numbers (see [`crate::fidelity`]).
 //!
-//! ```text
-//! helmsman fidelity [--out DIR] [--threads N] [--top N] [--only project|thesis]
-//! ```
+//! Its options: `helmsman fidelity --help` ([`FidelityArgs`]).
 //!
 //! Writes `DIR/ranking.md`, `DIR/ranking.csv` (every variant) and `DIR/variants/` (one
 //! Markdown and CSV table for each of the `--top` best and the named variants); prints
 //! the best few. `--only` scores one named variant (a quick check).
 
-use anyhow::{Result, bail};
-use std::ffi::OsString;
+use anyhow::Result;
 use std::path::PathBuf;
 
 use crate::fidelity::report::{departures, write_all};
@@ -19,14 +16,50 @@ use crate::fidelity::simulate::limits;
 use crate::fidelity::variant::Variant;
 use crate::fidelity::{CELLS, search};
 
-const USAGE: &str =
-    "usage: helmsman fidelity [--out DIR] [--threads N] [--top N] [--only project|thesis]";
-/// Default `--out`.
-const DEFAULT_OUT: &str = "results/fidelity";
 /// Most `--threads`.
 const MAX_THREADS: u64 = 256;
-/// Default `--top`: variants with a table of their own.
-const DEFAULT_TOP: u64 = 20;
+
+/// A named protocol variant (`--only`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Named {
+    /// The project's protocol.
+    Project,
+    /// The thesis's settings ("LOS (thesis)").
+    Thesis,
+}
+
+/// The long description of `--help` (beside the first line, the subcommand's doc).
+pub const LONG_ABOUT: &str = "\
+Every combination of the declared protocol variants scored on the thesis's twelve LOS
+cells (Tables 4 and 5), ranked by the cells within 25 % of the thesis's numbers. Writes
+OUT/ranking.md, OUT/ranking.csv (every variant) and OUT/variants/ (one Markdown and CSV
+table for each of the --top best and the named variants); prints the best few.";
+
+/// The arguments of `helmsman fidelity`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct FidelityArgs {
+    /// Output folder: ranking.md, ranking.csv and variants/ are written into it.
+    #[arg(long, value_name = "DIR", default_value = "results/fidelity")]
+    pub out: PathBuf,
+    /// Worker threads, 1 to 256 (the default: the development machine's cores).
+    #[arg(long, value_name = "N", default_value_t = 2, value_parser = threads)]
+    pub threads: u64,
+    /// Variants with a table of their own in variants/.
+    #[arg(long, value_name = "N", default_value_t = 20, value_parser = super::count)]
+    pub top: u64,
+    /// Score this one named variant only (a quick check) [default: every variant].
+    #[arg(long, value_enum, value_name = "VARIANT")]
+    pub only: Option<Named>,
+}
+
+/// `--threads`: 1 to [`MAX_THREADS`].
+fn threads(s: &str) -> Result<u64, String> {
+    let n = super::count(s)?;
+    if !(1..=MAX_THREADS).contains(&n) {
+        return Err(format!("{n} is out of range (allowed: 1 to {MAX_THREADS})"));
+    }
+    Ok(n)
+}
 
 /// The named variants: the project's protocol and "LOS (thesis)".
 const NAMED: [(&str, Variant); 2] = [
@@ -35,35 +68,20 @@ const NAMED: [(&str, Variant); 2] = [
 ];
 
 /// Runs `helmsman fidelity`.
-pub fn run(args: Vec<OsString>) -> Result<()> {
-    use lexopt::prelude::*;
-    let mut p = lexopt::Parser::from_args(args);
-    let mut out = PathBuf::from(DEFAULT_OUT);
-    // Default 2: the development machine's cores.
-    let (mut threads, mut top, mut only) = (2u64, DEFAULT_TOP, None::<Variant>);
-    while let Some(arg) = p.next()? {
-        match arg {
-            Long("out") => out = PathBuf::from(p.value()?),
-            Long("threads") => threads = super::count(&mut p, "--threads")?,
-            Long("top") => top = super::count(&mut p, "--top")?,
-            Long("only") => {
-                let name = p.value()?.string()?;
-                only = Some(match name.as_str() {
-                    "project" => Variant::PROJECT,
-                    "thesis" => Variant::THESIS_SETTINGS,
-                    other => bail!("--only: `{other}` is neither project nor thesis"),
-                });
-            }
-            Short('h') | Long("help") => {
-                println!("{USAGE}");
-                return Ok(());
-            }
-            other => return Err(other.unexpected().into()),
-        }
-    }
-    if !(1..=MAX_THREADS).contains(&threads) {
-        bail!("--threads {threads} is out of range (allowed: 1 to {MAX_THREADS})");
-    }
+///
+/// # Errors
+/// An `--out` that is a file, a failed simulation, or an unwritable output.
+pub fn run(a: FidelityArgs) -> Result<()> {
+    let FidelityArgs {
+        out,
+        threads,
+        top,
+        only,
+    } = a;
+    let only = only.map(|n| match n {
+        Named::Project => Variant::PROJECT,
+        Named::Thesis => Variant::THESIS_SETTINGS,
+    });
     super::output_folder(&out)?;
     let variants = match only {
         Some(v) => vec![v],
@@ -101,3 +119,5 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     }
     Ok(())
 }
+
+super::run_from!("fidelity", Fidelity);

@@ -1,9 +1,6 @@
 //! `helmsman maneuver`: standard vessel maneuvers (rudder step, zig-zag, turning circle)
 //! written to CSV, with an SVG plot (trajectory, heading, rudder) next to it.
 
-use std::ffi::OsString;
-
-use super::number;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
@@ -13,149 +10,118 @@ use helmsman_vessel::{Container, Current, Integrator, Mariner, Tanker, VesselErr
 
 use crate::plot::{Figure, Panel, Series};
 
-const USAGE: &str = "\
-usage: helmsman maneuver step|zigzag|turning-circle --vessel mariner|tanker|container
-         --rudder DEG [--heading DEG] [--duration S] [--dt S] [--integrator rk4|euler]
-         [--sample S] [--current-speed M_S --current-dir DEG] [--depth M] [--shaft-rpm RPM]
-         --out FILE.csv
-
-Simulates a standard maneuver from the vessel's cruise state (the Mariner at its nominal
-7.7175 m/s; the tanker and the container ship at the surge equilibrium of 80 rpm, the
-tanker in 200 m of water) and writes one row every --sample seconds: t, the raw state in
-MSS order and units (radians, shaft in rpm), and U. A plot goes to FILE.svg.
-
-options:
-  --vessel NAME          mariner | tanker | container
-  --rudder DEG           value given to the model's rudder-command input, degrees (as in
-                         MSS: a positive command turns the Mariner and the container ship
-                         to starboard, the tanker to port)
-  --heading DEG          zig-zag switching heading deviation, degrees (default: |rudder|)
-  --duration S           simulated time, s (default 600; turning-circle 1500)
-  --dt S                 integration step, s (default 0.1)
-  --integrator NAME      rk4 | euler (default rk4)
-  --sample S             output interval, s, a multiple of dt (default 1)
-  --current-speed M_S    ocean current speed, 0 to 10 m/s (default 0)
-  --current-dir DEG      direction the current flows towards, degrees clockwise from
-                         north (default 0)
-  --depth M              tanker only: water depth, m (>= 18.5; default 200)
-  --shaft-rpm RPM        tanker/container: shaft speed of the cruise state and of the
-                         shaft command, rpm (default 80)
-  --out FILE.csv         output CSV (required; the plot goes beside it as FILE.svg, so
-                         the CSV may not end in .svg)
-
-If the vessel state diverges (the container ship capsizes at high shaft speeds with a
-large rudder), the rows up to the last finite state are written and the command fails,
-naming the time and the roll angle.";
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
+/// The maneuver to simulate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Kind {
+    /// A rudder step held for the whole duration.
     Step,
-    ZigZag,
+    /// A zig-zag: the rudder reverses whenever the heading deviation reaches --heading.
+    #[value(alias = "zig-zag")]
+    Zigzag,
+    /// A turning circle: a rudder step, with advance, transfer and tactical diameter.
     TurningCircle,
 }
 
-#[derive(Debug)]
-struct Args {
-    kind: Kind,
-    vessel: VesselKind,
-    rudder_deg: f64,
-    heading_deg: Option<f64>,
-    duration: Option<f64>,
-    dt: f64,
-    integrator: Integrator,
-    sample: f64,
-    current_speed: Option<f64>,
-    current_dir_deg: Option<f64>,
-    depth: Option<f64>,
-    shaft_rpm: Option<f64>,
-    out: PathBuf,
-}
-
-/// Parses the arguments; `Ok(None)` when help was asked for.
-fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
-    use lexopt::prelude::*;
-    let mut parser = lexopt::Parser::from_args(args);
-    let mut kind = None;
-    let mut vessel = None;
-    let mut rudder_deg = None;
-    let mut a = Args {
-        kind: Kind::Step,
-        vessel: VesselKind::Mariner,
-        rudder_deg: 0.0,
-        heading_deg: None,
-        duration: None,
-        dt: 0.1,
-        integrator: Integrator::Rk4,
-        sample: 1.0,
-        current_speed: None,
-        current_dir_deg: None,
-        depth: None,
-        shaft_rpm: None,
-        out: PathBuf::new(),
-    };
-    let mut out = None;
-    while let Some(arg) = parser.next()? {
-        match arg {
-            Short('h') | Long("help") => return Ok(None),
-            Value(v) if kind.is_none() => {
-                kind = Some(match v.to_str() {
-                    Some("step") => Kind::Step,
-                    Some("zigzag" | "zig-zag") => Kind::ZigZag,
-                    Some("turning-circle") => Kind::TurningCircle,
-                    _ => bail!(
-                        "unknown maneuver `{}` (expected step, zigzag or turning-circle)",
-                        v.to_string_lossy()
-                    ),
-                });
-            }
-            Long("vessel") => vessel = Some(crate::vessels::parse(&parser.value()?.string()?)?),
-            Long("rudder") => rudder_deg = Some(number(&mut parser, "--rudder")?),
-            Long("heading") => a.heading_deg = Some(number(&mut parser, "--heading")?),
-            Long("duration") => a.duration = Some(number(&mut parser, "--duration")?),
-            Long("dt") => a.dt = number(&mut parser, "--dt")?,
-            Long("integrator") => {
-                a.integrator = parser.value()?.string()?.parse().context("--integrator")?;
-            }
-            Long("sample") => a.sample = number(&mut parser, "--sample")?,
-            Long("current-speed") => {
-                let b = &super::bounds::CURRENT_SPEED;
-                a.current_speed = Some(super::bounds::bounded(&mut parser, "--current-speed", b)?);
-            }
-            Long("current-dir") => {
-                a.current_dir_deg = Some(number(&mut parser, "--current-dir")?);
-            }
-            Long("depth") => a.depth = Some(number(&mut parser, "--depth")?),
-            Long("shaft-rpm") => a.shaft_rpm = Some(number(&mut parser, "--shaft-rpm")?),
-            Long("out") => out = Some(PathBuf::from(parser.value()?)),
-            _ => return Err(arg.unexpected().into()),
+impl Kind {
+    /// The name on the command line (and of the output files).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Step => "step",
+            Self::Zigzag => "zigzag",
+            Self::TurningCircle => "turning-circle",
         }
     }
-    a.kind = kind.context("missing maneuver: step, zigzag or turning-circle")?;
-    a.vessel = vessel.context("missing --vessel mariner|tanker|container")?;
-    a.rudder_deg = rudder_deg.context("missing --rudder DEG")?;
-    a.out = out.context("missing --out FILE.csv")?;
-    super::output_file(&a.out)?;
-    if a.out
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
-    {
-        bail!(
-            "--out {}: the CSV cannot have the plot's extension .svg (the plot is written \
-             beside the CSV, as FILE.svg); name the CSV e.g. {}",
-            a.out.display(),
-            a.out.with_extension("csv").display()
-        );
-    }
-    if a.heading_deg.is_some() && a.kind != Kind::ZigZag {
-        bail!("--heading is only used by zigzag");
-    }
-    if a.current_dir_deg.is_some() && a.current_speed.is_none() {
-        bail!("--current-dir needs --current-speed");
-    }
-    Ok(Some(a))
 }
 
-fn build_model(a: &Args) -> anyhow::Result<Box<dyn VesselModel>> {
+/// The long description of `--help` (beside the first line, the subcommand's doc).
+pub const LONG_ABOUT: &str = "\
+Simulates a standard maneuver from the vessel's cruise state (the Mariner at its nominal
+7.7175 m/s; the tanker and the container ship at the surge equilibrium of 80 rpm, the
+tanker in 200 m of water) and writes one row every --sample seconds: t, the raw state in
+MSS order and units (radians, shaft in rpm), and U, to OUT/<maneuver>_<vessel>.csv (e.g.
+zigzag_tanker.csv), and a plot (trajectory, heading, rudder) to OUT/<maneuver>_<vessel>.svg.";
+
+/// The arguments of `helmsman maneuver`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
+If the vessel state diverges (the container ship capsizes at high shaft speeds with a
+large rudder), the rows up to the last finite state are written and the command fails,
+naming the time and the roll angle."
+)]
+pub struct ManeuverArgs {
+    /// The maneuver.
+    #[arg(value_enum)]
+    pub kind: Kind,
+    /// The vessel: mariner | tanker | container.
+    #[arg(long, value_name = "NAME", value_parser = super::vessel)]
+    pub vessel: VesselKind,
+    /// Value given to the model's rudder-command input, degrees (deg; as in MSS: a
+    /// positive command turns the Mariner and the container ship to starboard, the
+    /// tanker to port).
+    #[arg(long, value_name = "DEG", value_parser = super::number)]
+    pub rudder: f64,
+    /// Zig-zag only: switching heading deviation, degrees (deg) [default: |rudder|].
+    #[arg(long, value_name = "DEG", value_parser = super::number)]
+    pub heading: Option<f64>,
+    /// Simulated time, s [default: 600; turning-circle 1500].
+    #[arg(long, value_name = "S", value_parser = super::number)]
+    pub duration: Option<f64>,
+    /// Integration step, s.
+    #[arg(long, value_name = "S", default_value_t = 0.1, value_parser = super::number)]
+    pub dt: f64,
+    /// Integration scheme: rk4 | euler.
+    #[arg(long, value_name = "NAME", default_value_t = Integrator::Rk4,
+          value_parser = |s: &str| s.parse::<Integrator>().map_err(|e| e.to_string()))]
+    pub integrator: Integrator,
+    /// Output interval, s, a multiple of --dt.
+    #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = super::number)]
+    pub sample: f64,
+    /// Ocean current speed, m/s (0 to 10) [default: 0].
+    #[arg(long, value_name = "M_S",
+          value_parser = super::bounds::CURRENT_SPEED.parser("--current-speed"))]
+    pub current_speed: Option<f64>,
+    /// Direction the current flows towards, degrees (deg) clockwise from north; needs
+    /// --current-speed [default: 0].
+    #[arg(long, value_name = "DEG", requires = "current_speed", value_parser = super::number)]
+    pub current_dir: Option<f64>,
+    /// Tanker only: water depth, m (≥ 18.5) [default: 200].
+    #[arg(long, value_name = "M", value_parser = super::number)]
+    pub depth: Option<f64>,
+    /// Tanker and container only (the Mariner has no shaft): shaft speed of the cruise
+    /// state and of the shaft command, rpm [default: 80].
+    #[arg(long, value_name = "RPM", value_parser = super::number)]
+    pub shaft_rpm: Option<f64>,
+    /// Output folder: <maneuver>_<vessel>.csv and <maneuver>_<vessel>.svg are written
+    /// into it.
+    #[arg(long, value_name = "DIR", default_value = "results/maneuver")]
+    pub out: PathBuf,
+}
+
+impl ManeuverArgs {
+    /// The CSV and the SVG written into `--out`.
+    #[must_use]
+    pub fn outputs(&self) -> (PathBuf, PathBuf) {
+        let stem = format!("{}_{}", self.kind.name(), self.vessel.name());
+        (
+            self.out.join(format!("{stem}.csv")),
+            self.out.join(format!("{stem}.svg")),
+        )
+    }
+
+    /// The refusals of options that do not apply, before any work.
+    fn check(&self) -> anyhow::Result<()> {
+        super::output_folder(&self.out)?;
+        if self.heading.is_some() && self.kind != Kind::Zigzag {
+            bail!("--heading is only used by zigzag");
+        }
+        Ok(())
+    }
+}
+
+fn build_model(a: &ManeuverArgs) -> anyhow::Result<Box<dyn VesselModel>> {
     Ok(match a.vessel {
         VesselKind::Mariner => {
             if a.depth.is_some() {
@@ -183,18 +149,17 @@ fn build_model(a: &Args) -> anyhow::Result<Box<dyn VesselModel>> {
     })
 }
 
-/// Runs the subcommand with its arguments (after the subcommand name).
+/// Runs `helmsman maneuver`.
 ///
 /// When the vessel state diverges (e.g. the container ship capsizes), the trajectory up
 /// to the last finite state is written as usual and the command then fails, naming the
 /// time and the roll angle.
-pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
-    let parsed = parse(args)
-        .context("invalid arguments (run `helmsman maneuver --help` for the options)")?;
-    let Some(a) = parsed else {
-        println!("{USAGE}");
-        return Ok(());
-    };
+///
+/// # Errors
+/// Options that do not apply, a refused model or step, a diverged state, or an
+/// unwritable output.
+pub fn run(a: ManeuverArgs) -> anyhow::Result<()> {
+    a.check()?;
     let model = build_model(&a)?;
     let m = model.as_ref();
     let default_duration = if a.kind == Kind::TurningCircle {
@@ -209,25 +174,25 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
         sample: a.sample,
         current: Current::from_degrees(
             a.current_speed.unwrap_or(0.0),
-            a.current_dir_deg.unwrap_or(0.0),
+            a.current_dir.unwrap_or(0.0),
         ),
         initial_state: None,
         input: None,
     };
-    let svg = a.out.with_extension("svg");
+    let (csv, svg) = a.outputs();
     match simulate(m, &a, &opts) {
         Ok((trajectory, summary)) => {
-            write_outputs(m, &trajectory, &summary, &a.out, &svg)?;
+            write_outputs(m, &trajectory, &summary, &csv, &svg)?;
             println!("{summary}");
-            println!("wrote {} and {}", a.out.display(), svg.display());
+            println!("wrote {} and {}", csv.display(), svg.display());
             Ok(())
         }
         Err(VesselError::Diverged(d)) => {
-            write_outputs(m, &d.trajectory, &d.to_string(), &a.out, &svg)?;
+            write_outputs(m, &d.trajectory, &d.to_string(), &csv, &svg)?;
             let note = format!(
                 "the trajectory up to t = {:.1} s is in {} and {}",
                 d.time,
-                a.out.display(),
+                csv.display(),
                 svg.display()
             );
             Err(anyhow::Error::new(VesselError::Diverged(d)).context(note))
@@ -236,13 +201,15 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
     }
 }
 
+super::run_from!("maneuver", Maneuver);
+
 /// Runs the maneuver; returns its trajectory and a one-line summary.
 fn simulate(
     m: &dyn VesselModel,
-    a: &Args,
+    a: &ManeuverArgs,
     opts: &ManeuverOptions,
 ) -> Result<(Trajectory, String), VesselError> {
-    let rudder = a.rudder_deg.to_radians();
+    let rudder = a.rudder.to_radians();
     Ok(match a.kind {
         Kind::Step => {
             let tr = maneuver::rudder_step(m, rudder, opts)?;
@@ -250,7 +217,7 @@ fn simulate(
                 let nu = m.velocity(&r.x);
                 format!(
                     "rudder step {:+} deg: after {} s U = {:.3} m/s, r = {:+.4} deg/s, psi = {:+.2} deg",
-                    a.rudder_deg,
+                    a.rudder,
                     r.t,
                     r.speed,
                     nu.r.to_degrees(),
@@ -259,8 +226,8 @@ fn simulate(
             });
             (tr, s)
         }
-        Kind::ZigZag => {
-            let h = a.heading_deg.unwrap_or(a.rudder_deg.abs());
+        Kind::Zigzag => {
+            let h = a.heading.unwrap_or(a.rudder.abs());
             let z = maneuver::zigzag(m, rudder, h.to_radians(), opts)?;
             let ov: Vec<String> = z
                 .overshoots
@@ -269,7 +236,7 @@ fn simulate(
                 .collect();
             let s = format!(
                 "zig-zag {}/{}: turn sign {:+}, {} reversals, overshoots [{}] deg",
-                a.rudder_deg,
+                a.rudder,
                 h,
                 z.turn_sign,
                 z.switch_times.len(),
@@ -283,7 +250,7 @@ fn simulate(
             let s = format!(
                 "turning circle {:+} deg: advance {}, transfer {}, tactical diameter {}, \
                  final radius {:.1} m",
-                a.rudder_deg,
+                a.rudder,
                 f(tc.advance),
                 f(tc.transfer),
                 f(tc.tactical_diameter),
@@ -360,79 +327,111 @@ fn plot(
 mod tests {
     use super::*;
 
-    fn args(s: &str) -> Vec<OsString> {
-        s.split_whitespace().map(OsString::from).collect()
+    fn words(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
+    }
+
+    /// The arguments of `s`, parsed as the binary parses them.
+    fn parse(s: &str) -> anyhow::Result<ManeuverArgs> {
+        match super::super::parse("maneuver", words(s))? {
+            Some(super::super::Command::Maneuver(a)) => {
+                a.check()?;
+                Ok(a)
+            }
+            _ => anyhow::bail!("not maneuver arguments"),
+        }
+    }
+
+    fn run_words(s: &str) -> anyhow::Result<()> {
+        run_from(words(s))
     }
 
     #[test]
     fn parses_the_documented_interface() {
-        let a = parse(args(
+        let a = parse(
             "zigzag --vessel tanker --rudder 10 --heading 5 --duration 100 --dt 0.05 \
              --integrator euler --sample 0.5 --current-speed 0.5 --current-dir 90 --depth 30 \
-             --shaft-rpm 70 --out x.csv",
-        ))
-        .unwrap()
+             --shaft-rpm 70 --out x",
+        )
         .unwrap();
-        assert_eq!(a.kind, Kind::ZigZag);
+        assert_eq!(a.kind, Kind::Zigzag);
         assert_eq!(a.vessel, VesselKind::Tanker);
         assert_eq!(
-            (a.rudder_deg, a.heading_deg, a.duration),
+            (a.rudder, a.heading, a.duration),
             (10.0, Some(5.0), Some(100.0))
         );
         assert_eq!(
             (a.dt, a.integrator, a.sample),
             (0.05, Integrator::Euler, 0.5)
         );
-        assert_eq!(
-            (a.current_speed, a.current_dir_deg),
-            (Some(0.5), Some(90.0))
-        );
+        assert_eq!((a.current_speed, a.current_dir), (Some(0.5), Some(90.0)));
         assert_eq!((a.depth, a.shaft_rpm), (Some(30.0), Some(70.0)));
-        assert!(parse(args("step --vessel mariner --rudder 5")).is_err()); // no --out
-        assert!(
-            parse(args(
-                "step --vessel mariner --rudder 5 --heading 3 --out a.csv"
-            ))
-            .is_err()
+        assert_eq!(
+            a.outputs(),
+            (
+                PathBuf::from("x/zigzag_tanker.csv"),
+                PathBuf::from("x/zigzag_tanker.svg")
+            )
         );
-        assert!(parse(args("spin --vessel mariner --rudder 5 --out a.csv")).is_err());
-        assert!(parse(args("step --vessel mariner --rudder x --out a.csv")).is_err());
-        assert!(parse(args("--help")).unwrap().is_none());
-        let m = parse(args(
-            "step --vessel mariner --rudder 5 --shaft-rpm 70 --out a.csv",
-        ))
-        .unwrap()
-        .unwrap();
+        let d = parse("zig-zag --vessel mariner --rudder -10").unwrap();
+        assert_eq!((d.kind, d.rudder), (Kind::Zigzag, -10.0));
+        assert_eq!((d.dt, d.integrator, d.sample), (0.1, Integrator::Rk4, 1.0));
+        assert_eq!(d.out, PathBuf::from("results/maneuver"));
+        assert!(parse("step --vessel mariner").is_err()); // no --rudder
+        let e = parse("step --vessel mariner --rudder 5 --heading 3").expect_err("heading");
+        assert!(
+            e.to_string().contains("--heading is only used by zigzag"),
+            "{e}"
+        );
+        assert!(parse("spin --vessel mariner --rudder 5").is_err());
+        let e = parse("step --vessel mariner --rudder x").expect_err("not a number");
+        assert!(
+            e.to_string().contains("--rudder") && e.to_string().contains("`x`"),
+            "{e}"
+        );
+        let e = parse("step --vessel mariner --rudder 5 --current-dir 90").expect_err("dir");
+        assert!(e.to_string().contains("--current-speed"), "{e}");
+        assert!(run_words("--help").is_ok());
+        let m = parse("step --vessel mariner --rudder 5 --shaft-rpm 70").unwrap();
         assert!(build_model(&m).is_err());
     }
 
     #[test]
     fn writes_csv_and_svg() {
         let dir = std::env::temp_dir().join(format!("helmsman-maneuver-{}", std::process::id()));
-        let out = dir.join("zz.csv");
         let cmd = format!(
             "zigzag --vessel container --rudder 10 --duration 60 --sample 2 --out {}",
-            out.display()
+            dir.display()
         );
-        run(args(&cmd)).unwrap();
-        let text = std::fs::read_to_string(&out).unwrap();
+        run_words(&cmd).unwrap();
+        let text = std::fs::read_to_string(dir.join("zigzag_container.csv")).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], "t,u,v,r,x,y,psi,p,phi,delta,n,U");
         assert_eq!(lines.len(), 1 + 31); // t = 0, 2, ..., 60
         assert!(lines[1].starts_with("0,8.37667"));
-        let svg = std::fs::read_to_string(out.with_extension("svg")).unwrap();
+        let svg = std::fs::read_to_string(dir.join("zigzag_container.svg")).unwrap();
         assert!(svg.contains("<svg") && svg.contains("Trajectory"));
         std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]
-    fn the_csv_may_not_take_the_plots_name_and_unstable_steps_are_refused() {
-        let e = parse(args("step --vessel mariner --rudder 5 --out run.SVG"))
-            .expect_err("svg")
-            .to_string();
-        assert!(e.contains("--out run.SVG") && e.contains("run.csv"), "{e}");
+    fn an_out_that_is_a_file_and_unstable_steps_are_refused() {
         let dir = std::env::temp_dir().join(format!("helmsman-maneuver-dt-{}", std::process::id()));
-        let out = dir.join("step.csv");
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("run.csv");
+        std::fs::write(&file, "kept").unwrap();
+        let e = run_words(&format!(
+            "step --vessel mariner --rudder 5 --out {}",
+            file.display()
+        ))
+        .expect_err("a file");
+        assert!(
+            e.to_string().contains("an existing file, not a folder"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "kept");
+        let out = dir.join("out");
         for bad in [
             "--dt 1000",
             "--dt 2",
@@ -443,9 +442,9 @@ mod tests {
                 "step --vessel mariner --rudder 5 {bad} --out {}",
                 out.display()
             );
-            let e = format!("{:#}", run(args(&cmd)).expect_err(bad));
+            let e = format!("{:#}", run_words(&cmd).expect_err(bad));
             assert!(e.contains("maneuver"), "{bad}: {e}");
-            assert!(!out.exists(), "{bad}: wrote a CSV");
+            assert!(!out.exists(), "{bad}: wrote the output folder");
         }
         std::fs::remove_dir_all(&dir).ok();
     }
@@ -453,12 +452,12 @@ mod tests {
     #[test]
     fn a_capsize_names_time_and_roll_and_keeps_the_trajectory_so_far() {
         let dir = std::env::temp_dir().join(format!("helmsman-capsize-{}", std::process::id()));
-        let out = dir.join("capsize.csv");
         let cmd = format!(
             "turning-circle --vessel container --rudder 10 --shaft-rpm 160 --duration 1500 --out {}",
-            out.display()
+            dir.display()
         );
-        let e = format!("{:#}", run(args(&cmd)).expect_err("capsizes"));
+        let out = dir.join("turning-circle_container.csv");
+        let e = format!("{:#}", run_words(&cmd).expect_err("capsizes"));
         assert!(
             e.contains("diverged at t = ") && e.contains("capsized: roll"),
             "{e}"

@@ -1,21 +1,16 @@
 //! `helmsman nomoto`: first-order Nomoto identification from a rudder step (thesis
 //! §3.1.1, Fig. 18). Prints K and T, writes the response and the fit to CSV and SVG.
 
-use std::ffi::OsString;
-
-use super::number;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use helmsman_los::IdentificationConfig;
 
 use crate::plot::{Figure, Panel, Series};
 
-const USAGE: &str = "\
-usage: helmsman nomoto --vessel mariner|tanker|container [--rudder DEG] [--duration S]
-         [--dt S] [--out DIR]
-
+/// The long description of `--help` (beside the first line, the subcommand's doc).
+pub const LONG_ABOUT: &str = "\
 Simulates a rudder step from the vessel's cruise state (RK4), fits the first-order Nomoto
 model r(t) = e^(-t/T) r(0) + (1 - e^(-t/T)) K delta over the whole window by least
 squares, and prints
@@ -23,61 +18,60 @@ squares, and prints
   K = <value> 1/s
   T = <value> s
 
-(K per radian of rudder). Writes DIR/nomoto_<vessel>.csv (t [s], r [rad/s], r_fit
-[rad/s]) and DIR/nomoto_<vessel>.svg (response vs fit, Fig. 18 of the thesis).
+(K per radian of rudder). Writes OUT/nomoto_<vessel>.csv (t [s], r [rad/s], r_fit
+[rad/s]) and OUT/nomoto_<vessel>.svg (response vs fit, Fig. 18 of the thesis).";
 
-options:
-  --vessel NAME    mariner | tanker | container
-  --rudder DEG     rudder command of the step, degrees (default 5; as in MSS a positive
-                   command turns the tanker to port, so its K is negative)
-  --duration S     simulated and fitted window, s (default 5000)
-  --dt S           RK4 step and sampling interval, s (default 0.1)
-  --out DIR        output directory (default results/nomoto)";
-
-#[derive(Debug)]
-struct Args {
-    vessel: helmsman_env::VesselKind,
-    settings: IdentificationConfig,
-    out: PathBuf,
+/// The arguments of `helmsman nomoto`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct NomotoArgs {
+    /// The vessel: mariner | tanker | container.
+    #[arg(long, value_name = "NAME", value_parser = super::vessel)]
+    pub vessel: helmsman_env::VesselKind,
+    /// Rudder command of the step, degrees (deg; as in MSS a positive command turns the
+    /// tanker to port, so its K is negative).
+    #[arg(long, value_name = "DEG", default_value_t = 5.0, value_parser = super::number)]
+    pub rudder: f64,
+    /// Simulated and fitted window, s.
+    #[arg(long, value_name = "S", default_value_t = 5000.0, value_parser = super::number)]
+    pub duration: f64,
+    /// RK4 step and sampling interval, s.
+    #[arg(long, value_name = "S", default_value_t = 0.1, value_parser = super::number)]
+    pub dt: f64,
+    /// Output folder: nomoto_<vessel>.csv and nomoto_<vessel>.svg are written into it.
+    #[arg(long, value_name = "DIR", default_value = "results/nomoto")]
+    pub out: PathBuf,
 }
 
-/// Parses the arguments; `Ok(None)` when help was asked for.
-fn parse(args: Vec<OsString>) -> anyhow::Result<Option<Args>> {
-    use lexopt::prelude::*;
-    let mut parser = lexopt::Parser::from_args(args);
-    let mut vessel = None;
-    let mut settings = IdentificationConfig::default();
-    let mut out = PathBuf::from("results/nomoto");
-    while let Some(arg) = parser.next()? {
-        match arg {
-            Short('h') | Long("help") => return Ok(None),
-            Long("vessel") => vessel = Some(crate::vessels::parse(&parser.value()?.string()?)?),
-            Long("rudder") => settings.rudder = number(&mut parser, "--rudder")?.to_radians(),
-            Long("duration") => settings.duration = number(&mut parser, "--duration")?,
-            Long("dt") => settings.dt = number(&mut parser, "--dt")?,
-            Long("out") => out = parser.value()?.into(),
-            _ => return Err(arg.unexpected().into()),
-        }
+impl NomotoArgs {
+    /// The identification settings of the options, checked.
+    ///
+    /// # Errors
+    /// An `--out` that is a file, or settings outside their bounds.
+    pub fn settings(&self) -> anyhow::Result<IdentificationConfig> {
+        super::output_folder(&self.out)?;
+        let settings = IdentificationConfig {
+            rudder: self.rudder.to_radians(),
+            duration: self.duration,
+            dt: self.dt,
+        };
+        settings.validate().context(
+            "invalid identification settings (run `helmsman nomoto --help` for the options)",
+        )?;
+        Ok(settings)
     }
-    let Some(vessel) = vessel else {
-        bail!("--vessel is required\n\n{USAGE}");
-    };
-    super::output_folder(&out)?;
-    settings.validate().context(
-        "invalid identification settings (run `helmsman nomoto --help` for the options)",
-    )?;
-    Ok(Some(Args {
-        vessel,
-        settings,
-        out,
-    }))
 }
 
-/// Runs the subcommand with its arguments (after the subcommand name).
-pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
-    let Some(args) = parse(args)? else {
-        println!("{USAGE}");
-        return Ok(());
+/// Runs `helmsman nomoto`.
+///
+/// # Errors
+/// Settings outside their bounds, a failed fit, or an unwritable output.
+pub fn run(a: NomotoArgs) -> anyhow::Result<()> {
+    let settings = a.settings()?;
+    let args = Args {
+        vessel: a.vessel,
+        settings,
+        out: a.out,
     };
     let ship = helmsman_env::vessel_model(args.vessel);
     let id = crate::baselines::identification::identify(ship.as_ref(), &args.settings)
@@ -142,40 +136,49 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The checked arguments.
+struct Args {
+    vessel: helmsman_env::VesselKind,
+    settings: IdentificationConfig,
+    out: PathBuf,
+}
+
+super::run_from!("nomoto", Nomoto);
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn os(v: &[&str]) -> Vec<OsString> {
-        v.iter().map(OsString::from).collect()
+    fn parse(v: &[&str]) -> anyhow::Result<NomotoArgs> {
+        match super::super::parse("nomoto", v)? {
+            Some(super::super::Command::Nomoto(a)) => {
+                a.settings()?;
+                Ok(a)
+            }
+            _ => anyhow::bail!("not nomoto arguments"),
+        }
     }
 
     #[test]
     fn parses_options() {
-        let a = parse(os(&[
-            "--vessel",
-            "tanker",
-            "--rudder",
-            "10",
-            "--duration",
-            "300",
-        ]))
-        .unwrap()
-        .unwrap();
+        let a = parse(&["--vessel", "tanker", "--rudder", "10", "--duration", "300"]).unwrap();
         assert_eq!(a.vessel, helmsman_env::VesselKind::Tanker);
-        assert!((a.settings.rudder - 10f64.to_radians()).abs() < 1e-15);
-        assert_eq!(a.settings.duration, 300.0);
+        let s = a.settings().unwrap();
+        assert!((s.rudder - 10f64.to_radians()).abs() < 1e-15);
+        assert_eq!(s.duration, 300.0);
         assert_eq!(a.out, PathBuf::from("results/nomoto"));
-        assert!(parse(os(&["--help"])).unwrap().is_none());
-        assert!(parse(os(&[])).is_err());
-        assert!(parse(os(&["--vessel", "mariner", "--rudder", "0"])).is_err());
-        assert!(parse(os(&["--vessel", "mariner", "--bogus"])).is_err());
-        assert!(parse(os(&["--vessel", "ferry"])).is_err());
+        let d = parse(&["--vessel", "mariner", "--rudder", "-5"]).unwrap();
+        assert_eq!((d.rudder, d.duration, d.dt), (-5.0, 5000.0, 0.1));
+        assert!(run_from(["--help"]).is_ok());
+        assert!(parse(&[]).is_err());
+        assert!(parse(&["--vessel", "mariner", "--rudder", "0"]).is_err());
+        assert!(parse(&["--vessel", "mariner", "--bogus"]).is_err());
+        assert!(parse(&["--vessel", "ferry"]).is_err());
         // Windows too long or steps too fine to allocate, and unstable steps.
         for bad in [["--duration", "1e9"], ["--dt", "1e-6"], ["--dt", "5"]] {
             let mut v = vec!["--vessel", "mariner"];
             v.extend(bad);
-            let e = format!("{:#}", parse(os(&v)).expect_err(bad[1]));
+            let e = format!("{:#}", parse(&v).expect_err(bad[1]));
             assert!(e.contains("identification."), "{bad:?}: {e}");
         }
     }

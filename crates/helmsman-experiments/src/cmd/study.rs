@@ -4,104 +4,153 @@
 //! ([`crate::study::slurm`]). STUDY is a shipped study's name or a study file.
 
 use anyhow::{Context, Result, bail};
-use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 use crate::study::{execute, file, jobs, plan, slurm};
 
-const USAGE: &str =
-    "usage: helmsman study jobs STUDY [--quick] [--out DIR] [--format table|tsv|json]
-       helmsman study run-job STUDY INDEX [--quick] [--out DIR]
-       helmsman study report STUDY [--quick] [--out DIR]
-       helmsman study submit STUDY [--quick] [--out DIR] [--dry-run] [--partition P]
-                             [--account A] [--throttle N] [--time T] [--binary PATH]
+/// The long description of `--help` (beside the first line, the subcommand's doc).
+pub const LONG_ABOUT: &str = "\
+A study as a list of independent jobs (each cell's tuning, each training run, the
+report), one of them run at a time, or all of them submitted to Slurm. STUDY is a
+shipped study (configs/studies/NAME.toml) or a study file.";
 
-  STUDY           a shipped study (configs/studies/NAME.toml) or a study file
-  --quick         the study's tiny version (as `helmsman experiment NAME --quick`)
-  --out DIR       results folder (default results/<study>[-quick]); on a cluster, one
-                  that every node sees
-
-  jobs            the job list: each cell's tuning, each training run, the report
-                  (inputs, outputs, cores, memory and expected time; `done` where its
-                  outputs are there)
-  run-job         run job INDEX of that list, as a local run would (a Slurm array task
-                  runs this with INDEX = $SLURM_ARRAY_TASK_ID); a finished job is a no-op
-  report          score, judge and report; refuses, naming them, while any tuning or
-                  run is missing
-  submit          write <results>/slurm/{tune,train,report}.sbatch for the jobs not yet
-                  done and submit them with sbatch (tunings, then trainings, then the
-                  report with --dependency=afterok); prints the job ids
-    --dry-run     write the scripts and print the sbatch commands; submit nothing
-    --partition P, --account A   passed to every job
-    --throttle N  at most N tasks of an array at a time (--array=...%N)
-    --time T      time limit of every job (Slurm's form, e.g. 2:00:00); default four
-                  times the job's expected time plus ten minutes
-    --binary PATH the helmsman binary the jobs run (default: this one; $HELMSMAN at
-                  run time overrides it)";
-
-/// What to do.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Action {
-    Jobs,
-    RunJob,
-    Report,
-    Submit,
+/// The arguments of `helmsman study`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(subcommand_required = true)]
+pub struct StudyArgs {
+    /// What to do.
+    #[command(subcommand)]
+    pub action: Action,
 }
 
-/// Everything the command line gave.
-#[derive(Debug, Default)]
-struct Args {
-    study: Option<String>,
-    index: Option<usize>,
-    quick: bool,
-    out: Option<PathBuf>,
-    format: Option<String>,
-    dry_run: bool,
-    slurm: slurm::Options,
+/// What `helmsman study` does.
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum Action {
+    /// The job list: each cell's tuning, each training run, the report (inputs,
+    /// outputs, cores, memory and expected time; `done` where its outputs are there).
+    Jobs(JobsArgs),
+    /// Run job INDEX of that list, as a local run would (a Slurm array task runs this
+    /// with INDEX = $SLURM_ARRAY_TASK_ID); a finished job is a no-op.
+    RunJob(RunJobArgs),
+    /// Score, judge and report; refuses, naming them, while any tuning or run is
+    /// missing.
+    Report(StudyTarget),
+    /// Write <results>/slurm/{tune,train,report}.sbatch for the jobs not yet done and
+    /// submit them with sbatch (tunings, then trainings, then the report with
+    /// --dependency=afterok); prints the job ids.
+    Submit(SubmitArgs),
+}
+
+/// The study an action works on, and its results folder.
+#[derive(Debug, Clone, clap::Args)]
+pub struct StudyTarget {
+    /// A shipped study (configs/studies/NAME.toml) or a study file.
+    #[arg(value_name = "STUDY")]
+    pub study: String,
+    /// The study's tiny version (as `helmsman experiment NAME --quick`).
+    #[arg(long)]
+    pub quick: bool,
+    /// Results folder [default: results/<study>[-quick]]; on a cluster, one that every
+    /// node sees.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// How `helmsman study jobs` prints the list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// An aligned table for reading.
+    Table,
+    /// Tab-separated values.
+    Tsv,
+    /// JSON.
+    Json,
+}
+
+/// The arguments of `helmsman study jobs`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct JobsArgs {
+    /// The study.
+    #[command(flatten)]
+    pub target: StudyTarget,
+    /// The list's format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+/// The arguments of `helmsman study run-job`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunJobArgs {
+    /// The study.
+    #[command(flatten)]
+    pub target: StudyTarget,
+    /// The job's index in `helmsman study jobs` (0, 1, ...).
+    #[arg(value_name = "INDEX",
+          value_parser = |s: &str| s.parse::<usize>()
+              .map_err(|_| format!("`{s}` is not a job index (0, 1, ...)")))]
+    pub index: usize,
+}
+
+/// The arguments of `helmsman study submit`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SubmitArgs {
+    /// The study.
+    #[command(flatten)]
+    pub target: StudyTarget,
+    /// Write the scripts and print the sbatch commands; submit nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// The Slurm partition, passed to every job.
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// The Slurm account, passed to every job.
+    #[arg(long, value_name = "A")]
+    pub account: Option<String>,
+    /// At most N tasks of an array at a time (--array=...%N; N ≥ 1) [default: no limit].
+    #[arg(long, value_name = "N", value_parser = throttle)]
+    pub throttle: Option<usize>,
+    /// Time limit of every job (Slurm's form, e.g. 2:00:00) [default: four times the
+    /// job's expected time plus ten minutes].
+    #[arg(long, value_name = "T")]
+    pub time: Option<String>,
+    /// The helmsman binary the jobs run [default: this one; $HELMSMAN at run time
+    /// overrides it].
+    #[arg(long, value_name = "PATH")]
+    pub binary: Option<PathBuf>,
+}
+
+/// `--throttle`: a whole number ≥ 1.
+fn throttle(s: &str) -> Result<usize, String> {
+    let n = super::count(s)?;
+    if n == 0 {
+        return Err("0: give at least 1 task at a time".to_owned());
+    }
+    usize::try_from(n).map_err(|_| format!("{n}: too large"))
 }
 
 /// Entry point of `helmsman study`.
 ///
 /// # Errors
-/// Bad arguments, or the action's failure with its causes.
-pub fn run(args: Vec<OsString>) -> Result<()> {
-    let mut args = args.into_iter();
-    let Some(action) = args.next() else {
-        bail!("{USAGE}");
-    };
-    let action = match action.to_string_lossy().as_ref() {
-        "jobs" => Action::Jobs,
-        "run-job" => Action::RunJob,
-        "report" => Action::Report,
-        "submit" => Action::Submit,
-        "-h" | "--help" | "help" => {
-            println!("{USAGE}");
-            return Ok(());
-        }
-        other => bail!("unknown action `{other}`\n\n{USAGE}"),
-    };
-    let Some(a) = parse(action, args.collect())? else {
-        println!("{USAGE}");
-        return Ok(());
-    };
-    let p = load(&a)?;
-    match action {
-        Action::Jobs => {
+/// A refused output folder, an unknown study, or the action's failure with its causes.
+pub fn run(args: StudyArgs) -> Result<()> {
+    match args.action {
+        Action::Jobs(a) => {
+            let p = load(&a.target)?;
             let list = jobs::list(&p);
-            let text = match a.format.as_deref().unwrap_or("table") {
-                "table" => jobs::table(&p, &list),
-                "tsv" => jobs::tsv(&p, &list),
-                "json" => jobs::json(&p, &list),
-                f => bail!("--format {f}: expected table, tsv or json"),
+            let text = match a.format {
+                Format::Table => jobs::table(&p, &list),
+                Format::Tsv => jobs::tsv(&p, &list),
+                Format::Json => jobs::json(&p, &list),
             };
             print!("{text}");
         }
-        Action::RunJob => {
+        Action::RunJob(a) => {
+            let p = load(&a.target)?;
             crate::interrupt::install()?;
-            let index = a.index.context("run-job needs an INDEX")?;
-            println!("{}", execute::run_job(&p, index)?);
+            println!("{}", execute::run_job(&p, a.index)?);
         }
-        Action::Report => {
+        Action::Report(a) => {
+            let p = load(&a)?;
             crate::interrupt::install()?;
             let v = execute::report(&p)?;
             println!(
@@ -110,81 +159,18 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
                 crate::study::report::verdict_table(&v)
             );
         }
-        Action::Submit => submit(&p, &a)?,
+        Action::Submit(a) => {
+            let p = load(&a.target)?;
+            submit(&p, &a)?;
+        }
     }
     Ok(())
 }
 
-/// Parses the arguments after the action; `None` for `--help`.
-fn parse(action: Action, args: Vec<OsString>) -> Result<Option<Args>> {
-    use lexopt::prelude::*;
-    let mut parser = lexopt::Parser::from_args(args);
-    let mut a = Args::default();
-    let submit_only = |name: &str| -> Result<()> {
-        if action == Action::Submit {
-            Ok(())
-        } else {
-            bail!("--{name} applies to `helmsman study submit` only")
-        }
-    };
-    while let Some(arg) = parser.next()? {
-        match arg {
-            Long("quick") => a.quick = true,
-            Long("out") => a.out = Some(PathBuf::from(parser.value()?)),
-            Long("format") if action == Action::Jobs => a.format = Some(parser.value()?.string()?),
-            Long("dry-run") => {
-                submit_only("dry-run")?;
-                a.dry_run = true;
-            }
-            Long("partition") => {
-                submit_only("partition")?;
-                a.slurm.partition = Some(parser.value()?.string()?);
-            }
-            Long("account") => {
-                submit_only("account")?;
-                a.slurm.account = Some(parser.value()?.string()?);
-            }
-            Long("throttle") => {
-                submit_only("throttle")?;
-                let n = super::count(&mut parser, "--throttle")?;
-                if n == 0 {
-                    bail!("--throttle 0: give at least 1 task at a time");
-                }
-                a.slurm.throttle = Some(usize::try_from(n).context("--throttle: too large")?);
-            }
-            Long("time") => {
-                submit_only("time")?;
-                a.slurm.time = Some(parser.value()?.string()?);
-            }
-            Long("binary") => {
-                submit_only("binary")?;
-                a.slurm.binary = PathBuf::from(parser.value()?);
-            }
-            Short('h') | Long("help") => return Ok(None),
-            Value(v) if a.study.is_none() => a.study = Some(v.string()?),
-            Value(v) if action == Action::RunJob && a.index.is_none() => {
-                let s = v.string()?;
-                a.index = Some(
-                    s.parse()
-                        .with_context(|| format!("INDEX: `{s}` is not a job index (0, 1, ...)"))?,
-                );
-            }
-            other => return Err(other.unexpected().into()),
-        }
-    }
-    if a.study.is_none() {
-        bail!("give a STUDY (a shipped study's name or a study file)\n\n{USAGE}");
-    }
-    if let Some(out) = &a.out {
-        super::output_folder(out)?;
-    }
-    Ok(Some(a))
-}
-
 /// The study file the arguments name, and how a task names it (the shipped name, or
 /// the file's absolute path).
-fn study_file(a: &Args) -> Result<(PathBuf, String)> {
-    let study = a.study.as_deref().unwrap_or_default();
+fn study_file(a: &StudyTarget) -> Result<(PathBuf, String)> {
+    let study = a.study.as_str();
     let shipped = crate::study::shipped_names();
     if shipped.iter().any(|n| n == study) {
         Ok((crate::study::shipped(study), study.to_owned()))
@@ -200,7 +186,10 @@ fn study_file(a: &Args) -> Result<(PathBuf, String)> {
 }
 
 /// The plan of the study the arguments name (read as `helmsman experiment` reads it).
-fn load(a: &Args) -> Result<plan::Plan> {
+fn load(a: &StudyTarget) -> Result<plan::Plan> {
+    if let Some(out) = &a.out {
+        super::output_folder(out)?;
+    }
     let (f, _) = study_file(a)?;
     let resolved = file::load(&crate::workspace::resolve(&f))?;
     let out = match &a.out {
@@ -216,13 +205,19 @@ fn load(a: &Args) -> Result<plan::Plan> {
 }
 
 /// `helmsman study submit`.
-fn submit(p: &plan::Plan, a: &Args) -> Result<()> {
-    let mut opts = a.slurm.clone();
-    opts.study = study_file(a)?.1;
-    if opts.binary.as_os_str().is_empty() {
-        opts.binary = std::env::current_exe().context("cannot tell this binary's path")?;
-    }
-    opts.binary = std::path::absolute(&opts.binary)?;
+fn submit(p: &plan::Plan, a: &SubmitArgs) -> Result<()> {
+    let binary = match &a.binary {
+        Some(b) if !b.as_os_str().is_empty() => b.clone(),
+        _ => std::env::current_exe().context("cannot tell this binary's path")?,
+    };
+    let opts = slurm::Options {
+        study: study_file(&a.target)?.1,
+        binary: std::path::absolute(&binary)?,
+        partition: a.partition.clone(),
+        account: a.account.clone(),
+        throttle: a.throttle,
+        time: a.time.clone(),
+    };
     let list = jobs::list(p);
     let batches = slurm::batches(p, &list, &opts);
     if batches.len() == 1 && jobs::is_done(p, &list[list.len() - 1]) {
@@ -269,3 +264,5 @@ fn submit(p: &plan::Plan, a: &Args) -> Result<()> {
     );
     Ok(())
 }
+
+super::run_from!("study", Study);

@@ -1,11 +1,6 @@
 //! `helmsman train`: one DDPG training run in a path-following environment.
 //!
-//! ```text
-//! helmsman train --env configs/envs/straight-minimal.toml [--vessel mariner|tanker|container]
-//!     [--agent configs/agents/ddpg-thesis.toml] [--episodes 300] [--seed 1] [--guided]
-//!     [--random-current MAX_M_S] [--checkpoint-every 10] [--device cpu|cuda]
-//!     [--residual LOS_FILE [--authority 0.5]] --out DIR
-//! ```
+//! Its options: `helmsman train --help` ([`TrainArgs`]).
 //!
 //! With `--residual`, the agent learns a correction to the LOS autopilot of that tuning
 //! file (layout of `configs/los.toml`; `guidance` LOS, ILOS or ALOS): the applied rudder
@@ -26,58 +21,114 @@
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::ffi::OsString;
 use std::path::PathBuf;
 
-use super::bounds::{AUTHORITY, CHECKPOINT_EVERY, CURRENT_SPEED, EPISODES, bounded, bounded_count};
+use super::bounds::{AUTHORITY, CHECKPOINT_EVERY, CURRENT_SPEED, EPISODES};
 use crate::config::{GuideConfig, ResidualConfig};
 use crate::plan::{TrainSpec, load_agent, load_env};
 use crate::run_store::RunDir;
 use crate::training::run_training;
-use crate::vessels;
 use crate::workspace::{DEFAULT_AGENT, resolve};
+use helmsman_env::VesselKind;
 
-const USAGE: &str = "usage: helmsman train --env FILE --out DIR [--vessel NAME] [--agent FILE] \
-[--episodes N] [--seed S] [--guided] [--random-current MAX_M_S] [--checkpoint-every N] [--device cpu|cuda] \
-[--residual LOS_FILE [--authority K]]";
+/// The device a training runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Device {
+    /// The CPU.
+    Cpu,
+    /// A CUDA GPU (refused when libtorch has none).
+    Cuda,
+}
+
+/// The long description of `--help` (beside the first line, the subcommand's doc).
+pub const LONG_ABOUT: &str = "\
+One DDPG training run in a path-following environment.
+
+With --residual, the agent learns a correction to the LOS autopilot of that tuning file
+(layout of configs/los.toml; guidance LOS, ILOS or ALOS): the applied rudder command is
+clip(u_LOS + authority * a, -1, 1) in units of the rudder limit, authority in (0, 2]
+(default 0.5), and a --guided run's guide is the base alone (the zero correction). The
+run records its base in OUT/residual.toml; `helmsman evaluate --policy OUT` attaches it
+again.
+
+Writes OUT/training.csv (one row per episode), OUT/checkpoint/ (resumable; an
+interrupted run continues from it when started again with the same arguments),
+OUT/final/ (the trained agent, loadable by `helmsman evaluate --policy OUT`) and
+OUT/env.toml. The run store's rules apply (docs/architecture.md): a folder whose records
+disagree with the arguments (another vessel, environment, agent or guide) is refused
+before anything in it is rewritten, and a folder another process is training into is
+refused at once. Ctrl-C (or SIGTERM) finishes the current episode, writes the checkpoint
+and exits with status 130; the same command then resumes, bitwise as if never stopped;
+a second Ctrl-C exits at once.";
+
+/// The arguments of `helmsman train`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TrainArgs {
+    /// The environment config (e.g. configs/envs/straight-minimal.toml).
+    #[arg(long = "env", value_name = "FILE")]
+    pub env_file: PathBuf,
+    /// The run folder: training.csv, env.toml, checkpoint/, final/ (and residual.toml
+    /// with --residual) are written into it; a rerun resumes it.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The vessel, replacing the environment's: mariner | tanker | container.
+    #[arg(long, value_name = "NAME", value_parser = super::vessel)]
+    pub vessel: Option<VesselKind>,
+    /// The agent config.
+    #[arg(long = "agent", value_name = "FILE", default_value = DEFAULT_AGENT)]
+    pub agent_file: PathBuf,
+    /// Episodes to train (≥ 1).
+    #[arg(long, value_name = "N", default_value_t = 300,
+          value_parser = EPISODES.count_parser("--episodes"))]
+    pub episodes: u64,
+    /// The agent's seed (a whole number).
+    #[arg(long, value_name = "S", default_value_t = 1, value_parser = super::count)]
+    pub seed: u64,
+    /// Episodes between checkpoints (≥ 1).
+    #[arg(long, value_name = "N", default_value_t = 10,
+          value_parser = CHECKPOINT_EVERY.count_parser("--checkpoint-every"))]
+    pub checkpoint_every: u64,
+    /// Guide the exploration by the LOS autopilot (with --residual: by the base alone).
+    #[arg(long)]
+    pub guided: bool,
+    /// A random current in every episode, its speed drawn from 0 to MAX_M_S, m/s (0 to
+    /// 10), replacing the environment's current.
+    #[arg(long, value_name = "MAX_M_S",
+          value_parser = CURRENT_SPEED.parser("--random-current"))]
+    pub random_current: Option<f64>,
+    /// The device, replacing the agent config's [default: the agent config's].
+    #[arg(long, value_enum, value_name = "DEVICE")]
+    pub device: Option<Device>,
+    /// Learn a residual correction to the LOS autopilot of this tuning file (layout of
+    /// configs/los.toml).
+    #[arg(long = "residual", value_name = "LOS_FILE")]
+    pub residual_los: Option<PathBuf>,
+    /// With --residual: the correction's authority, in rudder limits, > 0 and ≤ 2
+    /// [default: 0.5].
+    #[arg(long, value_name = "K", requires = "residual_los",
+          value_parser = AUTHORITY.parser("--authority"))]
+    pub authority: Option<f64>,
+}
 
 /// Runs `helmsman train`.
-pub fn run(args: Vec<OsString>) -> Result<()> {
-    use lexopt::prelude::*;
-    let mut p = lexopt::Parser::from_args(args);
-    let (mut env_file, mut out, mut vessel) = (None, None, None);
-    let mut agent_file = PathBuf::from(DEFAULT_AGENT);
-    let (mut episodes, mut seed, mut every) = (300u64, 1u64, 10u64);
-    let (mut guided, mut random_current, mut device) = (false, None::<f64>, None::<String>);
-    let (mut residual_los, mut authority) = (None::<PathBuf>, None::<f64>);
-    while let Some(arg) = p.next()? {
-        match arg {
-            Long("env") => env_file = Some(PathBuf::from(p.value()?)),
-            Long("out") => out = Some(PathBuf::from(p.value()?)),
-            Long("vessel") => vessel = Some(vessels::parse(&p.value()?.string()?)?),
-            Long("agent") => agent_file = PathBuf::from(p.value()?),
-            Long("episodes") => episodes = bounded_count(&mut p, "--episodes", &EPISODES)?,
-            Long("seed") => seed = super::count(&mut p, "--seed")?,
-            Long("checkpoint-every") => {
-                every = bounded_count(&mut p, "--checkpoint-every", &CHECKPOINT_EVERY)?;
-            }
-            Long("guided") => guided = true,
-            Long("random-current") => {
-                random_current = Some(bounded(&mut p, "--random-current", &CURRENT_SPEED)?);
-            }
-            Long("device") => device = Some(p.value()?.string()?),
-            Long("residual") => residual_los = Some(PathBuf::from(p.value()?)),
-            Long("authority") => authority = Some(bounded(&mut p, "--authority", &AUTHORITY)?),
-            Short('h') | Long("help") => {
-                println!("{USAGE}");
-                return Ok(());
-            }
-            other => return Err(other.unexpected().into()),
-        }
-    }
-    let (Some(env_file), Some(out)) = (env_file, out) else {
-        bail!("--env and --out are required\n{USAGE}");
-    };
+///
+/// # Errors
+/// A refused config, output folder or device, or the training's failure.
+pub fn run(a: TrainArgs) -> Result<()> {
+    let TrainArgs {
+        env_file,
+        out,
+        vessel,
+        agent_file,
+        episodes,
+        seed,
+        checkpoint_every: every,
+        guided,
+        random_current,
+        device,
+        residual_los,
+        authority,
+    } = a;
     super::output_folder(&out)?;
     let residual = residual_config(residual_los, authority)?;
     let mut env = load_env(&resolve(&env_file))?;
@@ -99,11 +150,10 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
     }
     let mut agent = load_agent(&resolve(&agent_file))?;
     agent.seed = seed;
-    match device.as_deref() {
+    match device {
         None => {}
-        Some("cpu") => agent.device = helmsman_ddpg::DeviceRequest::Cpu,
-        Some("cuda") => agent.device = helmsman_ddpg::DeviceRequest::Cuda,
-        Some(other) => bail!("unknown --device `{other}` (cpu or cuda)"),
+        Some(Device::Cpu) => agent.device = helmsman_ddpg::DeviceRequest::Cpu,
+        Some(Device::Cuda) => agent.device = helmsman_ddpg::DeviceRequest::Cuda,
     }
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let spec = TrainSpec {
@@ -149,3 +199,5 @@ fn residual_config(los: Option<PathBuf>, authority: Option<f64>) -> Result<Optio
         authority,
     }))
 }
+
+super::run_from!("train", Train);

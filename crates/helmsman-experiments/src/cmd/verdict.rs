@@ -9,7 +9,6 @@
 
 use anyhow::{Result, bail};
 use std::collections::HashMap;
-use std::ffi::OsString;
 use std::path::PathBuf;
 
 use crate::evaluation::chosen::ChosenRows;
@@ -19,56 +18,57 @@ use crate::evaluation::combine::{
 use crate::report::combined::{SingleStart, cells, counts, csv, markdown, without_verdict};
 use crate::report::write_text;
 
-const USAGE: &str = "usage: helmsman verdict --run DIR [--run DIR ...] --out DIR
+/// The long description of `--help` (beside the first line, the subcommand's doc).
+pub const LONG_ABOUT: &str = "\
+One verdict over several experiment runs. Reads each run's suite-runs.csv and table.csv,
+merges the suites (a cell's starts must agree between runs, and a baseline held by two
+runs must have scored the same), and writes verdict.md and verdict.csv: per cell the best
+learned row of any run against the best baseline of any run, with the paired 95 %
+interval computed from the runs themselves. Paths are taken as given, relative to the
+working folder (the workspace root under `cargo xtask helmsman verdict`).";
 
-  --run DIR   an experiment's output folder (holding suite-runs.csv and table.csv),
-              e.g. results/straight-line-residual-5seeds; give one per run, in the
-              order their learned rows should take a shared name (a later run's row of
-              the same name in the same cell is renamed `NAME (RUN)`)
-  --out DIR   folder to write verdict.md and verdict.csv into
-  --min-seeds N
-              a learned row is a candidate in a cell only with at least N training
-              seeds there (default 1: every row)
-  --rows-from FILE
-              score, in each cell, only the learned row that an earlier verdict's
-              verdict.csv chose (its run, or that run's RUN-holdout-SEED output),
-              instead of choosing the best here: the check of a hold-out suite";
+/// The arguments of `helmsman verdict`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct VerdictArgs {
+    /// An experiment's output folder (holding suite-runs.csv and table.csv), e.g.
+    /// results/straight-line-residual-5seeds; give one per run, in the order their
+    /// learned rows should take a shared name (a later run's row of the same name in the
+    /// same cell is renamed `NAME (RUN)`).
+    #[arg(long = "run", value_name = "DIR", required = true)]
+    pub runs: Vec<PathBuf>,
+    /// Output folder: verdict.md and verdict.csv are written into it.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// A learned row is a candidate in a cell only with at least N training seeds there
+    /// (≥ 1; 1: every row).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = min_seeds)]
+    pub min_seeds: usize,
+    /// Score, in each cell, only the learned row that an earlier verdict's verdict.csv
+    /// chose (its run, or that run's RUN-holdout-SEED output), instead of choosing the
+    /// best here: the check of a hold-out suite.
+    #[arg(long, value_name = "FILE")]
+    pub rows_from: Option<PathBuf>,
+}
+
+/// `--min-seeds`: a whole number of at least 1.
+fn min_seeds(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!("`{s}` is not a whole number of at least 1")),
+    }
+}
 
 /// Entry point of `helmsman verdict`.
 ///
 /// # Errors
-/// Bad arguments, unreadable or disagreeing runs, or an unwritable output.
-pub fn run(args: Vec<OsString>) -> Result<()> {
-    use lexopt::prelude::*;
-    let mut parser = lexopt::Parser::from_args(args);
-    let (mut dirs, mut out): (Vec<PathBuf>, Option<PathBuf>) = (Vec::new(), None);
-    let mut min_seeds: Option<usize> = None;
-    let mut rows_from: Option<PathBuf> = None;
-    while let Some(arg) = parser.next()? {
-        match arg {
-            Long("run") => dirs.push(PathBuf::from(parser.value()?)),
-            Long("out") => out = Some(PathBuf::from(parser.value()?)),
-            Long("rows-from") => rows_from = Some(PathBuf::from(parser.value()?)),
-            Long("min-seeds") => {
-                let v = parser.value()?;
-                match v.to_str().and_then(|t| t.parse::<usize>().ok()) {
-                    Some(n) if n >= 1 => min_seeds = Some(n),
-                    _ => bail!("--min-seeds takes a whole number of at least 1, got {v:?}"),
-                }
-            }
-            Short('h') | Long("help") => {
-                println!("{USAGE}");
-                return Ok(());
-            }
-            other => return Err(other.unexpected().into()),
-        }
-    }
-    let Some(out) = out else {
-        bail!("--out DIR is required\n\n{USAGE}");
-    };
-    if dirs.is_empty() {
-        bail!("give at least one --run DIR\n\n{USAGE}");
-    }
+/// Unreadable or disagreeing runs, or an unwritable output.
+pub fn run(a: VerdictArgs) -> Result<()> {
+    let VerdictArgs {
+        runs: dirs,
+        out,
+        min_seeds,
+        rows_from,
+    } = a;
     let chosen = match &rows_from {
         Some(f) => Some(ChosenRows::parse(&read_bounded(f)?, f)?),
         None => None,
@@ -107,7 +107,7 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
         );
     }
     check_tables(&merged, &single, &runs, &dirs)?;
-    let min = min_seeds.unwrap_or(1);
+    let min = min_seeds;
     merged.grid.drop_learned_below(min);
     if let Some(chosen) = &chosen {
         chosen.restrict(&mut merged);
@@ -120,7 +120,9 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             .collect::<Vec<_>>()
             .join(" "),
         out_arg,
-        min_seeds.map_or(String::new(), |n| format!(" --min-seeds {n}"))
+        (min_seeds > 1)
+            .then(|| format!(" --min-seeds {min_seeds}"))
+            .unwrap_or_default()
             + &from
                 .as_ref()
                 .map_or(String::new(), |f| format!(" --rows-from {f}"))
@@ -190,9 +192,11 @@ fn check_tables(
     Ok(())
 }
 
+super::run_from!("verdict", Verdict);
+
 #[cfg(test)]
 mod tests {
-    use super::run;
+    use super::run_from as run;
 
     #[test]
     fn a_min_seeds_below_one_or_not_a_number_is_refused_before_anything_is_read() {
@@ -205,7 +209,7 @@ mod tests {
                 "--min-seeds",
                 bad,
             ];
-            let e = run(args.iter().map(Into::into).collect()).expect_err(bad);
+            let e = run(args).expect_err(bad);
             assert!(e.to_string().contains("--min-seeds"), "{bad}: {e}");
         }
         assert!(!std::path::Path::new("no-such-out").exists());
@@ -221,7 +225,7 @@ mod tests {
             "--rows-from",
             "no-such-verdict.csv",
         ];
-        let e = run(args.iter().map(Into::into).collect()).expect_err("no such file");
+        let e = run(args).expect_err("no such file");
         assert!(format!("{e:#}").contains("no-such-verdict.csv"), "{e:#}");
         assert!(!std::path::Path::new("no-such-out-rows").exists());
     }

@@ -234,7 +234,7 @@ fn check_combined_verdict(out: &std::path::Path) {
     // `helmsman verdict` finds every suite row in the run's table.csv.
     let verdict_out =
         std::env::temp_dir().join(format!("helmsman-quick-verdict-{}", std::process::id()));
-    helmsman_experiments::cmd::verdict::run(vec![
+    helmsman_experiments::cmd::verdict::run_from(vec![
         "--run".into(),
         out.as_os_str().to_owned(),
         "--out".into(),

@@ -62,7 +62,7 @@ fn run_option(option: &str, value: &str, out: &std::path::Path) -> anyhow::Resul
         ]
         .into_iter()
         .map(String::from)
-        .chain([format!("{o}/m.csv")])
+        .chain([o.clone()])
         .collect(),
         "evaluate" => ["--los", "--vessel", "mariner", opt, value, "--out", &o]
             .map(String::from)
@@ -81,9 +81,9 @@ fn run_option(option: &str, value: &str, out: &std::path::Path) -> anyhow::Resul
     };
     let args: Vec<OsString> = words.into_iter().map(OsString::from).collect();
     match sub {
-        "maneuver" => crate::cmd::maneuver::run(args),
-        "evaluate" => crate::cmd::evaluate::run(args),
-        _ => crate::cmd::train::run(args),
+        "maneuver" => crate::cmd::maneuver::run_from(args),
+        "evaluate" => crate::cmd::evaluate::run_from(args),
+        _ => crate::cmd::train::run_from(args),
     }
 }
 

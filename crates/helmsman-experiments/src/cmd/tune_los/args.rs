@@ -4,57 +4,144 @@
 use anyhow::{Context, Result, bail};
 use helmsman_env::VesselKind;
 use helmsman_los::{GuidanceKind, MAX_LAMBDA, MAX_LOOKAHEAD_LPP};
-use std::ffi::OsString;
 use std::path::PathBuf;
 
 use crate::tuning::{
     DEFAULT_ADAPTATION_RATIOS, DEFAULT_KAPPAS, DEFAULT_LAMBDAS, DEFAULT_LOOKAHEADS,
     DEFAULT_SIDESLIP, Grid, law_name, parse_law,
 };
-use crate::vessels;
 
-/// A list of numbers as the options take them: `0.05,0.1`.
-fn list(v: &[f64]) -> String {
-    v.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+/// A comma-separated list of numbers as an option takes it (`0.05,0.1`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Numbers(pub Vec<f64>);
+
+impl std::fmt::Display for Numbers {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v: Vec<String> = self.0.iter().map(f64::to_string).collect();
+        f.write_str(&v.join(","))
+    }
 }
 
-/// A list of booleans as the option takes them: `false,true`.
-fn bools(v: &[bool]) -> String {
-    v.iter().map(bool::to_string).collect::<Vec<_>>().join(",")
+/// A comma-separated list of distinct laws as `--guidance` takes it (`los,alos`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Laws(pub Vec<GuidanceKind>);
+
+impl std::fmt::Display for Laws {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v: Vec<&str> = self.0.iter().map(|&k| law_name(k)).collect();
+        f.write_str(&v.join(","))
+    }
 }
 
-/// The help text.
-pub fn help() -> String {
-    format!(
-        "usage: helmsman tune-los [--config FILE] [--vessel NAME]... [--guidance LAWS]
-    [--lambda L1,L2,...] [--lookahead-lpp D1,D2,...] [--kappa K1,K2,...]
-    [--adaptation-ratio R1,R2,...] [--compensate-sideslip B1,B2] --out DIR
+/// A comma-separated list of distinct booleans as `--compensate-sideslip` takes it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bools(pub Vec<bool>);
 
+impl std::fmt::Display for Bools {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v: Vec<String> = self.0.iter().map(bool::to_string).collect();
+        f.write_str(&v.join(","))
+    }
+}
+
+/// A clap value parser of a list of numbers in `(0, max]` for `option`.
+fn numbers(
+    option: &'static str,
+    max: f64,
+    unit: &'static str,
+) -> impl Fn(&str) -> std::result::Result<Numbers, String> + Clone {
+    move |s| {
+        parse_list(option, s, max, unit)
+            .map(Numbers)
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// The long description of `--help` (beside the first line, the subcommand's doc).
+pub const LONG_ABOUT: &str = "\
 Grids LOS, ILOS and ALOS on the fixed validation episodes of the experiment's training
 environment (the episodes that select the learned agents; never the benchmark path) and
 writes per law the tuning with the best mean validation return over the training
-currents; the benchmark path is scored for reference only.
+currents; the benchmark path is scored for reference only. Writes OUT/tune-los.csv (one
+row per grid point and benchmark condition), OUT/tune-los.md (the grids, the choices,
+the shipped configs/los.toml tuning and each law's wall time) and OUT/<law>-tuned.toml
+(the choices, layout of configs/los.toml).";
 
-  --config FILE             experiment (default configs/experiments/straight-line.toml)
-  --vessel NAME             mariner, container or tanker; repeatable (default: the experiment's)
-  --guidance LAWS           laws to grid, from los,ilos,alos (default all three)
-  --lambda L,...            heading poles λ, rad/s (default {})
-  --lookahead-lpp D,...     lookaheads Δ in ship lengths L_pp (default {})
-  --kappa K,...             ILOS integral gains κ, m/s (default {})
-  --adaptation-ratio R,...  ALOS adaptation gain γ = R·U/(4Δ²), U the cruise speed
-                            (R = 1 damps the linearised loop critically; default {})
-  --compensate-sideslip B,...  ILOS and ALOS also subtract the measured sideslip (true)
-                            or not, as MSS's laws (false); default {}
-  --out DIR                 writes tune-los.csv, tune-los.md and <law>-tuned.toml there",
-        list(&DEFAULT_LAMBDAS),
-        list(&DEFAULT_LOOKAHEADS),
-        list(&DEFAULT_KAPPAS),
-        list(&DEFAULT_ADAPTATION_RATIOS),
-        bools(&DEFAULT_SIDESLIP)
-    )
+/// The arguments of `helmsman tune-los` as the command line gives them (the default
+/// grids are the constants of [`crate::tuning`]); [`TuneLosArgs::checked`] makes them
+/// the [`Args`] of the search.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TuneLosArgs {
+    /// The experiment config.
+    #[arg(
+        long,
+        value_name = "FILE",
+        default_value = "configs/experiments/straight-line.toml"
+    )]
+    pub config: PathBuf,
+    /// A vessel to tune, mariner | container | tanker; repeatable [default: the
+    /// experiment's].
+    #[arg(long = "vessel", value_name = "NAME", value_parser = super::super::vessel)]
+    pub vessels: Vec<VesselKind>,
+    /// Laws to grid, from los,ilos,alos.
+    #[arg(long = "guidance", value_name = "LAWS",
+          default_value_t = Laws(vec![GuidanceKind::Los, GuidanceKind::Ilos, GuidanceKind::Alos]),
+          value_parser = |s: &str| parse_laws(s).map(Laws).map_err(|e| e.to_string()))]
+    pub laws: Laws,
+    /// Heading poles λ, rad/s (each in (0, MAX_LAMBDA]).
+    #[arg(long = "lambda", value_name = "L,...",
+          default_value_t = Numbers(DEFAULT_LAMBDAS.to_vec()),
+          value_parser = numbers("--lambda", MAX_LAMBDA, "rad/s"))]
+    pub lambdas: Numbers,
+    /// Lookaheads Δ in ship lengths L_pp (not metres).
+    #[arg(long = "lookahead-lpp", value_name = "D,...",
+          default_value_t = Numbers(DEFAULT_LOOKAHEADS.to_vec()),
+          value_parser = numbers("--lookahead-lpp", MAX_LOOKAHEAD_LPP, "L_pp"))]
+    pub lookaheads: Numbers,
+    /// ILOS integral gains κ, m/s.
+    #[arg(long = "kappa", value_name = "K,...",
+          default_value_t = Numbers(DEFAULT_KAPPAS.to_vec()),
+          value_parser = numbers("--kappa", MAX_GAIN, "m/s"))]
+    pub kappas: Numbers,
+    /// ALOS adaptation gain γ = R·U/(4Δ²), U the cruise speed (R = 1 damps the
+    /// linearised loop critically); a ratio, no unit.
+    #[arg(long = "adaptation-ratio", value_name = "R,...",
+          default_value_t = Numbers(DEFAULT_ADAPTATION_RATIOS.to_vec()),
+          value_parser = numbers("--adaptation-ratio", MAX_GAIN, "(ratio)"))]
+    pub ratios: Numbers,
+    /// ILOS and ALOS also subtract the measured sideslip (true) or not, as MSS's laws
+    /// (false).
+    #[arg(long = "compensate-sideslip", value_name = "B,...",
+          default_value_t = Bools(DEFAULT_SIDESLIP.to_vec()),
+          value_parser = |s: &str| parse_bools(s).map(Bools).map_err(|e| e.to_string()))]
+    pub sideslip: Bools,
+    /// Output folder: tune-los.csv, tune-los.md and <law>-tuned.toml are written into it.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
 }
 
-/// Parsed arguments.
+impl TuneLosArgs {
+    /// The arguments of the search, the output folder checked.
+    ///
+    /// # Errors
+    /// An `--out` that is empty or an existing file.
+    pub fn checked(self) -> Result<Args> {
+        crate::cmd::output_folder(&self.out)?;
+        Ok(Args {
+            config: self.config,
+            vessels: self.vessels,
+            laws: self.laws.0,
+            lambdas: self.lambdas.0,
+            lookaheads: self.lookaheads.0,
+            kappas: self.kappas.0,
+            ratios: self.ratios.0,
+            sideslip: self.sideslip.0,
+            out: self.out,
+        })
+    }
+}
+
+/// The checked arguments of the search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Args {
     /// Experiment config.
@@ -147,65 +234,60 @@ pub fn parse_laws(s: &str) -> Result<Vec<GuidanceKind>> {
     Ok(out)
 }
 
-/// The next option value as a string.
-fn value(p: &mut lexopt::Parser) -> Result<String> {
-    use lexopt::ValueExt as _;
-    Ok(p.value()?.string()?)
-}
-
-/// Parses the arguments; `Ok(None)` when help was asked for.
-pub fn parse(args: Vec<OsString>) -> Result<Option<Args>> {
-    use lexopt::prelude::*;
-    let mut p = lexopt::Parser::from_args(args);
-    let mut a = Args {
-        config: PathBuf::from("configs/experiments/straight-line.toml"),
-        vessels: Vec::new(),
-        laws: vec![GuidanceKind::Los, GuidanceKind::Ilos, GuidanceKind::Alos],
-        lambdas: DEFAULT_LAMBDAS.to_vec(),
-        lookaheads: DEFAULT_LOOKAHEADS.to_vec(),
-        kappas: DEFAULT_KAPPAS.to_vec(),
-        ratios: DEFAULT_ADAPTATION_RATIOS.to_vec(),
-        sideslip: DEFAULT_SIDESLIP.to_vec(),
-        out: PathBuf::new(),
-    };
-    let mut out = None::<PathBuf>;
-    while let Some(arg) = p.next()? {
-        match arg {
-            Long("config") => a.config = PathBuf::from(value(&mut p)?),
-            Long("vessel") => a.vessels.push(vessels::parse(&value(&mut p)?)?),
-            Long("guidance") => a.laws = parse_laws(&value(&mut p)?)?,
-            Long("lambda") => {
-                a.lambdas = parse_list("--lambda", &value(&mut p)?, MAX_LAMBDA, "rad/s")?;
-            }
-            Long("lookahead-lpp") => {
-                let v = value(&mut p)?;
-                a.lookaheads = parse_list("--lookahead-lpp", &v, MAX_LOOKAHEAD_LPP, "L_pp")?;
-            }
-            Long("kappa") => a.kappas = parse_list("--kappa", &value(&mut p)?, MAX_GAIN, "m/s")?,
-            Long("adaptation-ratio") => {
-                let v = value(&mut p)?;
-                a.ratios = parse_list("--adaptation-ratio", &v, MAX_GAIN, "(ratio)")?;
-            }
-            Long("compensate-sideslip") => a.sideslip = parse_bools(&value(&mut p)?)?,
-            Long("out") => out = Some(PathBuf::from(value(&mut p)?)),
-            Short('h') | Long("help") => return Ok(None),
-            other => return Err(other.unexpected().into()),
-        }
+impl Args {
+    /// The command line that repeats this search, every grid given explicitly.
+    #[must_use]
+    pub fn command_line(&self) -> String {
+        let mut words = vec![
+            "helmsman tune-los".to_owned(),
+            format!("--config {}", self.config.display()),
+        ];
+        words.extend(
+            self.vessels
+                .iter()
+                .map(|v| format!("--vessel {}", v.name())),
+        );
+        words.push(format!("--guidance {}", Laws(self.laws.clone())));
+        words.push(format!("--lambda {}", Numbers(self.lambdas.clone())));
+        words.push(format!(
+            "--lookahead-lpp {}",
+            Numbers(self.lookaheads.clone())
+        ));
+        words.push(format!("--kappa {}", Numbers(self.kappas.clone())));
+        words.push(format!(
+            "--adaptation-ratio {}",
+            Numbers(self.ratios.clone())
+        ));
+        words.push(format!(
+            "--compensate-sideslip {}",
+            Bools(self.sideslip.clone())
+        ));
+        words.push(format!("--out {}", self.out.display()));
+        words.join(" ")
     }
-    let Some(out) = out else {
-        bail!("--out is required\n\n{}", help())
-    };
-    crate::cmd::output_folder(&out)?;
-    a.out = out;
-    Ok(Some(a))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn args(s: &str) -> Result<Option<Args>> {
-        parse(s.split_whitespace().map(OsString::from).collect())
+    fn args(s: &str) -> Result<Args> {
+        let words: Vec<&str> = s.split_whitespace().collect();
+        match crate::cmd::parse("tune-los", words)? {
+            Some(crate::cmd::Command::TuneLos(a)) => a.checked(),
+            _ => anyhow::bail!("not tune-los arguments"),
+        }
+    }
+
+    /// The long help of `helmsman tune-los`.
+    fn help() -> String {
+        use clap::CommandFactory as _;
+        let mut cli = crate::cmd::Cli::command();
+        cli.build();
+        cli.find_subcommand_mut("tune-los")
+            .expect("tune-los")
+            .render_long_help()
+            .to_string()
     }
 
     #[test]
@@ -235,26 +317,35 @@ mod tests {
 
     #[test]
     fn defaults_and_overrides_reach_the_grids() {
-        let a = args("--out x").unwrap().unwrap();
+        let a = args("--out x").unwrap();
         assert_eq!(a.laws.len(), 3);
         assert_eq!(a.grid(GuidanceKind::Ilos).gains, DEFAULT_KAPPAS);
         assert_eq!(a.grid(GuidanceKind::Alos).gains, DEFAULT_ADAPTATION_RATIOS);
         assert!(a.grid(GuidanceKind::Los).gains.is_empty());
-        let a = args("--guidance ilos --kappa 3 --adaptation-ratio 2,8 --lambda 0.1 --out x")
-            .unwrap()
-            .unwrap();
+        let a =
+            args("--guidance ilos --kappa 3 --adaptation-ratio 2,8 --lambda 0.1 --out x").unwrap();
         assert_eq!(a.laws, vec![GuidanceKind::Ilos]);
         assert_eq!((a.kappas, a.ratios), (vec![3.0], vec![2.0, 8.0]));
         assert_eq!(a.lambdas, vec![0.1]);
         assert_eq!(a.lookaheads, DEFAULT_LOOKAHEADS);
         assert!(args("--kappa 1").is_err(), "--out is required");
         assert!(args("--kappa -1 --out x").is_err());
-        assert!(args("--help").unwrap().is_none());
-        assert!(help().contains("(default 0.5,1,2,4,8)"), "{}", help());
+        assert!(crate::cmd::parse("tune-los", ["--help"]).unwrap().is_none());
+        assert!(help().contains("[default: 0.5,1,2,4,8]"), "{}", help());
+        assert!(help().contains("ship lengths L_pp"), "{}", help());
         assert_eq!(a.sideslip, DEFAULT_SIDESLIP);
-        let a = args("--compensate-sideslip true --out x").unwrap().unwrap();
+        let a = args("--compensate-sideslip true --out x").unwrap();
         assert_eq!(a.grid(GuidanceKind::Alos).sideslip, [true]);
         assert!(args("--compensate-sideslip yes --out x").is_err());
         assert!(args("--compensate-sideslip true,true --out x").is_err());
+    }
+
+    /// The repeated command line parses back to the same arguments.
+    #[test]
+    fn the_command_line_repeats_the_search() {
+        let a = args("--vessel tanker --guidance alos --lambda 0.1,0.2 --out x").unwrap();
+        let line = a.command_line();
+        let rest = line.strip_prefix("helmsman tune-los ").expect(&line);
+        assert_eq!(args(rest).unwrap(), a);
     }
 }

@@ -1,11 +1,7 @@
 //! `helmsman tune-los`: a grid search of the LOS, ILOS and ALOS baselines' tunings on an
 //! experiment's *training* distribution.
 //!
-//! ```text
-//! helmsman tune-los [--config FILE] [--vessel NAME]... [--guidance LAWS]
-//!     [--lambda L1,L2,...] [--lookahead-lpp D1,D2,...] [--kappa K1,K2,...]
-//!     [--adaptation-ratio R1,R2,...] [--compensate-sideslip B1,B2] --out DIR
-//! ```
+//! Its options: `helmsman tune-los --help` ([`TuneLosArgs`]).
 //!
 //! For every law, vessel and training current of the experiment (default
 //! `configs/experiments/straight-line.toml`) and every point of the law's grid
@@ -27,7 +23,6 @@ use anyhow::Result;
 use helmsman_env::VesselKind;
 use helmsman_los::{GuidanceKind, LosConfig, LosVesselConfig};
 use helmsman_vessel::Current;
-use std::ffi::OsString;
 use std::path::Path;
 use std::time::Instant;
 
@@ -43,7 +38,7 @@ use crate::tuning::{
     vessel_scale,
 };
 use crate::workspace::{LOS_CONFIG, resolve};
-use args::parse;
+pub use args::{Bools, LONG_ABOUT, Laws, Numbers, TuneLosArgs};
 
 /// A training current that serves evaluation conditions, with their currents.
 #[derive(Debug, Clone)]
@@ -195,15 +190,9 @@ struct Note<'a> {
 ///
 /// # Errors
 /// Bad arguments, an unreadable config, or a failing sweep.
-pub fn run(raw: Vec<OsString>) -> Result<()> {
-    let command = std::iter::once("helmsman tune-los".to_owned())
-        .chain(raw.iter().map(|a| a.to_string_lossy().into_owned()))
-        .collect::<Vec<_>>()
-        .join(" ");
-    let Some(mut a) = parse(raw)? else {
-        println!("{}", args::help());
-        return Ok(());
-    };
+pub fn run(raw: TuneLosArgs) -> Result<()> {
+    let mut a = raw.checked()?;
+    let command = a.command_line();
     let config = resolve(&a.config);
     let cfg = ExperimentConfig::from_file(&config)?;
     if a.vessels.is_empty() {
@@ -257,6 +246,8 @@ pub fn run(raw: Vec<OsString>) -> Result<()> {
     eprintln!("tune-los: wrote {}", a.out.join("tune-los.md").display());
     Ok(())
 }
+
+super::run_from!("tune-los", TuneLos);
 
 #[cfg(test)]
 mod tests;

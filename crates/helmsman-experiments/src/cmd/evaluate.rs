@@ -391,7 +391,7 @@ mod tests {
             "{:#}",
             run_from(["--los", "--vessel", "mariner", "--out", ""]).expect_err("empty --out")
         );
-        assert!(e.contains("--out \"\""), "{e}");
+        assert!(e.contains("--out <DIR>"), "{e}");
         assert!(!out.exists(), "a refused evaluation wrote its folder");
     }
 }

@@ -93,6 +93,7 @@ pub struct RunJobArgs {
 
 /// The arguments of `helmsman study submit`.
 #[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct SubmitArgs {
     /// The study.
     #[command(flatten)]

@@ -140,7 +140,6 @@ pub const TABLE: &[Bound] = &[
 impl Bound {
     /// A command-line value parser for `option`: a finite number inside the bound. A
     /// value outside is refused naming the option, the value and the allowed range.
-    #[must_use]
     pub fn parser(self, option: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
         move |s| {
             let v = super::number(s)?;
@@ -149,13 +148,15 @@ impl Bound {
     }
 
     /// As [`Bound::parser`], for a whole number.
-    #[must_use]
     pub fn count_parser(
         self,
         option: &'static str,
     ) -> impl Fn(&str) -> Result<u64, String> + Clone {
         move |s| {
-            let n = super::count(s)?;
+            let n: u64 = s
+                .trim()
+                .parse()
+                .map_err(|_| format!("`{s}` is not a whole number ({})", self.allowed))?;
             self.check(option, n as f64).map_err(|e| e.to_string())?;
             Ok(n)
         }

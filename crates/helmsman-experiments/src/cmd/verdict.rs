@@ -114,19 +114,19 @@ pub fn run(a: VerdictArgs) -> Result<()> {
         chosen.restrict(&mut merged);
     }
     let verdicts = cells(&merged, &single);
+    let mut extra = String::new();
+    if min_seeds > 1 {
+        extra.push_str(&format!(" --min-seeds {min_seeds}"));
+    }
+    if let Some(f) = &from {
+        extra.push_str(&format!(" --rows-from {f}"));
+    }
     let command = format!(
-        "helmsman verdict {} --out {}{}",
+        "helmsman verdict {} --out {out_arg}{extra}",
         dirs.iter()
             .map(|d| format!("--run {}", d.display()))
             .collect::<Vec<_>>()
             .join(" "),
-        out_arg,
-        (min_seeds > 1)
-            .then(|| format!(" --min-seeds {min_seeds}"))
-            .unwrap_or_default()
-            + &from
-                .as_ref()
-                .map_or(String::new(), |f| format!(" --rows-from {f}"))
     );
     let comment = format!("# made by: {command}\n");
     let missing = without_verdict(&merged.grid.columns, &verdicts);

@@ -1,4 +1,4 @@
-//! The single-file outputs of `helmsman maneuver` and `helmsman nomoto` are written
+//! The outputs of `helmsman maneuver` and `helmsman nomoto` (fixed names in `--out`) are written
 //! through a temporary file and a rename: a rerun that fails while writing (here at a
 //! file-size limit, as a full disk would) keeps the previous good files, byte for byte,
 //! and leaves no temporary file.
@@ -76,8 +76,7 @@ fn a_failed_rerun_keeps_the_files(dir: &Path, good: &[&str], rerun: &[&str], wro
 #[test]
 fn a_failed_maneuver_rerun_keeps_the_previous_csv_and_plot() {
     let dir = temp("maneuver");
-    let csv = dir.join("m.csv");
-    let c = csv.to_str().expect("utf-8");
+    let c = dir.to_str().expect("utf-8");
     let args = |rudder| {
         vec![
             "maneuver",
@@ -92,7 +91,12 @@ fn a_failed_maneuver_rerun_keeps_the_previous_csv_and_plot() {
             c,
         ]
     };
-    a_failed_rerun_keeps_the_files(&dir, &args("5"), &args("10"), &["m.csv", "m.svg"]);
+    a_failed_rerun_keeps_the_files(
+        &dir,
+        &args("5"),
+        &args("10"),
+        &["step_mariner.csv", "step_mariner.svg"],
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -119,5 +123,54 @@ fn a_failed_nomoto_rerun_keeps_the_previous_csv_and_plot() {
         &args("10"),
         &["nomoto_mariner.csv", "nomoto_mariner.svg"],
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The command line's own rules: clap's usage errors exit 2, `--help` exits 0, a
+/// failure 1 with its cause; `completions bash` prints a script naming the subcommands.
+#[test]
+fn usage_errors_help_failures_and_completions() {
+    let bad = helmsman(
+        &["maneuver", "spin", "--vessel", "mariner", "--rudder", "5"],
+        None,
+    );
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("invalid value 'spin'") && err.contains("turning-circle"),
+        "{err}"
+    );
+    let none = helmsman(&[], None);
+    assert_eq!(none.status.code(), Some(2));
+    let help = helmsman(&["nomoto", "--help"], None);
+    assert_eq!(help.status.code(), Some(0));
+    let out = String::from_utf8_lossy(&help.stdout);
+    assert!(
+        out.contains("[default: 5000]") && out.contains("nomoto_<vessel>.csv"),
+        "{out}"
+    );
+    let dir = temp("failure");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").expect("file");
+    let f = file.to_str().expect("utf-8");
+    let failed = helmsman(&["nomoto", "--vessel", "mariner", "--out", f], None);
+    assert_eq!(failed.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&failed.stderr);
+    assert!(err.starts_with("helmsman: error: --out "), "{err}");
+    let bash = helmsman(&["completions", "bash"], None);
+    assert_eq!(bash.status.code(), Some(0));
+    let script = String::from_utf8_lossy(&bash.stdout);
+    for sub in [
+        "maneuver",
+        "nomoto",
+        "experiment",
+        "study",
+        "train",
+        "evaluate",
+        "tune-los",
+    ] {
+        assert!(script.contains(sub), "{sub} missing from the bash script");
+    }
+    assert!(script.contains("complete -F _helmsman"), "{script}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -561,7 +561,8 @@ fn residual_training_records_its_base_and_refuses_another() {
             &["--residual", base, "--authority", "0"][..],
             "--authority 0: outside",
         ),
-        (&["--authority", "0.5"][..], "--authority needs --residual"),
+        // clap's refusal: the option it needs, named.
+        (&["--authority", "0.5"][..], "--residual <LOS_FILE>"),
     ] {
         let fresh = dir.join("refused");
         let out = train(&env, &fresh, extra);

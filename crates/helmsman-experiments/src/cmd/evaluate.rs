@@ -79,7 +79,7 @@ Writes OUT/trajectory.csv, OUT/metrics.toml and OUT/plot.svg.";
 /// The arguments of `helmsman evaluate`.
 #[derive(Debug, Clone, clap::Args)]
 #[command(
-    allow_negative_numbers = true,
+    allow_negative_numbers = true, args_override_self = true,
     group = clap::ArgGroup::new("controller").required(true).args(["policy_dir", "los"])
 )]
 pub struct EvaluateArgs {

@@ -55,7 +55,7 @@ no other, and exits with status 130; a second one exits at once.";
 /// The arguments of `helmsman experiment`.
 #[derive(Debug, Clone, clap::Args)]
 #[command(
-    allow_negative_numbers = true,
+    allow_negative_numbers = true, args_override_self = true,
     override_usage = "\
 helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED] [--out DIR]

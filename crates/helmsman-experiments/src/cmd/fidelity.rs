@@ -37,7 +37,7 @@ table for each of the --top best and the named variants); prints the best few.";
 
 /// The arguments of `helmsman fidelity`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(allow_negative_numbers = true)]
+#[command(allow_negative_numbers = true, args_override_self = true)]
 pub struct FidelityArgs {
     /// Output folder: ranking.md, ranking.csv and variants/ are written into it.
     #[arg(long, value_name = "DIR", default_value = "results/fidelity")]

@@ -46,6 +46,7 @@ zigzag_tanker.csv), and a plot (trajectory, heading, rudder) to OUT/<maneuver>_<
 #[derive(Debug, Clone, clap::Args)]
 #[command(
     allow_negative_numbers = true,
+    args_override_self = true,
     after_help = "\
 If the vessel state diverges (the container ship capsizes at high shaft speeds with a
 large rudder), the rows up to the last finite state are written and the command fails,

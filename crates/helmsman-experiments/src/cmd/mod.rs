@@ -252,6 +252,22 @@ mod tests {
         }
     }
 
+    /// As before clap: a repeated option's last value counts, a list option collects.
+    #[test]
+    fn a_repeated_option_takes_its_last_value_and_a_list_collects() {
+        let args = ["--env", "e", "--out", "o", "--episodes", "1", "--episodes", "60"];
+        let Some(Command::Train(t)) = parse("train", args).expect("parses") else {
+            panic!("train");
+        };
+        assert_eq!(t.episodes, 60);
+        let args = ["--run", "a", "--run", "b", "--out", "o", "--out", "p"];
+        let Some(Command::Verdict(v)) = parse("verdict", args).expect("parses") else {
+            panic!("verdict");
+        };
+        assert_eq!(v.runs.len(), 2);
+        assert_eq!(v.out, std::path::PathBuf::from("p"));
+    }
+
     #[test]
     fn usage_errors_and_help_are_told_apart() {
         assert!(parse("nomoto", ["--help"]).expect("help").is_none());

@@ -23,7 +23,7 @@ squares, and prints
 
 /// The arguments of `helmsman nomoto`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(allow_negative_numbers = true)]
+#[command(allow_negative_numbers = true, args_override_self = true)]
 pub struct NomotoArgs {
     /// The vessel: mariner | tanker | container.
     #[arg(long, value_name = "NAME", value_parser = super::vessel)]

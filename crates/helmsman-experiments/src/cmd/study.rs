@@ -43,6 +43,7 @@ pub enum Action {
 
 /// The study an action works on, and its results folder.
 #[derive(Debug, Clone, clap::Args)]
+#[command(allow_negative_numbers = true, args_override_self = true)]
 pub struct StudyTarget {
     /// A shipped study (configs/studies/NAME.toml) or a study file.
     #[arg(value_name = "STUDY")]
@@ -93,7 +94,7 @@ pub struct RunJobArgs {
 
 /// The arguments of `helmsman study submit`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(allow_negative_numbers = true)]
+#[command(allow_negative_numbers = true, args_override_self = true)]
 pub struct SubmitArgs {
     /// The study.
     #[command(flatten)]

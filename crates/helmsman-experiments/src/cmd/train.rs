@@ -63,7 +63,7 @@ a second Ctrl-C exits at once.";
 
 /// The arguments of `helmsman train`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(allow_negative_numbers = true)]
+#[command(allow_negative_numbers = true, args_override_self = true)]
 pub struct TrainArgs {
     /// The environment config (e.g. configs/envs/straight-minimal.toml).
     #[arg(long = "env", value_name = "FILE")]

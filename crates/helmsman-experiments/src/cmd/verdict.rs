@@ -29,7 +29,7 @@ working folder (the workspace root under `cargo xtask helmsman verdict`).";
 
 /// The arguments of `helmsman verdict`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(allow_negative_numbers = true)]
+#[command(allow_negative_numbers = true, args_override_self = true)]
 pub struct VerdictArgs {
     /// An experiment's output folder (holding suite-runs.csv and table.csv), e.g.
     /// results/straight-line-residual-5seeds; give one per run, in the order their

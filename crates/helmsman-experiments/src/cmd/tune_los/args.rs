@@ -71,7 +71,7 @@ the shipped configs/los.toml tuning and each law's wall time) and OUT/<law>-tune
 /// grids are the constants of [`crate::tuning`]); [`TuneLosArgs::checked`] makes them
 /// the [`Args`] of the search.
 #[derive(Debug, Clone, clap::Args)]
-#[command(allow_negative_numbers = true)]
+#[command(allow_negative_numbers = true, args_override_self = true)]
 pub struct TuneLosArgs {
     /// The experiment config.
     #[arg(

@@ -255,7 +255,16 @@ mod tests {
     /// As before clap: a repeated option's last value counts, a list option collects.
     #[test]
     fn a_repeated_option_takes_its_last_value_and_a_list_collects() {
-        let args = ["--env", "e", "--out", "o", "--episodes", "1", "--episodes", "60"];
+        let args = [
+            "--env",
+            "e",
+            "--out",
+            "o",
+            "--episodes",
+            "1",
+            "--episodes",
+            "60",
+        ];
         let Some(Command::Train(t)) = parse("train", args).expect("parses") else {
             panic!("train");
         };

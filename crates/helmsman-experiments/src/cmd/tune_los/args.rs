@@ -89,23 +89,23 @@ pub struct TuneLosArgs {
           default_value_t = Laws(vec![GuidanceKind::Los, GuidanceKind::Ilos, GuidanceKind::Alos]),
           value_parser = |s: &str| parse_laws(s).map(Laws).map_err(|e| e.to_string()))]
     pub laws: Laws,
-    /// Heading poles λ, rad/s (each in (0, MAX_LAMBDA]).
+    /// Heading poles λ, rad/s (each in (0, 10]).
     #[arg(long = "lambda", value_name = "L,...",
           default_value_t = Numbers(DEFAULT_LAMBDAS.to_vec()),
           value_parser = numbers("--lambda", MAX_LAMBDA, "rad/s"))]
     pub lambdas: Numbers,
-    /// Lookaheads Δ in ship lengths L_pp (not metres).
+    /// Lookaheads Δ in ship lengths L_pp, not metres (each in (0, 100]).
     #[arg(long = "lookahead-lpp", value_name = "D,...",
           default_value_t = Numbers(DEFAULT_LOOKAHEADS.to_vec()),
           value_parser = numbers("--lookahead-lpp", MAX_LOOKAHEAD_LPP, "L_pp"))]
     pub lookaheads: Numbers,
-    /// ILOS integral gains κ, m/s.
+    /// ILOS integral gains κ, m/s (each in (0, 1000]).
     #[arg(long = "kappa", value_name = "K,...",
           default_value_t = Numbers(DEFAULT_KAPPAS.to_vec()),
           value_parser = numbers("--kappa", MAX_GAIN, "m/s"))]
     pub kappas: Numbers,
     /// ALOS adaptation gain γ = R·U/(4Δ²), U the cruise speed (R = 1 damps the
-    /// linearised loop critically); a ratio, no unit.
+    /// linearised loop critically); a ratio, no unit (each in (0, 1000]).
     #[arg(long = "adaptation-ratio", value_name = "R,...",
           default_value_t = Numbers(DEFAULT_ADAPTATION_RATIOS.to_vec()),
           value_parser = numbers("--adaptation-ratio", MAX_GAIN, "(ratio)"))]
@@ -334,6 +334,15 @@ mod tests {
         assert!(crate::cmd::parse("tune-los", ["--help"]).unwrap().is_none());
         assert!(help().contains("[default: 0.5,1,2,4,8]"), "{}", help());
         assert!(help().contains("ship lengths L_pp"), "{}", help());
+        // The ranges the help states are the ones the parsers apply.
+        for (range, max) in [
+            ("(0, 10])", MAX_LAMBDA),
+            ("(0, 100])", MAX_LOOKAHEAD_LPP),
+            ("(0, 1000])", MAX_GAIN),
+        ] {
+            assert!(help().contains(range), "{range}: {}", help());
+            assert!(range.contains(&format!("{max}]")), "{range} is not {max}");
+        }
         assert_eq!(a.sideslip, DEFAULT_SIDESLIP);
         let a = args("--compensate-sideslip true --out x").unwrap();
         assert_eq!(a.grid(GuidanceKind::Alos).sideslip, [true]);

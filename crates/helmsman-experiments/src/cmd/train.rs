@@ -202,3 +202,26 @@ fn residual_config(los: Option<PathBuf>, authority: Option<f64>) -> Result<Optio
 }
 
 super::run_from!("train", Train);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The defaults that `--help` states in words are the ones `run` applies.
+    #[test]
+    fn the_help_states_the_defaults_run_applies() {
+        use clap::CommandFactory as _;
+        let mut cli = super::super::Cli::command();
+        cli.build();
+        let help = cli
+            .find_subcommand_mut("train")
+            .expect("train")
+            .render_long_help()
+            .to_string();
+        let authority = ResidualConfig::default().authority;
+        assert!(help.contains(&format!("[default: {authority}]")), "{help}");
+        assert!(help.contains(&format!("[default: {DEFAULT_AGENT}]")), "{help}");
+        let r = residual_config(Some(PathBuf::from("los.toml")), None).expect("residual");
+        assert_eq!(r.map(|r| r.authority), Some(authority));
+    }
+}

@@ -79,10 +79,11 @@ pub struct ExperimentArgs {
     pub retrain: bool,
     /// Score the study's rows on the report starts of SEED instead of the study
     /// digest's (trains nothing new: finished runs and tunings are reused), into
-    /// <results>/report-seed-SEED/.
+    /// `<results>/report-seed-SEED/`.
     #[arg(long, value_name = "SEED")]
     pub report_seed: Option<u64>,
-    /// The study's results folder [default: results/<study>[-quick]]; one study only.
+    /// The study's results folder [default: `results/<study>[-quick]`]; one study
+    /// only.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// An experiment config of the older drivers.
@@ -96,7 +97,7 @@ pub struct ExperimentArgs {
     pub dry_run: bool,
     /// Evaluate the finished runs of straight-line or curved on a second multi-start
     /// suite, its starts drawn from SEED instead of the config's suite_seed, into
-    /// <output>-holdout-SEED/ beside the output folder (suite.csv, verdicts.csv,
+    /// `<output>-holdout-SEED/` beside the output folder (suite.csv, verdicts.csv,
     /// suite-runs.csv and a copy of table.csv); trains nothing.
     #[arg(long, value_name = "SEED")]
     pub holdout_suite: Option<u64>,
@@ -278,3 +279,47 @@ fn run_studies(
 }
 
 super::run_from!("experiment", Experiment);
+
+#[cfg(test)]
+mod tests {
+    use super::run_from;
+
+    /// Options that do not apply are refused before anything runs.
+    #[test]
+    fn options_that_do_not_apply_are_refused() {
+        for (args, says) in [
+            (
+                &["straight-line", "--dry-run"][..],
+                "--dry-run applies to --executor slurm",
+            ),
+            (
+                &["straight-line", "--study", "s.toml"][..],
+                "cannot be used with",
+            ),
+            (
+                &["--study", "s.toml", "--config", "c.toml"][..],
+                "cannot be used with",
+            ),
+            (&["all", "--out", "o"][..], "`all` runs several"),
+            (
+                &["training", "--report-seed", "3"][..],
+                "--report-seed applies to studies",
+            ),
+            (&["training", "--out", "o"][..], "--out applies to studies"),
+            (
+                &["training", "--executor", "slurm"][..],
+                "`training` is none",
+            ),
+            (
+                &["straight-line", "--executor", "slurm", "--retrain"][..],
+                "no --retrain",
+            ),
+            (&["--executor", "pbs", "curved"][..], "invalid value 'pbs'"),
+            (&[][..], "give a NAME or --study FILE"),
+        ] {
+            let e = format!("{:#}", run_from(args).expect_err(says));
+            assert!(e.contains(says), "{args:?}: {e}");
+        }
+        assert!(!std::path::Path::new("o").exists());
+    }
+}

@@ -95,7 +95,7 @@ pub struct ManeuverArgs {
     /// state and of the shaft command, rpm [default: 80].
     #[arg(long, value_name = "RPM", value_parser = super::number)]
     pub shaft_rpm: Option<f64>,
-    /// Output folder: <maneuver>_<vessel>.csv and <maneuver>_<vessel>.svg are written
+    /// Output folder: `<maneuver>_<vessel>.csv` and `<maneuver>_<vessel>.svg` are written
     /// into it.
     #[arg(long, value_name = "DIR", default_value = "results/maneuver")]
     pub out: PathBuf,

@@ -38,7 +38,8 @@ pub struct NomotoArgs {
     /// RK4 step and sampling interval, s.
     #[arg(long, value_name = "S", default_value_t = 0.1, value_parser = super::number)]
     pub dt: f64,
-    /// Output folder: nomoto_<vessel>.csv and nomoto_<vessel>.svg are written into it.
+    /// Output folder: `nomoto_<vessel>.csv` and `nomoto_<vessel>.svg` are written into
+    /// it.
     #[arg(long, value_name = "DIR", default_value = "results/nomoto")]
     pub out: PathBuf,
 }

@@ -35,7 +35,7 @@ pub enum Action {
     /// Score, judge and report; refuses, naming them, while any tuning or run is
     /// missing.
     Report(StudyTarget),
-    /// Write <results>/slurm/{tune,train,report}.sbatch for the jobs not yet done and
+    /// Write `<results>/slurm/{tune,train,report}.sbatch` for the jobs not yet done and
     /// submit them with sbatch (tunings, then trainings, then the report with
     /// --dependency=afterok); prints the job ids.
     Submit(SubmitArgs),
@@ -51,7 +51,7 @@ pub struct StudyTarget {
     /// The study's tiny version (as `helmsman experiment NAME --quick`).
     #[arg(long)]
     pub quick: bool,
-    /// Results folder [default: results/<study>[-quick]]; on a cluster, one that every
+    /// Results folder [default: `results/<study>[-quick]`]; on a cluster, one that every
     /// node sees.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,

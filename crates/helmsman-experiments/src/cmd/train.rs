@@ -220,7 +220,10 @@ mod tests {
             .to_string();
         let authority = ResidualConfig::default().authority;
         assert!(help.contains(&format!("[default: {authority}]")), "{help}");
-        assert!(help.contains(&format!("[default: {DEFAULT_AGENT}]")), "{help}");
+        assert!(
+            help.contains(&format!("[default: {DEFAULT_AGENT}]")),
+            "{help}"
+        );
         let r = residual_config(Some(PathBuf::from("los.toml")), None).expect("residual");
         assert_eq!(r.map(|r| r.authority), Some(authority));
     }

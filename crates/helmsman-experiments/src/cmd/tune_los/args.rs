@@ -69,7 +69,7 @@ the shipped configs/los.toml tuning and each law's wall time) and OUT/<law>-tune
 
 /// The arguments of `helmsman tune-los` as the command line gives them (the default
 /// grids are the constants of [`crate::tuning`]); [`TuneLosArgs::checked`] makes them
-/// the [`Args`] of the search.
+/// the `Args` of the search.
 #[derive(Debug, Clone, clap::Args)]
 #[command(allow_negative_numbers = true, args_override_self = true)]
 pub struct TuneLosArgs {
@@ -116,7 +116,8 @@ pub struct TuneLosArgs {
           default_value_t = Bools(DEFAULT_SIDESLIP.to_vec()),
           value_parser = |s: &str| parse_bools(s).map(Bools).map_err(|e| e.to_string()))]
     pub sideslip: Bools,
-    /// Output folder: tune-los.csv, tune-los.md and <law>-tuned.toml are written into it.
+    /// Output folder: tune-los.csv, tune-los.md and `<law>-tuned.toml` are written into
+    /// it.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }

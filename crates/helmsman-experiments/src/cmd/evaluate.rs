@@ -94,7 +94,14 @@ pub struct EvaluateArgs {
     /// is evaluated on the vessel its run was trained on (its env.toml).
     #[arg(long, value_name = "NAME", value_parser = super::vessel)]
     pub vessel: Option<VesselKind>,
-    /// The benchmark path.
+    /// Run on the benchmark of a study, as its thesis-start row does: its path (with the
+    /// study's tanker scale and circle of acceptance), time limit and, for LOS, its fitting
+    /// environment; STUDY is a shipped study's name (straight-line: Table 4, curved:
+    /// Table 5) or a study file. The numbers then compare with the study's tables.
+    #[arg(long, value_name = "STUDY",
+          conflicts_with_all = ["path", "scale", "acceptance_radius", "time_limit"])]
+    pub benchmark: Option<String>,
+    /// The benchmark path (without --benchmark).
     #[arg(long, value_enum, value_name = "PATH", default_value_t = BenchPath::Table2)]
     pub path: BenchPath,
     /// The factor on the path's waypoints (> 0; 1 is the thesis's path).
@@ -153,7 +160,7 @@ fn controller(
     policy_dir: Option<PathBuf>,
     los: bool,
     vessel: Option<VesselKind>,
-    bench: &PathConfig,
+    bench: &Bench,
     actuator: Option<RudderActuator>,
 ) -> Result<(PathFollowingEnv, Box<dyn Policy<StepInfo>>, String)> {
     let with = |mut base: EnvConfig| {
@@ -164,7 +171,7 @@ fn controller(
         (Some(dir), false) => {
             let run = RunDir::new(&dir);
             let base = with(finished_env(&run)?);
-            let env = with_recorded_residual(eval_env(&base, bench)?, &run)?;
+            let env = with_recorded_residual(eval_env(&base, &bench.path_of(base.vessel)?)?, &run)?;
             let pol = load_policy(&run, env.observation_space().dim())?;
             if matches!(pol, crate::baselines::residual::OrZero::ZeroCorrection) {
                 eprintln!(
@@ -182,17 +189,85 @@ fn controller(
         }
         (None, true) => {
             let kind = vessel.context("--los needs --vessel")?;
-            let base = with(EnvConfig {
-                vessel: kind,
-                ..EnvConfig::default()
-            });
+            let base = with(bench.los_env(kind)?);
             (
-                eval_env(&base, bench)?,
+                eval_env(&base, &bench.path_of(kind)?)?,
                 Box::new(LosPolicy::new(los_autopilot(kind)?)),
                 "LOS".to_owned(),
             )
         }
         _ => bail!("give exactly one of --policy RUN_DIR and --los"),
+    })
+}
+
+/// The benchmark an evaluation runs on: the options' path, or a study's.
+enum Bench {
+    /// `--path`, `--scale`, `--acceptance-radius`, `--time-limit`.
+    Options(PathConfig, f64),
+    /// `--benchmark STUDY`.
+    Study(Box<crate::study::file::Resolved>),
+}
+
+impl Bench {
+    /// The study's benchmark of `vessel`.
+    fn study(
+        r: &crate::study::file::Resolved,
+        vessel: VesselKind,
+    ) -> Result<crate::study::plan::VesselBenchmark> {
+        crate::study::plan::benchmark(r, vessel)
+            .with_context(|| format!("--benchmark {}", r.file.display()))
+    }
+
+    /// The path `vessel` runs on.
+    fn path_of(&self, vessel: VesselKind) -> Result<PathConfig> {
+        match self {
+            Self::Options(p, _) => Ok(p.clone()),
+            Self::Study(r) => Ok(Self::study(r, vessel)?.path),
+        }
+    }
+
+    /// The environment LOS runs in: the study's fitting environment of the vessel, or
+    /// the defaults.
+    fn los_env(&self, vessel: VesselKind) -> Result<EnvConfig> {
+        match self {
+            Self::Options(..) => Ok(EnvConfig {
+                vessel,
+                ..EnvConfig::default()
+            }),
+            Self::Study(r) => Ok(Self::study(r, vessel)?.env),
+        }
+    }
+
+    /// The time limit of the run, s.
+    fn time_limit(&self, vessel: VesselKind) -> Result<f64> {
+        match self {
+            Self::Options(_, t) => Ok(*t),
+            Self::Study(r) => Ok(Self::study(r, vessel)?.time_limit),
+        }
+    }
+
+    /// How the note names it.
+    fn describe(&self, path: &str, scale: f64) -> String {
+        match self {
+            Self::Options(..) => format!("path {path} ×{scale}"),
+            Self::Study(r) => format!("the benchmark of study {}", r.file.display()),
+        }
+    }
+}
+
+/// The study `--benchmark` names: a shipped study's name, or a file.
+fn benchmark_study(name: &str) -> Result<crate::study::file::Resolved> {
+    let given = std::path::Path::new(name);
+    let file = if given.extension().is_some_and(|e| e == "toml") || given.is_file() {
+        given.to_path_buf()
+    } else {
+        crate::workspace::resolve(&crate::study::shipped(name))
+    };
+    crate::study::file::load(&file).with_context(|| {
+        format!(
+            "--benchmark {name}: not a study file, nor a shipped study ({})",
+            crate::study::shipped_names().join(", ")
+        )
     })
 }
 
@@ -249,6 +324,7 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         time_limit: limit,
         actuator,
         out,
+        benchmark,
     } = a;
     let rudder = actuator.map(RudderActuator::from);
     super::output_folder(&out)?;
@@ -260,31 +336,36 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         );
     }
     let (speed, dir_deg) = (speed.unwrap_or(0.0), dir_deg.unwrap_or(0.0));
-    let bench = match path {
-        BenchPath::Table2 => PathConfig {
-            acceptance_radius: radius,
-            ..PathConfig::table2(scale)
-        },
-        BenchPath::Table3 if radius.is_some() => {
+    let bench = match (benchmark, path) {
+        (Some(name), _) => Bench::Study(Box::new(benchmark_study(&name)?)),
+        (None, BenchPath::Table2) => Bench::Options(
+            PathConfig {
+                acceptance_radius: radius,
+                ..PathConfig::table2(scale)
+            },
+            limit,
+        ),
+        (None, BenchPath::Table3) if radius.is_some() => {
             bail!("--acceptance-radius applies to table2 only")
         }
-        BenchPath::Table3 => PathConfig::table3(scale),
+        (None, BenchPath::Table3) => Bench::Options(PathConfig::table3(scale), limit),
     };
-    let path = path.name();
+    let (mut env, mut policy, label) = controller(policy_dir, los, vessel, &bench, rudder)?;
+    let kind = env.config().vessel;
     let sc = EvalScenario {
         current: helmsman_vessel::Current {
             speed,
             direction: dir_deg.to_radians(),
         },
-        time_limit: limit,
+        time_limit: bench.time_limit(kind)?,
         ssec: ssec.then(helmsman_env::SsecConfig::default),
         ..EvalScenario::default()
     };
-    let (mut env, mut policy, label) = controller(policy_dir, los, vessel, &bench, rudder)?;
-    let kind = env.config().vessel;
     let res = run_eval(&mut env, policy.as_mut(), &sc)?;
+    let on = bench.describe(path.name(), scale);
+    let path = path.name();
     let note = format!(
-        "# evaluate: {label}; path {path} ×{scale}; current {speed} m/s towards {dir_deg}°; ssec {ssec}; rudder actuator {}; git {}\n",
+        "# evaluate: {label}; {on}; current {speed} m/s towards {dir_deg}°; ssec {ssec}; rudder actuator {}; git {}\n",
         env.config().rudder_actuator.name(),
         git_revision()
     );
@@ -296,7 +377,7 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         None => metrics_toml(&note, &res.metrics),
     };
     write_text(&out.join("metrics.toml"), &text)?;
-    let poly = path_polyline(&bench)?;
+    let poly = path_polyline(&bench.path_of(kind)?)?;
     let fig = comparison_figure(
         &format!("{label} on {path}"),
         &poly,
@@ -393,5 +474,46 @@ mod tests {
         );
         assert!(e.contains("--out <DIR>"), "{e}");
         assert!(!out.exists(), "a refused evaluation wrote its folder");
+    }
+
+    /// `--benchmark STUDY` runs the study's thesis-start episode: LOS on the Mariner there
+    /// scores what the shipped straight-line result's `LOS` row scored at 0 m/s, bit for
+    /// bit; it refuses the options it replaces and a study it cannot find.
+    #[test]
+    fn the_benchmark_of_a_study_gives_its_thesis_start_row() {
+        let out = std::env::temp_dir().join(format!("helmsman-eval-bench-{}", std::process::id()));
+        let o = out.display().to_string();
+        run_from(args(&format!(
+            "--los --vessel mariner --benchmark straight-line --out {o}"
+        )))
+        .expect("evaluates");
+        let metrics = std::fs::read_to_string(out.join("metrics.toml")).expect("metrics");
+        let reward = metrics
+            .lines()
+            .find_map(|l| l.strip_prefix("cumulative_gaussian_reward = "))
+            .expect("a reward");
+        let shipped = std::fs::read_to_string(crate::workspace::resolve(
+            "docs/results/straight-line/runs.csv".as_ref(),
+        ))
+        .expect("shipped runs.csv");
+        let row = shipped
+            .lines()
+            .find(|l| l.starts_with("mariner-0ms,LOS,fixed,,thesis-start,0,"))
+            .expect("the shipped LOS row");
+        assert_eq!(Some(reward), row.split(',').nth(6), "{row}");
+        for (cmd, says) in [
+            (
+                format!("--los --vessel mariner --benchmark curved --time-limit 10 --out {o}"),
+                "--time-limit",
+            ),
+            (
+                format!("--los --vessel mariner --benchmark no-such-study --out {o}-x"),
+                "nor a shipped study",
+            ),
+        ] {
+            let e = format!("{:#}", run_from(args(&cmd)).expect_err(&cmd));
+            assert!(e.contains(says), "{cmd}: {e}");
+        }
+        let _ = std::fs::remove_dir_all(&out);
     }
 }

@@ -275,6 +275,10 @@ mod tests {
         };
         assert_eq!(v.runs.len(), 2);
         assert_eq!(v.out, std::path::PathBuf::from("p"));
+        assert_eq!(
+            v.min_seeds, 3,
+            "the documented verdicts' rule is the default"
+        );
     }
 
     #[test]

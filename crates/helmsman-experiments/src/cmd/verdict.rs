@@ -41,8 +41,8 @@ pub struct VerdictArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// A learned row is a candidate in a cell only with at least N training seeds there
-    /// (≥ 1; 1: every row).
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = min_seeds)]
+    /// (≥ 1; 1: every row; the default 3 is what every documented verdict used).
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = min_seeds)]
     pub min_seeds: usize,
     /// Score, in each cell, only the learned row that an earlier verdict's verdict.csv
     /// chose (its run, or that run's RUN-holdout-SEED output), instead of choosing the
@@ -115,9 +115,8 @@ pub fn run(a: VerdictArgs) -> Result<()> {
     }
     let verdicts = cells(&merged, &single);
     let mut extra = String::new();
-    if min_seeds > 1 {
-        extra.push_str(&format!(" --min-seeds {min_seeds}"));
-    }
+    // Always written: a reader of the file needs no default to know what was asked.
+    extra.push_str(&format!(" --min-seeds {min_seeds}"));
     if let Some(f) = &from {
         extra.push_str(&format!(" --rows-from {f}"));
     }
@@ -261,6 +260,8 @@ mod tests {
             args.extend(["--run".into(), r.as_os_str().to_owned()]);
         }
         args.extend(["--out".into(), out.as_os_str().to_owned()]);
+        // The synthetic runs have one seed per row.
+        args.extend(["--min-seeds".into(), "1".into()]);
         run(args)
     }
 

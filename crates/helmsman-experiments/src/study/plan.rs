@@ -304,12 +304,37 @@ fn ssec(s: &Study) -> SsecConfig {
 }
 
 /// The benchmark path of a vessel.
-/// The benchmark of a resolved study for one vessel, as its report runs meet it: the
-/// path (with the study's tanker scale and circle of acceptance, in metres) and the time
-/// limit of a run, s. `helmsman evaluate --benchmark STUDY` runs one episode on it.
-#[must_use]
-pub fn benchmark(r: &Resolved, vessel: VesselKind) -> (PathConfig, f64) {
-    (benchmark_path(&r.study, vessel), r.study.benchmark.time_limit)
+/// A study's benchmark for one vessel, as its report and thesis-start runs meet it.
+#[derive(Debug, Clone)]
+pub struct VesselBenchmark {
+    /// The environment a classical controller is scored in (the study's fitting
+    /// environment of the vessel; the current is the scenario's).
+    pub env: EnvConfig,
+    /// The benchmark path, with the study's tanker scale and circle of acceptance (m).
+    pub path: PathConfig,
+    /// Time limit of a run, s.
+    pub time_limit: f64,
+}
+
+/// The benchmark of a resolved study for `vessel` (`helmsman evaluate --benchmark`
+/// runs one episode on it, comparable with the study's thesis-start row).
+///
+/// # Errors
+/// The study's fitting environment cannot be read, or the study has no cell of `vessel`.
+pub fn benchmark(r: &Resolved, vessel: VesselKind) -> Result<VesselBenchmark> {
+    let cell = cells(&r.study, Path::new(""))?
+        .into_iter()
+        .find(|c| c.vessel == vessel)
+        .ok_or_else(|| Error::OutOfRange {
+            field: "--vessel".into(),
+            value: vessel.name().into(),
+            allowed: "a vessel of the study's cells",
+        })?;
+    Ok(VesselBenchmark {
+        env: cell.fitting,
+        path: cell.path,
+        time_limit: r.study.benchmark.time_limit,
+    })
 }
 
 fn benchmark_path(s: &Study, vessel: VesselKind) -> PathConfig {

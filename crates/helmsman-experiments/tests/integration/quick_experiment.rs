@@ -239,6 +239,9 @@ fn check_combined_verdict(out: &std::path::Path) {
         out.as_os_str().to_owned(),
         "--out".into(),
         verdict_out.as_os_str().to_owned(),
+        // The quick experiment trains one seed per row.
+        "--min-seeds".into(),
+        "1".into(),
     ])
     .expect("a verdict over the quick experiment");
     assert!(verdict_out.join("verdict.csv").is_file());

@@ -83,7 +83,9 @@ impl DdpgAgent {
     /// # Errors
     /// The configuration's errors (see [`DdpgConfig::validate`]);
     /// [`DdpgError::OutOfRange`] for zero `obs_dim`; [`DdpgError::ActionBoundsLength`] or
-    /// [`DdpgError::ActionBound`] for action bounds that are not finite with `low < high`.
+    /// [`DdpgError::ActionBound`] for action bounds that are not finite with `low < high`;
+    /// [`DdpgError::Memory`] for an agent above the memory limit
+    /// ([`DdpgConfig::check_memory`]).
     pub fn new(
         config: DdpgConfig,
         obs_dim: usize,
@@ -114,6 +116,8 @@ impl DdpgAgent {
             }
         }
         let action_dim = low.len();
+        // Estimated and refused above the memory limit before anything is allocated.
+        config.check_memory(obs_dim, action_dim, 1)?;
         tch::set_num_threads(config.threads as i32);
         let (device, device_note) = resolve_device(config.device);
         let actor_layout = Layout::new(

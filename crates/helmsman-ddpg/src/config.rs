@@ -197,6 +197,13 @@ const MAX_BATCH: usize = 65_536;
 /// Largest replay capacity, transitions.
 const MAX_REPLAY: usize = 10_000_000;
 
+/// Copies of each network's parameters an agent holds: online, target, gradient and
+/// Adam's two moments.
+const PARAM_COPIES: u64 = 5;
+/// Activations of one update per minibatch row and hidden unit (the actor and critic
+/// forward and backward passes, and the target networks'), a generous count.
+const ACTIVATION_COPIES: u64 = 12;
+
 fn out_of_range(field: &'static str, value: f64, allowed: &'static str) -> Result<(), DdpgError> {
     Err(DdpgError::OutOfRange {
         field,
@@ -240,6 +247,64 @@ impl DdpgConfig {
                 source,
             })?;
         }
+        Ok(())
+    }
+
+    /// The estimated memory of one agent of this configuration for observations of
+    /// `obs_dim` and actions of `action_dim` components, bytes: its replay buffer
+    /// (`replay_capacity` × (2 `obs_dim` + `action_dim` + 1) `f32` and three flags per
+    /// transition), its networks (parameters of the actor and the critic, two critics
+    /// for TD3, five copies each: online, target, gradient, Adam's moments; `f32`) and
+    /// the activations of one update (`batch_size` × hidden widths, twelve copies).
+    /// Saturating: an absurd configuration estimates `u64::MAX`.
+    #[must_use]
+    pub fn memory_estimate(&self, obs_dim: usize, action_dim: usize) -> u64 {
+        let (o, a) = (obs_dim as u64, action_dim as u64);
+        let [h1, h2] = self.actor_hidden.map(|w| w as u64);
+        let [c1, c2] = self.critic_hidden.map(|w| w as u64);
+        let mul = u64::saturating_mul;
+        let sum = |v: &[u64]| v.iter().fold(0u64, |t, &x| t.saturating_add(x));
+        let transition = sum(&[mul(4, sum(&[mul(2, o), a, 1])), 3]);
+        let replay = mul(self.replay_capacity as u64, transition);
+        let actor = sum(&[mul(h1, o), h1, mul(h2, h1), h2, mul(a, h2), a]);
+        let critic = sum(&[mul(c1, o), c1, mul(c2, c1), mul(c2, a), c2, c2, 1]);
+        let critics = if self.td3.is_some() { 2 } else { 1 };
+        let params = mul(mul(4, PARAM_COPIES), sum(&[actor, mul(critics, critic)]));
+        let widths = sum(&[h1, h2, mul(critics, sum(&[c1, c2]))]);
+        let activations = mul(mul(4 * ACTIVATION_COPIES, self.batch_size as u64), widths);
+        sum(&[replay, params, activations])
+    }
+
+    /// Refuses a population of `members` agents of this configuration (1 for one agent)
+    /// whose [`DdpgConfig::memory_estimate`] exceeds the memory limit
+    /// ([`helmsman_env::memory`]), before anything is allocated.
+    ///
+    /// # Errors
+    /// [`DdpgError::Memory`] naming the estimate, the figures it is sized by and the
+    /// limit.
+    pub fn check_memory(
+        &self,
+        obs_dim: usize,
+        action_dim: usize,
+        members: usize,
+    ) -> Result<(), DdpgError> {
+        let one = self.memory_estimate(obs_dim, action_dim);
+        let bytes = one.saturating_mul(members as u64);
+        helmsman_env::memory::check_memory(
+            || {
+                let agent = format!(
+                    "replay_capacity = {}, actor_hidden = {:?}, critic_hidden = {:?}, \
+                     batch_size = {}, {obs_dim} observations, {action_dim} actions",
+                    self.replay_capacity, self.actor_hidden, self.critic_hidden, self.batch_size
+                );
+                if members == 1 {
+                    format!("a DDPG agent ({agent})")
+                } else {
+                    format!("a population of {members} DDPG agents ({agent} each)")
+                }
+            },
+            bytes,
+        )?;
         Ok(())
     }
 
@@ -332,5 +397,63 @@ impl DdpgConfig {
             return Err(DdpgError::Seed { seed: self.seed });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use helmsman_env::memory::DEFAULT_MEMORY_LIMIT;
+
+    /// The shipped default agent of a 6-observation, 1-action task fits the default limit
+    /// many times over; its estimate counts the replay buffer and the networks.
+    #[test]
+    fn the_memory_estimate_counts_replay_networks_and_activations() {
+        let c = DdpgConfig::default();
+        let est = c.memory_estimate(6, 1);
+        let replay = 1_000_000 * (4 * (2 * 6 + 1 + 1) + 3);
+        assert!(est > replay && est < DEFAULT_MEMORY_LIMIT / 8, "{est}");
+        // TD3's second critic, a wider network and a larger buffer all cost more.
+        let td3 = DdpgConfig {
+            td3: Some(Td3Config::default()),
+            ..c.clone()
+        };
+        assert!(td3.memory_estimate(6, 1) > est);
+        let wide = DdpgConfig {
+            actor_hidden: [4096, 4096],
+            ..c.clone()
+        };
+        assert!(wide.memory_estimate(6, 1) > est + 5 * 4 * 4096 * 4096);
+        assert_eq!(c.memory_estimate(usize::MAX, 1), u64::MAX);
+    }
+
+    /// An agent or a population above the limit is refused naming the estimate, the
+    /// figures it is sized by and the limit; a population is the members' sum.
+    #[test]
+    fn agents_and_populations_above_the_memory_limit_are_refused() {
+        let big = DdpgConfig {
+            replay_capacity: MAX_REPLAY,
+            ..DdpgConfig::default()
+        };
+        big.validate().expect("a valid configuration");
+        let one = big.memory_estimate(1000, 2);
+        assert!(one > DEFAULT_MEMORY_LIMIT, "{one}");
+        let e = big.check_memory(1000, 2, 1).expect_err("above").to_string();
+        assert!(
+            e.contains("a DDPG agent (replay_capacity = 10000000")
+                && e.contains("1000 observations")
+                && e.contains("GiB")
+                && e.contains("HELMSMAN_MEMORY_LIMIT"),
+            "{e}"
+        );
+        let c = DdpgConfig::default();
+        let each = c.memory_estimate(6, 1);
+        let members = usize::try_from(DEFAULT_MEMORY_LIMIT / each + 1).expect("fits");
+        c.check_memory(6, 1, members - 1).expect("within the limit");
+        let e = c.check_memory(6, 1, members).expect_err("above").to_string();
+        assert!(
+            e.contains(&format!("a population of {members} DDPG agents")),
+            "{e}"
+        );
     }
 }

@@ -85,6 +85,10 @@ pub enum DdpgError {
         /// The allowed range, in words.
         allowed: &'static str,
     },
+    /// The agent (or population) would take more memory than the limit allows
+    /// ([`helmsman_env::memory`]); nothing was allocated.
+    #[error("invalid DDPG configuration: {0}")]
+    Memory(#[from] helmsman_env::memory::MemoryError),
     /// The replay buffer cannot hold one minibatch.
     #[error(
         "invalid DDPG configuration: replay_capacity = {capacity} is out of range (allowed: >= batch_size = {batch_size})"

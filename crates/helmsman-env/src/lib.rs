@@ -116,6 +116,7 @@ mod error;
 mod eval;
 pub mod exact;
 mod info;
+pub mod memory;
 pub mod observation;
 pub mod residual;
 pub mod reward;

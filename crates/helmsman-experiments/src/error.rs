@@ -178,6 +178,21 @@ pub enum Error {
         /// Each refused run with its reason.
         refusals: Vec<Refusal>,
     },
+    /// A result folder to be replaced as a whole holds an entry that is not part of the
+    /// result (see [`crate::report::folder`]); nothing was written.
+    #[error(
+        "{} holds `{entry}`, which is not part of this result: a result folder is \
+         replaced as a whole (so that a kill leaves the old result or the new one, never \
+         a mix), and nothing but the result may be in it; choose another output folder, \
+         or move `{entry}` away",
+        dir.display()
+    )]
+    NotAResultFolder {
+        /// The result folder.
+        dir: PathBuf,
+        /// The first entry (top-level name) that is not the writer's.
+        entry: String,
+    },
     /// A value of an experiment config outside its allowed range.
     #[error("{field}: {value} is outside the allowed range ({allowed})")]
     OutOfRange {

@@ -1,7 +1,8 @@
 //! Errors of the bindings and their Python exception classes.
 //!
 //! Every Rust error reaches Python as an exception carrying the Rust message:
-//! [`ConfigError`] (a `ValueError`) for a bad configuration field or argument,
+//! [`ConfigError`] (a `ValueError`) for a bad configuration field or argument (and for
+//! a size whose memory would exceed the limit of [`helmsman_env::memory`]),
 //! [`ActionError`] (a `ValueError`) for an action of the wrong shape or with a NaN or
 //! infinite component, [`EpisodeError`] (a `RuntimeError`) for stepping an episode that
 //! is not running, and [`HelmsmanError`] (a `RuntimeError`) for the rest.
@@ -95,6 +96,10 @@ pub enum BindError {
         /// What the bitmap backend reported.
         message: String,
     },
+    /// The environments asked for would take more memory than the limit allows
+    /// ([`helmsman_env::memory`]); nothing was allocated.
+    #[error(transparent)]
+    Memory(#[from] helmsman_env::memory::MemoryError),
     /// A vector sub-environment failed.
     #[error("sub-environment {env}: {source}")]
     SubEnv {
@@ -123,7 +128,9 @@ impl From<BindError> for PyErr {
     fn from(e: BindError) -> Self {
         let msg = e.to_string();
         match &e {
-            BindError::Choice { .. } | BindError::Range { .. } => ConfigError::new_err(msg),
+            BindError::Choice { .. } | BindError::Range { .. } | BindError::Memory(_) => {
+                ConfigError::new_err(msg)
+            }
             BindError::Shape { .. } | BindError::NonFiniteAction { .. } => {
                 ActionError::new_err(msg)
             }

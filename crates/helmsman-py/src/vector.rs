@@ -39,6 +39,15 @@ pub struct Batch {
 /// would end the interpreter instead of raising an error.
 pub const MAX_NUM_ENVS: usize = 10_000;
 
+/// The estimated memory of one sub-environment with observations of `dim` components,
+/// bytes: the environment itself, its latest observation (twice: the core's and the
+/// array handed to Python) and info.
+fn env_bytes(dim: usize) -> u64 {
+    let fixed = std::mem::size_of::<helmsman_env::PathFollowingEnv>()
+        + std::mem::size_of::<(StepInfo, u64)>();
+    (fixed as u64).saturating_add((dim as u64).saturating_mul(16))
+}
+
 /// N environments of one configuration.
 pub struct VecCore {
     envs: BatchEnv,
@@ -50,6 +59,11 @@ pub struct VecCore {
 
 impl VecCore {
     /// `num_envs` environments of `config`.
+    ///
+    /// # Errors
+    /// [`BindError::Range`] for `num_envs` outside 1 to [`MAX_NUM_ENVS`],
+    /// [`BindError::Memory`] for environments above the memory limit, or the
+    /// environment's own errors.
     pub fn new(config: &EnvConfig, num_envs: usize) -> BindResult<Self> {
         if num_envs == 0 || num_envs > MAX_NUM_ENVS {
             return Err(BindError::Range {
@@ -58,8 +72,13 @@ impl VecCore {
                 allowed: "an integer from 1 to 10 000",
             });
         }
-        let envs = BatchEnv::new(config.clone(), num_envs)?;
         let dim = config.observation.dim();
+        // Estimated and refused above the memory limit before anything is allocated.
+        helmsman_env::memory::check_memory(
+            || format!("make_vec_env({num_envs}) ({dim} observations each)"),
+            (num_envs as u64).saturating_mul(env_bytes(dim)),
+        )?;
+        let envs = BatchEnv::new(config.clone(), num_envs)?;
         Ok(Self {
             envs,
             last_obs: Array2::zeros((num_envs, dim)),

@@ -147,6 +147,18 @@ def test_vector_env_rejects_bad_num_envs(n):
         helmsman.make_vec_env(n)
 
 
+def test_vector_env_above_the_memory_limit_is_a_config_error(monkeypatch):
+    # The estimate is refused before anything is allocated, naming the figures.
+    monkeypatch.setenv("HELMSMAN_MEMORY_LIMIT", "1")
+    with pytest.raises(helmsman.ConfigError, match=r"make_vec_env\(3\).*memory limit"):
+        helmsman.make_vec_env(3)
+    monkeypatch.setenv("HELMSMAN_MEMORY_LIMIT", "lots")
+    with pytest.raises(helmsman.ConfigError, match="HELMSMAN_MEMORY_LIMIT"):
+        helmsman.make_vec_env(3)
+    monkeypatch.setenv("HELMSMAN_MEMORY_LIMIT", "1G")
+    assert helmsman.make_vec_env(3).num_envs == 3
+
+
 def test_vector_env_rejects_bad_seed_lists_and_masks():
     envs = helmsman.make_vec_env(2)
     with pytest.raises(helmsman.ConfigError, match="seed has 3 entries"):

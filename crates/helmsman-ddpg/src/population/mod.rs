@@ -144,7 +144,9 @@ impl Population {
     ///
     /// # Errors
     /// [`DdpgError::PopulationSize`] for no configs or a wrong number of boxes; what
-    /// [`DdpgAgent::new`] refuses, attributed to the member; and
+    /// [`DdpgAgent::new`] refuses, attributed to the member; [`DdpgError::Memory`] for
+    /// a population above the memory limit (estimated from the first member's
+    /// configuration, before any member is allocated); and
     /// [`DdpgError::PopulationMismatch`] for members that cannot be stacked.
     pub fn new(
         configs: Vec<DdpgConfig>,
@@ -165,6 +167,10 @@ impl Population {
                 got: action_spaces.len(),
                 expected: p,
             });
+        }
+        // The whole population is estimated before its first member is allocated.
+        if let (Some(c), Some(space)) = (configs.first(), action_spaces.first()) {
+            c.check_memory(obs_dim, space.low.len(), p)?;
         }
         let agents = configs
             .into_iter()

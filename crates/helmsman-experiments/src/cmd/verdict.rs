@@ -17,7 +17,7 @@ use crate::evaluation::combine::{
     Merged, RunSuite, merge, parse_single_start, read_bounded, read_run,
 };
 use crate::report::combined::{SingleStart, cells, counts, csv, markdown, without_verdict};
-use crate::report::write_text;
+use crate::report::FolderWriter;
 
 const USAGE: &str = "usage: helmsman verdict --run DIR [--run DIR ...] --out DIR
 
@@ -139,12 +139,15 @@ pub fn run(args: Vec<OsString>) -> Result<()> {
             missing.join("; ")
         );
     }
-    write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
+    // The folder is replaced as a whole: a kill leaves the old verdict or the new one.
+    let folder = FolderWriter::begin(&out, |n| ["verdict.csv", "verdict.md"].contains(&n))?;
+    folder.write("verdict.csv", &csv(&verdicts, &comment))?;
     if !missing.is_empty() {
         eprintln!("verdict: no verdict in {}", missing.join("; "));
     }
     let md = markdown(&verdicts, &missing, &names, &command, min, from.as_deref());
-    write_text(&out.join("verdict.md"), &md)?;
+    folder.write("verdict.md", &md)?;
+    folder.commit()?;
     eprintln!(
         "verdict: {}; wrote {}",
         counts(&verdicts),

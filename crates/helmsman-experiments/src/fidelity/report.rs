@@ -8,7 +8,7 @@ use std::path::Path;
 use super::rank::{Assessed, TOLERANCE, log_ratio, within};
 use super::variant::{AXES, Variant};
 use super::{CELLS, Cell, FidelityError};
-use crate::report::write_text;
+use crate::report::FolderWriter;
 
 /// A cell's column name in the CSV files, e.g. `table4_mariner_0`.
 #[must_use]
@@ -269,19 +269,25 @@ pub fn variant_csv(a: &Assessed) -> String {
 }
 
 /// Writes `ranking.csv`, `ranking.md` and, under `variants/`, the tables of the `top`
-/// best and of the named variants.
+/// best and of the named variants, replacing the folder `out` as a whole
+/// ([`FolderWriter`]).
 ///
 /// # Errors
-/// [`FidelityError::Write`] for a file that cannot be written.
+/// [`FidelityError::Write`] for a file that cannot be written, or a folder that holds
+/// anything else.
 pub fn write_all(
     out: &Path,
     ranked: &[Assessed],
     top: usize,
     named: &[(&str, Variant)],
 ) -> Result<(), FidelityError> {
-    let w = |name: &Path, text: &str| {
-        write_text(&out.join(name), text).map_err(|e| FidelityError::Write(Box::new(e)))
-    };
+    let err = |e| FidelityError::Write(Box::new(e));
+    // The folder is replaced as a whole: a kill leaves the old ranking or the new one.
+    let folder = FolderWriter::begin(out, |n| {
+        ["ranking.csv", "ranking.md", "variants"].contains(&n)
+    })
+    .map_err(err)?;
+    let w = |name: &Path, text: &str| folder.write(name, text).map_err(err);
     w(Path::new("ranking.csv"), &ranking_csv(ranked))?;
     w(Path::new("ranking.md"), &ranking_md(ranked, top, named))?;
     for (i, a) in ranked.iter().enumerate() {
@@ -299,5 +305,5 @@ pub fn write_all(
             &variant_csv(a),
         )?;
     }
-    Ok(())
+    folder.commit().map_err(err)
 }

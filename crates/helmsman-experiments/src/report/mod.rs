@@ -6,10 +6,12 @@ pub mod benchmark;
 pub mod combined;
 pub mod comparison;
 pub mod figures;
+pub mod folder;
 pub mod provenance;
 pub mod suite;
 pub mod table;
 
+pub use folder::FolderWriter;
 pub use provenance::Provenance;
 pub use table::Table;
 

@@ -8,12 +8,15 @@
 //! length of its bytes (`"fnv1a64:<16 hex digits>:<bytes>"`). The files are `env.toml`,
 //! `guide-los.toml`, `residual.toml`, `transfer-source.toml`, `best-score.toml`,
 //! `best/checkpoint.toml`, `validation.csv` and `training.csv`; `final/` adds the
-//! episode budget, which bounds the `done` marker. A finished run's folder must hold
-//! none of a random-search run's records.
+//! episode budget and the entry of the `done` marker the run then writes for it (the
+//! marker is written after `final/`, so its bytes are recorded as they will be). A
+//! finished run's folder must hold none of a random-search run's records.
 //!
 //! - **Finished runs** ([`RunDir::verify_finished`], run by every reader of a finished
 //!   run: evaluation, transfer, reports, a study's scoring): every file must be exactly
-//!   as `final/` recorded it, present when recorded and absent when not.
+//!   as `final/` recorded it, present when recorded and absent when not; the `done`
+//!   marker exactly as recorded, or absent (a kill between `final/` and the marker).
+//!   Records saved before the marker's entry was kept bound its budget by `final/`'s.
 //! - **Resumed and continued runs** ([`RunDir::verify_for_resume`], run by the one
 //!   agreement check before anything is written): the files as `checkpoint/` recorded
 //!   them, but for what a kill between the writes of one checkpoint leaves: the two
@@ -108,6 +111,10 @@ impl RunDir {
         t.insert("schema_version".into(), RECORDS_SCHEMA_VERSION.into());
         if let Some(b) = budget {
             t.insert(BUDGET.into(), i64::try_from(b).unwrap_or(i64::MAX).into());
+            files.insert(
+                DONE_MARKER.into(),
+                entry(super::done_text(b).as_bytes()).into(),
+            );
         }
         t.insert(FILES.into(), files.into());
         Ok(t)
@@ -169,7 +176,15 @@ impl RunDir {
         for name in SEARCH {
             self.check_file(name, None, Match::Exact, FINAL_DIR)?;
         }
-        self.check_done(t.get(BUDGET).and_then(toml::Value::as_integer))
+        let budget = t.get(BUDGET).and_then(toml::Value::as_integer);
+        match files.get(DONE_MARKER) {
+            // Absent: a kill between `final/` and the marker (the run is not done).
+            Some(_) if !self.file(DONE_MARKER).exists() => Ok(()),
+            Some(recorded) => self
+                .check_done(budget)
+                .and_then(|()| self.check_file(DONE_MARKER, Some(recorded), Match::Exact, FINAL_DIR)),
+            None => self.check_done(budget),
+        }
     }
 
     /// Checks the records of a run about to be resumed or continued against the digests
@@ -273,7 +288,8 @@ impl RunDir {
     }
 
     /// Checks the `done` marker of a finished run against the `budget` its final agent
-    /// recorded: a marker must record a budget, and no larger one.
+    /// recorded: a marker must record a budget, and no larger one (the whole check for
+    /// records saved before the marker's entry was kept).
     fn check_done(&self, budget: Option<i64>) -> Result<()> {
         let Some(done) = self.done_len() else {
             return Ok(());

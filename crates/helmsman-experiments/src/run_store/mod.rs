@@ -682,13 +682,40 @@ impl RunDir {
             .is_some_and(|done| done.is_none_or(|d| d >= len))
     }
 
+    /// Removes what the writes of a first checkpoint that did not complete left (the
+    /// validation log, the best agent and its score), so that a run starting again
+    /// compares no agent with a best one of the training that was cut. Called only on a
+    /// fresh start that [`RunDir::reuse_refusal`] allowed (which refuses a run whose
+    /// records show a checkpoint completed, see [`RunDir::lost_checkpoint`]).
+    ///
+    /// # Errors
+    /// A record that cannot be removed.
+    pub fn clear_first_checkpoint(&self) -> Result<()> {
+        for name in [VALIDATION_FILE, BEST_SCORE_FILE] {
+            let path = self.file(name);
+            if path.is_file() {
+                std::fs::remove_file(&path).map_err(write_err(&path))?;
+            }
+        }
+        let best = self.file(BEST_DIR);
+        if best.is_dir() {
+            std::fs::remove_dir_all(&best).map_err(write_err(&best))?;
+        }
+        Ok(())
+    }
+
     /// Writes the `done` marker for a budget of `len` episodes.
     ///
     /// # Errors
     /// The marker cannot be written.
     pub fn mark_done(&self, len: u64) -> Result<()> {
-        self.write_record(DONE_MARKER, &format!("finished\nlen = {len}\n"))
+        self.write_record(DONE_MARKER, &done_text(len))
     }
+}
+
+/// The text of the `done` marker for a budget of `len` episodes.
+fn done_text(len: u64) -> String {
+    format!("finished\nlen = {len}\n")
 }
 
 /// The text of `best-score.toml` for `best`, the mean of `validation_episodes` episodes.

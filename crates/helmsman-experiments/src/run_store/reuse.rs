@@ -7,8 +7,8 @@ use helmsman_los::LosVesselConfig;
 use std::collections::BTreeMap;
 
 use super::{
-    CHECKPOINT_DIR, ENV_FILE, FINAL_DIR, GUIDE_LOS_FILE, RESIDUAL_FILE, ResidualRecord, RunDir,
-    TRANSFER_SOURCE_FILE,
+    BEST_DIR, BEST_SCORE_FILE, CHECKPOINT_DIR, ENV_FILE, FINAL_DIR, GUIDE_LOS_FILE,
+    METRICS_FILE, RESIDUAL_FILE, ResidualRecord, RunDir, TRANSFER_SOURCE_FILE, VALIDATION_FILE,
 };
 use crate::error::{Error, Refusal, Result};
 
@@ -31,8 +31,10 @@ impl RunDir {
     /// Why the run may not be reused, continued or resumed as `expected`: another
     /// agent configuration, environment, transfer source, residual base or guide than
     /// its records say (a guide or transfer source recorded but not asked for counts
-    /// too), or a missing record. `None` when it may be, and for a run without a
-    /// checkpoint that has not finished (nothing to reuse: it starts again).
+    /// too), a missing record, or a run that trained past a checkpoint it no longer
+    /// holds ([`RunDir::lost_checkpoint`]). `None` when it may be, and for a run
+    /// without a checkpoint whose records show no checkpoint completed (nothing to
+    /// reuse: it starts again).
     ///
     /// This is the one agreement check of every way a run is reused: an experiment's
     /// reuse of a finished run ([`check_reusable`]), a resume, a finished run continued
@@ -46,14 +48,15 @@ impl RunDir {
     /// An unreadable checkpoint or record, or one that fails its digest.
     pub fn reuse_refusal(&self, expected: &Expected<'_>) -> Result<Option<String>> {
         if !self.has_checkpoint()? {
-            // A finished run that lost its checkpoint is no fresh start: that would
-            // overwrite its logs and agents.
-            return Ok(self.is_finished().then(|| {
-                format!(
+            // A finished run, or one that trained past a checkpoint, that lost its
+            // checkpoint is no fresh start: that would overwrite its logs and agents.
+            if self.is_finished() {
+                return Ok(Some(format!(
                     "it holds a finished training ({FINAL_DIR}/) but no {CHECKPOINT_DIR}/ \
                      to continue from"
-                )
-            }));
+                )));
+            }
+            return self.lost_checkpoint();
         }
         self.verify_for_resume()?;
         let ckpt = self.checkpoint_dir();
@@ -76,6 +79,84 @@ impl RunDir {
             return Ok(Some(diff));
         }
         self.guide_difference(expected.guide)
+    }
+
+    /// Why a run that has not finished and holds no loadable checkpoint is no fresh
+    /// start: its records show a checkpoint completed, so the checkpoint was deleted,
+    /// emptied or replaced, and starting again would overwrite the logs and agents of
+    /// the episodes trained. `None` when they show none completed: a run killed before
+    /// its first checkpoint, or during the writes of its first one (which starts again,
+    /// as it would have; [`RunDir::clear_first_checkpoint`] then removes what that
+    /// checkpoint had written).
+    ///
+    /// A checkpoint writes the validation log's row first, then the best agent, then
+    /// the checkpoint, so the records of a completed one are: more than one validation
+    /// row; training rows of episodes at or after the one validated (trained after it);
+    /// a best agent or score without a validation row, or of another episode.
+    ///
+    /// # Errors
+    /// An unreadable record.
+    pub fn lost_checkpoint(&self) -> Result<Option<String>> {
+        let lost = |what: String| {
+            Some(format!(
+                "{what}, but no loadable {CHECKPOINT_DIR}/ to resume from (deleted, emptied \
+                 or replaced)"
+            ))
+        };
+        let rows = |text: Option<String>| -> Vec<String> {
+            text.unwrap_or_default()
+                .lines()
+                .skip(1)
+                .filter(|l| !l.trim().is_empty())
+                .map(str::to_owned)
+                .collect()
+        };
+        let first = |row: &str| row.split(',').next().and_then(|e| e.trim().parse::<u64>().ok());
+        let validated = rows(self.read_record(VALIDATION_FILE)?);
+        let best = self.file(BEST_DIR).exists() || self.file(BEST_SCORE_FILE).exists();
+        let at = match validated.as_slice() {
+            [] if best => {
+                return Ok(lost(format!(
+                    "it holds a best agent ({BEST_DIR}/ or {BEST_SCORE_FILE}) but no \
+                     {VALIDATION_FILE}"
+                )));
+            }
+            [] => return Ok(None),
+            [row] => match first(row) {
+                Some(e) => e,
+                None => {
+                    return Ok(lost(format!(
+                        "its {VALIDATION_FILE} holds a row that is not a checkpoint's"
+                    )));
+                }
+            },
+            more => {
+                return Ok(lost(format!(
+                    "its {VALIDATION_FILE} records {} checkpoints",
+                    more.len()
+                )));
+            }
+        };
+        let trained = rows(self.read_record(METRICS_FILE)?)
+            .iter()
+            .filter_map(|r| first(r))
+            .max();
+        if let Some(last) = trained.filter(|&e| e >= at) {
+            return Ok(lost(format!(
+                "its {METRICS_FILE} records training after the checkpoint of episode {at} \
+                 (up to episode {})",
+                last + 1
+            )));
+        }
+        match self.best_score() {
+            Ok(Some(b)) if b.episode != at => Ok(lost(format!(
+                "its {BEST_SCORE_FILE} records the best agent of episode {}, its \
+                 {VALIDATION_FILE} a checkpoint of episode {at}",
+                b.episode
+            ))),
+            Ok(_) => Ok(None),
+            Err(e) => Err(e),
+        }
     }
 
     /// Why a run cannot continue as a residual run on `requested` (or end to end when

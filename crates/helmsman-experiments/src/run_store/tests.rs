@@ -305,6 +305,88 @@ fn a_finished_run_without_its_checkpoint_is_refused() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// An unfinished run without a loadable checkpoint whose records show that a
+/// checkpoint completed is no fresh start; one killed before its first checkpoint, or
+/// during its writes, is (and starting again clears what that checkpoint wrote).
+#[test]
+fn an_unfinished_run_that_lost_a_completed_checkpoint_is_refused() {
+    let dir = temp("reuse-lost-checkpoint");
+    let run = RunDir::new(dir.join("run"));
+    run.create().expect("dir");
+    let ask = Ask {
+        agent: tiny_config(),
+        env: EnvConfig::default(),
+        guide: None,
+        transfer: None,
+        residual: None,
+    };
+    let log = |rows: u64| {
+        let mut t = format!("{}\n", EpisodeMetrics::CSV_HEADER);
+        for e in 0..rows {
+            t += &e.to_string();
+            t += ",10,-1\n";
+        }
+        std::fs::write(run.file(METRICS_FILE), t).expect("log");
+    };
+    // Killed before the first checkpoint (episode 2): it starts again.
+    log(2);
+    reusable(&run, &ask);
+    // Killed during the first checkpoint's writes: validated, best agent saved.
+    run.append_validation(2, -5.0, -3.0).expect("validation");
+    run.save_best(
+        &tiny_agent(),
+        &helmsman_rl::TrainerState::default(),
+        BestScore {
+            episode: 2,
+            score: -5.0,
+        },
+        1,
+    )
+    .expect("best");
+    reusable(&run, &ask);
+    // Trained past that checkpoint: it completed, and was lost since.
+    log(3);
+    let e = refused(&run, &ask);
+    assert!(
+        e.contains(&run.path().display().to_string())
+            && e.contains(METRICS_FILE)
+            && e.contains("after the checkpoint of episode 2")
+            && e.contains("no loadable checkpoint/")
+            && e.contains("--retrain"),
+        "{e}"
+    );
+    log(2);
+    run.append_validation(4, -4.0, -3.0).expect("second checkpoint");
+    let e = refused(&run, &ask);
+    assert!(e.contains("records 2 checkpoints"), "{e}");
+    // A best agent of another checkpoint than the one validated.
+    std::fs::write(
+        run.file(VALIDATION_FILE),
+        "episode,score,los_score\n4,-4,-3\n",
+    )
+    .expect("w");
+    let e = refused(&run, &ask);
+    assert!(e.contains("best agent of episode 2"), "{e}");
+    // A best agent without a validation log.
+    std::fs::remove_file(run.file(VALIDATION_FILE)).expect("rm");
+    let e = refused(&run, &ask);
+    assert!(e.contains("best agent") && e.contains("no validation.csv"), "{e}");
+    // An emptied checkpoint folder is none.
+    std::fs::create_dir_all(run.checkpoint_dir()).expect("empty checkpoint/");
+    assert!(!run.has_checkpoint().expect("readable"));
+    let _ = refused(&run, &ask);
+    // Allowed to start again, the run clears the first checkpoint's writes.
+    run.clear_first_checkpoint().expect("clear");
+    assert!(
+        !run.file(BEST_DIR).exists()
+            && !run.file(BEST_SCORE_FILE).exists()
+            && !run.file(VALIDATION_FILE).exists()
+            && run.file(METRICS_FILE).is_file()
+    );
+    reusable(&run, &ask);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn residual_runs_are_held_to_their_base_and_authority() {
     let dir = temp("reuse-residual");
@@ -567,6 +649,22 @@ fn done_marker_records_the_budget() {
     std::fs::write(run.file(DONE_MARKER), "finished\n").expect("w");
     let e = run.verify_finished().expect_err("no budget").to_string();
     assert!(e.contains("records no episode budget"), "{e}");
+    // The marker is covered by final/'s digest: a smaller budget, or any other edit,
+    // is refused naming it; a marker not yet written (a kill after final/) is not.
+    for edited in ["finished\nlen = 3\n", "finished\nlen = 5\nlen = 9\n", "len = 5\n"] {
+        std::fs::write(run.file(DONE_MARKER), edited).expect("w");
+        let e = run.verify_finished().expect_err(edited).to_string();
+        assert!(
+            e.contains(&run.file(DONE_MARKER).display().to_string())
+                && e.contains("its contents changed")
+                && e.contains("since the run saved final/"),
+            "{edited:?}: {e}"
+        );
+    }
+    std::fs::remove_file(run.file(DONE_MARKER)).expect("rm");
+    run.verify_finished().expect("no marker yet");
+    run.mark_done(5).expect("mark");
+    run.verify_finished().expect("as trained");
     let _ = std::fs::remove_dir_all(run.path());
 }
 

@@ -222,7 +222,7 @@ fn train_locked(group: &[&TrainSpec], bar: &ProgressBar) -> Result<(), TrainingE
     let say = |l: String| runner::note(bar, l);
     let runs = group
         .iter()
-        .map(|s| prepare(s, &say))
+        .map(|s| prepare(s, group.len(), &say))
         .collect::<Result<Vec<_>, _>>()?;
     if runs.len() == 1 {
         let Some((run, agent)) = runs.into_iter().next() else {

@@ -193,15 +193,18 @@ fn start_agent(
     Ok((agent, TrainerState::default()))
 }
 
-/// Checks a run's records against its spec (a refused resume changes nothing), then
-/// writes the records a run keeps from its first episode on and builds what it trains
-/// with. The caller holds the run folder's lock.
+/// Checks a run's records against its spec (a refused resume changes nothing) and the
+/// memory of its group of `members` runs trained together (refused above the memory
+/// limit before anything is allocated, [`DdpgConfig::check_memory`]), then writes the
+/// records a run keeps from its first episode on and builds what it trains with. The
+/// caller holds the run folder's lock.
 ///
 /// # Errors
 /// A refused resume, an unreadable LOS tuning, a record that cannot be written, or an
 /// agent that cannot be loaded or created.
 pub(super) fn prepare<'a>(
     spec: &'a TrainSpec,
+    members: usize,
     say: &dyn Fn(String),
 ) -> Result<(Prepared<'a>, DdpgAgent), TrainingError> {
     let run = &spec.dir;
@@ -220,11 +223,20 @@ pub(super) fn prepare<'a>(
             diff,
         });
     }
+    agent_cfg
+        .check_memory(env.observation_space().dim(), env.action_space().dim(), members)
+        .map_err(|source| Error::Agent {
+            what: "cannot create the agent of",
+            path: run.path().to_path_buf(),
+            source,
+        })?;
     let resumed = run.has_checkpoint()?;
     // The environment is recorded before the first episode, so that an interrupted run
     // is held to it as strictly as a finished one (see `check_reusable`).
     run.create()?;
     if !resumed {
+        // What an interrupted first checkpoint wrote is written again.
+        run.clear_first_checkpoint()?;
         run.write_env(&spec.env)?;
     }
     let (agent, state) = start_agent(spec, &agent_cfg, &env, say)?;

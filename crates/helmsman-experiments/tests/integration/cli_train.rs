@@ -575,6 +575,51 @@ fn residual_training_records_its_base_and_refuses_another() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// An unfinished run that lost the checkpoint it trained past (deleted, or replaced by
+/// a file) is refused naming the folder and what to do, and every file is
+/// byte-identical afterwards: never a fresh start over its logs and best agent.
+#[test]
+fn an_unfinished_run_without_its_checkpoint_is_no_fresh_start() {
+    use crate::files::{assert_same_files, contents};
+    let dir = temp("lost-checkpoint");
+    let env = short_env(&dir);
+    let out = dir.join("run");
+    let first = train(&env, &out, &["--episodes", "2"]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    // As a kill after the second checkpoint leaves it, with that checkpoint then lost.
+    let run = RunDir::new(&out);
+    std::fs::remove_dir_all(run.file(helmsman_experiments::run_store::FINAL_DIR)).expect("final");
+    let _ = std::fs::remove_file(run.file(helmsman_experiments::run_store::DONE_MARKER));
+    std::fs::remove_dir_all(run.checkpoint_dir()).expect("rm checkpoint");
+    let refused = |what: &str| {
+        let before = contents(&out);
+        let again = train(&env, &out, &["--episodes", "3"]);
+        let err = String::from_utf8_lossy(&again.stderr);
+        assert!(!again.status.success(), "{what}: a fresh start: {err}");
+        assert!(
+            err.contains(&out.display().to_string())
+                && err.contains("delete the folder")
+                && err.contains("checkpoint"),
+            "{what}: {err}"
+        );
+        assert_same_files(&before, &contents(&out), what);
+        err.into_owned()
+    };
+    let err = refused("a deleted checkpoint");
+    assert!(
+        err.contains("records 2 checkpoints") && err.contains("no loadable checkpoint/"),
+        "{err}"
+    );
+    std::fs::write(run.checkpoint_dir(), "not a folder").expect("a file");
+    let err = refused("a checkpoint replaced by a file");
+    assert!(err.contains("is not a folder"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Every way `helmsman train` reuses a run folder (a finished run continued with a
 /// raised budget, a resume, a guided run resumed unguided, a finished run without its
 /// checkpoint) runs the one agreement check before it writes anything: a changed record

@@ -129,5 +129,6 @@ def make_vec_env(num_envs: int, vessel: str = "mariner", path: str = "straight",
                  observation: str = "minimal", current: Any = "none",
                  **kwargs: Any) -> PathFollowingVectorEnv:
     """``num_envs`` environments (1 to 10 000) of :func:`helmsman.make_env`'s arguments,
-    stepped in Rust; a larger ``num_envs`` raises :class:`ConfigError`."""
+    stepped in Rust; a larger ``num_envs``, or one whose estimated memory exceeds the
+    limit (16 GiB, ``HELMSMAN_MEMORY_LIMIT`` to change it), raises :class:`ConfigError`."""
     return PathFollowingVectorEnv(num_envs, vessel, path, observation, current, **kwargs)

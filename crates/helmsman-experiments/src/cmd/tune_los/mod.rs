@@ -36,7 +36,7 @@ use crate::config::{ExperimentConfig, TrainCurrent};
 use crate::evaluation::conditions;
 use crate::plan::current_for;
 use crate::report::provenance::git_revision;
-use crate::report::write_text;
+use crate::report::FolderWriter;
 use crate::tuning::file::{Chosen, tuned_file};
 use crate::tuning::{
     GridPoint, Tuning, VesselScale, best_over_currents, identified, law_name, law_title, sweep,
@@ -226,6 +226,10 @@ pub fn run(raw: Vec<OsString>) -> Result<()> {
         git: git_revision(),
         serves: &serves,
     };
+    // The folder is replaced as a whole: a kill leaves the old tuning or the new one.
+    let folder = FolderWriter::begin(&a.out, |n| {
+        ["tune-los.csv", "tune-los.md"].contains(&n) || n.ends_with("-tuned.toml")
+    })?;
     let mut rep = report::Report::new(&note, &setups);
     for &law in &a.laws {
         let t0 = Instant::now();
@@ -243,8 +247,9 @@ pub fn run(raw: Vec<OsString>) -> Result<()> {
             .map(|(v, r)| r.chosen(v))
             .collect();
         let header = report::file_header(&note, &a, law, points.len(), secs);
-        let file = a.out.join(format!("{}-tuned.toml", law_name(law)));
-        write_text(&file, &tuned_file(&header, &shipped, &chosen)?)?;
+        let name = format!("{}-tuned.toml", law_name(law));
+        folder.write(&name, &tuned_file(&header, &shipped, &chosen)?)?;
+        let file = folder.path(&name);
         eprintln!(
             "tune-los: {} took {secs:.0} s; wrote {}",
             law_title(law),
@@ -252,8 +257,9 @@ pub fn run(raw: Vec<OsString>) -> Result<()> {
         );
     }
     rep.finish(started.elapsed().as_secs_f64());
-    write_text(&a.out.join("tune-los.csv"), &rep.csv)?;
-    write_text(&a.out.join("tune-los.md"), &rep.md)?;
+    folder.write("tune-los.csv", &rep.csv)?;
+    folder.write("tune-los.md", &rep.md)?;
+    folder.commit()?;
     eprintln!("tune-los: wrote {}", a.out.join("tune-los.md").display());
     Ok(())
 }

@@ -154,8 +154,9 @@ impl RunDir {
         if dir.exists() && !dir.is_dir() {
             return Err(Error::Record {
                 path: dir,
-                reason: "is not a folder (a run's checkpoint is one); move it away, or \
-                         start the run again"
+                reason: "is not a folder (a run's checkpoint is one); move it away and \
+                         restore the checkpoint, or train the run again (delete the run folder; \
+                         in an experiment, `--retrain`)"
                     .to_owned(),
             });
         }

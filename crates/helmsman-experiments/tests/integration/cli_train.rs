@@ -602,7 +602,7 @@ fn an_unfinished_run_without_its_checkpoint_is_no_fresh_start() {
         assert!(!again.status.success(), "{what}: a fresh start: {err}");
         assert!(
             err.contains(&out.display().to_string())
-                && err.contains("delete the folder")
+                && err.contains("--retrain")
                 && err.contains("checkpoint"),
             "{what}: {err}"
         );

@@ -173,3 +173,85 @@ def test_vector_env_rejects_bad_seed_lists_and_masks():
 def test_vector_step_before_reset_raises_episode_error():
     with pytest.raises(helmsman.EpisodeError, match="sub-environment 0"):
         helmsman.make_vec_env(2).step(np.zeros((2, 1)))
+
+
+# Property-style: whatever is passed, the answer is a result or a Python exception of
+# the package's kinds (ValueError or TypeError), never a crash; a refused step leaves
+# the episode steppable.
+
+_GARBAGE = [
+    None, "left", b"\x00", 1, 0.5, True, [0.1], [[0.1]], (0.1,), {"a": 1}, object(),
+    np.array([1], dtype=np.int64), np.array([1 + 2j]), np.array([True]), np.array(["a"]),
+    np.array([None], dtype=object), np.zeros(0), np.zeros(10**6), np.zeros((1, 1, 1)),
+    np.array([1e308]) * 10, np.array([-np.inf]), np.arange(4.0)[::2], np.array([0.1], dtype=np.float32),
+    np.array([np.finfo(np.float64).max]), np.array([5e-324]),
+]
+
+
+def _random_action(rng):
+    shape = tuple(int(n) for n in rng.integers(0, 4, size=rng.integers(0, 4)))
+    dtype = rng.choice([np.float64, np.float32, np.int32, np.bool_, np.complex128, np.uint8])
+    values = rng.choice([0.0, 0.3, -1.0, np.nan, np.inf, -np.inf, 1e300], size=shape)
+    with np.errstate(all="ignore"):
+        return values.astype(dtype) if dtype is not np.bool_ else values > 0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_any_action_is_stepped_or_refused_with_a_python_exception(seed):
+    rng = np.random.default_rng(seed)
+    env = helmsman.make_env()
+    env.reset(seed=seed)
+    actions = list(_GARBAGE) + [_random_action(rng) for _ in range(200)]
+    for a in actions:
+        try:
+            _, reward, terminated, truncated, _ = env.step(a)
+        except (ValueError, TypeError) as e:
+            assert str(e), f"an empty message for {a!r}"
+        else:
+            assert np.isfinite(reward), f"{a!r} gave a non-finite reward"
+            if terminated or truncated:
+                env.reset(seed=seed)
+        # Whatever came before, a good action steps.
+        _, _, terminated, truncated, _ = env.step(np.array([0.0]))
+        if terminated or truncated:
+            env.reset(seed=seed)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_any_vector_action_is_stepped_or_refused_with_a_python_exception(seed):
+    rng = np.random.default_rng(100 + seed)
+    envs = helmsman.make_vec_env(2)
+    envs.reset(seed=seed)
+    for a in list(_GARBAGE) + [_random_action(rng) for _ in range(200)]:
+        try:
+            envs.step(a)
+        except (ValueError, TypeError) as e:
+            assert str(e), f"an empty message for {a!r}"
+        envs.step(np.zeros((2, 1)))
+
+
+_VALUES = [None, "", "mariner", "straight", "minimal", "none", -1, 0, 1, 2.5, float("nan"),
+           float("inf"), 10**30, True, [], [1.0], (1.0, 2.0), (1.0, 2.0, 3.0), {}, object(),
+           b"x", "\x00", "x" * 10_000]
+
+
+def test_any_make_env_keyword_value_gives_an_env_or_a_python_exception():
+    keywords = ["vessel", "path", "observation", "current", "current_speed",
+                "current_direction", "max_steps", "render_mode", "config", "no_such_keyword"]
+    for k in keywords:
+        for v in _VALUES:
+            try:
+                env = helmsman.make_env(**{k: v})
+            except (ValueError, TypeError) as e:
+                assert str(e), f"an empty message for {k}={v!r}"
+            except OSError as e:  # a `config` path that cannot be opened
+                assert k == "config", f"{k}={v!r}: {e!r}"
+            else:
+                env.reset(seed=0)
+                env.step(np.array([0.0]))
+
+
+@pytest.mark.parametrize("n", [2**31, 2**63, -(2**63), 2**64, float("inf"), float("nan"), "3", None])
+def test_huge_or_odd_vector_sizes_are_python_exceptions(n):
+    with pytest.raises((ValueError, TypeError, OverflowError)):
+        helmsman.make_vec_env(n)

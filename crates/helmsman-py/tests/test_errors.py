@@ -175,9 +175,10 @@ def test_vector_step_before_reset_raises_episode_error():
         helmsman.make_vec_env(2).step(np.zeros((2, 1)))
 
 
-# Property-style: whatever is passed, the answer is a result or a Python exception of
-# the package's kinds (ValueError or TypeError), never a crash; a refused step leaves
-# the episode steppable.
+# Property-style: whatever is passed, the answer is a result or a Python exception
+# (ValueError, which the package's ConfigError and ActionError are, TypeError, or
+# OverflowError for an integer no Rust size holds), never a crash; a refused step
+# leaves the episode steppable.
 
 _GARBAGE = [
     None, "left", b"\x00", 1, 0.5, True, [0.1], [[0.1]], (0.1,), {"a": 1}, object(),
@@ -242,7 +243,7 @@ def test_any_make_env_keyword_value_gives_an_env_or_a_python_exception():
         for v in _VALUES:
             try:
                 env = helmsman.make_env(**{k: v})
-            except (ValueError, TypeError) as e:
+            except (ValueError, TypeError, OverflowError) as e:
                 assert str(e), f"an empty message for {k}={v!r}"
             except OSError as e:  # a `config` path that cannot be opened
                 assert k == "config", f"{k}={v!r}: {e!r}"

@@ -118,7 +118,7 @@ impl RunDir {
             [] if best => {
                 return Ok(lost(format!(
                     "it holds a best agent ({BEST_DIR}/ or {BEST_SCORE_FILE}) but no \
-                     {VALIDATION_FILE}"
+                     checkpoint in {VALIDATION_FILE}"
                 )));
             }
             [] => return Ok(None),
@@ -148,15 +148,14 @@ impl RunDir {
                 last + 1
             )));
         }
-        match self.best_score() {
-            Ok(Some(b)) if b.episode != at => Ok(lost(format!(
+        Ok(match self.best_score()? {
+            Some(b) if b.episode != at => lost(format!(
                 "its {BEST_SCORE_FILE} records the best agent of episode {}, its \
                  {VALIDATION_FILE} a checkpoint of episode {at}",
                 b.episode
-            ))),
-            Ok(_) => Ok(None),
-            Err(e) => Err(e),
-        }
+            )),
+            _ => None,
+        })
     }
 
     /// Why a run cannot continue as a residual run on `requested` (or end to end when

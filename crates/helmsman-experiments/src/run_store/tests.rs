@@ -370,7 +370,10 @@ fn an_unfinished_run_that_lost_a_completed_checkpoint_is_refused() {
     // A best agent without a validation log.
     std::fs::remove_file(run.file(VALIDATION_FILE)).expect("rm");
     let e = refused(&run, &ask);
-    assert!(e.contains("best agent") && e.contains("no validation.csv"), "{e}");
+    assert!(
+        e.contains("best agent") && e.contains("no checkpoint in validation.csv"),
+        "{e}"
+    );
     // An emptied checkpoint folder is none.
     std::fs::create_dir_all(run.checkpoint_dir()).expect("empty checkpoint/");
     assert!(!run.has_checkpoint().expect("readable"));

@@ -620,6 +620,36 @@ fn an_unfinished_run_without_its_checkpoint_is_no_fresh_start() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A training whose agent would exceed the memory limit is refused naming the figure
+/// and the limit's variable before its first record is written (nothing allocated).
+#[test]
+fn a_training_above_the_memory_limit_is_refused_before_anything_is_written() {
+    let dir = temp("memory");
+    let env = short_env(&dir);
+    let out = dir.join("run");
+    let refused = Command::new(env!("CARGO_BIN_EXE_helmsman"))
+        .arg("train")
+        .arg("--env")
+        .arg(&env)
+        .args(["--episodes", "1"])
+        .arg("--out")
+        .arg(&out)
+        .env(helmsman_env::memory::MEMORY_LIMIT_ENV, "1M")
+        .output()
+        .expect("the binary runs");
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success(), "{err}");
+    assert!(
+        err.contains("a DDPG agent (replay_capacity = ")
+            && err.contains("above the memory limit of 1.0 MiB")
+            && err.contains(helmsman_env::memory::MEMORY_LIMIT_ENV),
+        "{err}"
+    );
+    let run = RunDir::new(&out);
+    assert!(!run.file(ENV_FILE).exists() && !run.file(METRICS_FILE).exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Every way `helmsman train` reuses a run folder (a finished run continued with a
 /// raised budget, a resume, a guided run resumed unguided, a finished run without its
 /// checkpoint) runs the one agreement check before it writes anything: a changed record

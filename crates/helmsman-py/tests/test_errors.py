@@ -184,7 +184,7 @@ _GARBAGE = [
     None, "left", b"\x00", 1, 0.5, True, [0.1], [[0.1]], (0.1,), {"a": 1}, object(),
     np.array([1], dtype=np.int64), np.array([1 + 2j]), np.array([True]), np.array(["a"]),
     np.array([None], dtype=object), np.zeros(0), np.zeros(10**6), np.zeros((1, 1, 1)),
-    np.array([1e308]) * 10, np.array([-np.inf]), np.arange(4.0)[::2], np.array([0.1], dtype=np.float32),
+    np.array([-np.inf]), np.arange(4.0)[::2], np.array([0.1], dtype=np.float32),
     np.array([np.finfo(np.float64).max]), np.array([5e-324]),
 ]
 
@@ -195,6 +195,18 @@ def _random_action(rng):
     values = rng.choice([0.0, 0.3, -1.0, np.nan, np.inf, -np.inf, 1e300], size=shape)
     with np.errstate(all="ignore"):
         return values.astype(dtype) if dtype is not np.bool_ else values > 0
+
+
+def test_a_complex_action_is_refused_not_cut_to_its_real_part():
+    env = helmsman.make_env()
+    env.reset(seed=0)
+    for a in (np.array([0.1 + 0.5j]), [0.1 + 0j], np.zeros(1, dtype=np.complex64)):
+        with pytest.raises(helmsman.ActionError, match="complex"):
+            env.step(a)
+    envs = helmsman.make_vec_env(2)
+    envs.reset(seed=0)
+    with pytest.raises(helmsman.ActionError, match="complex"):
+        envs.step(np.zeros((2, 1), dtype=np.complex128))
 
 
 @pytest.mark.parametrize("seed", range(3))

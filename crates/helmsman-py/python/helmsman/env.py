@@ -99,7 +99,10 @@ ACTION_SPACE = spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float64)
 
 
 def as_action(action: Any) -> Array:
-    """An action as a float64 array (errors become :class:`ActionError`)."""
+    """An action as a float64 array (errors become :class:`ActionError`); a complex
+    action is refused, not cut to its real part."""
+    if np.iscomplexobj(action):
+        raise ActionError(f"action {action!r} is complex, not a float array")
     try:
         return np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError) as e:

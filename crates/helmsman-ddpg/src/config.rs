@@ -450,7 +450,10 @@ mod tests {
         let each = c.memory_estimate(6, 1);
         let members = usize::try_from(DEFAULT_MEMORY_LIMIT / each + 1).expect("fits");
         c.check_memory(6, 1, members - 1).expect("within the limit");
-        let e = c.check_memory(6, 1, members).expect_err("above").to_string();
+        let e = c
+            .check_memory(6, 1, members)
+            .expect_err("above")
+            .to_string();
         assert!(
             e.contains(&format!("a population of {members} DDPG agents")),
             "{e}"

@@ -16,8 +16,8 @@ use crate::evaluation::chosen::ChosenRows;
 use crate::evaluation::combine::{
     Merged, RunSuite, merge, parse_single_start, read_bounded, read_run,
 };
-use crate::report::combined::{SingleStart, cells, counts, csv, markdown, without_verdict};
 use crate::report::FolderWriter;
+use crate::report::combined::{SingleStart, cells, counts, csv, markdown, without_verdict};
 
 const USAGE: &str = "usage: helmsman verdict --run DIR [--run DIR ...] --out DIR
 

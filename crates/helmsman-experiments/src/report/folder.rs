@@ -186,7 +186,8 @@ mod tests {
     use super::*;
 
     fn temp(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("helmsman-folder-{name}-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("helmsman-folder-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).expect("temp");
         dir
@@ -247,7 +248,11 @@ mod tests {
             }
             // What a reader finds at once: the old result, the new one, or (between
             // the renames) none, the old one under its backup name.
-            let now = if out.exists() { files(&out) } else { Vec::new() };
+            let now = if out.exists() {
+                files(&out)
+            } else {
+                Vec::new()
+            };
             assert!(
                 now == old || now == new || (steps == 1 && now.is_empty()),
                 "after {steps} steps: {now:?}"
@@ -292,7 +297,10 @@ mod tests {
             "{e}"
         );
         assert!(out.join("runs").join("a").is_dir());
-        assert_eq!(std::fs::read_to_string(out.join("report.md")).expect("r"), "old");
+        assert_eq!(
+            std::fs::read_to_string(out.join("report.md")).expect("r"),
+            "old"
+        );
         assert!(!sibling(&out, NEW).exists());
         let _ = std::fs::remove_dir_all(&dir);
     }

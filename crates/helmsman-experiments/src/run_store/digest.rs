@@ -180,9 +180,9 @@ impl RunDir {
         match files.get(DONE_MARKER) {
             // Absent: a kill between `final/` and the marker (the run is not done).
             Some(_) if !self.file(DONE_MARKER).exists() => Ok(()),
-            Some(recorded) => self
-                .check_done(budget)
-                .and_then(|()| self.check_file(DONE_MARKER, Some(recorded), Match::Exact, FINAL_DIR)),
+            Some(recorded) => self.check_done(budget).and_then(|()| {
+                self.check_file(DONE_MARKER, Some(recorded), Match::Exact, FINAL_DIR)
+            }),
             None => self.check_done(budget),
         }
     }

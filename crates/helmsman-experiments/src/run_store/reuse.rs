@@ -7,8 +7,8 @@ use helmsman_los::LosVesselConfig;
 use std::collections::BTreeMap;
 
 use super::{
-    BEST_DIR, BEST_SCORE_FILE, CHECKPOINT_DIR, ENV_FILE, FINAL_DIR, GUIDE_LOS_FILE,
-    METRICS_FILE, RESIDUAL_FILE, ResidualRecord, RunDir, TRANSFER_SOURCE_FILE, VALIDATION_FILE,
+    BEST_DIR, BEST_SCORE_FILE, CHECKPOINT_DIR, ENV_FILE, FINAL_DIR, GUIDE_LOS_FILE, METRICS_FILE,
+    RESIDUAL_FILE, ResidualRecord, RunDir, TRANSFER_SOURCE_FILE, VALIDATION_FILE,
 };
 use crate::error::{Error, Refusal, Result};
 
@@ -111,7 +111,11 @@ impl RunDir {
                 .map(str::to_owned)
                 .collect()
         };
-        let first = |row: &str| row.split(',').next().and_then(|e| e.trim().parse::<u64>().ok());
+        let first = |row: &str| {
+            row.split(',')
+                .next()
+                .and_then(|e| e.trim().parse::<u64>().ok())
+        };
         let validated = rows(self.read_record(VALIDATION_FILE)?);
         let best = self.file(BEST_DIR).exists() || self.file(BEST_SCORE_FILE).exists();
         let at = match validated.as_slice() {

@@ -356,7 +356,8 @@ fn an_unfinished_run_that_lost_a_completed_checkpoint_is_refused() {
         "{e}"
     );
     log(2);
-    run.append_validation(4, -4.0, -3.0).expect("second checkpoint");
+    run.append_validation(4, -4.0, -3.0)
+        .expect("second checkpoint");
     let e = refused(&run, &ask);
     assert!(e.contains("records 2 checkpoints"), "{e}");
     // A best agent of another checkpoint than the one validated.
@@ -654,7 +655,11 @@ fn done_marker_records_the_budget() {
     assert!(e.contains("records no episode budget"), "{e}");
     // The marker is covered by final/'s digest: a smaller budget, or any other edit,
     // is refused naming it; a marker not yet written (a kill after final/) is not.
-    for edited in ["finished\nlen = 3\n", "finished\nlen = 5\nlen = 9\n", "len = 5\n"] {
+    for edited in [
+        "finished\nlen = 3\n",
+        "finished\nlen = 5\nlen = 9\n",
+        "len = 5\n",
+    ] {
         std::fs::write(run.file(DONE_MARKER), edited).expect("w");
         let e = run.verify_finished().expect_err(edited).to_string();
         assert!(

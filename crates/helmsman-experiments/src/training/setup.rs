@@ -224,7 +224,11 @@ pub(super) fn prepare<'a>(
         });
     }
     agent_cfg
-        .check_memory(env.observation_space().dim(), env.action_space().dim(), members)
+        .check_memory(
+            env.observation_space().dim(),
+            env.action_space().dim(),
+            members,
+        )
         .map_err(|source| Error::Agent {
             what: "cannot create the agent of",
             path: run.path().to_path_buf(),

@@ -35,8 +35,8 @@ use crate::baselines::{los_config, vessel_tuning};
 use crate::config::{ExperimentConfig, TrainCurrent};
 use crate::evaluation::conditions;
 use crate::plan::current_for;
-use crate::report::provenance::git_revision;
 use crate::report::FolderWriter;
+use crate::report::provenance::git_revision;
 use crate::tuning::file::{Chosen, tuned_file};
 use crate::tuning::{
     GridPoint, Tuning, VesselScale, best_over_currents, identified, law_name, law_title, sweep,

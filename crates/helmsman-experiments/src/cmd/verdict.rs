@@ -15,8 +15,8 @@ use crate::evaluation::chosen::ChosenRows;
 use crate::evaluation::combine::{
     Merged, RunSuite, merge, parse_single_start, read_bounded, read_run,
 };
+use crate::report::FolderWriter;
 use crate::report::combined::{SingleStart, cells, counts, csv, markdown, without_verdict};
-use crate::report::write_text;
 
 /// The long description of `--help` (beside the first line, the subcommand's doc).
 pub const LONG_ABOUT: &str = "\
@@ -141,12 +141,15 @@ pub fn run(a: VerdictArgs) -> Result<()> {
             missing.join("; ")
         );
     }
-    write_text(&out.join("verdict.csv"), &csv(&verdicts, &comment))?;
+    // The folder is replaced as a whole: a kill leaves the old verdict or the new one.
+    let folder = FolderWriter::begin(&out, |n| ["verdict.csv", "verdict.md"].contains(&n))?;
+    folder.write("verdict.csv", &csv(&verdicts, &comment))?;
     if !missing.is_empty() {
         eprintln!("verdict: no verdict in {}", missing.join("; "));
     }
     let md = markdown(&verdicts, &missing, &names, &command, min, from.as_deref());
-    write_text(&out.join("verdict.md"), &md)?;
+    folder.write("verdict.md", &md)?;
+    folder.commit()?;
     eprintln!(
         "verdict: {}; wrote {}",
         counts(&verdicts),

@@ -1,7 +1,7 @@
 //! Transfer learning across observation layouts (thesis §3.2.4: straight-line → curved
 //! path following, where the curved task adds inputs).
 //!
-//! [`DdpgAgent::from_checkpoint_transfer`] builds an agent for a new observation layout
+//! [`DdpgAgent::from_checkpoint_transfer`](crate::DdpgAgent::from_checkpoint_transfer) builds an agent for a new observation layout
 //! from a saved one. A [`TransferMapping`] says, for every *new* input `i`, which *old*
 //! input `j` it is (`Some(j)`) or that it is new (`None`):
 //!

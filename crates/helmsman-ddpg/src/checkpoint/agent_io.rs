@@ -124,7 +124,7 @@ impl DdpgAgent {
 
     /// [`DdpgAgent::save_checkpoint`], with the caller's `records` (a TOML table) saved in
     /// the sidecar, under its digest: they are renamed into place with the agent, in one
-    /// step, and [`saved_records`] reads them back.
+    /// step, and [`saved_records`](super::saved_records) reads them back.
     ///
     /// # Errors
     /// As [`DdpgAgent::save_checkpoint`].

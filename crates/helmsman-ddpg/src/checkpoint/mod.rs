@@ -179,7 +179,7 @@ pub fn saved_trainer(dir: &Path) -> Result<Option<TrainerState>, DdpgError> {
     Ok(read_sidecar(dir)?.0.trainer)
 }
 
-/// The records saved with the checkpoint of `dir` by [`DdpgAgent::save_checkpoint_with`]
+/// The records saved with the checkpoint of `dir` by [`DdpgAgent::save_checkpoint_with`](crate::DdpgAgent::save_checkpoint_with)
 /// (`None` when it saved none), read from its sidecar alone (digest checked).
 ///
 /// # Errors

@@ -411,7 +411,10 @@ fn helmsman(root: &Path, args: &[String]) -> Result<ExitCode> {
     ];
     if args.first().is_none_or(|a| a != "train") {
         let mut c = Command::new(cargo_bin());
+        // helmsman_experiments::training::RERUN_WITH_DDPG: its refusal is a note, since
+        // the full build runs next.
         c.current_dir(root)
+            .env("HELMSMAN_RERUN_WITH_DDPG", "1")
             .args(run_args)
             .args(["--no-default-features", "--"])
             .args(args);

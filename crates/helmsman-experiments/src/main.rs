@@ -12,13 +12,19 @@ fn main() -> ExitCode {
     match cli.command.run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!(
-                "helmsman: error: {}",
-                helmsman_experiments::chain::describe(e.as_ref())
-            );
+            let text = helmsman_experiments::chain::describe(e.as_ref());
+            let needs_ddpg = helmsman_experiments::training::needs_ddpg(&e);
+            // `cargo xtask` runs the command again in the full build: not an error yet.
+            if needs_ddpg
+                && std::env::var_os(helmsman_experiments::training::RERUN_WITH_DDPG).is_some()
+            {
+                eprintln!("helmsman: {text}");
+            } else {
+                eprintln!("helmsman: error: {text}");
+            }
             if helmsman_experiments::interrupt::requested() {
                 ExitCode::from(helmsman_experiments::interrupt::EXIT_STATUS)
-            } else if helmsman_experiments::training::needs_ddpg(&e) {
+            } else if needs_ddpg {
                 ExitCode::from(helmsman_experiments::training::NEEDS_DDPG_EXIT_STATUS)
             } else {
                 ExitCode::FAILURE

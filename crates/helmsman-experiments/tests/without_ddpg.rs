@@ -79,6 +79,26 @@ fn a_ddpg_training_is_refused_naming_the_feature_and_writes_nothing() {
         "the refused training wrote {}",
         run.display()
     );
+    assert!(err.starts_with("helmsman: error: "), "{err}");
+    // Run by a caller that runs it again in the full build (cargo xtask): a note.
+    let out = Command::new(env!("CARGO_BIN_EXE_helmsman"))
+        .args([
+            "train",
+            "--env",
+            &env,
+            "--out",
+            run.to_str().expect("utf-8"),
+        ])
+        .env("HELMSMAN_RERUN_WITH_DDPG", "1")
+        .output()
+        .expect("the binary runs");
+    assert_eq!(out.status.code(), Some(3));
+    let note = text(&out.stderr);
+    assert!(
+        note.starts_with("helmsman: ") && !note.contains("error:"),
+        "{note}"
+    );
+    assert!(!run.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -103,6 +103,11 @@ pub enum TrainingError {
 /// runs the command again in the full build.
 pub const NEEDS_DDPG_EXIT_STATUS: u8 = 3;
 
+/// Set (to anything) by a caller that answers [`NEEDS_DDPG_EXIT_STATUS`] by running the
+/// command again in the full build (`cargo xtask` does): the refusal is then printed as
+/// a note, not as an error.
+pub const RERUN_WITH_DDPG: &str = "HELMSMAN_RERUN_WITH_DDPG";
+
 /// Whether `err` (or one of its causes) is [`Error::NeedsDdpg`]: the command would train
 /// or load a DDPG network in a build without the `ddpg` feature; nothing was written.
 #[must_use]

@@ -153,7 +153,15 @@ fn finished_env(run: &RunDir) -> Result<EnvConfig> {
     Ok(run.finished_env()?)
 }
 
-/// The controller to evaluate, its environment and its label: a finished run's policy
+/// What [`controller`] chooses: the environment, the policy, its label, its benchmark.
+type Chosen = (
+    PathFollowingEnv,
+    Box<dyn Policy<StepInfo>>,
+    String,
+    OnVessel,
+);
+
+/// The controller to evaluate, its environment, its label and its benchmark: a finished run's policy
 /// in the run's recorded environment, or LOS; `actuator`, when given, replaces the
 /// environment's rudder actuator.
 fn controller(
@@ -162,7 +170,7 @@ fn controller(
     vessel: Option<VesselKind>,
     bench: &Bench,
     actuator: Option<RudderActuator>,
-) -> Result<(PathFollowingEnv, Box<dyn Policy<StepInfo>>, String)> {
+) -> Result<Chosen> {
     let with = |mut base: EnvConfig| {
         base.rudder_actuator = actuator.unwrap_or(base.rudder_actuator);
         base
@@ -171,7 +179,8 @@ fn controller(
         (Some(dir), false) => {
             let run = RunDir::new(&dir);
             let base = with(finished_env(&run)?);
-            let env = with_recorded_residual(eval_env(&base, &bench.path_of(base.vessel)?)?, &run)?;
+            let on = bench.on(base.vessel)?;
+            let env = with_recorded_residual(eval_env(&base, &on.path)?, &run)?;
             let pol = load_policy(&run, env.observation_space().dim())?;
             if matches!(pol, crate::baselines::residual::OrZero::ZeroCorrection) {
                 eprintln!(
@@ -185,15 +194,22 @@ fn controller(
             } else {
                 "DRL"
             };
-            (env, Box::new(pol), format!("{learner} ({})", dir.display()))
+            (
+                env,
+                Box::new(pol),
+                format!("{learner} ({})", dir.display()),
+                on,
+            )
         }
         (None, true) => {
             let kind = vessel.context("--los needs --vessel")?;
-            let base = with(bench.los_env(kind)?);
+            let on = bench.on(kind)?;
+            let base = with(on.los_env.clone());
             (
-                eval_env(&base, &bench.path_of(kind)?)?,
+                eval_env(&base, &on.path)?,
                 Box::new(LosPolicy::new(los_autopilot(kind)?)),
                 "LOS".to_owned(),
+                on,
             )
         }
         _ => bail!("give exactly one of --policy RUN_DIR and --los"),
@@ -208,41 +224,38 @@ enum Bench {
     Study(Box<crate::study::file::Resolved>),
 }
 
-impl Bench {
-    /// The study's benchmark of `vessel`.
-    fn study(
-        r: &crate::study::file::Resolved,
-        vessel: VesselKind,
-    ) -> Result<crate::study::plan::VesselBenchmark> {
-        crate::study::plan::benchmark(r, vessel)
-            .with_context(|| format!("--benchmark {}", r.file.display()))
-    }
-
-    /// The path `vessel` runs on.
-    fn path_of(&self, vessel: VesselKind) -> Result<PathConfig> {
-        match self {
-            Self::Options(p, _) => Ok(p.clone()),
-            Self::Study(r) => Ok(Self::study(r, vessel)?.path),
-        }
-    }
-
+/// What a benchmark is for one vessel, resolved once.
+struct OnVessel {
     /// The environment LOS runs in: the study's fitting environment of the vessel, or
     /// the defaults.
-    fn los_env(&self, vessel: VesselKind) -> Result<EnvConfig> {
-        match self {
-            Self::Options(..) => Ok(EnvConfig {
-                vessel,
-                ..EnvConfig::default()
-            }),
-            Self::Study(r) => Ok(Self::study(r, vessel)?.env),
-        }
-    }
-
+    los_env: EnvConfig,
+    /// The path the vessel runs on.
+    path: PathConfig,
     /// The time limit of the run, s.
-    fn time_limit(&self, vessel: VesselKind) -> Result<f64> {
+    time_limit: f64,
+}
+
+impl Bench {
+    /// The benchmark of `vessel`.
+    fn on(&self, vessel: VesselKind) -> Result<OnVessel> {
         match self {
-            Self::Options(_, t) => Ok(*t),
-            Self::Study(r) => Ok(Self::study(r, vessel)?.time_limit),
+            Self::Options(path, time_limit) => Ok(OnVessel {
+                los_env: EnvConfig {
+                    vessel,
+                    ..EnvConfig::default()
+                },
+                path: path.clone(),
+                time_limit: *time_limit,
+            }),
+            Self::Study(r) => {
+                let b = crate::study::plan::benchmark(r, vessel)
+                    .with_context(|| format!("--benchmark {}", r.file.display()))?;
+                Ok(OnVessel {
+                    los_env: b.env,
+                    path: b.path,
+                    time_limit: b.time_limit,
+                })
+            }
         }
     }
 
@@ -350,14 +363,15 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         }
         (None, BenchPath::Table3) => Bench::Options(PathConfig::table3(scale), limit),
     };
-    let (mut env, mut policy, label) = controller(policy_dir, los, vessel, &bench, rudder)?;
+    let (mut env, mut policy, label, on_vessel) =
+        controller(policy_dir, los, vessel, &bench, rudder)?;
     let kind = env.config().vessel;
     let sc = EvalScenario {
         current: helmsman_vessel::Current {
             speed,
             direction: dir_deg.to_radians(),
         },
-        time_limit: bench.time_limit(kind)?,
+        time_limit: on_vessel.time_limit,
         ssec: ssec.then(helmsman_env::SsecConfig::default),
         ..EvalScenario::default()
     };
@@ -377,7 +391,7 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         None => metrics_toml(&note, &res.metrics),
     };
     write_text(&out.join("metrics.toml"), &text)?;
-    let poly = path_polyline(&bench.path_of(kind)?)?;
+    let poly = path_polyline(&on_vessel.path)?;
     let fig = comparison_figure(
         &format!("{label} on {path}"),
         &poly,

@@ -194,8 +194,8 @@ fn bench_population(root: &Path, rest: &[String]) -> Result<ExitCode> {
 /// `rollouts model=<m> n=<N> batched_ns_per_vessel_step=<x> scalar_ns_per_step=<y>`
 /// lines last. No libtorch is involved.
 fn bench_rollouts(root: &Path, rest: &[String]) -> Result<ExitCode> {
-    let mut c = Command::new(cargo_bin());
-    c.current_dir(root).args([
+    let mut c = cargo_plain(root);
+    c.args([
         "bench",
         "-p",
         "helmsman-env",
@@ -238,9 +238,7 @@ fn test_packages(root: &Path, crates: &[&str], rest: &[String]) -> Result<ExitCo
         let lt = libtorch::ensure(root)?;
         cargo(root, &lt)
     } else {
-        let mut c = Command::new(cargo_bin());
-        c.current_dir(root);
-        c
+        cargo_plain(root)
     };
     step(&format!("cargo test {}", rest.join(" ")));
     c.arg("test").args(rest);
@@ -255,8 +253,8 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
         return test_packages(root, &crates, rest);
     }
     step("cargo fmt --all --check");
-    let mut c = Command::new(cargo_bin());
-    c.current_dir(root).args(["fmt", "--all", "--check"]);
+    let mut c = cargo_plain(root);
+    c.args(["fmt", "--all", "--check"]);
     let code = status(c)?;
     if code != ExitCode::SUCCESS {
         eprintln!("xtask: formatting differs; run `cargo fmt --all` to fix it");
@@ -324,8 +322,7 @@ fn test(root: &Path, rest: &[String]) -> Result<ExitCode> {
 /// libtorch environment, as a user without libtorch would.
 fn without_libtorch(root: &Path) -> Result<ExitCode> {
     step("the build without libtorch (--no-default-features): cargo tree, clippy, tests");
-    let tree = Command::new(cargo_bin())
-        .current_dir(root)
+    let tree = cargo_plain(root)
         .args([
             "tree",
             "--package",
@@ -366,8 +363,8 @@ fn without_libtorch(root: &Path) -> Result<ExitCode> {
         "--package",
         "helmsman-experiments",
     ];
-    let mut c = Command::new(cargo_bin());
-    c.current_dir(root).args(lint).args([
+    let mut c = cargo_plain(root);
+    c.args(lint).args([
         "--no-default-features",
         "--all-targets",
         "--",
@@ -378,8 +375,8 @@ fn without_libtorch(root: &Path) -> Result<ExitCode> {
     if code != ExitCode::SUCCESS {
         return Ok(code);
     }
-    let mut c = Command::new(cargo_bin());
-    c.current_dir(root).args([
+    let mut c = cargo_plain(root);
+    c.args([
         "test",
         "--package",
         "helmsman-experiments",
@@ -410,11 +407,10 @@ fn helmsman(root: &Path, args: &[String]) -> Result<ExitCode> {
         "helmsman",
     ];
     if args.first().is_none_or(|a| a != "train") {
-        let mut c = Command::new(cargo_bin());
+        let mut c = cargo_plain(root);
         // helmsman_experiments::training::RERUN_WITH_DDPG: its refusal is a note, since
         // the full build runs next.
-        c.current_dir(root)
-            .env("HELMSMAN_RERUN_WITH_DDPG", "1")
+        c.env("HELMSMAN_RERUN_WITH_DDPG", "1")
             .args(run_args)
             .args(["--no-default-features", "--"])
             .args(args);
@@ -443,11 +439,18 @@ fn cargo_bin() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned())
 }
 
+/// A cargo command run in `root`, without the libtorch environment (for what links
+/// no libtorch).
+fn cargo_plain(root: &Path) -> Command {
+    let mut c = Command::new(cargo_bin());
+    c.current_dir(root);
+    c
+}
+
 /// A cargo command with the libtorch environment set the same way every time, so
 /// that torch-sys's build script never sees a changed input and never rebuilds.
 fn cargo(root: &Path, lt: &libtorch::Libtorch) -> Command {
-    let mut c = Command::new(cargo_bin());
-    c.current_dir(root);
+    let mut c = cargo_plain(root);
     for (k, v) in lt.env() {
         c.env(k, v);
     }

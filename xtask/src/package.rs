@@ -17,7 +17,7 @@
 
 use anyhow::Result;
 use std::path::Path;
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 
 /// The crates packaged and verified: every crate of the workspace but the Python
 /// bindings (built by maturin) and xtask.
@@ -41,8 +41,8 @@ pub fn check(root: &Path) -> Result<ExitCode> {
         "cargo package --no-default-features (verified): {}",
         CRATES.join(", ")
     ));
-    let mut c = Command::new(super::cargo_bin());
-    c.current_dir(root).args([
+    let mut c = super::cargo_plain(root);
+    c.args([
         "package",
         "--quiet",
         "--allow-dirty",

@@ -41,6 +41,8 @@ commands:
                             `cargo package` of the publishable crates, then the Python bindings'
                             pytest suite (wheel built into target/py-venv), then test-slurm
   test -p CRATE [ARGS]      only CRATE's tests (`cargo test -p CRATE ARGS`)
+  test-package              only the packaging stage: `cargo package --no-default-features` of the
+                            publishable crates together, each verified alone (target/package-verify)
   test-python               only the Python stage: build the `helmsman-marine` wheel, run its pytest suite
   test-slurm                a --quick study submitted to a private single-node Slurm (needs root;
                             slurm-wlm and munge installed with apt-get if absent; else skipped,
@@ -114,6 +116,7 @@ fn run() -> Result<ExitCode> {
         "bench" if rest.first().is_some_and(|a| a == "trainers") => {
             trainers::bench(&root, &rest[1..])
         }
+        "test-package" => package::check(&root),
         "test-python" => python::test(&root),
         "test-slurm" => slurm::test(&root),
         "bench" => {

@@ -136,14 +136,14 @@ pub enum Error {
         #[source]
         source: helmsman_plot::PlotError,
     },
-    /// Another process holds the run folder's lock.
+    /// Another process holds the lock of a run folder or of a result folder.
     #[error(
         "{} is being written by another process{}; wait for it to finish, or choose another output folder",
         run.display(),
         pid.map_or_else(String::new, |p| format!(" (PID {p})"))
     )]
     Locked {
-        /// The run folder.
+        /// The run folder or result folder.
         run: PathBuf,
         /// The holder's process id, when it could be read.
         pid: Option<u32>,

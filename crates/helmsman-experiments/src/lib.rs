@@ -6,7 +6,8 @@
 //! ```
 //!
 //! - leaves: [`workspace`] (shipped paths, `resolve`), [`vessels`] (names, titles),
-//!   [`error`], [`interrupt`] (the graceful stop on Ctrl-C and SIGTERM);
+//!   [`error`], [`interrupt`] (the graceful stop on Ctrl-C and SIGTERM), [`lock`] (the
+//!   operating system's locks that keep one writer per folder);
 //! - [`config`]: the experiment TOML; [`plan`]: the experiment kinds and typed jobs;
 //! - [`run_store`]: a run folder's records and the reuse rules ([`run_store::RunDir`]);
 //! - [`baselines`]: LOS as a [`helmsman_env::Policy`] and its tunings;
@@ -37,6 +38,7 @@ pub mod evaluation;
 pub mod experiment;
 pub mod fidelity;
 pub mod interrupt;
+pub mod lock;
 pub mod plan;
 pub mod plot;
 pub mod report;

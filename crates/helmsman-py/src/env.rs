@@ -224,7 +224,10 @@ impl PyEnv {
         self.trail.clear();
         self.trail.push([info.pose.north, info.pose.east]);
         self.pose = Some(info.pose);
-        Ok((PyArray1::from_vec(py, obs), info_dict(py, &info, seed)?))
+        Ok((
+            PyArray1::from_vec(py, obs),
+            info_dict(py, &info, seed, self.env.vessel().name())?,
+        ))
     }
 
     /// Applies `action` (float64 array of shape (1,)) for one control interval; returns
@@ -250,7 +253,7 @@ impl PyEnv {
             s.reward,
             s.terminated,
             s.truncated,
-            info_dict(py, &s.info, self.seed)?,
+            info_dict(py, &s.info, self.seed, self.env.vessel().name())?,
         ))
     }
 

@@ -91,6 +91,17 @@ pub enum BindError {
     #[error(transparent)]
     Vessel(#[from] VesselError),
     /// A frame could not be drawn.
+    #[error(
+        "info[\"vessel\"] = {info:?}: this LosAutopilot was built for {autopilot:?} (its \
+         tuning and Nomoto model are that vessel's); build LosAutopilot({info:?}) for this \
+         environment"
+    )]
+    VesselMismatch {
+        /// The vessel the autopilot was built for.
+        autopilot: String,
+        /// The vessel the info is of.
+        info: String,
+    },
     #[error("render: {message}")]
     Render {
         /// What the bitmap backend reported.
@@ -128,9 +139,10 @@ impl From<BindError> for PyErr {
     fn from(e: BindError) -> Self {
         let msg = e.to_string();
         match &e {
-            BindError::Choice { .. } | BindError::Range { .. } | BindError::Memory(_) => {
-                ConfigError::new_err(msg)
-            }
+            BindError::Choice { .. }
+            | BindError::Range { .. }
+            | BindError::Memory(_)
+            | BindError::VesselMismatch { .. } => ConfigError::new_err(msg),
             BindError::Shape { .. } | BindError::NonFiniteAction { .. } => {
                 ActionError::new_err(msg)
             }

@@ -67,9 +67,16 @@ const FLAG: &[Field<bool>] = &[
 /// `x_e`, `y_e`, `x_e_dot`, `y_e_dot`, `gamma_p`, `gamma_p_dot`, `omega`, `segment`
 /// (None on a spline), `path_finished`, `current_speed`, `current_direction`,
 /// `ssec_estimate`, `reward_path`, `reward_penalty`, `action_clipped`,
-/// `clipped_actions`, `termination` (None, or why the episode ended), `episode_seed`.
-pub fn info_dict<'py>(py: Python<'py>, i: &StepInfo, seed: u64) -> PyResult<Bound<'py, PyDict>> {
+/// `clipped_actions`, `termination` (None, or why the episode ended), `episode_seed`,
+/// `vessel` (the model's name: `"mariner"`, `"container"` or `"tanker"`).
+pub fn info_dict<'py>(
+    py: Python<'py>,
+    i: &StepInfo,
+    seed: u64,
+    vessel: &str,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    d.set_item("vessel", vessel)?;
     d.set_item("state", PyArray1::from_slice(py, &i.state))?;
     for (key, get) in REAL {
         d.set_item(key, get(i))?;

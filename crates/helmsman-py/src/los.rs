@@ -161,6 +161,8 @@ fn get(info: &Bound<'_, PyDict>, key: &'static str) -> PyResult<f64> {
 #[pyclass(module = "helmsman._core", name = "LosAutopilot")]
 pub struct PyLos {
     autopilot: LosAutopilot,
+    /// The vessel it was built for (`act` refuses another vessel's info).
+    vessel: String,
 }
 
 #[pymethods]
@@ -181,6 +183,7 @@ impl PyLos {
         let c = vessel_config(vessel, config, lambda_, lookahead_lpp)?;
         Ok(Self {
             autopilot: build(guidance, vessel, &c)?,
+            vessel: vessel.to_owned(),
         })
     }
 
@@ -222,6 +225,7 @@ impl PyLos {
     }
 
     /// The environment action (shape (1,)) for a step's `info` dict: δ_c / rudder limit.
+    /// An info of another vessel (its `vessel` key) is refused: a `ConfigError`.
     #[pyo3(signature = (info, dt = 1.0))]
     fn act<'py>(
         &mut self,
@@ -229,6 +233,16 @@ impl PyLos {
         info: &Bound<'py, PyDict>,
         dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if let Some(v) = info.get_item("vessel")? {
+            let v: String = v.extract()?;
+            if v != self.vessel {
+                return Err(BindError::VesselMismatch {
+                    autopilot: self.vessel.clone(),
+                    info: v,
+                }
+                .into());
+            }
+        }
         let psi = get(info, "psi")?;
         let beta = wrap_to_pi(get(info, "course")? - psi);
         let rudder = self.command(
@@ -250,6 +264,12 @@ impl PyLos {
     /// Clears the integrator (start of an episode).
     fn reset(&mut self) {
         self.autopilot.reset();
+    }
+
+    /// The vessel it was built for (`"mariner"`, `"container"` or `"tanker"`).
+    #[getter]
+    fn vessel(&self) -> &str {
+        &self.vessel
     }
 
     /// Proportional gain K_p of the heading autopilot.

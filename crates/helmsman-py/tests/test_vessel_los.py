@@ -106,6 +106,23 @@ def test_los_follows_the_straight_line_in_the_env(vessel):
     assert reward > 0.9
 
 
+def test_los_refuses_the_info_of_another_vessel():
+    # A tanker's tuning acting on a Mariner's state would steer with the wrong gains
+    # and rudder limit without a word; the info names its vessel and act checks it.
+    env = helmsman.make_env(vessel="mariner")
+    _, info = env.reset(seed=0)
+    assert info["vessel"] == "mariner"
+    tanker = helmsman.LosAutopilot("tanker")
+    assert tanker.vessel == "tanker"
+    with pytest.raises(helmsman.ConfigError, match=r'"mariner".*built for "tanker"'):
+        tanker.act(info)
+    action = helmsman.LosAutopilot("mariner").act(info)
+    assert action.shape == (1,) and np.isfinite(action).all()
+    # A dict the user built without a vessel key is taken as it stands.
+    bare = {k: v for k, v in info.items() if k != "vessel"}
+    assert tanker.act(bare).shape == (1,)
+
+
 def test_los_rejects_unknown_guidance_and_bad_tuning():
     with pytest.raises(helmsman.ConfigError, match="guidance"):
         helmsman.LosAutopilot("mariner", guidance="magic")

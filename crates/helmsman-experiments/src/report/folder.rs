@@ -15,7 +15,12 @@
 //! Only a folder that holds nothing but the writer's result is replaced: the writer
 //! names the entries it owns, and a folder holding any other entry is refused before
 //! anything is written (so that no training run or other file is ever removed with an
-//! old result). Two writers of the same folder at once are not guarded against.
+//! old result). One writer at a time: [`FolderWriter::begin`] takes the operating
+//! system's lock on a sibling file (`.<name>.helmsman-lock`, which stays; the folder
+//! itself cannot hold the lock, as it is swapped by renames) and holds it until the
+//! writer is committed or dropped; a second writer is refused at once, naming the
+//! holder's process id. (The lock is on the file, not its name: helmsman never removes
+//! it, and a lock file deleted by hand while a writer holds it lets a second one in.)
 
 use std::path::{Path, PathBuf};
 
@@ -25,6 +30,8 @@ use crate::error::{Error, Result, read_err, write_err};
 const NEW: &str = "helmsman-new";
 /// The suffix of the backup sibling of a result folder.
 const OLD: &str = "helmsman-old";
+/// The suffix of the lock sibling of a result folder.
+const LOCK: &str = "helmsman-lock";
 
 /// The sibling of `out` named `.<name>.<suffix>`.
 fn sibling(out: &Path, suffix: &str) -> PathBuf {
@@ -66,6 +73,7 @@ pub struct FolderWriter {
     out: PathBuf,
     staging: PathBuf,
     committed: bool,
+    _held: crate::lock::Lock,
 }
 
 impl FolderWriter {
@@ -75,6 +83,7 @@ impl FolderWriter {
     /// staging folder.
     ///
     /// # Errors
+    /// [`Error::Locked`] while another writer holds the folder, naming its process id;
     /// [`Error::NotAResultFolder`] naming the first entry that is not the writer's,
     /// [`Error::Read`] for an unreadable folder, [`Error::Write`] for a sibling that
     /// cannot be created, renamed or removed.
@@ -91,6 +100,7 @@ impl FolderWriter {
             let e = std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a result folder");
             return Err(write_err(out)(e));
         }
+        let held = hold(out)?;
         recover(out)?;
         if out.exists() {
             let entries = std::fs::read_dir(out).map_err(read_err(out))?;
@@ -114,6 +124,7 @@ impl FolderWriter {
             out: out.to_path_buf(),
             staging,
             committed: false,
+            _held: held,
         })
     }
 
@@ -138,6 +149,13 @@ impl FolderWriter {
     /// place, or under its backup name for the next writer to put back.
     pub fn commit(self) -> Result<()> {
         self.commit_steps(usize::MAX)
+    }
+
+    /// The writer gone as by a kill while staging: its staging folder stays, its lock
+    /// is released (as the kernel releases a killed process's locks).
+    #[cfg(test)]
+    fn killed(mut self) {
+        self.committed = true;
     }
 
     /// [`FolderWriter::commit`], stopped (as by a kill: nothing cleaned up) after `steps`
@@ -172,6 +190,38 @@ impl Drop for FolderWriter {
             let _ = std::fs::remove_dir_all(&self.staging);
         }
     }
+}
+
+/// Takes the lock of result folder `out` (its sibling lock file, created with its parent
+/// folder) and writes this process's id into it.
+fn hold(out: &Path) -> Result<crate::lock::Lock> {
+    let path = sibling(out, LOCK);
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(write_err(parent))?;
+    }
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(write_err(&path))?;
+    let Some(held) =
+        crate::lock::try_lock(&path, crate::lock::Mode::Exclusive).map_err(write_err(&path))?
+    else {
+        let pid = std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|t| t.trim().parse().ok());
+        return Err(Error::Locked {
+            run: out.to_path_buf(),
+            pid,
+        });
+    };
+    // Informational only (the lock is the kernel's): the holder's id, for the message.
+    use std::io::Write as _;
+    file.set_len(0)
+        .and_then(|()| writeln!(file, "{}", std::process::id()))
+        .map_err(write_err(&path))?;
+    Ok(held)
 }
 
 /// Syncs a folder's entries to disk (best effort: not every platform can).
@@ -243,7 +293,7 @@ mod tests {
             let w = write_result(&out, "new", 1);
             match steps {
                 // Killed while staging: the writer is gone, its staging folder stays.
-                0 => std::mem::forget(w),
+                0 => w.killed(),
                 s => w.commit_steps(s).expect("commit steps"),
             }
             // What a reader finds at once: the old result, the new one, or (between
@@ -267,7 +317,13 @@ mod tests {
                 .map(|e| e.file_name().to_string_lossy().into_owned())
                 .collect();
             assert!(
-                names.iter().all(|n| n == "result" || n == "other"),
+                names.iter().all(|n| [
+                    "result",
+                    "other",
+                    ".result.helmsman-lock",
+                    ".other.helmsman-lock"
+                ]
+                .contains(&n.as_str())),
                 "left behind: {names:?}"
             );
             // Back to the old result for the next step.
@@ -278,6 +334,30 @@ mod tests {
         drop(write_result(&out, "new", 1));
         assert_eq!(files(&out), old);
         assert!(!sibling(&out, NEW).exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A second writer of a folder is refused while the first one is writing it, naming
+    /// the first one's process id, and writes nothing; once the first is committed (or
+    /// dropped), the next writer may begin.
+    #[test]
+    fn a_second_writer_is_refused_while_the_first_writes() {
+        let dir = temp("second");
+        let out = dir.join("result");
+        write_result(&out, "old", 1).commit().expect("first result");
+        let old = files(&out);
+        let first = write_result(&out, "new", 2);
+        let e = FolderWriter::begin(&out, |n| REPORT.contains(&n)).expect_err("second writer");
+        assert!(
+            matches!(&e, Error::Locked { run, pid: Some(p) } if run == &out && *p == std::process::id()),
+            "{e}"
+        );
+        assert_eq!(files(&out), old);
+        first.commit().expect("first commits");
+        assert_ne!(files(&out), old);
+        write_result(&out, "third", 1)
+            .commit()
+            .expect("the next writer");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

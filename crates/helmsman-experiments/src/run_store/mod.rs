@@ -85,7 +85,7 @@ pub const LOCK_FILE: &str = "lock";
 /// The exclusive lock on a run folder; released when dropped (or when the process ends).
 #[derive(Debug)]
 pub struct RunLock {
-    _folder: std::fs::File,
+    _held: crate::lock::Lock,
 }
 
 /// The best validation score so far, as recorded in [`BEST_SCORE_FILE`].
@@ -193,21 +193,18 @@ impl RunDir {
     /// [`Error::Locked`] naming the holder's process id, or [`Error::Write`].
     pub fn lock(&self) -> Result<RunLock> {
         self.create()?;
-        let folder = std::fs::File::open(&self.root).map_err(write_err(&self.root))?;
         let path = self.file(LOCK_FILE);
-        match folder.try_lock() {
-            Ok(()) => {}
-            Err(std::fs::TryLockError::WouldBlock) => {
-                let pid = std::fs::read_to_string(&path)
-                    .ok()
-                    .and_then(|t| t.trim().parse().ok());
-                return Err(Error::Locked {
-                    run: self.root.clone(),
-                    pid,
-                });
-            }
-            Err(std::fs::TryLockError::Error(e)) => return Err(write_err(&self.root)(e)),
-        }
+        let Some(held) = crate::lock::try_lock(&self.root, crate::lock::Mode::Exclusive)
+            .map_err(write_err(&self.root))?
+        else {
+            let pid = std::fs::read_to_string(&path)
+                .ok()
+                .and_then(|t| t.trim().parse().ok());
+            return Err(Error::Locked {
+                run: self.root.clone(),
+                pid,
+            });
+        };
         // Informational only (the lock is the folder's): written in place, outside the
         // crash points of the records' atomic writes.
         std::fs::write(&path, format!("{}\n", std::process::id())).map_err(write_err(&path))?;
@@ -220,7 +217,7 @@ impl RunDir {
             helmsman_ddpg::checkpoint::remove_stale_temp_files(&dir, true);
             helmsman_ddpg::checkpoint::remove_unreferenced_data_files(&dir);
         }
-        Ok(RunLock { _folder: folder })
+        Ok(RunLock { _held: held })
     }
 
     /// Writes `text` to the record file `name` atomically (temporary file, fsync, rename),

@@ -27,6 +27,11 @@ pub fn run_job(plan: &Plan, index: usize) -> anyhow::Result<String> {
     };
     eprintln!("{}", announce(plan, job));
     check_inputs(plan, job)?;
+    // The report takes the folder whole (in `super::run`); the other jobs share it.
+    let _held = match job.kind {
+        JobKind::Report => None,
+        JobKind::Tune(_) | JobKind::Train(_) => Some(super::hold(plan, crate::lock::Mode::Shared)?),
+    };
     match job.kind {
         JobKind::Tune(ci) => {
             let cell = &plan.cells[ci];

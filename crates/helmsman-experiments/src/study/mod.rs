@@ -107,7 +107,7 @@ fn par_map<T: Send>(
 /// Whatever stage failed, with its causes.
 pub fn run(plan: &Plan, retrain: bool) -> anyhow::Result<Vec<verdict::CellVerdict>> {
     let started = Instant::now();
-    std::fs::create_dir_all(&plan.out)?;
+    let _held = hold(plan, crate::lock::Mode::Exclusive)?;
     eprintln!(
         "{}: {} cells, {} rows, {} training runs; results in {}",
         plan.name,
@@ -167,6 +167,24 @@ pub fn run(plan: &Plan, retrain: bool) -> anyhow::Result<Vec<verdict::CellVerdic
         started.elapsed().as_secs_f64() / 60.0
     );
     Ok(v)
+}
+
+/// Creates the study's results folder and takes its lock ([`crate::lock`]): exclusive
+/// for a whole study or its report, shared for one job of an array, so that jobs of
+/// one array run side by side and nothing else beside a whole study.
+///
+/// # Errors
+/// [`crate::Error::Locked`] while another study holds the folder, or
+/// [`crate::Error::Write`].
+pub(crate) fn hold(plan: &Plan, mode: crate::lock::Mode) -> crate::Result<crate::lock::Lock> {
+    let out = &plan.out;
+    std::fs::create_dir_all(out).map_err(crate::error::write_err(out))?;
+    crate::lock::try_lock(out, mode)
+        .map_err(crate::error::write_err(out))?
+        .ok_or_else(|| crate::Error::Locked {
+            run: out.clone(),
+            pid: None,
+        })
 }
 
 /// Trains every job of the plan that is not finished.

@@ -318,3 +318,46 @@ fn each_shipped_result_is_its_shipped_studys_and_the_docs_quote_it() {
     }
     let _ = seen; // a study may not have shipped results yet
 }
+
+/// One whole study per results folder, by the operating system's lock: a second whole
+/// study and the jobs of an array are refused beside it, writing nothing; the jobs of
+/// an array share the folder with each other.
+#[test]
+fn a_study_folder_has_one_whole_study_or_the_jobs_of_one_array() {
+    use crate::lock::Mode;
+    let dir = files("lock", &[("s.toml", MINIMAL)]);
+    let r = file::load(&dir.join("s.toml")).expect("loads");
+    let opts = PlanOptions {
+        quick: true,
+        out: Some(dir.join("results")),
+        ..PlanOptions::default()
+    };
+    let p = plan::plan(&r, &opts).expect("plan");
+    let whole = super::hold(&p, Mode::Exclusive).expect("the first study");
+    let refused = |e: anyhow::Error| {
+        matches!(
+            e.downcast_ref::<crate::Error>(),
+            Some(crate::Error::Locked { run, .. }) if run == &p.out
+        )
+    };
+    assert!(refused(super::run(&p, false).expect_err("a second study")));
+    let tune = super::jobs::list(&p)
+        .iter()
+        .position(|j| matches!(j.kind, super::jobs::JobKind::Tune(_)))
+        .expect("a tuning job");
+    assert!(refused(
+        super::execute::run_job(&p, tune).expect_err("a job beside a whole study")
+    ));
+    let entries = std::fs::read_dir(&p.out).expect("results").count();
+    assert_eq!(entries, 0, "nothing written beside the first study");
+    drop(whole);
+    let a = super::hold(&p, Mode::Shared).expect("a job");
+    let b = super::hold(&p, Mode::Shared).expect("a second job of the array");
+    assert!(
+        super::hold(&p, Mode::Exclusive).is_err(),
+        "a whole study beside jobs"
+    );
+    drop((a, b));
+    assert!(super::hold(&p, Mode::Exclusive).is_ok());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -651,6 +651,52 @@ fn a_training_above_the_memory_limit_is_refused_before_anything_is_written() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Under an address-space limit (`ulimit -v`, a batch job's cap) too small for the
+/// agent, the training is refused before it builds the agent, naming the figures and
+/// the limit, instead of ending in an abort inside libtorch. The limit, 800 000 KiB,
+/// holds the binary with libtorch loaded (about 500 MB mapped) but not the agent's
+/// 10 000 000-transition replay buffer (about 570 MiB).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_training_beyond_the_address_space_limit_is_refused_naming_it() {
+    let dir = temp("address-space");
+    let env = short_env(&dir);
+    let shipped =
+        helmsman_experiments::workspace::resolve(Path::new("configs/agents/ddpg-thesis.toml"));
+    let agent_text = std::fs::read_to_string(shipped).expect("shipped agent");
+    assert!(agent_text.contains("replay_capacity = 1000000\n"));
+    let agent = dir.join("agent.toml");
+    let big = agent_text.replace(
+        "replay_capacity = 1000000\n",
+        "replay_capacity = 10000000\n",
+    );
+    std::fs::write(&agent, big).expect("agent file");
+    let out = dir.join("run");
+    let refused = Command::new("sh")
+        .args(["-c", "ulimit -v 800000 && exec \"$0\" \"$@\""])
+        .arg(env!("CARGO_BIN_EXE_helmsman"))
+        .arg("train")
+        .arg("--env")
+        .arg(&env)
+        .arg("--agent")
+        .arg(&agent)
+        .args(["--episodes", "1"])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("the binary runs");
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("replay_capacity = 10000000")
+            && err.contains("under its address-space limit (ulimit -v)"),
+        "{err}"
+    );
+    let run = RunDir::new(&out);
+    assert!(!run.file(ENV_FILE).exists() && !run.file(METRICS_FILE).exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Every way `helmsman train` reuses a run folder (a finished run continued with a
 /// raised budget, a resume, a guided run resumed unguided, a finished run without its
 /// checkpoint) runs the one agreement check before it writes anything: a changed record

@@ -1,0 +1,66 @@
+//! One writer by the operating system: advisory locks (`flock`) held for the life of a
+//! guard value and released by the kernel when the process ends, however it ends.
+//! A lock is never a file's presence: deleting a lock file lets no second writer in.
+//!
+//! - a training run locks its own folder ([`crate::run_store::RunDir::lock`]);
+//! - a study locks its results folder: the whole study (and its report) exclusively, a
+//!   job of a Slurm array (a tuning, a training) shared, so the jobs of one array run
+//!   side by side and no second whole study runs beside them;
+//! - a replaced result folder ([`crate::report::FolderWriter`]) locks a sibling file,
+//!   as the folder itself is swapped by renames while it is written.
+//!
+//! ```
+//! use helmsman_experiments::lock::{self, Mode};
+//! let dir = std::env::temp_dir().join(format!("helmsman-lock-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir)?;
+//! let first = lock::try_lock(&dir, Mode::Exclusive)?;
+//! assert!(first.is_some());
+//! // A second exclusive or shared lock is refused while the first is held …
+//! assert!(lock::try_lock(&dir, Mode::Shared)?.is_none());
+//! drop(first);
+//! // … and shared locks go together.
+//! let a = lock::try_lock(&dir, Mode::Shared)?;
+//! let b = lock::try_lock(&dir, Mode::Shared)?;
+//! assert!(a.is_some() && b.is_some());
+//! # drop((a, b));
+//! # std::fs::remove_dir_all(&dir)?;
+//! # Ok::<(), std::io::Error>(())
+//! ```
+
+use std::fs::{File, TryLockError};
+use std::path::Path;
+
+/// How a lock is shared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Mode {
+    /// One holder only, and no shared holder beside it.
+    Exclusive,
+    /// Any number of shared holders, and no exclusive one beside them.
+    Shared,
+}
+
+/// A held lock; released when dropped (or when the process ends).
+#[derive(Debug)]
+pub struct Lock {
+    _file: File,
+}
+
+/// Takes the lock on `path` (a folder, or an existing file) at once, or returns `None`
+/// when another holder's lock stands in the way. Never waits.
+///
+/// # Errors
+/// The I/O error of opening `path` or of the lock call itself (e.g. a file system
+/// without locks).
+pub fn try_lock(path: &Path, mode: Mode) -> std::io::Result<Option<Lock>> {
+    let file = File::open(path)?;
+    let taken = match mode {
+        Mode::Exclusive => file.try_lock(),
+        Mode::Shared => file.try_lock_shared(),
+    };
+    match taken {
+        Ok(()) => Ok(Some(Lock { _file: file })),
+        Err(TryLockError::WouldBlock) => Ok(None),
+        Err(TryLockError::Error(e)) => Err(e),
+    }
+}

@@ -90,7 +90,7 @@ pub enum BindError {
     /// A vessel model could not be evaluated.
     #[error(transparent)]
     Vessel(#[from] VesselError),
-    /// A frame could not be drawn.
+    /// `LosAutopilot.act` was given the info of another vessel than its own.
     #[error(
         "info[\"vessel\"] = {info:?}: this LosAutopilot was built for {autopilot:?} (its \
          tuning and Nomoto model are that vessel's); build LosAutopilot({info:?}) for this \
@@ -102,6 +102,7 @@ pub enum BindError {
         /// The vessel the info is of.
         info: String,
     },
+    /// A frame could not be drawn.
     #[error("render: {message}")]
     Render {
         /// What the bitmap backend reported.

@@ -765,3 +765,139 @@ fn every_way_a_run_is_reused_is_checked_before_anything_is_written() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The whole matrix of `helmsman train`'s reuse paths (the same budget: a reuse; a
+/// raised budget: a continuation from the checkpoint) × every kind of changed record
+/// (environment, agent, seed, vessel, current, guide, end-to-end vs residual, residual
+/// base, residual authority), for an end-to-end run and a residual one: each refused,
+/// naming the setting with both values, every file byte-identical afterwards.
+#[test]
+fn every_changed_record_is_refused_on_every_reuse_path() {
+    use crate::files::{assert_same_files, contents};
+    let dir = temp("matrix");
+    let env = short_env(&dir);
+    let resolve = |p: &str| helmsman_experiments::workspace::resolve(Path::new(p));
+    let los = resolve("configs/los.toml");
+    let los_text = std::fs::read_to_string(&los).expect("los.toml");
+    assert!(los_text.contains("\nlambda = 0.2\n"));
+    let other_los = dir.join("los-other.toml");
+    std::fs::write(
+        &other_los,
+        los_text.replace("\nlambda = 0.2\n", "\nlambda = 0.02\n"),
+    )
+    .expect("tuning");
+    let agent_text =
+        std::fs::read_to_string(resolve("configs/agents/ddpg-thesis.toml")).expect("agent");
+    assert!(agent_text.contains("\ngamma = 0.99\n"));
+    let other_agent = dir.join("agent-other.toml");
+    std::fs::write(
+        &other_agent,
+        agent_text.replace("\ngamma = 0.99\n", "\ngamma = 0.95\n"),
+    )
+    .expect("agent");
+    let mut changed = EnvConfig::from_file(&env).expect("env");
+    changed.reward.sigma = 25.0;
+    let other_env = dir.join("env-other.toml");
+    std::fs::write(&other_env, changed.to_toml_string().expect("toml")).expect("env");
+
+    let s = |p: &Path| p.display().to_string();
+    let (los, other_los, other_agent) = (s(&los), s(&other_los), s(&other_agent));
+    let plain = dir.join("plain");
+    let residual = dir.join("residual");
+    for (run, extra) in [
+        (&plain, vec![]),
+        (&residual, vec!["--residual", los.as_str()]),
+    ] {
+        let o = train(&env, run, &extra);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    // (run, environment file, arguments, what the refusal must name)
+    let cases: Vec<(&Path, &Path, Vec<&str>, &str)> = vec![
+        (&plain, &other_env, vec![], "reward.sigma: trained with 10"),
+        (
+            &plain,
+            &env,
+            vec!["--agent", &other_agent],
+            "`gamma = 0.99`, requested `gamma = 0.95`",
+        ),
+        (
+            &plain,
+            &env,
+            vec!["--seed", "2"],
+            "`seed = 1`, requested `seed = 2`",
+        ),
+        (
+            &plain,
+            &env,
+            vec!["--vessel", "tanker"],
+            "vessel: trained with \"mariner\", requested \"tanker\"",
+        ),
+        (
+            &plain,
+            &env,
+            vec!["--random-current", "0.5"],
+            "current.mode: trained with \"none\", requested \"random\"",
+        ),
+        (&plain, &env, vec!["--guided"], "no record of its LOS guide"),
+        (
+            &plain,
+            &env,
+            vec!["--residual", &los],
+            "trained end to end (no residual.toml), requested as a residual",
+        ),
+        (
+            &residual,
+            &env,
+            vec![],
+            "trained as a residual correction (authority 0.5), requested end to end",
+        ),
+        (
+            &residual,
+            &env,
+            vec!["--residual", &other_los],
+            "on LOS λ = 0.2, Δ = 2.5 L_pp (Los), requested authority 0.5 on λ = 0.02",
+        ),
+        (
+            &residual,
+            &env,
+            vec!["--residual", &los, "--authority", "0.7"],
+            "authority 0.5 on LOS λ = 0.2, Δ = 2.5 L_pp (Los), requested authority 0.7",
+        ),
+        (
+            &residual,
+            &other_env,
+            vec!["--residual", &los],
+            "reward.sigma: trained with 10",
+        ),
+        (
+            &residual,
+            &env,
+            vec!["--residual", &los, "--seed", "2"],
+            "`seed = 1`, requested `seed = 2`",
+        ),
+    ];
+    for (run, env_file, args, says) in &cases {
+        // The budget of the first training (a reuse), then a raised one (a continuation).
+        for budget in ["1", "2"] {
+            let mut all: Vec<&str> = vec!["--episodes", budget];
+            all.extend(args.iter().copied());
+            let before = contents(run);
+            let again = Command::new(env!("CARGO_BIN_EXE_helmsman"))
+                .arg("train")
+                .arg("--env")
+                .arg(env_file)
+                .args(["--checkpoint-every", "1"])
+                .arg("--out")
+                .arg(run)
+                .args(&all)
+                .output()
+                .expect("the binary runs");
+            let err = String::from_utf8_lossy(&again.stderr);
+            let what = format!("{} {all:?}", run.display());
+            assert_eq!(again.status.code(), Some(1), "{what} accepted: {err}");
+            assert!(err.contains(says), "{what}: no `{says}` in: {err}");
+            assert_same_files(&before, &contents(run), &format!("refused {what}"));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -204,6 +204,15 @@ pub enum Error {
         /// The first entry (top-level name) that is not the writer's.
         entry: String,
     },
+    /// A study's report folder does not hold a whole report (its manifest is missing,
+    /// or a file differs from the one it names).
+    #[error("{}: {reason}; run the study again to write its report", dir.display())]
+    Report {
+        /// The study's results folder.
+        dir: PathBuf,
+        /// What is missing or differs.
+        reason: String,
+    },
     /// A value of an experiment config outside its allowed range.
     #[error("{field}: {value} is outside the allowed range ({allowed})")]
     OutOfRange {

@@ -82,10 +82,18 @@ pub fn run(a: NomotoArgs) -> anyhow::Result<()> {
     let r = &id.response.yaw_rate;
     let r_fit = fit.evaluate(time);
 
+    // The step the fit divides by is the one the model applied (saturated at its limit).
+    // Degrees rounded to 1e-9, so that a radian round trip prints as typed (60, not 59.99…).
+    let deg = |rad: f64| (rad.to_degrees() * 1e9).round() / 1e9;
+    let (asked, applied) = (deg(args.settings.rudder), deg(id.response.rudder));
+    let step = if (asked - applied).abs() > 1e-9 {
+        format!("{asked} deg commanded, saturated by the model at {applied} deg")
+    } else {
+        format!("{applied} deg")
+    };
     println!(
-        "{}: rudder step {} deg from the cruise state, window {} s, dt {} s",
+        "{}: rudder step {step} from the cruise state, window {} s, dt {} s",
         ship.name(),
-        args.settings.rudder.to_degrees(),
         args.settings.duration,
         args.settings.dt
     );

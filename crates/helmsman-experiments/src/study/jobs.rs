@@ -125,15 +125,11 @@ pub fn list(plan: &Plan) -> Vec<StudyJob> {
         kind: JobKind::Report,
         name: "report".into(),
         inputs,
-        outputs: [
-            "runs.csv",
-            "verdict.csv",
-            "verdict.md",
-            "study.resolved.toml",
-        ]
-        .iter()
-        .map(|f| plan.out.join(f))
-        .collect(),
+        outputs: super::report::REPORT_FILES
+            .iter()
+            .chain([&super::report::MANIFEST])
+            .map(|f| plan.out.join(f))
+            .collect(),
         after: (0..out.len()).collect(),
         cores: plan.threads,
         memory_mib: 1024,
@@ -159,7 +155,7 @@ pub fn is_done(plan: &Plan, job: &StudyJob) -> bool {
             let s = &plan.jobs[ji].spec;
             s.dir.is_done(s.episodes)
         }
-        JobKind::Report => job.outputs.iter().all(|p| p.is_file()),
+        JobKind::Report => super::report::verify(&plan.out).is_ok_and(|d| d == plan.digest),
     }
 }
 

@@ -1,6 +1,14 @@
 //! The study's files, from the plan, the grid and the verdicts only: `study.resolved.toml`
 //! (with its digest), `runs.csv` (every run on every set), `verdict.csv`, `verdict.md`.
 //! Each file is written through a temporary file and a rename.
+//!
+//! The four belong together, and they share the results folder with the study's runs
+//! and tunings, so they cannot be swapped in as one folder. Instead the set has a
+//! manifest, [`MANIFEST`] (`report.manifest`), that names each file with the digest of
+//! its text: it is removed before the first file is written and written after the last,
+//! and [`verify`] (the report job's "done" test, the shipped results' test) requires
+//! it. A kill while the report is written leaves no manifest, so an old file beside a
+//! new one is never taken for a report.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -16,6 +24,17 @@ pub const VERDICT_COLUMNS: &str = "study,digest,cell,chosen_arm,best_baseline,di
 diff_ci95_low,diff_ci95_high,p_improve,mean_abs_ye_m_learned,mean_abs_ye_m_baseline,verdict,\
 learned_mean,baseline_mean,gain,rudder_travel_ratio,hard_over_ratio,seeds,report_starts,\
 thesis_start_learned,thesis_start_baseline";
+
+/// The manifest of a study's report (see the module documentation).
+pub const MANIFEST: &str = "report.manifest";
+
+/// The report files, in the order they are written.
+pub const REPORT_FILES: [&str; 4] = [
+    "study.resolved.toml",
+    "runs.csv",
+    "verdict.csv",
+    "verdict.md",
+];
 
 /// Writes `text` to `path` through a temporary sibling and a rename.
 ///
@@ -257,8 +276,76 @@ fn thesis_table(v: &[CellVerdict]) -> String {
 /// An unwritable file.
 pub fn write(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> Result<()> {
     let out = &plan.out;
-    write_atomic(&out.join("study.resolved.toml"), &resolved_file(plan))?;
-    write_atomic(&out.join("runs.csv"), &runs_csv(plan, grid))?;
-    write_atomic(&out.join("verdict.csv"), &verdict_csv(plan, v))?;
-    write_atomic(&out.join("verdict.md"), &verdict_md(plan, grid, v))
+    let manifest = out.join(MANIFEST);
+    match std::fs::remove_file(&manifest) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(write_err(&manifest)(e));
+        }
+        _ => {}
+    }
+    let texts = [
+        resolved_file(plan),
+        runs_csv(plan, grid),
+        verdict_csv(plan, v),
+        verdict_md(plan, grid, v),
+    ];
+    for (name, text) in REPORT_FILES.iter().zip(&texts) {
+        write_atomic(&out.join(name), text)?;
+    }
+    write_atomic(&manifest, &manifest_text(plan, &texts))
+}
+
+/// The manifest of the report files' texts (in [`REPORT_FILES`] order).
+fn manifest_text(plan: &Plan, texts: &[String; 4]) -> String {
+    let mut s = format!(
+        "# The report files of study {} that belong together, each with the digest of its\n\
+         # text; written after them (see `helmsman_experiments::study::report`).\n\
+         study_digest = \"fnv1a64:{}\"\n\n[files]\n",
+        plan.name, plan.digest
+    );
+    for (name, text) in REPORT_FILES.iter().zip(texts) {
+        let _ = writeln!(s, "\"{name}\" = \"fnv1a64:{}\"", super::file::digest(text));
+    }
+    s
+}
+
+/// Checks that `dir` holds a whole report: its manifest, and each report file with the
+/// text the manifest names. Returns the digest of the study it reports.
+///
+/// # Errors
+/// [`crate::Error::Report`] naming the folder and what is missing or differs.
+pub fn verify(dir: &Path) -> Result<String> {
+    let bad = |reason: String| crate::Error::Report {
+        dir: dir.to_path_buf(),
+        reason,
+    };
+    let path = dir.join(MANIFEST);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        bad(format!(
+            "no readable {MANIFEST} ({e}): the report was not written, or a kill interrupted it"
+        ))
+    })?;
+    let m: toml::Table = toml::from_str(&text).map_err(|e| bad(format!("{MANIFEST}: {e}")))?;
+    let field =
+        |t: &toml::Table, k: &str| t.get(k).and_then(toml::Value::as_str).map(str::to_owned);
+    let study = field(&m, "study_digest")
+        .and_then(|d| d.strip_prefix("fnv1a64:").map(str::to_owned))
+        .ok_or_else(|| bad(format!("{MANIFEST} names no study_digest")))?;
+    let files = m
+        .get("files")
+        .and_then(toml::Value::as_table)
+        .ok_or_else(|| bad(format!("{MANIFEST} has no [files] table")))?;
+    for name in REPORT_FILES {
+        let want =
+            field(files, name).ok_or_else(|| bad(format!("{MANIFEST} does not name {name}")))?;
+        let got = std::fs::read_to_string(dir.join(name))
+            .map(|t| format!("fnv1a64:{}", super::file::digest(&t)))
+            .map_err(|e| bad(format!("{name}: {e}")))?;
+        if got != want {
+            return Err(bad(format!(
+                "{name} is not the file {MANIFEST} names ({got}, named {want}): a mixed or edited report"
+            )));
+        }
+    }
+    Ok(study)
 }

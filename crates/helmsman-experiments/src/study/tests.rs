@@ -281,6 +281,12 @@ fn each_shipped_result_is_its_shipped_studys_and_the_docs_quote_it() {
         }
         seen += 1;
         let r = file::load(&resolve(&super::shipped(&name))).expect("study");
+        let reported = super::report::verify(&dir)
+            .unwrap_or_else(|e| panic!("docs/results/{name} is no whole report: {e}"));
+        assert_eq!(
+            reported, r.digest,
+            "docs/results/{name}'s manifest names its study"
+        );
         let resolved = std::fs::read_to_string(dir.join("study.resolved.toml")).expect("resolved");
         assert!(
             resolved.contains(&format!("digest = \"fnv1a64:{}\"", r.digest)),

@@ -19,6 +19,10 @@ fn quick(name: &str, report_seed: Option<u64>) -> plan::Plan {
     plan::plan(&r, &opts).expect("plans")
 }
 
+fn read_md(p: &helmsman_experiments::study::plan::Plan) -> String {
+    std::fs::read_to_string(p.out.join("verdict.md")).expect("verdict.md")
+}
+
 #[test]
 fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
     for name in study::shipped_names() {
@@ -53,6 +57,11 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
                 row.name
             );
         }
+        // The four report files are one set: the manifest, written last, names each.
+        assert_eq!(
+            study::report::verify(&p.out).expect("a whole report"),
+            p.digest
+        );
 
         if name != "straight-line" {
             let _ = std::fs::remove_dir_all(&p.out);
@@ -75,8 +84,31 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
             format!("{}0,-,report,0,1,1,1,1,1\n", kept_text[1]),
         )
         .expect("damage");
+        // A report with one file from another writing (here: edited) is no report, and
+        // neither is one whose manifest a kill did not let it write.
+        std::fs::write(p.out.join("verdict.md"), format!("{md}\nedited\n")).expect("edit");
+        let e = study::report::verify(&p.out)
+            .expect_err("a mixed report")
+            .to_string();
+        assert!(
+            e.contains("verdict.md is not the file report.manifest names"),
+            "{e}"
+        );
+        std::fs::remove_file(p.out.join(study::report::MANIFEST)).expect("rm manifest");
+        let e = study::report::verify(&p.out)
+            .expect_err("no manifest")
+            .to_string();
+        assert!(e.contains("no readable report.manifest"), "{e}");
+        let jobs = study::jobs::list(&p);
+        let report_job = jobs.last().expect("the report job");
+        assert!(
+            !study::jobs::is_done(&p, report_job),
+            "an unfinished report is not done"
+        );
         let again = study::run(&p, false).expect("second run");
         assert_eq!(again, v);
+        assert_eq!(read_md(&p), md, "the report written again whole");
+        assert!(study::jobs::is_done(&p, report_job));
         let read = |f: &str| std::fs::read_to_string(p.out.join(f)).expect("result file");
         assert_eq!(read("verdict.csv"), csv);
         assert_eq!(read("runs.csv"), runs_csv);

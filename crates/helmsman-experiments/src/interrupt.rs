@@ -29,8 +29,8 @@ pub fn install() -> crate::Result<()> {
                     std::process::exit(i32::from(EXIT_STATUS));
                 }
                 eprintln!(
-                    "helmsman: interrupted: finishing the current episode, then writing a \
-                     checkpoint (interrupt again to exit at once)"
+                    "helmsman: interrupted: finishing the current step (an episode, a \
+                     sweep), then keeping what is done (interrupt again to exit at once)"
                 );
             })
             .map_err(|e| e.to_string())

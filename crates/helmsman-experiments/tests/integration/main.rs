@@ -3,6 +3,7 @@
 mod ars_training;
 mod cli_outputs;
 mod cli_train;
+mod cli_tune_los;
 mod files;
 mod population_training;
 mod quick_experiment;

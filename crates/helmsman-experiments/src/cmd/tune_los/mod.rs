@@ -15,8 +15,13 @@
 //! `DIR/tune-los.md` (the grids, the choices, the shipped `configs/los.toml` tuning and
 //! each law's wall time) and `DIR/<law>-tuned.toml` (the choices, layout of
 //! `configs/los.toml`).
+//!
+//! Ctrl-C (or SIGTERM) stops it between two sweeps with exit status 130: the sweeps
+//! finished are kept beside `DIR` ([`partial`]) and the same command run again resumes
+//! with the others; the result folder is written only when every sweep is done.
 
 mod args;
+mod partial;
 mod report;
 
 use anyhow::Result;
@@ -120,34 +125,57 @@ fn setup(cfg: &ExperimentConfig, vessel: VesselKind, shipped: &LosConfig) -> Res
     })
 }
 
-/// One law's sweeps of one vessel and the point chosen.
+/// One law's sweeps of one vessel and the point chosen, and the seconds they took
+/// (when they ran: a kept sweep counts the time it took then). Each sweep is taken from
+/// `kept` when it holds it, else run and kept; a stop request is honoured before each.
 fn sweep_vessel(
     cfg: &ExperimentConfig,
     v: &VesselSetup,
     points: &[Tuning],
-) -> Result<VesselSweeps> {
+    kept: &partial::Partial,
+) -> Result<(VesselSweeps, f64)> {
     let mut sweeps = Vec::with_capacity(v.serves.len());
+    let mut secs = 0.0;
     for s in &v.serves {
-        eprintln!(
-            "tune-los: {} {} with {} current, {} grid points",
-            law_title(points[0].guidance),
+        let law = points[0].guidance;
+        let block = format!("{}-{}-{}", law_name(law), v.vessel.name(), s.current.name());
+        let key = crate::study::file::digest(&format!(
+            "{}\n{cfg:?}\n{:?}\n{points:?}\n{:?}",
+            env!("CARGO_PKG_VERSION"),
+            v.base,
+            s.conditions
+        ));
+        let what = format!(
+            "{} {} with {} current, {} grid points",
+            law_title(law),
             v.vessel.name(),
             s.current.name(),
             points.len()
         );
-        sweeps.push(sweep(
-            cfg,
-            v.vessel,
-            s.current,
-            &s.conditions,
-            &v.base,
+        if let Some(k) = kept.get(&block, &key, points, s.conditions.len()) {
+            eprintln!("tune-los: {what}: kept from an interrupted run");
+            secs += k.secs;
+            sweeps.push(k.points);
+            continue;
+        }
+        if crate::interrupt::requested() {
+            return Err(crate::Error::Interrupted { what: "tune-los" }.into());
+        }
+        eprintln!("tune-los: {what}");
+        let t0 = Instant::now();
+        let points = sweep(cfg, v.vessel, s.current, &s.conditions, &v.base, points)?;
+        let k = partial::Kept {
             points,
-        )?);
+            secs: t0.elapsed().as_secs_f64(),
+        };
+        kept.put(&block, &key, &k)?;
+        secs += k.secs;
+        sweeps.push(k.points);
     }
     let refs: Vec<&[GridPoint]> = sweeps.iter().map(Vec::as_slice).collect();
     let chosen = best_over_currents(&refs)
         .ok_or_else(|| anyhow::anyhow!("no grid point of {} scored", v.vessel.name()))?;
-    Ok(VesselSweeps { sweeps, chosen })
+    Ok((VesselSweeps { sweeps, chosen }, secs))
 }
 
 impl VesselSweeps {
@@ -192,6 +220,7 @@ struct Note<'a> {
 /// Bad arguments, an unreadable config, or a failing sweep.
 pub fn run(raw: TuneLosArgs) -> Result<()> {
     let mut a = raw.checked()?;
+    crate::interrupt::install()?;
     let command = a.command_line();
     let config = resolve(&a.config);
     let cfg = ExperimentConfig::from_file(&config)?;
@@ -219,16 +248,18 @@ pub fn run(raw: TuneLosArgs) -> Result<()> {
     let folder = FolderWriter::begin(&a.out, |n| {
         ["tune-los.csv", "tune-los.md"].contains(&n) || n.ends_with("-tuned.toml")
     })?;
+    let kept = partial::Partial::of(&a.out);
     let mut rep = report::Report::new(&note, &setups);
     for &law in &a.laws {
-        let t0 = Instant::now();
         let points = a.grid(law).points();
         anyhow::ensure!(!points.is_empty(), "the {} grid is empty", law_title(law));
-        let results = setups
+        let swept = setups
             .iter()
-            .map(|v| sweep_vessel(&cfg, v, &points))
-            .collect::<Result<Vec<_>>>()?;
-        let secs = t0.elapsed().as_secs_f64();
+            .map(|v| sweep_vessel(&cfg, v, &points, &kept))
+            .collect::<Result<Vec<_>>>()
+            .map_err(|e| stopped(e, &kept))?;
+        let secs: f64 = swept.iter().map(|(_, s)| s).sum();
+        let results: Vec<VesselSweeps> = swept.into_iter().map(|(r, _)| r).collect();
         rep.law(&a, law, &setups, &results, secs);
         let chosen: Vec<Chosen> = setups
             .iter()
@@ -249,8 +280,21 @@ pub fn run(raw: TuneLosArgs) -> Result<()> {
     folder.write("tune-los.csv", &rep.csv)?;
     folder.write("tune-los.md", &rep.md)?;
     folder.commit()?;
+    kept.clear()?;
     eprintln!("tune-los: wrote {}", a.out.join("tune-los.md").display());
     Ok(())
+}
+
+/// A stop between sweeps, said with what is kept; other errors as they are.
+fn stopped(e: anyhow::Error, kept: &partial::Partial) -> anyhow::Error {
+    if !crate::interrupt::requested() {
+        return e;
+    }
+    e.context(format!(
+        "tune-los: interrupted: {} finished sweep(s) kept in {}; run the same command again to resume",
+        kept.count(),
+        kept.dir().display()
+    ))
 }
 
 super::run_from!("tune-los", TuneLos);

@@ -17,8 +17,9 @@
 //! `configs/los.toml`).
 //!
 //! Ctrl-C (or SIGTERM) stops it between two sweeps with exit status 130: the sweeps
-//! finished are kept beside `DIR` ([`partial`]) and the same command run again resumes
-//! with the others; the result folder is written only when every sweep is done.
+//! finished are kept beside `DIR` (in `.DIR.helmsman-partial/`) and the same command
+//! run again resumes with the others; the result folder is written only when every
+//! sweep is done.
 
 mod args;
 mod partial;

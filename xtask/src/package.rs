@@ -4,7 +4,7 @@
 //!
 //! `cargo package` of several workspace crates at once resolves the unpublished
 //! siblings from the packages it has just built (a local registry under
-//! `target/package/`), so crates that depend on each other package together.
+//! `target/package-verify/package/`), so crates that depend on each other package together.
 //!
 //! Every crate is packaged **with** the verification build (each `.crate` unpacked and
 //! compiled alone, which catches a file the package leaves out, e.g. an `include_str!`

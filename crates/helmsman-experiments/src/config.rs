@@ -25,6 +25,33 @@ pub struct EvalCurrent {
     pub direction_deg: f64,
 }
 
+/// The blending of LOS-guided exploration (thesis eq. 3.21): with probability p the
+/// applied action is (1 − ω)·π(x) + ω·π_LOS(x).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GuideBlend {
+    /// Initial probability p that a step uses the blended action, 0 ..= 1 (default 0.5).
+    pub probability: f64,
+    /// Blending weight ω of the guide's action, 0 ..= 1 (default 0.5).
+    pub weight: f64,
+    /// p decays linearly to 0 over this fraction of the episodes, 0 ..= 1 (default 0.5;
+    /// 0 keeps p constant).
+    pub decay_fraction: f64,
+    /// Add the exploration noise to blended actions too (default false, eq. 3.21 as is).
+    pub noise: bool,
+}
+
+impl Default for GuideBlend {
+    fn default() -> Self {
+        Self {
+            probability: 0.5,
+            weight: 0.5,
+            decay_fraction: 0.5,
+            noise: false,
+        }
+    }
+}
+
 /// Guided training (thesis eq. 3.21) with the LOS autopilot as the guide.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -48,12 +75,13 @@ pub struct GuideConfig {
 
 impl Default for GuideConfig {
     fn default() -> Self {
+        let blend = GuideBlend::default();
         Self {
             vessels: vec![VesselKind::Tanker],
-            probability: 0.5,
-            weight: 0.5,
-            decay_fraction: 0.5,
-            noise: false,
+            probability: blend.probability,
+            weight: blend.weight,
+            decay_fraction: blend.decay_fraction,
+            noise: blend.noise,
             los: PathBuf::from(LOS_CONFIG),
         }
     }

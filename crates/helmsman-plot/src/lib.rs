@@ -348,6 +348,17 @@ impl Figure {
         })
     }
 
+    /// The figure as SVG text, drawn in memory (`name` names it in errors).
+    ///
+    /// # Errors
+    /// [`PlotError::Length`] for a series of mismatched lengths, [`PlotError::Draw`]
+    /// when drawing fails.
+    pub fn to_svg(&self, name: impl AsRef<Path>) -> Result<String, PlotError> {
+        let mut text = String::new();
+        self.draw(&mut text, name.as_ref())?;
+        Ok(text)
+    }
+
     /// Draws the figure as SVG into `text` (`path` names it in errors).
     fn draw(&self, text: &mut String, path: &Path) -> Result<(), PlotError> {
         for p in &self.panels {
@@ -576,6 +587,11 @@ mod tests {
             assert!(svg.contains(needle), "missing {needle}");
         }
         assert!(!svg.contains("NaN"));
+        assert_eq!(
+            fig.to_svg(&p).expect("draw"),
+            svg,
+            "to_svg is the file's text"
+        );
     }
 
     #[test]

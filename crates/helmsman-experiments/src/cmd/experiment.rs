@@ -152,7 +152,10 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     if opts.config.is_none() {
         let shipped = crate::study::shipped_names();
         if name == "all" {
-            let files: Vec<PathBuf> = shipped.iter().map(|n| crate::study::shipped(n)).collect();
+            let files: Vec<PathBuf> = crate::study::benchmark_names()
+                .iter()
+                .map(|n| crate::study::shipped(n))
+                .collect();
             if out.is_some() {
                 bail!("--out names one study's results folder; `all` runs several");
             }

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::plan::{Plan, RowKind};
+use super::plan::{Cell, Plan, Row, RowKind};
 use super::progress::Phase;
 use super::score::{CellEpisodes, Controller, Set, classical, score, thesis_episode};
 use super::tune::CellTuning;
@@ -103,6 +103,29 @@ pub fn evaluate_cell(
     })
 }
 
+/// The autopilot of a baseline row in a cell: its fixed tuning, or the tuning its law
+/// got in the cell (`None` for a law `tuning` does not hold, and for a learned row).
+///
+/// # Errors
+/// The autopilot cannot be built.
+pub fn baseline(
+    row: &Row,
+    cell: &Cell,
+    tuning: &CellTuning,
+) -> Result<Option<helmsman_los::LosAutopilot>> {
+    let t = match &row.kind {
+        RowKind::Fixed(cfg) => Some(Plan::fixed_tuning(cfg, cell)),
+        RowKind::Tuned(law) => tuning
+            .laws
+            .iter()
+            .find(|l| l.law == law_name(*law))
+            .map(|l| l.tuning),
+        RowKind::Learned(_) => None,
+    };
+    t.map(|t| classical(cell, &t, Path::new(&row.name)))
+        .transpose()
+}
+
 /// Scores every row of cell `ci`, controller by controller.
 fn score_rows(
     plan: &Plan,
@@ -119,29 +142,14 @@ fn score_rows(
             return Err(crate::Error::Interrupted { what: "scoring" });
         }
         let seeds = match &row.kind {
-            RowKind::Fixed(cfg) => {
-                let t = Plan::fixed_tuning(cfg, cell);
-                let ap = classical(cell, &t, Path::new(&row.name))?;
-                let r = runs(plan, ci, eps, &Controller::Classical(ap), None)?;
-                progress.step(&format!("{} scored", row.name));
-                vec![r]
-            }
-            RowKind::Tuned(law) => {
-                let t = tuning
-                    .laws
-                    .iter()
-                    .find(|l| l.law == law_name(*law))
-                    .map(|l| l.tuning);
-                match t {
-                    Some(t) => {
-                        let ap = classical(cell, &t, Path::new(&row.name))?;
-                        let r = runs(plan, ci, eps, &Controller::Classical(ap), None)?;
-                        progress.step(&format!("{} scored", row.name));
-                        vec![r]
-                    }
-                    None => Vec::new(),
+            RowKind::Fixed(_) | RowKind::Tuned(_) => match baseline(row, cell, tuning)? {
+                Some(ap) => {
+                    let r = runs(plan, ci, eps, &Controller::Classical(ap), None)?;
+                    progress.step(&format!("{} scored", row.name));
+                    vec![r]
                 }
-            }
+                None => Vec::new(),
+            },
             RowKind::Learned(arm) => plan
                 .runs_of(ci, *arm)
                 .map(|j| {

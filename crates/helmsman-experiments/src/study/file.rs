@@ -13,7 +13,7 @@ use helmsman_env::VesselKind;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-use crate::config::{ArsTraining, BenchmarkPath};
+use crate::config::{ArsTraining, BenchmarkPath, GuideBlend};
 use crate::error::{Error, Result, read_err};
 
 /// Deepest `extends` chain.
@@ -52,6 +52,37 @@ pub struct Study {
     pub threads: usize,
     /// What `--quick` changes.
     pub quick: Quick,
+    /// Figures drawn beside the verdict (default none): `"training-curves"` (thesis
+    /// Fig. 24: each DDPG arm's return per episode, mean ± sd over seeds),
+    /// `"rudder"` (Figs. 25–26: rudder angle and command on the thesis's start) and
+    /// `"cross-track"` (Fig. 27: y_e on the thesis's start). A study with figures is a
+    /// figure question: `experiment all` leaves it out.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub figures: Vec<FigureKind>,
+}
+
+/// A figure a study draws beside its verdict (`figures = [...]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FigureKind {
+    /// Return per training episode of each DDPG arm (thesis Fig. 24).
+    TrainingCurves,
+    /// Rudder angle δ and command δ_c on the thesis's start (Figs. 25–26).
+    Rudder,
+    /// Cross-track error on the thesis's start, whole run and zoomed (Fig. 27).
+    CrossTrack,
+}
+
+impl FigureKind {
+    /// Name in the study file.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TrainingCurves => "training-curves",
+            Self::Rudder => "rudder",
+            Self::CrossTrack => "cross-track",
+        }
+    }
 }
 
 impl Default for Study {
@@ -84,6 +115,7 @@ impl Default for Study {
             arms: Vec::new(),
             threads: 2,
             quick: Quick::default(),
+            figures: Vec::new(),
         }
     }
 }
@@ -329,6 +361,8 @@ pub struct DdpgLearner {
     /// LOS-guided exploration (eq. 3.21) with the shipped LOS as the guide (default
     /// false).
     pub guided: bool,
+    /// How a guided run blends the guide's action into its own.
+    pub guide: GuideBlend,
 }
 
 impl Default for DdpgLearner {
@@ -338,6 +372,7 @@ impl Default for DdpgLearner {
             episodes: 300,
             checkpoint_every: 10,
             guided: false,
+            guide: GuideBlend::default(),
         }
     }
 }
@@ -376,11 +411,20 @@ pub struct ArmSettings {
     pub authority: f64,
     /// Observation (default `"minimal"`).
     pub observation: Observation,
-    /// Steady-state error compensation while training and on every benchmark run
-    /// (default false).
+    /// Steady-state error compensation on every benchmark run, and while training a
+    /// random search (default false).
     pub ssec: bool,
     /// Training seeds (default `[1, 2, 3, 4, 5]`), at least one.
     pub seeds: Vec<u64>,
+    /// Path term of the training reward, `"gaussian"` or `"boundary"` (default: the
+    /// fitting environment's). Every row is scored by the same Gaussian benchmark
+    /// score whatever it trained on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reward: Option<helmsman_env::RewardKind>,
+    /// Weight c of the training reward's rudder-rate penalty −c·δ̇² (δ̇ in rad/s),
+    /// 0 ..= 10000 (default: the fitting environment's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rudder_rate_weight: Option<f64>,
 }
 
 impl Default for ArmSettings {
@@ -392,6 +436,8 @@ impl Default for ArmSettings {
             observation: Observation::Minimal,
             ssec: false,
             seeds: vec![1, 2, 3, 4, 5],
+            reward: None,
+            rudder_rate_weight: None,
         }
     }
 }
@@ -711,6 +757,16 @@ impl Study {
             self.threads,
             "1 ..= 64",
         )?;
+        let all_ddpg = self
+            .arms
+            .iter()
+            .all(|a| matches!(a.settings.learner, Learner::Ddpg(_)));
+        check(
+            all_ddpg || !self.figures.contains(&FigureKind::TrainingCurves),
+            "figures",
+            "\"training-curves\"",
+            "training curves of DDPG arms only (a random search logs generations, not episodes)",
+        )?;
         self.quick.validate()
     }
 }
@@ -815,6 +871,14 @@ impl Arm {
             "[]",
             "at least one seed",
         )?;
+        if let Some(c) = s.rudder_rate_weight {
+            check(
+                c.is_finite() && (0.0..=10_000.0).contains(&c),
+                &key("rudder_rate_weight"),
+                c,
+                "0 ..= 10000",
+            )?;
+        }
         match &s.learner {
             Learner::Ars(a) => a.validate_as(&key("learner")),
             Learner::Ddpg(d) => {
@@ -823,6 +887,14 @@ impl Arm {
                     ("learner.checkpoint_every", d.checkpoint_every),
                 ] {
                     check(n >= 1, &key(k), n, "≥ 1")?;
+                }
+                let g = &d.guide;
+                for (k, v) in [
+                    ("learner.guide.probability", g.probability),
+                    ("learner.guide.weight", g.weight),
+                    ("learner.guide.decay_fraction", g.decay_fraction),
+                ] {
+                    check((0.0..=1.0).contains(&v), &key(k), v, "0 ..= 1")?;
                 }
                 Ok(())
             }

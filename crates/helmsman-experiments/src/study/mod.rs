@@ -22,6 +22,7 @@
 
 pub mod evaluate;
 pub mod execute;
+pub mod figures;
 pub mod file;
 pub mod jobs;
 pub mod plan;
@@ -65,6 +66,20 @@ pub fn shipped_names() -> Vec<String> {
         .collect();
     names.sort();
     names
+}
+
+/// The shipped studies `experiment all` runs: those that draw no figures (the
+/// benchmark questions), sorted. A study that cannot be read is among them, so that
+/// `all` reports its error.
+#[must_use]
+pub fn benchmark_names() -> Vec<String> {
+    shipped_names()
+        .into_iter()
+        .filter(|n| {
+            file::load(&crate::workspace::resolve(&shipped(n)))
+                .map_or(true, |r| r.study.figures.is_empty())
+        })
+        .collect()
 }
 
 /// `f(0) … f(n − 1)` on up to `threads` threads, in index order; the first error wins.
@@ -238,6 +253,8 @@ fn train_jobs<'a>(
 
 #[cfg(test)]
 mod jobs_tests;
+#[cfg(test)]
+mod migration_check;
 #[cfg(test)]
 mod proptests;
 #[cfg(test)]

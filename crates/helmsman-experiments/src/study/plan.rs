@@ -13,7 +13,7 @@ use helmsman_los::{GuidanceKind, LosConfig, LosVesselConfig};
 use helmsman_vessel::Current;
 use std::path::{Path, PathBuf};
 
-use super::file::{Learner, Observation, ResidualBase, Resolved, Study, VerdictRule};
+use super::file::{FigureKind, Learner, Observation, ResidualBase, Resolved, Study, VerdictRule};
 use crate::baselines::los_config;
 use crate::config::{BenchmarkPath, GuideConfig, ResidualConfig};
 use crate::error::{Error, Result};
@@ -173,6 +173,8 @@ pub struct Plan {
     pub score_only: bool,
     /// Where the runs and tunings are (the results folder, unless re-scoring).
     pub runs_from: PathBuf,
+    /// Figures drawn beside the verdict.
+    pub figures: Vec<FigureKind>,
 }
 
 /// Options of a study run that are not part of the study.
@@ -236,6 +238,7 @@ pub fn plan(r: &Resolved, opts: &PlanOptions) -> Result<Plan> {
         rule: s.verdict.clone(),
         score_only: false,
         runs_from: out_dir,
+        figures: s.figures.clone(),
     })
 }
 
@@ -495,6 +498,12 @@ fn jobs(s: &Study, cells: &[Cell], out: &Path) -> Result<Vec<Job>> {
         for (ci, cell) in cells.iter().enumerate() {
             let mut env = cell.fitting.clone();
             env.observation.layout = layout(s.path, st.observation);
+            if let Some(k) = st.reward {
+                env.reward.kind = k;
+            }
+            if let Some(c) = st.rudder_rate_weight {
+                env.reward.rudder_rate_weight = c;
+            }
             for &seed in &st.seeds {
                 let name = format!("{}-{}-s{seed}", cell.slug, a.name);
                 jobs.push(Job {
@@ -534,6 +543,10 @@ fn spec(
         Learner::Ddpg(d) => {
             let guide = d.guided.then(|| GuideConfig {
                 vessels: vec![cell.vessel],
+                probability: d.guide.probability,
+                weight: d.guide.weight,
+                decay_fraction: d.guide.decay_fraction,
+                noise: d.guide.noise,
                 ..GuideConfig::default()
             });
             (d.episodes as u64, d.checkpoint_every as u64, guide, None)

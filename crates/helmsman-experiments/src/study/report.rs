@@ -270,10 +270,12 @@ fn thesis_table(v: &[CellVerdict]) -> String {
     s
 }
 
-/// Writes every file of the report into the plan's results folder.
+/// Writes every file of the report into the plan's results folder: the four of
+/// [`REPORT_FILES`], then the study's figures ([`super::figures`]), then the manifest
+/// naming them all.
 ///
 /// # Errors
-/// An unwritable file.
+/// A figure that cannot be drawn, or an unwritable file.
 pub fn write(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> Result<()> {
     let out = &plan.out;
     let manifest = out.join(MANIFEST);
@@ -289,21 +291,27 @@ pub fn write(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> Result<()> {
         verdict_csv(plan, v),
         verdict_md(plan, grid, v),
     ];
-    for (name, text) in REPORT_FILES.iter().zip(&texts) {
+    let mut files: Vec<(String, String)> = REPORT_FILES
+        .iter()
+        .map(|n| (*n).to_owned())
+        .zip(texts)
+        .collect();
+    files.extend(super::figures::files(plan, grid, v)?);
+    for (name, text) in &files {
         write_atomic(&out.join(name), text)?;
     }
-    write_atomic(&manifest, &manifest_text(plan, &texts))
+    write_atomic(&manifest, &manifest_text(plan, &files))
 }
 
-/// The manifest of the report files' texts (in [`REPORT_FILES`] order).
-fn manifest_text(plan: &Plan, texts: &[String; 4]) -> String {
+/// The manifest of the report files' texts, in the order they are written.
+fn manifest_text(plan: &Plan, files: &[(String, String)]) -> String {
     let mut s = format!(
         "# The report files of study {} that belong together, each with the digest of its\n\
          # text; written after them (see `helmsman_experiments::study::report`).\n\
          study_digest = \"fnv1a64:{}\"\n\n[files]\n",
         plan.name, plan.digest
     );
-    for (name, text) in REPORT_FILES.iter().zip(texts) {
+    for (name, text) in files {
         let _ = writeln!(s, "\"{name}\" = \"fnv1a64:{}\"", super::file::digest(text));
     }
     s
@@ -336,8 +344,22 @@ pub fn verify(dir: &Path) -> Result<String> {
         .and_then(toml::Value::as_table)
         .ok_or_else(|| bad(format!("{MANIFEST} has no [files] table")))?;
     for name in REPORT_FILES {
-        let want =
-            field(files, name).ok_or_else(|| bad(format!("{MANIFEST} does not name {name}")))?;
+        if !files.contains_key(name) {
+            return Err(bad(format!("{MANIFEST} does not name {name}")));
+        }
+    }
+    for (name, want) in files {
+        let want = want
+            .as_str()
+            .ok_or_else(|| bad(format!("{MANIFEST}: {name} names no digest")))?;
+        if name
+            .split('/')
+            .any(|p| p.is_empty() || p == "." || p == "..")
+        {
+            return Err(bad(format!(
+                "{MANIFEST} names {name:?}, not a file inside the report folder"
+            )));
+        }
         let got = std::fs::read_to_string(dir.join(name))
             .map(|t| format!("fnv1a64:{}", super::file::digest(&t)))
             .map_err(|e| bad(format!("{name}: {e}")))?;

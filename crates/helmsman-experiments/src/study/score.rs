@@ -1,6 +1,6 @@
 //! The episodes of a cell's start sets, and the scoring of one controller on a set.
 
-use helmsman_env::{Env, EvalScenario, PathFollowingEnv, Policy, StartPose, StepInfo};
+use helmsman_env::{Env, EvalResult, EvalScenario, PathFollowingEnv, Policy, StartPose, StepInfo};
 use helmsman_los::{LosAutopilot, LosVesselConfig};
 use helmsman_vessel::Current;
 use std::path::Path;
@@ -128,6 +128,24 @@ pub fn score(
     set: Set,
     episodes: &[Episode],
 ) -> Result<Vec<RunScore>> {
+    run_each(plan, cell, controller, set, episodes, |r| {
+        RunScore::from(&r.metrics)
+    })
+}
+
+/// Runs a controller on `episodes` of `set` in a cell, one after the other, and keeps
+/// `keep` of each whole run (its trajectory included; [`score`] keeps the scores only).
+///
+/// # Errors
+/// An environment or policy that cannot be built, or a failed run.
+pub fn run_each<T>(
+    plan: &Plan,
+    cell: &Cell,
+    controller: &Controller<'_>,
+    set: Set,
+    episodes: &[Episode],
+    mut keep: impl FnMut(EvalResult) -> T,
+) -> Result<Vec<T>> {
     let path = match set {
         Set::Selection => &cell.fitting.path,
         Set::Report | Set::ThesisStart => &cell.path,
@@ -159,9 +177,7 @@ pub fn score(
                 ssec: ssec.then_some(plan.episodes.ssec),
                 ..EvalScenario::default()
             };
-            Ok(RunScore::from(
-                &run_eval(&mut env, policy.as_mut(), &sc)?.metrics,
-            ))
+            run_eval(&mut env, policy.as_mut(), &sc).map(&mut keep)
         })
         .collect()
 }

@@ -183,9 +183,18 @@ pub fn sentence(plan: &Plan, v: &[CellVerdict]) -> String {
     } else {
         "No"
     };
+    let against = if plan
+        .rows
+        .iter()
+        .any(|r| matches!(r.kind, super::plan::RowKind::Tuned(_)))
+    {
+        "the strongest tuned classical controller"
+    } else {
+        "the strongest classical row (fixed tunings: none is tuned in this study)"
+    };
     format!(
         "{answer}: the chosen learned arm wins {w} of {n} cells, ties {t} and loses {l} \
-         against the strongest tuned classical controller ({starts} fresh report starts \
+         against {against} ({starts} fresh report starts \
          per cell, at least {seeds} training seeds per arm; a win needs the 95 % \
          stratified-bootstrap interval above zero, a gain of at least {gain:.0} % and at \
          most {rudder:.0} % of the baseline's rudder travel and time hard over).",

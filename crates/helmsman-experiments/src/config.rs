@@ -609,29 +609,6 @@ impl Default for QuickConfig {
     }
 }
 
-/// One arm of a comparison experiment (`[[arms]]`: `training`, `rudder-penalty`,
-/// `convergence`): a training setup whose results are compared with the other arms'.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Arm {
-    /// Name in legends, tables and folder names.
-    pub name: String,
-    /// Environment config file it trains in.
-    pub env: PathBuf,
-    /// LOS-guided training with `[train.guide]`'s settings (default false).
-    #[serde(default)]
-    pub guided: bool,
-    /// Reward path term instead of the environment file's: `"gaussian"` or `"boundary"`.
-    #[serde(default)]
-    pub reward: Option<helmsman_env::RewardKind>,
-    /// Rudder-rate penalty weight c (per (rad/s)²) instead of the environment file's.
-    #[serde(default)]
-    pub rudder_rate_weight: Option<f64>,
-    /// Also evaluate this arm's policy with steady-state error compensation (default false).
-    #[serde(default)]
-    pub with_ssec: bool,
-}
-
 /// Largest `population_size`.
 const MAX_POPULATION: usize = 256;
 /// Largest `parallel` and `threads_per_training`.
@@ -663,8 +640,6 @@ pub struct ExperimentConfig {
     pub evaluate: EvalConfig,
     /// `--quick` overrides.
     pub quick: QuickConfig,
-    /// Arms of a comparison experiment (`training`, `rudder-penalty`, `convergence`).
-    pub arms: Vec<Arm>,
 }
 
 impl Default for ExperimentConfig {
@@ -679,7 +654,6 @@ impl Default for ExperimentConfig {
             train: TrainConfig::default(),
             evaluate: EvalConfig::default(),
             quick: QuickConfig::default(),
-            arms: Vec::new(),
         }
     }
 }
@@ -775,16 +749,6 @@ impl ExperimentConfig {
         )?;
         self.train.validate()?;
         self.evaluate.validate()?;
-        for a in &self.arms {
-            if let Some(c) = a.rudder_rate_weight {
-                check(
-                    c.is_finite() && c >= 0.0,
-                    &format!("arms.{}.rudder_rate_weight", a.name),
-                    c,
-                    "≥ 0",
-                )?;
-            }
-        }
         Ok(())
     }
 }

@@ -24,23 +24,11 @@ pub enum ExperimentKind {
     StraightLine,
     /// Table 5, Figs. 34–40.
     Curved,
-    /// Fig. 24.
-    Training,
-    /// Figs. 25–26.
-    RudderPenalty,
-    /// Fig. 27.
-    Convergence,
 }
 
 impl ExperimentKind {
     /// Every experiment.
-    pub const ALL: [Self; 5] = [
-        Self::StraightLine,
-        Self::Curved,
-        Self::Training,
-        Self::RudderPenalty,
-        Self::Convergence,
-    ];
+    pub const ALL: [Self; 2] = [Self::StraightLine, Self::Curved];
 
     /// Name on the command line and of the config file.
     #[must_use]
@@ -48,9 +36,6 @@ impl ExperimentKind {
         match self {
             Self::StraightLine => "straight-line",
             Self::Curved => "curved",
-            Self::Training => "training",
-            Self::RudderPenalty => "rudder-penalty",
-            Self::Convergence => "convergence",
         }
     }
 
@@ -60,9 +45,6 @@ impl ExperimentKind {
         match self {
             Self::StraightLine => "Table 4, Figs. 28–33: LOS vs DRL on the straight-line path",
             Self::Curved => "Table 5, Figs. 34–40: transfer to the curved path",
-            Self::Training => "Fig. 24: normal versus LOS-guided training",
-            Self::RudderPenalty => "Figs. 25–26: rudder with and without the rudder-rate penalty",
-            Self::Convergence => "Fig. 27: boundary vs Gaussian reward, SSEC, extended observation",
         }
     }
 
@@ -327,56 +309,4 @@ fn source_obs_dim(src: &RunDir) -> Result<usize> {
         source: Box::new(e),
     })?;
     Ok(env.observation.dim())
-}
-
-/// The jobs of a comparison experiment (`training`, `rudder-penalty`, `convergence`):
-/// every vessel × arm × seed.
-///
-/// # Errors
-/// No arms, or an unreadable agent or environment file.
-pub fn arm_jobs(cfg: &ExperimentConfig, out: &Path) -> Result<Vec<Job>> {
-    if cfg.arms.is_empty() {
-        return Err(Error::OutOfRange {
-            field: "arms".into(),
-            value: "[]".into(),
-            allowed: "at least one [[arms]] entry for this experiment",
-        });
-    }
-    let agent_base = load_agent(&resolve(&cfg.train.agent))?;
-    let mut jobs = Vec::new();
-    for &vessel in &cfg.vessels {
-        for (ai, arm) in cfg.arms.iter().enumerate() {
-            let mut env = load_env(&resolve(&arm.env))?;
-            env.vessel = vessel;
-            env.max_steps = cfg.train.budget_for(vessel).steps_per_episode;
-            env.observation.normalize = cfg.train.normalize_observations;
-            if let Some(k) = arm.reward {
-                env.reward.kind = k;
-            }
-            if let Some(c) = arm.rudder_rate_weight {
-                env.reward.rudder_rate_weight = c;
-            }
-            for &seed in &cfg.seeds {
-                let name = format!("{}-{}-s{seed}", vessel.name(), arm.name);
-                let mut spec = spec(
-                    cfg,
-                    out,
-                    name,
-                    env.clone(),
-                    agent_for(cfg, &agent_base, seed),
-                    seed,
-                );
-                spec.guide = arm.guided.then(|| cfg.train.guide.clone());
-                jobs.push(Job {
-                    vessel,
-                    setup: ai,
-                    current: None,
-                    seed,
-                    scratch: false,
-                    spec,
-                });
-            }
-        }
-    }
-    Ok(jobs)
 }

@@ -3,10 +3,10 @@
 //! everything; `all` runs every shipped study), each answered in one pass by
 //! [`crate::study`], ending with its verdict table.
 //!
-//! The figure experiments `training`, `rudder-penalty` and `convergence` (and
-//! `--config FILE`) still run the older drivers: each reads `configs/experiments/NAME.toml` (or `--config`), trains what
-//! is not trained yet (finished trainings are reused, interrupted ones resume from their
-//! last checkpoint), evaluates, and writes tables and figures under `results/NAME/`.
+//! `NAME --config FILE` (NAME `straight-line` or `curved`) still runs the older driver on
+//! an experiment config of `configs/experiments/`: it trains what is not trained yet
+//! (finished trainings are reused, interrupted ones resume from their last checkpoint),
+//! evaluates, and writes tables and figures into the config's output folder.
 //! Ctrl-C (or SIGTERM) lets every running training finish its episode and write its
 //! checkpoint, starts no other, and exits with status 130; a second one exits at once.
 //! `--holdout-suite SEED` evaluates finished runs on a second suite of fresh starts.
@@ -28,11 +28,13 @@ pub enum Executor {
     Slurm,
 }
 
-/// The studies and figure experiments, listed under `helmsman experiment --help`.
+/// The studies and the older driver's experiments, listed under `helmsman experiment
+/// --help`.
 fn listing() -> String {
     let mut s = format!(
-        "studies: {}, all\n\nfigure experiments:",
-        crate::study::shipped_names().join(", ")
+        "studies: {} (all: {})\n\nthe older driver (NAME --config FILE):",
+        crate::study::shipped_names().join(", "),
+        crate::study::benchmark_names().join(", ")
     );
     for k in ExperimentKind::ALL {
         s.push_str(&format!("\n  {:<16} {}", k.name(), k.description()));
@@ -43,14 +45,16 @@ fn listing() -> String {
 /// The long description of `--help` (beside the first line, the subcommand's doc).
 pub const LONG_ABOUT: &str = "\
 Answers a study (configs/studies/NAME.toml, or --study FILE, which then decides
-everything; `all` runs every shipped study) in one pass, ending with its verdict table.
+everything) in one pass, ending with its verdict table; a figure study (training,
+rudder-penalty, convergence: thesis Figs. 24-27) writes its figures beside it. `all` runs
+every shipped study that draws no figures, then counts their cells together.
 
-The figure experiments (training, rudder-penalty, convergence, and --config FILE) run the
-older drivers: each reads configs/experiments/NAME.toml (or --config), trains what is not
-trained yet (finished trainings are reused, interrupted ones resume from their last
-checkpoint), evaluates, and writes tables and figures under results/NAME/. Ctrl-C (or
-SIGTERM) lets every running training finish its episode and write its checkpoint, starts
-no other, and exits with status 130; a second one exits at once.";
+NAME --config FILE (straight-line or curved) runs the older driver on an experiment
+config: it trains what is not trained yet (finished trainings are reused, interrupted ones
+resume from their last checkpoint), evaluates, and writes tables and figures into the
+config's output folder. Ctrl-C (or SIGTERM) lets every running training finish its
+episode and write its checkpoint, starts no other, and exits with status 130; a second
+one exits at once.";
 
 /// The arguments of `helmsman experiment`.
 #[derive(Debug, Clone, clap::Args)]
@@ -64,8 +68,8 @@ helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
         after_long_help = listing()
 )]
 pub struct ExperimentArgs {
-    /// A shipped study (configs/studies/NAME.toml), `all` (every shipped study, then
-    /// their cells together), or a figure experiment.
+    /// A shipped study (configs/studies/NAME.toml), or `all` (every shipped study that
+    /// draws no figures, then their cells together).
     #[arg(value_name = "NAME")]
     pub name: Option<String>,
     /// Run this study file; it decides everything (NAME and --config are not given).
@@ -86,7 +90,7 @@ pub struct ExperimentArgs {
     /// only.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// An experiment config of the older drivers.
+    /// An experiment config of the older driver (NAME straight-line or curved).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Where the study's jobs run.
@@ -145,8 +149,8 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     }
     let Some(name) = name else {
         bail!(
-            "give a NAME or --study FILE (run `helmsman experiment --help`); experiments: {}",
-            known()
+            "give a NAME or --study FILE (run `helmsman experiment --help`); studies: {}, all",
+            crate::study::shipped_names().join(", ")
         );
     };
     if opts.config.is_none() {
@@ -166,16 +170,25 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
             return run_studies(&[f], &opts, report_seed, out.as_deref());
         }
     }
+    if opts.config.is_none() {
+        bail!(
+            "unknown study `{name}`; shipped: {}, all (or give --study FILE)",
+            crate::study::shipped_names().join(", ")
+        );
+    }
     if out.is_some() {
         bail!(
-            "--out applies to studies; `{name}` is a figure experiment (its config names its output)"
+            "--out applies to studies; --config runs the older driver, whose config names its output"
         );
     }
     if report_seed.is_some() {
-        bail!("--report-seed applies to studies; `{name}` is a figure experiment");
+        bail!("--report-seed applies to studies; --config runs the older driver");
     }
     let Some(kind) = ExperimentKind::from_name(&name) else {
-        bail!("unknown experiment `{name}`; known: {}", known());
+        bail!(
+            "--config runs the older driver of {}; `{name}` is none",
+            known()
+        );
     };
     let exp = Prepared::new(kind, opts)?;
     crate::interrupt::install()?;
@@ -305,14 +318,19 @@ mod tests {
             ),
             (&["all", "--out", "o"][..], "`all` runs several"),
             (
-                &["training", "--report-seed", "3"][..],
+                &["straight-line", "--config", "c.toml", "--report-seed", "3"][..],
                 "--report-seed applies to studies",
             ),
-            (&["training", "--out", "o"][..], "--out applies to studies"),
             (
-                &["training", "--executor", "slurm"][..],
+                &["straight-line", "--config", "c.toml", "--out", "o"][..],
+                "--out applies to studies",
+            ),
+            (
+                &["training", "--config", "c.toml"][..],
                 "`training` is none",
             ),
+            (&["spiral"][..], "unknown study `spiral`"),
+            (&["spiral", "--executor", "slurm"][..], "`spiral` is none"),
             (
                 &["straight-line", "--executor", "slurm", "--retrain"][..],
                 "no --retrain",

@@ -66,7 +66,7 @@ pub enum Command {
     /// First-order Nomoto identification from a rudder step.
     #[command(long_about = nomoto::LONG_ABOUT)]
     Nomoto(nomoto::NomotoArgs),
-    /// Answer a study (configs/studies/), or run a figure experiment.
+    /// Answer a study (configs/studies/), its figures included.
     #[command(long_about = experiment::LONG_ABOUT)]
     Experiment(experiment::ExperimentArgs),
     /// A study as independent jobs, one run at a time or on Slurm.

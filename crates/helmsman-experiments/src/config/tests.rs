@@ -252,9 +252,6 @@ fn every_shipped_experiment_parses_and_the_tanker_trains_in_long_episodes() {
     for name in [
         "straight-line",
         "curved",
-        "training",
-        "rudder-penalty",
-        "convergence",
         "population-check",
         "population-check-single",
         "straight-line-residual",

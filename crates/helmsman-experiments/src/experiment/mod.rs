@@ -2,10 +2,10 @@
 //! train them ([`crate::training::train_all`]), evaluate ([`crate::evaluation`]) and
 //! report ([`crate::report`]), in that order.
 //!
-//! `straight-line` and `curved` are [`benchmark`]; `training`, `rudder-penalty` and
-//! `convergence` compare arms ([`arms`]).
+//! Only `straight-line` and `curved` are left here, as [`benchmark`], reached with
+//! `experiment NAME --config FILE` for the run folders of earlier configs; every shipped
+//! question, the figures of Figs. 24–27 included, is a study ([`crate::study`]).
 
-pub mod arms;
 pub mod benchmark;
 
 use std::path::{Path, PathBuf};
@@ -101,25 +101,8 @@ impl Prepared {
 /// # Errors
 /// Whatever step failed, with its causes.
 pub fn run(exp: &Prepared) -> anyhow::Result<()> {
-    let benchmark = matches!(
-        exp.kind,
-        ExperimentKind::StraightLine | ExperimentKind::Curved
-    );
-    if exp.opts.holdout_suite.is_some() && !benchmark {
-        anyhow::bail!(
-            "--holdout-suite applies to straight-line and curved, which have a multi-start suite; {} has none",
-            exp.kind.name()
-        );
-    }
     match exp.kind {
         ExperimentKind::StraightLine | ExperimentKind::Curved => benchmark::run(exp),
-        ExperimentKind::Training => arms::run_training(exp),
-        ExperimentKind::RudderPenalty => {
-            arms::run_evaluated(exp, crate::report::comparison::EvalFigure::Rudder)
-        }
-        ExperimentKind::Convergence => {
-            arms::run_evaluated(exp, crate::report::comparison::EvalFigure::CrossTrack)
-        }
     }
 }
 

@@ -4,7 +4,6 @@
 
 pub mod benchmark;
 pub mod combined;
-pub mod comparison;
 pub mod figures;
 pub mod folder;
 pub mod provenance;

@@ -5,7 +5,8 @@
 //!   ─▶ tune (each tuned law searched per cell on the selection episodes)
 //!   ─▶ train (the arms' runs, on each cell's fitting distribution)
 //!   ─▶ evaluate (one results grid: selection, report, thesis start)
-//!   ─▶ verdict ─▶ report (study.resolved.toml, runs.csv, verdict.csv, verdict.md)
+//!   ─▶ verdict ─▶ report (study.resolved.toml, runs.csv, verdict.csv, verdict.md,
+//!                        and a figure study's figures: figures.md, plots/, training.csv)
 //! ```
 //!
 //! Only [`plan`] reads the study type; every later stage takes the [`plan::Plan`].
@@ -253,8 +254,6 @@ fn train_jobs<'a>(
 
 #[cfg(test)]
 mod jobs_tests;
-#[cfg(test)]
-mod migration_check;
 #[cfg(test)]
 mod proptests;
 #[cfg(test)]

@@ -123,11 +123,6 @@ currents = [{ speed = 0.0, direction_deg = 0.0 }, { speed = 0.9, direction_deg =
 [quick]
 episodes = 2
 suite_starts = 3
-
-[[arms]]
-name = "penalised"
-env = "configs/envs/straight-minimal.toml"
-rudder_rate_weight = 0.1
 "#;
 
 /// How a number may be out of range: below its lowest value, above its highest, or not
@@ -465,11 +460,6 @@ const EXPERIMENT_KEYS: &[Key] = &[
         "evaluate.currents.direction_deg",
         Bound::Finite,
     ),
-    (
-        &["arms", "0", "rudder_rate_weight"],
-        "arms.penalised.rudder_rate_weight",
-        ge(0.0, None),
-    ),
 ];
 
 /// Tables of [`STUDY`] an unknown key may be put in.
@@ -502,7 +492,6 @@ const EXPERIMENT_TABLES: &[&[&str]] = &[
     &["evaluate"],
     &["evaluate", "currents", "0"],
     &["quick"],
-    &["arms", "0"],
 ];
 
 /// Every key path of a table (array entries by index), deepest last.

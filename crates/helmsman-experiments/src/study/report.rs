@@ -2,7 +2,8 @@
 //! (with its digest), `runs.csv` (every run on every set), `verdict.csv`, `verdict.md`.
 //! Each file is written through a temporary file and a rename.
 //!
-//! The four belong together, and they share the results folder with the study's runs
+//! A figure study adds its figures ([`super::figures`]: `figures.md`, `plots/*.svg`,
+//! `training.csv`). The files belong together, and they share the results folder with the study's runs
 //! and tunings, so they cannot be swapped in as one folder. Instead the set has a
 //! manifest, [`MANIFEST`] (`report.manifest`), that names each file with the digest of
 //! its text: it is removed before the first file is written and written after the last,

@@ -196,8 +196,17 @@ fn a_report_seed_that_reaches_into_the_selection_episodes_is_refused() {
 
 #[test]
 fn every_shipped_study_loads_and_plans_with_typed_rows() {
-    let names = super::shipped_names();
-    assert!(names.contains(&"straight-line".to_owned()) && names.contains(&"curved".to_owned()));
+    let names = super::benchmark_names();
+    assert_eq!(
+        names,
+        ["curved", "straight-line"],
+        "the benchmark questions"
+    );
+    let figures: Vec<String> = super::shipped_names()
+        .into_iter()
+        .filter(|n| !names.contains(n))
+        .collect();
+    assert_eq!(figures, ["convergence", "rudder-penalty", "training"]);
     for name in names {
         let r = file::load(&resolve(&super::shipped(&name))).expect("shipped study loads");
         for quick in [false, true] {
@@ -230,6 +239,219 @@ fn every_shipped_study_loads_and_plans_with_typed_rows() {
                 assert_eq!(p.cells.len(), 6, "{name}: 3 vessels × 2 currents");
             }
         }
+    }
+}
+
+/// The figure studies train the recipes of thesis §4.1.1–4.1.3, as the experiment files
+/// they replace did (checked run by run against those files' plans when they were
+/// removed): TD3 of `td3-bc-demos.toml` with LOS-guided exploration blended at
+/// p = ω = 1 decaying over 40 % of the episodes, the environment file's path and reward
+/// but for each arm's own term, weight or observation, and a row per arm.
+#[test]
+fn the_figure_studies_train_the_thesis_recipes() {
+    use helmsman_env::{ObservationLayout, RewardKind};
+    let agent = crate::plan::load_agent(&resolve(Path::new("configs/agents/td3-bc-demos.toml")))
+        .expect("agent");
+    let env = crate::plan::load_env(&resolve(Path::new("configs/envs/straight-minimal.toml")))
+        .expect("env");
+    // Per arm: name, guided, reward term, rudder-rate weight, observation, SSEC.
+    type Recipe = (&'static str, bool, RewardKind, f64, ObservationLayout, bool);
+    // Per study: name, figure, vessels, episodes, steps, arms.
+    type Case = (
+        &'static str,
+        file::FigureKind,
+        usize,
+        u64,
+        usize,
+        Vec<Recipe>,
+    );
+    let cases: [Case; 3] = [
+        (
+            "training",
+            file::FigureKind::TrainingCurves,
+            3,
+            30,
+            3000,
+            vec![
+                (
+                    "normal",
+                    false,
+                    RewardKind::Gaussian,
+                    20.0,
+                    ObservationLayout::StraightMinimal,
+                    false,
+                ),
+                (
+                    "guided",
+                    true,
+                    RewardKind::Gaussian,
+                    20.0,
+                    ObservationLayout::StraightMinimal,
+                    false,
+                ),
+            ],
+        ),
+        (
+            "rudder-penalty",
+            file::FigureKind::Rudder,
+            2,
+            50,
+            1000,
+            vec![
+                (
+                    "with-penalty",
+                    true,
+                    RewardKind::Gaussian,
+                    20.0,
+                    ObservationLayout::StraightMinimal,
+                    false,
+                ),
+                (
+                    "without-penalty",
+                    true,
+                    RewardKind::Gaussian,
+                    0.0,
+                    ObservationLayout::StraightMinimal,
+                    false,
+                ),
+            ],
+        ),
+        (
+            "convergence",
+            file::FigureKind::CrossTrack,
+            1,
+            60,
+            1000,
+            vec![
+                (
+                    "boundary",
+                    true,
+                    RewardKind::Boundary,
+                    20.0,
+                    ObservationLayout::StraightMinimal,
+                    false,
+                ),
+                (
+                    "gaussian",
+                    true,
+                    RewardKind::Gaussian,
+                    20.0,
+                    ObservationLayout::StraightMinimal,
+                    false,
+                ),
+                (
+                    "gaussian-ssec",
+                    true,
+                    RewardKind::Gaussian,
+                    20.0,
+                    ObservationLayout::StraightMinimal,
+                    true,
+                ),
+                (
+                    "gaussian-extended",
+                    true,
+                    RewardKind::Gaussian,
+                    20.0,
+                    ObservationLayout::StraightExtended,
+                    false,
+                ),
+            ],
+        ),
+    ];
+    for (name, figure, vessels, episodes, steps, arms) in cases {
+        let r = file::load(&resolve(&super::shipped(name))).expect("study");
+        let p = plan::plan(&r, &PlanOptions::default()).expect("plans");
+        assert_eq!(p.figures, [figure], "{name}");
+        assert_eq!(p.cells.len(), vessels, "{name}: one cell per vessel, 0 m/s");
+        assert!(
+            p.rows.iter().all(|r| !matches!(r.kind, RowKind::Tuned(_))),
+            "{name}"
+        );
+        assert_eq!(
+            p.arms.iter().map(|a| a.name.as_str()).collect::<Vec<_>>(),
+            arms.iter().map(|a| a.0).collect::<Vec<_>>(),
+            "{name}"
+        );
+        for j in &p.jobs {
+            let (arm, guided, reward, weight, layout, ssec) = arms[j.arm];
+            let cell = &p.cells[j.cell];
+            let want_env = {
+                let mut e = env.clone();
+                e.vessel = cell.vessel;
+                e.max_steps = steps;
+                e.observation.normalize = true;
+                e.observation.layout = layout;
+                e.reward.kind = reward;
+                e.reward.rudder_rate_weight = weight;
+                e
+            };
+            let s = &j.spec;
+            assert_eq!(s.env, want_env, "{name}/{arm}");
+            assert_eq!(
+                s.agent,
+                helmsman_ddpg::DdpgConfig {
+                    seed: j.seed,
+                    threads: 1,
+                    ..agent.clone()
+                }
+            );
+            assert_eq!(
+                (s.episodes, s.checkpoint_every, s.seed),
+                (episodes, 10, j.seed),
+                "{name}/{arm}"
+            );
+            assert!(s.ars.is_none() && s.residual.is_none() && s.init_from.is_none());
+            let g = s.guide.as_ref();
+            assert_eq!(g.is_some(), guided, "{name}/{arm}");
+            if let Some(g) = g {
+                assert_eq!(
+                    (g.probability, g.weight, g.decay_fraction, g.noise),
+                    (1.0, 1.0, 0.4, false)
+                );
+                assert_eq!(g.vessels, [cell.vessel]);
+            }
+            assert_eq!(p.arms[j.arm].ssec, ssec, "{name}/{arm}");
+            assert_eq!(s.name, format!("{}-{arm}-s{}", cell.slug, j.seed));
+        }
+    }
+}
+
+#[test]
+fn a_figure_study_refuses_bad_figure_settings_naming_the_key() {
+    for (text, key) in [
+        (
+            "figures = [\"training-curves\"]\n[[arms]]\nname = \"a\"\n",
+            "figures",
+        ),
+        (
+            "figures = [\"bar-chart\"]\n[[arms]]\nname = \"a\"\n",
+            "bar-chart",
+        ),
+        (
+            "[[arms]]\nname = \"a\"\nrudder_rate_weight = -1.0\n",
+            "arms[0].rudder_rate_weight",
+        ),
+        (
+            "[[arms]]\nname = \"a\"\nlearner = { kind = \"ddpg\", guide = { weight = 1.5 } }\n",
+            "arms[0].learner.guide.weight",
+        ),
+        (
+            "[[arms]]\nname = \"a\"\nlearner = { kind = \"ddpg\", guide = { blend = 1 } }\n",
+            "blend",
+        ),
+    ] {
+        let dir = files(
+            "figure-refusals",
+            &[("s.toml", &format!("question = \"q?\"\n{text}"))],
+        );
+        let e = file::load(&dir.join("s.toml")).expect_err(text);
+        let msg = format!(
+            "{e}: {}",
+            std::error::Error::source(&e)
+                .map(ToString::to_string)
+                .unwrap_or_default()
+        );
+        assert!(msg.contains(key), "{text}: {msg}");
     }
 }
 

@@ -377,15 +377,3 @@ fn a_holdout_suite_scores_the_finished_runs_on_fresh_starts() {
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_dir_all(&dir);
 }
-
-#[test]
-fn a_holdout_suite_is_refused_for_an_experiment_without_a_suite() {
-    let opts = Options {
-        quick: true,
-        holdout_suite: Some(1),
-        ..Options::default()
-    };
-    let exp = Prepared::new(ExperimentKind::Training, opts).expect("shipped config parses");
-    let e = experiment::run(&exp).expect_err("no suite");
-    assert!(format!("{e:#}").contains("has none"), "{e:#}");
-}

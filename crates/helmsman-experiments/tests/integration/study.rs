@@ -63,6 +63,27 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
             p.digest
         );
 
+        if !p.figures.is_empty() {
+            // A figure study's figures belong to the set: each is named by the manifest,
+            // and an edited one is refused naming it.
+            let manifest =
+                std::fs::read_to_string(p.out.join(study::report::MANIFEST)).expect("manifest");
+            let want: &[&str] = match name.as_str() {
+                "training" => &["figures.md", "plots/training.svg", "training.csv"],
+                "rudder-penalty" => &["figures.md", "plots/rudder.svg"],
+                _ => &["figures.md", "plots/cross-track.svg"],
+            };
+            for f in want {
+                assert!(manifest.contains(&format!("\"{f}\"")), "{name}: {f} named");
+                assert!(p.out.join(f).is_file(), "{name}: {f} written");
+            }
+            let fig = p.out.join(want[1]);
+            let svg = std::fs::read_to_string(&fig).expect("svg");
+            assert!(svg.starts_with("<svg"), "{name}: an SVG");
+            std::fs::write(&fig, format!("{svg} ")).expect("edit");
+            let e = study::report::verify(&p.out).expect_err("an edited figure");
+            assert!(format!("{e}").contains(want[1]), "{name}: {e}");
+        }
         if name != "straight-line" {
             let _ = std::fs::remove_dir_all(&p.out);
             continue; // the reuse and the re-score take the same code path for every study

@@ -206,7 +206,28 @@ fn every_shipped_study_loads_and_plans_with_typed_rows() {
         .into_iter()
         .filter(|n| !names.contains(n))
         .collect();
-    assert_eq!(figures, ["convergence", "rudder-penalty", "training"]);
+    assert_eq!(
+        figures,
+        ["convergence", "rudder-penalty", "thesis-ddpg", "training"]
+    );
+    // The thesis's own method: end to end, its agent file, normal and guided
+    // exploration, on the straight-line study's cells, baselines and start sets.
+    let thesis = file::load(&resolve(&super::shipped("thesis-ddpg"))).expect("loads");
+    let base = file::load(&resolve(&super::shipped("straight-line"))).expect("loads");
+    let p = plan::plan(&thesis, &PlanOptions::default()).expect("plans");
+    assert_eq!(p.cells.len(), 6);
+    assert_eq!(thesis.study.baselines, base.study.baselines);
+    assert_eq!(thesis.study.starts, base.study.starts);
+    assert_eq!(p.jobs.len(), 2 * 5 * 6, "2 arms × 5 seeds × 6 cells");
+    for j in &p.jobs {
+        assert!(j.spec.residual.is_none() && j.spec.ars.is_none());
+        assert_eq!(j.spec.episodes, 300);
+        assert_eq!(j.spec.agent.actor_hidden, [400, 300]);
+        assert_eq!(
+            j.spec.guide.is_some(),
+            p.arms[j.arm].name.ends_with("-guided")
+        );
+    }
     for name in names {
         let r = file::load(&resolve(&super::shipped(&name))).expect("shipped study loads");
         for quick in [false, true] {

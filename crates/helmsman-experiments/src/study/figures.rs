@@ -103,7 +103,9 @@ fn shown_runs(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> Result<Vec<Shown>>
                         scored,
                     )
                 }
-                _ if v.get(ci).is_some_and(|c| c.best_baseline == row.name) => {
+                _ if super::verdict::of_cell(v, cell)
+                    .is_some_and(|c| c.best_baseline == row.name) =>
+                {
                     let Some(ap) = baseline(row, cell, &res.tuning)? else {
                         continue;
                     };

@@ -40,6 +40,9 @@ pub struct Study {
     pub benchmark: Benchmark,
     /// The start sets.
     pub starts: Starts,
+    /// Held-out paths of the benchmark path's family, scored beside the verdict and never
+    /// used for it.
+    pub held_out: HeldOut,
     /// The classical rows.
     pub baselines: Baselines,
     /// The rule of the verdict.
@@ -109,6 +112,7 @@ impl Default for Study {
             fitting: Fitting::default(),
             benchmark: Benchmark::default(),
             starts: Starts::default(),
+            held_out: HeldOut::default(),
             baselines: Baselines::default(),
             verdict: VerdictRule::default(),
             arm: ArmSettings::default(),
@@ -218,6 +222,33 @@ impl Default for Starts {
         Self {
             selection: 32,
             report: 100,
+        }
+    }
+}
+
+/// The held-out paths of every cell: the benchmark path with each waypoint but the first
+/// moved by a seeded uniform offset, north and east, so that no controller fitted on them.
+/// The cell's chosen arm (every seed) and its best baseline are scored on them after the
+/// verdict; the verdict never reads them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HeldOut {
+    /// Held-out paths per cell (default 5), 0 ..= 100 (0: none).
+    pub paths: usize,
+    /// Starts per held-out path (default 20), 1 ..= 1000, drawn by the benchmark's start
+    /// rule on that path, in the cell's current.
+    pub starts: usize,
+    /// Largest offset of a waypoint from the benchmark path's, north and east, in m before
+    /// the tanker's path scale (default 1000), > 0 and ≤ 5000.
+    pub waypoint_offset: f64,
+}
+
+impl Default for HeldOut {
+    fn default() -> Self {
+        Self {
+            paths: 5,
+            starts: 20,
+            waypoint_offset: 1000.0,
         }
     }
 }
@@ -697,6 +728,20 @@ impl Study {
             "1 ..= 1000000",
         )?;
         self.benchmark.validate(self.path)?;
+        let h = &self.held_out;
+        check(h.paths <= 100, "held_out.paths", h.paths, "0 ..= 100")?;
+        check(
+            (1..=1000).contains(&h.starts),
+            "held_out.starts",
+            h.starts,
+            "1 ..= 1000",
+        )?;
+        check(
+            h.waypoint_offset.is_finite() && h.waypoint_offset > 0.0 && h.waypoint_offset <= 5000.0,
+            "held_out.waypoint_offset",
+            h.waypoint_offset,
+            "> 0 and ≤ 5000 m",
+        )?;
         for (key, n) in [
             ("starts.selection", self.starts.selection),
             ("starts.report", self.starts.report),

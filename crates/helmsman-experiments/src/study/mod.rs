@@ -5,7 +5,8 @@
 //!   ─▶ tune (each tuned law searched per cell on the selection episodes)
 //!   ─▶ train (the arms' runs, on each cell's fitting distribution)
 //!   ─▶ evaluate (one results grid: selection, report, thesis start)
-//!   ─▶ verdict ─▶ report (study.resolved.toml, runs.csv, verdict.csv, verdict.md,
+//!   ─▶ verdict ─▶ held out (the chosen arm and best baseline on held-out paths)
+//!   ─▶ report (study.resolved.toml, runs.csv, verdict.csv, verdict.md, held-out.csv,
 //!                        and a figure study's figures: figures.md, plots/, training.csv)
 //! ```
 //!
@@ -25,6 +26,7 @@ pub mod evaluate;
 pub mod execute;
 pub mod figures;
 pub mod file;
+pub mod held_out;
 pub mod jobs;
 pub mod plan;
 pub mod progress;
@@ -175,7 +177,20 @@ pub fn run(plan: &Plan, retrain: bool) -> anyhow::Result<Vec<verdict::CellVerdic
     })?;
     let grid = evaluate::Grid { cells };
     let v = verdict::verdicts(plan, &grid);
-    report::write(plan, &grid, &v)?;
+    // Generalisation, after the verdict and never read by it.
+    let held = par_map(plan.cells.len(), plan.threads, |ci| {
+        let Some(cv) = verdict::of_cell(&v, &plan.cells[ci]) else {
+            return Ok(None);
+        };
+        let phase = bars.phase(
+            format!("held-out paths of {}", plan.cells[ci].title),
+            held_out::controllers(plan, ci, cv),
+        );
+        let h = held_out::score_cell(plan, &grid, ci, cv, &phase)?;
+        phase.finish();
+        Ok(h)
+    })?;
+    report::write(plan, &grid, &v, &held)?;
     eprintln!(
         "{}: wrote {} ({:.1} min)",
         plan.name,

@@ -29,6 +29,11 @@ pub const SELECTION_SEED: u64 = 0x5E1E_C700_0000_0000;
 pub const REPORT_SEED_BASE: u64 = 0x7000_0000_0000_0000;
 /// Most starts of one set (they take the low 16 bits of the seed).
 const MAX_STARTS: u64 = 1 << 16;
+/// Held-out path `k` draws its waypoint offsets from `HELD_OUT_SEED + k`, and its starts
+/// are the spawns of `reset(HELD_OUT_SEED + (k + 1) · 2¹⁶ + j)`.
+pub const HELD_OUT_SEED: u64 = 0x4E1D_0000_0000_0000;
+/// Most held-out paths (`held_out.paths ≤ 100`, checked when the study is read).
+const MAX_HELD_OUT: u64 = 128;
 
 /// One cell: a vessel in one current, on its benchmark path.
 #[derive(Debug, Clone)]
@@ -48,6 +53,8 @@ pub struct Cell {
     /// Where the tuning stage writes the cell's chosen base tuning (layout of
     /// `configs/los.toml`).
     pub base_file: PathBuf,
+    /// The held-out paths of the benchmark path's family (see [`held_out_paths`]).
+    pub held_out: Vec<PathConfig>,
 }
 
 /// What a row of a cell is.
@@ -119,6 +126,8 @@ pub struct StartSets {
     pub report_seed: u64,
     /// Report starts per cell.
     pub report: usize,
+    /// Starts per held-out path (see [`HELD_OUT_SEED`]).
+    pub held_out: usize,
 }
 
 /// How benchmark episodes run.
@@ -175,6 +184,8 @@ pub struct Plan {
     pub runs_from: PathBuf,
     /// Figures drawn beside the verdict.
     pub figures: Vec<FigureKind>,
+    /// Largest waypoint offset of the held-out paths, m (see [`held_out_paths`]).
+    pub held_out_offset: f64,
 }
 
 /// Options of a study run that are not part of the study.
@@ -239,6 +250,7 @@ pub fn plan(r: &Resolved, opts: &PlanOptions) -> Result<Plan> {
         score_only: false,
         runs_from: out_dir,
         figures: s.figures.clone(),
+        held_out_offset: s.held_out.waypoint_offset,
     })
 }
 
@@ -250,6 +262,8 @@ fn apply_quick(s: &mut Study) {
     s.benchmark.time_limit = q.steps as f64;
     s.starts.selection = q.starts;
     s.starts.report = q.starts;
+    s.held_out.paths = s.held_out.paths.min(1);
+    s.held_out.starts = q.starts;
     s.baselines.search_evaluations = q.search_evaluations;
     s.verdict.resamples = 200;
     for a in &mut s.arms {
@@ -278,12 +292,13 @@ fn start_sets(s: &Study, digest: &str, report_seed: Option<u64>) -> Result<Start
             let n = s.starts.report as u64;
             let clashes = |base: u64, len: u64| seed < base + len && base < seed.saturating_add(n);
             if clashes(SELECTION_SEED, MAX_STARTS)
+                || clashes(HELD_OUT_SEED, (MAX_HELD_OUT + 1) * MAX_STARTS)
                 || clashes(crate::evaluation::VALIDATION_SEED_BASE, 1_000)
             {
                 return Err(Error::OutOfRange {
                     field: "--report-seed".into(),
                     value: seed.to_string(),
-                    allowed: "a seed whose starts share no seed with the selection or validation episodes",
+                    allowed: "a seed whose starts share no seed with the selection, held-out or validation episodes",
                 });
             }
             seed
@@ -294,6 +309,7 @@ fn start_sets(s: &Study, digest: &str, report_seed: Option<u64>) -> Result<Start
         selection: s.starts.selection,
         report_seed,
         report: s.starts.report,
+        held_out: s.held_out.starts,
     })
 }
 
@@ -358,6 +374,49 @@ fn benchmark_path(s: &Study, vessel: VesselKind) -> PathConfig {
     }
 }
 
+/// The held-out paths of a vessel's benchmark path: path `k` is the benchmark path (at
+/// the vessel's scale, with its circle of acceptance) with each waypoint but the first
+/// moved by offsets drawn uniformly from ±`held_out.waypoint_offset` m, north and east,
+/// from the seed `HELD_OUT_SEED + k` (before the path scale, so that the tanker's
+/// doubled curved path is the same shape doubled); a curved path keeps Table 3's knots.
+#[must_use]
+pub fn held_out_paths(s: &Study, benchmark: &PathConfig) -> Vec<PathConfig> {
+    use rand::{Rng, SeedableRng};
+    let (waypoints, knots): (&[[f64; 2]], _) = match s.path {
+        BenchmarkPath::Table2 => (&helmsman_path::THESIS_TABLE2, None),
+        BenchmarkPath::Table3 => (
+            &helmsman_path::THESIS_TABLE3_WAYPOINTS,
+            Some(helmsman_path::THESIS_TABLE3_KNOTS.to_vec()),
+        ),
+    };
+    let d = s.held_out.waypoint_offset;
+    (0..s.held_out.paths as u64)
+        .map(|k| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(HELD_OUT_SEED + k);
+            let moved = waypoints
+                .iter()
+                .enumerate()
+                .map(|(i, w)| {
+                    if i == 0 {
+                        *w
+                    } else {
+                        [
+                            w[0] + rng.random_range(-d..=d),
+                            w[1] + rng.random_range(-d..=d),
+                        ]
+                    }
+                })
+                .collect();
+            PathConfig {
+                builtin: None,
+                waypoints: moved,
+                knots: knots.clone(),
+                ..benchmark.clone()
+            }
+        })
+        .collect()
+}
+
 /// Title of a current: `0 m/s`, `0.9 m/s`.
 fn current_label(speed: f64) -> String {
     if speed == 0.0 {
@@ -410,6 +469,7 @@ fn cells(s: &Study, out: &Path) -> Result<Vec<Cell>> {
                     speed: c.speed,
                     direction: deg(c.direction_deg),
                 },
+                held_out: held_out_paths(s, &path),
                 path: path.clone(),
                 fitting,
             });

@@ -15,10 +15,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::evaluate::Grid;
-use super::plan::{Plan, RowKind};
+use super::held_out::HeldOutCell;
+use super::plan::{Cell, Plan, Row, RowKind};
 use super::score::Set;
 use super::verdict::{CellVerdict, report_mean, selection_mean, sentence};
 use crate::error::{Result, write_err};
+use crate::evaluation::suite::RunScore;
 
 /// The columns of `verdict.csv`.
 pub const VERDICT_COLUMNS: &str = "study,digest,cell,chosen_arm,best_baseline,diff_mean,\
@@ -60,19 +62,15 @@ pub fn resolved_file(plan: &Plan) -> String {
     )
 }
 
-/// `runs.csv`: one line per run of every row, seed and set.
+/// `runs.csv`: one line per run of every row, seed and set; then the held-out runs
+/// (set `held-out`, episode `k · starts + j` for start `j` of held-out path `k`).
 #[must_use]
-pub fn runs_csv(plan: &Plan, grid: &Grid) -> String {
+pub fn runs_csv(plan: &Plan, grid: &Grid, held: &[Option<HeldOutCell>]) -> String {
     let mut s = String::from(
         "cell,row,kind,seed,set,episode,reward,mean_abs_ye_m,rudder_travel_rad,hard_over_fraction,final_abs_ye_m\n",
     );
     for (cell, res) in plan.cells.iter().zip(&grid.cells) {
         for (row, seeds) in plan.rows.iter().zip(&res.rows) {
-            let kind = match row.kind {
-                RowKind::Fixed(_) => "fixed",
-                RowKind::Tuned(_) => "tuned",
-                RowKind::Learned(_) => "learned",
-            };
             for sr in seeds {
                 let seed = sr.seed.map(|s| s.to_string()).unwrap_or_default();
                 let sets = [
@@ -81,25 +79,52 @@ pub fn runs_csv(plan: &Plan, grid: &Grid) -> String {
                     (Set::ThesisStart, std::slice::from_ref(&sr.thesis)),
                 ];
                 for (set, list) in sets {
-                    for (k, r) in list.iter().enumerate() {
-                        let _ = writeln!(
-                            s,
-                            "{},{},{kind},{seed},{},{k},{:?},{:?},{:?},{:?},{:?}",
-                            cell.slug,
-                            csv_field(&row.name),
-                            set.name(),
-                            r.reward,
-                            r.mean_abs_ye,
-                            r.rudder_travel,
-                            r.hard_over_fraction,
-                            r.final_abs_ye
-                        );
-                    }
+                    run_lines(&mut s, cell, row, &seed, set.name(), list);
                 }
             }
         }
     }
+    for (cell, h) in plan.cells.iter().zip(held) {
+        let Some(h) = h else { continue };
+        run_lines(
+            &mut s,
+            cell,
+            &plan.rows[h.baseline_row],
+            "",
+            HELD_OUT,
+            &h.baseline,
+        );
+        for (seed, runs) in &h.learned {
+            let row = &plan.rows[h.learned_row];
+            run_lines(&mut s, cell, row, &seed.to_string(), HELD_OUT, runs);
+        }
+    }
     s
+}
+
+/// The set name of the held-out runs in `runs.csv`.
+pub const HELD_OUT: &str = "held-out";
+
+/// The `runs.csv` lines of one row's runs on one set.
+fn run_lines(s: &mut String, cell: &Cell, row: &Row, seed: &str, set: &str, runs: &[RunScore]) {
+    let kind = match row.kind {
+        RowKind::Fixed(_) => "fixed",
+        RowKind::Tuned(_) => "tuned",
+        RowKind::Learned(_) => "learned",
+    };
+    for (k, r) in runs.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{},{},{kind},{seed},{set},{k},{:?},{:?},{:?},{:?},{:?}",
+            cell.slug,
+            csv_field(&row.name),
+            r.reward,
+            r.mean_abs_ye,
+            r.rudder_travel,
+            r.hard_over_fraction,
+            r.final_abs_ye
+        );
+    }
 }
 
 /// A CSV field, quoted when it holds a comma or a quote.
@@ -228,9 +253,14 @@ fn rows_table(plan: &Plan, grid: &Grid) -> String {
 
 /// `verdict.md`.
 #[must_use]
-pub fn verdict_md(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> String {
+pub fn verdict_md(
+    plan: &Plan,
+    grid: &Grid,
+    v: &[CellVerdict],
+    held: &[Option<HeldOutCell>],
+) -> String {
     let sets = plan.sets;
-    format!(
+    let mut md = format!(
         "# {name}: {question}\n\n{sentence}\n\n{table}\n\
          Study `{file}`, digest `{digest}`{quick}. Report starts: seeds {rs} + k, k < {rn}, drawn \
          from the digest; selection episodes: seeds {ss} + k, k < {sn}, from each cell's \
@@ -255,7 +285,89 @@ pub fn verdict_md(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> String {
         sn = sets.selection,
         rows = rows_table(plan, grid),
         thesis = thesis_table(v),
-    )
+    );
+    if held.iter().any(Option::is_some) {
+        md.push_str(&held_out_md(plan, held));
+    }
+    md
+}
+
+/// The held-out section of `verdict.md`.
+fn held_out_md(plan: &Plan, held: &[Option<HeldOutCell>]) -> String {
+    let h0 = plan.cells.iter().find(|c| !c.held_out.is_empty());
+    let paths = h0.map_or(0, |c| c.held_out.len());
+    let mut s = format!(
+        "\n## Held-out paths (generalisation, reported beside the verdict, never used for it)\n\n\
+         Each cell's chosen arm (every seed) and best baseline on {paths} paths of the \
+         benchmark path's family that nothing was fitted, tuned or selected on (each \
+         waypoint but the first moved by up to ±{off} m, north and east, from seeds \
+         {seed} + k), {starts} starts each (seeds {seed} + (k + 1)·65536 + j), in the \
+         cell's current: the same paired comparison as the verdict's.\n\n\
+         | cell | chosen arm | best baseline | learned | baseline | difference [95 % CI] | gain | P(improve) | mean \\|y_e\\| m (learned / baseline) |\n\
+         |---|---|---|---:|---:|---|---:|---:|---|\n",
+        off = plan.held_out_offset,
+        seed = super::plan::HELD_OUT_SEED,
+        starts = plan.sets.held_out,
+    );
+    for (cell, h) in plan.cells.iter().zip(held) {
+        let (Some(h), Some(m)) = (h, h.as_ref().and_then(|h| h.summary)) else {
+            continue;
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.1} | {:.1} | {:+.1} [{:+.1}, {:+.1}] | {:+.1} % | {:.2} | {:.1} / {:.1} |",
+            cell.title,
+            plan.rows[h.learned_row].name,
+            plan.rows[h.baseline_row].name,
+            m.learned_mean,
+            m.baseline_mean,
+            m.diff.mean,
+            m.diff.low,
+            m.diff.high,
+            100.0 * m.gain,
+            m.p_improve,
+            m.mean_abs_ye_m.0,
+            m.mean_abs_ye_m.1
+        );
+    }
+    s
+}
+
+/// The columns of `held-out.csv`.
+pub const HELD_OUT_COLUMNS: &str = "study,digest,cell,chosen_arm,best_baseline,paths,starts,\
+diff_mean,diff_ci95_low,diff_ci95_high,p_improve,learned_mean,baseline_mean,gain,\
+mean_abs_ye_m_learned,mean_abs_ye_m_baseline";
+
+/// `held-out.csv`: one row per cell with held-out runs.
+#[must_use]
+pub fn held_out_csv(plan: &Plan, held: &[Option<HeldOutCell>]) -> String {
+    let mut s = format!("{HELD_OUT_COLUMNS}\n");
+    for (cell, h) in plan.cells.iter().zip(held) {
+        let (Some(h), Some(m)) = (h, h.as_ref().and_then(|h| h.summary)) else {
+            continue;
+        };
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.4},{:.3},{:.3},{:.5},{:.2},{:.2}",
+            plan.name,
+            plan.digest,
+            cell.title,
+            csv_field(&plan.rows[h.learned_row].name),
+            csv_field(&plan.rows[h.baseline_row].name),
+            cell.held_out.len(),
+            plan.sets.held_out,
+            m.diff.mean,
+            m.diff.low,
+            m.diff.high,
+            m.p_improve,
+            m.learned_mean,
+            m.baseline_mean,
+            m.gain,
+            m.mean_abs_ye_m.0,
+            m.mean_abs_ye_m.1
+        );
+    }
+    s
 }
 
 /// The thesis's start per cell: the chosen arm (mean over seeds) against the baseline.
@@ -277,7 +389,12 @@ fn thesis_table(v: &[CellVerdict]) -> String {
 ///
 /// # Errors
 /// A figure that cannot be drawn, or an unwritable file.
-pub fn write(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> Result<()> {
+pub fn write(
+    plan: &Plan,
+    grid: &Grid,
+    v: &[CellVerdict],
+    held: &[Option<HeldOutCell>],
+) -> Result<()> {
     let out = &plan.out;
     let manifest = out.join(MANIFEST);
     match std::fs::remove_file(&manifest) {
@@ -288,15 +405,18 @@ pub fn write(plan: &Plan, grid: &Grid, v: &[CellVerdict]) -> Result<()> {
     }
     let texts = [
         resolved_file(plan),
-        runs_csv(plan, grid),
+        runs_csv(plan, grid, held),
         verdict_csv(plan, v),
-        verdict_md(plan, grid, v),
+        verdict_md(plan, grid, v, held),
     ];
     let mut files: Vec<(String, String)> = REPORT_FILES
         .iter()
         .map(|n| (*n).to_owned())
         .zip(texts)
         .collect();
+    if held.iter().any(Option::is_some) {
+        files.push(("held-out.csv".into(), held_out_csv(plan, held)));
+    }
     files.extend(super::figures::files(plan, grid, v)?);
     for (name, text) in &files {
         write_atomic(&out.join(name), text)?;

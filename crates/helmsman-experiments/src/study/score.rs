@@ -1,6 +1,8 @@
 //! The episodes of a cell's start sets, and the scoring of one controller on a set.
 
-use helmsman_env::{Env, EvalResult, EvalScenario, PathFollowingEnv, Policy, StartPose, StepInfo};
+use helmsman_env::{
+    Env, EvalResult, EvalScenario, PathConfig, PathFollowingEnv, Policy, StartPose, StepInfo,
+};
 use helmsman_los::{LosAutopilot, LosVesselConfig};
 use helmsman_vessel::Current;
 use std::path::Path;
@@ -144,7 +146,7 @@ pub fn run_each<T>(
     controller: &Controller<'_>,
     set: Set,
     episodes: &[Episode],
-    mut keep: impl FnMut(EvalResult) -> T,
+    keep: impl FnMut(EvalResult) -> T,
 ) -> Result<Vec<T>> {
     let path = match set {
         Set::Selection => &cell.fitting.path,
@@ -154,32 +156,62 @@ pub fn run_each<T>(
         Set::Selection => plan.episodes.selection_time_limit,
         Set::Report | Set::ThesisStart => plan.episodes.report_time_limit,
     };
-    let (mut env, mut policy, ssec): (_, Box<dyn Policy<StepInfo> + Send>, bool) = match controller
-    {
-        Controller::Classical(ap) => {
-            let env = eval_env(&cell.fitting, path)?;
-            let dt = env.config().dt;
-            (env, Box::new(LosPolicy::for_env(*ap, dt)), false)
-        }
-        Controller::Learned(job) => {
-            let env = learned_env(&job.spec, path)?;
-            let policy = load_policy(&job.spec.dir, env.observation_space().dim())?;
-            (env, Box::new(policy), plan.arms[job.arm].ssec)
-        }
-    };
-    episodes
-        .iter()
-        .map(|e| {
-            let sc = EvalScenario {
-                start: e.start,
-                current: e.current,
-                time_limit,
-                ssec: ssec.then_some(plan.episodes.ssec),
-                ..EvalScenario::default()
-            };
-            run_eval(&mut env, policy.as_mut(), &sc).map(&mut keep)
-        })
-        .collect()
+    let mut runs = run_on(
+        plan,
+        cell,
+        controller,
+        time_limit,
+        &[(path, episodes)],
+        keep,
+    )?;
+    Ok(runs.pop().unwrap_or_default())
+}
+
+/// Runs a controller on groups of episodes, each group on its own path (the policy is
+/// loaded once), and keeps `keep` of each run: one list per group.
+///
+/// # Errors
+/// An environment or policy that cannot be built, or a failed run.
+pub fn run_on<T>(
+    plan: &Plan,
+    cell: &Cell,
+    controller: &Controller<'_>,
+    time_limit: f64,
+    groups: &[(&PathConfig, &[Episode])],
+    mut keep: impl FnMut(EvalResult) -> T,
+) -> Result<Vec<Vec<T>>> {
+    let mut policy: Option<Box<dyn Policy<StepInfo> + Send>> = None;
+    let mut out = Vec::with_capacity(groups.len());
+    for (path, episodes) in groups {
+        let (mut env, ssec) = match controller {
+            Controller::Classical(_) => (eval_env(&cell.fitting, path)?, false),
+            Controller::Learned(job) => (learned_env(&job.spec, path)?, plan.arms[job.arm].ssec),
+        };
+        let policy = match &mut policy {
+            Some(p) => p,
+            None => policy.insert(match controller {
+                Controller::Classical(ap) => Box::new(LosPolicy::for_env(*ap, env.config().dt)),
+                Controller::Learned(job) => {
+                    Box::new(load_policy(&job.spec.dir, env.observation_space().dim())?)
+                }
+            }),
+        };
+        let runs = episodes
+            .iter()
+            .map(|e| {
+                let sc = EvalScenario {
+                    start: e.start,
+                    current: e.current,
+                    time_limit,
+                    ssec: ssec.then_some(plan.episodes.ssec),
+                    ..EvalScenario::default()
+                };
+                run_eval(&mut env, policy.as_mut(), &sc).map(&mut keep)
+            })
+            .collect::<Result<Vec<T>>>()?;
+        out.push(runs);
+    }
+    Ok(out)
 }
 
 /// Mean reward of runs (`-∞` for none, so that an empty score never wins).

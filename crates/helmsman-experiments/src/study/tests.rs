@@ -477,6 +477,99 @@ fn a_figure_study_refuses_bad_figure_settings_naming_the_key() {
 }
 
 #[test]
+fn held_out_paths_are_the_benchmark_path_with_bounded_seeded_offsets() {
+    for (study, table) in [
+        ("straight-line", &helmsman_path::THESIS_TABLE2[..]),
+        ("curved", &helmsman_path::THESIS_TABLE3_WAYPOINTS[..]),
+    ] {
+        let r = file::load(&resolve(&super::shipped(study))).expect("study");
+        let p = plan::plan(&r, &PlanOptions::default()).expect("plans");
+        let d = r.study.held_out.waypoint_offset;
+        assert_eq!(d, 1000.0, "the default");
+        for cell in &p.cells {
+            assert_eq!(cell.held_out.len(), 5, "{study}: the default count");
+            let scale = cell.path.scale;
+            for (k, h) in cell.held_out.iter().enumerate() {
+                // The benchmark path's kind, scale, knots and circle of acceptance.
+                assert_eq!(h.shape, cell.path.shape);
+                assert_eq!((h.builtin, h.scale), (None, scale));
+                assert_eq!(h.acceptance_radius, cell.path.acceptance_radius);
+                let knots =
+                    (study == "curved").then(|| helmsman_path::THESIS_TABLE3_KNOTS.to_vec());
+                assert_eq!(h.knots, knots);
+                assert_eq!(h.waypoints[0], table[0], "the first waypoint stays");
+                for (w, b) in h.waypoints.iter().zip(table).skip(1) {
+                    for i in 0..2 {
+                        assert!((w[i] - b[i]).abs() <= d, "{study} path {k}: {w:?} vs {b:?}");
+                    }
+                    assert_ne!(w, b, "moved");
+                }
+                // It is a path the environment builds.
+                helmsman_env::PathFollowingEnv::new(helmsman_env::EnvConfig {
+                    path: h.clone(),
+                    ..cell.fitting.clone()
+                })
+                .expect("a valid path");
+            }
+            // Drawn from HELD_OUT_SEED + k: the same shapes in every cell, and no two alike.
+            assert_eq!(cell.held_out[1].waypoints, p.cells[0].held_out[1].waypoints);
+            assert_ne!(cell.held_out[0].waypoints, cell.held_out[1].waypoints);
+        }
+    }
+    // --quick keeps one path; `paths = 0` draws none; bounds are refused naming the key.
+    let r = file::load(&resolve(&super::shipped("straight-line"))).expect("study");
+    let q = plan::plan(
+        &r,
+        &PlanOptions {
+            quick: true,
+            ..PlanOptions::default()
+        },
+    )
+    .expect("plans");
+    assert!(q.cells.iter().all(|c| c.held_out.len() == 1));
+    for (text, key) in [
+        ("[held_out]\npaths = 101\n", "held_out.paths"),
+        ("[held_out]\nstarts = 0\n", "held_out.starts"),
+        (
+            "[held_out]\nwaypoint_offset = 0.0\n",
+            "held_out.waypoint_offset",
+        ),
+        (
+            "[held_out]\nwaypoint_offset = nan\n",
+            "held_out.waypoint_offset",
+        ),
+    ] {
+        let dir = files("held-out", &[("s.toml", &format!("{MINIMAL}{text}"))]);
+        let e = file::load(&dir.join("s.toml")).expect_err(text);
+        let msg = format!(
+            "{e}: {}",
+            std::error::Error::source(&e)
+                .map(ToString::to_string)
+                .unwrap_or_default()
+        );
+        assert!(msg.contains(key), "{text}: {msg}");
+    }
+    let dir = files(
+        "held-out-none",
+        &[("s.toml", &format!("{MINIMAL}[held_out]\npaths = 0\n"))],
+    );
+    let r = file::load(&dir.join("s.toml")).expect("loads");
+    let p = plan::plan(&r, &PlanOptions::default()).expect("plans");
+    assert!(p.cells.iter().all(|c| c.held_out.is_empty()));
+}
+
+#[test]
+fn a_report_seed_reaching_into_the_held_out_starts_is_refused() {
+    let r = file::load(&resolve(&super::shipped("straight-line"))).expect("study");
+    let bad = PlanOptions {
+        report_seed: Some(plan::HELD_OUT_SEED + 3 * 65_536),
+        ..PlanOptions::default()
+    };
+    let e = plan::plan(&r, &bad).expect_err("clashes with held-out starts");
+    assert!(format!("{e}").contains("--report-seed"), "{e}");
+}
+
+#[test]
 fn a_shipped_study_states_no_default() {
     // Every key a shipped study writes differs from the default of its field (a study
     // that extends another is compared with its base).

@@ -166,6 +166,12 @@ pub fn verdicts(plan: &Plan, grid: &Grid) -> Vec<CellVerdict> {
         .collect()
 }
 
+/// The verdict of a cell among `v` (a cell without a learned or baseline row has none).
+#[must_use]
+pub fn of_cell<'a>(v: &'a [CellVerdict], cell: &super::plan::Cell) -> Option<&'a CellVerdict> {
+    v.iter().find(|c| c.cell == cell.title)
+}
+
 /// The sentence that answers the study, from its verdicts.
 #[must_use]
 pub fn sentence(plan: &Plan, v: &[CellVerdict]) -> String {

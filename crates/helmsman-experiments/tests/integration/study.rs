@@ -63,6 +63,36 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
             p.digest
         );
 
+        // The held-out runs: the chosen arm's every seed and the best baseline, on each
+        // held-out path's starts, in runs.csv; their comparison in held-out.csv, which
+        // the manifest names.
+        let runs = std::fs::read_to_string(p.out.join("runs.csv")).expect("runs.csv");
+        let held: Vec<&str> = runs.lines().filter(|l| l.contains(",held-out,")).collect();
+        let per_cell = p.sets.held_out * p.cells[0].held_out.len();
+        let seeds = |arm: &str| {
+            p.arms
+                .iter()
+                .find(|a| a.name == arm)
+                .map_or(0, |a| a.seeds.len())
+        };
+        let want: usize = v
+            .iter()
+            .map(|c| (seeds(&c.chosen_arm) + 1) * per_cell)
+            .sum();
+        assert_eq!(held.len(), want, "{name}: held-out runs");
+        let summary = std::fs::read_to_string(p.out.join("held-out.csv")).expect("held-out.csv");
+        assert_eq!(
+            summary.lines().next(),
+            Some(study::report::HELD_OUT_COLUMNS)
+        );
+        assert_eq!(
+            summary.lines().count(),
+            1 + v.len(),
+            "{name}: a row per cell"
+        );
+        let manifest =
+            std::fs::read_to_string(p.out.join(study::report::MANIFEST)).expect("manifest");
+        assert!(manifest.contains("\"held-out.csv\""), "{name}");
         if !p.figures.is_empty() {
             // A figure study's figures belong to the set: each is named by the manifest,
             // and an edited one is refused naming it.

@@ -193,21 +193,21 @@ pub fn process_room() -> Option<Room> {
 /// `/proc/self/limits`), less the address space mapped (`VmSize` of
 /// `/proc/self/status`); `None` when unlimited or unreadable.
 fn address_space_room(limits: &str, status: &str) -> Option<u64> {
-    let soft: u64 = limits
-        .lines()
-        .find_map(|l| l.strip_prefix("Max address space"))?
-        .split_whitespace()
-        .next()?
-        .parse()
-        .ok()?;
-    let kib: u64 = status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmSize:"))?
-        .split_whitespace()
-        .next()?
-        .parse()
-        .ok()?;
+    let soft = first_number_after(limits, "Max address space")?;
+    let kib = first_number_after(status, "VmSize:")?;
     Some(soft.saturating_sub(kib.saturating_mul(1024)))
+}
+
+/// The first whitespace-separated word after `prefix` on the first line of `text` that
+/// starts with it, read as a whole number; `None` when no line starts with `prefix`, or
+/// that word is missing or not a number (e.g. `unlimited`).
+fn first_number_after(text: &str, prefix: &str) -> Option<u64> {
+    text.lines()
+        .find_map(|l| l.strip_prefix(prefix))?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// The room under this process's cgroup memory limit (v2, else v1); `None` when there
@@ -311,6 +311,29 @@ mod tests {
         let small = limits.replace("4294967296", "1048576   ");
         assert_eq!(address_space_room(&small, status), Some(0));
         assert_eq!(address_space_room("", status), None);
+    }
+
+    #[test]
+    fn the_first_number_after_a_prefix_is_read_from_the_first_line_that_has_it() {
+        let text = "Name:\thelmsman\nVmPeak:\t 2000000 kB\nVmSize:\t 1048576 kB\nVmSize:\t 7 kB\n";
+        assert_eq!(first_number_after(text, "VmSize:"), Some(1_048_576));
+        assert_eq!(first_number_after(text, "VmPeak:"), Some(2_000_000));
+        // A prefix that starts no line (only ones inside a line do not count).
+        assert_eq!(first_number_after(text, "kB"), None);
+        assert_eq!(first_number_after("", "VmSize:"), None);
+        // Malformed lines: no word, a word that is no whole number, a negative or
+        // overflowing figure; the first matching line decides, a later one is not tried.
+        for bad in [
+            "VmSize:\n",
+            "VmSize:   \t \n",
+            "VmSize:\t12x4 kB\n",
+            "VmSize:\t-5 kB\n",
+            "VmSize:\t1.5 kB\n",
+            "VmSize:\t99999999999999999999999 kB\n",
+            "VmSize:\tunlimited\nVmSize:\t5 kB\n",
+        ] {
+            assert_eq!(first_number_after(bad, "VmSize:"), None, "{bad:?}");
+        }
     }
 
     #[test]

@@ -64,3 +64,49 @@ pub fn try_lock(path: &Path, mode: Mode) -> std::io::Result<Option<Lock>> {
         Err(TryLockError::Error(e)) => Err(e),
     }
 }
+
+/// The process id a lock's holder wrote into `path` (its lock file: the id as decimal
+/// text, surrounding whitespace ignored), for a refusal's message; `None` when the
+/// file cannot be read or holds no process id (empty, or anything else). Informational
+/// only: the lock is the kernel's, never this text.
+#[must_use]
+pub fn holder_pid(path: &Path) -> Option<u32> {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| t.trim().parse().ok())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_holder_pid_is_read_from_a_lock_file_and_nothing_else_passes_for_one() {
+        let dir = std::env::temp_dir().join(format!("helmsman-lock-holder-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("temp");
+        let file = dir.join("lock");
+        std::fs::write(&file, "4242\n").expect("pid");
+        assert_eq!(holder_pid(&file), Some(4242));
+        std::fs::write(&file, "  17 ").expect("pid");
+        assert_eq!(holder_pid(&file), Some(17));
+        for bad in [
+            "",
+            "\n",
+            "pid 12\n",
+            "12 13\n",
+            "-3\n",
+            "1.5\n",
+            "99999999999\n",
+        ] {
+            std::fs::write(&file, bad).expect("garbage");
+            assert_eq!(holder_pid(&file), None, "{bad:?}");
+        }
+        std::fs::write(&file, [0xff, 0xfe, b'1']).expect("not text");
+        assert_eq!(holder_pid(&file), None);
+        assert_eq!(holder_pid(&dir.join("absent")), None);
+        // A folder is no lock file either.
+        assert_eq!(holder_pid(&dir), None);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -208,12 +208,9 @@ fn hold(out: &Path) -> Result<crate::lock::Lock> {
     let Some(held) =
         crate::lock::try_lock(&path, crate::lock::Mode::Exclusive).map_err(write_err(&path))?
     else {
-        let pid = std::fs::read_to_string(&path)
-            .ok()
-            .and_then(|t| t.trim().parse().ok());
         return Err(Error::Locked {
             run: out.to_path_buf(),
-            pid,
+            pid: crate::lock::holder_pid(&path),
         });
     };
     // Informational only (the lock is the kernel's): the holder's id, for the message.

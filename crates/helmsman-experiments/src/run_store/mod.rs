@@ -197,12 +197,9 @@ impl RunDir {
         let Some(held) = crate::lock::try_lock(&self.root, crate::lock::Mode::Exclusive)
             .map_err(write_err(&self.root))?
         else {
-            let pid = std::fs::read_to_string(&path)
-                .ok()
-                .and_then(|t| t.trim().parse().ok());
             return Err(Error::Locked {
                 run: self.root.clone(),
-                pid,
+                pid: crate::lock::holder_pid(&path),
             });
         };
         // Informational only (the lock is the folder's): written in place, outside the

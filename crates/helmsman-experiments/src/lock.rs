@@ -65,6 +65,34 @@ pub fn try_lock(path: &Path, mode: Mode) -> std::io::Result<Option<Lock>> {
     }
 }
 
+impl Lock {
+    /// Whether the locked file is still the one named `path` (same device and inode), so
+    /// that a lock taken on a file another writer removed between this one's opening and
+    /// locking it is told apart from the lock on the file now at `path`. Always true
+    /// where the platform does not say (not Unix).
+    ///
+    /// # Errors
+    /// The I/O error of reading the locked file's or `path`'s metadata, other than
+    /// `path` not existing (then false).
+    pub fn is_at(&self, path: &Path) -> std::io::Result<bool> {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt as _;
+            let held = self._file.metadata()?;
+            match std::fs::metadata(path) {
+                Ok(now) => Ok(now.dev() == held.dev() && now.ino() == held.ino()),
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(false),
+                Err(e) => Err(e),
+            }
+        }
+        #[cfg(not(unix))]
+        {
+            let _ = path;
+            Ok(true)
+        }
+    }
+}
+
 /// The process id a lock's holder wrote into `path` (its lock file: the id as decimal
 /// text, surrounding whitespace ignored), for a refusal's message; `None` when the
 /// file cannot be read or holds no process id (empty, or anything else). Informational
@@ -107,6 +135,32 @@ mod tests {
         assert_eq!(holder_pid(&dir.join("absent")), None);
         // A folder is no lock file either.
         assert_eq!(holder_pid(&dir), None);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_lock_knows_whether_its_file_is_still_the_one_at_its_path() {
+        let dir = std::env::temp_dir().join(format!("helmsman-lock-at-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("temp");
+        let file = dir.join("lock");
+        std::fs::write(&file, "").expect("lock file");
+        let held = try_lock(&file, Mode::Exclusive)
+            .expect("lock")
+            .expect("free");
+        assert!(held.is_at(&file).expect("at"));
+        // Rewritten in place: still the same file.
+        std::fs::write(&file, "12\n").expect("rewrite");
+        assert!(held.is_at(&file).expect("at"));
+        assert!(!held.is_at(&dir).expect("another file"));
+        std::fs::remove_file(&file).expect("remove");
+        assert!(!held.is_at(&file).expect("removed"));
+        // A new file under the old name is another file, free to lock.
+        std::fs::write(&file, "").expect("new lock file");
+        assert!(!held.is_at(&file).expect("replaced"));
+        let other = try_lock(&file, Mode::Exclusive).expect("lock");
+        assert!(other.is_some_and(|o| o.is_at(&file).expect("at")));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

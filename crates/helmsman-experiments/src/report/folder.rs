@@ -16,11 +16,18 @@
 //! names the entries it owns, and a folder holding any other entry is refused before
 //! anything is written (so that no training run or other file is ever removed with an
 //! old result). One writer at a time: [`FolderWriter::begin`] takes the operating
-//! system's lock on a sibling file (`.<name>.helmsman-lock`, which stays; the folder
-//! itself cannot hold the lock, as it is swapped by renames) and holds it until the
-//! writer is committed or dropped; a second writer is refused at once, naming the
-//! holder's process id. (The lock is on the file, not its name: helmsman never removes
-//! it, and a lock file deleted by hand while a writer holds it lets a second one in.)
+//! system's lock on a sibling file (`.<name>.helmsman-lock`, which stays once a writer
+//! has begun; the folder itself cannot hold the lock, as it is swapped by renames) and
+//! holds it until the writer is committed or dropped; a second writer is refused at
+//! once, naming the holder's process id. (The lock is on the file, not its name: a lock file deleted by
+//! hand while a writer holds it lets a second one in.)
+//!
+//! A refused [`FolderWriter::begin`] leaves nothing it created: the folder is checked
+//! before the lock is taken, and checked again holding it (a writer may have changed it
+//! in between); refused then, the writer removes the lock file and the parent folders it
+//! created, the lock file while it still holds it (on Unix; elsewhere the lock file
+//! stays). A writer that locked a lock file removed so in the meantime finds it gone
+//! from its name and tries again on the file now there.
 
 use std::path::{Path, PathBuf};
 
@@ -100,31 +107,27 @@ impl FolderWriter {
             let e = std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a result folder");
             return Err(write_err(out)(e));
         }
+        // Before anything is created: a refused writer leaves nothing behind. A folder
+        // that vanishes meanwhile (another writer's commit) is checked under the lock.
+        match check_entries(out, &owned) {
+            Err(Error::Read { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {}
+            checked => checked?,
+        }
         let held = hold(out)?;
-        recover(out)?;
-        if out.exists() {
-            let entries = std::fs::read_dir(out).map_err(read_err(out))?;
-            let mut names: Vec<String> = entries
-                .map(|e| {
-                    e.map(|e| e.file_name().to_string_lossy().into_owned())
-                        .map_err(read_err(out))
-                })
-                .collect::<Result<_>>()?;
-            names.sort();
-            if let Some(entry) = names.into_iter().find(|n| !owned(n)) {
-                return Err(Error::NotAResultFolder {
-                    dir: out.to_path_buf(),
-                    entry,
-                });
-            }
+        if let Err(e) = recover(out).and_then(|()| check_entries(out, &owned)) {
+            held.undo();
+            return Err(e);
         }
         let staging = sibling(out, NEW);
-        std::fs::create_dir_all(&staging).map_err(write_err(&staging))?;
+        if let Err(e) = std::fs::create_dir_all(&staging) {
+            held.undo();
+            return Err(write_err(&staging)(e));
+        }
         Ok(Self {
             out: out.to_path_buf(),
             staging,
             committed: false,
-            _held: held,
+            _held: held.lock,
         })
     }
 
@@ -192,33 +195,115 @@ impl Drop for FolderWriter {
     }
 }
 
+/// Refuses folder `out` when it holds an entry for which `owned` is false (naming the
+/// first, sorted) or cannot be read (e.g. it is a file); a missing `out` passes.
+fn check_entries(out: &Path, owned: impl Fn(&str) -> bool) -> Result<()> {
+    if !out.exists() {
+        return Ok(());
+    }
+    let entries = std::fs::read_dir(out).map_err(read_err(out))?;
+    let mut names: Vec<String> = entries
+        .map(|e| {
+            e.map(|e| e.file_name().to_string_lossy().into_owned())
+                .map_err(read_err(out))
+        })
+        .collect::<Result<_>>()?;
+    names.sort();
+    match names.into_iter().find(|n| !owned(n)) {
+        Some(entry) => Err(Error::NotAResultFolder {
+            dir: out.to_path_buf(),
+            entry,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// How often [`hold`] tries again when its lock file was removed under it (each time by
+/// a refused writer that created it; any real contention is a refusal at once).
+const HOLD_TRIES: usize = 8;
+
+/// A result folder's lock, with what taking it created.
+#[derive(Debug)]
+struct Held {
+    lock: crate::lock::Lock,
+    /// The lock file.
+    path: PathBuf,
+    /// Whether this writer created the lock file.
+    created_file: bool,
+    /// The folders this writer created for it, deepest first.
+    created_dirs: Vec<PathBuf>,
+}
+
+impl Held {
+    /// Releases the lock and removes what taking it created: the lock file while still
+    /// holding it (so that no other writer can hold a lock on it alone: one that opened
+    /// it meanwhile finds it gone when its lock is granted, see [`hold`]), then the
+    /// folders that are left empty. Not on platforms where [`crate::lock::Lock::is_at`]
+    /// cannot tell (not Unix): the lock file stays there.
+    fn undo(self) {
+        if cfg!(unix) && self.created_file {
+            let _ = std::fs::remove_file(&self.path);
+        }
+        drop(self.lock);
+        for dir in &self.created_dirs {
+            let _ = std::fs::remove_dir(dir);
+        }
+    }
+}
+
 /// Takes the lock of result folder `out` (its sibling lock file, created with its parent
 /// folder) and writes this process's id into it.
-fn hold(out: &Path) -> Result<crate::lock::Lock> {
+fn hold(out: &Path) -> Result<Held> {
     let path = sibling(out, LOCK);
+    let mut created_dirs = Vec::new();
     if let Some(parent) = path.parent() {
+        created_dirs = parent
+            .ancestors()
+            .take_while(|d| !d.as_os_str().is_empty() && !d.exists())
+            .map(Path::to_path_buf)
+            .collect();
         std::fs::create_dir_all(parent).map_err(write_err(parent))?;
     }
-    let mut file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .map_err(write_err(&path))?;
-    let Some(held) =
-        crate::lock::try_lock(&path, crate::lock::Mode::Exclusive).map_err(write_err(&path))?
-    else {
-        return Err(Error::Locked {
-            run: out.to_path_buf(),
-            pid: crate::lock::holder_pid(&path),
-        });
-    };
-    // Informational only (the lock is the kernel's): the holder's id, for the message.
-    use std::io::Write as _;
-    file.set_len(0)
-        .and_then(|()| writeln!(file, "{}", std::process::id()))
-        .map_err(write_err(&path))?;
-    Ok(held)
+    for _ in 0..HOLD_TRIES {
+        let created_file = match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+        {
+            Ok(_) => true,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => false,
+            Err(e) => return Err(write_err(&path)(e)),
+        };
+        let Some(lock) =
+            crate::lock::try_lock(&path, crate::lock::Mode::Exclusive).map_err(write_err(&path))?
+        else {
+            return Err(Error::Locked {
+                run: out.to_path_buf(),
+                pid: crate::lock::holder_pid(&path),
+            });
+        };
+        if !lock.is_at(&path).map_err(write_err(&path))? {
+            // Removed by a refused writer after this one opened it: the lock guards nothing.
+            continue;
+        }
+        let held = Held {
+            lock,
+            path,
+            created_file,
+            created_dirs,
+        };
+        // Informational only (the lock is the kernel's): the holder's id, for the message.
+        if let Err(e) = std::fs::write(&held.path, format!("{}\n", std::process::id())) {
+            let e = write_err(&held.path)(e);
+            held.undo();
+            return Err(e);
+        }
+        return Ok(held);
+    }
+    Err(Error::Locked {
+        run: out.to_path_buf(),
+        pid: crate::lock::holder_pid(&path),
+    })
 }
 
 /// Syncs a folder's entries to disk (best effort: not every platform can).
@@ -355,6 +440,88 @@ mod tests {
         write_result(&out, "third", 1)
             .commit()
             .expect("the next writer");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The names in folder `dir`, sorted.
+    fn listing(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .expect("listing")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    /// A refused writer leaves its parent folder as it found it: no lock file, no
+    /// staging folder, whatever refused it (a folder holding other entries, a file in the
+    /// result's place, another writer holding the folder).
+    #[test]
+    fn a_refused_begin_leaves_the_parent_folder_unchanged() {
+        let dir = temp("refused");
+        let owned = |n: &str| REPORT.contains(&n);
+        let foreign = dir.join("foreign");
+        std::fs::create_dir_all(foreign.join("runs")).expect("a run");
+        let file = dir.join("file");
+        std::fs::write(&file, "not a folder").expect("file");
+        let before = listing(&dir);
+        assert!(matches!(
+            FolderWriter::begin(&foreign, owned),
+            Err(Error::NotAResultFolder { entry, .. }) if entry == "runs"
+        ));
+        assert!(matches!(
+            FolderWriter::begin(&file, owned),
+            Err(Error::Read { path, .. }) if path == file
+        ));
+        assert_eq!(listing(&dir), before);
+        assert_eq!(listing(&foreign), ["runs"]);
+        // Refused by another writer: the holder's lock file stays, nothing is added.
+        let out = dir.join("result");
+        let first = write_result(&out, "first", 1);
+        let before = listing(&dir);
+        assert!(matches!(
+            FolderWriter::begin(&out, owned),
+            Err(Error::Locked { .. })
+        ));
+        assert_eq!(listing(&dir), before);
+        first.commit().expect("commit");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Refused only under the lock (a folder the recovery puts back holds another
+    /// entry): the lock file that writer created is removed again, and the next writer
+    /// of that name takes a lock on a file of its own.
+    #[cfg(unix)]
+    #[test]
+    fn a_writer_refused_under_the_lock_removes_the_lock_file_it_created() {
+        let dir = temp("refused-locked");
+        let out = dir.join("result");
+        let backup = sibling(&out, OLD);
+        std::fs::create_dir_all(backup.join("runs")).expect("a hand-made backup");
+        let e = FolderWriter::begin(&out, |n| REPORT.contains(&n)).expect_err("refused");
+        assert!(
+            matches!(&e, Error::NotAResultFolder { entry, .. } if entry == "runs"),
+            "{e}"
+        );
+        // The backup was put back (recovery); no lock file was left.
+        assert_eq!(listing(&dir), ["result"]);
+        // Taking a lock creates missing parent folders; undone, they go again.
+        let nested = dir.join("a").join("b").join("result");
+        let held = hold(&nested).expect("hold");
+        assert!(held.created_file && held.created_dirs.len() == 2);
+        assert_eq!(
+            crate::lock::holder_pid(&held.path),
+            Some(std::process::id())
+        );
+        held.undo();
+        assert_eq!(listing(&dir), ["result"]);
+        // Nothing was created: nothing is removed.
+        std::fs::remove_dir_all(&out).expect("clear");
+        write_result(&out, "a", 1).commit().expect("a result");
+        let held = hold(&out).expect("hold");
+        assert!(!held.created_file && held.created_dirs.is_empty());
+        held.undo();
+        assert_eq!(listing(&dir), [".result.helmsman-lock", "result"]);
         let _ = std::fs::remove_dir_all(&dir);
     }
 

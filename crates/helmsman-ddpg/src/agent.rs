@@ -92,29 +92,8 @@ impl DdpgAgent {
         action_space: &BoxSpace,
     ) -> Result<Self, DdpgError> {
         config.validate()?;
-        if obs_dim == 0 {
-            return Err(DdpgError::OutOfRange {
-                field: "observation dimension",
-                value: 0.0,
-                allowed: ">= 1",
-            });
-        }
+        check_dims(obs_dim, action_space)?;
         let (low, high) = (action_space.low.clone(), action_space.high.clone());
-        if low.is_empty() || low.len() != high.len() {
-            return Err(DdpgError::ActionBoundsLength {
-                low: low.len(),
-                high: high.len(),
-            });
-        }
-        for (i, (l, h)) in low.iter().zip(&high).enumerate() {
-            if !(l.is_finite() && h.is_finite() && l < h) {
-                return Err(DdpgError::ActionBound {
-                    index: i,
-                    low: *l,
-                    high: *h,
-                });
-            }
-        }
         let action_dim = low.len();
         // Estimated and refused above the memory limit before anything is allocated.
         config.check_memory(obs_dim, action_dim, 1)?;
@@ -271,24 +250,7 @@ impl DdpgAgent {
 
     /// The normalised deterministic action π(x) ∈ [−1, 1]ᵐ.
     fn actor_norm(&self, obs: &[f64]) -> Result<Vec<f64>, DdpgError> {
-        self.check_obs(obs)?;
-        let x: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
-        let out = tch::no_grad(|| {
-            let x = Tensor::from_slice(&x)
-                .to_device(self.device)
-                .view([1, self.obs_dim as i64]);
-            self.actor_layout.actor(&self.actor, &x)
-        });
-        let v = to_vec(&out);
-        if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(RlError::NonFinite {
-                what: "actor output",
-                index,
-                value: f64::from(value),
-            }
-            .into());
-        }
-        Ok(v.into_iter().map(f64::from).collect())
+        actor_norm(&self.actor_layout, &self.actor, self.device, obs)
     }
 
     /// The critic's value Q(x, u) of physical action `u` (diagnostics, tests).
@@ -551,6 +513,115 @@ impl DdpgAgent {
     #[must_use]
     pub fn into_policy(self) -> GreedyPolicy {
         GreedyPolicy { agent: self }
+    }
+}
+
+/// Refuses a zero observation width and action bounds that are not finite with
+/// `low < high`.
+pub(crate) fn check_dims(obs_dim: usize, space: &BoxSpace) -> Result<(), DdpgError> {
+    if obs_dim == 0 {
+        return Err(DdpgError::OutOfRange {
+            field: "observation dimension",
+            value: 0.0,
+            allowed: ">= 1",
+        });
+    }
+    let (low, high) = (&space.low, &space.high);
+    if low.is_empty() || low.len() != high.len() {
+        return Err(DdpgError::ActionBoundsLength {
+            low: low.len(),
+            high: high.len(),
+        });
+    }
+    for (i, (l, h)) in low.iter().zip(high).enumerate() {
+        if !(l.is_finite() && h.is_finite() && l < h) {
+            return Err(DdpgError::ActionBound {
+                index: i,
+                low: *l,
+                high: *h,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The normalised deterministic action π(x) ∈ [−1, 1]ᵐ of actor parameters `actor`
+/// (laid out by `layout`) on `device`.
+fn actor_norm(
+    layout: &Layout,
+    actor: &Tensor,
+    device: Device,
+    obs: &[f64],
+) -> Result<Vec<f64>, DdpgError> {
+    check_obs(obs, layout.obs_dim)?;
+    let x: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
+    let out = tch::no_grad(|| {
+        let x = Tensor::from_slice(&x)
+            .to_device(device)
+            .view([1, layout.obs_dim as i64]);
+        layout.actor(actor, &x)
+    });
+    let v = to_vec(&out);
+    if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(RlError::NonFinite {
+            what: "actor output",
+            index,
+            value: f64::from(value),
+        }
+        .into());
+    }
+    Ok(v.into_iter().map(f64::from).collect())
+}
+
+/// A trained actor alone, for evaluation: the greedy policy of a [`DdpgAgent`] without
+/// its critics, targets, optimiser state and replay buffer, loaded from a checkpoint by
+/// [`ActorPolicy::load_checkpoint`]. Its actions are those of the agent's
+/// [`DdpgAgent::act`], bit for bit (the same forward pass on the same parameters); as a
+/// [`Policy`], a failure yields an all-NaN action as for [`GreedyPolicy`].
+#[derive(Debug)]
+pub struct ActorPolicy {
+    pub(crate) action_low: Vec<f64>,
+    pub(crate) action_high: Vec<f64>,
+    pub(crate) device: Device,
+    pub(crate) layout: Layout,
+    pub(crate) actor: Tensor,
+}
+
+impl ActorPolicy {
+    /// Observation width.
+    #[must_use]
+    pub fn obs_dim(&self) -> usize {
+        self.layout.obs_dim
+    }
+    /// Action width.
+    #[must_use]
+    pub fn action_dim(&self) -> usize {
+        self.action_low.len()
+    }
+    /// The device in use.
+    #[must_use]
+    pub fn device(&self) -> Device {
+        self.device
+    }
+    /// A copy of the actor's flat parameter vector.
+    #[must_use]
+    pub fn parameters(&self) -> Vec<f32> {
+        to_vec(&self.actor)
+    }
+
+    /// The greedy action π(x) in physical units.
+    ///
+    /// # Errors
+    /// Wrong observation length or non-finite values.
+    pub fn act(&self, obs: &[f64]) -> Result<Vec<f64>, DdpgError> {
+        let a = actor_norm(&self.layout, &self.actor, self.device, obs)?;
+        Ok(denorm(&a, &self.action_low, &self.action_high))
+    }
+}
+
+impl<I> Policy<I> for ActorPolicy {
+    fn act(&mut self, observation: &[f64], _info: &I) -> Vec<f64> {
+        ActorPolicy::act(self, observation).unwrap_or_else(|_| vec![f64::NAN; self.action_dim()])
     }
 }
 

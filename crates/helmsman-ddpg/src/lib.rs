@@ -78,7 +78,7 @@ pub mod stacked;
 pub mod transfer;
 
 #[cfg(feature = "torch")]
-pub use agent::{BorrowedPolicy, DdpgAgent, GreedyPolicy, resolve_device};
+pub use agent::{ActorPolicy, BorrowedPolicy, DdpgAgent, GreedyPolicy, resolve_device};
 pub use checkpoint::{CHECKPOINT_SCHEMA_VERSION, LoadOptions};
 pub use config::{DdpgConfig, DeviceRequest, Td3Config};
 #[cfg(feature = "torch")]

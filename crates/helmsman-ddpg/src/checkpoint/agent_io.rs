@@ -17,9 +17,9 @@ use super::{
 };
 use crate::DdpgError;
 use crate::adam::Adam;
-use crate::agent::{DdpgAgent, to_vec};
+use crate::agent::{ActorPolicy, DdpgAgent, check_dims, resolve_device, to_vec};
 use crate::config::DdpgConfig;
-use crate::net::param_tensor;
+use crate::net::{Layout, NetKind, param_tensor};
 
 const TENSOR_MAGIC: &[u8; 8] = b"HMTENS01";
 const TENSOR_NAMES: [&str; 8] = [
@@ -222,19 +222,10 @@ impl DdpgAgent {
         Ok(())
     }
 
-    /// Loads a checkpoint written by [`DdpgAgent::save_checkpoint`]; returns the agent and
-    /// the saved trainer counters. Without a saved replay buffer the buffer starts empty.
-    ///
-    /// # Errors
-    /// [`DdpgError::Io`] for missing files; [`DdpgError::CheckpointCorrupt`] (a damaged
-    /// data file, or a sidecar that fails its digest),
-    /// [`DdpgError::CorruptSidecar`] or [`DdpgError::CorruptState`] for damaged ones;
-    /// [`DdpgError::CheckpointMismatch`] naming the field that differs (format, schema
-    /// version, tensor names or lengths, dimensions, expected bounds).
-    pub fn load_checkpoint(
-        dir: &Path,
-        options: &LoadOptions,
-    ) -> Result<(Self, Option<TrainerState>), DdpgError> {
+    /// Reads and checks what [`DdpgAgent::load_checkpoint`] and
+    /// [`ActorPolicy::load_checkpoint`] both need: the sidecar and the tensor file,
+    /// against each other and the load options (see the former's errors).
+    fn read_checked(dir: &Path, options: &LoadOptions) -> Result<Checked, DdpgError> {
         remove_stale_temp_files(dir, false);
         let (sc, side_path) = read_sidecar(dir)?;
         if let Some(o) = options.expect_obs_dim {
@@ -269,13 +260,26 @@ impl DdpgAgent {
             low: sc.action_low.clone(),
             high: sc.action_high.clone(),
         };
-        let mut agent = DdpgAgent::new(config, sc.obs_dim, &space)?;
-
+        config.validate()?;
+        check_dims(sc.obs_dim, &space)?;
+        let numel = |kind, hidden| {
+            Layout::new(
+                kind,
+                sc.obs_dim,
+                sc.action_dim,
+                hidden,
+                config.final_layer_init,
+            )
+            .numel()
+        };
+        let (na, nc) = (
+            numel(NetKind::Actor, config.actor_hidden),
+            numel(NetKind::Critic, config.critic_hidden),
+        );
         let (tensors, tensor_path) = read_tensor_file(dir, &sc.tensors)?;
-        let (na, nc) = (agent.actor_layout.numel(), agent.critic_layout.numel());
         let mut names: Vec<&str> = TENSOR_NAMES.to_vec();
         let mut lens = vec![na, nc, na, nc, na, na, nc, nc];
-        if agent.twin.is_some() {
+        if config.td3.is_some() {
             names.extend(TWIN_TENSOR_NAMES);
             lens.extend([nc; 4]);
         }
@@ -307,6 +311,36 @@ impl DdpgAgent {
                 });
             }
         }
+        Ok(Checked {
+            sc,
+            side_path,
+            config,
+            space,
+            tensors,
+        })
+    }
+
+    /// Loads a checkpoint written by [`DdpgAgent::save_checkpoint`]; returns the agent and
+    /// the saved trainer counters. Without a saved replay buffer the buffer starts empty.
+    ///
+    /// # Errors
+    /// [`DdpgError::Io`] for missing files; [`DdpgError::CheckpointCorrupt`] (a damaged
+    /// data file, or a sidecar that fails its digest),
+    /// [`DdpgError::CorruptSidecar`] or [`DdpgError::CorruptState`] for damaged ones;
+    /// [`DdpgError::CheckpointMismatch`] naming the field that differs (format, schema
+    /// version, tensor names or lengths, dimensions, expected bounds).
+    pub fn load_checkpoint(
+        dir: &Path,
+        options: &LoadOptions,
+    ) -> Result<(Self, Option<TrainerState>), DdpgError> {
+        let Checked {
+            sc,
+            side_path,
+            config,
+            space,
+            tensors,
+        } = Self::read_checked(dir, options)?;
+        let mut agent = DdpgAgent::new(config, sc.obs_dim, &space)?;
         let dev = agent.device;
         let flat = |i: usize| Tensor::from_slice(&tensors[i].1).to_device(dev);
         agent.actor = param_tensor(&tensors[0].1, dev);
@@ -387,6 +421,46 @@ impl DdpgAgent {
             agent.replay = buf;
         }
         Ok((agent, sc.trainer))
+    }
+}
+
+/// A checkpoint's sidecar and tensor file, read and checked against each other and
+/// the load options, with the saved configuration under the options' overrides.
+struct Checked {
+    sc: Sidecar,
+    side_path: PathBuf,
+    config: DdpgConfig,
+    space: BoxSpace,
+    tensors: NamedTensors,
+}
+
+impl ActorPolicy {
+    /// Loads the actor of a checkpoint written by [`DdpgAgent::save_checkpoint`], its
+    /// sidecar and tensor file checked as [`DdpgAgent::load_checkpoint`] checks them,
+    /// without building the rest of the agent: no critics, targets, optimiser state or
+    /// replay buffer (a saved replay file is not read). Sets libtorch's process-wide
+    /// intra-op thread count to the configuration's (or the options') `threads`.
+    ///
+    /// # Errors
+    /// Those of [`DdpgAgent::load_checkpoint`] for the sidecar and the tensor file.
+    pub fn load_checkpoint(dir: &Path, options: &LoadOptions) -> Result<Self, DdpgError> {
+        let c = DdpgAgent::read_checked(dir, options)?;
+        tch::set_num_threads(c.config.threads as i32);
+        let (device, _) = resolve_device(c.config.device);
+        let layout = Layout::new(
+            NetKind::Actor,
+            c.sc.obs_dim,
+            c.sc.action_dim,
+            c.config.actor_hidden,
+            c.config.final_layer_init,
+        );
+        Ok(Self {
+            actor: param_tensor(&c.tensors[0].1, device),
+            action_low: c.sc.action_low,
+            action_high: c.sc.action_high,
+            device,
+            layout,
+        })
     }
 }
 

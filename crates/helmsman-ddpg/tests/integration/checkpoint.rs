@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
-use helmsman_ddpg::{DdpgAgent, DdpgConfig, DdpgError, LoadOptions, Td3Config, TransferMapping};
+use helmsman_ddpg::{
+    ActorPolicy, DdpgAgent, DdpgConfig, DdpgError, LoadOptions, Td3Config, TransferMapping,
+};
 use helmsman_env::{BoxSpace, Env, EnvError, Step};
 use helmsman_rl::{
     EpisodeMetrics, GuideConfig, NoHooks, Schedule, ScheduleUnit, TrainHooks, TrainerConfig,
@@ -221,6 +223,127 @@ fn resume_case(cfg: DdpgConfig, name: &str, both_endings: bool) {
         "sidecar + tensors + replay, old files removed: {bins:?}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The actor loaded alone (for evaluation: no critics, optimiser state or replay
+/// buffer) acts as the whole agent loaded from the same checkpoint, bit for bit, for
+/// DDPG and TD3; it reads no replay file, and refuses a damaged tensor file as the
+/// whole agent does.
+#[test]
+fn the_actor_loaded_alone_acts_as_the_whole_agent() {
+    // The smallest networks the update tests use.
+    let small = DdpgConfig {
+        actor_hidden: [8, 6],
+        critic_hidden: [7, 5],
+        replay_capacity: 100,
+        batch_size: 4,
+        min_replay: 4,
+        gamma: 0.7,
+        seed: 3,
+        ..DdpgConfig::default()
+    };
+    let td3 = DdpgConfig {
+        td3: Some(Td3Config::default()),
+        ..small.clone()
+    };
+    let observations = [
+        [0.0, 0.0],
+        [0.3, -0.7],
+        [-1.2, 2.5],
+        [4.9, -4.9],
+        [1e3, -1e3],
+    ];
+    for (name, cfg) in [("actor-ddpg", small), ("actor-td3", td3)] {
+        let dir = scratch(name);
+        let mut env = Osc::new();
+        let mut agent = DdpgAgent::new(cfg, 2, env.action_space()).unwrap();
+        let mut state = TrainerState::default();
+        train(
+            &mut env,
+            &mut agent,
+            None,
+            &trainer(3),
+            &mut state,
+            &mut NoHooks,
+        )
+        .unwrap();
+        assert!(agent.updates() > 0, "{name}: trained");
+        agent.save_checkpoint(&dir, true, None).unwrap();
+        let opts = LoadOptions {
+            threads: Some(1),
+            expect_obs_dim: Some(2),
+            ..LoadOptions::default()
+        };
+        let (full, _) = DdpgAgent::load_checkpoint(&dir, &opts).unwrap();
+        let actor = ActorPolicy::load_checkpoint(&dir, &opts).unwrap();
+        assert_eq!((actor.obs_dim(), actor.action_dim()), (2, 1));
+        assert_eq!(actor.parameters(), full.parameters()[0], "{name}");
+        let bits = |a: Vec<f64>| a.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+        let mut distinct = Vec::new();
+        for obs in &observations {
+            let want = full.act(obs).unwrap();
+            assert_eq!(
+                bits(actor.act(obs).unwrap()),
+                bits(want.clone()),
+                "{name} {obs:?}"
+            );
+            let mut policy = ActorPolicy::load_checkpoint(&dir, &opts).unwrap();
+            let acted = helmsman_env::Policy::act(&mut policy, obs, &());
+            assert_eq!(
+                bits(acted),
+                bits(want.clone()),
+                "{name} {obs:?} as a policy"
+            );
+            distinct.push(want[0].to_bits());
+        }
+        distinct.dedup();
+        assert!(
+            distinct.len() > 2,
+            "{name}: the actions tell observations apart"
+        );
+        let mut policy = actor;
+        let nan = helmsman_env::Policy::act(&mut policy, &[1.0], &());
+        assert!(nan.len() == 1 && nan[0].is_nan(), "{nan:?}");
+        let err = ActorPolicy::load_checkpoint(
+            &dir,
+            &LoadOptions {
+                expect_obs_dim: Some(3),
+                ..opts.clone()
+            },
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&err, DdpgError::CheckpointMismatch { what, .. } if what == "observation dimension"),
+            "{err}"
+        );
+        let files: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .collect();
+        let named = |prefix: &str| {
+            files
+                .iter()
+                .find(|p| p.file_name().unwrap().to_string_lossy().starts_with(prefix))
+                .unwrap()
+                .clone()
+        };
+        // Without its replay file the whole agent cannot load; the actor alone can.
+        std::fs::remove_file(named("replay-")).unwrap();
+        assert!(DdpgAgent::load_checkpoint(&dir, &opts).is_err());
+        let alone = ActorPolicy::load_checkpoint(&dir, &opts).unwrap();
+        assert_eq!(alone.parameters(), full.parameters()[0]);
+        let t = named("tensors-");
+        let mut bad = std::fs::read(&t).unwrap();
+        bad[100] ^= 1;
+        std::fs::write(&t, &bad).unwrap();
+        let err = ActorPolicy::load_checkpoint(&dir, &opts).unwrap_err();
+        assert!(
+            matches!(&err, DdpgError::CheckpointCorrupt { file, .. } if file == &t),
+            "{err}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
 
 #[test]

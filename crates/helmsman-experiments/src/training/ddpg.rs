@@ -2,7 +2,7 @@
 //! scheduling into single runs and populations, one run's training loop and the loading
 //! of a finished run's agent.
 
-use helmsman_ddpg::{DdpgAgent, LoadOptions};
+use helmsman_ddpg::{ActorPolicy, DdpgAgent, LoadOptions};
 use helmsman_env::{Policy, StepInfo};
 use helmsman_rl::{EpisodeMetrics, TrainHooks, TrainerState, train};
 use indicatif::ProgressBar;
@@ -271,12 +271,13 @@ pub(super) fn load_agent_policy(run: &RunDir, obs_dim: usize) -> Result<LearnedP
         expect_obs_dim: Some(obs_dim),
         ..LoadOptions::default()
     };
-    let (agent, _) = DdpgAgent::load_checkpoint(&dir, &opts).map_err(|source| Error::Agent {
+    // The actor alone: evaluation needs no critics, optimiser state or replay buffer.
+    let policy = ActorPolicy::load_checkpoint(&dir, &opts).map_err(|source| Error::Agent {
         what: "cannot load the trained policy in",
         path: run.path().to_path_buf(),
         source,
     })?;
-    Ok(OrZero::Policy(Box::new(agent.into_policy())))
+    Ok(OrZero::Policy(Box::new(policy)))
 }
 
 #[cfg(test)]

@@ -48,8 +48,9 @@ commands:
                             slurm-wlm and munge installed with apt-get if absent; else skipped,
                             saying why), checked byte for byte against a local run, one task
                             requeued mid-run, one lost run resubmitted; the last stage of `test`
-  experiment NAME [ARGS]    run experiment NAME (straight-line, curved, training, rudder-penalty,
-                            convergence) in release mode; ARGS go to `helmsman experiment`
+  experiment NAME [ARGS]    answer the study NAME (configs/studies/: straight-line, curved, all;
+                            the figure studies training, rudder-penalty, convergence, thesis-ddpg)
+                            in release mode; ARGS go to `helmsman experiment`
   maneuver ARGS             standard maneuvers: step | zigzag | turning-circle (see --help)
   nomoto ARGS               identify a first-order Nomoto model from a rudder step
   train | evaluate | tune-los | verdict | fidelity | study | completions ARGS

@@ -17,6 +17,19 @@ fn files(name: &str, contents: &[(&str, &str)]) -> PathBuf {
     dir
 }
 
+/// Loading the study `text` is refused with a message (with its cause) naming `key`.
+fn assert_refused_naming(name: &str, text: &str, key: &str) {
+    let dir = files(name, &[("s.toml", text)]);
+    let e = file::load(&dir.join("s.toml")).expect_err(text);
+    let msg = format!(
+        "{e}: {}",
+        std::error::Error::source(&e)
+            .map(ToString::to_string)
+            .unwrap_or_default()
+    );
+    assert!(msg.contains(key), "{text}: {msg}");
+}
+
 const MINIMAL: &str = "question = \"q?\"\n[[arms]]\nname = \"a\"\n";
 
 #[test]
@@ -461,18 +474,11 @@ fn a_figure_study_refuses_bad_figure_settings_naming_the_key() {
             "blend",
         ),
     ] {
-        let dir = files(
+        assert_refused_naming(
             "figure-refusals",
-            &[("s.toml", &format!("question = \"q?\"\n{text}"))],
+            &format!("question = \"q?\"\n{text}"),
+            key,
         );
-        let e = file::load(&dir.join("s.toml")).expect_err(text);
-        let msg = format!(
-            "{e}: {}",
-            std::error::Error::source(&e)
-                .map(ToString::to_string)
-                .unwrap_or_default()
-        );
-        assert!(msg.contains(key), "{text}: {msg}");
     }
 }
 
@@ -539,15 +545,7 @@ fn held_out_paths_are_the_benchmark_path_with_bounded_seeded_offsets() {
             "held_out.waypoint_offset",
         ),
     ] {
-        let dir = files("held-out", &[("s.toml", &format!("{MINIMAL}{text}"))]);
-        let e = file::load(&dir.join("s.toml")).expect_err(text);
-        let msg = format!(
-            "{e}: {}",
-            std::error::Error::source(&e)
-                .map(ToString::to_string)
-                .unwrap_or_default()
-        );
-        assert!(msg.contains(key), "{text}: {msg}");
+        assert_refused_naming("held-out", &format!("{MINIMAL}{text}"), key);
     }
     let dir = files(
         "held-out-none",

@@ -98,12 +98,15 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
             // and an edited one is refused naming it.
             let manifest =
                 std::fs::read_to_string(p.out.join(study::report::MANIFEST)).expect("manifest");
-            let want: &[&str] = match name.as_str() {
-                "training" => &["figures.md", "plots/training.svg", "training.csv"],
-                "rudder-penalty" => &["figures.md", "plots/rudder.svg"],
-                _ => &["figures.md", "plots/cross-track.svg"],
-            };
-            for f in want {
+            let mut want = vec!["figures.md"];
+            for f in &p.figures {
+                want.extend_from_slice(match f {
+                    file::FigureKind::TrainingCurves => &["plots/training.svg", "training.csv"][..],
+                    file::FigureKind::Rudder => &["plots/rudder.svg"][..],
+                    file::FigureKind::CrossTrack => &["plots/cross-track.svg"][..],
+                });
+            }
+            for f in &want {
                 assert!(manifest.contains(&format!("\"{f}\"")), "{name}: {f} named");
                 assert!(p.out.join(f).is_file(), "{name}: {f} written");
             }

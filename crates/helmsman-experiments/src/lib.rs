@@ -19,12 +19,13 @@
 //! - [`report`]: tables, provenance, trajectories, figures;
 //! - [`fidelity`]: the search for the protocol behind the thesis's LOS numbers;
 //! - [`study`]: a study file, planned once and answered in one pass;
-//! - on top: [`experiment`] (one driver per experiment) and [`cmd`] (one module per
-//!   subcommand), neither of which the modules above depend on.
+//! - on top: [`experiment`] (the older driver of `straight-line` and `curved` with
+//!   `--config`) and [`cmd`] (one module per subcommand), neither of which the modules
+//!   above depend on.
 //!
 //! ```
 //! use helmsman_experiments::{plan::ExperimentKind, vessels};
-//! assert_eq!(ExperimentKind::ALL.len(), 5);
+//! assert_eq!(ExperimentKind::ALL.len(), 2); // the older driver's; the rest are studies
 //! assert_eq!(vessels::title(vessels::parse("container")?), "Container");
 //! # Ok::<(), helmsman_experiments::Error>(())
 //! ```

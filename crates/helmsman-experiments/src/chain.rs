@@ -43,7 +43,7 @@ mod tests {
         std::fs::create_dir_all(&dir).expect("dir");
         let file = dir.join("env.toml");
         std::fs::write(&file, "max_steps = 0\n").expect("write");
-        let err = crate::plan::load_env(&file).expect_err("max_steps = 0 is refused");
+        let err = crate::spec::load_env(&file).expect_err("max_steps = 0 is refused");
         let text = describe(&err);
         assert_eq!(text.matches("max_steps = 0").count(), 1, "{text}");
         assert_eq!(text.matches("env.toml").count(), 1, "{text}");

@@ -7,8 +7,6 @@ use std::path::{Path, PathBuf};
 pub const LOS_CONFIG: &str = "configs/los.toml";
 /// Default agent config of `helmsman train`.
 pub const DEFAULT_AGENT: &str = "configs/agents/ddpg-thesis.toml";
-/// Folder of the experiment configs (`<name>.toml`).
-pub const EXPERIMENT_CONFIGS: &str = "configs/experiments";
 
 /// Resolves a workspace-relative path: as given if it exists from the current folder,
 /// else relative to the workspace root (found from the current folder upwards, or from

@@ -1,21 +1,22 @@
 //! `helmsman experiment NAME [--quick] [--retrain] [--study FILE] [--report-seed S]`:
 //! the studies (`configs/studies/NAME.toml`, or `--study FILE`, which then decides
-//! everything; `all` runs every shipped study), each answered in one pass by
-//! [`crate::study`], ending with its verdict table.
-//!
-//! `NAME --config FILE` (NAME `straight-line` or `curved`) still runs the older driver on
-//! an experiment config of `configs/experiments/`: it trains what is not trained yet
-//! (finished trainings are reused, interrupted ones resume from their last checkpoint),
-//! evaluates, and writes tables and figures into the config's output folder.
-//! Ctrl-C (or SIGTERM) lets every running training finish its episode and write its
-//! checkpoint, starts no other, and exits with status 130; a second one exits at once.
-//! `--holdout-suite SEED` evaluates finished runs on a second suite of fresh starts.
+//! everything; `all` runs every shipped study that draws no figures), each answered in
+//! one pass by [`crate::study`], ending with its verdict table. Finished trainings are
+//! reused, interrupted ones resume from their last checkpoint; Ctrl-C (or SIGTERM) lets
+//! every running training finish its episode and write its checkpoint, starts no other,
+//! and exits with status 130; a second one exits at once.
 
 use anyhow::{Result, bail};
 use std::path::PathBuf;
 
-use crate::experiment::{Options, Prepared};
-use crate::plan::ExperimentKind;
+/// What `--quick` and `--retrain` ask of every study run.
+#[derive(Debug, Clone, Copy, Default)]
+struct Options {
+    /// The same code path at a tiny size.
+    quick: bool,
+    /// Train again even where finished trainings exist.
+    retrain: bool,
+}
 
 /// Where a study's jobs run (`--executor`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -28,18 +29,13 @@ pub enum Executor {
     Slurm,
 }
 
-/// The studies and the older driver's experiments, listed under `helmsman experiment
-/// --help`.
+/// The shipped studies, listed under `helmsman experiment --help`.
 fn listing() -> String {
-    let mut s = format!(
-        "studies: {} (all: {})\n\nthe older driver (NAME --config FILE):",
+    format!(
+        "studies: {} (all: {})",
         crate::study::shipped_names().join(", "),
         crate::study::benchmark_names().join(", ")
-    );
-    for k in ExperimentKind::ALL {
-        s.push_str(&format!("\n  {:<16} {}", k.name(), k.description()));
-    }
-    s
+    )
 }
 
 /// The long description of `--help` (beside the first line, the subcommand's doc).
@@ -49,12 +45,9 @@ everything) in one pass, ending with its verdict table; a figure study (training
 rudder-penalty, convergence: thesis Figs. 24-27) writes its figures beside it. `all` runs
 every shipped study that draws no figures, then counts their cells together.
 
-NAME --config FILE (straight-line or curved) runs the older driver on an experiment
-config: it trains what is not trained yet (finished trainings are reused, interrupted ones
-resume from their last checkpoint), evaluates, and writes tables and figures into the
-config's output folder. Ctrl-C (or SIGTERM) lets every running training finish its
-episode and write its checkpoint, starts no other, and exits with status 130; a second
-one exits at once.";
+Finished trainings are reused, interrupted ones resume from their last checkpoint.
+Ctrl-C (or SIGTERM) lets every running training finish its episode and write its
+checkpoint, starts no other, and exits with status 130; a second one exits at once.";
 
 /// The arguments of `helmsman experiment`.
 #[derive(Debug, Clone, clap::Args)]
@@ -63,7 +56,6 @@ one exits at once.";
     override_usage = "\
 helmsman experiment NAME [--quick] [--retrain] [--report-seed SEED] [--out DIR]
        helmsman experiment --study FILE [--quick] [--retrain] [--report-seed SEED] [--out DIR]
-       helmsman experiment NAME --config FILE [--quick] [--retrain] [--holdout-suite SEED]
        helmsman experiment NAME|--study FILE --executor slurm [--quick] [--out DIR] [--dry-run]",
         after_long_help = listing()
 )]
@@ -72,8 +64,8 @@ pub struct ExperimentArgs {
     /// draws no figures, then their cells together).
     #[arg(value_name = "NAME")]
     pub name: Option<String>,
-    /// Run this study file; it decides everything (NAME and --config are not given).
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["name", "config"])]
+    /// Run this study file; it decides everything (NAME is not given).
+    #[arg(long, value_name = "FILE", conflicts_with = "name")]
     pub study: Option<PathBuf>,
     /// The same code path at a tiny size (under a minute).
     #[arg(long)]
@@ -90,25 +82,12 @@ pub struct ExperimentArgs {
     /// only.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// An experiment config of the older driver (NAME straight-line or curved).
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
     /// Where the study's jobs run.
     #[arg(long, value_enum, value_name = "E", default_value_t = Executor::Local)]
     pub executor: Executor,
     /// With --executor slurm: write the scripts, submit nothing.
     #[arg(long)]
     pub dry_run: bool,
-    /// Evaluate the finished runs of straight-line or curved on a second multi-start
-    /// suite, its starts drawn from SEED instead of the config's suite_seed, into
-    /// `<output>-holdout-SEED/` beside the output folder (suite.csv, verdicts.csv,
-    /// suite-runs.csv and a copy of table.csv); trains nothing.
-    #[arg(long, value_name = "SEED")]
-    pub holdout_suite: Option<u64>,
-}
-
-fn known() -> String {
-    ExperimentKind::ALL.map(ExperimentKind::name).join(", ")
 }
 
 /// Entry point of `helmsman experiment`.
@@ -123,17 +102,10 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         retrain,
         report_seed,
         out,
-        config,
         executor,
         dry_run,
-        holdout_suite,
     } = a;
-    let opts = Options {
-        quick,
-        retrain,
-        config,
-        holdout_suite,
-    };
+    let opts = Options { quick, retrain };
     if let Some(o) = &out {
         super::output_folder(o)?;
     }
@@ -153,52 +125,24 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
             crate::study::shipped_names().join(", ")
         );
     };
-    if opts.config.is_none() {
-        let shipped = crate::study::shipped_names();
-        if name == "all" {
-            let files: Vec<PathBuf> = crate::study::benchmark_names()
-                .iter()
-                .map(|n| crate::study::shipped(n))
-                .collect();
-            if out.is_some() {
-                bail!("--out names one study's results folder; `all` runs several");
-            }
-            return run_studies(&files, &opts, report_seed, None);
+    if name == "all" {
+        let files: Vec<PathBuf> = crate::study::benchmark_names()
+            .iter()
+            .map(|n| crate::study::shipped(n))
+            .collect();
+        if out.is_some() {
+            bail!("--out names one study's results folder; `all` runs several");
         }
-        if shipped.contains(&name) {
-            let f = crate::study::shipped(&name);
-            return run_studies(&[f], &opts, report_seed, out.as_deref());
-        }
+        return run_studies(&files, &opts, report_seed, None);
     }
-    if opts.config.is_none() {
+    if !crate::study::shipped_names().contains(&name) {
         bail!(
             "unknown study `{name}`; shipped: {}, all (or give --study FILE)",
             crate::study::shipped_names().join(", ")
         );
     }
-    if out.is_some() {
-        bail!(
-            "--out applies to studies; --config runs the older driver, whose config names its output"
-        );
-    }
-    if report_seed.is_some() {
-        bail!("--report-seed applies to studies; --config runs the older driver");
-    }
-    let Some(kind) = ExperimentKind::from_name(&name) else {
-        bail!(
-            "--config runs the older driver of {}; `{name}` is none",
-            known()
-        );
-    };
-    let exp = Prepared::new(kind, opts)?;
-    crate::interrupt::install()?;
-    let started = std::time::Instant::now();
-    crate::experiment::run(&exp)?;
-    eprintln!(
-        "{name}: finished in {:.1} min",
-        started.elapsed().as_secs_f64() / 60.0
-    );
-    Ok(())
+    let f = crate::study::shipped(&name);
+    run_studies(&[f], &opts, report_seed, out.as_deref())
 }
 
 /// `--executor slurm`: the study's jobs submitted through `helmsman study submit`.
@@ -210,10 +154,8 @@ fn submit(
     out: Option<PathBuf>,
     dry_run: bool,
 ) -> Result<()> {
-    if opts.retrain || opts.config.is_some() || opts.holdout_suite.is_some() {
-        bail!(
-            "--executor slurm submits a study as it is: no --retrain, --config or --holdout-suite"
-        );
+    if opts.retrain {
+        bail!("--executor slurm submits a study as it is: no --retrain");
     }
     if report_seed.is_some() {
         bail!(
@@ -312,22 +254,10 @@ mod tests {
                 &["straight-line", "--study", "s.toml"][..],
                 "cannot be used with",
             ),
-            (
-                &["--study", "s.toml", "--config", "c.toml"][..],
-                "cannot be used with",
-            ),
             (&["all", "--out", "o"][..], "`all` runs several"),
             (
-                &["straight-line", "--config", "c.toml", "--report-seed", "3"][..],
-                "--report-seed applies to studies",
-            ),
-            (
-                &["straight-line", "--config", "c.toml", "--out", "o"][..],
-                "--out applies to studies",
-            ),
-            (
-                &["training", "--config", "c.toml"][..],
-                "`training` is none",
+                &["straight-line", "--config", "c.toml"][..],
+                "unexpected argument '--config'",
             ),
             (&["spiral"][..], "unknown study `spiral`"),
             (&["spiral", "--executor", "slurm"][..], "`spiral` is none"),

@@ -78,10 +78,10 @@ pub enum Command {
     /// One evaluation of a trained policy or of LOS on a benchmark path.
     #[command(long_about = evaluate::LONG_ABOUT)]
     Evaluate(evaluate::EvaluateArgs),
-    /// Grid search of the LOS, ILOS and ALOS tunings on the training episodes.
+    /// Grid search of the LOS, ILOS and ALOS tunings on a study's selection episodes.
     #[command(long_about = tune_los::LONG_ABOUT)]
     TuneLos(tune_los::TuneLosArgs),
-    /// One suite verdict over several experiment runs.
+    /// One suite verdict over result folders of earlier revisions.
     #[command(long_about = verdict::LONG_ABOUT)]
     Verdict(verdict::VerdictArgs),
     /// Which protocol variant reproduces the thesis's LOS numbers.

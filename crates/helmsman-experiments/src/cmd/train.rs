@@ -25,8 +25,8 @@ use std::path::PathBuf;
 
 use super::bounds::{AUTHORITY, CHECKPOINT_EVERY, CURRENT_SPEED, EPISODES};
 use crate::config::{GuideConfig, ResidualConfig};
-use crate::plan::{TrainSpec, load_agent, load_env};
 use crate::run_store::RunDir;
+use crate::spec::{TrainSpec, load_agent, load_env};
 use crate::training::run_training;
 use crate::workspace::{DEFAULT_AGENT, resolve};
 use helmsman_env::VesselKind;

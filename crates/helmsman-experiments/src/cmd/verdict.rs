@@ -1,5 +1,6 @@
-//! `helmsman verdict --run DIR [--run DIR ...] --out DIR`: one verdict over several
-//! experiment runs. Reads each run's `suite-runs.csv` and `table.csv`, merges the suites
+//! `helmsman verdict --run DIR [--run DIR ...] --out DIR`: one verdict over the result
+//! folders of several runs of the older experiment driver (earlier revisions; a study
+//! answers itself, and `experiment all` counts the studies' cells together). Reads each run's `suite-runs.csv` and `table.csv`, merges the suites
 //! ([`crate::evaluation::combine`]: a cell's starts must agree between runs, and a
 //! baseline held by two runs must have scored the same), and writes `verdict.md` and
 //! `verdict.csv` ([`crate::report::combined`]): per cell the best learned row of any run
@@ -20,7 +21,9 @@ use crate::report::combined::{SingleStart, cells, counts, csv, markdown, without
 
 /// The long description of `--help` (beside the first line, the subcommand's doc).
 pub const LONG_ABOUT: &str = "\
-One verdict over several experiment runs. Reads each run's suite-runs.csv and table.csv,
+One verdict over the result folders of several runs of the older experiment driver
+(earlier revisions; a study answers itself, and `experiment all` counts the studies'
+cells together). Reads each run's suite-runs.csv and table.csv,
 merges the suites (a cell's starts must agree between runs, and a baseline held by two
 runs must have scored the same), and writes verdict.md and verdict.csv: per cell the best
 learned row of any run against the best baseline of any run, with the paired 95 %

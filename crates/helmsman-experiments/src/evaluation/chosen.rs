@@ -3,8 +3,8 @@
 //! scores, in each cell, the row chosen on the first suite instead of choosing again.
 //!
 //! A row is named by its run and its name there. A run of the new verdict stands for the
-//! chosen run when it has the same name, or the name that `--holdout-suite SEED` gives
-//! its output, `RUN-holdout-SEED`.
+//! chosen run when it has the same name, or the name that the older driver's
+//! `--holdout-suite SEED` gave its output, `RUN-holdout-SEED`.
 //!
 //! ```
 //! use helmsman_experiments::evaluation::chosen::ChosenRows;

@@ -204,7 +204,8 @@ impl SuiteGrid {
 }
 
 /// The name of run `run`'s output scored on a hold-out suite drawn from `seed`
-/// (`--holdout-suite`): `RUN-holdout-SEED`.
+/// (the `--holdout-suite` of the older benchmark driver, whose result folders `verdict`
+/// still reads): `RUN-holdout-SEED`.
 #[must_use]
 pub fn holdout_name(run: &str, seed: u64) -> String {
     format!("{run}-holdout-{seed}")

@@ -34,9 +34,10 @@ use crate::workspace::LOS_CONFIG;
 
 /// The tuning file of [`Tuning::Thesis`].
 pub const LOS_THESIS_CONFIG: &str = "configs/los-thesis.toml";
-/// The project's time limit on Table 2, s (`configs/experiments/straight-line.toml`).
+/// The project's time limit on Table 2, s (the studies' `benchmark.time_limit` default).
 pub const PROJECT_LIMIT_STRAIGHT: f64 = 3000.0;
-/// The project's time limit on the Table 3 spline, s (`configs/experiments/curved.toml`).
+/// The time limit on the Table 3 spline of the project's first curved benchmark, s (a
+/// declared variant of the search; the curved study keeps the default 3000 s).
 pub const PROJECT_LIMIT_CURVED: f64 = 6000.0;
 /// Circle of acceptance and MSS's R_switch, in ship lengths (the project's
 /// `acceptance_radius_lpp` of `straight-line.toml`, Fossen's rule of thumb 2 L_pp).

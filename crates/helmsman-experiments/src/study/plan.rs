@@ -17,8 +17,8 @@ use super::file::{FigureKind, Learner, Observation, ResidualBase, Resolved, Stud
 use crate::baselines::los_config;
 use crate::config::{BenchmarkPath, GuideConfig, ResidualConfig};
 use crate::error::{Error, Result};
-use crate::plan::{TrainSpec, load_agent, load_env};
 use crate::run_store::RunDir;
+use crate::spec::{TrainSpec, load_agent, load_env};
 use crate::tuning::parse_law;
 use crate::workspace::resolve;
 

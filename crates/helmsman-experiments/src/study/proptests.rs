@@ -1,11 +1,10 @@
-//! Property tests of the files people write: study files ([`file::load`]) and experiment
-//! configs ([`ExperimentConfig::from_file`]), generated from a valid file by wrong types,
+//! Property tests of the files people write, study files ([`file::load`]), generated
+//! from a valid file by wrong types,
 //! huge arrays, out-of-range and non-finite numbers, unknown keys, deep nesting and torn
 //! text. Loading always ends in `Ok` or an error that says what is wrong (an unknown key
 //! or a value out of range by its name), never in a panic, and changes no file.
 
 use super::file;
-use crate::config::ExperimentConfig;
 use crate::error::Error;
 use proptest::prelude::*;
 use std::collections::BTreeMap;
@@ -66,63 +65,6 @@ name = "ddpg"
 residual = "tuned"
 observation = "extended"
 learner = { kind = "ddpg", agent = "configs/agents/ddpg-thesis.toml", episodes = 300, checkpoint_every = 10, guided = true }
-"#;
-
-/// A valid experiment config stating every key the properties below change.
-const EXPERIMENT: &str = r#"
-vessels = ["mariner", "container"]
-seeds = [1, 2]
-parallel = 2
-threads_per_training = 1
-population_size = 1
-
-[train]
-episodes = 300
-steps_per_episode = 1000
-checkpoint_every = 10
-random_current_max_speed = 1.0
-random_current_min_speed = 0.0
-currents = ["none", "random"]
-variants = [{ name = "minimal", env = "configs/envs/straight-minimal.toml" }]
-
-[train.by_vessel.tanker]
-episodes = 100
-steps_per_episode = 3000
-checkpoint_every = 5
-
-[train.guide]
-vessels = ["tanker"]
-probability = 0.5
-weight = 0.5
-decay_fraction = 0.4
-
-[train.residual]
-los = "configs/los-tuned-straight.toml"
-authority = 0.5
-
-[train.ars]
-generations = 40
-validate_every = 5
-directions = 16
-top = 8
-episodes = 6
-noise = 0.03
-step_size = 0.01
-validation_episodes = 10
-
-[evaluate]
-path = "table2"
-tanker_path_scale = 1.0
-time_limit = 6000.0
-ssec_gain = 0.01
-ssec_limit = 150.0
-acceptance_radius_lpp = 2.0
-suite_starts = 100
-currents = [{ speed = 0.0, direction_deg = 0.0 }, { speed = 0.9, direction_deg = 45.0 }]
-
-[quick]
-episodes = 2
-suite_starts = 3
 "#;
 
 /// How a number may be out of range: below its lowest value, above its highest, or not
@@ -315,153 +257,6 @@ const STUDY_KEYS: &[Key] = &[
     ),
 ];
 
-/// Every numeric key of [`EXPERIMENT`] with the bound `ExperimentConfig::validate`
-/// enforces.
-const EXPERIMENT_KEYS: &[Key] = &[
-    (&["population_size"], "population_size", int(1, 256)),
-    (&["parallel"], "parallel", int(1, 64)),
-    (
-        &["threads_per_training"],
-        "threads_per_training",
-        int(1, 64),
-    ),
-    (
-        &["quick", "suite_starts"],
-        "quick.suite_starts",
-        at_least(1),
-    ),
-    (&["train", "episodes"], "train.episodes", at_least(1)),
-    (
-        &["train", "steps_per_episode"],
-        "train.steps_per_episode",
-        at_least(1),
-    ),
-    (
-        &["train", "checkpoint_every"],
-        "train.checkpoint_every",
-        at_least(1),
-    ),
-    (
-        &["train", "by_vessel", "tanker", "episodes"],
-        "train.by_vessel.tanker.episodes",
-        at_least(1),
-    ),
-    (
-        &["train", "by_vessel", "tanker", "steps_per_episode"],
-        "train.by_vessel.tanker.steps_per_episode",
-        at_least(1),
-    ),
-    (
-        &["train", "by_vessel", "tanker", "checkpoint_every"],
-        "train.by_vessel.tanker.checkpoint_every",
-        at_least(1),
-    ),
-    (
-        &["train", "random_current_max_speed"],
-        "train.random_current_max_speed",
-        ge(0.0, Some(10.0)),
-    ),
-    // ..= random_current_max_speed, 1 in EXPERIMENT.
-    (
-        &["train", "random_current_min_speed"],
-        "train.random_current_min_speed",
-        ge(0.0, Some(1.0)),
-    ),
-    (
-        &["train", "residual", "authority"],
-        "train.residual.authority",
-        gt(0.0, Some(2.0)),
-    ),
-    (
-        &["train", "guide", "probability"],
-        "train.guide.probability",
-        ge(0.0, Some(1.0)),
-    ),
-    (
-        &["train", "guide", "weight"],
-        "train.guide.weight",
-        ge(0.0, Some(1.0)),
-    ),
-    (
-        &["train", "guide", "decay_fraction"],
-        "train.guide.decay_fraction",
-        ge(0.0, Some(1.0)),
-    ),
-    (
-        &["train", "ars", "generations"],
-        "train.ars.generations",
-        int(1, 1_000_000),
-    ),
-    (
-        &["train", "ars", "validate_every"],
-        "train.ars.validate_every",
-        at_least(1),
-    ),
-    (
-        &["train", "ars", "directions"],
-        "train.ars.directions",
-        int(1, 4096),
-    ),
-    // 1 ..= directions, 16 in EXPERIMENT.
-    (&["train", "ars", "top"], "train.ars.top", int(1, 16)),
-    (
-        &["train", "ars", "episodes"],
-        "train.ars.episodes",
-        int(1, 10_000),
-    ),
-    (&["train", "ars", "noise"], "train.ars.noise", gt(0.0, None)),
-    (
-        &["train", "ars", "step_size"],
-        "train.ars.step_size",
-        gt(0.0, None),
-    ),
-    (
-        &["train", "ars", "validation_episodes"],
-        "train.ars.validation_episodes",
-        int(1, 1000),
-    ),
-    (
-        &["evaluate", "time_limit"],
-        "evaluate.time_limit",
-        gt(0.0, None),
-    ),
-    (
-        &["evaluate", "tanker_path_scale"],
-        "evaluate.tanker_path_scale",
-        gt(0.0, None),
-    ),
-    (
-        &["evaluate", "ssec_gain"],
-        "evaluate.ssec_gain",
-        ge(0.0, None),
-    ),
-    (
-        &["evaluate", "ssec_limit"],
-        "evaluate.ssec_limit",
-        gt(0.0, None),
-    ),
-    (
-        &["evaluate", "acceptance_radius_lpp"],
-        "evaluate.acceptance_radius_lpp",
-        gt(0.0, None),
-    ),
-    (
-        &["evaluate", "suite_starts"],
-        "evaluate.suite_starts",
-        at_least(1),
-    ),
-    (
-        &["evaluate", "currents", "1", "speed"],
-        "evaluate.currents.speed",
-        ge(0.0, Some(10.0)),
-    ),
-    (
-        &["evaluate", "currents", "1", "direction_deg"],
-        "evaluate.currents.direction_deg",
-        Bound::Finite,
-    ),
-];
-
 /// Tables of [`STUDY`] an unknown key may be put in.
 const STUDY_TABLES: &[&[&str]] = &[
     &[],
@@ -479,19 +274,6 @@ const STUDY_TABLES: &[&[&str]] = &[
     &["arms", "1"],
     &["arms", "0", "learner"],
     &["arms", "1", "learner"],
-];
-
-/// Tables of [`EXPERIMENT`] an unknown key may be put in.
-const EXPERIMENT_TABLES: &[&[&str]] = &[
-    &[],
-    &["train"],
-    &["train", "by_vessel", "tanker"],
-    &["train", "guide"],
-    &["train", "residual"],
-    &["train", "ars"],
-    &["evaluate"],
-    &["evaluate", "currents", "0"],
-    &["quick"],
 ];
 
 /// Every key path of a table (array entries by index), deepest last.
@@ -887,73 +669,10 @@ proptest! {
         let (e, chain) = *load_checked(&dir, &text, STUDY, file::load).expect_err("refused");
         prop_assert_eq!(refused_field(&e), Some(key.1), "{} = {}: {}", key.1, v, chain);
     }
-
-    #[test]
-    fn a_changed_experiment_config_loads_or_is_refused_clearly_and_no_file_changes(
-        changes in prop::collection::vec(change(), 1..4),
-        tear in tear(),
-    ) {
-        let dir = folder("experiment-any");
-        let text = write_changed(EXPERIMENT, &changes, &tear);
-        if let Ok(c) = load_checked(&dir, &text, EXPERIMENT, ExperimentConfig::from_file) {
-            prop_assert!(c.validate().is_ok());
-            // A config that loads writes out and reads back as itself.
-            let written = toml::to_string(&c).expect("writes");
-            let back: ExperimentConfig = toml::from_str(&written).expect("reads back");
-            prop_assert_eq!(back, c);
-        }
-    }
-
-    #[test]
-    fn an_unknown_experiment_key_is_refused_by_name(
-        at in prop::sample::select(EXPERIMENT_TABLES),
-        key in "zz_[a-z_]{0,8}",
-        v in value(),
-    ) {
-        let dir = folder("experiment-unknown");
-        let mut doc = parse(EXPERIMENT);
-        let mut path: Vec<&str> = at.to_vec();
-        path.push(&key);
-        set(&mut doc, &path, v);
-        let text = toml::to_string(&doc).expect("writes");
-        let (_, chain) =
-            *load_checked(&dir, &text, EXPERIMENT, ExperimentConfig::from_file).expect_err("refused");
-        prop_assert!(chain.contains(&key), "{} not named in: {}", key, chain);
-    }
-
-    #[test]
-    fn an_experiment_key_of_the_wrong_type_is_refused_by_name(
-        key in prop::sample::select(EXPERIMENT_KEYS),
-        v in wrong_type(),
-    ) {
-        let dir = folder("experiment-type");
-        let mut doc = parse(EXPERIMENT);
-        set(&mut doc, key.0, v);
-        let text = toml::to_string(&doc).expect("writes");
-        let (_, chain) =
-            *load_checked(&dir, &text, EXPERIMENT, ExperimentConfig::from_file).expect_err("refused");
-        let leaf = key.0.last().expect("a key");
-        prop_assert!(chain.contains(leaf), "{} not named in: {}", leaf, chain);
-    }
-
-    #[test]
-    fn an_experiment_value_out_of_range_is_refused_naming_its_key(
-        (key, v) in out_of_range(EXPERIMENT_KEYS),
-    ) {
-        let dir = folder("experiment-range");
-        let mut doc = parse(EXPERIMENT);
-        set(&mut doc, key.0, v.clone());
-        let text = toml::to_string(&doc).expect("writes");
-        let (e, chain) =
-            *load_checked(&dir, &text, EXPERIMENT, ExperimentConfig::from_file).expect_err("refused");
-        prop_assert_eq!(refused_field(&e), Some(key.1), "{} = {}: {}", key.1, v, chain);
-    }
 }
 
 #[test]
 fn the_base_files_load() {
     let dir = folder("bases");
     load_checked(&dir, STUDY, STUDY, file::load).expect("the base study loads");
-    load_checked(&dir, EXPERIMENT, EXPERIMENT, ExperimentConfig::from_file)
-        .expect("the base experiment config loads");
 }

@@ -284,9 +284,9 @@ fn every_shipped_study_loads_and_plans_with_typed_rows() {
 #[test]
 fn the_figure_studies_train_the_thesis_recipes() {
     use helmsman_env::{ObservationLayout, RewardKind};
-    let agent = crate::plan::load_agent(&resolve(Path::new("configs/agents/td3-bc-demos.toml")))
+    let agent = crate::spec::load_agent(&resolve(Path::new("configs/agents/td3-bc-demos.toml")))
         .expect("agent");
-    let env = crate::plan::load_env(&resolve(Path::new("configs/envs/straight-minimal.toml")))
+    let env = crate::spec::load_env(&resolve(Path::new("configs/envs/straight-minimal.toml")))
         .expect("env");
     // Per arm: name, guided, reward term, rudder-rate weight, observation, SSEC.
     type Recipe = (&'static str, bool, RewardKind, f64, ObservationLayout, bool);

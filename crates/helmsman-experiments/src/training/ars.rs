@@ -29,8 +29,8 @@ use crate::baselines::residual::with_residual;
 use crate::config::ArsTraining;
 use crate::error::{Error, Result};
 use crate::evaluation::{VALIDATION_EPISODES, validate_over};
-use crate::plan::TrainSpec;
 use crate::run_store::RunDir;
+use crate::spec::TrainSpec;
 
 /// The record files of a random-search run (named in [`crate::run_store`], whose
 /// digests cover them).

@@ -12,8 +12,8 @@ use super::setup::{Prepared, Tunings, prepare, save_final};
 use super::{LearnedPolicy, Schedule, TrainingError, population, runner};
 use crate::baselines::residual::OrZero;
 use crate::error::{Error, Result};
-use crate::plan::TrainSpec;
 use crate::run_store::{RunDir, Selection, check_reusable};
+use crate::spec::TrainSpec;
 
 /// Checks the reuse rules of every spec's run (see [`crate::run_store`]).
 ///

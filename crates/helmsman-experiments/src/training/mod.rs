@@ -143,17 +143,6 @@ pub struct Schedule {
     pub population: usize,
 }
 
-impl Schedule {
-    /// How the trainings of experiment `cfg` are scheduled.
-    #[must_use]
-    pub fn of(cfg: &crate::config::ExperimentConfig) -> Self {
-        Self {
-            parallel: cfg.parallel,
-            population: cfg.population_size,
-        }
-    }
-}
-
 /// The policy a finished run hands on ([`RunDir::selection`]): its agent's greedy
 /// policy (or a random-search run's linear policy), or a residual run's base alone.
 pub type LearnedPolicy = OrZero<Box<dyn Policy<StepInfo> + Send>>;

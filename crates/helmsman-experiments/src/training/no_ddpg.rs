@@ -5,8 +5,8 @@ use indicatif::ProgressBar;
 
 use super::{LearnedPolicy, Schedule, TrainingError};
 use crate::error::{Error, Result};
-use crate::plan::TrainSpec;
 use crate::run_store::RunDir;
+use crate::spec::TrainSpec;
 
 /// The refusal of DDPG specs: [`Error::NeedsDdpg`] naming the first, when there is any.
 fn refuse<'a>(specs: impl IntoIterator<Item = &'a TrainSpec>) -> Result<()> {

@@ -19,8 +19,8 @@ use super::TrainingError;
 use super::records::Records;
 use super::setup::{Prepared, save_final};
 use crate::error::{Error, Result};
-use crate::plan::TrainSpec;
 use crate::run_store::RunDir;
+use crate::spec::TrainSpec;
 
 /// What runs must share to be stacked into one population: the budget (episodes, steps
 /// per episode, checkpoint period), the observation width and the agent configuration

@@ -14,8 +14,8 @@ use crate::baselines::residual::{OrZero, base_on, with_residual};
 use crate::baselines::{LosPolicy, autopilot, los_tuning};
 use crate::error::{Error, Result};
 use crate::evaluation::validate_policy;
-use crate::plan::TrainSpec;
 use crate::run_store::{Expected, ResidualRecord, learner_config_difference};
+use crate::spec::TrainSpec;
 use crate::workspace::LOS_CONFIG;
 
 /// A run ready to train: its environment, agent, counters, records and guide.

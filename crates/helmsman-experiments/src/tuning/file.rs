@@ -10,7 +10,6 @@ use std::path::PathBuf;
 
 use super::grid::{Tuning, VesselScale, law_name, law_title};
 use crate::baselines::vessel_tuning;
-use crate::config::TrainCurrent;
 use crate::error::{Error, Result};
 
 /// The tuning chosen for one vessel, with the scores that go into its comments.
@@ -25,9 +24,11 @@ pub struct Chosen {
     /// The tuning written: the base tuning at the point, with the base's own Nomoto
     /// setting (not the model identified for the sweep).
     pub config: LosVesselConfig,
-    /// Mean validation return per training current.
-    pub validation: Vec<(TrainCurrent, f64)>,
-    /// Benchmark score per evaluation current speed (m/s), reference only.
+    /// Mean selection return per cell of the vessel, with the cell's current
+    /// (`0.9 m/s`).
+    pub validation: Vec<(String, f64)>,
+    /// Benchmark score from the thesis's start per cell current speed (m/s), reference
+    /// only.
     pub benchmark: Vec<(f64, f64)>,
 }
 
@@ -41,7 +42,7 @@ fn scores(c: &Chosen) -> String {
     let v: Vec<String> = c
         .validation
         .iter()
-        .map(|(tc, r)| format!("{r:.0} ({})", tc.name()))
+        .map(|(current, r)| format!("{r:.0} ({current})"))
         .collect();
     let b: Vec<String> = c
         .benchmark
@@ -49,7 +50,7 @@ fn scores(c: &Chosen) -> String {
         .map(|(s, r)| format!("{r:.0} at {s} m/s"))
         .collect();
     format!(
-        "# Validation return (the choice): {}; benchmark path (reference only): {}.\n",
+        "# Selection return (the choice): {}; benchmark path (reference only): {}.\n",
         v.join(", "),
         b.join(", ")
     )
@@ -158,7 +159,7 @@ mod tests {
             scale,
             at,
             config: at.config(base, scale),
-            validation: vec![(TrainCurrent::None, 600.4), (TrainCurrent::Random, 590.6)],
+            validation: vec![("0 m/s".into(), 600.4), ("0.9 m/s".into(), 590.6)],
             benchmark: vec![(0.0, 1454.2), (0.9, 2025.0)],
         }
     }
@@ -192,10 +193,7 @@ mod tests {
         assert_eq!(back.container, shipped.container);
         assert!(text.starts_with("# test\n\n[mariner]\n"), "{text}");
         assert!(text.contains("(configs/los.toml: 0.2)"), "{text}");
-        assert!(
-            text.contains("600 (no-current), 591 (random-current)"),
-            "{text}"
-        );
+        assert!(text.contains("600 (0 m/s), 591 (0.9 m/s)"), "{text}");
         assert!(text.contains("1454 at 0 m/s, 2025 at 0.9 m/s"), "{text}");
         assert!(
             text.contains("R = 4, U = 8.00 m/s (cruise), Δ = 200 m"),

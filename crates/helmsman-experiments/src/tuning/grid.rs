@@ -181,21 +181,21 @@ impl Grid<'_> {
     }
 }
 
-/// One grid point's scores on one vessel and training current.
+/// One grid point's scores in one cell of a study (a vessel in one current).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridPoint {
     /// Where in the grid.
     pub at: Tuning,
-    /// Mean return over the validation episodes of the training environment.
+    /// Mean return over the cell's selection episodes (the fitting distribution).
     pub validation: f64,
-    /// Cumulative Gaussian reward on the benchmark path in each evaluation condition the
-    /// training current serves (reference only).
+    /// Cumulative Gaussian reward on the benchmark path, one per benchmark start scored
+    /// (the thesis's; reference only).
     pub benchmark: Vec<f64>,
 }
 
-/// The index of the point with the best mean validation return over `sweeps` (one per
-/// training current, each scoring the same grid in the same order): the choice of a
-/// user who sees only the training distribution. The first of equals; points with a
+/// The index of the point with the best mean selection return over `sweeps` (one per
+/// cell of a vessel, each scoring the same grid in the same order): the choice of a
+/// user who sees only the fitting distribution. The first of equals; points with a
 /// non-finite mean are never chosen. `None` without sweeps, for an empty grid, or when
 /// the sweeps differ in length or in their points.
 #[must_use]

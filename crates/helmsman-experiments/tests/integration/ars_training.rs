@@ -2,23 +2,28 @@
 //! policy handed on, an exact continuation of a raised budget, and the refusal to resume
 //! a run with other settings.
 
-use helmsman_experiments::config::{ArsTraining, Learner, ResidualConfig};
-use helmsman_experiments::experiment::{Options, Prepared};
-use helmsman_experiments::plan::{ExperimentKind, TrainSpec, benchmark_jobs};
+use helmsman_experiments::config::{ArsTraining, ResidualConfig};
 use helmsman_experiments::run_store::{ENV_FILE, RESIDUAL_FILE, RunDir};
+use helmsman_experiments::spec::TrainSpec;
+use helmsman_experiments::study::{file, plan};
 use helmsman_experiments::training::{ars, load_policy};
 use std::path::Path;
 
-/// The quick straight-line experiment's first run as a random-search run of
-/// `generations` under `root/name`, on 40-step episodes.
+/// The quick straight-line study's first run as a random-search run of `generations`
+/// under `root/name`, on 40-step episodes.
 fn spec(root: &Path, name: &str, generations: usize) -> TrainSpec {
-    let opts = Options {
+    let resolved = file::load(&helmsman_experiments::workspace::resolve(
+        &helmsman_experiments::study::shipped("straight-line"),
+    ))
+    .expect("shipped study");
+    let opts = plan::PlanOptions {
         quick: true,
-        ..Options::default()
+        out: Some(root.to_path_buf()),
+        ..plan::PlanOptions::default()
     };
-    let mut exp = Prepared::new(ExperimentKind::StraightLine, opts).expect("shipped config");
-    exp.cfg.train.learner = Learner::Ars;
-    exp.cfg.train.ars = ArsTraining {
+    let p = plan::plan(&resolved, &opts).expect("plans");
+    let mut s = p.jobs.into_iter().next().expect("a run").spec;
+    s.ars = Some(ArsTraining {
         generations,
         validate_every: 1,
         directions: 3,
@@ -27,9 +32,8 @@ fn spec(root: &Path, name: &str, generations: usize) -> TrainSpec {
         noise: 0.05,
         step_size: 0.02,
         ..ArsTraining::default()
-    };
-    let jobs = benchmark_jobs(&exp.cfg, root).expect("jobs");
-    let mut s = jobs.into_iter().next().expect("a run").spec;
+    });
+    s.episodes = generations as u64;
     s.name = name.to_owned();
     s.dir = RunDir::new(root.join(name));
     s.env.max_steps = 40;

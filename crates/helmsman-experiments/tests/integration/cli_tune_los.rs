@@ -1,7 +1,6 @@
 //! `helmsman tune-los` stopped by Ctrl-C between sweeps: exit 130, the finished sweeps
 //! kept, and the same command resumes to the result of an uninterrupted run.
 
-use helmsman_experiments::config::ExperimentConfig;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -13,23 +12,10 @@ fn temp(name: &str) -> PathBuf {
     dir
 }
 
-/// The shipped straight-line experiment made quick, as a file in `dir`.
-fn quick_config(dir: &Path) -> PathBuf {
-    let shipped = helmsman_experiments::workspace::resolve(Path::new(
-        "configs/experiments/straight-line.toml",
-    ));
-    let mut cfg = ExperimentConfig::from_file(&shipped).expect("shipped config");
-    cfg.make_quick();
-    let p = dir.join("quick.toml");
-    std::fs::write(&p, toml::to_string(&cfg).expect("toml")).expect("config");
-    p
-}
-
-fn command(config: &Path, out: &Path) -> Command {
+/// `tune-los` of the quick straight-line study's Mariner cells, two laws.
+fn command(out: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_helmsman"));
-    c.arg("tune-los")
-        .arg("--config")
-        .arg(config)
+    c.args(["tune-los", "--study", "straight-line", "--quick"])
         .args(["--vessel", "mariner", "--guidance", "los,ilos"])
         .args([
             "--lambda",
@@ -54,15 +40,14 @@ fn body(out: &Path) -> String {
 #[test]
 fn an_interrupted_tuning_keeps_its_sweeps_and_resumes_to_the_same_result() {
     let dir = temp("resume");
-    let config = quick_config(&dir);
     let whole = dir.join("whole");
-    let o = command(&config, &whole).output().expect("runs");
+    let o = command(&whole).output().expect("runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 
-    // Stopped once the first of its four sweeps is kept.
+    // Stopped once the first of its sweeps (two laws × the Mariner's cells) is kept.
     let out = dir.join("resumed");
     let partial = dir.join(".resumed.helmsman-partial");
-    let mut child = command(&config, &out)
+    let mut child = command(&out)
         .stderr(Stdio::piped())
         .spawn()
         .expect("spawns");
@@ -93,7 +78,7 @@ fn an_interrupted_tuning_keeps_its_sweeps_and_resumes_to_the_same_result() {
     );
     assert!(!out.exists(), "no result folder before every sweep is done");
 
-    let again = command(&config, &out).output().expect("runs");
+    let again = command(&out).output().expect("runs");
     let err = String::from_utf8_lossy(&again.stderr);
     assert!(again.status.success(), "{err}");
     assert!(err.contains("kept from an interrupted run"), "{err}");

@@ -6,5 +6,4 @@ mod cli_train;
 mod cli_tune_los;
 mod files;
 mod population_training;
-mod quick_experiment;
 mod study;

@@ -2,26 +2,32 @@
 //! records, members with the same seed stay identical, and a population continued from
 //! its members' checkpoints (a raised budget) equals one trained straight through.
 
-use helmsman_experiments::experiment::{Options, Prepared};
-use helmsman_experiments::plan::{ExperimentKind, TrainSpec, benchmark_jobs};
 use helmsman_experiments::run_store::{FINAL_DIR, METRICS_FILE, RunDir};
+use helmsman_experiments::spec::TrainSpec;
+use helmsman_experiments::study::{file, plan};
 use helmsman_experiments::training::{Schedule, train_all};
 use std::path::Path;
 
-/// The quick Mariner run without current and with the minimal observation, on small
-/// networks, as `name` under `root` with `seed`, trained for `episodes`.
+/// The quick thesis-DDPG study's first Mariner run (end to end, minimal observation),
+/// on small networks, as `name` under `root` with `seed`, trained for `episodes`.
 fn spec(root: &Path, name: &str, seed: u64, episodes: u64) -> TrainSpec {
-    let opts = Options {
+    let resolved = file::load(&helmsman_experiments::workspace::resolve(
+        &helmsman_experiments::study::shipped("thesis-ddpg"),
+    ))
+    .expect("shipped study");
+    let opts = plan::PlanOptions {
         quick: true,
-        ..Options::default()
+        out: Some(root.to_path_buf()),
+        ..plan::PlanOptions::default()
     };
-    let exp = Prepared::new(ExperimentKind::StraightLine, opts).expect("shipped config");
-    let jobs = benchmark_jobs(&exp.cfg, root).expect("jobs");
-    let mut s = jobs
+    let p = plan::plan(&resolved, &opts).expect("plans");
+    let mut s = p
+        .jobs
         .into_iter()
-        .map(|j| j.spec)
-        .find(|s| s.name.starts_with("mariner-minimal-no-current"))
-        .expect("mariner minimal run");
+        .find(|j| p.cells[j.cell].vessel == helmsman_env::VesselKind::Mariner)
+        .expect("a Mariner run")
+        .spec;
+    assert!(s.ars.is_none() && s.residual.is_none() && s.guide.is_none());
     s.name = name.to_owned();
     s.dir = RunDir::new(root.join(name));
     s.seed = seed;

@@ -59,10 +59,11 @@ fn numbers(
 
 /// The long description of `--help` (beside the first line, the subcommand's doc).
 pub const LONG_ABOUT: &str = "\
-Grids LOS, ILOS and ALOS on the fixed validation episodes of the experiment's training
-environment (the episodes that select the learned agents; never the benchmark path) and
-writes per law the tuning with the best mean validation return over the training
-currents; the benchmark path is scored for reference only. Writes OUT/tune-los.csv (one
+Grids LOS, ILOS and ALOS on a study's selection episodes (per cell, the fitting
+distribution's spawns and currents that tune the study's own baselines and choose among
+its arms; never the benchmark path) and writes per law and vessel the tuning with the
+best mean selection return over the vessel's cells; the thesis's start on the benchmark
+path is scored for reference only. Writes OUT/tune-los.csv (one
 row per grid point and benchmark condition), OUT/tune-los.md (the grids, the choices,
 the shipped configs/los.toml tuning and each law's wall time) and OUT/<law>-tuned.toml
 (the choices, layout of configs/los.toml).";
@@ -73,15 +74,15 @@ the shipped configs/los.toml tuning and each law's wall time) and OUT/<law>-tune
 #[derive(Debug, Clone, clap::Args)]
 #[command(allow_negative_numbers = true, args_override_self = true)]
 pub struct TuneLosArgs {
-    /// The experiment config.
-    #[arg(
-        long,
-        value_name = "FILE",
-        default_value = "configs/experiments/straight-line.toml"
-    )]
-    pub config: PathBuf,
+    /// The study whose cells and selection episodes the grids are scored on: a shipped
+    /// study's name (configs/studies/NAME.toml) or a study file.
+    #[arg(long, value_name = "NAME|FILE", default_value = "straight-line")]
+    pub study: String,
+    /// The study at its `--quick` size (its quick vessels, starts and episode length).
+    #[arg(long)]
+    pub quick: bool,
     /// A vessel to tune, mariner | container | tanker; repeatable [default: the
-    /// experiment's].
+    /// study's].
     #[arg(long = "vessel", value_name = "NAME", value_parser = super::super::vessel)]
     pub vessels: Vec<VesselKind>,
     /// Laws to grid, from los,ilos,alos.
@@ -130,7 +131,8 @@ impl TuneLosArgs {
     pub fn checked(self) -> Result<Args> {
         crate::cmd::output_folder(&self.out)?;
         Ok(Args {
-            config: self.config,
+            study: self.study,
+            quick: self.quick,
             vessels: self.vessels,
             laws: self.laws.0,
             lambdas: self.lambdas.0,
@@ -146,9 +148,11 @@ impl TuneLosArgs {
 /// The checked arguments of the search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Args {
-    /// Experiment config.
-    pub config: PathBuf,
-    /// Vessels (empty: the experiment's).
+    /// The study: a shipped study's name or a study file.
+    pub study: String,
+    /// The study at its `--quick` size.
+    pub quick: bool,
+    /// Vessels (empty: the study's).
     pub vessels: Vec<VesselKind>,
     /// Laws to grid, in order.
     pub laws: Vec<GuidanceKind>,
@@ -167,6 +171,25 @@ pub struct Args {
 }
 
 impl Args {
+    /// The study's plan (nothing is written: the grids only read its cells and
+    /// episodes).
+    ///
+    /// # Errors
+    /// An unreadable or invalid study.
+    pub fn plan(&self) -> crate::Result<crate::study::plan::Plan> {
+        let file = if crate::study::shipped_names().contains(&self.study) {
+            crate::study::shipped(&self.study)
+        } else {
+            PathBuf::from(&self.study)
+        };
+        let resolved = crate::study::file::load(&crate::workspace::resolve(&file))?;
+        let opts = crate::study::plan::PlanOptions {
+            quick: self.quick,
+            ..crate::study::plan::PlanOptions::default()
+        };
+        crate::study::plan::plan(&resolved, &opts)
+    }
+
     /// The grid of one law.
     pub fn grid(&self, law: GuidanceKind) -> Grid<'_> {
         Grid {
@@ -242,8 +265,11 @@ impl Args {
     pub fn command_line(&self) -> String {
         let mut words = vec![
             "helmsman tune-los".to_owned(),
-            format!("--config {}", self.config.display()),
+            format!("--study {}", self.study),
         ];
+        if self.quick {
+            words.push("--quick".to_owned());
+        }
         words.extend(
             self.vessels
                 .iter()

@@ -1,16 +1,15 @@
-//! `helmsman tune-los`: a grid search of the LOS, ILOS and ALOS baselines' tunings on an
-//! experiment's *training* distribution.
+//! `helmsman tune-los`: a grid search of the LOS, ILOS and ALOS baselines' tunings on a
+//! study's selection episodes.
 //!
 //! Its options: `helmsman tune-los --help` ([`TuneLosArgs`]).
 //!
-//! For every law, vessel and training current of the experiment (default
-//! `configs/experiments/straight-line.toml`) and every point of the law's grid
-//! ([`crate::tuning::grid`]), the cascade runs the same fixed validation
-//! episodes that select the learned agents (the training environment with its random
-//! spawns and currents, never the benchmark path) and, for reference only, the
-//! benchmark path in the evaluation conditions that the training current serves. Per
-//! law and vessel the point with the best mean validation return over the training
-//! currents is the one a user without access to the test would choose. Writes
+//! For every law and cell of the study (default `straight-line`; a cell is a vessel in
+//! one current) and every point of the law's grid ([`crate::tuning::grid`]), the
+//! cascade runs the cell's selection episodes — the fitting distribution's spawns and
+//! currents that tune the study's own baselines and choose among its arms, never the
+//! benchmark path — and, for reference only, the thesis's start on the cell's benchmark
+//! path. Per law and vessel the point with the best mean selection return over the
+//! vessel's cells is the one a user without access to the test would choose. Writes
 //! `DIR/tune-los.csv` (one row per grid point and benchmark condition),
 //! `DIR/tune-los.md` (the grids, the choices, the shipped `configs/los.toml` tuning and
 //! each law's wall time) and `DIR/<law>-tuned.toml` (the choices, layout of
@@ -28,35 +27,42 @@ mod report;
 use anyhow::Result;
 use helmsman_env::VesselKind;
 use helmsman_los::{GuidanceKind, LosConfig, LosVesselConfig};
-use helmsman_vessel::Current;
 use std::path::Path;
 use std::time::Instant;
 
 use crate::baselines::{los_config, vessel_tuning};
-use crate::config::{ExperimentConfig, TrainCurrent};
-use crate::evaluation::conditions;
-use crate::plan::current_for;
+use crate::error::Result as LibResult;
 use crate::report::FolderWriter;
 use crate::report::provenance::git_revision;
+use crate::study::plan::{Cell, Plan};
+use crate::study::score::{
+    CellEpisodes, Controller, Set, cell_episodes, classical, mean_reward, score, thesis_episode,
+};
 use crate::tuning::file::{Chosen, tuned_file};
 use crate::tuning::{
-    GridPoint, Tuning, VesselScale, best_over_currents, identified, law_name, law_title, sweep,
+    GRID, GridPoint, Tuning, VesselScale, best_over_currents, identified, law_name, law_title,
     vessel_scale,
 };
-use crate::workspace::{LOS_CONFIG, resolve};
+use crate::workspace::LOS_CONFIG;
 pub use args::{Bools, LONG_ABOUT, Laws, Numbers, TuneLosArgs};
 
-/// A training current that serves evaluation conditions, with their currents.
+/// A cell of the study that a vessel's tuning is chosen on, with its episodes.
 #[derive(Debug, Clone)]
 struct Served {
-    current: TrainCurrent,
-    conditions: Vec<Current>,
+    /// Index into the plan's cells.
+    cell: usize,
+    /// The cell's current in words (`0.9 m/s`).
+    name: String,
+    /// The cell's current speed, m/s.
+    speed: f64,
+    /// The cell's selection episodes.
+    episodes: CellEpisodes,
 }
 
 impl Served {
-    /// The condition speeds, m/s.
+    /// The benchmark current speeds scored, m/s (the cell's).
     fn speeds(&self) -> Vec<f64> {
-        self.conditions.iter().map(|c| c.speed).collect()
+        vec![self.speed]
     }
 }
 
@@ -74,33 +80,63 @@ struct VesselSetup {
     shipped_points: Vec<GridPoint>,
 }
 
-/// One law's sweeps of one vessel (one per served training current) and its choice.
+/// One law's sweeps of one vessel (one per served cell) and its choice.
 #[derive(Debug, Clone)]
 struct VesselSweeps {
     sweeps: Vec<Vec<GridPoint>>,
     chosen: usize,
 }
 
-/// The training currents of `cfg` that serve an evaluation condition.
-fn served(cfg: &ExperimentConfig) -> Vec<Served> {
-    let conds = conditions(cfg);
-    cfg.train
-        .currents
+/// Scores every point in one cell: `base` supplies everything but the point's law, λ, Δ
+/// and gain. A point's validation score is its mean reward on the cell's selection
+/// episodes (the episodes that tune the study's baselines and choose among its arms);
+/// its benchmark score, for reference only, is its reward from the thesis's start on
+/// the cell's benchmark path. The cascade runs as the studies run it
+/// ([`crate::baselines::LosPolicy::for_env`]: ILOS and ALOS advance their state every
+/// control interval and start each episode cleared).
+fn sweep(
+    plan: &Plan,
+    cell: &Cell,
+    episodes: &CellEpisodes,
+    base: &LosVesselConfig,
+    points: &[Tuning],
+) -> LibResult<Vec<GridPoint>> {
+    let scale = vessel_scale(cell.vessel);
+    let thesis = [thesis_episode(cell)];
+    let mut out = Vec::with_capacity(points.len());
+    for &at in points {
+        let ap = classical(cell, &at.config(base, scale), Path::new(GRID))?;
+        let c = Controller::Classical(ap);
+        let selection = score(plan, cell, &c, Set::Selection, &episodes.selection)?;
+        let benchmark = score(plan, cell, &c, Set::ThesisStart, &thesis)?;
+        out.push(GridPoint {
+            at,
+            validation: mean_reward(&selection),
+            benchmark: vec![mean_reward(&benchmark)],
+        });
+    }
+    Ok(out)
+}
+
+/// The cells of `vessel` in the plan, with their selection episodes.
+fn served(plan: &Plan, vessel: VesselKind) -> LibResult<Vec<Served>> {
+    plan.cells
         .iter()
-        .map(|&tc| Served {
-            current: tc,
-            conditions: conds
-                .iter()
-                .filter(|c| current_for(cfg, c.current.speed) == tc)
-                .map(|c| c.current)
-                .collect(),
+        .enumerate()
+        .filter(|(_, c)| c.vessel == vessel)
+        .map(|(i, c)| {
+            Ok(Served {
+                cell: i,
+                name: format!("{} m/s", c.current.speed),
+                speed: c.current.speed,
+                episodes: cell_episodes(plan, c)?,
+            })
         })
-        .filter(|s| !s.conditions.is_empty())
         .collect()
 }
 
 /// A vessel's setup: its identified base tuning and the shipped tuning's scores.
-fn setup(cfg: &ExperimentConfig, vessel: VesselKind, shipped: &LosConfig) -> Result<VesselSetup> {
+fn setup(plan: &Plan, vessel: VesselKind, shipped: &LosConfig) -> Result<VesselSetup> {
     let ship = vessel_tuning(shipped, vessel);
     let base = identified(vessel, &ship)?;
     let at = Tuning {
@@ -110,10 +146,10 @@ fn setup(cfg: &ExperimentConfig, vessel: VesselKind, shipped: &LosConfig) -> Res
         gain: None,
         compensate_sideslip: false,
     };
-    let serves = served(cfg);
+    let serves = served(plan, vessel)?;
     let mut shipped_points = Vec::with_capacity(serves.len());
     for s in &serves {
-        let mut p = sweep(cfg, vessel, s.current, &s.conditions, &base, &[at])?;
+        let mut p = sweep(plan, &plan.cells[s.cell], &s.episodes, &base, &[at])?;
         shipped_points.extend(p.pop());
     }
     Ok(VesselSetup {
@@ -130,7 +166,7 @@ fn setup(cfg: &ExperimentConfig, vessel: VesselKind, shipped: &LosConfig) -> Res
 /// (when they ran: a kept sweep counts the time it took then). Each sweep is taken from
 /// `kept` when it holds it, else run and kept; a stop request is honoured before each.
 fn sweep_vessel(
-    cfg: &ExperimentConfig,
+    plan: &Plan,
     v: &VesselSetup,
     points: &[Tuning],
     kept: &partial::Partial,
@@ -138,22 +174,23 @@ fn sweep_vessel(
     let mut sweeps = Vec::with_capacity(v.serves.len());
     let mut secs = 0.0;
     for s in &v.serves {
+        let cell = &plan.cells[s.cell];
         let law = points[0].guidance;
-        let block = format!("{}-{}-{}", law_name(law), v.vessel.name(), s.current.name());
+        let block = format!("{}-{}", law_name(law), cell.slug);
         let key = crate::study::file::digest(&format!(
-            "{}\n{cfg:?}\n{:?}\n{points:?}\n{:?}",
+            "{}\n{}\n{}\n{:?}\n{points:?}",
             env!("CARGO_PKG_VERSION"),
+            plan.digest,
+            cell.slug,
             v.base,
-            s.conditions
         ));
         let what = format!(
-            "{} {} with {} current, {} grid points",
+            "{} {}, {} grid points",
             law_title(law),
-            v.vessel.name(),
-            s.current.name(),
+            cell.title,
             points.len()
         );
-        if let Some(k) = kept.get(&block, &key, points, s.conditions.len()) {
+        if let Some(k) = kept.get(&block, &key, points, 1) {
             eprintln!("tune-los: {what}: kept from an interrupted run");
             secs += k.secs;
             sweeps.push(k.points);
@@ -164,7 +201,7 @@ fn sweep_vessel(
         }
         eprintln!("tune-los: {what}");
         let t0 = Instant::now();
-        let points = sweep(cfg, v.vessel, s.current, &s.conditions, &v.base, points)?;
+        let points = sweep(plan, cell, &s.episodes, &v.base, points)?;
         let k = partial::Kept {
             points,
             secs: t0.elapsed().as_secs_f64(),
@@ -193,7 +230,7 @@ impl VesselSweeps {
                 .serves
                 .iter()
                 .zip(pts.clone())
-                .map(|(s, p)| (s.current, p.validation))
+                .map(|(s, p)| (s.name.clone(), p.validation))
                 .collect(),
             benchmark: v
                 .serves
@@ -207,12 +244,11 @@ impl VesselSweeps {
 
 /// What the files say about how they were made.
 struct Note<'a> {
-    /// The experiment's name (its config's file stem).
-    experiment: String,
+    /// The study's plan (its name: the file's stem, `-quick` under `--quick`).
+    plan: &'a Plan,
     /// The command line, `helmsman tune-los ...`.
     command: String,
     git: String,
-    serves: &'a [Served],
 }
 
 /// Runs `helmsman tune-los`.
@@ -223,27 +259,30 @@ pub fn run(raw: TuneLosArgs) -> Result<()> {
     let mut a = raw.checked()?;
     crate::interrupt::install()?;
     let command = a.command_line();
-    let config = resolve(&a.config);
-    let cfg = ExperimentConfig::from_file(&config)?;
+    let plan = a.plan()?;
+    let in_study: Vec<VesselKind> = plan.cells.iter().map(|c| c.vessel).collect();
     if a.vessels.is_empty() {
-        a.vessels.clone_from(&cfg.vessels);
+        a.vessels = in_study.clone();
+        a.vessels.dedup();
+    }
+    if let Some(v) = a.vessels.iter().find(|v| !in_study.contains(v)) {
+        anyhow::bail!(
+            "--vessel {}: the study `{}` has no cell of that vessel",
+            v.name(),
+            plan.name
+        );
     }
     let shipped = los_config(Path::new(LOS_CONFIG))?;
     let started = Instant::now();
     let setups = a
         .vessels
         .iter()
-        .map(|&v| setup(&cfg, v, &shipped))
+        .map(|&v| setup(&plan, v, &shipped))
         .collect::<Result<Vec<_>>>()?;
-    let serves = served(&cfg);
     let note = Note {
-        experiment: a
-            .config
-            .file_stem()
-            .map_or_else(|| "?".to_owned(), |s| s.to_string_lossy().into_owned()),
+        plan: &plan,
         command,
         git: git_revision(),
-        serves: &serves,
     };
     // The folder is replaced as a whole: a kill leaves the old tuning or the new one.
     let folder = FolderWriter::begin(&a.out, |n| {
@@ -256,7 +295,7 @@ pub fn run(raw: TuneLosArgs) -> Result<()> {
         anyhow::ensure!(!points.is_empty(), "the {} grid is empty", law_title(law));
         let swept = setups
             .iter()
-            .map(|v| sweep_vessel(&cfg, v, &points, &kept))
+            .map(|v| sweep_vessel(&plan, v, &points, &kept))
             .collect::<Result<Vec<_>>>()
             .map_err(|e| stopped(e, &kept))?;
         let secs: f64 = swept.iter().map(|(_, s)| s).sum();

@@ -7,12 +7,11 @@ use std::fmt::Write as _;
 
 use super::args::Args;
 use super::{Note, Served, VesselSetup, VesselSweeps};
-use crate::evaluation::VALIDATION_EPISODES;
 use crate::tuning::{GridPoint, Tuning, law_name, law_title};
 use crate::vessels;
 
 /// Header of `tune-los.csv`.
-pub const CSV_HEADER: &str = "vessel,training_current,guidance,lambda,lookahead_lpp,kappa,\
+pub const CSV_HEADER: &str = "vessel,cell_current,guidance,lambda,lookahead_lpp,kappa,\
 adaptation_ratio,adaptation_gain,compensate_sideslip,validation_return,benchmark_current_speed,benchmark_return,\
 chosen,shipped";
 
@@ -77,12 +76,12 @@ fn describe(at: &Tuning) -> String {
     )
 }
 
-/// Scores in words: `607 (no-current), 591 (random-current); benchmark 1497 at 0 m/s`.
+/// Scores in words: `607 (0 m/s), 591 (0.9 m/s); benchmark 1497 at 0 m/s, 2010 at 0.9 m/s`.
 fn scores(serves: &[Served], points: &[&GridPoint]) -> String {
     let v: Vec<String> = serves
         .iter()
         .zip(points)
-        .map(|(s, p)| format!("{:.0} ({})", p.validation, s.current.name()))
+        .map(|(s, p)| format!("{:.0} ({})", p.validation, s.name))
         .collect();
     let b: Vec<String> = serves
         .iter()
@@ -90,7 +89,19 @@ fn scores(serves: &[Served], points: &[&GridPoint]) -> String {
         .flat_map(|(s, p)| s.speeds().into_iter().zip(p.benchmark.clone()))
         .map(|(speed, r)| format!("{r:.0} at {speed} m/s"))
         .collect();
-    format!("validation {}; benchmark {}", v.join(", "), b.join(", "))
+    format!("selection {}; benchmark {}", v.join(", "), b.join(", "))
+}
+
+/// The distinct current speeds of a plan's cells in words: `0 m/s, 0.9 m/s`.
+fn currents(plan: &crate::study::plan::Plan) -> String {
+    let mut speeds: Vec<f64> = Vec::new();
+    for c in &plan.cells {
+        if !speeds.contains(&c.current.speed) {
+            speeds.push(c.current.speed);
+        }
+    }
+    let words: Vec<String> = speeds.iter().map(|s| format!("{s} m/s")).collect();
+    words.join(", ")
 }
 
 /// The comment lines that head a law's tuned file.
@@ -101,19 +112,19 @@ pub fn file_header(
     points: usize,
     secs: f64,
 ) -> String {
-    let currents: Vec<&str> = note.serves.iter().map(|s| s.current.name()).collect();
     let text = format!(
-        "{} tuned on the training episodes of the `{}` experiment: per vessel the grid point \
-         with the best mean return over the {VALIDATION_EPISODES} fixed validation episodes \
-         that also select the learned agents (the training environment with its random \
-         spawns, headings and currents; never the benchmark path), averaged over the \
-         training currents ({}). Made by `{}` (git {}): grid {}, {points} points per vessel \
-         and training current, {secs:.0} s for this law. Same layout as configs/los.toml; \
-         keys not written take its defaults. The benchmark scores in the comments are for \
-         reference only; they did not choose.",
+        "{} tuned on the selection episodes of the `{}` study: per vessel the grid point \
+         with the best mean return over each cell's {} selection episodes (the fitting \
+         distribution's spawns and currents that tune the study's own baselines and choose \
+         among its arms; never the benchmark path), averaged over the vessel's cells \
+         (currents {}). Made by `{}` (git {}): grid {}, {points} points per cell, {secs:.0} s \
+         for this law. Same layout as configs/los.toml; keys not written take its defaults. \
+         The benchmark scores in the comments (the thesis's start) are for reference only; \
+         they did not choose.",
         law_title(law),
-        note.experiment,
-        currents.join(", "),
+        note.plan.name,
+        note.plan.sets.selection,
+        currents(note.plan),
         note.command,
         note.git,
         grid_text(a, law)
@@ -167,7 +178,7 @@ fn csv_rows(csv: &mut String, v: &VesselSetup, s: &Served, p: &GridPoint, flags:
             csv,
             "{},{},{},{},{},{kappa},{ratio},{gamma},{},{},{speed},{b},{},{}",
             v.vessel.name(),
-            s.current.name(),
+            s.name,
             law_name(p.at.guidance),
             p.at.lambda,
             p.at.lookahead_lpp,
@@ -183,9 +194,13 @@ impl Report {
     /// The reports' heads, with the shipped tuning's rows.
     pub fn new(note: &Note<'_>, setups: &[VesselSetup]) -> Self {
         let line = format!(
-            "`{}`; the `{}` experiment's training environment; {VALIDATION_EPISODES} validation \
-             episodes per point; git {}",
-            note.command, note.experiment, note.git
+            "`{}`; the `{}` study's cells (currents {}); {} selection episodes per point and \
+             cell; git {}",
+            note.command,
+            note.plan.name,
+            currents(note.plan),
+            note.plan.sets.selection,
+            note.git
         );
         let mut csv = format!("# {line}\n{CSV_HEADER}\n");
         for v in setups {
@@ -194,13 +209,13 @@ impl Report {
             }
         }
         let md = format!(
-            "# LOS, ILOS and ALOS tuning on the training distribution\n\n_{line}._\n\n\
-             Each grid cell: mean return over the validation episodes of the training \
-             environment (random spawns, any heading, its currents: the score that selects \
-             the learned agents) / cumulative Gaussian reward on the benchmark path in each \
-             evaluation condition the training current serves (reference only, not used to \
-             choose). Bold: the point chosen, the best mean validation return over the \
-             training currents. λ in rad/s, Δ in L_pp, κ in m/s; ALOS's γ = R·U/(4Δ²) with \
+            "# LOS, ILOS and ALOS tuning on a study's selection episodes\n\n_{line}._\n\n\
+             Each grid cell: mean return over the study cell's selection episodes (the \
+             fitting distribution's spawns and currents: the score that tunes the study's \
+             baselines and chooses among its arms) / cumulative Gaussian reward from the \
+             thesis's start on the cell's benchmark path (reference only, not used to \
+             choose). Bold: the point chosen, the best mean selection return over the \
+             vessel's cells. λ in rad/s, Δ in L_pp, κ in m/s; ALOS's γ = R·U/(4Δ²) with \
              U the cruise speed; \"(β subtracted)\": ILOS or ALOS also subtracts the \
              measured sideslip, as plain LOS does (MSS's laws do not).\n"
         );
@@ -282,9 +297,9 @@ impl Report {
         let md = &mut self.sections;
         let _ = writeln!(
             md,
-            "\n### {} — training current: {}; benchmark at {}\n",
+            "\n### {} — cell current: {}; benchmark at {}\n",
             vessels::title(v.vessel),
-            s.current.name(),
+            s.name,
             speeds.join(", ")
         );
         let row = match gain_symbol(law) {

@@ -1,44 +1,35 @@
 use super::*;
-use crate::baselines::{LosPolicy, autopilot, los_autopilot};
-use crate::evaluation::{benchmark_path, eval_env, run_eval, scenario};
-use crate::plan::training_env;
 use crate::tuning::Grid;
 
-fn quick() -> ExperimentConfig {
-    let mut cfg = ExperimentConfig::from_file(&resolve(Path::new(
-        "configs/experiments/straight-line.toml",
+/// The quick straight-line study's plan.
+fn quick() -> Plan {
+    let resolved = crate::study::file::load(&crate::workspace::resolve(&crate::study::shipped(
+        "straight-line",
     )))
-    .expect("shipped config parses");
-    cfg.make_quick();
-    cfg
+    .expect("shipped study parses");
+    let opts = crate::study::plan::PlanOptions {
+        quick: true,
+        ..crate::study::plan::PlanOptions::default()
+    };
+    crate::study::plan::plan(&resolved, &opts).expect("plans")
 }
 
-/// The benchmark score of `tuning` on the Mariner at 0 m/s as the experiment computes
-/// it: an autopilot built (and identified) from the tuning, stepped by `for_env`.
-fn direct(cfg: &ExperimentConfig, tuning: &LosVesselConfig) -> f64 {
-    let env_cfg = training_env(
-        cfg,
-        VesselKind::Mariner,
-        &cfg.train.variants[0],
-        TrainCurrent::None,
-    )
-    .expect("env");
-    let mut env = eval_env(&env_cfg, &benchmark_path(cfg, VesselKind::Mariner)).expect("env");
-    let ap = autopilot(VesselKind::Mariner, tuning, Path::new("test")).expect("autopilot");
-    let mut pol = LosPolicy::for_env(ap, env_cfg.dt);
-    let sc = scenario(cfg, Current::default(), false);
-    run_eval(&mut env, &mut pol, &sc)
-        .expect("eval")
-        .metrics
-        .cumulative_gaussian_reward
+/// The benchmark score of `tuning` from the thesis's start in `cell`, as the study
+/// scores a fixed baseline: an autopilot built (and identified) from the tuning.
+fn direct(plan: &Plan, cell: &Cell, tuning: &LosVesselConfig) -> f64 {
+    let ap = classical(cell, tuning, Path::new("test")).expect("autopilot");
+    let c = Controller::Classical(ap);
+    mean_reward(&score(plan, cell, &c, Set::ThesisStart, &[thesis_episode(cell)]).expect("runs"))
 }
 
 #[test]
-fn shipped_point_scores_what_the_experiment_reports_for_los() {
-    let cfg = quick();
+fn the_shipped_point_scores_what_the_study_scores_for_its_los_row() {
+    let plan = quick();
+    let cell = &plan.cells[0];
+    let eps = cell_episodes(&plan, cell).expect("episodes");
     let shipped = los_config(Path::new(LOS_CONFIG)).expect("los.toml");
-    let ship = vessel_tuning(&shipped, VesselKind::Mariner);
-    let base = identified(VesselKind::Mariner, &ship).expect("identification");
+    let ship = vessel_tuning(&shipped, cell.vessel);
+    let base = identified(cell.vessel, &ship).expect("identification");
     assert!(ship.nomoto.is_none() && base.nomoto.is_some());
     let grid = Grid {
         guidance: GuidanceKind::Los,
@@ -47,47 +38,35 @@ fn shipped_point_scores_what_the_experiment_reports_for_los() {
         gains: &[],
         sideslip: &[],
     };
-    let still = Current::default();
-    let pts = sweep(
-        &cfg,
-        VesselKind::Mariner,
-        TrainCurrent::None,
-        &[still],
-        &base,
-        &grid.points(),
-    )
-    .expect("sweep runs");
+    let pts = sweep(&plan, cell, &eps, &base, &grid.points()).expect("sweep runs");
     assert_eq!(pts.len(), 2);
-    // The shipped tuning's benchmark score, as the tables compute it (identified anew).
-    let env_cfg = training_env(
-        &cfg,
-        VesselKind::Mariner,
-        &cfg.train.variants[0],
-        TrainCurrent::None,
-    )
-    .expect("env");
-    let mut env = eval_env(&env_cfg, &benchmark_path(&cfg, VesselKind::Mariner)).expect("env");
-    let mut los = LosPolicy::new(los_autopilot(VesselKind::Mariner).expect("los"));
-    let table = run_eval(&mut env, &mut los, &scenario(&cfg, still, false)).expect("eval");
-    assert_eq!(
-        pts[0].benchmark,
-        vec![table.metrics.cumulative_gaussian_reward]
-    );
-    // Returns are bounded by one point per step (quick: 200-step validation episodes,
-    // 300 s benchmark), and the tuning matters.
+    // The shipped tuning as the study's fixed LOS row runs it (identified anew).
+    let c = Controller::Classical(classical(cell, &ship, Path::new("test")).expect("los"));
+    let selection = score(&plan, cell, &c, Set::Selection, &eps.selection).expect("runs");
+    assert_eq!(pts[0].validation, mean_reward(&selection));
+    assert_eq!(pts[0].benchmark, vec![direct(&plan, cell, &ship)]);
+    // Returns are bounded by one point per step of the quick episodes, and the tuning
+    // matters.
+    let steps = plan
+        .episodes
+        .report_time_limit
+        .max(plan.episodes.selection_time_limit);
     for p in &pts {
-        assert!(p.validation.is_finite() && p.validation <= 200.0, "{p:?}");
-        assert!((0.0..=301.0).contains(&p.benchmark[0]), "{p:?}");
+        assert!(p.validation.is_finite() && p.validation <= steps, "{p:?}");
+        assert!((0.0..=steps + 1.0).contains(&p.benchmark[0]), "{p:?}");
     }
     assert_ne!(pts[0].validation, pts[1].validation);
 }
 
 /// An ILOS and an ALOS point score what their tuned file, read back and built as the
-/// experiment builds a reference row, scores; and their states matter (they differ
-/// from plain LOS at the same λ and Δ).
+/// study builds a fixed row, scores; and their states matter (they differ from plain
+/// LOS at the same λ and Δ).
 #[test]
 fn tuned_files_say_what_was_scored() {
-    let cfg = quick();
+    let plan = quick();
+    let cell = &plan.cells[0];
+    assert_eq!(cell.vessel, VesselKind::Mariner);
+    let eps = cell_episodes(&plan, cell).expect("episodes");
     let shipped = LosConfig::default();
     let base = identified(VesselKind::Mariner, &shipped.mariner).expect("identification");
     let scale = vessel_scale(VesselKind::Mariner);
@@ -106,29 +85,22 @@ fn tuned_files_say_what_was_scored() {
             gain,
             compensate_sideslip,
         };
-        let p = sweep(
-            &cfg,
-            VesselKind::Mariner,
-            TrainCurrent::None,
-            &[Current::default()],
-            &base,
-            &[at],
-        )
-        .expect("sweep")
-        .remove(0);
+        let p = sweep(&plan, cell, &eps, &base, &[at])
+            .expect("sweep")
+            .remove(0);
         let chosen = Chosen {
             vessel: VesselKind::Mariner,
             scale,
             at,
             config: at.config(&shipped.mariner, scale),
-            validation: vec![(TrainCurrent::None, p.validation)],
-            benchmark: vec![(0.0, p.benchmark[0])],
+            validation: vec![("0 m/s".into(), p.validation)],
+            benchmark: vec![(cell.current.speed, p.benchmark[0])],
         };
         let text = tuned_file("# test\n", &shipped, &[chosen]).expect("file");
         let back = LosConfig::from_toml_str(&text).expect("reads back");
         assert_eq!(back.mariner.guidance, guidance);
         assert_eq!(back.mariner.compensate_sideslip, compensate_sideslip);
-        assert_eq!(direct(&cfg, &back.mariner), p.benchmark[0], "{text}");
+        assert_eq!(direct(&plan, cell, &back.mariner), p.benchmark[0], "{text}");
         scores.push(p.validation);
     }
     assert_ne!(scores[0], scores[1]);

@@ -28,6 +28,14 @@ pub fn file(plan: &Plan, ci: usize) -> PathBuf {
         .join(format!("{}.csv", plan.cells[ci].slug))
 }
 
+/// The held-out score file of cell `ci` ([`super::held_out`]).
+#[must_use]
+pub fn held_out_file(plan: &Plan, ci: usize) -> PathBuf {
+    plan.out
+        .join(SCORES_DIR)
+        .join(format!("{}.held-out.csv", plan.cells[ci].slug))
+}
+
 /// What a cell's scores depend on besides the trained runs (which the study's digest
 /// fixes): the study, its start sets and episode settings, the cell.
 fn key(plan: &Plan, ci: usize) -> String {
@@ -37,12 +45,19 @@ fn key(plan: &Plan, ci: usize) -> String {
     ))
 }
 
-fn number(x: f64) -> String {
+pub(super) fn number(x: f64) -> String {
     // `{:?}` of an f64 is its shortest round-trip form (NaN and ±inf included).
     format!("{x:?}")
 }
 
-fn score_line(out: &mut String, row: usize, seed: &str, set: &str, k: usize, s: &RunScore) {
+pub(super) fn score_line(
+    out: &mut String,
+    row: usize,
+    seed: &str,
+    set: &str,
+    k: usize,
+    s: &RunScore,
+) {
     let _ = writeln!(
         out,
         "{row},{seed},{set},{k},{},{},{},{},{}",
@@ -91,7 +106,7 @@ pub fn write(plan: &Plan, ci: usize, rows: &[Vec<SeedRuns>]) -> Result<()> {
     crate::report::write_text(&path, &text)
 }
 
-fn parse_score(fields: &[&str]) -> Option<RunScore> {
+pub(super) fn parse_score(fields: &[&str]) -> Option<RunScore> {
     let f = |i: usize| fields.get(i)?.parse::<f64>().ok();
     Some(RunScore {
         reward: f(4)?,

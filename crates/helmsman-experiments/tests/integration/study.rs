@@ -1,8 +1,9 @@
 //! Every shipped study end to end in its `--quick` form: tune, train, score, report; for
-//! straight-line, a second run (one cell's kept scores lost, the other's damaged) reuses
-//! the tunings and runs, scores both cells again and writes every file byte for byte
-//! the same, a third reuses kept scores as they stand, and a re-score on another report seed trains nothing and keeps the
-//! selection.
+//! straight-line, a second run (one cell's kept scores and held-out scores lost, the
+//! other's damaged) reuses the tunings and runs, scores both cells again and writes every
+//! file byte for byte the same, a third and a fourth reuse kept scores and held-out
+//! scores as they stand, and a re-score on another report seed trains nothing and keeps
+//! the selection.
 
 use helmsman_experiments::study::{self, file, plan};
 use helmsman_experiments::workspace::resolve;
@@ -17,6 +18,28 @@ fn quick(name: &str, report_seed: Option<u64>) -> plan::Plan {
         out: Some(out),
     };
     plan::plan(&r, &opts).expect("plans")
+}
+
+/// A kept score file with the reward of its first line that `pick` picks set to 12345.5
+/// and its digest made to match.
+fn forge(text: &str, pick: impl Fn(&str) -> bool) -> String {
+    let (head, body) = text.split_at(text.find("row,seed").expect("body"));
+    let line = body.lines().find(|l| pick(l)).expect("a line");
+    let mut fields: Vec<&str> = line.split(',').collect();
+    fields[4] = "12345.5";
+    let forged_body = body.replacen(line, &fields.join(","), 1);
+    let head = head
+        .lines()
+        .map(|l| {
+            if l.starts_with("digest = ") {
+                format!("digest = {}", file::digest(&forged_body))
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    format!("{head}\n{forged_body}")
 }
 
 fn read_md(p: &helmsman_experiments::study::plan::Plan) -> String {
@@ -138,6 +161,19 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
             format!("{}0,-,report,0,1,1,1,1,1\n", kept_text[1]),
         )
         .expect("damage");
+        // The same for the kept held-out scores.
+        let held_out_csv =
+            std::fs::read_to_string(p.out.join("held-out.csv")).expect("held-out.csv");
+        let ho: Vec<std::path::PathBuf> = (0..p.cells.len())
+            .map(|ci| study::scores::held_out_file(&p, ci))
+            .collect();
+        let ho_text: Vec<String> = ho
+            .iter()
+            .map(|f| std::fs::read_to_string(f).expect("a held-out score file per cell"))
+            .collect();
+        std::fs::remove_file(&ho[0]).expect("remove");
+        std::fs::write(&ho[1], format!("{}1,-,held-out,0,1,1,1,1,1\n", ho_text[1]))
+            .expect("damage");
         // A report with one file from another writing (here: edited) is no report, and
         // neither is one whose manifest a kill did not let it write.
         std::fs::write(p.out.join("verdict.md"), format!("{md}\nedited\n")).expect("edit");
@@ -166,31 +202,17 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
         let read = |f: &str| std::fs::read_to_string(p.out.join(f)).expect("result file");
         assert_eq!(read("verdict.csv"), csv);
         assert_eq!(read("runs.csv"), runs_csv);
-        for (f, t) in kept.iter().zip(&kept_text) {
+        for (f, t) in kept.iter().zip(&kept_text).chain(ho.iter().zip(&ho_text)) {
             assert_eq!(&std::fs::read_to_string(f).expect("rewritten"), t);
         }
+        assert_eq!(read("held-out.csv"), held_out_csv);
         // A score file whose key and digest match is reused as it stands, not scored
         // again: a changed number (its digest made to match) shows in runs.csv.
-        let (head, body) = kept_text[0].split_at(kept_text[0].find("row,seed").expect("body"));
-        let line = body
-            .lines()
-            .find(|l| l.starts_with("0,-,report,0,"))
-            .expect("a line");
-        let mut fields: Vec<&str> = line.split(',').collect();
-        fields[4] = "12345.5";
-        let forged_body = body.replacen(line, &fields.join(","), 1);
-        let head = head
-            .lines()
-            .map(|l| {
-                if l.starts_with("digest = ") {
-                    format!("digest = {}", file::digest(&forged_body))
-                } else {
-                    l.to_owned()
-                }
-            })
-            .collect::<Vec<_>>()
-            .join("\n");
-        std::fs::write(&kept[0], format!("{head}\n{forged_body}")).expect("forge");
+        std::fs::write(
+            &kept[0],
+            forge(&kept_text[0], |l| l.starts_with("0,-,report,0,")),
+        )
+        .expect("forge");
         study::run(&p, false).expect("third run");
         let forged_runs = read("runs.csv");
         assert!(
@@ -199,6 +221,17 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
         );
         assert!(!runs_csv.contains("12345.5"));
         std::fs::write(&kept[0], &kept_text[0]).expect("restore");
+        // So are kept held-out scores: a forged start (its digest made to match) moves the
+        // cell's held-out means.
+        std::fs::write(&ho[1], forge(&ho_text[1], |l| l.contains(",-,held-out,0,")))
+            .expect("forge");
+        study::run(&p, false).expect("fourth run");
+        assert_ne!(
+            read("held-out.csv"),
+            held_out_csv,
+            "the kept held-out scores were not reused"
+        );
+        std::fs::write(&ho[1], &ho_text[1]).expect("restore");
 
         // Another report seed re-scores the same runs on other starts.
         let mut other = quick(&name, Some(123_456_789));

@@ -119,6 +119,17 @@ pub enum RlError {
         /// What is wrong.
         reason: &'static str,
     },
+    /// The allocator refused the storage (an address-space or memory limit): nothing was
+    /// allocated.
+    #[error(
+        "cannot allocate {what}: {bytes} bytes refused by the allocator (a memory or address-space limit)"
+    )]
+    OutOfMemory {
+        /// What was being allocated.
+        what: &'static str,
+        /// Bytes asked for.
+        bytes: usize,
+    },
     /// A replay buffer file's header does not describe a consistent ring.
     #[error(
         "bad serialised data: replay buffer: inconsistent header (capacity {capacity}, len {len}, next {next})"

@@ -118,12 +118,24 @@ fn finite_f32(what: &'static str, values: &[f64], out: &mut [f32]) -> Result<(),
     Ok(())
 }
 
+/// `n` default values, allocated fallibly: [`RlError::OutOfMemory`] naming `what` when
+/// the allocator refuses (an address-space limit makes `vec!` abort the process instead).
+fn zeroed<T: Clone + Default>(what: &'static str, n: usize) -> Result<Vec<T>, RlError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| RlError::OutOfMemory {
+        what,
+        bytes: n.saturating_mul(std::mem::size_of::<T>()),
+    })?;
+    v.resize(n, T::default());
+    Ok(v)
+}
+
 impl ReplayBuffer {
     /// Allocates a buffer for `capacity` transitions of the given widths; `seed` seeds the sampler.
     ///
     /// # Errors
     /// [`RlError::OutOfRange`] or [`RlError::Invalid`] if `capacity`, `obs_dim` or `action_dim` is zero or the
-    /// storage size overflows.
+    /// storage size overflows; [`RlError::OutOfMemory`] if the allocator refuses the storage.
     pub fn new(
         capacity: usize,
         obs_dim: usize,
@@ -155,13 +167,13 @@ impl ReplayBuffer {
             capacity,
             obs_dim,
             action_dim,
-            obs: vec![0.0; n_obs],
-            actions: vec![0.0; n_act],
-            rewards: vec![0.0; capacity],
-            next_obs: vec![0.0; n_obs],
-            terminated: vec![false; capacity],
-            truncated: vec![false; capacity],
-            demonstration: vec![false; capacity],
+            obs: zeroed("replay buffer observations", n_obs)?,
+            actions: zeroed("replay buffer actions", n_act)?,
+            rewards: zeroed("replay buffer rewards", capacity)?,
+            next_obs: zeroed("replay buffer next observations", n_obs)?,
+            terminated: zeroed("replay buffer flags", capacity)?,
+            truncated: zeroed("replay buffer flags", capacity)?,
+            demonstration: zeroed("replay buffer flags", capacity)?,
             len: 0,
             next: 0,
             pushed: 0,
@@ -424,7 +436,7 @@ impl ReplayBuffer {
         r.f32s(&mut buf.actions[..len * action_dim])?;
         r.f32s(&mut buf.rewards[..len])?;
         r.f32s(&mut buf.next_obs[..len * obs_dim])?;
-        let mut flags = vec![0u8; len];
+        let mut flags = zeroed("replay buffer flags", len)?;
         r.take(&mut flags)?;
         for (i, f) in flags.iter().enumerate() {
             if *f > 7 {

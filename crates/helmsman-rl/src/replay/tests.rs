@@ -249,3 +249,26 @@ fn zero_sizes_name_the_field_and_range() {
     );
     assert!(err.to_string().contains("obs_dim = 0"), "{err}");
 }
+
+#[test]
+fn storage_the_allocator_refuses_is_an_error_not_an_abort() {
+    // 2⁶⁰ observations of one f32: no overflow in the size, but no machine has 4 EiB.
+    let e = ReplayBuffer::new(1 << 60, 1, 1, 0).expect_err("refused");
+    assert!(
+        matches!(
+            e,
+            RlError::OutOfMemory {
+                what: "replay buffer observations",
+                bytes
+            } if bytes == 4 << 60
+        ),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string()
+            .contains("cannot allocate replay buffer observations")
+    );
+    // A buffer the allocator grants is zeroed as before.
+    let b = ReplayBuffer::new(3, 2, 1, 0).expect("small");
+    assert_eq!((b.capacity(), b.len()), (3, 0));
+}

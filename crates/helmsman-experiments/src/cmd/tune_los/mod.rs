@@ -178,9 +178,12 @@ fn sweep_vessel(
         let law = points[0].guidance;
         let block = format!("{}-{}", law_name(law), cell.slug);
         let key = crate::study::file::digest(&format!(
-            "{}\n{}\n{}\n{:?}\n{points:?}",
+            "{}\n{}\n{:?}\n{:?}\n{}\n{}\n{:?}\n{points:?}",
             env!("CARGO_PKG_VERSION"),
             plan.digest,
+            plan.sets,
+            plan.episodes,
+            plan.quick,
             cell.slug,
             v.base,
         ));

@@ -1,10 +1,10 @@
 //! The sweeps an interrupted `helmsman tune-los` had finished, kept so that the same
 //! command run again resumes with the sweeps still to do.
 //!
-//! Each finished sweep (one law, vessel and training current) is written atomically to
-//! `.<out>.helmsman-partial/<law>-<vessel>-<current>.csv`, beside the result folder
-//! `<out>`, under a key: the digest of everything the sweep's numbers depend on (the
-//! experiment, the identified base tuning, the grid's points, the evaluation conditions).
+//! Each finished sweep (one law in one cell of the study) is written atomically to
+//! `.<out>.helmsman-partial/<law>-<cell>.csv`, beside the result folder `<out>`, under a
+//! key: the digest of everything the sweep's numbers depend on (the version, the study's
+//! digest, the cell, the identified base tuning, the grid's points).
 //! A rerun takes a kept sweep only when its key is the one it would compute and its
 //! rows are as many as the grid's points, each number read back to the same bits
 //! (shortest round-trip text); anything else is swept again. The folder is removed once

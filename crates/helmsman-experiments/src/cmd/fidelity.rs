@@ -84,13 +84,24 @@ pub fn run(a: FidelityArgs) -> Result<()> {
         Named::Thesis => Variant::THESIS_SETTINGS,
     });
     super::output_folder(&out)?;
+    crate::interrupt::install()?;
+    let kept = crate::fidelity::kept::KeptRuns::of(&out);
+    if kept.count() > 0 {
+        eprintln!(
+            "fidelity: {} finished benchmark run(s) kept by an interrupted run are reused",
+            kept.count()
+        );
+    }
     let variants = match only {
         Some(v) => vec![v],
         None => Variant::all(),
     };
     let started = std::time::Instant::now();
-    let ranked = search(&variants, threads as usize, 25, &limits)?;
+    // A progress line every 25 benchmark runs, or every run for a single variant's 12.
+    let every = if variants.len() == 1 { 1 } else { 25 };
+    let ranked = search(&variants, threads as usize, every, &limits, Some(&kept))?;
     write_all(&out, &ranked, top as usize, &NAMED)?;
+    kept.clear()?;
     println!(
         "fidelity: {} variants scored in {:.0} s; results in {}",
         ranked.len(),

@@ -17,6 +17,7 @@
 //! assert_eq!(CELLS[0].thesis(), 1885.0); // Table 4, Mariner, no current
 //! ```
 
+pub mod kept;
 pub mod rank;
 pub mod report;
 pub mod simulate;
@@ -178,6 +179,17 @@ pub enum FidelityError {
     /// A results file could not be written.
     #[error("results")]
     Write(#[source] Box<crate::Error>),
+    /// Stopped by a request (Ctrl-C, SIGTERM) before every run was done.
+    #[error(
+        "interrupted: {kept} finished benchmark run(s) kept in {}; run the same command again to resume",
+        dir.display()
+    )]
+    Interrupted {
+        /// Runs kept.
+        kept: usize,
+        /// Where.
+        dir: std::path::PathBuf,
+    },
 }
 
 /// What failed inside one benchmark run.
@@ -212,7 +224,8 @@ pub enum RunError {
 /// Scores every variant of `variants` in the twelve cells, one benchmark run per
 /// distinct [`simulate::SimKey`], `threads` runs at a time (progress on stderr every
 /// `progress_every` runs, 0 for none); `limits_of` gives each table's step budgets (the
-/// search's are [`simulate::limits`]). Returns the variants best first ([`rank::rank`]).
+/// search's are [`simulate::limits`]); with `kept`, finished runs are kept and taken from
+/// it ([`simulate::run_all`]). Returns the variants best first ([`rank::rank`]).
 ///
 /// # Errors
 /// [`FidelityError`] for a tuning that cannot be built or a run that fails.
@@ -221,6 +234,7 @@ pub fn search(
     threads: usize,
     progress_every: usize,
     limits_of: &(dyn Fn(Table) -> [usize; 3] + Sync),
+    kept: Option<&kept::KeptRuns>,
 ) -> Result<Vec<rank::Assessed>, FidelityError> {
     use std::collections::BTreeSet;
     let keys: BTreeSet<simulate::SimKey> = variants
@@ -248,7 +262,14 @@ pub fn search(
             order.len()
         );
     }
-    let runs = simulate::run_all(&order, &autopilots, threads, progress_every, limits_of)?;
+    let runs = simulate::run_all(
+        &order,
+        &autopilots,
+        threads,
+        progress_every,
+        limits_of,
+        kept,
+    )?;
     let mut out: Vec<rank::Assessed> = variants
         .iter()
         .map(|v| {

@@ -452,17 +452,27 @@ pub fn simulate(
     }
 }
 
+/// Finished runs between two writes of the kept runs.
+pub const KEEP_EVERY: usize = 25;
+
 /// Runs every key once, `threads` at a time, printing a progress line to stderr every
 /// `progress_every` runs (0: never). The result follows the order of `keys`.
 ///
+/// With `kept`, a run it holds is taken from it, every finished run is kept in it
+/// (written every [`KEEP_EVERY`] runs), and a stop request (Ctrl-C) lets the running
+/// runs finish, starts no other, writes the kept runs and returns
+/// [`FidelityError::Interrupted`].
+///
 /// # Errors
-/// [`FidelityError::Run`] for the first run that failed (in the order of `keys`).
+/// [`FidelityError::Run`] for the first run that failed (in the order of `keys`);
+/// [`FidelityError::Interrupted`] when stopped.
 pub fn run_all(
     keys: &[SimKey],
     autopilots: &Autopilots,
     threads: usize,
     progress_every: usize,
     limits_of: &(dyn Fn(Table) -> [usize; 3] + Sync),
+    kept: Option<&super::kept::KeptRuns>,
 ) -> Result<Vec<RunScores>, FidelityError> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
@@ -475,17 +485,34 @@ pub fn run_all(
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(key) = keys.get(i) else { break };
-                    let res = match autopilots.get(key.tuning, key.cell.vessel) {
-                        Some(ap) => simulate(key, ap, limits_of(key.cell.table)),
-                        None => Err(RunError::NoAutopilot {
-                            tuning: key.tuning.name(),
-                            vessel: key.cell.vessel.name(),
-                        }),
+                    let limits = limits_of(key.cell.table);
+                    let name = super::kept::name(key, limits);
+                    let res = if let Some(r) = kept.and_then(|k| k.get(&name)) {
+                        Ok(r)
+                    } else if crate::interrupt::requested() {
+                        continue; // stopped: the runs not started stay undone
+                    } else {
+                        match autopilots.get(key.tuning, key.cell.vessel) {
+                            Some(ap) => simulate(key, ap, limits),
+                            None => Err(RunError::NoAutopilot {
+                                tuning: key.tuning.name(),
+                                vessel: key.cell.vessel.name(),
+                            }),
+                        }
                     };
+                    if let (Some(k), Ok(r)) = (kept, &res) {
+                        k.put(name, *r);
+                    }
                     if let Ok(mut r) = results.lock() {
                         r[i] = Some(res);
                     }
                     let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if let Some(k) = kept
+                        && d.is_multiple_of(KEEP_EVERY)
+                        && let Err(e) = k.save()
+                    {
+                        eprintln!("fidelity: could not keep the finished runs: {e}");
+                    }
                     if progress_every > 0 && (d.is_multiple_of(progress_every) || d == keys.len()) {
                         eprintln!(
                             "fidelity: {d}/{} benchmark runs ({:.0} %), {:.0} s",
@@ -501,6 +528,16 @@ pub fn run_all(
     let results = results
         .into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(k) = kept
+        && results.iter().any(Option::is_none)
+        && crate::interrupt::requested()
+    {
+        k.save().map_err(|e| FidelityError::Write(Box::new(e)))?;
+        return Err(FidelityError::Interrupted {
+            kept: k.count(),
+            dir: k.dir().to_path_buf(),
+        });
+    }
     keys.iter()
         .zip(results)
         .map(|(key, r)| {

@@ -1,7 +1,7 @@
 //! Adam (Kingma & Ba) over one flat parameter tensor, with its state owned here so that
 //! checkpoints carry the moments and the step count and resume exactly.
 
-use tch::Tensor;
+use tch::{TchError, Tensor};
 
 use crate::rows::Rows;
 
@@ -33,13 +33,15 @@ pub struct AdamParams {
 
 impl Adam {
     /// Zero moments shaped like `params`.
-    #[must_use]
-    pub fn new(params: &Tensor) -> Self {
-        Self {
-            m: params.detach().zeros_like(),
-            v: params.detach().zeros_like(),
+    ///
+    /// # Errors
+    /// libtorch's, for an allocation that fails.
+    pub fn new(params: &Tensor) -> Result<Self, TchError> {
+        Ok(Self {
+            m: params.f_detach()?.f_zeros_like()?,
+            v: params.f_detach()?.f_zeros_like()?,
             step: 0,
-        }
+        })
     }
 
     /// One step `θ ← θ − α·m̂/(sqrt(v̂) + ε)` with `m̂ = m/(1 − β₁ᵗ)`, `v̂ = v/(1 − β₂ᵗ)`,
@@ -47,14 +49,23 @@ impl Adam {
     /// `θ ← θ + m / ((sqrt(v) + ε·sqrt(1 − β₂ᵗ)) / s)`, `s = −α·sqrt(1 − β₂ᵗ)/(1 − β₁ᵗ)`, the
     /// same quantity in fewer passes over the parameters, with `v` kept out of the
     /// subnormal floats (see `moments_step`).
-    pub fn step(&mut self, params: &mut Tensor, grad: &Tensor, p: &AdamParams) {
+    ///
+    /// # Errors
+    /// libtorch's, for a gradient of another shape or an allocation that fails (the
+    /// parameters and moments may then be partly stepped).
+    pub fn step(
+        &mut self,
+        params: &mut Tensor,
+        grad: &Tensor,
+        p: &AdamParams,
+    ) -> Result<(), TchError> {
         tch::no_grad(|| {
             self.step += 1;
             let c = Coefficients::new(p.beta1, p.beta2, p.eps, self.step);
             let wd = Rows::Uniform(p.weight_decay);
             let step = Rows::Uniform(c.step_factor(p.lr));
-            moments_step(params, grad, (&mut self.m, &mut self.v), &c, (&wd, &step));
-        });
+            moments_step(params, grad, (&mut self.m, &mut self.v), &c, (&wd, &step))
+        })
     }
 }
 
@@ -108,13 +119,13 @@ fn moments_step(
     (m, v): (&mut Tensor, &mut Tensor),
     c: &Coefficients,
     (wd, step): (&Rows, &Rows),
-) {
+) -> Result<(), TchError> {
     let g = if wd.is_zero() {
         g.shallow_clone()
     } else {
-        g + wd.mul(theta)
+        g.f_add(&wd.mul(theta)?)?
     };
-    let _ = m.lerp_(&g, 1.0 - c.beta1);
+    let _ = m.f_lerp_(&g, 1.0 - c.beta1)?;
     // A parameter whose gradient stays zero (a dead ReLU unit's weights) has its moments
     // decay into the subnormal floats, where m even gets stuck (0.9 of a few subnormal
     // steps rounds back to itself) and v stays for thousands of steps; arithmetic on
@@ -124,15 +135,16 @@ fn moments_step(
     // decaying m ends a few grid steps above zero, normal) and v moves towards g² floored
     // at 1e-30 (so neither g² nor v is subnormal; the square root of the floor, 1e-15, is
     // negligible against ε).
-    let _ = m.g_add_scalar_(M_FLUSH);
-    let _ = m.g_sub_scalar_(M_FLUSH);
-    let mut g2 = g.square();
-    let _ = g2.clamp_min_(V_FLOOR);
-    let _ = v.lerp_(&g2, 1.0 - c.beta2);
-    let mut denom = v.sqrt();
-    let _ = denom.g_add_scalar_(c.eps);
-    let denom = step.divide(&denom);
-    let _ = theta.addcdiv_(m, &denom);
+    let _ = m.f_add_scalar_(M_FLUSH)?;
+    let _ = m.f_sub_scalar_(M_FLUSH)?;
+    let mut g2 = g.f_square()?;
+    let _ = g2.f_clamp_min_(V_FLOOR)?;
+    let _ = v.f_lerp_(&g2, 1.0 - c.beta2)?;
+    let mut denom = v.f_sqrt()?;
+    let _ = denom.f_add_scalar_(c.eps)?;
+    let denom = step.divide(&denom)?;
+    let _ = theta.f_addcdiv_(m, &denom)?;
+    Ok(())
 }
 
 /// Adam hyper-parameters for stacked parameters `[R, N]`: learning rate and weight decay
@@ -165,19 +177,22 @@ impl Adam {
     /// to chunks of each block in turn so that each chunk's passes run in cache instead of
     /// streaming the whole population's state through memory once per pass; no flat
     /// gradient is assembled.
+    ///
+    /// # Errors
+    /// As [`Adam::step`].
     pub fn step_blocks(
         &mut self,
         params: &mut Tensor,
         layout: &crate::net::Layout,
         grads: &[Tensor],
         p: &RowAdamParams<'_>,
-    ) {
+    ) -> Result<(), TchError> {
         tch::no_grad(|| {
             self.step += 1;
             let c = Coefficients::new(p.beta1, p.beta2, p.eps, self.step);
-            let step = p.lr.map(|lr| c.step_factor(lr), params.device());
+            let step = p.lr.map(|lr| c.step_factor(lr), params.device())?;
             let views = |t: &Tensor| crate::stacked::views(layout, t);
-            let (pv, mv, vv) = (views(params), views(&self.m), views(&self.v));
+            let (pv, mv, vv) = (views(params)?, views(&self.m)?, views(&self.v)?);
             for (((theta, g), m), v) in pv.iter().zip(grads).zip(&mv).zip(&vv) {
                 let size = theta.size();
                 let per_row: i64 = size.iter().skip(2).product::<i64>() * size[0];
@@ -188,23 +203,24 @@ impl Adam {
                     let k = len.min(n - start);
                     let part = |t: &Tensor| {
                         if t.dim() < 2 {
-                            t.shallow_clone()
+                            Ok(t.shallow_clone())
                         } else {
-                            t.narrow(1, start, k)
+                            t.f_narrow(1, start, k)
                         }
                     };
-                    let (mut tc, mut mc, mut vc) = (part(theta), part(m), part(v));
+                    let (mut tc, mut mc, mut vc) = (part(theta)?, part(m)?, part(v)?);
                     moments_step(
                         &mut tc,
-                        &part(g),
+                        &part(g)?,
                         (&mut mc, &mut vc),
                         &c,
                         (p.weight_decay, &step),
-                    );
+                    )?;
                     start += k;
                 }
             }
-        });
+            Ok(())
+        })
     }
 }
 
@@ -223,11 +239,12 @@ mod tests {
             weight_decay: 0.01,
         };
         let mut theta = Tensor::from_slice(&[1.0f32, -2.0, 0.5]);
-        let mut adam = Adam::new(&theta);
+        let mut adam = Adam::new(&theta).expect("moments");
         let (mut rt, mut rm, mut rv) = ([1.0f64, -2.0, 0.5], [0.0f64; 3], [0.0f64; 3]);
         let grads = [[0.3f32, -0.1, 0.0], [0.2, 0.4, -1.0], [-0.5, 0.1, 2.0]];
         for (k, g) in grads.iter().enumerate() {
-            adam.step(&mut theta, &Tensor::from_slice(g), &p);
+            adam.step(&mut theta, &Tensor::from_slice(g), &p)
+                .expect("step");
             let t = (k + 1) as i32;
             for i in 0..3 {
                 let gi = f64::from(g[i]) + 0.01 * rt[i];
@@ -262,12 +279,13 @@ mod tests {
             weight_decay: 0.0,
         };
         let mut theta = Tensor::from_slice(&[0.5f32, 0.5]);
-        let mut adam = Adam::new(&theta);
-        adam.step(&mut theta, &Tensor::from_slice(&[1e-12f32, 1.0]), &p);
+        let mut adam = Adam::new(&theta).expect("moments");
+        adam.step(&mut theta, &Tensor::from_slice(&[1e-12f32, 1.0]), &p)
+            .expect("step");
         let zero = Tensor::from_slice(&[0.0f32, 0.0]);
         // without the floor, v = 1e-24·0.001·0.999ⁿ is subnormal from n ≈ 41 000 on
         for _ in 0..50_000 {
-            adam.step(&mut theta, &zero, &p);
+            adam.step(&mut theta, &zero, &p).expect("step");
         }
         let v = Vec::<f32>::try_from(&adam.v).unwrap();
         assert!(v.iter().all(|x| x.is_normal()), "{v:?}");
@@ -281,7 +299,7 @@ mod tests {
             "{m:?}"
         );
         let before = Vec::<f32>::try_from(&theta).unwrap();
-        adam.step(&mut theta, &zero, &p);
+        adam.step(&mut theta, &zero, &p).expect("step");
         assert_eq!(Vec::<f32>::try_from(&theta).unwrap(), before);
     }
 
@@ -294,16 +312,16 @@ mod tests {
         let layout = Layout::new(NetKind::Actor, 3, 1, [5, 4], 3e-3);
         let n = layout.numel() as i64;
         let (lr, wd) = (
-            Rows::new(vec![0.1, 0.02], dev),
-            Rows::new(vec![0.0, 0.5], dev),
+            Rows::new(vec![0.1, 0.02], dev).expect("rows"),
+            Rows::new(vec![0.0, 0.5], dev).expect("rows"),
         );
         let mut theta = Tensor::randn([2, n], (tch::Kind::Float, dev));
-        let mut adam = Adam::new(&theta);
+        let mut adam = Adam::new(&theta).expect("moments");
         let mut rows: Vec<(Tensor, Adam, f64, f64)> = [(0, 0.1, 0.0), (1, 0.02, 0.5)]
             .into_iter()
             .map(|(r, lr, wd)| {
                 let t = theta.get(r).copy();
-                let a = Adam::new(&t);
+                let a = Adam::new(&t).expect("moments");
                 (t, a, lr, wd)
             })
             .collect();
@@ -311,6 +329,7 @@ mod tests {
             let flat = Tensor::randn([2, n], (tch::Kind::Float, dev));
             // per-block gradients, the weights' in transposed strides as backward gives them
             let grads: Vec<Tensor> = crate::stacked::views(&layout, &flat)
+                .expect("views")
                 .into_iter()
                 .map(|g| {
                     if g.dim() == 3 {
@@ -327,7 +346,8 @@ mod tests {
                 beta2: 0.999,
                 eps: 1e-8,
             };
-            adam.step_blocks(&mut theta, &layout, &grads, &p);
+            adam.step_blocks(&mut theta, &layout, &grads, &p)
+                .expect("step");
             for (r, (t, a, lr, wd)) in rows.iter_mut().enumerate() {
                 let q = AdamParams {
                     lr: *lr,
@@ -336,7 +356,7 @@ mod tests {
                     eps: 1e-8,
                     weight_decay: *wd,
                 };
-                a.step(t, &flat.get(r as i64), &q);
+                a.step(t, &flat.get(r as i64), &q).expect("step");
             }
         }
         for (r, (t, _, _, _)) in rows.iter().enumerate() {
@@ -349,6 +369,9 @@ mod tests {
                 .fold(0.0f32, f32::max);
             assert!(worst < 1e-6, "row {r}: {worst}");
         }
-        assert!(matches!(Rows::new(vec![3.0, 3.0], dev), Rows::Uniform(3.0)));
+        assert!(matches!(
+            Rows::new(vec![3.0, 3.0], dev).expect("rows"),
+            Rows::Uniform(3.0)
+        ));
     }
 }

@@ -5,12 +5,12 @@ use helmsman_rl::rng::seeded_rng;
 use helmsman_rl::{Batch, Exploration, ReplayBuffer, RlError, UpdateStats};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
-use tch::{Device, Kind, Tensor};
+use tch::{Device, Kind, TchError, Tensor};
 
-use crate::DdpgError;
 use crate::adam::{Adam, AdamParams};
 use crate::config::{DdpgConfig, DeviceRequest, Td3Config};
 use crate::net::{Layout, NetKind, param_tensor, soft_update};
+use crate::{DdpgError, TorchStep};
 
 mod rl_agent;
 
@@ -85,7 +85,8 @@ impl DdpgAgent {
     /// [`DdpgError::OutOfRange`] for zero `obs_dim`; [`DdpgError::ActionBoundsLength`] or
     /// [`DdpgError::ActionBound`] for action bounds that are not finite with `low < high`;
     /// [`DdpgError::Memory`] for an agent above the memory limit
-    /// ([`DdpgConfig::check_memory`]).
+    /// ([`DdpgConfig::check_memory`]); [`DdpgError::Torch`] naming the network whose
+    /// allocation libtorch could not make.
     pub fn new(
         config: DdpgConfig,
         obs_dim: usize,
@@ -117,20 +118,26 @@ impl DdpgAgent {
         let a0 = actor_layout.init(&mut rng);
         let c0 = critic_layout.init(&mut rng);
         // Drawn after the first critic, so that plain DDPG initialises as before.
-        let twin = config.td3.as_ref().map(|_| {
-            let c1 = critic_layout.init(&mut rng);
-            let critic = param_tensor(&c1, device);
-            TwinCritic {
-                adam: Adam::new(&critic),
-                target: param_tensor(&c1, device).set_requires_grad(false),
-                critic,
+        let twin = match config.td3 {
+            Some(_) => {
+                let c1 = critic_layout.init(&mut rng);
+                let step = "building the second critic";
+                let critic = param_tensor(&c1, device).at(step)?;
+                Some(TwinCritic {
+                    adam: Adam::new(&critic).at(step)?,
+                    target: target_tensor(&c1, device).at(step)?,
+                    critic,
+                })
             }
-        });
+            None => None,
+        };
         let target_rng = seeded_rng(config.seed, TARGET_NOISE_SALT);
-        let actor = param_tensor(&a0, device);
-        let critic = param_tensor(&c0, device);
-        let actor_target = param_tensor(&a0, device).set_requires_grad(false);
-        let critic_target = param_tensor(&c0, device).set_requires_grad(false);
+        let actor = param_tensor(&a0, device).at("building the actor")?;
+        let critic = param_tensor(&c0, device).at("building the critic")?;
+        let actor_target = target_tensor(&a0, device).at("building the target networks")?;
+        let critic_target = target_tensor(&c0, device).at("building the target networks")?;
+        let actor_adam = Adam::new(&actor).at("building the optimiser state")?;
+        let critic_adam = Adam::new(&critic).at("building the optimiser state")?;
         let replay = ReplayBuffer::new(config.replay_capacity, obs_dim, action_dim, config.seed)?;
         let exploration = Exploration::new(
             config.noise.clone(),
@@ -139,8 +146,8 @@ impl DdpgAgent {
             config.seed,
         )?;
         Ok(Self {
-            actor_adam: Adam::new(&actor),
-            critic_adam: Adam::new(&critic),
+            actor_adam,
+            critic_adam,
             config,
             obs_dim,
             action_low: low,
@@ -270,15 +277,13 @@ impl DdpgAgent {
         let x: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
         let u: Vec<f32> = self.to_norm(action).iter().map(|&v| v as f32).collect();
         let q = tch::no_grad(|| {
-            let x = Tensor::from_slice(&x)
-                .to_device(self.device)
-                .view([1, self.obs_dim as i64]);
-            let u = Tensor::from_slice(&u)
-                .to_device(self.device)
-                .view([1, self.action_dim() as i64]);
-            self.critic_layout.critic(&self.critic, &x, &u)
+            let x = rows_tensor(&x, 1, self.obs_dim, self.device)?;
+            let u = rows_tensor(&u, 1, self.action_dim(), self.device)?;
+            self.critic_layout
+                .critic(&self.critic, &x, &u)?
+                .f_double_value(&[0, 0])
         });
-        Ok(q.double_value(&[0, 0]))
+        q.at("evaluating the critic")
     }
 
     /// The greedy action π(x) in physical units.
@@ -292,18 +297,24 @@ impl DdpgAgent {
     /// `y = r + γ·(1 − terminated)·Q'(x', π'(x'))` from the target networks, without
     /// gradients. With TD3, `π'(x')` gets the clipped noise `eps` (then is clipped to the
     /// box) and `Q'` is the smaller of the two target critics.
-    fn targets(&self, r: &Tensor, x2: &Tensor, term: &Tensor, eps: Option<&Tensor>) -> Tensor {
+    fn targets(
+        &self,
+        r: &Tensor,
+        x2: &Tensor,
+        term: &Tensor,
+        eps: Option<&Tensor>,
+    ) -> Result<Tensor, TchError> {
         tch::no_grad(|| {
-            let mut u2 = self.actor_layout.actor(&self.actor_target, x2);
+            let mut u2 = self.actor_layout.actor(&self.actor_target, x2)?;
             if let Some(e) = eps {
-                u2 = (u2 + e).clamp(-1.0, 1.0);
+                u2 = u2.f_add(e)?.f_clamp(-1.0, 1.0)?;
             }
-            let mut q2 = self.critic_layout.critic(&self.critic_target, x2, &u2);
+            let mut q2 = self.critic_layout.critic(&self.critic_target, x2, &u2)?;
             if let Some(t) = &self.twin {
-                q2 = q2.minimum(&self.critic_layout.critic(&t.target, x2, &u2));
+                q2 = q2.f_minimum(&self.critic_layout.critic(&t.target, x2, &u2)?)?;
             }
-            let not_done = term.neg() + 1.0;
-            r + q2 * not_done * self.config.gamma
+            let not_done = term.f_neg()?.f_add_scalar(1.0)?;
+            r.f_add(&q2.f_mul(&not_done)?.f_mul_scalar(self.config.gamma)?)
         })
     }
 
@@ -315,9 +326,9 @@ impl DdpgAgent {
     /// A batch whose widths do not fit the agent.
     pub fn td_targets(&self, batch: &Batch) -> Result<Vec<f32>, DdpgError> {
         self.check_batch(batch)?;
-        let (n, od) = (batch.size as i64, self.obs_dim as i64);
+        let (n, od) = (batch.size, self.obs_dim);
         let dev = self.device;
-        let t = |v: &[f32], cols: i64| Tensor::from_slice(v).to_device(dev).view([n, cols]);
+        let t = |v: &[f32], cols: usize| rows_tensor(v, n, cols, dev).at(MINIBATCH);
         let mut rng = self.target_rng.clone();
         let eps = target_noise(
             self.config.td3.as_ref(),
@@ -325,13 +336,17 @@ impl DdpgAgent {
             batch.size,
             self.action_dim(),
             dev,
-        );
-        Ok(to_vec(&self.targets(
-            &t(&batch.rewards, 1),
-            &t(&batch.next_obs, od),
-            &t(&batch.terminated, 1),
-            eps.as_ref(),
-        )))
+        )
+        .at(MINIBATCH)?;
+        let y = self
+            .targets(
+                &t(&batch.rewards, 1)?,
+                &t(&batch.next_obs, od)?,
+                &t(&batch.terminated, 1)?,
+                eps.as_ref(),
+            )
+            .at(TARGETS)?;
+        try_to_vec(&y).at(TARGETS)
     }
 
     fn check_batch(&self, batch: &Batch) -> Result<(), DdpgError> {
@@ -373,52 +388,37 @@ impl DdpgAgent {
     ///
     /// # Errors
     /// [`DdpgError::Diverged`] for a non-finite loss (parameters are then unchanged
-    /// only if the critic loss was the non-finite one).
+    /// only if the critic loss was the non-finite one); [`DdpgError::Torch`] naming the
+    /// step (the minibatch, the targets, the critic or actor update, the soft target
+    /// update) whose libtorch call failed (an allocation, a shape).
     pub fn update_on(&mut self, batch: &Batch) -> Result<UpdateStats, DdpgError> {
-        let (n, od, ad) = (
-            batch.size as i64,
-            self.obs_dim as i64,
-            self.action_dim() as i64,
-        );
+        let (n, od, ad) = (batch.size, self.obs_dim, self.action_dim());
         self.check_batch(batch)?;
         let dev = self.device;
-        let t = |v: &[f32], cols: i64| Tensor::from_slice(v).to_device(dev).view([n, cols]);
+        let t = |v: &[f32], cols: usize| rows_tensor(v, n, cols, dev).at(MINIBATCH);
         let (x, u, r, x2, term) = (
-            t(&batch.obs, od),
-            t(&batch.actions, ad),
-            t(&batch.rewards, 1),
-            t(&batch.next_obs, od),
-            t(&batch.terminated, 1),
+            t(&batch.obs, od)?,
+            t(&batch.actions, ad)?,
+            t(&batch.rewards, 1)?,
+            t(&batch.next_obs, od)?,
+            t(&batch.terminated, 1)?,
         );
         let eps = target_noise(
             self.config.td3.as_ref(),
             &mut self.target_rng,
             batch.size,
-            ad as usize,
+            ad,
             dev,
-        );
-        let y = self.targets(&r, &x2, &term, eps.as_ref());
-        let q = self.critic_layout.critic(&self.critic, &x, &u);
-        let critic_loss = (&q - &y).square().mean(Kind::Float);
-        let mut cl = critic_loss.double_value(&[]);
-        let twin_loss = match &self.twin {
-            Some(tw) => {
-                let q1 = self.critic_layout.critic(&tw.critic, &x, &u);
-                Some((&q1 - &y).square().mean(Kind::Float))
-            }
-            None => None,
-        };
-        if let Some(l) = &twin_loss {
-            cl = 0.5 * (cl + l.double_value(&[]));
-        }
+        )
+        .at(MINIBATCH)?;
+        let y = self.targets(&r, &x2, &term, eps.as_ref()).at(TARGETS)?;
+        let (critic_loss, twin_loss, cl, mean_q) = self.critic_losses(&x, &u, &y).at(CRITIC)?;
         if !cl.is_finite() {
             return Err(DdpgError::Diverged {
                 what: "critic loss",
                 value: cl,
             });
         }
-        let mean_q = tch::no_grad(|| q.mean(Kind::Float)).double_value(&[]);
-        let gc = Tensor::run_backward(&[&critic_loss], &[&self.critic], false, false);
         let c = &self.config;
         let cp = AdamParams {
             lr: c.critic_lr,
@@ -432,68 +432,46 @@ impl DdpgAgent {
             weight_decay: 0.0,
             ..cp
         };
-        self.critic_adam.step(&mut self.critic, &gc[0], &cp);
-        if let (Some(tw), Some(l)) = (self.twin.as_mut(), twin_loss) {
-            let g = Tensor::run_backward(&[&l], &[&tw.critic], false, false);
-            tw.adam.step(&mut tw.critic, &g[0], &cp);
-        }
+        (|| {
+            let gc = Tensor::f_run_backward(&[&critic_loss], &[&self.critic], false, false)?;
+            self.critic_adam.step(&mut self.critic, &gc[0], &cp)?;
+            if let (Some(tw), Some(l)) = (self.twin.as_mut(), twin_loss) {
+                let g = Tensor::f_run_backward(&[&l], &[&tw.critic], false, false)?;
+                tw.adam.step(&mut tw.critic, &g[0], &cp)?;
+            }
+            Ok::<(), TchError>(())
+        })()
+        .at(CRITIC)?;
 
-        let delay = c.td3.as_ref().map_or(1, |t| u64::from(t.policy_delay));
+        let delay = self
+            .config
+            .td3
+            .as_ref()
+            .map_or(1, |t| u64::from(t.policy_delay));
         if self.updates % delay == 0 {
-            let z = self.actor_layout.actor_preactivation(&self.actor, &x);
-            let pi = z.tanh();
-            let q_pi = self.critic_layout.critic(&self.critic, &x, &pi);
-            let mut actor_loss = q_pi.mean(Kind::Float).neg();
-            // Off without a guide: there is nothing to clone.
-            let bc = match c.guide {
-                Some(_) => c.bc_weight * self.exploration.guide_probability().max(c.bc_floor),
-                None => 0.0,
-            };
-            if bc > 0.0 {
-                let scale = tch::no_grad(|| q_pi.abs().mean(Kind::Float)).double_value(&[]);
-                let sq = (&pi - &u).square();
-                let sq = if c.bc_q_filter {
-                    // rows whose stored action the critic prefers to the actor's
-                    let keep = tch::no_grad(|| {
-                        self.critic_layout
-                            .critic(&self.critic, &x, &u)
-                            .gt_tensor(&q_pi)
-                            .to_kind(Kind::Float)
-                    });
-                    sq * keep
-                } else {
-                    sq
-                };
-                if c.bc_demonstrations_only {
-                    let demos = batch.demonstration.iter().filter(|&&d| d > 0.5).count();
-                    if demos > 0 {
-                        let mask = t(&batch.demonstration, 1);
-                        let per_demo = (sq * mask).sum(Kind::Float) / (demos as f64 * ad as f64);
-                        actor_loss += per_demo * (bc * scale);
-                    }
-                } else {
-                    actor_loss += sq.mean(Kind::Float) * (bc * scale);
-                }
-            }
-            if c.actor_preactivation_l2 > 0.0 {
-                actor_loss += z.square().mean(Kind::Float) * c.actor_preactivation_l2;
-            }
-            let al = actor_loss.double_value(&[]);
+            let (actor_loss, al) = self.actor_loss(batch, &x, &u).at(ACTOR)?;
             if !al.is_finite() {
                 return Err(DdpgError::Diverged {
                     what: "actor loss",
                     value: al,
                 });
             }
-            let ga = Tensor::run_backward(&[&actor_loss], &[&self.actor], false, false);
-            self.actor_adam.step(&mut self.actor, &ga[0], &ap);
+            let ga =
+                Tensor::f_run_backward(&[&actor_loss], &[&self.actor], false, false).at(ACTOR)?;
+            self.actor_adam
+                .step(&mut self.actor, &ga[0], &ap)
+                .at(ACTOR)?;
             self.last_actor_loss = al;
 
-            soft_update(&mut self.critic_target, &self.critic, c.tau);
-            if let Some(tw) = self.twin.as_mut() {
-                soft_update(&mut tw.target, &tw.critic, c.tau);
-            }
-            soft_update(&mut self.actor_target, &self.actor, c.tau);
+            let tau = self.config.tau;
+            (|| {
+                soft_update(&mut self.critic_target, &self.critic, tau)?;
+                if let Some(tw) = self.twin.as_mut() {
+                    soft_update(&mut tw.target, &tw.critic, tau)?;
+                }
+                soft_update(&mut self.actor_target, &self.actor, tau)
+            })()
+            .at("the soft target update")?;
         }
         self.updates += 1;
         Ok(UpdateStats {
@@ -501,6 +479,88 @@ impl DdpgAgent {
             actor_loss: self.last_actor_loss,
             mean_q,
         })
+    }
+
+    /// The critic's loss on the minibatch (and the second critic's, with TD3), the
+    /// reported critic loss (their mean) and the mean of `Q(x, u)`.
+    #[allow(clippy::type_complexity)]
+    fn critic_losses(
+        &self,
+        x: &Tensor,
+        u: &Tensor,
+        y: &Tensor,
+    ) -> Result<(Tensor, Option<Tensor>, f64, f64), TchError> {
+        let q = self.critic_layout.critic(&self.critic, x, u)?;
+        let critic_loss = q.f_sub(y)?.f_square()?.f_mean(Kind::Float)?;
+        let mut cl = critic_loss.f_double_value(&[])?;
+        let twin_loss = match &self.twin {
+            Some(tw) => {
+                let q1 = self.critic_layout.critic(&tw.critic, x, u)?;
+                Some(q1.f_sub(y)?.f_square()?.f_mean(Kind::Float)?)
+            }
+            None => None,
+        };
+        if let Some(l) = &twin_loss {
+            cl = 0.5 * (cl + l.f_double_value(&[])?);
+        }
+        if !cl.is_finite() {
+            return Ok((critic_loss, twin_loss, cl, f64::NAN));
+        }
+        let mean_q = tch::no_grad(|| q.f_mean(Kind::Float))?.f_double_value(&[])?;
+        Ok((critic_loss, twin_loss, cl, mean_q))
+    }
+
+    /// The actor's loss on the minibatch (see [`DdpgAgent::update_on`]) and its value.
+    fn actor_loss(&self, batch: &Batch, x: &Tensor, u: &Tensor) -> Result<(Tensor, f64), TchError> {
+        let c = &self.config;
+        let ad = self.action_dim();
+        let z = self.actor_layout.actor_preactivation(&self.actor, x)?;
+        let pi = z.f_tanh()?;
+        let q_pi = self.critic_layout.critic(&self.critic, x, &pi)?;
+        let mut actor_loss = q_pi.f_mean(Kind::Float)?.f_neg()?;
+        // Off without a guide: there is nothing to clone.
+        let bc = match c.guide {
+            Some(_) => c.bc_weight * self.exploration.guide_probability().max(c.bc_floor),
+            None => 0.0,
+        };
+        if bc > 0.0 {
+            let scale = tch::no_grad(|| q_pi.f_abs()?.f_mean(Kind::Float))?.f_double_value(&[])?;
+            let sq = pi.f_sub(u)?.f_square()?;
+            let sq = if c.bc_q_filter {
+                // rows whose stored action the critic prefers to the actor's
+                let keep = tch::no_grad(|| {
+                    self.critic_layout
+                        .critic(&self.critic, x, u)?
+                        .f_gt_tensor(&q_pi)?
+                        .f_to_kind(Kind::Float)
+                })?;
+                sq.f_mul(&keep)?
+            } else {
+                sq
+            };
+            if c.bc_demonstrations_only {
+                let demos = batch.demonstration.iter().filter(|&&d| d > 0.5).count();
+                if demos > 0 {
+                    let mask = rows_tensor(&batch.demonstration, batch.size, 1, self.device)?;
+                    let per_demo = sq
+                        .f_mul(&mask)?
+                        .f_sum(Kind::Float)?
+                        .f_div_scalar(demos as f64 * ad as f64)?;
+                    let _ = actor_loss.f_add_(&per_demo.f_mul_scalar(bc * scale)?)?;
+                }
+            } else {
+                let _ = actor_loss.f_add_(&sq.f_mean(Kind::Float)?.f_mul_scalar(bc * scale)?)?;
+            }
+        }
+        if c.actor_preactivation_l2 > 0.0 {
+            let pen = z
+                .f_square()?
+                .f_mean(Kind::Float)?
+                .f_mul_scalar(c.actor_preactivation_l2)?;
+            let _ = actor_loss.f_add_(&pen)?;
+        }
+        let al = actor_loss.f_double_value(&[])?;
+        Ok((actor_loss, al))
     }
 
     /// The greedy policy, borrowed, for evaluation between training runs.
@@ -555,13 +615,11 @@ fn actor_norm(
 ) -> Result<Vec<f64>, DdpgError> {
     check_obs(obs, layout.obs_dim)?;
     let x: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
-    let out = tch::no_grad(|| {
-        let x = Tensor::from_slice(&x)
-            .to_device(device)
-            .view([1, layout.obs_dim as i64]);
-        layout.actor(actor, &x)
-    });
-    let v = to_vec(&out);
+    let v = tch::no_grad(|| {
+        let x = rows_tensor(&x, 1, layout.obs_dim, device)?;
+        try_to_vec(&layout.actor(actor, &x)?)
+    })
+    .at(ACTING)?;
     if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         return Err(RlError::NonFinite {
             what: "actor output",
@@ -633,10 +691,12 @@ pub(crate) fn target_noise(
     n: usize,
     ad: usize,
     device: Device,
-) -> Option<Tensor> {
-    let t = td3?;
+) -> Result<Option<Tensor>, TchError> {
+    let Some(t) = td3 else {
+        return Ok(None);
+    };
     if t.target_noise == 0.0 {
-        return None;
+        return Ok(None);
     }
     let eps: Vec<f32> = (0..n * ad)
         .map(|_| {
@@ -644,11 +704,7 @@ pub(crate) fn target_noise(
             (z * t.target_noise).clamp(-t.target_noise_clip, t.target_noise_clip) as f32
         })
         .collect();
-    Some(
-        Tensor::from_slice(&eps)
-            .to_device(device)
-            .view([n as i64, ad as i64]),
-    )
+    rows_tensor(&eps, n, ad, device).map(Some)
 }
 
 /// Checks an observation's length and finiteness.
@@ -688,15 +744,51 @@ pub(crate) fn denorm(a: &[f64], low: &[f64], high: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// The values of `t`, flat, as `f32` on the CPU; empty if libtorch fails (for the
+/// accessors that cannot report an error; every path that uses the values for training,
+/// acting or saving goes through [`try_to_vec`]).
 pub(crate) fn to_vec(t: &Tensor) -> Vec<f32> {
-    let flat = t
-        .detach()
-        .to_device(Device::Cpu)
-        .to_kind(Kind::Float)
-        .contiguous()
-        .view([-1]);
-    Vec::<f32>::try_from(&flat).unwrap_or_default()
+    try_to_vec(t).unwrap_or_default()
 }
+
+/// The values of `t`, flat, as `f32` on the CPU.
+pub(crate) fn try_to_vec(t: &Tensor) -> Result<Vec<f32>, TchError> {
+    let flat = t
+        .f_detach()?
+        .f_to_device(Device::Cpu)?
+        .f_to_kind(Kind::Float)?
+        .f_contiguous()?
+        .f_view([-1])?;
+    Vec::<f32>::try_from(&flat)
+}
+
+/// `values` as an `[n, cols]` `f32` tensor on `device` (a minibatch, an observation).
+pub(crate) fn rows_tensor(
+    values: &[f32],
+    n: usize,
+    cols: usize,
+    device: Device,
+) -> Result<Tensor, TchError> {
+    Tensor::f_from_slice(values)?
+        .f_to_device(device)?
+        .f_view([n as i64, cols as i64])
+}
+
+/// A flat target-network tensor on `device`, without gradients.
+pub(crate) fn target_tensor(values: &[f32], device: Device) -> Result<Tensor, TchError> {
+    param_tensor(values, device)?.f_set_requires_grad(false)
+}
+
+/// The steps a failed libtorch call is attributed to ([`DdpgError::Torch`]).
+pub(crate) const MINIBATCH: &str = "copying the minibatch";
+/// See [`MINIBATCH`].
+pub(crate) const TARGETS: &str = "computing the critic targets";
+/// See [`MINIBATCH`].
+pub(crate) const CRITIC: &str = "the critic update";
+/// See [`MINIBATCH`].
+pub(crate) const ACTOR: &str = "the actor update";
+/// See [`MINIBATCH`].
+pub(crate) const ACTING: &str = "computing the actor's action";
 
 /// The greedy actor of a [`DdpgAgent`] as a [`Policy`] for evaluation. A failure (wrong
 /// observation length, non-finite observation) yields an all-NaN action, which
@@ -734,5 +826,106 @@ impl<I> Policy<I> for BorrowedPolicy<'_> {
         self.agent
             .act(observation)
             .unwrap_or_else(|_| vec![f64::NAN; self.agent.action_dim()])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> DdpgAgent {
+        let config = DdpgConfig {
+            actor_hidden: [8, 8],
+            critic_hidden: [8, 8],
+            replay_capacity: 64,
+            batch_size: 3,
+            min_replay: 3,
+            ..DdpgConfig::default()
+        };
+        let space = BoxSpace {
+            low: vec![-1.0],
+            high: vec![1.0],
+        };
+        DdpgAgent::new(config, 2, &space).expect("agent")
+    }
+
+    fn batch() -> Batch {
+        Batch {
+            size: 3,
+            obs_dim: 2,
+            action_dim: 1,
+            obs: vec![0.1; 6],
+            actions: vec![0.2; 3],
+            rewards: vec![1.0; 3],
+            next_obs: vec![0.3; 6],
+            terminated: vec![0.0; 3],
+            truncated: vec![0.0; 3],
+            demonstration: vec![],
+            slots: vec![],
+        }
+    }
+
+    fn step_of(e: &DdpgError) -> Option<&'static str> {
+        match e {
+            DdpgError::Torch { step, .. } => Some(step),
+            _ => None,
+        }
+    }
+
+    /// A libtorch call that fails (here: networks of the wrong size, which libtorch
+    /// refuses as it would an allocation) comes back as an error naming the step, from
+    /// acting and from each part of an update, instead of a panic.
+    #[test]
+    fn a_failing_libtorch_call_is_an_error_naming_the_step() {
+        let wrong = |n: i64| Tensor::zeros([n], (Kind::Float, Device::Cpu));
+        let mut agent = small();
+        agent.update_on(&batch()).expect("a sound agent updates");
+
+        let mut broken = small();
+        broken.actor = wrong(3);
+        let e = broken.act(&[0.0, 0.0]).expect_err("actor of 3 parameters");
+        assert_eq!(step_of(&e), Some(ACTING), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("libtorch failed while computing the actor's action: ")
+        );
+
+        let mut broken = small();
+        broken.critic = wrong(5);
+        let e = broken
+            .update_on(&batch())
+            .expect_err("critic of 5 parameters");
+        assert_eq!(step_of(&e), Some(CRITIC), "{e}");
+        assert_eq!(broken.updates(), 0);
+
+        let mut broken = small();
+        broken.critic_target = wrong(5);
+        let e = broken.update_on(&batch()).expect_err("target critic of 5");
+        assert_eq!(step_of(&e), Some(TARGETS), "{e}");
+
+        let mut broken = small();
+        broken.actor = wrong(7);
+        let e = broken
+            .update_on(&batch())
+            .expect_err("actor of 7 parameters");
+        assert_eq!(step_of(&e), Some(ACTOR), "{e}");
+        assert!(
+            std::error::Error::source(&e).is_some(),
+            "libtorch's error is kept"
+        );
+    }
+
+    /// An allocation libtorch cannot make (the optimiser state of a 4 PiB parameter
+    /// view, beyond any address space) is an error through the fallible calls, not an
+    /// abort or a panic.
+    #[test]
+    fn an_allocation_libtorch_cannot_make_is_an_error() {
+        let huge = Tensor::zeros([1], (Kind::Float, Device::Cpu)).expand([1i64 << 50], false);
+        let e = Adam::new(&huge)
+            .at("building the optimiser state")
+            .expect_err("4 PiB of moments");
+        assert_eq!(step_of(&e), Some("building the optimiser state"));
+        let text = e.to_string();
+        assert!(text.contains("allocate"), "{text}");
     }
 }

@@ -355,6 +355,20 @@ pub enum DdpgError {
         /// The member's action width.
         got_action_dim: usize,
     },
+    /// A libtorch call failed: an allocation beyond what the process may still take
+    /// (libtorch's message names the bytes asked for), or an operation libtorch refuses
+    /// (a shape, a device). It comes back through `tch`'s fallible calls instead of
+    /// aborting the process. A failure inside an update can leave the networks partly
+    /// stepped: the agent is then to be dropped, and its last checkpoint is intact.
+    #[cfg(feature = "torch")]
+    #[error("libtorch failed while {step}: {source}")]
+    Torch {
+        /// The step that failed, in words ("building the critic", "the critic update").
+        step: &'static str,
+        /// libtorch's error, boxed to keep [`DdpgError`] small.
+        #[source]
+        source: Box<tch::TchError>,
+    },
     /// An error of one member of a population.
     #[error("population member {member}: {source}")]
     Member {
@@ -374,6 +388,23 @@ impl DdpgError {
             member,
             source: Box::new(self),
         }
+    }
+}
+
+/// Attributes a failed libtorch call to the step it belongs to ([`DdpgError::Torch`]).
+#[cfg(feature = "torch")]
+pub(crate) trait TorchStep<T> {
+    /// The result, its error as [`DdpgError::Torch`] naming `step`.
+    fn at(self, step: &'static str) -> Result<T, DdpgError>;
+}
+
+#[cfg(feature = "torch")]
+impl<T> TorchStep<T> for Result<T, tch::TchError> {
+    fn at(self, step: &'static str) -> Result<T, DdpgError> {
+        self.map_err(|e| DdpgError::Torch {
+            step,
+            source: Box::new(e),
+        })
     }
 }
 

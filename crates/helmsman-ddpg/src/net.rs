@@ -8,7 +8,7 @@
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use tch::{Device, Kind, Tensor};
+use tch::{Device, Kind, TchError, Tensor};
 
 /// Which network a [`Layout`] describes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -145,54 +145,70 @@ impl Layout {
     }
 
     /// Views of the blocks of a flat parameter tensor.
-    fn views(&self, params: &Tensor) -> Vec<Tensor> {
+    fn views(&self, params: &Tensor) -> Result<Vec<Tensor>, TchError> {
         self.blocks
             .iter()
             .map(|b| {
                 params
-                    .narrow(0, b.offset as i64, b.numel() as i64)
-                    .view(b.shape.as_slice())
+                    .f_narrow(0, b.offset as i64, b.numel() as i64)?
+                    .f_view(b.shape.as_slice())
             })
             .collect()
     }
 
     /// Actor forward pass: `x` is `[n, obs_dim]`, the result `[n, action_dim]` in [−1, 1].
-    pub fn actor(&self, params: &Tensor, x: &Tensor) -> Tensor {
-        self.actor_preactivation(params, x).tanh()
+    ///
+    /// # Errors
+    /// libtorch's, for parameters or inputs of other shapes than the layout's, or an
+    /// allocation that fails.
+    pub fn actor(&self, params: &Tensor, x: &Tensor) -> Result<Tensor, TchError> {
+        self.actor_preactivation(params, x)?.f_tanh()
     }
 
     /// The actor's output before the tanh: `π(x) = tanh(z)`, `z` is `[n, action_dim]`.
-    pub fn actor_preactivation(&self, params: &Tensor, x: &Tensor) -> Tensor {
+    ///
+    /// # Errors
+    /// As [`Layout::actor`].
+    pub fn actor_preactivation(&self, params: &Tensor, x: &Tensor) -> Result<Tensor, TchError> {
         debug_assert_eq!(self.kind, NetKind::Actor);
-        let v = self.views(params);
-        let h1 = x.linear(&v[0], Some(&v[1])).relu();
-        let h2 = h1.linear(&v[2], Some(&v[3])).relu();
-        h2.linear(&v[4], Some(&v[5]))
+        let v = self.views(params)?;
+        let h1 = x.f_linear(&v[0], Some(&v[1]))?.f_relu()?;
+        let h2 = h1.f_linear(&v[2], Some(&v[3]))?.f_relu()?;
+        h2.f_linear(&v[4], Some(&v[5]))
     }
 
     /// Critic forward pass: `x` is `[n, obs_dim]`, `u` `[n, action_dim]`; the result `[n, 1]`.
-    pub fn critic(&self, params: &Tensor, x: &Tensor, u: &Tensor) -> Tensor {
+    ///
+    /// # Errors
+    /// As [`Layout::actor`].
+    pub fn critic(&self, params: &Tensor, x: &Tensor, u: &Tensor) -> Result<Tensor, TchError> {
         debug_assert_eq!(self.kind, NetKind::Critic);
-        let v = self.views(params);
-        let h1 = x.linear(&v[0], Some(&v[1])).relu();
-        let h2 = (h1.linear(&v[2], Some(&v[4])) + u.matmul(&v[3].tr())).relu();
-        h2.linear(&v[5], Some(&v[6]))
+        let v = self.views(params)?;
+        let h1 = x.f_linear(&v[0], Some(&v[1]))?.f_relu()?;
+        let hx = h1.f_linear(&v[2], Some(&v[4]))?;
+        let hu = u.f_matmul(&v[3].f_tr()?)?;
+        let h2 = hx.f_add(&hu)?.f_relu()?;
+        h2.f_linear(&v[5], Some(&v[6]))
     }
 }
 
 /// A flat parameter tensor on `device` that requires gradients.
-pub fn param_tensor(values: &[f32], device: Device) -> Tensor {
-    Tensor::from_slice(values)
-        .to_device(device)
-        .to_kind(Kind::Float)
-        .set_requires_grad(true)
+///
+/// # Errors
+/// libtorch's, for an allocation that fails (or a device it cannot use).
+pub fn param_tensor(values: &[f32], device: Device) -> Result<Tensor, TchError> {
+    Tensor::f_from_slice(values)?
+        .f_to_device(device)?
+        .f_to_kind(Kind::Float)?
+        .f_set_requires_grad(true)
 }
 
 /// Soft target update `θ' ← (1 − τ)·θ' + τ·θ` in place (thesis eq. 2.29).
-pub fn soft_update(target: &mut Tensor, online: &Tensor, tau: f64) {
-    tch::no_grad(|| {
-        let _ = target.lerp_(online, tau);
-    });
+///
+/// # Errors
+/// libtorch's, for tensors of different shapes or devices.
+pub fn soft_update(target: &mut Tensor, online: &Tensor, tau: f64) -> Result<(), TchError> {
+    tch::no_grad(|| target.f_lerp_(online, tau).map(drop))
 }
 
 /// Floating-point operations of one forward pass of a layout for a batch of `n`

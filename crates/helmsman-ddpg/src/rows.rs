@@ -6,7 +6,7 @@
 //! so a population whose members share a hyper-parameter computes with it as one agent
 //! would; differing values broadcast along the leading (row) dimension.
 
-use tch::{Device, Tensor};
+use tch::{Device, TchError, Tensor};
 
 /// One scalar per row.
 #[derive(Debug)]
@@ -24,23 +24,27 @@ pub enum Rows {
 
 impl Rows {
     /// The rows `values` (at least one) on `device`.
-    #[must_use]
-    pub fn new(values: Vec<f64>, device: Device) -> Self {
+    ///
+    /// # Errors
+    /// libtorch's, for an allocation that fails.
+    pub fn new(values: Vec<f64>, device: Device) -> Result<Self, TchError> {
         let first = values.first().copied().unwrap_or(0.0);
         if values.iter().all(|v| v.to_bits() == first.to_bits()) {
-            return Self::Uniform(first);
+            return Ok(Self::Uniform(first));
         }
         let f: Vec<f32> = values.iter().map(|&v| v as f32).collect();
-        let tensor = Tensor::from_slice(&f).to_device(device);
-        Self::PerRow { values, tensor }
+        let tensor = Tensor::f_from_slice(&f)?.f_to_device(device)?;
+        Ok(Self::PerRow { values, tensor })
     }
 
     /// The values repeated `times` times, block after block (`[v0..vP, v0..vP, ...]`): the
     /// rows of the stacked critics, critic-major.
-    #[must_use]
-    pub fn repeat(&self, times: usize, device: Device) -> Self {
+    ///
+    /// # Errors
+    /// As [`Rows::new`].
+    pub fn repeat(&self, times: usize, device: Device) -> Result<Self, TchError> {
         match self {
-            Self::Uniform(v) => Self::Uniform(*v),
+            Self::Uniform(v) => Ok(Self::Uniform(*v)),
             Self::PerRow { values, .. } => {
                 let n = values.len();
                 Self::new(
@@ -70,10 +74,12 @@ impl Rows {
     }
 
     /// `f(v)` of every row.
-    #[must_use]
-    pub fn map(&self, f: impl Fn(f64) -> f64, device: Device) -> Self {
+    ///
+    /// # Errors
+    /// As [`Rows::new`].
+    pub fn map(&self, f: impl Fn(f64) -> f64, device: Device) -> Result<Self, TchError> {
         match self {
-            Self::Uniform(v) => Self::Uniform(f(*v)),
+            Self::Uniform(v) => Ok(Self::Uniform(f(*v))),
             Self::PerRow { values, .. } => {
                 Self::new(values.iter().map(|&v| f(v)).collect(), device)
             }
@@ -81,37 +87,47 @@ impl Rows {
     }
 
     /// `t · v`, row by row.
-    pub fn mul(&self, t: &Tensor) -> Tensor {
+    ///
+    /// # Errors
+    /// libtorch's, for rows that do not broadcast against `t` or an allocation that
+    /// fails (also of [`Rows::divide`] and [`Rows::lerp_`]).
+    pub fn mul(&self, t: &Tensor) -> Result<Tensor, TchError> {
         match self {
-            Self::Uniform(v) => t * *v,
-            Self::PerRow { tensor, .. } => t * along_rows(tensor, t),
+            Self::Uniform(v) => t.f_mul_scalar(*v),
+            Self::PerRow { tensor, .. } => t.f_mul(&along_rows(tensor, t)?),
         }
     }
 
     /// `t / v`, row by row.
-    pub fn divide(&self, t: &Tensor) -> Tensor {
+    ///
+    /// # Errors
+    /// As [`Rows::mul`].
+    pub fn divide(&self, t: &Tensor) -> Result<Tensor, TchError> {
         match self {
-            Self::Uniform(v) => t / *v,
-            Self::PerRow { tensor, .. } => t / along_rows(tensor, t),
+            Self::Uniform(v) => t.f_div_scalar(*v),
+            Self::PerRow { tensor, .. } => t.f_div(&along_rows(tensor, t)?),
         }
     }
 
     /// In place: `target ← target + v·(source − target)` row by row (`lerp`).
-    pub fn lerp_(&self, target: &mut Tensor, source: &Tensor) {
-        let _ = match self {
-            Self::Uniform(v) => target.lerp_(source, *v),
+    ///
+    /// # Errors
+    /// As [`Rows::mul`].
+    pub fn lerp_(&self, target: &mut Tensor, source: &Tensor) -> Result<(), TchError> {
+        match self {
+            Self::Uniform(v) => target.f_lerp_(source, *v).map(drop),
             Self::PerRow { tensor, .. } => {
-                let w = along_rows(tensor, target);
-                target.lerp_tensor_(source, &w)
+                let w = along_rows(tensor, target)?;
+                target.f_lerp_tensor_(source, &w).map(drop)
             }
-        };
+        }
     }
 }
 
 /// `values` (`[rows]`) shaped `[rows, 1, ...]` to broadcast against `t` along its first
 /// dimension.
-fn along_rows(values: &Tensor, t: &Tensor) -> Tensor {
+fn along_rows(values: &Tensor, t: &Tensor) -> Result<Tensor, TchError> {
     let mut shape = vec![1i64; t.dim().max(1)];
     shape[0] = -1;
-    values.view(shape.as_slice())
+    values.f_view(shape.as_slice())
 }

@@ -15,11 +15,11 @@ use super::{
     io_err, mismatch, read_sidecar, remove_data_files_except, remove_stale_temp_files,
     write_atomic,
 };
-use crate::DdpgError;
 use crate::adam::Adam;
-use crate::agent::{ActorPolicy, DdpgAgent, check_dims, resolve_device, to_vec};
+use crate::agent::{ActorPolicy, DdpgAgent, check_dims, resolve_device, try_to_vec};
 use crate::config::DdpgConfig;
 use crate::net::{Layout, NetKind, param_tensor};
+use crate::{DdpgError, TorchStep};
 
 const TENSOR_MAGIC: &[u8; 8] = b"HMTENS01";
 const TENSOR_NAMES: [&str; 8] = [
@@ -150,15 +150,15 @@ impl DdpgAgent {
                 &self.critic_adam.m,
                 &self.critic_adam.v,
             ])
-            .map(|(n, t)| (*n, to_vec(t)))
-            .collect();
+            .map(|(n, t)| Ok((*n, try_to_vec(t).at(SAVING)?)))
+            .collect::<Result<_, DdpgError>>()?;
         if let Some(tw) = &self.twin {
-            entries.extend(
-                TWIN_TENSOR_NAMES
-                    .iter()
-                    .zip([&tw.critic, &tw.target, &tw.adam.m, &tw.adam.v])
-                    .map(|(n, t)| (*n, to_vec(t))),
-            );
+            for (n, t) in TWIN_TENSOR_NAMES
+                .iter()
+                .zip([&tw.critic, &tw.target, &tw.adam.m, &tw.adam.v])
+            {
+                entries.push((*n, try_to_vec(t).at(SAVING)?));
+            }
         }
         let tensor_bytes = encode_tensors(&entries);
         let tensor_sum = hash_hex(&tensor_bytes);
@@ -342,19 +342,24 @@ impl DdpgAgent {
         } = Self::read_checked(dir, options)?;
         let mut agent = DdpgAgent::new(config, sc.obs_dim, &space)?;
         let dev = agent.device;
-        let flat = |i: usize| Tensor::from_slice(&tensors[i].1).to_device(dev);
-        agent.actor = param_tensor(&tensors[0].1, dev);
-        agent.critic = param_tensor(&tensors[1].1, dev);
-        agent.actor_target = flat(2);
-        agent.critic_target = flat(3);
+        let flat = |i: usize| {
+            Tensor::f_from_slice(&tensors[i].1)
+                .and_then(|t| t.f_to_device(dev))
+                .at(LOADING)
+        };
+        let param = |i: usize| param_tensor(&tensors[i].1, dev).at(LOADING);
+        agent.actor = param(0)?;
+        agent.critic = param(1)?;
+        agent.actor_target = flat(2)?;
+        agent.critic_target = flat(3)?;
         agent.actor_adam = Adam {
-            m: flat(4),
-            v: flat(5),
+            m: flat(4)?,
+            v: flat(5)?,
             step: sc.actor_adam_step,
         };
         agent.critic_adam = Adam {
-            m: flat(6),
-            v: flat(7),
+            m: flat(6)?,
+            v: flat(7)?,
             step: sc.critic_adam_step,
         };
         if let Some(tw) = agent.twin.as_mut() {
@@ -365,11 +370,11 @@ impl DdpgAgent {
                         .into(),
                 });
             };
-            tw.critic = param_tensor(&tensors[8].1, dev);
-            tw.target = flat(9);
+            tw.critic = param(8)?;
+            tw.target = flat(9)?;
             tw.adam = Adam {
-                m: flat(10),
-                v: flat(11),
+                m: flat(10)?,
+                v: flat(11)?,
                 step,
             };
             agent.target_rng = rng.to_rng();
@@ -455,7 +460,7 @@ impl ActorPolicy {
             c.config.final_layer_init,
         );
         Ok(Self {
-            actor: param_tensor(&c.tensors[0].1, device),
+            actor: param_tensor(&c.tensors[0].1, device).at(LOADING)?,
             action_low: c.sc.action_low,
             action_high: c.sc.action_high,
             device,
@@ -463,6 +468,11 @@ impl ActorPolicy {
         })
     }
 }
+
+/// The steps a failed libtorch call is attributed to ([`DdpgError::Torch`]).
+const SAVING: &str = "reading the networks for a checkpoint";
+/// See [`SAVING`].
+const LOADING: &str = "loading a checkpoint's networks";
 
 /// Named flat tensors as stored.
 type NamedTensors = Vec<(String, Vec<f32>)>;

@@ -68,8 +68,9 @@ use helmsman_rl::{
 use rand_chacha::ChaCha8Rng;
 use tch::{Device, Tensor};
 
+use crate::TorchStep;
 use crate::adam::Adam;
-use crate::agent::{check_obs, denorm, to_norm, to_vec};
+use crate::agent::{ACTING, check_obs, denorm, rows_tensor, to_norm, try_to_vec};
 use crate::config::DdpgConfig;
 use crate::net::Layout;
 use crate::rows::Rows;
@@ -136,6 +137,9 @@ pub struct Population {
     pub(crate) updates: u64,
     pub(crate) batches: Vec<Batch>,
 }
+
+/// The step a failed copy of a member's row is attributed to ([`DdpgError::Torch`]).
+const MEMBER_ROW: &str = "copying a member's parameters";
 
 impl Population {
     /// A freshly initialised population, member `i` initialised exactly as
@@ -268,42 +272,47 @@ impl Population {
     /// critic_target)`, as [`DdpgAgent::parameters`] gives them.
     ///
     /// # Errors
-    /// An index past the end.
+    /// An index past the end; [`DdpgError::Torch`] if libtorch cannot copy them.
     pub fn parameters(&self, i: usize) -> Result<[Vec<f32>; 4], DdpgError> {
         self.member(i)?;
         let i = i as i64;
         Ok([
-            self.actor_row(&self.actor, i),
-            self.critic_row(&self.critic, i),
-            self.actor_row(&self.actor_target, i),
-            self.critic_row(&self.critic_target, i),
+            self.actor_row(&self.actor, i)?,
+            self.critic_row(&self.critic, i)?,
+            self.actor_row(&self.actor_target, i)?,
+            self.critic_row(&self.critic_target, i)?,
         ])
     }
 
     /// Row `r` of an actor-shaped stack (parameters, target or Adam moment), flat.
-    fn actor_row(&self, t: &Tensor, r: i64) -> Vec<f32> {
-        to_vec(&stack::member_row(t, r, self.actor_layout.numel()))
+    fn actor_row(&self, t: &Tensor, r: i64) -> Result<Vec<f32>, DdpgError> {
+        stack::member_row(t, r, self.actor_layout.numel())
+            .and_then(|row| try_to_vec(&row))
+            .at(MEMBER_ROW)
     }
 
     /// Row `r` of a critic-shaped stack, flat.
-    fn critic_row(&self, t: &Tensor, r: i64) -> Vec<f32> {
-        to_vec(&stack::member_row(t, r, self.critic_layout.numel()))
+    fn critic_row(&self, t: &Tensor, r: i64) -> Result<Vec<f32>, DdpgError> {
+        stack::member_row(t, r, self.critic_layout.numel())
+            .and_then(|row| try_to_vec(&row))
+            .at(MEMBER_ROW)
     }
 
     /// TD3 only: member `i`'s second critic and its target, as
     /// [`DdpgAgent::twin_parameters`] gives them.
     ///
     /// # Errors
-    /// An index past the end.
+    /// An index past the end; [`DdpgError::Torch`] if libtorch cannot copy them.
     pub fn twin_parameters(&self, i: usize) -> Result<Option<[Vec<f32>; 2]>, DdpgError> {
         self.member(i)?;
         let row = (self.len() + i) as i64;
-        Ok((self.critics == 2).then(|| {
-            [
-                self.critic_row(&self.critic, row),
-                self.critic_row(&self.critic_target, row),
-            ]
-        }))
+        if self.critics != 2 {
+            return Ok(None);
+        }
+        Ok(Some([
+            self.critic_row(&self.critic, row)?,
+            self.critic_row(&self.critic_target, row)?,
+        ]))
     }
 
     /// Member `i`'s normalised greedy action; the same computation as the exported
@@ -312,18 +321,18 @@ impl Population {
         self.member(i)?;
         check_obs(obs, self.obs_dim).map_err(|e| e.in_member(i))?;
         let x: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
-        let out = tch::no_grad(|| {
-            let x = Tensor::from_slice(&x)
-                .to_device(self.device)
-                .view([1, self.obs_dim as i64]);
+        let v = tch::no_grad(|| {
+            let x = rows_tensor(&x, 1, self.obs_dim, self.device)?;
             // Rows are padded to 64-byte multiples (`stack::ROW_ALIGN`), so the member's
             // row has a lone agent's alignment and acts with its bits, without a copy.
-            self.actor_layout.actor(
-                &stack::member_row(&self.actor, i as i64, self.actor_layout.numel()),
+            let out = self.actor_layout.actor(
+                &stack::member_row(&self.actor, i as i64, self.actor_layout.numel())?,
                 &x,
-            )
-        });
-        let v = to_vec(&out);
+            )?;
+            try_to_vec(&out)
+        })
+        .at(ACTING)
+        .map_err(|e| e.in_member(i))?;
         if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(DdpgError::from(RlError::NonFinite {
                 what: "actor output",

@@ -1,13 +1,16 @@
 //! Stacking agents into a population and exporting members as agents.
 
-use tch::{Device, Tensor};
+use tch::{Device, TchError, Tensor};
 
 use super::{Hyper, Member, Population};
-use crate::DdpgError;
 use crate::adam::Adam;
 use crate::agent::{DdpgAgent, TwinCritic};
 use crate::net::param_tensor;
 use crate::rows::Rows;
+use crate::{DdpgError, TorchStep};
+
+/// The step a failed stacking is attributed to ([`DdpgError::Torch`]).
+const STACKING: &str = "stacking the population's networks";
 
 /// The first thing that member `a` (index `i`) does not share with member 0, if any.
 fn mismatch(first: &DdpgAgent, a: &DdpgAgent, i: usize) -> Option<DdpgError> {
@@ -107,42 +110,46 @@ pub(crate) const ROW_ALIGN: i64 = 16;
 /// Rows of one tensor per agent, stacked along a new first dimension, each row padded
 /// with zeros to a multiple of [`ROW_ALIGN`] floats (the padding is never read: every
 /// use goes through the layout's block views or [`member_row`]).
-fn stack(rows: &[&Tensor]) -> Tensor {
+fn stack(rows: &[&Tensor]) -> Result<Tensor, TchError> {
     tch::no_grad(|| {
-        let t = Tensor::stack(&rows.iter().map(|t| t.detach()).collect::<Vec<_>>(), 0);
-        let width = t.size()[1];
+        let detached = rows
+            .iter()
+            .map(|t| t.f_detach())
+            .collect::<Result<Vec<_>, _>>()?;
+        let t = Tensor::f_stack(&detached, 0)?;
+        let width = t.size().get(1).copied().unwrap_or(0);
         let pad = (ROW_ALIGN - width % ROW_ALIGN) % ROW_ALIGN;
         if pad == 0 {
-            t
+            Ok(t)
         } else {
-            t.constant_pad_nd([0, pad])
+            t.f_constant_pad_nd([0, pad])
         }
     })
 }
 
 /// Row `r` of stacked parameters without its padding: the first `numel` values.
-pub(crate) fn member_row(t: &Tensor, r: i64, numel: usize) -> Tensor {
-    t.get(r).narrow(0, 0, numel as i64)
+pub(crate) fn member_row(t: &Tensor, r: i64, numel: usize) -> Result<Tensor, TchError> {
+    t.f_get(r)?.f_narrow(0, 0, numel as i64)
 }
 
 impl Hyper {
-    fn of(agents: &[DdpgAgent], critics: usize, device: Device) -> Self {
+    fn of(agents: &[DdpgAgent], critics: usize, device: Device) -> Result<Self, TchError> {
         let rows = |f: &dyn Fn(&crate::DdpgConfig) -> f64| {
             Rows::new(agents.iter().map(|a| f(&a.config)).collect(), device)
         };
-        let critic_lr = rows(&|c| c.critic_lr);
-        let critic_wd = rows(&|c| c.critic_weight_decay);
-        let tau = rows(&|c| c.tau);
-        Self {
-            actor_lr: rows(&|c| c.actor_lr),
-            critic_lr: critic_lr.repeat(critics, device),
-            critic_wd: critic_wd.repeat(critics, device),
+        let critic_lr = rows(&|c| c.critic_lr)?;
+        let critic_wd = rows(&|c| c.critic_weight_decay)?;
+        let tau = rows(&|c| c.tau)?;
+        Ok(Self {
+            actor_lr: rows(&|c| c.actor_lr)?,
+            critic_lr: critic_lr.repeat(critics, device)?,
+            critic_wd: critic_wd.repeat(critics, device)?,
             actor_wd: Rows::Uniform(0.0),
-            tau_critic: tau.repeat(critics, device),
+            tau_critic: tau.repeat(critics, device)?,
             tau,
-            gamma: rows(&|c| c.gamma),
-            preactivation_l2: rows(&|c| c.actor_preactivation_l2),
-        }
+            gamma: rows(&|c| c.gamma)?,
+            preactivation_l2: rows(&|c| c.actor_preactivation_l2)?,
+        })
     }
 }
 
@@ -175,7 +182,7 @@ impl Population {
         }
         let critics = if first.twin.is_some() { 2 } else { 1 };
         let device = first.device;
-        let hyper = Hyper::of(&agents, critics, device);
+        let hyper = Hyper::of(&agents, critics, device).at(STACKING)?;
         let twins = |f: fn(&TwinCritic) -> &Tensor| -> Vec<&Tensor> {
             agents
                 .iter()
@@ -185,16 +192,21 @@ impl Population {
         let critic_rows = |f: fn(&DdpgAgent) -> &Tensor, g: fn(&TwinCritic) -> &Tensor| {
             let mut rows: Vec<&Tensor> = agents.iter().map(f).collect();
             rows.extend(twins(g));
-            stack(&rows)
+            stack(&rows).at(STACKING)
         };
-        let actor = stack(&agents.iter().map(|a| &a.actor).collect::<Vec<_>>());
-        let actor_target = stack(&agents.iter().map(|a| &a.actor_target).collect::<Vec<_>>());
-        let actor_m = stack(&agents.iter().map(|a| &a.actor_adam.m).collect::<Vec<_>>());
-        let actor_v = stack(&agents.iter().map(|a| &a.actor_adam.v).collect::<Vec<_>>());
-        let critic = critic_rows(|a| &a.critic, |t| &t.critic);
-        let critic_target = critic_rows(|a| &a.critic_target, |t| &t.target);
-        let critic_m = critic_rows(|a| &a.critic_adam.m, |t| &t.adam.m);
-        let critic_v = critic_rows(|a| &a.critic_adam.v, |t| &t.adam.v);
+        let actor_rows = |f: fn(&DdpgAgent) -> &Tensor| {
+            stack(&agents.iter().map(f).collect::<Vec<_>>()).at(STACKING)
+        };
+        let actor = actor_rows(|a| &a.actor)?;
+        let actor_target = actor_rows(|a| &a.actor_target)?;
+        let actor_m = actor_rows(|a| &a.actor_adam.m)?;
+        let actor_v = actor_rows(|a| &a.actor_adam.v)?;
+        let critic = critic_rows(|a| &a.critic, |t| &t.critic)?;
+        let critic_target = critic_rows(|a| &a.critic_target, |t| &t.target)?;
+        let critic_m = critic_rows(|a| &a.critic_adam.m, |t| &t.adam.m)?;
+        let critic_v = critic_rows(|a| &a.critic_adam.v, |t| &t.adam.v)?;
+        let actor_leaves = crate::stacked::leaves(&first.actor_layout, &actor).at(STACKING)?;
+        let critic_leaves = crate::stacked::leaves(&first.critic_layout, &critic).at(STACKING)?;
         let (actor_step, critic_step, updates) =
             (first.actor_adam.step, first.critic_adam.step, first.updates);
         let (obs_dim, action_dim) = (first.obs_dim, first.action_dim());
@@ -219,8 +231,8 @@ impl Population {
             action_dim,
             device,
             critics,
-            actor_leaves: crate::stacked::leaves(&actor_layout, &actor),
-            critic_leaves: crate::stacked::leaves(&critic_layout, &critic),
+            actor_leaves,
+            critic_leaves,
             actor_layout,
             critic_layout,
             actor,
@@ -262,28 +274,34 @@ impl Population {
         let dev = a.device;
         let arow = |t: &Tensor, r: usize| self.actor_row(t, r as i64);
         let crow = |t: &Tensor, r: usize| self.critic_row(t, r as i64);
-        let flat = |v: Vec<f32>| Tensor::from_slice(&v).to_device(dev);
-        a.actor = param_tensor(&arow(&self.actor, i), dev);
-        a.actor_target = flat(arow(&self.actor_target, i));
-        a.critic = param_tensor(&crow(&self.critic, i), dev);
-        a.critic_target = flat(crow(&self.critic_target, i));
+        let step = "exporting a member as an agent";
+        let flat = |v: Vec<f32>| {
+            Tensor::f_from_slice(&v)
+                .and_then(|t| t.f_to_device(dev))
+                .at(step)
+        };
+        let param = |v: Vec<f32>| param_tensor(&v, dev).at(step);
+        a.actor = param(arow(&self.actor, i)?)?;
+        a.actor_target = flat(arow(&self.actor_target, i)?)?;
+        a.critic = param(crow(&self.critic, i)?)?;
+        a.critic_target = flat(crow(&self.critic_target, i)?)?;
         a.actor_adam = Adam {
-            m: flat(arow(&self.actor_adam.m, i)),
-            v: flat(arow(&self.actor_adam.v, i)),
+            m: flat(arow(&self.actor_adam.m, i)?)?,
+            v: flat(arow(&self.actor_adam.v, i)?)?,
             step: self.actor_adam.step,
         };
         a.critic_adam = Adam {
-            m: flat(crow(&self.critic_adam.m, i)),
-            v: flat(crow(&self.critic_adam.v, i)),
+            m: flat(crow(&self.critic_adam.m, i)?)?,
+            v: flat(crow(&self.critic_adam.v, i)?)?,
             step: self.critic_adam.step,
         };
         let twin_row = self.len() + i;
         if let Some(tw) = a.twin.as_mut() {
-            tw.critic = param_tensor(&crow(&self.critic, twin_row), dev);
-            tw.target = flat(crow(&self.critic_target, twin_row));
+            tw.critic = param(crow(&self.critic, twin_row)?)?;
+            tw.target = flat(crow(&self.critic_target, twin_row)?)?;
             tw.adam = Adam {
-                m: flat(crow(&self.critic_adam.m, twin_row)),
-                v: flat(crow(&self.critic_adam.v, twin_row)),
+                m: flat(crow(&self.critic_adam.m, twin_row)?)?,
+                v: flat(crow(&self.critic_adam.v, twin_row)?)?,
                 step: self.critic_adam.step,
             };
         }

@@ -6,12 +6,12 @@ use std::path::Path;
 use helmsman_env::BoxSpace;
 
 use super::TransferMapping;
-use crate::DdpgError;
 use crate::adam::Adam;
-use crate::agent::DdpgAgent;
+use crate::agent::{DdpgAgent, target_tensor};
 use crate::checkpoint::read_nets;
 use crate::config::DdpgConfig;
 use crate::net::{Layout, NetKind, param_tensor};
+use crate::{DdpgError, TorchStep};
 
 /// Copies `old` (laid out by `old_l`) into the layout `new_l`, remapping the `w1` columns.
 fn remap(old_l: &Layout, old: &[f32], new_l: &Layout, map: &[Option<usize>]) -> Vec<f32> {
@@ -121,18 +121,19 @@ impl DdpgAgent {
         let a = remap(&old_a, &saved.actor, &agent.actor_layout, &mapping.inputs);
         let c = remap(&old_c, &saved.critic, &agent.critic_layout, &mapping.inputs);
         let dev = agent.device;
-        agent.actor = param_tensor(&a, dev);
-        agent.critic = param_tensor(&c, dev);
-        agent.actor_target = param_tensor(&a, dev).set_requires_grad(false);
-        agent.critic_target = param_tensor(&c, dev).set_requires_grad(false);
+        let step = "building the transferred networks";
+        agent.actor = param_tensor(&a, dev).at(step)?;
+        agent.critic = param_tensor(&c, dev).at(step)?;
+        agent.actor_target = target_tensor(&a, dev).at(step)?;
+        agent.critic_target = target_tensor(&c, dev).at(step)?;
         // A TD3 agent takes the checkpoint's second critic; from a plain DDPG checkpoint
         // its second critic keeps the fresh initialisation (a copy of the first would
         // receive identical updates and never differ from it).
         if let (Some(tw), Some(c2)) = (agent.twin.as_mut(), &saved.critic2) {
             let c2 = remap(&old_c, c2, &agent.critic_layout, &mapping.inputs);
-            tw.critic = param_tensor(&c2, dev);
-            tw.target = param_tensor(&c2, dev).set_requires_grad(false);
-            tw.adam = Adam::new(&tw.critic);
+            tw.critic = param_tensor(&c2, dev).at(step)?;
+            tw.target = target_tensor(&c2, dev).at(step)?;
+            tw.adam = Adam::new(&tw.critic).at(step)?;
         }
         Ok(agent)
     }

@@ -62,7 +62,7 @@ fn critic_ref(l: &Layout, p: &[f32], x: &[f64], u: &[f64]) -> f64 {
 fn soft_update_is_convex_combination() {
     let mut target = Tensor::from_slice(&[1.0f32, -2.0, 4.0]);
     let online = Tensor::from_slice(&[3.0f32, 2.0, -4.0]);
-    soft_update(&mut target, &online, 0.25);
+    soft_update(&mut target, &online, 0.25).expect("soft update");
     let got = Vec::<f32>::try_from(&target).unwrap();
     let want = [
         0.75 * 1.0 + 0.25 * 3.0,

@@ -43,7 +43,9 @@ pub struct ResidualRecord {
     /// The base autopilot's tuning (one vessel's table of a `configs/los.toml` file).
     pub base: LosVesselConfig,
 }
-pub use reuse::{Expected, check_reusable, learner_config_difference};
+pub use reuse::{
+    Agreement, Difference, Expected, check_reusable, learner_config_difference, setting_differences,
+};
 
 /// A random-search run: what the run is (resumed only with the same record).
 pub const ARS_RUN_FILE: &str = "ars-run.toml";

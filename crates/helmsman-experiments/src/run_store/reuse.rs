@@ -4,6 +4,7 @@
 use helmsman_ddpg::DdpgConfig;
 use helmsman_env::EnvConfig;
 use helmsman_los::LosVesselConfig;
+use serde::Serialize;
 use std::collections::BTreeMap;
 
 use super::{
@@ -25,6 +26,87 @@ pub struct Expected<'a> {
     pub transfer_from: Option<&'a RunDir>,
     /// The residual base and authority, for a residual run.
     pub residual: Option<&'a ResidualRecord>,
+}
+
+/// A learner's side of the one agreement check ([`check_reusable`]): what a run is asked
+/// to be, and why its records say it may not be reused, continued or resumed as that.
+/// A DDPG run is asked as an [`Expected`] ([`RunDir::reuse_refusal`]); a random-search
+/// run as a [`crate::training::ars::Asked`]. Both compare their records setting by
+/// setting through [`setting_differences`], so that a refusal names the setting with
+/// both values.
+pub trait Agreement {
+    /// Why `run` may not be reused as asked; `None` when it may be.
+    ///
+    /// # Errors
+    /// An unreadable or damaged record.
+    fn refusal(&self, run: &RunDir) -> Result<Option<String>>;
+}
+
+impl Agreement for Expected<'_> {
+    fn refusal(&self, run: &RunDir) -> Result<Option<String>> {
+        run.reuse_refusal(self)
+    }
+}
+
+/// One setting in which two records differ ([`setting_differences`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Difference {
+    /// The setting, `table.key` for a nested one.
+    pub key: String,
+    /// Its value in the record on disk (`None`: absent there).
+    pub saved: Option<toml::Value>,
+    /// Its value in what the run is asked to be (`None`: absent there).
+    pub requested: Option<toml::Value>,
+}
+
+impl Difference {
+    /// `key: {verb} A, requested B` (`absent` for a side without it), e.g.
+    /// `reward.sigma: trained with 10, requested 25`.
+    #[must_use]
+    pub fn describe(&self, verb: &str) -> String {
+        let show = |v: &Option<toml::Value>| {
+            v.as_ref()
+                .map_or_else(|| "absent".to_owned(), ToString::to_string)
+        };
+        format!(
+            "{}: {verb} {}, requested {}",
+            self.key,
+            show(&self.saved),
+            show(&self.requested)
+        )
+    }
+
+    /// `` `key = A` `` of one side (`(nothing)` when it lacks the setting).
+    fn line(&self, v: &Option<toml::Value>) -> String {
+        v.as_ref()
+            .map_or_else(|| "(nothing)".to_owned(), |v| format!("{} = {v}", self.key))
+    }
+}
+
+/// The record comparison of every reuse check: the settings of two records (anything
+/// serialisable as a TOML table, nested tables read as `table.key`) that differ, in key
+/// order, with both values. Empty when every setting agrees.
+///
+/// # Errors
+/// A record that cannot be serialised as a TOML table (`what` names it).
+pub fn setting_differences<T: Serialize>(
+    saved: &T,
+    requested: &T,
+    what: &'static str,
+) -> Result<Vec<Difference>> {
+    let (was, now) = (flat_settings(saved, what)?, flat_settings(requested, what)?);
+    let mut keys: Vec<&String> = was.keys().chain(now.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    Ok(keys
+        .into_iter()
+        .filter(|k| was.get(*k) != now.get(*k))
+        .map(|k| Difference {
+            key: k.clone(),
+            saved: was.get(k).cloned(),
+            requested: now.get(k).cloned(),
+        })
+        .collect())
 }
 
 impl RunDir {
@@ -199,17 +281,10 @@ impl RunDir {
         if saved == *env {
             return Ok(None);
         }
-        let (was, now) = (flat_settings(&saved)?, flat_settings(env)?);
-        let changed: Vec<String> = now
+        let changed: Vec<String> = setting_differences(&saved, env, "environment")?
             .iter()
-            .filter(|(k, v)| was.get(*k) != Some(*v))
             .take(3)
-            .map(|(k, v)| {
-                let old = was
-                    .get(k)
-                    .map_or_else(|| "absent".to_string(), ToString::to_string);
-                format!("{k}: trained with {old}, requested {v}")
-            })
+            .map(|d| d.describe("trained with"))
             .collect();
         Ok(Some(if changed.is_empty() {
             "trained in another environment".to_string()
@@ -276,22 +351,26 @@ impl RunDir {
     }
 }
 
-/// Refuses to reuse, continue or resume runs whose records disagree with what they are
-/// asked to be (unless `retrain`, which starts them again): without this check a changed
-/// agent, environment, guide or transfer source would silently keep the old agents.
+/// The one agreement check of every way a run of either learner is reused (an
+/// experiment's or a study's reuse of a finished run, a resume, a continuation with a
+/// raised budget, a transfer, a re-scoring): refuses to reuse, continue or resume runs
+/// whose records disagree with what they are asked to be ([`Agreement`]), all of them
+/// named, before anything is written (unless `retrain`, which starts them again).
+/// Without it a changed agent, environment, search, guide or transfer source would
+/// silently keep the old results.
 ///
 /// # Errors
 /// [`Error::Refused`] listing every such run, or an unreadable checkpoint or record.
-pub fn check_reusable<'a>(
-    runs: impl IntoIterator<Item = (&'a RunDir, Expected<'a>)>,
+pub fn check_reusable<'a, A: Agreement>(
+    runs: impl IntoIterator<Item = (&'a RunDir, A)>,
     retrain: bool,
 ) -> Result<()> {
     if retrain {
         return Ok(());
     }
     let mut refusals = Vec::new();
-    for (run, expected) in runs {
-        if let Some(reason) = run.reuse_refusal(&expected)? {
+    for (run, asked) in runs {
+        if let Some(reason) = asked.refusal(run)? {
             refusals.push(Refusal {
                 run: run.root.clone(),
                 reason,
@@ -305,8 +384,11 @@ pub fn check_reusable<'a>(
     }
 }
 
-/// Every setting of an environment config as `table.key` → value.
-fn flat_settings(env: &EnvConfig) -> Result<BTreeMap<String, toml::Value>> {
+/// Every setting of a record as `table.key` → value.
+fn flat_settings<T: Serialize>(
+    record: &T,
+    what: &'static str,
+) -> Result<BTreeMap<String, toml::Value>> {
     fn walk(prefix: &str, t: &toml::Table, out: &mut BTreeMap<String, toml::Value>) {
         for (k, v) in t {
             let key = format!("{prefix}{k}");
@@ -318,10 +400,8 @@ fn flat_settings(env: &EnvConfig) -> Result<BTreeMap<String, toml::Value>> {
             }
         }
     }
-    let table = toml::Table::try_from(env).map_err(|source| Error::TomlWrite {
-        what: "environment",
-        source,
-    })?;
+    let table =
+        toml::Table::try_from(record).map_err(|source| Error::TomlWrite { what, source })?;
     let mut out = BTreeMap::new();
     walk("", &table, &mut out);
     Ok(out)
@@ -337,32 +417,16 @@ pub fn learner_config_difference(saved: &DdpgConfig, requested: &DdpgConfig) -> 
         c.threads = 1;
         c.device = helmsman_ddpg::DeviceRequest::Cpu;
         c.guide = None;
-        toml::to_string(&c).unwrap_or_default()
+        c
     };
-    // "table.key = value" lines, so that a difference names its table
-    let flat = |text: String| -> Vec<String> {
-        let mut table = String::new();
-        let mut out = Vec::new();
-        for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
-            if let Some(t) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
-                table = format!("{t}.");
-            } else {
-                out.push(format!("{table}{line}"));
-            }
-        }
-        out
-    };
-    let (a, b) = (flat(norm(saved)), flat(norm(requested)));
-    if a == b {
-        return None;
+    match setting_differences(&norm(saved), &norm(requested), "agent configuration") {
+        Ok(diffs) => diffs.first().map(|d| {
+            format!(
+                "checkpoint `{}`, requested `{}`",
+                d.line(&d.saved),
+                d.line(&d.requested)
+            )
+        }),
+        Err(e) => Some(format!("the agent configurations cannot be compared: {e}")),
     }
-    let i = (0..a.len().max(b.len()))
-        .find(|&i| a.get(i) != b.get(i))
-        .unwrap_or(0);
-    let show = |v: &[String]| v.get(i).map_or("(nothing)".to_string(), Clone::clone);
-    Some(format!(
-        "checkpoint `{}`, requested `{}`",
-        show(&a),
-        show(&b)
-    ))
 }

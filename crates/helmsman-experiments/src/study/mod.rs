@@ -236,7 +236,10 @@ fn train(plan: &Plan, retrain: bool) -> anyhow::Result<()> {
         // The runs re-scored are those the plan asks for: the one agreement check of
         // every reuse (their base files read from the results folder re-scored).
         let (ars, ddpg): (Vec<_>, Vec<_>) = plan.jobs.iter().partition(|j| j.spec.ars.is_some());
-        crate::training::ars::check_records(ars.iter().map(|j| &j.spec), true)?;
+        crate::run_store::check_reusable(
+            crate::training::ars::Asked::runs(ars.iter().map(|j| &j.spec), true),
+            false,
+        )?;
         crate::training::check_specs(ddpg.iter().map(|j| &j.spec), false)?;
         return Ok(());
     }

@@ -13,7 +13,9 @@
 //! record says so. The three TOML records start with a
 //! digest line (FNV-1a 64 of the rest), so an edited or damaged record is refused, not
 //! used. A run is resumed, and a finished one reused, only with the same record
-//! ([`check_records`]); a raised generation budget continues a finished run. The
+//! ([`Asked`], through the one agreement check of every reuse,
+//! [`crate::run_store::check_reusable`]); a raised generation budget continues a
+//! finished run. The
 //! `env.toml` and `residual.toml` that `helmsman evaluate` reads beside the policy are
 //! held to the record ([`verify_finished`]).
 
@@ -109,9 +111,7 @@ pub fn train_all<'a>(
     retrain: bool,
 ) -> anyhow::Result<()> {
     let specs: Vec<&TrainSpec> = specs.into_iter().collect();
-    if !retrain {
-        check_records(specs.iter().copied(), false)?;
-    }
+    crate::run_store::check_reusable(Asked::runs(specs.iter().copied(), false), retrain)?;
     let todo = runner::pending(specs, retrain, |s| &s.name, |s| &s.dir, |s| s.episodes)?;
     let jobs = todo
         .into_iter()
@@ -215,49 +215,70 @@ fn read_toml<T: for<'de> Deserialize<'de>>(dir: &RunDir, name: &str) -> Result<O
         .map_err(|source| Error::Toml { path, source })
 }
 
-/// The refusal of a run whose `ars-run.toml` disagrees with `spec`, before anything is
-/// written: a finished run is reused, and an unfinished one resumed, only with the same
-/// record. With `any_base_path` a residual base read from another file (a study
-/// re-scored from its results folder) agrees when the two files hold the same tuning.
-fn refusal(spec: &TrainSpec, any_base_path: bool) -> Result<Option<String>> {
-    let Some(old) = read_toml::<RunRecord>(&spec.dir, RUN_FILE)? else {
-        return Ok(None);
-    };
-    let mut rec = record(spec, settings(spec)?);
-    if any_base_path
-        && let (Some(r), Some(o)) = (&mut rec.residual, &old.residual)
-        && crate::baselines::los_tuning(&r.los, rec.env.vessel)?
-            == crate::baselines::los_tuning(&o.los, old.env.vessel)?
-    {
-        r.los.clone_from(&o.los);
-    }
-    Ok((old != rec).then(|| {
-        "it was searched with other settings, environment or base (ars-run.toml)".to_owned()
-    }))
+/// What a random-search run is asked to be, for the one agreement check of every reuse
+/// ([`crate::run_store::check_reusable`]): a finished run is reused, and an unfinished
+/// one resumed or continued, only when its `ars-run.toml` holds the record `spec` makes.
+#[derive(Debug, Clone, Copy)]
+pub struct Asked<'a> {
+    spec: &'a TrainSpec,
+    any_base_path: bool,
 }
 
-/// Refuses the random-search runs of `specs` whose records disagree with what they are
-/// asked to be (the comparison a resume makes), all of them named, before anything is written.
-///
-/// # Errors
-/// [`Error::Refused`] listing every such run, or an unreadable or damaged record.
-pub fn check_records<'a>(
-    specs: impl IntoIterator<Item = &'a TrainSpec>,
-    any_base_path: bool,
-) -> Result<()> {
-    let mut refusals = Vec::new();
-    for s in specs {
-        if let Some(reason) = refusal(s, any_base_path)? {
-            refusals.push(crate::run_store::Refusal {
-                run: s.dir.path().to_path_buf(),
-                reason,
-            });
+impl<'a> Asked<'a> {
+    /// Run `spec` as it is asked. With `any_base_path` a residual base read from another
+    /// file (a study re-scored from its results folder) agrees when the two files hold
+    /// the same tuning.
+    #[must_use]
+    pub fn new(spec: &'a TrainSpec, any_base_path: bool) -> Self {
+        Self {
+            spec,
+            any_base_path,
         }
     }
-    if refusals.is_empty() {
-        Ok(())
-    } else {
-        Err(Error::Refused { refusals })
+
+    /// Each spec of `specs` with its run folder, as [`crate::run_store::check_reusable`]
+    /// takes them.
+    pub fn runs(
+        specs: impl IntoIterator<Item = &'a TrainSpec>,
+        any_base_path: bool,
+    ) -> impl Iterator<Item = (&'a RunDir, Self)> {
+        specs
+            .into_iter()
+            .map(move |s| (&s.dir, Self::new(s, any_base_path)))
+    }
+}
+
+impl crate::run_store::Agreement for Asked<'_> {
+    /// The refusal of a run whose `ars-run.toml` disagrees with the spec, naming up to
+    /// three settings with both values ([`crate::run_store::setting_differences`]).
+    fn refusal(&self, run: &RunDir) -> Result<Option<String>> {
+        let spec = self.spec;
+        let Some(old) = read_toml::<RunRecord>(run, RUN_FILE)? else {
+            return Ok(None);
+        };
+        let mut rec = record(spec, settings(spec)?);
+        if self.any_base_path
+            && let (Some(r), Some(o)) = (&mut rec.residual, &old.residual)
+            && crate::baselines::los_tuning(&r.los, rec.env.vessel)?
+                == crate::baselines::los_tuning(&o.los, old.env.vessel)?
+        {
+            r.los.clone_from(&o.los);
+        }
+        if old == rec {
+            return Ok(None);
+        }
+        let changed: Vec<String> =
+            crate::run_store::setting_differences(&old, &rec, "random-search record")?
+                .iter()
+                .take(3)
+                .map(|d| d.describe("searched with"))
+                .collect();
+        let mut reason =
+            format!("it was searched with other settings, environment or base ({RUN_FILE})");
+        if !changed.is_empty() {
+            reason = format!("{reason}: {}", changed.join("; "));
+        }
+        Ok(Some(reason))
     }
 }
 
@@ -339,11 +360,14 @@ pub fn verify_finished(run: &RunDir) -> Result<()> {
 /// The saved state of a run that may continue, after checking its record; `None` for a
 /// fresh run (whose record is then written).
 fn resume_or_start(spec: &TrainSpec, rec: &RunRecord) -> Result<Option<Saved>, TrainingError> {
-    match read_toml::<RunRecord>(&spec.dir, RUN_FILE)? {
-        Some(old) if old != *rec => Err(TrainingError::Refused {
+    // The agreement check of every reuse, again under the run's lock.
+    if let Some(diff) = crate::run_store::Agreement::refusal(&Asked::new(spec, false), &spec.dir)? {
+        return Err(TrainingError::Refused {
             run: spec.dir.path().to_path_buf(),
-            diff: "it was searched with other settings, environment or base (ars-run.toml)".into(),
-        }),
+            diff,
+        });
+    }
+    match read_toml::<RunRecord>(&spec.dir, RUN_FILE)? {
         Some(_) => Ok(read_toml(&spec.dir, STATE_FILE)?),
         None => {
             write_toml(&spec.dir, RUN_FILE, "random-search record", rec)?;

@@ -39,11 +39,12 @@ fn spec(root: &Path, name: &str, generations: usize) -> TrainSpec {
 }
 
 /// Asserts that training `spec` is refused because its run folder holds a run with other
-/// settings.
-fn assert_not_resumed(spec: &TrainSpec) {
+/// settings, the refusal naming the setting that differs with both values (`says`).
+fn assert_not_resumed(spec: &TrainSpec, says: &str) {
     let err = ars::train_all([spec], 1, false).expect_err("refused");
     let text = format!("{err:#}");
     assert!(text.contains("other settings"), "{text}");
+    assert!(text.contains(says), "no `{says}` in: {text}");
 }
 
 fn read(root: &Path, name: &str, file: &str) -> String {
@@ -174,10 +175,11 @@ fn a_search_run_with_other_settings_is_not_resumed() {
     // Finished, it is not reused with other settings either.
     let mut same_budget = spec(&root, "run", 1);
     same_budget.ars.as_mut().expect("ars").noise = 0.1;
-    assert_not_resumed(&same_budget);
+    let says = "search.noise: searched with 0.05, requested 0.1";
+    assert_not_resumed(&same_budget, says);
     let mut other = spec(&root, "run", 2);
     other.ars.as_mut().expect("ars").noise = 0.1;
-    assert_not_resumed(&other);
+    assert_not_resumed(&other, says);
     // --retrain starts it again.
     ars::train_all([&other], 1, true).expect("retrain");
     assert!(other.dir.is_done(2));
@@ -218,7 +220,10 @@ fn a_search_with_ssec_records_it_searches_with_the_integrator_and_is_not_resumed
     assert_eq!(p[0], w[0], "the base alone");
     assert_ne!(p[1..], w[1..], "the integrator changed what was searched");
     // Resuming it without SSEC is refused.
-    assert_not_resumed(&spec(&root, "with", 3));
+    assert_not_resumed(
+        &spec(&root, "with", 3),
+        "ssec.k_i: searched with 0.05, requested absent",
+    );
     let _ = std::fs::remove_dir_all(&root);
 }
 
@@ -249,7 +254,7 @@ fn a_search_validates_on_as_many_episodes_as_it_is_told_and_records_the_count() 
     // Resuming with another count is refused.
     let mut again = spec(&root, "one", 2);
     again.ars.as_mut().expect("ars").validation_episodes = 2;
-    assert_not_resumed(&again);
+    assert_not_resumed(&again, "validation_episodes: searched with 1, requested 2");
     let _ = std::fs::remove_dir_all(&root);
 }
 

@@ -20,13 +20,15 @@ use std::path::Path;
 use crate::error::{Result, write_err};
 
 /// Writes a text file atomically (temporary file, fsync, rename), creating its folder:
-/// a kill or Ctrl-C leaves the old table or the new one, never a cut one.
+/// a kill or Ctrl-C leaves the old table or the new one, never a cut one. The temporary
+/// files that killed writers left in the folder are removed first.
 ///
 /// # Errors
 /// [`crate::Error::Write`] naming the file.
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(write_err(dir))?;
+        helmsman_ddpg::checkpoint::remove_stale_temp_files(dir, false);
     }
     helmsman_ddpg::checkpoint::write_atomic(path, text.as_bytes()).map_err(|e| match e {
         helmsman_ddpg::DdpgError::Io { source, .. } => write_err(path)(source),

@@ -39,17 +39,6 @@ pub const REPORT_FILES: [&str; 4] = [
     "verdict.md",
 ];
 
-/// Writes `text` to `path` through a temporary sibling and a rename.
-///
-/// # Errors
-/// [`crate::Error::Write`].
-pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    super::tune::create_parent(path)?;
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).map_err(write_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(write_err(path))
-}
-
 /// `study.resolved.toml`: the digest line, then the resolved study.
 #[must_use]
 pub fn resolved_file(plan: &Plan) -> String {
@@ -419,9 +408,9 @@ pub fn write(
     }
     files.extend(super::figures::files(plan, grid, v)?);
     for (name, text) in &files {
-        write_atomic(&out.join(name), text)?;
+        crate::report::write_text(&out.join(name), text)?;
     }
-    write_atomic(&manifest, &manifest_text(plan, &files))
+    crate::report::write_text(&manifest, &manifest_text(plan, &files))
 }
 
 /// The manifest of the report files' texts, in the order they are written.

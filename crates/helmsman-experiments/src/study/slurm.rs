@@ -226,7 +226,7 @@ pub fn write(plan: &Plan, batches: &[Batch]) -> Result<Vec<PathBuf>> {
     let mut paths = Vec::new();
     for b in batches {
         let path = dir.join(b.file_name());
-        super::report::write_atomic(&path, &b.script)?;
+        crate::report::write_text(&path, &b.script)?;
         paths.push(path);
     }
     Ok(paths)
@@ -327,5 +327,5 @@ fn record(plan: &Plan, done: &[Submitted]) -> Result<()> {
     for s in done {
         let _ = writeln!(text, "{}\t{}\t{}", s.stage, s.job_id, s.indices);
     }
-    super::report::write_atomic(&folder(plan).join(SUBMITTED_FILE), &text)
+    crate::report::write_text(&folder(plan).join(SUBMITTED_FILE), &text)
 }

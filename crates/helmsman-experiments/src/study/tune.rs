@@ -26,7 +26,7 @@ use super::plan::{Cell, Plan, RowKind};
 use super::progress::Phase;
 use super::score::{CellEpisodes, Controller, Set, classical, mean_reward, score};
 use crate::baselines::{los_config, vessel_tuning};
-use crate::error::{Error, Result, read_err, write_err};
+use crate::error::{Error, Result, read_err};
 use crate::tuning::{adaptation_gain, identified, law_name, vessel_scale};
 use crate::workspace::LOS_CONFIG;
 
@@ -269,7 +269,7 @@ pub fn tune_cell(
         what: "cell tuning",
         source,
     })?;
-    crate::study::report::write_atomic(&record, &text)?;
+    crate::report::write_text(&record, &text)?;
     Ok(t)
 }
 
@@ -298,7 +298,7 @@ fn write_base(cell: &Cell, t: &CellTuning) -> Result<()> {
         what: "base tuning",
         source,
     })?;
-    crate::study::report::write_atomic(&cell.base_file, &text)
+    crate::report::write_text(&cell.base_file, &text)
 }
 
 /// A cell's tuning record, if one is there.
@@ -309,12 +309,4 @@ fn read_record(path: &Path) -> Result<Option<CellTuning>> {
     let text = std::fs::read_to_string(path).map_err(read_err(path))?;
     // A record that does not parse is searched again and rewritten.
     Ok(toml::from_str(&text).ok())
-}
-
-/// Creates a file's folder.
-pub(crate) fn create_parent(path: &Path) -> Result<()> {
-    match path.parent() {
-        Some(p) => std::fs::create_dir_all(p).map_err(write_err(p)),
-        None => Ok(()),
-    }
 }

@@ -275,3 +275,96 @@ fn re_scoring_refuses_a_study_whose_runs_are_not_finished() {
     );
     let _ = std::fs::remove_dir_all(&p.out);
 }
+
+/// Copies the files and folders under `from` into `to` (created), except those `skip`
+/// names (top-level entries).
+fn copy_tree(from: &std::path::Path, to: &std::path::Path, skip: &dyn Fn(&str) -> bool) {
+    std::fs::create_dir_all(to).expect("mkdir");
+    for e in std::fs::read_dir(from).expect("read dir").flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if skip(&name) {
+            continue;
+        }
+        let (src, dst) = (e.path(), to.join(&name));
+        if src.is_dir() {
+            copy_tree(&src, &dst, &|_| false);
+        } else {
+            std::fs::copy(&src, &dst).expect("copy");
+        }
+    }
+}
+
+/// A kill at every file-system step of a study's scoring and report (the cell scores, the
+/// held-out scores, every report file and the manifest), with the study's trained runs
+/// and tunings kept: the same command run again writes every file byte for byte as an
+/// uninterrupted run does.
+#[test]
+fn a_kill_at_every_file_system_step_of_the_scoring_resumes_to_the_same_report() {
+    use crate::files::{assert_same_files, contents};
+    use helmsman_ddpg::checkpoint::crash::{CRASH_ENV, CRASH_EXIT_STATUS};
+    let dir = std::env::temp_dir().join(format!("helmsman-study-crash-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp");
+    // The quick straight-line study reduced to one cell: the Mariner in still water.
+    let shipped = resolve(&study::shipped("straight-line"));
+    let file = dir.join("one-cell.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "extends = {:?}\n\
+             currents = [{{ speed = 0.0, direction_deg = 0.0, fit = {{ min_speed = 0.0, max_speed = 0.0 }} }}]\n",
+            shipped.display().to_string()
+        ),
+    )
+    .expect("study file");
+    let run = |out: &std::path::Path, crash_at: Option<usize>| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_helmsman"));
+        c.arg("experiment")
+            .arg("--study")
+            .arg(&file)
+            .args(["--quick", "--out"])
+            .arg(out);
+        if let Some(n) = crash_at {
+            c.env(CRASH_ENV, n.to_string());
+        }
+        c.output().expect("the binary runs")
+    };
+    // The runs record where their base tuning file is, so every run below is in one
+    // folder: the uninterrupted run, then from a copy of what it had trained.
+    let cut = dir.join("cut");
+    let w = run(&cut, None);
+    assert!(w.status.success(), "{}", String::from_utf8_lossy(&w.stderr));
+    let expected = contents(&cut);
+    // What is left to do once tuning and training are done: the scores and the report.
+    let trained = dir.join("trained");
+    copy_tree(&cut, &trained, &|n| !["runs", "tuning"].contains(&n));
+    let mut crashes = 0;
+    for n in 1..200 {
+        let _ = std::fs::remove_dir_all(&cut);
+        copy_tree(&trained, &cut, &|_| false);
+        let crashed = run(&cut, Some(n));
+        if crashed.status.success() {
+            break;
+        }
+        assert_eq!(
+            crashed.status.code(),
+            Some(CRASH_EXIT_STATUS),
+            "crash point {n}: {}",
+            String::from_utf8_lossy(&crashed.stderr)
+        );
+        crashes += 1;
+        let resumed = run(&cut, None);
+        assert!(
+            resumed.status.success(),
+            "resume after a kill at crash point {n}: {}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        assert_same_files(&expected, &contents(&cut), &format!("a kill at point {n}"));
+    }
+    // Two writes (the temporary file synced, then renamed) for each of the cell's score
+    // and held-out files and the report's files: far fewer means the crash points are
+    // not where the writes are.
+    eprintln!("killed and resumed at each of {crashes} crash points");
+    assert!(crashes >= 14, "only {crashes} crash points");
+    let _ = std::fs::remove_dir_all(&dir);
+}

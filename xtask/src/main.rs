@@ -15,6 +15,7 @@
 //! cargo xtask bench [ARGS..]             criterion benchmarks (`cargo bench` with libtorch set)
 //! cargo xtask bench population           population update rates, one line per case
 //! cargo xtask bench rollouts             batched against lone environment steps, one line per model and N
+//! cargo xtask bench scoring              a controller's report starts in lockstep against one by one
 //! cargo xtask bench trainers             Helmsman's TD3 against Stable-Baselines3 and a CleanRL-style TD3
 //! cargo xtask provision                  provision libtorch only, and print where it is
 //! cargo xtask env                        print shell `export` lines for using cargo directly
@@ -59,6 +60,8 @@ commands:
   bench [ARGS]              criterion benchmarks (ARGS go to `cargo bench`)
   bench population          population update rates (P = 1, 4, 12, 24 at 1 and 2 threads), briefly
   bench rollouts            ns per 1 s environment step, batched (N = 1..1024) against alone, per model
+  bench scoring             the study's scoring of one controller on 100 report starts, in lockstep
+                            against one episode after the other (Mariner, Container; REPS=k)
   bench trainers [OPTIONS]  TD3 training steps/s and return: Helmsman, Stable-Baselines3, CleanRL-style
                             (installs SB3 into target/py-bench-packages; --help for the options)
   provision                 install libtorch if needed and report where it is
@@ -113,6 +116,9 @@ fn run() -> Result<ExitCode> {
         }
         "bench" if rest.first().is_some_and(|a| a == "rollouts") => {
             bench_rollouts(&root, &rest[1..])
+        }
+        "bench" if rest.first().is_some_and(|a| a == "scoring") => {
+            bench_scoring(&root, &rest[1..])
         }
         "bench" if rest.first().is_some_and(|a| a == "trainers") => {
             trainers::bench(&root, &rest[1..])
@@ -210,6 +216,23 @@ fn bench_rollouts(root: &Path, rest: &[String]) -> Result<ExitCode> {
         "0.5",
         "--measurement-time",
         "1",
+    ]);
+    c.args(rest);
+    status(c)
+}
+
+/// `cargo xtask bench scoring [ARGS]`: the study's scoring bench, in the build without
+/// libtorch; it prints `scoring model=<m> starts=<n> steps=<s> alone_s=<x>
+/// lockstep_s=<y> ratio=<x/y>` lines (medians over `REPS` repetitions, default 3).
+fn bench_scoring(root: &Path, rest: &[String]) -> Result<ExitCode> {
+    let mut c = cargo_plain(root);
+    c.args([
+        "bench",
+        "-p",
+        "helmsman-experiments",
+        "--no-default-features",
+        "--bench",
+        "scoring",
     ]);
     c.args(rest);
     status(c)

@@ -8,7 +8,7 @@ use crate::env::PathFollowingEnv;
 use crate::info::{EpisodeOptions, StepInfo, TerminationReason};
 use crate::reward::gaussian_reward;
 use crate::ssec::SsecConfig;
-use crate::{ConfigError, Env, EnvConfig, EnvError, Policy};
+use crate::{BatchEnv, ConfigError, Env, EnvConfig, EnvError, Policy, Step};
 
 /// A fixed start pose (TOML inline table `{ north, east, psi }`), m, m, rad.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -265,87 +265,254 @@ pub fn evaluate(
     policy: &mut dyn Policy<StepInfo>,
     scenario: &EvalScenario,
 ) -> Result<EvalResult, EnvError> {
-    scenario.validate()?;
-    let dt = env.config().dt;
-    let max_steps = ((scenario.time_limit / dt).ceil() as usize).max(1);
-    let s = scenario.start;
-    let options = EpisodeOptions {
-        start: Some(Pose {
-            north: s.north,
-            east: s.east,
-            psi: s.psi,
-        }),
-        current: Some(scenario.current),
-        max_steps: Some(max_steps),
-        ssec: scenario.ssec,
-        ..EpisodeOptions::default()
-    };
-    policy.reset();
-    let (mut obs, mut info) = env.reset_with(scenario.seed, &options)?;
-    let mut trajectory = Vec::with_capacity(max_steps.min(100_000) + 1);
-    trajectory.push(TrajectorySample::from_info(&info, 0.0, 0.0));
-    let mut gauss_sum = 0.0;
-    let mut reward_sum = 0.0;
-    let mut abs_sum = 0.0;
-    let mut abs_max: f64 = 0.0;
-    let mut travel = 0.0;
-    let mut saturated = 0usize;
-    let mut prev_delta = info.rudder_angle;
-    let termination = loop {
-        let action = policy.act(&obs, &info);
+    let mut run = Run::begin(env, policy, scenario)?;
+    loop {
+        let action = policy.act(&run.obs, &run.info);
         let step = env.step(&action)?;
+        if let Some(result) = run.record(step) {
+            return Ok(result);
+        }
+    }
+}
+
+/// Runs the episodes of `scenarios` as [`evaluate`] runs each, stepped in lockstep on
+/// `batch`: sub-environment `i` acts with `policies[i]` (one per sub-environment, so
+/// that a policy with states, an ILOS integral or an autopilot's, keeps its own), and a
+/// sub-environment whose episode ends starts the next episode not yet begun. Every
+/// result has the bits of `evaluate` on one environment of the batch's configuration
+/// (the batch's steps have the scalar steps' bits, and each episode starts from its
+/// scenario alone, whichever sub-environment runs it).
+///
+/// `done(k, result)` receives episode `k`'s result when it ends, in the order the
+/// episodes end (not their order in `scenarios`).
+///
+/// # Errors
+/// [`EnvError::Config`] unless there is one policy per sub-environment; else the error
+/// [`evaluate`] would give first, scenario by scenario: that of the failed episode with
+/// the lowest index (the episodes after it may have been run, or not).
+pub fn evaluate_batch<P: Policy<StepInfo>>(
+    batch: &mut BatchEnv,
+    policies: &mut [P],
+    scenarios: &[EvalScenario],
+    mut done: impl FnMut(usize, EvalResult),
+) -> Result<(), EnvError> {
+    let n = batch.len();
+    if policies.len() != n {
+        return Err(ConfigError::Count {
+            field: "policies",
+            value: policies.len(),
+            allowed: "one per sub-environment of the batch",
+        }
+        .into());
+    }
+    let mut lanes: Vec<Option<(usize, Run)>> = (0..n).map(|_| None).collect();
+    let mut next = 0;
+    // The failed episode of the lowest index, and its error.
+    let mut failed: Option<(usize, EnvError)> = None;
+    let fail = |failed: &mut Option<(usize, EnvError)>, k: usize, e: EnvError| {
+        if failed.as_ref().is_none_or(|(f, _)| k < *f) {
+            *failed = Some((k, e));
+        }
+    };
+    let mut actions = vec![0.0; n];
+    let mut which = vec![false; n];
+    loop {
+        for (i, lane) in lanes.iter_mut().enumerate() {
+            // Episodes after a failed one are not begun: `evaluate` would not reach them.
+            while lane.is_none() && next < scenarios.len() && failed.is_none() {
+                let k = next;
+                next += 1;
+                match Run::begin(batch.env_mut(i), &mut policies[i], &scenarios[k]) {
+                    Ok(run) => *lane = Some((k, run)),
+                    Err(e) => fail(&mut failed, k, e),
+                }
+            }
+            if let (Some((k, _)), Some((f, _))) = (&*lane, &failed)
+                && k > f
+            {
+                *lane = None;
+            }
+        }
+        if lanes.iter().all(Option::is_none) {
+            break;
+        }
+        for (i, lane) in lanes.iter_mut().enumerate() {
+            which[i] = false;
+            let Some((k, run)) = lane else {
+                continue;
+            };
+            let action = policies[i].act(&run.obs, &run.info);
+            if let [a] = action[..] {
+                (actions[i], which[i]) = (a, true);
+                continue;
+            }
+            // Not one component: the sub-environment's own step refuses it.
+            let k = *k;
+            match batch.env_mut(i).step(&action) {
+                Ok(step) => {
+                    if let Some(result) = run.record(step) {
+                        done(k, result);
+                        *lane = None;
+                    }
+                }
+                Err(e) => {
+                    fail(&mut failed, k, e);
+                    *lane = None;
+                }
+            }
+        }
+        if !which.iter().any(|&w| w) {
+            continue;
+        }
+        let steps = batch.step(&actions, Some(&which))?;
+        for (lane, step) in lanes.iter_mut().zip(steps) {
+            let (Some((k, run)), Some(step)) = (lane.as_mut(), step) else {
+                continue;
+            };
+            let k = *k;
+            match step {
+                Ok(step) => {
+                    if let Some(result) = run.record(step) {
+                        done(k, result);
+                        *lane = None;
+                    }
+                }
+                Err(e) => {
+                    fail(&mut failed, k, e);
+                    *lane = None;
+                }
+            }
+        }
+    }
+    match failed {
+        Some((_, e)) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// One evaluation episode under way: the policy's next input and the sums of its
+/// metrics, added step by step in the same order by [`evaluate`] and
+/// [`evaluate_batch`].
+struct Run {
+    obs: Vec<f64>,
+    info: StepInfo,
+    settle_band: f64,
+    metric_sigma: f64,
+    trajectory: Vec<TrajectorySample>,
+    gauss_sum: f64,
+    reward_sum: f64,
+    abs_sum: f64,
+    abs_max: f64,
+    travel: f64,
+    saturated: usize,
+    prev_delta: f64,
+}
+
+impl Run {
+    /// Checks the scenario, resets the policy and resets `env` to the scenario's start.
+    fn begin(
+        env: &mut PathFollowingEnv,
+        policy: &mut dyn Policy<StepInfo>,
+        scenario: &EvalScenario,
+    ) -> Result<Self, EnvError> {
+        scenario.validate()?;
+        let dt = env.config().dt;
+        let max_steps = ((scenario.time_limit / dt).ceil() as usize).max(1);
+        let s = scenario.start;
+        let options = EpisodeOptions {
+            start: Some(Pose {
+                north: s.north,
+                east: s.east,
+                psi: s.psi,
+            }),
+            current: Some(scenario.current),
+            max_steps: Some(max_steps),
+            ssec: scenario.ssec,
+            ..EpisodeOptions::default()
+        };
+        policy.reset();
+        let (obs, info) = env.reset_with(scenario.seed, &options)?;
+        let mut trajectory = Vec::with_capacity(max_steps.min(100_000) + 1);
+        trajectory.push(TrajectorySample::from_info(&info, 0.0, 0.0));
+        Ok(Self {
+            obs,
+            prev_delta: info.rudder_angle,
+            info,
+            settle_band: scenario.settle_band,
+            metric_sigma: scenario.metric_sigma,
+            trajectory,
+            gauss_sum: 0.0,
+            reward_sum: 0.0,
+            abs_sum: 0.0,
+            abs_max: 0.0,
+            travel: 0.0,
+            saturated: 0,
+        })
+    }
+
+    /// Adds a step; the episode's result when it ended there.
+    fn record(&mut self, step: Step<StepInfo>) -> Option<EvalResult> {
         let i = &step.info;
         let y = i.path.eps[1];
-        let g = gaussian_reward(y, i.heading_error, scenario.metric_sigma, 1.0);
-        gauss_sum += g;
-        reward_sum += step.reward;
-        abs_sum += y.abs();
-        abs_max = abs_max.max(y.abs());
-        travel += (i.rudder_angle - prev_delta).abs();
+        let g = gaussian_reward(y, i.heading_error, self.metric_sigma, 1.0);
+        self.gauss_sum += g;
+        self.reward_sum += step.reward;
+        self.abs_sum += y.abs();
+        self.abs_max = self.abs_max.max(y.abs());
+        self.travel += (i.rudder_angle - self.prev_delta).abs();
         if i.rudder_angle.abs() >= SATURATION_LEVEL * i.rudder_limit {
-            saturated += 1;
+            self.saturated += 1;
         }
-        prev_delta = i.rudder_angle;
-        trajectory.push(TrajectorySample::from_info(i, step.reward, g));
-        obs = step.observation;
-        info = step.info;
-        if step.terminated || step.truncated {
-            break info
-                .termination
-                .clone()
-                .unwrap_or(TerminationReason::TimeLimit);
+        self.prev_delta = i.rudder_angle;
+        self.trajectory
+            .push(TrajectorySample::from_info(i, step.reward, g));
+        self.obs = step.observation;
+        self.info = step.info;
+        if !(step.terminated || step.truncated) {
+            return None;
         }
-    };
-    let steps = trajectory.len() - 1;
-    let band = scenario.settle_band;
-    let settle_time = if trajectory.last().is_some_and(|t| t.y_e.abs() <= band) {
-        let first_in = trajectory
-            .iter()
-            .rposition(|t| t.y_e.abs() > band)
-            .map_or(0, |k| k + 1);
-        Some(trajectory[first_in].t)
-    } else {
-        None
-    };
-    let metrics = EvalMetrics {
-        cumulative_gaussian_reward: gauss_sum,
-        cumulative_reward: reward_sum,
-        mean_abs_cross_track: abs_sum / steps.max(1) as f64,
-        final_abs_cross_track: trajectory.last().map_or(0.0, |t| t.y_e.abs()),
-        max_abs_cross_track: abs_max,
-        rudder_travel: travel,
-        rudder_saturated_fraction: saturated as f64 / steps.max(1) as f64,
-        settle_time,
-        duration: info.time,
-        steps,
-        reached_end: termination == TerminationReason::EndOfPath,
-        clipped_actions: info.clipped_actions,
-    };
-    Ok(EvalResult {
-        trajectory,
-        metrics,
-        termination,
-    })
+        let termination = self
+            .info
+            .termination
+            .clone()
+            .unwrap_or(TerminationReason::TimeLimit);
+        Some(self.finish(termination))
+    }
+
+    /// The scores of the ended episode (its trajectory moved out).
+    fn finish(&mut self, termination: TerminationReason) -> EvalResult {
+        let trajectory = std::mem::take(&mut self.trajectory);
+        let steps = trajectory.len() - 1;
+        let band = self.settle_band;
+        let settle_time = if trajectory.last().is_some_and(|t| t.y_e.abs() <= band) {
+            let first_in = trajectory
+                .iter()
+                .rposition(|t| t.y_e.abs() > band)
+                .map_or(0, |k| k + 1);
+            Some(trajectory[first_in].t)
+        } else {
+            None
+        };
+        let metrics = EvalMetrics {
+            cumulative_gaussian_reward: self.gauss_sum,
+            cumulative_reward: self.reward_sum,
+            mean_abs_cross_track: self.abs_sum / steps.max(1) as f64,
+            final_abs_cross_track: trajectory.last().map_or(0.0, |t| t.y_e.abs()),
+            max_abs_cross_track: self.abs_max,
+            rudder_travel: self.travel,
+            rudder_saturated_fraction: self.saturated as f64 / steps.max(1) as f64,
+            settle_time,
+            duration: self.info.time,
+            steps,
+            reached_end: termination == TerminationReason::EndOfPath,
+            clipped_actions: self.info.clipped_actions,
+        };
+        EvalResult {
+            trajectory,
+            metrics,
+            termination,
+        }
+    }
 }
 
 /// Builds the environment of `config` and runs [`evaluate`] on it.

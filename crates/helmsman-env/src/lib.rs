@@ -133,7 +133,7 @@ pub use env::{PathFollowingEnv, vessel_model, vessel_model_with};
 pub use error::{ConfigError, EnvError};
 pub use eval::{
     EvalMetrics, EvalResult, EvalScenario, MAX_TIME_LIMIT, SATURATION_LEVEL, StartPose,
-    TrajectorySample, evaluate, evaluate_config,
+    TrajectorySample, evaluate, evaluate_batch, evaluate_config,
 };
 pub use info::{EpisodeOptions, StepInfo, TerminationReason};
 pub use observation::{Kinematics, ObservationConfig, ObservationLayout, ObservationScales};

@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-fn config(kind: usize, curved: bool, max_steps: usize) -> EnvConfig {
+pub fn config(kind: usize, curved: bool, max_steps: usize) -> EnvConfig {
     let vessel = [
         VesselKind::Mariner,
         VesselKind::Tanker,

@@ -2,6 +2,7 @@
 //! scripted test vessel, the others one topic each.
 
 mod batch;
+mod eval_batch;
 mod common;
 mod episodes;
 mod observations;

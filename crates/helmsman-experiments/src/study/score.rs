@@ -1,7 +1,8 @@
 //! The episodes of a cell's start sets, and the scoring of one controller on a set.
 
 use helmsman_env::{
-    Env, EvalResult, EvalScenario, PathConfig, PathFollowingEnv, Policy, StartPose, StepInfo,
+    BatchEnv, Env, EvalResult, EvalScenario, PathConfig, PathFollowingEnv, Policy, StartPose,
+    StepInfo, evaluate_batch,
 };
 use helmsman_los::{LosAutopilot, LosVesselConfig};
 use helmsman_vessel::Current;
@@ -167,8 +168,15 @@ pub fn run_each<T>(
     Ok(runs.pop().unwrap_or_default())
 }
 
-/// Runs a controller on groups of episodes, each group on its own path (the policy is
-/// loaded once), and keeps `keep` of each run: one list per group.
+/// Most episodes of one controller stepped together by [`run_on`], one sub-environment
+/// of a [`BatchEnv`] and one policy each (4 vessels share a SIMD register; more lanes
+/// keep the batch full while episodes of different lengths end).
+pub const LANES: usize = 16;
+
+/// Runs a controller on groups of episodes, each group on its own path, and keeps `keep`
+/// of each run: one list per group, in episode order. The episodes of a group run in
+/// lockstep, up to [`LANES`] at a time ([`run_on_lanes`]); a group of one episode runs
+/// alone. The results have the bits of running the episodes one after the other.
 ///
 /// # Errors
 /// An environment or policy that cannot be built, or a failed run.
@@ -178,37 +186,96 @@ pub fn run_on<T>(
     controller: &Controller<'_>,
     time_limit: f64,
     groups: &[(&PathConfig, &[Episode])],
+    keep: impl FnMut(EvalResult) -> T,
+) -> Result<Vec<Vec<T>>> {
+    run_on_lanes(plan, cell, controller, time_limit, groups, LANES, keep)
+}
+
+/// [`run_on`] with at most `lanes` episodes in lockstep: `lanes = 1` runs them one after
+/// the other on one environment with one policy, as [`run_eval`] does; wider, each
+/// sub-environment of a [`BatchEnv`] gets its own policy (loaded or built once per
+/// sub-environment: an autopilot's states are its own), reset at every episode start,
+/// and starts a group's next episode when its own ends. `keep` is called once per
+/// episode, in the order the episodes end; the lists are in episode order either way,
+/// and equal bit for bit.
+///
+/// # Errors
+/// An environment or policy that cannot be built, or a failed run (the first failed
+/// episode's error, as one after the other).
+pub fn run_on_lanes<T>(
+    plan: &Plan,
+    cell: &Cell,
+    controller: &Controller<'_>,
+    time_limit: f64,
+    groups: &[(&PathConfig, &[Episode])],
+    lanes: usize,
     mut keep: impl FnMut(EvalResult) -> T,
 ) -> Result<Vec<Vec<T>>> {
-    let mut policy: Option<Box<dyn Policy<StepInfo> + Send>> = None;
+    let ssec = match controller {
+        Controller::Classical(_) => false,
+        Controller::Learned(job) => plan.arms[job.arm].ssec,
+    };
+    let env_on = |path: &PathConfig| match controller {
+        Controller::Classical(_) => eval_env(&cell.fitting, path),
+        Controller::Learned(job) => learned_env(&job.spec, path),
+    };
+    // Built on first need and kept over the groups (a learned run is loaded once per
+    // sub-environment, not once per group).
+    let mut policies: Vec<Box<dyn Policy<StepInfo> + Send>> = Vec::new();
     let mut out = Vec::with_capacity(groups.len());
     for (path, episodes) in groups {
-        let (mut env, ssec) = match controller {
-            Controller::Classical(_) => (eval_env(&cell.fitting, path)?, false),
-            Controller::Learned(job) => (learned_env(&job.spec, path)?, plan.arms[job.arm].ssec),
-        };
-        let policy = match &mut policy {
-            Some(p) => p,
-            None => policy.insert(match controller {
-                Controller::Classical(ap) => Box::new(LosPolicy::for_env(*ap, env.config().dt)),
-                Controller::Learned(job) => {
-                    Box::new(load_policy(&job.spec.dir, env.observation_space().dim())?)
-                }
-            }),
-        };
-        let runs = episodes
+        let scenarios: Vec<EvalScenario> = episodes
             .iter()
-            .map(|e| {
-                let sc = EvalScenario {
-                    start: e.start,
-                    current: e.current,
-                    time_limit,
-                    ssec: ssec.then_some(plan.episodes.ssec),
-                    ..EvalScenario::default()
-                };
-                run_eval(&mut env, policy.as_mut(), &sc).map(&mut keep)
+            .map(|e| EvalScenario {
+                start: e.start,
+                current: e.current,
+                time_limit,
+                ssec: ssec.then_some(plan.episodes.ssec),
+                ..EvalScenario::default()
             })
-            .collect::<Result<Vec<T>>>()?;
+            .collect();
+        let width = lanes.min(scenarios.len()).max(1);
+        let mut envs = (0..width)
+            .map(|_| env_on(path))
+            .collect::<Result<Vec<_>>>()?;
+        while policies.len() < width {
+            policies.push(match controller {
+                Controller::Classical(ap) => {
+                    Box::new(LosPolicy::for_env(*ap, envs[0].config().dt))
+                }
+                Controller::Learned(job) => Box::new(load_policy(
+                    &job.spec.dir,
+                    envs[0].observation_space().dim(),
+                )?),
+            });
+        }
+        let runs = if width == 1 {
+            let (env, policy) = (&mut envs[0], &mut policies[0]);
+            scenarios
+                .iter()
+                .map(|sc| run_eval(env, policy.as_mut(), sc).map(&mut keep))
+                .collect::<Result<Vec<T>>>()?
+        } else {
+            let mut batch = BatchEnv::from_envs(envs).map_err(|source| Error::Env {
+                path: "(evaluation environments)".into(),
+                source: Box::new(source),
+            })?;
+            let mut slots: Vec<Option<T>> = std::iter::repeat_with(|| None)
+                .take(scenarios.len())
+                .collect();
+            evaluate_batch(
+                &mut batch,
+                &mut policies[..width],
+                &scenarios,
+                |k, r| slots[k] = Some(keep(r)),
+            )
+            .map_err(|source| Error::Episode {
+                what: "evaluation",
+                source: Box::new(source),
+            })?;
+            // `evaluate_batch` reports every episode once when it succeeds.
+            slots.into_iter().flatten().collect()
+        };
         out.push(runs);
     }
     Ok(out)
@@ -222,3 +289,7 @@ pub fn mean_reward(runs: &[RunScore]) -> f64 {
     }
     runs.iter().map(|r| r.reward).sum::<f64>() / runs.len() as f64
 }
+
+#[cfg(test)]
+#[path = "score_tests.rs"]
+mod tests;

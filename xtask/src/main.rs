@@ -117,9 +117,7 @@ fn run() -> Result<ExitCode> {
         "bench" if rest.first().is_some_and(|a| a == "rollouts") => {
             bench_rollouts(&root, &rest[1..])
         }
-        "bench" if rest.first().is_some_and(|a| a == "scoring") => {
-            bench_scoring(&root, &rest[1..])
-        }
+        "bench" if rest.first().is_some_and(|a| a == "scoring") => bench_scoring(&root, &rest[1..]),
         "bench" if rest.first().is_some_and(|a| a == "trainers") => {
             trainers::bench(&root, &rest[1..])
         }

@@ -49,7 +49,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             continue;
         };
         let eps = cell_episodes(&plan, cell)?;
-        let ap = classical(cell, &Plan::fixed_tuning(&fixed, cell), Path::new("(bench)"))?;
+        let ap = classical(
+            cell,
+            &Plan::fixed_tuning(&fixed, cell),
+            Path::new("(bench)"),
+        )?;
         let c = Controller::Classical(ap);
         let groups = [(&cell.path, eps.report.as_slice())];
         let limit = plan.episodes.report_time_limit;

@@ -107,7 +107,10 @@ fn batched(
     evaluate_batch(&mut batch, &mut policies, scenarios, |k, r| {
         assert!(out[k].replace(r).is_none(), "episode {k} reported twice");
     })?;
-    Ok(out.into_iter().map(|r| r.expect("every episode reported")).collect())
+    Ok(out
+        .into_iter()
+        .map(|r| r.expect("every episode reported"))
+        .collect())
 }
 
 /// `evaluate` episode after episode on one environment and one policy.
@@ -141,19 +144,29 @@ fn batched_evaluations_equal_lone_ones_bit_for_bit() {
         let want = alone(kind, residual, &scenarios).unwrap();
         let ends: Vec<_> = want.iter().map(|r| r.termination.clone()).collect();
         let steps: std::collections::BTreeSet<_> = want.iter().map(|r| r.metrics.steps).collect();
-        assert!(want.iter().any(|r| r.metrics.reached_end), "model {kind} (residual {residual}): {ends:?}");
         assert!(
-            want.iter()
-                .any(|r| !r.metrics.reached_end && r.metrics.duration < 20.0 - 1e-9
-                    && r.metrics.steps < 20),
+            want.iter().any(|r| r.metrics.reached_end),
+            "model {kind} (residual {residual}): {ends:?}"
+        );
+        assert!(
+            want.iter().any(|r| !r.metrics.reached_end
+                && r.metrics.duration < 20.0 - 1e-9
+                && r.metrics.steps < 20),
             "model {kind} (residual {residual}): no episode lost early: {ends:?}"
         );
-        assert!(steps.len() >= 4, "model {kind} (residual {residual}): lengths {steps:?}");
+        assert!(
+            steps.len() >= 4,
+            "model {kind} (residual {residual}): lengths {steps:?}"
+        );
         // Fewer lanes than episodes (lanes start new episodes), as many, and more.
         for lanes in [1, 3, 9, 12] {
             let got = batched(kind, residual, lanes, &scenarios).unwrap();
             for (k, (g, w)) in got.iter().zip(&want).enumerate() {
-                assert_eq!(text(g), text(w), "model {kind} (residual {residual}), {lanes} lanes, episode {k}");
+                assert_eq!(
+                    text(g),
+                    text(w),
+                    "model {kind} (residual {residual}), {lanes} lanes, episode {k}"
+                );
             }
         }
     }
@@ -180,8 +193,13 @@ fn a_batch_fails_with_the_first_error_of_the_lone_runs() {
     let mut batch = BatchEnv::new(config(0, false, 10), 2).unwrap();
     let mut one = vec![Holding::new(1.0)];
     assert!(evaluate_batch(&mut batch, &mut one, &[ok], |_, _| {}).is_err());
-    assert!(evaluate_batch(&mut batch, &mut [Holding::new(1.0), Holding::new(1.0)], &[], |_, _| {
-        panic!("no episode")
-    })
-    .is_ok());
+    assert!(
+        evaluate_batch(
+            &mut batch,
+            &mut [Holding::new(1.0), Holding::new(1.0)],
+            &[],
+            |_, _| { panic!("no episode") }
+        )
+        .is_ok()
+    );
 }

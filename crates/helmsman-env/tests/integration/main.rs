@@ -2,8 +2,8 @@
 //! scripted test vessel, the others one topic each.
 
 mod batch;
-mod eval_batch;
 mod common;
 mod episodes;
+mod eval_batch;
 mod observations;
 mod residual;

@@ -1,5 +1,6 @@
 //! Scoring every row of every cell on its sets, into one typed results grid: each
-//! policy is loaded once per set it is scored on, and nothing is written here.
+//! policy is loaded once per set it is scored on and lockstep lane that runs the set's
+//! episodes ([`super::score::run_on`]), and nothing is written here.
 
 use std::path::Path;
 

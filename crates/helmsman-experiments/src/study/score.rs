@@ -240,9 +240,7 @@ pub fn run_on_lanes<T>(
             .collect::<Result<Vec<_>>>()?;
         while policies.len() < width {
             policies.push(match controller {
-                Controller::Classical(ap) => {
-                    Box::new(LosPolicy::for_env(*ap, envs[0].config().dt))
-                }
+                Controller::Classical(ap) => Box::new(LosPolicy::for_env(*ap, envs[0].config().dt)),
                 Controller::Learned(job) => Box::new(load_policy(
                     &job.spec.dir,
                     envs[0].observation_space().dim(),
@@ -263,12 +261,9 @@ pub fn run_on_lanes<T>(
             let mut slots: Vec<Option<T>> = std::iter::repeat_with(|| None)
                 .take(scenarios.len())
                 .collect();
-            evaluate_batch(
-                &mut batch,
-                &mut policies[..width],
-                &scenarios,
-                |k, r| slots[k] = Some(keep(r)),
-            )
+            evaluate_batch(&mut batch, &mut policies[..width], &scenarios, |k, r| {
+                slots[k] = Some(keep(r))
+            })
             .map_err(|source| Error::Episode {
                 what: "evaluation",
                 source: Box::new(source),

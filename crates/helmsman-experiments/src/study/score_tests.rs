@@ -29,7 +29,10 @@ fn quick_plan() -> Plan {
 /// ALOS guidance (autopilots with states).
 fn controllers(plan: &Plan, ci: usize) -> Vec<helmsman_los::LosAutopilot> {
     let cell = &plan.cells[ci];
-    let shipped = vessel_tuning(&los_config(Path::new(LOS_CONFIG)).expect("los"), cell.vessel);
+    let shipped = vessel_tuning(
+        &los_config(Path::new(LOS_CONFIG)).expect("los"),
+        cell.vessel,
+    );
     let mut tunings: Vec<_> = plan
         .rows
         .iter()
@@ -89,19 +92,27 @@ fn lockstep_scoring_has_the_bits_of_one_episode_after_the_other() {
             let alone = run_on_lanes(&plan, cell, &c, limit, &groups, 1, keep).expect("alone");
             let ends: Vec<_> = alone[0].iter().map(|r| r.metrics.steps).collect();
             assert!(
-                alone[0].iter().any(|r| r.metrics.reached_end && r.metrics.steps < 100),
+                alone[0]
+                    .iter()
+                    .any(|r| r.metrics.reached_end && r.metrics.steps < 100),
                 "{}: an episode ends early on the short path: {ends:?}",
                 cell.title
             );
             let lengths: std::collections::BTreeSet<_> = ends.iter().collect();
             assert!(lengths.len() >= 3, "{}: lengths {ends:?}", cell.title);
             for lanes in [3, LANES] {
-                let got = run_on_lanes(&plan, cell, &c, limit, &groups, lanes, keep).expect("lanes");
+                let got =
+                    run_on_lanes(&plan, cell, &c, limit, &groups, lanes, keep).expect("lanes");
                 assert_eq!(got.len(), alone.len());
                 for (g, (got, want)) in got.iter().zip(&alone).enumerate() {
                     assert_eq!(got.len(), want.len());
                     for (k, (a, b)) in got.iter().zip(want).enumerate() {
-                        assert_eq!(text(a), text(b), "{}, {lanes} lanes, group {g}, episode {k}", cell.title);
+                        assert_eq!(
+                            text(a),
+                            text(b),
+                            "{}, {lanes} lanes, group {g}, episode {k}",
+                            cell.title
+                        );
                     }
                 }
             }

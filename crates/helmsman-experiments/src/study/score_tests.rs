@@ -4,9 +4,12 @@ use helmsman_env::{EvalResult, PathConfig, StartPose};
 use helmsman_los::GuidanceKind;
 use std::path::Path;
 
-use super::{Controller, Episode, LANES, cell_episodes, classical, run_on_lanes};
+use super::{Controller, Episode, LANES, Set, cell_episodes, classical, run_on_lanes, score};
 use crate::baselines::{los_config, vessel_tuning};
+use crate::evaluation::suite::RunScore;
+use crate::study::evaluate::baseline;
 use crate::study::plan::{self, Plan, PlanOptions, RowKind};
+use crate::study::tune::CellTuning;
 use crate::study::{file, shipped};
 use crate::workspace::{LOS_CONFIG, resolve};
 
@@ -120,4 +123,74 @@ fn lockstep_scoring_has_the_bits_of_one_episode_after_the_other() {
         }
     }
     assert!(checked >= 6, "{checked} controllers");
+}
+
+/// The shipped straight-line results' scores of `row` on `set` in `cell`, by episode.
+fn shipped_scores(cell: &str, row: &str, set: &str) -> Vec<[f64; 5]> {
+    let csv = std::fs::read_to_string(resolve(Path::new("docs/results/straight-line/runs.csv")))
+        .expect("shipped runs");
+    csv.lines()
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[0] == cell && f[1] == row && f[4] == set)
+        .enumerate()
+        .map(|(k, f)| {
+            assert_eq!(f[5], k.to_string(), "episodes in order");
+            std::array::from_fn(|i| f[6 + i].parse().expect("number"))
+        })
+        .collect()
+}
+
+/// The baselines' scores, run in lockstep on the first report and selection episodes of
+/// two cells of the straight-line study, are the shipped ones bit for bit (those were
+/// scored one episode after the other): the fixed LOS and the tuned ILOS and ALOS, with
+/// the tunings the shipped study found.
+#[test]
+fn lockstep_scores_are_the_shipped_one_by_one_scores() {
+    let r = file::load(&resolve(&shipped("straight-line"))).expect("study");
+    let plan = plan::plan(&r, &PlanOptions::default()).expect("plans");
+    let mut compared = 0;
+    for slug in ["mariner-0ms", "container-0p9ms"] {
+        let cell = plan.cells.iter().find(|c| c.slug == slug).expect("cell");
+        let record = resolve(Path::new(&format!(
+            "docs/results/straight-line/tuning/{slug}.toml"
+        )));
+        let tuning: CellTuning =
+            toml::from_str(&std::fs::read_to_string(record).expect("tuning")).expect("parses");
+        let eps = cell_episodes(&plan, cell).expect("episodes");
+        for name in ["LOS", "ILOS (tuned)", "ALOS (tuned)"] {
+            let row = plan.rows.iter().find(|r| r.name == name).expect("row");
+            let ap = baseline(row, cell, &tuning)
+                .expect("builds")
+                .expect("a baseline");
+            let c = Controller::Classical(ap);
+            for (set, episodes) in [(Set::Report, &eps.report), (Set::Selection, &eps.selection)] {
+                let want = shipped_scores(slug, name, set.name());
+                let got = score(&plan, cell, &c, set, &episodes[..3]).expect("scores");
+                for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+                    let RunScore {
+                        reward,
+                        mean_abs_ye,
+                        rudder_travel,
+                        hard_over_fraction,
+                        final_abs_ye,
+                    } = *g;
+                    let g = [
+                        reward,
+                        mean_abs_ye,
+                        rudder_travel,
+                        hard_over_fraction,
+                        final_abs_ye,
+                    ];
+                    assert_eq!(
+                        g.map(f64::to_bits),
+                        w.map(f64::to_bits),
+                        "{slug}, {name}, {} episode {k}: {g:?} against {w:?}",
+                        set.name()
+                    );
+                    compared += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(compared, 2 * 3 * 2 * 3);
 }

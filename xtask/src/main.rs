@@ -61,7 +61,7 @@ commands:
   bench population          population update rates (P = 1, 4, 12, 24 at 1 and 2 threads), briefly
   bench rollouts            ns per 1 s environment step, batched (N = 1..1024) against alone, per model
   bench scoring             the study's scoring of one controller on 100 report starts, in lockstep
-                            against one episode after the other (Mariner, Container; REPS=k)
+                            against one episode after the other (Mariner, Container; REPS=k, LANES=n)
   bench trainers [OPTIONS]  TD3 training steps/s and return: Helmsman, Stable-Baselines3, CleanRL-style
                             (installs SB3 into target/py-bench-packages; --help for the options)
   provision                 install libtorch if needed and report where it is

@@ -9,7 +9,8 @@
 //! repetitions and their ratio, after checking that both ways score every episode with
 //! the same bits:
 //! `scoring model=<m> starts=<n> steps=<s> alone_s=<x> lockstep_s=<y> ratio=<x/y>`
-//! (`cargo xtask bench scoring`; `REPS=<k>` sets the repetitions, default 3).
+//! (`cargo xtask bench scoring`; `REPS=<k>` sets the repetitions, default 3, and
+//! `LANES=<n>` the lockstep width, default `LANES`).
 
 use std::path::Path;
 use std::time::Instant;
@@ -65,7 +66,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let alone = run_on_lanes(&plan, cell, &c, limit, &groups, 1, keep)?;
             alone_s.push(t.elapsed().as_secs_f64());
             let t = Instant::now();
-            let lockstep = run_on_lanes(&plan, cell, &c, limit, &groups, LANES, keep)?;
+            let lanes = std::env::var("LANES")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(LANES);
+            let lockstep = run_on_lanes(&plan, cell, &c, limit, &groups, lanes, keep)?;
             lockstep_s.push(t.elapsed().as_secs_f64());
             let bits = |v: &[Vec<(usize, RunScore)>]| format!("{v:?}");
             if bits(&alone) != bits(&lockstep) {

@@ -40,11 +40,15 @@ impl Holding {
 
 impl Policy<StepInfo> for Holding {
     fn act(&mut self, _: &[f64], info: &StepInfo) -> Vec<f64> {
-        let mode = *self.mode.get_or_insert(match info.pose.north {
-            _ if info.pose.psi > 1.0 => Mode::Lost,
-            n if n == -7.0 => Mode::Nan,
-            n if n == -9.0 => Mode::Wide,
-            _ => Mode::Hold,
+        let north = info.pose.north;
+        let mode = *self.mode.get_or_insert(if info.pose.psi > 1.0 {
+            Mode::Lost
+        } else if north == -7.0 {
+            Mode::Nan
+        } else if north == -9.0 {
+            Mode::Wide
+        } else {
+            Mode::Hold
         });
         self.sum += info.path.eps[1];
         let a = (self.sign * (-2.0 * info.heading_error - 40.0 * info.velocity.r)

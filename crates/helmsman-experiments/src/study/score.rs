@@ -136,8 +136,9 @@ pub fn score(
     })
 }
 
-/// Runs a controller on `episodes` of `set` in a cell, one after the other, and keeps
-/// `keep` of each whole run (its trajectory included; [`score`] keeps the scores only).
+/// Runs a controller on `episodes` of `set` in a cell (in lockstep, as [`run_on`]), and
+/// keeps `keep` of each whole run, in episode order (its trajectory included; [`score`]
+/// keeps the scores only).
 ///
 /// # Errors
 /// An environment or policy that cannot be built, or a failed run.
@@ -191,8 +192,8 @@ pub fn run_on<T>(
     run_on_lanes(plan, cell, controller, time_limit, groups, LANES, keep)
 }
 
-/// [`run_on`] with at most `lanes` episodes in lockstep: `lanes = 1` runs them one after
-/// the other on one environment with one policy, as [`run_eval`] does; wider, each
+/// [`run_on`] with at most `lanes` episodes in lockstep: `lanes = 1` (or 0) runs them one
+/// after the other on one environment with one policy, as [`run_eval`] does; wider, each
 /// sub-environment of a [`BatchEnv`] gets its own policy (loaded or built once per
 /// sub-environment: an autopilot's states are its own), reset at every episode start,
 /// and starts a group's next episode when its own ends. `keep` is called once per

@@ -10,7 +10,8 @@
 //!   together in SIMD lanes ([`helmsman_vessel::VesselBatch`]), bit for bit as alone.
 //! - [`evaluate`]: runs a policy on a fixed [`EvalScenario`] (benchmark path, fixed
 //!   start, current, time limit, optional SSEC) and returns the trajectory and
-//!   [`EvalMetrics`].
+//!   [`EvalMetrics`]; [`evaluate_batch`] runs many scenarios in lockstep on a
+//!   [`BatchEnv`], one policy per sub-environment, with [`evaluate`]'s results bit for bit.
 //! - [`ssec`]: steady-state error compensation (eqs. 4.1–4.3).
 //!
 //! # Action

@@ -10,7 +10,8 @@
 //!   together in SIMD lanes ([`helmsman_vessel::VesselBatch`]), bit for bit as alone.
 //! - [`evaluate`]: runs a policy on a fixed [`EvalScenario`] (benchmark path, fixed
 //!   start, current, time limit, optional SSEC) and returns the trajectory and
-//!   [`EvalMetrics`].
+//!   [`EvalMetrics`]; [`evaluate_batch`] runs many scenarios in lockstep on a
+//!   [`BatchEnv`], one policy per sub-environment, with [`evaluate`]'s results bit for bit.
 //! - [`ssec`]: steady-state error compensation (eqs. 4.1–4.3).
 //!
 //! # Action
@@ -133,7 +134,7 @@ pub use env::{PathFollowingEnv, vessel_model, vessel_model_with};
 pub use error::{ConfigError, EnvError};
 pub use eval::{
     EvalMetrics, EvalResult, EvalScenario, MAX_TIME_LIMIT, SATURATION_LEVEL, StartPose,
-    TrajectorySample, evaluate, evaluate_config,
+    TrajectorySample, evaluate, evaluate_batch, evaluate_config,
 };
 pub use info::{EpisodeOptions, StepInfo, TerminationReason};
 pub use observation::{Kinematics, ObservationConfig, ObservationLayout, ObservationScales};

@@ -4,5 +4,6 @@
 mod batch;
 mod common;
 mod episodes;
+mod eval_batch;
 mod observations;
 mod residual;

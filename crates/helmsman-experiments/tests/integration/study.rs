@@ -264,7 +264,15 @@ fn every_shipped_study_runs_quick_and_answers_the_same_twice() {
 
 #[test]
 fn re_scoring_refuses_a_study_whose_runs_are_not_finished() {
-    let mut p = quick("straight-line", Some(123_456_789));
+    // Its own folder: the other tests of this binary run beside it.
+    let r = file::load(&resolve(&study::shipped("straight-line"))).expect("shipped study loads");
+    let out = std::env::temp_dir().join(format!("helmsman-study-rescore-{}", std::process::id()));
+    let opts = plan::PlanOptions {
+        quick: true,
+        report_seed: Some(123_456_789),
+        out: Some(out),
+    };
+    let mut p = plan::plan(&r, &opts).expect("plans");
     let empty = p.out.join("nothing-here");
     p.reuse_from(&empty);
     let e = study::run(&p, false).expect_err("nothing is trained there");

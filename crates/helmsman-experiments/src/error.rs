@@ -213,10 +213,10 @@ pub enum Error {
         /// What is missing or differs.
         reason: String,
     },
-    /// A value of an experiment config outside its allowed range.
+    /// A value of a study file or shared setting outside its allowed range.
     #[error("{field}: {value} is outside the allowed range ({allowed})")]
     OutOfRange {
-        /// The config key, e.g. `train.checkpoint_every`.
+        /// The config key, e.g. `arms[0].learner.checkpoint_every`.
         field: String,
         /// The value given, as written.
         value: String,
@@ -236,8 +236,8 @@ pub enum Error {
         #[source]
         source: Box<Error>,
     },
-    /// An experiment config with a value out of range.
-    #[error("invalid experiment config {}", path.display())]
+    /// A study file with a value out of range.
+    #[error("invalid study {}", path.display())]
     InvalidConfig {
         /// The config file.
         path: PathBuf,

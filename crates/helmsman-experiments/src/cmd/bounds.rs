@@ -51,8 +51,8 @@ impl Bound {
     }
 }
 
-/// Current speed: the environment's `current.speed` (and its random range), an
-/// experiment's `train.random_current_max_speed`.
+/// Current speed: the environment's `current.speed` (and its random range), a study
+/// cell's `speed` and fitting band.
 pub const CURRENT_SPEED: Bound = Bound {
     key: "current.speed",
     options: &[
@@ -68,7 +68,7 @@ pub const CURRENT_SPEED: Bound = Bound {
 
 /// A residual run's authority, in rudder limits.
 pub const AUTHORITY: Bound = Bound {
-    key: "train.residual.authority",
+    key: "arm.authority",
     options: &["train --authority"],
     lo: 0.0,
     lo_open: true,
@@ -108,7 +108,7 @@ pub const ACCEPTANCE_RADIUS: Bound = Bound {
 
 /// A training's episode budget.
 pub const EPISODES: Bound = Bound {
-    key: "train.episodes",
+    key: "arm.learner.episodes",
     options: &["train --episodes"],
     lo: 1.0,
     lo_open: false,
@@ -118,7 +118,7 @@ pub const EPISODES: Bound = Bound {
 
 /// Episodes between checkpoints.
 pub const CHECKPOINT_EVERY: Bound = Bound {
-    key: "train.checkpoint_every",
+    key: "arm.learner.checkpoint_every",
     options: &["train --checkpoint-every"],
     lo: 1.0,
     lo_open: false,

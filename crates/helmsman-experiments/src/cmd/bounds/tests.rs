@@ -19,8 +19,23 @@ fn outside_and_inside(b: &Bound) -> (f64, f64) {
     (outside, inside)
 }
 
-/// Whether the config key `key` accepts `v`; `None` for a key of the experiment config
-/// (checked by its own tests).
+/// Whether a study whose one arm sets `arm.<key>` to `v` is valid.
+fn study_accepts(key: &str, v: f64) -> bool {
+    let setting = match key {
+        "authority" => format!("authority = {v:?}"),
+        k => {
+            let k = k.strip_prefix("learner.").expect("a learner key");
+            format!("learner = {{ kind = \"ddpg\", {k} = {} }}", v as i64)
+        }
+    };
+    let text = format!("question = \"q\"\n[[arms]]\nname = \"a\"\n{setting}\n");
+    match toml::from_str::<crate::study::file::Study>(&text) {
+        Ok(s) => s.validate().is_ok(),
+        Err(_) => false, // a negative count does not parse as one
+    }
+}
+
+/// Whether the config key `key` accepts `v`.
 fn config_accepts(key: &str, v: f64) -> Option<bool> {
     let env = |f: &dyn Fn(&mut EnvConfig)| {
         let mut c = EnvConfig::default();
@@ -48,6 +63,7 @@ fn config_accepts(key: &str, v: f64) -> Option<bool> {
         .is_ok(),
         "path.scale" => env(&|c| c.path.scale = v),
         "path.acceptance_radius" => env(&|c| c.path.acceptance_radius = Some(v)),
+        k if k.starts_with("arm.") => study_accepts(&k["arm.".len()..], v),
         _ => return None,
     })
 }

@@ -10,7 +10,6 @@ pub mod suite;
 pub mod table;
 
 pub use folder::FolderWriter;
-pub use provenance::Provenance;
 pub use table::Table;
 
 use helmsman_env::EvalResult;

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use super::simulate::{RunScores, SimKey};
-use crate::error::{Result, write_err};
+use crate::error::Result;
 
 /// The file of the kept runs inside the partial folder.
 const FILE: &str = "fidelity-runs.csv";
@@ -73,11 +73,7 @@ impl KeptRuns {
     /// file; nothing is created).
     #[must_use]
     pub fn of(out: &Path) -> Self {
-        let name = out
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let dir = out.with_file_name(format!(".{name}.helmsman-partial"));
+        let dir = crate::report::partial_dir(out);
         let runs = std::fs::read_to_string(dir.join(FILE))
             .ok()
             .and_then(|t| parse(&t))
@@ -132,10 +128,7 @@ impl KeptRuns {
     /// # Errors
     /// The folder cannot be removed.
     pub fn clear(&self) -> Result<()> {
-        match std::fs::remove_dir_all(&self.dir) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(write_err(&self.dir)(e)),
-            _ => Ok(()),
-        }
+        crate::report::remove_folder(&self.dir)
     }
 }
 

@@ -39,6 +39,28 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
     })
 }
 
+/// The folder beside result folder `out` where a command keeps the work an interrupted
+/// run had finished: `.<name>.helmsman-partial`.
+#[must_use]
+pub fn partial_dir(out: &Path) -> std::path::PathBuf {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    out.with_file_name(format!(".{name}.helmsman-partial"))
+}
+
+/// Removes a folder and everything in it; one that is not there is fine.
+///
+/// # Errors
+/// [`crate::Error::Write`] when the folder exists and cannot be removed.
+pub fn remove_folder(dir: &Path) -> Result<()> {
+    match std::fs::remove_dir_all(dir) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(write_err(dir)(e)),
+        _ => Ok(()),
+    }
+}
+
 /// Writes an evaluation trajectory as CSV (SI units, radians) under `provenance`'s
 /// comment lines.
 ///

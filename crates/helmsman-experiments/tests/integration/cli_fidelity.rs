@@ -3,6 +3,7 @@
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
+
 use std::process::{Command, Stdio};
 
 fn temp(name: &str) -> PathBuf {
@@ -18,25 +19,6 @@ fn command(out: &Path) -> Command {
     c.args(["fidelity", "--only", "project", "--threads", "1", "--out"])
         .arg(out);
     c
-}
-
-/// Every file under `dir`, by relative path, with its bytes.
-fn files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).expect("dir") {
-            let p = e.expect("entry").path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).expect("inside").to_path_buf();
-                out.push((rel, std::fs::read(&p).expect("file")));
-            }
-        }
-    }
-    out.sort();
-    out
 }
 
 #[test]
@@ -90,7 +72,11 @@ fn an_interrupted_fidelity_search_keeps_its_runs_and_resumes_to_the_same_result(
         text.contains("kept by an interrupted run are reused"),
         "{text}"
     );
-    assert_eq!(files(&out), files(&whole), "resumed = uninterrupted");
+    crate::files::assert_same_files(
+        &crate::files::contents(&whole),
+        &crate::files::contents(&out),
+        "a resume",
+    );
     assert!(
         !partial.exists(),
         "the kept runs go once the result is written"

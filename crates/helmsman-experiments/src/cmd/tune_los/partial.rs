@@ -16,9 +16,6 @@ use std::path::{Path, PathBuf};
 use crate::error::{Result, write_err};
 use crate::tuning::{GridPoint, Tuning};
 
-/// The suffix of the partial sweeps' folder beside a result folder.
-const PARTIAL: &str = "helmsman-partial";
-
 /// The kept sweeps of one result folder.
 #[derive(Debug)]
 pub struct Partial {
@@ -38,12 +35,8 @@ impl Partial {
     /// The kept sweeps of result folder `out` (its sibling folder; nothing is created).
     #[must_use]
     pub fn of(out: &Path) -> Self {
-        let name = out
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
         Self {
-            dir: out.with_file_name(format!(".{name}.{PARTIAL}")),
+            dir: crate::report::partial_dir(out),
         }
     }
 
@@ -130,10 +123,7 @@ impl Partial {
     /// # Errors
     /// [`crate::Error::Write`] when the folder exists and cannot be removed.
     pub fn clear(&self) -> Result<()> {
-        match std::fs::remove_dir_all(&self.dir) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(write_err(&self.dir)(e)),
-            _ => Ok(()),
-        }
+        crate::report::remove_folder(&self.dir)
     }
 }
 

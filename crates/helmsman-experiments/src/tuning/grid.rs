@@ -1,5 +1,5 @@
 //! The grids of `helmsman tune-los` and the choice among their points. Nothing here
-//! simulates: [`super::sweep`] scores the points.
+//! simulates: `helmsman tune-los` ([`crate::cmd::tune_los`]) scores the points.
 //!
 //! A grid is the product λ × (sideslip compensation) × (law gain) × Δ, in that order (Δ
 //! varies fastest). Plain LOS has neither (it always subtracts the measured sideslip);
